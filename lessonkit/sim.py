@@ -1,0 +1,509 @@
+"""Models, truth generators, fault injection and single filter runs (the course's simulation bench).
+
+Conventions used everywhere in lessonkit:
+
+* State ordering ``[x, vx, y, vy]`` (position in metres, velocity in m/s): each axis is a
+  position-velocity block, which is filterpy's ``order_by_dim=True`` layout.
+* Rows are time: a trajectory is ``(T, n)``, a batch of runs ``(M, T, n)``; measurements ``(T, m)``.
+* Time step ``k`` means the state at ``t = k * dt``; row 0 of a trajectory is the initial state.
+* A filter run is *update-then-predict*: the filter's ``(x0, P0)`` is its prior for the state at the
+  time of the first measurement; at every step it updates with ``z_k`` (unless missing or gated),
+  records the posterior, then predicts to step ``k + 1``.
+* Errors are ``truth - estimate`` (as in :func:`lessonkit.error_signal`).
+
+The filter itself is filterpy's :class:`~filterpy.kalman.KalmanFilter`; this module adds nothing inside
+the filter, only the logging a consistency evaluation needs (innovation, its covariance, NIS).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import stats
+
+from ._validate import as_array, check_count, check_covariance, check_positive, check_probability
+
+__all__ = [
+    "CVModel",
+    "FilterRun",
+    "constant_velocity",
+    "simulate_truth",
+    "simulate_measurements",
+    "maneuvering_truth",
+    "inject_fault",
+    "run_filter",
+    "DEFAULT_DT",
+    "DEFAULT_Q",
+    "DEFAULT_R",
+]
+
+DEFAULT_DT = 1.0   # s
+DEFAULT_Q = 0.1    # m^2/s^3, white-noise-acceleration spectral density per axis
+DEFAULT_R = 1.0    # m^2, position measurement variance per axis
+
+
+def _rng(rng, name="rng"):
+    if isinstance(rng, np.random.Generator):
+        return rng
+    raise ValueError(f"{name}: expected a numpy.random.Generator (e.g. np.random.default_rng(0)), "
+                     f"got {type(rng).__name__}")
+
+
+# --------------------------------------------------------------------------------------------------
+# The constant-velocity model
+# --------------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class CVModel:
+    """A linear-Gaussian 2-D constant-velocity model ``x_{k+1} = F x_k + w``, ``z_k = H x_k + v``.
+
+    Attributes: ``dt`` (s), ``q`` (m^2/s^3), ``r`` (m^2) and the matrices ``F`` (4x4), ``H`` (2x4),
+    ``Q`` (4x4, ``w ~ N(0, Q)``), ``R`` (2x2, ``v ~ N(0, R)``). Build it with :func:`constant_velocity`.
+    """
+
+    dt: float
+    q: float
+    r: float
+    F: np.ndarray = field(repr=False)
+    H: np.ndarray = field(repr=False)
+    Q: np.ndarray = field(repr=False)
+    R: np.ndarray = field(repr=False)
+
+    @property
+    def n(self):
+        """State dimension (4)."""
+        return self.F.shape[0]
+
+    @property
+    def m(self):
+        """Measurement dimension (2)."""
+        return self.H.shape[0]
+
+    def with_noise(self, q=None, r=None):
+        """The same geometry with another process (``q``) and/or measurement (``r``) noise level.
+
+        >>> honest = constant_velocity(q=0.1, r=1.0)
+        >>> honest.with_noise(r=0.1).R.tolist()   # a filter that trusts the sensor 10x too much
+        [[0.1, 0.0], [0.0, 0.1]]
+        """
+        return constant_velocity(self.dt, self.q if q is None else q, self.r if r is None else r)
+
+
+def constant_velocity(dt=DEFAULT_DT, q=DEFAULT_Q, r=DEFAULT_R):
+    """2-D constant-velocity target with position measurements.
+
+    State ``[x, vx, y, vy]``; per axis ``F_axis = [[1, dt], [0, 1]]``. Process noise is the
+    continuous white-noise-acceleration model discretised exactly over ``dt`` with spectral density
+    ``q`` (m^2/s^3)::
+
+        Q_axis = q * [[dt^3/3, dt^2/2],
+                      [dt^2/2, dt    ]]
+
+    (filterpy's ``Q_continuous_white_noise(dim=2, dt, q, block_size=2)``). Measurements are the two
+    positions, ``H = [[1,0,0,0],[0,0,1,0]]``, with ``R = r * I_2`` (``r`` in m^2).
+
+    Parameters
+    ----------
+    dt : float > 0, seconds.   q : float >= 0, m^2/s^3.   r : float > 0, m^2.
+
+    Returns
+    -------
+    CVModel
+
+    >>> model = constant_velocity(dt=1.0, q=0.1, r=1.0)
+    >>> model.F.shape, model.H.shape, model.Q[0, :2].round(4).tolist(), model.R.tolist()
+    ((4, 4), (2, 4), [0.0333, 0.05], [[1.0, 0.0], [0.0, 1.0]])
+    """
+    dt = check_positive(dt, "dt")
+    q = check_positive(q, "q", allow_zero=True)
+    r = check_positive(r, "r")
+    Fa = np.array([[1.0, dt], [0.0, 1.0]])
+    Qa = q * np.array([[dt**3 / 3.0, dt**2 / 2.0], [dt**2 / 2.0, dt]])
+    Z = np.zeros((2, 2))
+    F = np.block([[Fa, Z], [Z, Fa]])
+    Q = np.block([[Qa, Z], [Z, Qa]])
+    H = np.array([[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]])
+    R = r * np.eye(2)
+    for a in (F, Q, H, R):
+        a.setflags(write=False)
+    return CVModel(dt=dt, q=q, r=r, F=F, H=H, Q=Q, R=R)
+
+
+def _model_matrices(model, name="model"):
+    try:
+        F = as_array(model.F, f"{name}.F", ndim=2)
+        H = as_array(model.H, f"{name}.H", ndim=2)
+        Q = as_array(model.Q, f"{name}.Q", ndim=2)
+        R = as_array(model.R, f"{name}.R", ndim=2)
+    except AttributeError:
+        raise ValueError(f"{name}: expected a model with F, H, Q, R (e.g. constant_velocity()), "
+                         f"got {type(model).__name__}") from None
+    n = F.shape[0]
+    if F.shape != (n, n):
+        raise ValueError(f"{name}.F: expected a square matrix, got shape {F.shape}")
+    if H.shape[1] != n:
+        raise ValueError(f"{name}.H: expected shape (m, {n}), got {H.shape}")
+    return F, H, Q, R
+
+
+def _psd_factor(Q, name):
+    """A factor ``G`` with ``G G^T = Q`` for a symmetric positive *semi*-definite Q (q = 0 allowed)."""
+    Q = as_array(Q, name, ndim=2)
+    if Q.shape[0] != Q.shape[1]:
+        raise ValueError(f"{name}: expected a square matrix, got shape {Q.shape}")
+    if not np.allclose(Q, Q.T, rtol=1e-9, atol=1e-12):
+        raise ValueError(f"{name}: expected a symmetric matrix")
+    if not np.any(Q):
+        return np.zeros_like(Q)
+    try:
+        return np.linalg.cholesky(Q)
+    except np.linalg.LinAlgError:
+        w, V = np.linalg.eigh(Q)
+        if w.min() < -1e-12 * max(1.0, w.max()):
+            raise ValueError(f"{name}: expected a positive semi-definite matrix, smallest eigenvalue "
+                             f"{w.min():.3g}") from None
+        return V * np.sqrt(np.clip(w, 0.0, None))
+
+
+# --------------------------------------------------------------------------------------------------
+# Truth and measurements
+# --------------------------------------------------------------------------------------------------
+def simulate_truth(model, steps, rng, x0=None, *, runs=None):
+    """Sample a true trajectory of the linear model: ``x_0 = x0``, ``x_k = F x_{k-1} + w_k``, ``w_k ~ N(0, Q)``.
+
+    Parameters
+    ----------
+    model : CVModel (or any object with ``F``, ``Q``)
+    steps : int >= 1, number of states T (row 0 is ``x0``).
+    rng : numpy.random.Generator
+    x0 : array_like, shape (n,) or (runs, n), optional. Default ``[0, 1, 0, 1]`` for the CV model
+        (origin, 1 m/s along each axis), zeros otherwise.
+    runs : int, optional. When given, simulate ``runs`` independent trajectories at once.
+
+    Returns
+    -------
+    ndarray, shape (T, n), or (runs, T, n) when ``runs`` is given. Units of the state.
+
+    Random draws: one ``rng.standard_normal((runs, T - 1, n))`` call (``(T - 1, n)`` without ``runs``),
+    scaled by the Cholesky factor of Q, so the same generator state gives the same trajectory.
+
+    >>> truth = simulate_truth(constant_velocity(q=0.0), 3, np.random.default_rng(0))
+    >>> truth.tolist()   # no process noise: straight line at 1 m/s per axis
+    [[0.0, 1.0, 0.0, 1.0], [1.0, 1.0, 1.0, 1.0], [2.0, 1.0, 2.0, 1.0]]
+    """
+    F = as_array(getattr(model, "F", None), "model.F", ndim=2)
+    G = _psd_factor(getattr(model, "Q", None), "model.Q")
+    n = F.shape[0]
+    T = check_count(steps, "steps", minimum=1)
+    rng = _rng(rng)
+    M = None if runs is None else check_count(runs, "runs", minimum=1)
+    if x0 is None:
+        x0 = np.array([0.0, 1.0, 0.0, 1.0]) if n == 4 else np.zeros(n)
+    x0 = as_array(x0, "x0", last_dim=n)
+    if M is None and x0.ndim != 1:
+        raise ValueError(f"x0: expected shape ({n},) for a single run, got {x0.shape}")
+    if M is not None and x0.shape not in ((n,), (M, n)):
+        raise ValueError(f"x0: expected shape ({n},) or ({M}, {n}), got {x0.shape}")
+    batch = () if M is None else (M,)
+    w = rng.standard_normal(batch + (T - 1, n)) @ G.T
+    out = np.empty(batch + (T, n))
+    out[..., 0, :] = x0
+    Ft = F.T
+    for k in range(1, T):
+        out[..., k, :] = out[..., k - 1, :] @ Ft + w[..., k - 1, :]
+    return out
+
+
+def simulate_measurements(truth, H, R, rng):
+    """Noisy measurements of a trajectory: ``z_k = H x_k + v_k``, ``v_k ~ N(0, R)``.
+
+    Parameters
+    ----------
+    truth : array_like, shape (..., T, n)
+    H : array_like, shape (m, n)
+    R : array_like, shape (m, m), symmetric positive definite (measurement units squared)
+    rng : numpy.random.Generator; one ``standard_normal(truth.shape[:-1] + (m,))`` draw.
+
+    Returns
+    -------
+    ndarray, shape (..., T, m)
+
+    >>> model = constant_velocity(r=1e-12)
+    >>> z = simulate_measurements([[3.0, 1.0, 4.0, 1.0]], model.H, model.R, np.random.default_rng(1))
+    >>> z.round(3).tolist()
+    [[3.0, 4.0]]
+    """
+    X = as_array(truth, "truth", min_ndim=2)
+    Hm = as_array(H, "H", ndim=2, last_dim=X.shape[-1])
+    Rm, L = check_covariance(R, "R", n=Hm.shape[0])
+    if Rm.ndim != 2:
+        raise ValueError(f"R: expected one (m, m) matrix, got shape {Rm.shape}")
+    rng = _rng(rng)
+    v = rng.standard_normal(X.shape[:-1] + (Hm.shape[0],)) @ L.T
+    return X @ Hm.T + v
+
+
+def _ct_step(omega, dt):
+    """Exact coordinated-turn transition for ``[x, vx, y, vy]`` at turn rate ``omega`` (rad/s)."""
+    if abs(omega) < 1e-12:
+        return np.array([[1, dt, 0, 0], [0, 1, 0, 0], [0, 0, 1, dt], [0, 0, 0, 1]], dtype=float)
+    s, c = np.sin(omega * dt), np.cos(omega * dt)
+    return np.array([
+        [1, s / omega, 0, -(1 - c) / omega],
+        [0, c, 0, -s],
+        [0, (1 - c) / omega, 1, s / omega],
+        [0, s, 0, c],
+    ])
+
+
+def maneuvering_truth(steps, dt=DEFAULT_DT, rng=None, turns=None, *, speed=10.0, x0=None, q=0.0):
+    """A maneuvering target: straight legs joined by coordinated (constant-rate) turns.
+
+    The velocity vector keeps its length through a turn and rotates by ``omega * dt`` per step; the
+    position integrates the turning velocity exactly (the coordinated-turn model)::
+
+        [x, y]' = [x, y] + (1/omega) [[sin wT, -(1 - cos wT)], [1 - cos wT, sin wT]] [vx, vy]
+        [vx, vy]' = Rot(omega dt) [vx, vy]
+
+    Parameters
+    ----------
+    steps : int >= 1, number of states (row 0 is the initial state).
+    dt : float > 0, s.
+    rng : numpy.random.Generator, optional. Needed when ``turns`` is None (a random schedule), when
+        ``x0`` is None (random initial heading), or when ``q > 0``.
+    turns : sequence of ``(start_step, n_steps, omega_rad_per_s)``, optional. Explicit schedule: the
+        transitions ``k -> k + 1`` for ``start_step <= k < start_step + n_steps`` turn; others are straight. None draws a random schedule from ``rng``: straight legs of
+        10-30 steps alternating with turns of 5-15 steps at ``|omega|`` in [0.05, 0.2] rad/s, either side.
+    speed : float > 0, m/s, used for the default initial state.
+    x0 : array_like (4,), optional. Default: origin, heading uniform on [0, 2 pi), at ``speed``.
+    q : float >= 0, m^2/s^3: optional white-noise-acceleration jitter added on top (CV-model Q).
+
+    Returns
+    -------
+    ndarray, shape (steps, 4), state ``[x, vx, y, vy]``.
+
+    >>> path = maneuvering_truth(5, 1.0, turns=[(1, 2, np.pi / 2)], x0=[0, 1, 0, 0])
+    >>> path[:, [1, 3]].round(6).tolist()   # east; quarter turns on steps 1->2 and 2->3; then west
+    [[1.0, 0.0], [1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [-1.0, 0.0]]
+    """
+    T = check_count(steps, "steps", minimum=1)
+    dt = check_positive(dt, "dt")
+    speed = check_positive(speed, "speed")
+    q = check_positive(q, "q", allow_zero=True)
+    need_rng = turns is None or x0 is None or q > 0
+    if need_rng:
+        rng = _rng(rng)
+    omega = np.zeros(T)   # omega[k]: turn rate applied on the step from k to k + 1
+    if turns is None:
+        k = 0
+        while k < T:
+            k += int(rng.integers(10, 31))
+            length = int(rng.integers(5, 16))
+            rate = rng.uniform(0.05, 0.2) * rng.choice([-1.0, 1.0])
+            omega[k:k + length] = rate
+            k += length
+    else:
+        for i, turn in enumerate(turns):
+            try:
+                start, length, rate = turn
+            except (TypeError, ValueError):
+                raise ValueError(f"turns: expected (start_step, n_steps, omega) triples, item {i} is {turn!r}") from None
+            start = check_count(start, f"turns[{i}] start", minimum=0)
+            length = check_count(length, f"turns[{i}] n_steps", minimum=0)
+            if not np.isfinite(rate):
+                raise ValueError(f"turns[{i}] omega: expected a finite turn rate, got {rate!r}")
+            omega[start:start + length] = float(rate)
+    if x0 is None:
+        heading = rng.uniform(0.0, 2.0 * np.pi)
+        x = np.array([0.0, speed * np.cos(heading), 0.0, speed * np.sin(heading)])
+    else:
+        x = as_array(x0, "x0", ndim=1, last_dim=4).copy()
+    G = None
+    if q > 0:
+        G = np.linalg.cholesky(constant_velocity(dt, q, 1.0).Q)
+    out = np.empty((T, 4))
+    out[0] = x
+    for k in range(1, T):
+        x = _ct_step(omega[k - 1], dt) @ x
+        if G is not None:
+            x = x + G @ rng.standard_normal(4)
+        out[k] = x
+    return out
+
+
+# --------------------------------------------------------------------------------------------------
+# Faults
+# --------------------------------------------------------------------------------------------------
+FAULT_KINDS = ("bias", "noise_scale", "dropout")
+
+
+def inject_fault(measurements, kind, start, stop=None, *, bias=None, scale=None, R=None, rate=1.0,
+                 rng=None):
+    """Return a copy of a measurement stream with a fault over steps ``start <= k < stop``.
+
+    The time axis is the second-to-last one, so a single stream ``(T, m)`` and a batch of runs
+    ``(M, T, m)`` both work. The input is never modified.
+
+    kind
+        ``'bias'``: add ``bias`` (scalar or (m,), measurement units) to every affected row, e.g. a
+        lidar mounted 2 cm off. ``'noise_scale'``: the sensor becomes noisier, its noise standard
+        deviation multiplied by ``scale >= 1``; done by adding independent ``N(0, (scale^2 - 1) R)``
+        noise, so it needs the nominal ``R`` and ``rng``. ``'dropout'``: the affected rows become NaN
+        (a filter must skip them: predict only); with ``rate < 1`` each row (each run's row in a batch)
+        drops independently with probability ``rate`` (needs ``rng``).
+
+    Parameters
+    ----------
+    measurements : array_like, shape (..., T, m); may already contain NaN rows.
+    start : int in [0, T];  stop : int in [start, T] or None (= T).
+
+    >>> z = np.zeros((4, 2))
+    >>> inject_fault(z, "bias", 2, bias=[0.5, 0.0]).tolist()
+    [[0.0, 0.0], [0.0, 0.0], [0.5, 0.0], [0.5, 0.0]]
+    >>> np.isnan(inject_fault(z, "dropout", 1, 3)[:, 0]).tolist()
+    [False, True, True, False]
+    """
+    Z = as_array(measurements, "measurements", min_ndim=2, finite=False)
+    if np.any(np.isinf(Z)):
+        raise ValueError("measurements: expected finite values or NaN (missing), found inf")
+    if kind not in FAULT_KINDS:
+        raise ValueError(f"kind: expected one of {FAULT_KINDS}, got {kind!r}")
+    T, m = Z.shape[-2], Z.shape[-1]
+    k0 = check_count(start, "start", minimum=0, maximum=T)
+    k1 = T if stop is None else check_count(stop, "stop", minimum=k0, maximum=T)
+    out = Z.copy()
+    seg = out[..., k0:k1, :]
+    if kind == "bias":
+        if bias is None:
+            raise ValueError("bias: expected a scalar or (m,) offset for kind='bias'")
+        b = as_array(bias, "bias")
+        if b.ndim > 1 or (b.ndim == 1 and b.shape[0] != m):
+            raise ValueError(f"bias: expected a scalar or shape ({m},), got {b.shape}")
+        seg += b
+    elif kind == "noise_scale":
+        if scale is None:
+            raise ValueError("scale: expected a factor >= 1 on the noise standard deviation")
+        s = check_positive(scale, "scale")
+        if s < 1.0:
+            raise ValueError(f"scale: expected a factor >= 1 (noise can only be added), got {s}")
+        if R is None:
+            raise ValueError("R: kind='noise_scale' needs the nominal measurement covariance R")
+        Rm, L = check_covariance(R, "R", n=m)
+        rng = _rng(rng)
+        seg += np.sqrt(s * s - 1.0) * (rng.standard_normal(seg.shape) @ L.T)
+    else:
+        p = check_probability(rate, "rate", open_low=True, open_high=False)
+        if p == 1.0:
+            seg[...] = np.nan
+        else:
+            rng = _rng(rng)
+            drop = rng.random(seg.shape[:-1]) < p
+            seg[drop] = np.nan
+    return out
+
+
+# --------------------------------------------------------------------------------------------------
+# One filter run on filterpy
+# --------------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class FilterRun:
+    """The log of one Kalman filter run (T steps).
+
+    estimates (T, n) posterior means; P (T, n, n) posterior covariances; innovations (T, m)
+    ``y = z - H x_prior`` (NaN where the measurement was missing); S (T, m, m) innovation covariances
+    ``H P_prior H^T + R``; nis (T,) ``y^T S^-1 y`` (NaN where missing); accepted (T,) bool, True when the
+    update was applied (present and, with a gate, inside it).
+    """
+
+    estimates: np.ndarray
+    P: np.ndarray
+    innovations: np.ndarray
+    S: np.ndarray
+    nis: np.ndarray
+    accepted: np.ndarray
+
+    def errors(self, truth):
+        """``truth - estimates``, shape (T, n)."""
+        X = as_array(truth, "truth", ndim=2)
+        if X.shape != self.estimates.shape:
+            raise ValueError(f"truth: expected shape {self.estimates.shape}, got {X.shape}")
+        return X - self.estimates
+
+    def nees(self, truth):
+        """Per-step NEES ``e_k^T P_k^-1 e_k`` (T,), with ``e = truth - estimate``, via filterpy.stats.NEES."""
+        from filterpy.stats import NEES
+        X = as_array(truth, "truth", ndim=2)
+        if X.shape != self.estimates.shape:
+            raise ValueError(f"truth: expected shape {self.estimates.shape}, got {X.shape}")
+        return np.asarray(NEES(X, self.estimates, self.P), dtype=float)
+
+
+def run_filter(model, measurements, x0, P0, Q=None, R=None, gate=None):
+    """Run filterpy's KalmanFilter over one measurement stream, logging what a consistency check needs.
+
+    Each step ``k`` (update-then-predict): if ``z_k`` is present (no NaN), compute the innovation
+    ``y = z_k - H x`` and ``S = H P H^T + R``; with a ``gate`` reject the measurement when
+    ``NIS = y^T S^-1 y > chi2.ppf(gate, m)``; otherwise ``kf.update(z_k)`` (filterpy's Joseph-form
+    update; ``kf.y``/``kf.S`` are logged). A missing or rejected measurement leaves the prior in place
+    (predict only). The posterior is logged, then ``kf.predict()``.
+
+    Parameters
+    ----------
+    model : CVModel (or object with F, H, Q, R): the filter's model.
+    measurements : array_like, shape (T, m); NaN rows are missing.
+    x0 : (n,) prior mean for step 0;  P0 : (n, n) prior covariance, SPD.
+    Q, R : optional overrides of the model's noise (what the filter *assumes*).
+    gate : probability in (0, 1) or None.
+
+    Returns
+    -------
+    FilterRun
+
+    >>> model = constant_velocity()
+    >>> rng = np.random.default_rng(0)
+    >>> truth = simulate_truth(model, 50, rng)
+    >>> z = simulate_measurements(truth, model.H, model.R, rng)
+    >>> run = run_filter(model, z, truth[0], np.eye(4))
+    >>> run.estimates.shape, run.S.shape, bool(np.all(run.accepted))
+    ((50, 4), (50, 2, 2), True)
+    """
+    from filterpy.kalman import KalmanFilter
+
+    F, H, Qm, Rm = _model_matrices(model)
+    n, m = F.shape[0], H.shape[0]
+    if Q is not None:
+        Qm = as_array(Q, "Q", ndim=2)
+    if R is not None:
+        Rm = as_array(R, "R", ndim=2)
+    Qm = check_covariance(Qm, "Q", n=n)[0] if np.any(Qm) else as_array(Qm, "Q", ndim=2)
+    Rm = check_covariance(Rm, "R", n=m)[0]
+    Z = as_array(measurements, "measurements", ndim=2, last_dim=m, finite=False)
+    if np.any(np.isinf(Z)):
+        raise ValueError("measurements: expected finite values or NaN (missing), found inf")
+    x0 = as_array(x0, "x0", ndim=1, last_dim=n)
+    P0 = check_covariance(P0, "P0", n=n)[0]
+    threshold = None
+    if gate is not None:
+        threshold = stats.chi2.ppf(check_probability(gate, "gate"), m)
+
+    kf = KalmanFilter(dim_x=n, dim_z=m)
+    kf.F, kf.H, kf.Q, kf.R = F.copy(), H.copy(), Qm.copy(), Rm.copy()
+    kf.x, kf.P = x0.copy(), P0.copy()
+    T = Z.shape[0]
+    est, P = np.empty((T, n)), np.empty((T, n, n))
+    inn, S = np.full((T, m), np.nan), np.empty((T, m, m))
+    nis, acc = np.full(T, np.nan), np.zeros(T, dtype=bool)
+    for k in range(T):
+        z = Z[k]
+        Sk = H @ kf.P @ H.T + Rm
+        S[k] = Sk
+        if np.all(np.isfinite(z)):
+            y = z - H @ kf.x
+            q = float(y @ np.linalg.solve(Sk, y))
+            inn[k], nis[k] = y, q
+            if threshold is None or q <= threshold:
+                kf.update(z)
+                inn[k], S[k] = kf.y, kf.S
+                acc[k] = True
+        est[k], P[k] = kf.x, kf.P
+        kf.predict()
+    return FilterRun(estimates=est, P=P, innovations=inn, S=S, nis=nis, accepted=acc)
