@@ -49,6 +49,13 @@ __all__ = [
 def _mahalanobis_squared(v, M, vname, mname):
     """``v^T M^-1 v`` over broadcast batch axes via the Cholesky factor of M."""
     x = as_array(v, vname, min_ndim=1)
+    mshape = np.shape(M)
+    if x.ndim >= 2 and x.shape[-1] == 1 and len(mshape) >= 2 and mshape[-1] == x.shape[-2] != 1:
+        # filterpy and textbooks keep column vectors (m, 1); lessonkit uses rows (..., m)
+        raise ValueError(
+            f"{vname}: got shape {x.shape}, which looks like a column vector; lessonkit uses row vectors "
+            f"(..., {mshape[-1]}): pass {vname}.ravel() (or {vname}[..., 0] for a batch)"
+        )
     A, L = check_covariance(M, mname, n=x.shape[-1])
     try:
         batch = np.broadcast_shapes(x.shape[:-1], A.shape[:-2])
