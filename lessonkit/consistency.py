@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import numpy as np
 from scipy import stats
+from scipy.linalg import solve_triangular
 
 from ._validate import as_array, check_count, check_covariance, check_positive, check_probability
 
@@ -64,11 +65,16 @@ def _mahalanobis_squared(v, M, vname, mname):
             f"{mname}: batch shape {A.shape[:-2]} does not broadcast with {vname}'s batch shape {x.shape[:-1]}"
         ) from None
     n = x.shape[-1]
-    Lb = np.broadcast_to(L, batch + (n, n))
-    xb = np.broadcast_to(x, batch + (n,))
-    # L is lower-triangular; a general batched solve on it is exact and keeps every batch axis.
-    u = np.linalg.solve(Lb, xb[..., None])[..., 0]
-    q = np.einsum("...i,...i->...", u, u)
+    if L.ndim == 2:
+        # one covariance for every vector: a single triangular solve with all vectors as columns
+        u = solve_triangular(L, x.reshape(-1, n).T, lower=True, check_finite=False)
+        q = np.einsum("ij,ij->j", u, u).reshape(x.shape[:-1])
+    else:
+        Lb = np.broadcast_to(L, batch + (n, n))
+        xb = np.broadcast_to(x, batch + (n,))
+        # L is lower-triangular; a batched general solve on it is exact and keeps every batch axis
+        u = np.linalg.solve(Lb, xb[..., None])[..., 0]
+        q = np.einsum("...i,...i->...", u, u)
     return float(q) if q.ndim == 0 else q
 
 

@@ -118,13 +118,14 @@ def test_death_spiral_numbers():
 
 
 # ---------------------------------------------------------------- properties
-@pytest.mark.parametrize("n", [2, 3, 4])
-def test_gaussian_errors_nees_is_chi_square(n):
+@pytest.mark.parametrize("statistic", [nees, nis])
+@pytest.mark.parametrize("n", [1, 2, 3, 4])
+def test_gaussian_errors_give_chi_square_statistics(statistic, n):
     rng = np.random.default_rng(100 + n)
     P = random_spd(rng, n)
     N = 4000
     e = rng.normal(size=(N, n)) @ np.linalg.cholesky(P).T  # e ~ N(0, P)
-    q = nees(e, P)
+    q = statistic(e, P)
     assert q.shape == (N,)
     se = np.sqrt(2 * n / N)  # sd of the mean of N chi2(n)
     assert abs(q.mean() - n) < 4 * se
@@ -181,9 +182,11 @@ def test_broadcasting_matches_a_loop():
     # one covariance for many errors, and one error against many covariances
     np.testing.assert_allclose(nees(es, Ps[0]), [nees(x, Ps[0]) for x in es])
     np.testing.assert_allclose(nees(es[0], Ps), [nees(es[0], p) for p in Ps])
-    # (runs, time) leading axes
-    e3 = rng.normal(size=(2, 5, 3))
-    assert nees(e3, Ps[1]).shape == (2, 5)
+    # (runs, time) leading axes, with one P or with one P per step
+    e3 = rng.normal(size=(2, 6, 3))
+    assert nees(e3, Ps[1]).shape == (2, 6)
+    np.testing.assert_allclose(nees(e3, Ps[1])[1], [nees(x, Ps[1]) for x in e3[1]])
+    np.testing.assert_allclose(nees(e3, Ps)[0], [nees(e3[0, t], Ps[t]) for t in range(6)])
 
 
 def test_monitor_ring_buffer_matches_a_deque_reference():
