@@ -7,6 +7,7 @@ error, and NaN/inf never pass.
 """
 from __future__ import annotations
 
+import math
 import numbers
 
 import numpy as np
@@ -73,7 +74,9 @@ def check_count(k, name, *, minimum=0, maximum=None):
     """Check an integer count (Python/numpy int, or an integer-valued float) in [minimum, maximum]."""
     if isinstance(k, bool) or not isinstance(k, numbers.Real):
         raise ValueError(f"{name}: expected an integer, got {type(k).__name__}")
-    if not np.isfinite(k) or float(k) != int(k):
+    if isinstance(k, numbers.Integral):
+        pass
+    elif not math.isfinite(k) or float(k) != int(k):
         raise ValueError(f"{name}: expected an integer, got {k!r}")
     k = int(k)
     if k < minimum:
