@@ -13,10 +13,11 @@ has to be related to the ground truth's; after that, two numbers answer two diff
 * **Drift rate**: terminal position error as a percentage of the distance travelled.
 
 Conventions: points are rows, ``(N, d)`` with ``d`` in {2, 3}, in metres. Inputs are never modified.
-Only positions are used: the RPE here is the translation-only RPE on position increments, expressed in
-the world frame. (For full SE(3) poses the increments would be taken in the local frame of the earlier
-pose, ``inv(P_i) P_j``; with identity orientations both agree, which is how the tests compare this module
-with evo's ``RPE(PoseRelation.translation_part)``.)
+Everything here is translation-only. Given points, RPE compares position increments in the world frame.
+:func:`ate`, :func:`rpe` and :func:`drift_rate` also accept full SE(3) poses ``(N, 4, 4)`` (see
+:func:`poses_from_tum`); then RPE takes each increment in the local frame of its earlier pose,
+``inv(P_i) P_j``, exactly like evo's ``RPE(PoseRelation.translation_part)``, and ATE / drift use the
+poses' positions. Rotational errors (evo's ``rotation_part``/``angle_deg``) are not implemented.
 
 TUM trajectory files (``timestamp tx ty tz qx qy qz qw`` per line, ``#`` comments) are read and written
 by :func:`read_tum` and :func:`write_tum`.
@@ -44,6 +45,7 @@ __all__ = [
     "path_length",
     "read_tum",
     "write_tum",
+    "poses_from_tum",
 ]
 
 _ALIGNMENTS = (None, "se", "sim")
@@ -63,11 +65,33 @@ def _points(x, name, *, min_points=1):
     return a
 
 
-def _pair(gt, est, *, min_points=1):
-    g = _points(gt, "gt", min_points=min_points)
-    e = _points(est, "est")
+def _track(x, name, *, min_points=1):
+    """Positions (N, d) and rotations ((N, 3, 3) or None) from points (N, d) or SE(3) poses (N, 4, 4)."""
+    a = as_array(x, name, min_ndim=2)
+    if a.ndim == 2:
+        return _points(a, name, min_points=min_points), None
+    if a.ndim != 3 or a.shape[1:] != (4, 4):
+        raise ValueError(f"{name}: expected points (N, 2) or (N, 3), or SE(3) poses (N, 4, 4), got shape {a.shape}")
+    if a.shape[0] < min_points:
+        raise ValueError(f"{name}: expected at least {min_points} poses, got {a.shape[0]}")
+    if np.max(np.abs(a[:, 3, :] - [0.0, 0.0, 0.0, 1.0])) > 1e-9:
+        raise ValueError(f"{name}: expected homogeneous poses whose last row is [0, 0, 0, 1]")
+    R = a[:, :3, :3]
+    ortho = np.max(np.abs(np.swapaxes(R, 1, 2) @ R - np.eye(3)))
+    if ortho > 1e-6 or np.any(np.linalg.det(R) <= 0):
+        raise ValueError(f"{name}: expected rotation blocks (R^T R = I, det R = +1), got max |R^T R - I| = {ortho:.3g}")
+    return a[:, :3, 3].copy(), R.copy()
+
+
+def _pair_tracks(gt, est, *, min_points=1):
+    g, Rg = _track(gt, "gt", min_points=min_points)
+    e, Re = _track(est, "est")
+    if (Rg is None) != (Re is None):
+        raise ValueError(f"est: expected the same kind of input as gt (both points or both (N, 4, 4) poses), "
+                         f"got {'poses' if Re is not None else 'points'} for est and "
+                         f"{'poses' if Rg is not None else 'points'} for gt")
     check_same_shape(g, e, "gt", "est")
-    return g, e
+    return g, e, Rg, Re
 
 
 def _check_align(align):
@@ -185,7 +209,7 @@ def ate_details(gt, est, align="se"):
     (0.3, [0.3, 0.3, 0.3])
     """
     align = _check_align(align)
-    g, e = _pair(gt, est)
+    g, e, _, _ = _pair_tracks(gt, est)
     d = g.shape[1]
     if align is None:
         R, t, s = np.eye(d), np.zeros(d), 1.0
@@ -210,7 +234,8 @@ def ate(gt, est, align="se"):
     Alignment forgives any error that a single global transform explains, so
     ``ATE(sim) <= ATE(se) <= ATE(None)`` always.
 
-    Parameters: gt, est (N, d) with d in {2, 3}, metres; with alignment N >= d. Returns a float.
+    Parameters: gt, est (N, d) with d in {2, 3}, metres; with alignment N >= d. SE(3) poses (N, 4, 4)
+    are accepted too (only their positions enter, as evo's ``APE(translation_part)``). Returns a float.
     Use :func:`ate_details` for the per-pose errors, the aligned estimate and the transform.
 
     Example (the lesson's zigzag, whose optimal alignment is the identity)
@@ -303,7 +328,7 @@ def rpe_details(gt, est, delta=1, unit="frames", *, all_pairs=True):
         raise ValueError(f"unit: expected 'frames' or 'm', got {unit!r}")
     if not isinstance(all_pairs, (bool, np.bool_)):
         raise ValueError(f"all_pairs: expected True or False, got {all_pairs!r}")
-    g, e = _pair(gt, est, min_points=2)
+    g, e, Rg, Re = _pair_tracks(gt, est, min_points=2)
     n = g.shape[0]
     if unit == "frames":
         delta = check_count(delta, "delta", minimum=1, maximum=n - 1)
@@ -319,7 +344,12 @@ def rpe_details(gt, est, delta=1, unit="frames", *, all_pairs=True):
         if len(pairs) == 0:  # pragma: no cover - delta <= length guarantees the pair (0, last)
             raise ValueError(f"delta: no pair of poses is {delta:.6g} m apart along the ground truth")
     i, j = pairs[:, 0], pairs[:, 1]
-    diff = (e[j] - e[i]) - (g[j] - g[i])
+    if Rg is None:
+        diff = (e[j] - e[i]) - (g[j] - g[i])
+    else:  # increments in the local frame of pose i: R_i^T (t_j - t_i)
+        local_e = np.einsum("mba,mb->ma", Re[i], e[j] - e[i])
+        local_g = np.einsum("mba,mb->ma", Rg[i], g[j] - g[i])
+        diff = local_e - local_g
     errors = np.linalg.norm(diff, axis=1)
     rmse = float(np.sqrt(np.mean(errors**2)))
     return RPEDetails(rmse=rmse, pairs=pairs, errors=errors, delta=delta, unit=unit)
@@ -339,12 +369,14 @@ def rpe(gt, est, delta=1, unit="frames", *, all_pairs=True):
     non-overlapping segments (0, delta), (delta, 2 delta), ... (for metres: restart the odometer at each
     accepted pose), which is evo's default; both agree for ``delta=1`` frames.
 
-    No alignment is applied: a global translation cancels in the differences. This is the
-    translation-only RPE on position increments in the world frame (it also cancels a global rotation
-    only when there is none, so compare estimates expressed in the ground truth's orientation); with
-    full SE(3) poses the increments would be taken in the local frame, ``inv(P_i) P_j``.
+    No alignment is applied: a global translation cancels in the differences. With points this is the
+    translation-only RPE on world-frame position increments, which a global *rotation* of the estimate
+    does change (express the estimate in the ground truth's orientation first). With SE(3) poses
+    (N, 4, 4) each increment is taken in the local frame of its earlier pose, ``R_i^T (t_j - t_i)``, the
+    translation part of ``inv(P_i) P_j``, so any global rigid transform cancels (evo's
+    ``RPE(PoseRelation.translation_part)``).
 
-    Parameters: gt, est (N, d) with d in {2, 3}, metres, N >= 2. Returns a float.
+    Parameters: gt, est (N, d) with d in {2, 3} or (N, 4, 4), metres, N >= 2. Returns a float.
 
     Example (the lesson's drift: a constant 0.1 m per-step bias)
     -------
@@ -364,7 +396,8 @@ def drift_rate(gt, est):
 
     ``drift = || est_N - gt_N || / L * 100`` with ``L = sum_i || gt_{i+1} - gt_i ||`` the ground
     truth's path length. No alignment is applied (the estimate is assumed to start in the ground
-    truth's frame, as odometry does). gt, est: (N, d) with d in {2, 3}, metres, N >= 2. Returns percent.
+    truth's frame, as odometry does). gt, est: (N, d) with d in {2, 3} or SE(3) poses (N, 4, 4), metres,
+    N >= 2. Returns percent.
 
     Example: 0.4 m of terminal error after a 40 m run is 1 %.
 
@@ -373,7 +406,7 @@ def drift_rate(gt, est):
     >>> round(drift_rate(gt, est), 6)
     1.0
     """
-    g, e = _pair(gt, est, min_points=2)
+    g, e, _, _ = _pair_tracks(gt, est, min_points=2)
     length = path_length(g)
     if length <= 0.0:
         raise ValueError("gt: expected a trajectory that moves (path length 0 m)")
@@ -465,3 +498,28 @@ def write_tum(path, timestamps, positions, quaternions=None):
         fh.write("# timestamp tx ty tz qx qy qz qw\n")
         for row in mat:
             fh.write(" ".join(repr(float(v)) for v in row) + "\n")
+
+
+def poses_from_tum(positions, quaternions):
+    """SE(3) poses (N, 4, 4) from TUM positions (N, 3) and unit quaternions (N, 4) in ``qx qy qz qw`` order.
+
+    ``P_i = [[R(q_i), t_i], [0, 0, 0, 1]]`` with ``R(q)`` from :class:`scipy.spatial.transform.Rotation`
+    (whose default quaternion order is TUM's). Use it to feed :func:`read_tum` output to :func:`rpe`.
+
+    >>> P = poses_from_tum([[1., 2., 3.]], [[0., 0., 0., 1.]])
+    >>> P.shape, P[0, :3, 3].tolist(), bool(np.allclose(P[0, :3, :3], np.eye(3)))
+    ((1, 4, 4), [1.0, 2.0, 3.0], True)
+    """
+    from scipy.spatial.transform import Rotation
+
+    p = as_array(positions, "positions", ndim=2, last_dim=3)
+    q = as_array(quaternions, "quaternions", ndim=2, last_dim=4)
+    if q.shape[0] != p.shape[0]:
+        raise ValueError(f"quaternions: expected {p.shape[0]} rows to match positions, got {q.shape[0]}")
+    norms = np.linalg.norm(q, axis=1)
+    if np.any(np.abs(norms - 1.0) > 1e-6):
+        raise ValueError(f"quaternions: expected unit quaternions, got norms from {norms.min():.6g} to {norms.max():.6g}")
+    poses = np.tile(np.eye(4), (p.shape[0], 1, 1))
+    poses[:, :3, :3] = Rotation.from_quat(q).as_matrix()
+    poses[:, :3, 3] = p
+    return poses

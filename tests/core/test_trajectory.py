@@ -307,6 +307,82 @@ def test_umeyama_rotation_matches_scipy_align_vectors():
     np.testing.assert_allclose(R, rot.as_matrix(), atol=1e-9)
 
 
+def _random_poses(seed, n=40):
+    """A random smooth-ish SE(3) trajectory and a noisy estimate of it, as (N, 4, 4) arrays."""
+    rng = np.random.default_rng(seed)
+    rot = Rotation.from_rotvec(np.cumsum(rng.normal(scale=0.2, size=(n, 3)), axis=0))
+    gt = np.tile(np.eye(4), (n, 1, 1))
+    gt[:, :3, :3] = rot.as_matrix()
+    gt[:, :3, 3] = _random_walk(rng, n, 3)
+    est = gt.copy()
+    est[:, :3, :3] = (rot * Rotation.from_rotvec(rng.normal(scale=0.02, size=(n, 3)))).as_matrix()
+    est[:, :3, 3] += np.cumsum(rng.normal(scale=0.05, size=(n, 3)), axis=0)
+    return gt, est
+
+
+@pytest.mark.parametrize("seed", range(3))
+@pytest.mark.parametrize("delta", [1, 4])
+def test_rpe_on_se3_poses_matches_evo_local_frame_increments(seed, delta):
+    gt, est = _random_poses(50 + seed)
+    metric = evo_metrics.RPE(evo_metrics.PoseRelation.translation_part, delta=delta,
+                             delta_unit=evo_metrics.Unit.frames, all_pairs=True)
+    metric.process_data((PosePath3D(poses_se3=list(gt)), PosePath3D(poses_se3=list(est))))
+    expected = metric.get_statistic(evo_metrics.StatisticsType.rmse)
+    assert rpe(gt, est, delta) == pytest.approx(expected, rel=1e-9)
+    # the world-frame position-increment RPE is a different number once orientations vary
+    assert rpe(gt[:, :3, 3], est[:, :3, 3], delta) != pytest.approx(expected, rel=1e-3)
+
+
+def test_se3_poses_rpe_blind_to_any_global_rigid_transform_and_ate_uses_positions():
+    gt, est = _random_poses(60)
+    G = np.eye(4)
+    G[:3, :3] = Rotation.from_rotvec([0.3, -1.0, 2.0]).as_matrix()
+    G[:3, 3] = [10.0, -4.0, 2.5]
+    moved = G @ est  # the estimate expressed in another world frame
+    assert rpe(gt, moved, 2) == pytest.approx(rpe(gt, est, 2), rel=1e-9)
+    assert ate(gt, moved, "se") == pytest.approx(ate(gt[:, :3, 3], est[:, :3, 3], "se"), rel=1e-9)
+    assert drift_rate(gt, est) == pytest.approx(drift_rate(gt[:, :3, 3], est[:, :3, 3]), rel=1e-12)
+    # with identity orientations, poses and points agree
+    flat = np.tile(np.eye(4), (len(gt), 1, 1))
+    flat_est = flat.copy()
+    flat[:, :3, 3], flat_est[:, :3, 3] = gt[:, :3, 3], est[:, :3, 3]
+    assert rpe(flat, flat_est, 3) == pytest.approx(rpe(gt[:, :3, 3], est[:, :3, 3], 3), rel=1e-12)
+
+
+def test_tum_poses_pipeline_matches_evo(tmp_path):
+    gt, est = _random_poses(70)
+    files = []
+    for name, P in (("gt", gt), ("est", est)):
+        f = tmp_path / f"{name}.txt"
+        write_tum(f, np.arange(len(P)) * 0.1, P[:, :3, 3], Rotation.from_matrix(P[:, :3, :3]).as_quat())
+        files.append(f)
+    ours = [tr.poses_from_tum(*read_tum(f)[1:]) for f in files]
+    theirs = [file_interface.read_tum_trajectory_file(str(f)) for f in files]
+    metric = evo_metrics.RPE(evo_metrics.PoseRelation.translation_part, delta=1,
+                             delta_unit=evo_metrics.Unit.frames)
+    metric.process_data(tuple(theirs))
+    assert rpe(*ours) == pytest.approx(metric.get_statistic(evo_metrics.StatisticsType.rmse), rel=1e-9)
+    np.testing.assert_allclose(ours[0], np.array(theirs[0].poses_se3), atol=1e-12)
+
+
+@pytest.mark.parametrize(
+    "call, name",
+    [
+        (lambda P: rpe(P, P[:, :3, 3]), "est"),
+        (lambda P: rpe(P[:, :3, 3], P), "est"),
+        (lambda P: rpe(P[:, :3, :], P[:, :3, :]), "gt"),
+        (lambda P: rpe(P * np.array([1, 1, 1, 1.0]).reshape(1, 4, 1) * 2, P), "gt"),
+        (lambda P: rpe(P, np.where(np.eye(4, dtype=bool), -P, P)), "est"),
+        (lambda P: tr.poses_from_tum(P[:, :3, 3], np.ones((len(P), 4))), "quaternions"),
+        (lambda P: tr.poses_from_tum(P[:, :3, 3], np.tile([0, 0, 0, 1.0], (3, 1))), "quaternions"),
+    ],
+)
+def test_bad_pose_input_names_the_argument(call, name):
+    gt, _ = _random_poses(80, n=6)
+    with pytest.raises(ValueError, match=rf"^{name}:"):
+        call(gt)
+
+
 # --------------------------------------------------------------------------------------------------
 # TUM files
 # --------------------------------------------------------------------------------------------------
