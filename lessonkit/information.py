@@ -306,6 +306,37 @@ def _wrap(a):
     return (a + np.pi) % (2 * np.pi) - np.pi
 
 
+def _range_bearing_ekf(z, x0, P0, F, Q, R, sensor):
+    """EKF over many runs at once. z (steps, runs, 2) range/bearing; returns estimates (steps+1, runs, 4)
+    and covariances (steps+1, runs, 4, 4), index 0 being the initial (x0, P0)."""
+    steps, runs = z.shape[:2]
+    xh = np.broadcast_to(x0, (runs, 4)).copy()
+    P = np.broadcast_to(P0, (runs, 4, 4)).copy()
+    est = np.empty((steps + 1, runs, 4))
+    covs = np.empty((steps + 1, runs, 4, 4))
+    est[0], covs[0] = xh, P
+    eye = np.eye(4)
+    for k in range(1, steps + 1):
+        xh = xh @ F.T
+        P = F @ P @ F.T + Q
+        dd = xh[:, :2] - sensor
+        r = np.hypot(dd[:, 0], dd[:, 1])
+        H = np.zeros((runs, 2, 4))
+        H[:, 0, 0], H[:, 0, 1] = dd[:, 0] / r, dd[:, 1] / r
+        H[:, 1, 0], H[:, 1, 1] = -dd[:, 1] / r**2, dd[:, 0] / r**2
+        innov = z[k - 1] - np.stack([r, np.arctan2(dd[:, 1], dd[:, 0])], axis=-1)
+        innov[:, 1] = _wrap(innov[:, 1])
+        HP = H @ P
+        S = HP @ np.swapaxes(H, 1, 2) + R
+        K = np.swapaxes(np.linalg.solve(S, HP), 1, 2)          # P H^T S^-1 (S symmetric)
+        xh = xh + (K @ innov[..., None])[..., 0]
+        A = eye - K @ H
+        P = A @ P @ np.swapaxes(A, 1, 2) + K @ R @ np.swapaxes(K, 1, 2)   # Joseph form
+        P = 0.5 * (P + np.swapaxes(P, 1, 2))
+        est[k], covs[k] = xh, P
+    return est, covs
+
+
 def ekf_vs_pcrlb(runs=500, steps=60, seed=0, *, dt=1.0, q=0.01, sigma_range=2.0, sigma_bearing=0.05,
                  sensor=(0.0, 0.0), x0=(-150.0, 100.0, 5.0, 0.0), P0=None):
     """Monte Carlo campaign: an EKF tracking a constant-velocity target by range + bearing, vs the PCRLB.
@@ -370,31 +401,7 @@ def ekf_vs_pcrlb(runs=500, steps=60, seed=0, *, dt=1.0, q=0.01, sigma_range=2.0,
     z = np.stack([np.hypot(d[..., 0], d[..., 1]), np.arctan2(d[..., 1], d[..., 0])], axis=-1)
     z = z + rng.standard_normal(z.shape) @ LR.T
 
-    # batched EKF
-    xh = np.broadcast_to(m0, (runs, 4)).copy()
-    P = np.broadcast_to(P0, (runs, 4, 4)).copy()
-    est = np.empty_like(truth)
-    covs = np.empty((steps + 1, runs, 4, 4))
-    est[0], covs[0] = xh, P
-    eye = np.eye(4)
-    for k in range(1, steps + 1):
-        xh = xh @ F.T
-        P = F @ P @ F.T + Q
-        dd = xh[:, :2] - s
-        r = np.hypot(dd[:, 0], dd[:, 1])
-        H = np.zeros((runs, 2, 4))
-        H[:, 0, 0], H[:, 0, 1] = dd[:, 0] / r, dd[:, 1] / r
-        H[:, 1, 0], H[:, 1, 1] = -dd[:, 1] / r**2, dd[:, 0] / r**2
-        innov = z[k - 1] - np.stack([r, np.arctan2(dd[:, 1], dd[:, 0])], axis=-1)
-        innov[:, 1] = _wrap(innov[:, 1])
-        HP = H @ P
-        S = HP @ np.swapaxes(H, 1, 2) + R
-        K = np.swapaxes(np.linalg.solve(S, HP), 1, 2)          # P H^T S^-1 (S symmetric)
-        xh = xh + (K @ innov[..., None])[..., 0]
-        A = eye - K @ H
-        P = A @ P @ np.swapaxes(A, 1, 2) + K @ R @ np.swapaxes(K, 1, 2)   # Joseph form
-        P = 0.5 * (P + np.swapaxes(P, 1, 2))
-        est[k], covs[k] = xh, P
+    est, covs = _range_bearing_ekf(z, m0, P0, F, Q, R, s)
 
     err = est - truth
     rmse = np.sqrt(np.mean(np.sum(err[..., :2] ** 2, axis=-1), axis=1))

@@ -9,11 +9,12 @@ import math
 import numpy as np
 import pytest
 import statsmodels.api as sm
-from filterpy.kalman import KalmanFilter
+from filterpy.kalman import ExtendedKalmanFilter, KalmanFilter
 from hypothesis import given, settings, strategies as st
 
 from lessonkit.information import (
     _cv_model,
+    _range_bearing_ekf,
     crlb_gaussian_mean,
     efficiency,
     ekf_vs_pcrlb,
@@ -194,6 +195,43 @@ def test_range_bearing_information_matches_numerical_jacobian():
         np.testing.assert_allclose(range_bearing_information(p, sr, sb, sensor), expected, rtol=1e-6)
     batch = rng.uniform(10, 50, (3, 7, 2))
     assert range_bearing_information(batch, sr, sb, sensor).shape == (3, 7, 2, 2)
+
+
+def test_batched_ekf_agrees_with_filterpy_extended_kalman_filter():
+    rng = np.random.default_rng(8)
+    F, Q = _cv_model(1.0, 0.01)
+    R = np.diag([4.0, 0.05**2])
+    sensor = np.array([10.0, -5.0])
+    x0 = np.array([-150.0, 100.0, 5.0, 0.0])
+    P0 = np.diag([900.0, 900.0, 0.09, 0.09])
+    runs, steps = 3, 25
+    z = np.stack([np.hypot(*(rng.uniform(50, 200, (2, runs)))), rng.uniform(-np.pi, np.pi, runs)], axis=-1)
+    z = np.broadcast_to(z, (steps, runs, 2)) + rng.normal(0, [2.0, 0.05], (steps, runs, 2))
+    est, covs = _range_bearing_ekf(z, x0, P0, F, Q, R, sensor)
+
+    def hx(x):
+        d = x[:2, 0] - sensor
+        return np.array([[np.hypot(*d)], [np.arctan2(d[1], d[0])]])
+
+    def jac(x):
+        d = x[:2, 0] - sensor
+        r2 = d @ d
+        r = math.sqrt(r2)
+        return np.array([[d[0] / r, d[1] / r, 0, 0], [-d[1] / r2, d[0] / r2, 0, 0]])
+
+    def residual(a, b):
+        y = a - b
+        y[1] = (y[1] + np.pi) % (2 * np.pi) - np.pi
+        return y
+
+    for i in range(runs):
+        ekf = ExtendedKalmanFilter(dim_x=4, dim_z=2)
+        ekf.F, ekf.Q, ekf.R, ekf.P, ekf.x = F, Q, R, P0.copy(), x0.reshape(4, 1).copy()
+        for k in range(1, steps + 1):
+            ekf.predict()
+            ekf.update(z[k - 1, i].reshape(2, 1), jac, hx, residual=residual)
+            np.testing.assert_allclose(est[k, i], ekf.x[:, 0], rtol=1e-8, atol=1e-8)
+            np.testing.assert_allclose(covs[k, i], ekf.P, rtol=1e-8, atol=1e-10)
 
 
 # --- the EKF campaign ---------------------------------------------------------------------------------
