@@ -426,9 +426,9 @@ def read_tum(path):
     Raises ValueError naming the file and line when a line does not hold 8 finite numbers, or when
     the file holds no poses.
 
-    >>> import tempfile, os
-    >>> f = os.path.join(tempfile.mkdtemp(), "t.txt")
-    >>> _ = open(f, "w").write("# t x y z qx qy qz qw\\n0.0 1 2 3 0 0 0 1\\n")
+    >>> import tempfile, pathlib
+    >>> f = pathlib.Path(tempfile.mkdtemp()) / "t.txt"
+    >>> _ = f.write_text("# t x y z qx qy qz qw\\n0.0 1 2 3 0 0 0 1\\n")
     >>> t, p, q = read_tum(f)
     >>> t.tolist(), p.tolist(), q.tolist()
     ([0.0], [[1.0, 2.0, 3.0]], [[0.0, 0.0, 0.0, 1.0]])

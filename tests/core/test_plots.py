@@ -271,3 +271,10 @@ def test_trajectory_figure_3d_single_estimate_and_bad_input():
         plots.trajectory_figure(GT, [Z, D], ["only one"])
     with pytest.raises(ValueError, match="^align:"):
         plots.trajectory_figure(GT, [Z], align="rigid")
+
+
+def test_docstring_examples_run():
+    import doctest
+
+    result = doctest.testmod(plots, optionflags=doctest.NORMALIZE_WHITESPACE)
+    assert result.attempted > 5 and result.failed == 0

@@ -499,3 +499,10 @@ def test_write_tum_rejects_bad_input(tmp_path):
 def test_bad_input_raises_value_error_naming_the_argument(call, name):
     with pytest.raises(ValueError, match=rf"^{name}:"):
         call()
+
+
+def test_docstring_examples_run():
+    import doctest
+
+    result = doctest.testmod(tr, optionflags=doctest.NORMALIZE_WHITESPACE)
+    assert result.attempted > 10 and result.failed == 0
