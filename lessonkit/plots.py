@@ -219,6 +219,7 @@ def box_and_ecdf(values, fail_threshold, *, unit="m", quantity="per-run RMSE", t
                medianprops={"color": palette.INK, "linewidth": 2},
                whiskerprops={"color": palette.HONEST}, capprops={"color": palette.HONEST})
     span = max(summ["whisker_high"], thr) - min(summ["whisker_low"], 0.0)
+    span = span if span > 0 else 1.0  # every value and the threshold at zero: still draw a readable axis
     top = max(summ["whisker_high"], thr) + 0.15 * span
     ok = ~failed
     jitter = 1.0 + np.linspace(-0.12, 0.12, v.size)

@@ -183,6 +183,9 @@ def test_box_and_ecdf_without_outliers_and_bad_input():
     fig = plots.box_and_ecdf(TEN_RUNS[:9], fail_threshold=1.0)
     assert "failures 0/9" in fig.get_suptitle()
     assert not fig.axes[0].texts  # nothing off scale, nothing pinned
+    # degenerate data (every run and the threshold at zero) still gives a non-empty value axis
+    lo, hi = plots.box_and_ecdf([0.0, 0.0, 0.0], 0.0).axes[0].get_ylim()
+    assert hi > lo
     with pytest.raises(ValueError, match="^values:"):
         plots.box_and_ecdf([0.3, np.nan], 1.0)
     with pytest.raises(ValueError, match="^fail_threshold:"):
