@@ -338,7 +338,7 @@ def _range_bearing_ekf(z, x0, P0, F, Q, R, sensor):
 
 
 def ekf_vs_pcrlb(runs=500, steps=60, seed=0, *, dt=1.0, q=0.01, sigma_range=2.0, sigma_bearing=0.05,
-                 sensor=(0.0, 0.0), x0=(-150.0, 100.0, 5.0, 0.0), P0=None):
+                 sensor=(0.0, 0.0), x0=(-150.0, 150.0, 5.0, 0.0), P0=None):
     """Monte Carlo campaign: an EKF tracking a constant-velocity target by range + bearing, vs the PCRLB.
 
     Every run draws its own truth ``x_0 ~ N(x0, P0)``, ``x_{k+1} = F x_k + w``, ``w ~ N(0, Q)``
@@ -358,13 +358,15 @@ def ekf_vs_pcrlb(runs=500, steps=60, seed=0, *, dt=1.0, q=0.01, sigma_range=2.0,
         ``nees`` (steps + 1,): average NEES over runs (4 DOF when consistent);
         ``bound`` (steps + 1, 4, 4): the full PCRLB; ``runs``, ``seed``.
 
-    Defaults: a target 180 m from the sensor passing at about 100 m, 2 m range and 0.05 rad (2.9 deg)
-    bearing noise, a 30 m (1-sigma per axis) initial position error, ``P0 = diag(30^2, 30^2, 0.3^2,
-    0.3^2)``. The large initial error makes the first linearisations poor: the EKF sits well above the
-    bound (and is overconfident, NEES > 4) for the first ten or so steps, then settles closer to it.
-    The remaining gap is partly the EKF and partly the bound: averaging information over truths
-    whose distance to the sensor varies makes the unconditional PCRLB optimistic (Jensen). In a
-    near-linear setting (small initial error, far target) the EKF meets the bound.
+    Defaults: a target starting 212 m from the sensor at 5 m/s and passing it at about 150 m, 2 m
+    range and 0.05 rad (2.9 deg) bearing noise, a 30 m (1-sigma per axis) initial position error,
+    ``P0 = diag(30^2, 30^2, 0.3^2, 0.3^2)``. The large initial error makes the first linearisations
+    poor: the EKF sits 40-60 % above the bound and is overconfident (NEES about 6-7 instead of 4) for
+    the first few steps, then settles about 25 % above it; the early velocity errors it locked in
+    with too much confidence persist, because a nearly-constant-velocity filter has a long memory. In a
+    near-linear setting (small initial error, far target) the EKF meets the bound. Keep the truths
+    well away from the sensor: the bearing information grows like 1/r^2, so a few Monte Carlo truths
+    passing close to it dominate the average information and make the (unconditional) bound dip.
 
     The RMSE can never be below the bound except by Monte Carlo noise (relative standard error of
     the RMSE ~ 1 / (2 sqrt(runs)) per step for two roughly equal position axes).
