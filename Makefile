@@ -29,9 +29,10 @@ test-js:
 	@if ls tests/js/*.test.mjs >/dev/null 2>&1; then node --test tests/js/; else echo "no JS tests yet"; fi
 
 book: setup
-	$(PYTHON) -m lessonkit.build_book
+	$(PYTHON) book/build.py
 
 serve: book
+	@echo "serving book/_build/html on http://$(HOST):$(PORT)/ (Ctrl-C stops it)"
 	$(PYTHON) -m http.server --bind $(HOST) $(PORT) --directory book/_build/html
 
 lab: setup

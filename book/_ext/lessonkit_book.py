@@ -1,0 +1,91 @@
+"""A small local Sphinx extension for the course book.
+
+``{exercise-link} ch02`` renders a box pointing the reader at the chapter's nbgrader exercise,
+``exercises/ch02-*/ch02-*.ipynb`` in the repository. When the notebook exists at build time it is also
+offered as a download from the page (Sphinx copies it into ``_downloads/``); when it does not exist yet
+the box says so plainly instead of linking to nothing. The page depends on the ``exercises/`` folder,
+so adding an exercise makes Sphinx re-read the chapter on the next build.
+
+In MyST markdown::
+
+    ```{exercise-link} ch02
+    ```
+"""
+from __future__ import annotations
+
+import re
+import shutil
+from pathlib import Path
+
+from docutils import nodes
+from sphinx import addnodes
+from sphinx.util.docutils import SphinxDirective
+
+_CHAPTER = re.compile(r"^ch\d\d$")
+
+
+class ExerciseLink(SphinxDirective):
+    required_arguments = 1
+    has_content = False
+
+    def run(self):
+        chapter = self.arguments[0].strip()
+        if not _CHAPTER.match(chapter):
+            raise self.error(f"exercise-link: expected a chapter id like 'ch02', got {chapter!r}")
+        srcdir = Path(self.env.srcdir)
+        exercises = srcdir.parent / "exercises"
+        # Re-read this page when the exercises folder changes (a new assignment appears).
+        self.env.note_dependency(str(exercises))
+        found = sorted(exercises.glob(f"{chapter}-*/{chapter}-*.ipynb")) if exercises.is_dir() else []
+        found = [p for p in found if p.stem == p.parent.name]
+
+        box = nodes.admonition(classes=["tip", "exercise-link"])
+        box += nodes.title(text="Exercise")
+        para = nodes.paragraph()
+        if found:
+            nb = found[0]
+            rel_repo = nb.relative_to(srcdir.parent).as_posix()
+            self.env.note_dependency(str(nb))
+            para += nodes.Text("Practise this chapter in the autograded notebook ")
+            para += nodes.literal(text=rel_repo)
+            para += nodes.Text(" (open it in JupyterLab with ")
+            para += nodes.literal(text="make lab")
+            para += nodes.Text(", or ")
+            ref = addnodes.download_reference(
+                "", "", refdoc=self.env.docname, reftarget="/" + Path("..", rel_repo).as_posix(),
+                refexplicit=True, refwarn=True,
+            )
+            ref += nodes.literal(text="download it", classes=["xref", "download"])
+            para += ref
+            para += nodes.Text("). Its visible tests use this chapter's worked example; the hidden "
+                               "ones use other inputs.")
+        else:
+            para += nodes.Text("The autograded exercise for this chapter will live in ")
+            para += nodes.literal(text=f"exercises/{chapter}-*/{chapter}-*.ipynb")
+            para += nodes.Text("; it is not part of this build yet.")
+        box += para
+        return [box]
+
+
+def offer_notebook_download(app, pagename, templatename, context, doctree):
+    """Offer the executed notebook of a MyST-notebook page in the theme's download menu.
+
+    myst-nb writes each executed page to ``<builddir>/jupyter_execute/<page>.ipynb``; we copy it
+    next to the page's source in ``_sources/`` and set ``ipynb_source``, which sphinx-book-theme turns
+    into a ".ipynb" download button. Runs before the theme's own handler (priority 501).
+    """
+    if doctree is None:
+        return
+    executed = Path(app.outdir).parent / "jupyter_execute" / f"{pagename}.ipynb"
+    if not executed.is_file():
+        return
+    dest = Path(app.outdir) / "_sources" / f"{pagename}.ipynb"
+    dest.parent.mkdir(parents=True, exist_ok=True)
+    shutil.copyfile(executed, dest)
+    context["ipynb_source"] = f"{pagename}.ipynb"
+
+
+def setup(app):
+    app.add_directive("exercise-link", ExerciseLink)
+    app.connect("html-page-context", offer_notebook_download, priority=400)
+    return {"version": "0.1", "parallel_read_safe": True, "parallel_write_safe": True}
