@@ -264,8 +264,9 @@ def test_ekf_never_beats_the_bound_and_pays_for_linearisation_early():
     # then it settles about a quarter above the floor (documented; a 600-run mean over 40 steps)
     assert 1.1 < ratio[20:].mean() < 1.45
     # the default geometry keeps truths away from the sensor, so the bound is smooth (no 1/r^2 dips)
-    b = out["pcrlb_position"][5:]
-    assert np.all(np.abs(np.diff(b)) / b[:-1] < 0.05)
+    # once past the initial transient: step-to-step changes stay below 3 % (a close pass dips ~10 %)
+    b = out["pcrlb_position"][10:]
+    assert np.all(np.abs(np.diff(b)) / b[:-1] < 0.03)
     # the bound starts at the prior: sqrt(30^2 + 30^2)
     assert out["pcrlb_position"][0] == pytest.approx(math.sqrt(1800))
 
