@@ -45,6 +45,20 @@ def test_wilson_14_of_20_overlaps_17_of_20():
     assert lo < wilson_interval(17, 20)[0] < hi  # the two robots cannot be told apart
 
 
+def test_17_vs_14_of_20_is_not_a_significant_difference():
+    from statsmodels.stats.proportion import proportions_ztest
+    _, pvalue = proportions_ztest([17, 14], [20, 20])
+    assert pvalue > 0.2  # the 15-point headline gap is well inside joint sampling noise
+
+
+def test_claiming_above_80_percent_takes_hundreds_of_trials():
+    # the lesson says "roughly 100+"; at an observed 85 % the Wilson lower end clears 80 % only
+    # at n = 260 (100 trials give a lower end of 0.767)
+    assert wilson_interval(85, 100)[0] < 0.8
+    assert wilson_interval(221, 260)[0] > 0.8
+    assert all(wilson_interval(round(0.85 * n), n)[0] <= 0.8 for n in range(20, 260, 20))
+
+
 def test_wald_claims_certainty_at_20_of_20_and_spills_below_zero():
     assert wald_interval(20, 20) == (1.0, 1.0)
     lo, _ = wald_interval(1, 10)
