@@ -13,8 +13,8 @@ Dynamic problems
     :func:`ekf_vs_pcrlb` - a batched EKF campaign on a constant-velocity target against the bound.
 
 Conventions: information matrices are inverse covariances (units^-2); bounds are covariances
-(units^2). The constant-velocity state is ``[x, y, vx, vy]`` (m, m/s), rows everywhere: a batch of
-states has shape (runs, 4).
+(units^2). The dynamic part follows :mod:`lessonkit.sim`: state ``[x, vx, y, vy]`` (m, m/s), rows are
+time, a measurement at every step, update-then-predict, errors ``truth - estimate``.
 """
 from __future__ import annotations
 
@@ -191,41 +191,43 @@ def _check_psd(A, name, n):
 def posterior_crlb(F, Q, P0, measurement_information):
     """Recursive posterior Cramer-Rao bound for ``x_{k+1} = F x_k + w_k``, ``w ~ N(0, Q)``.
 
-    Tichavsky, Muravchik & Nehorai (1998), additive Gaussian process noise. In information form::
+    Tichavsky, Muravchik & Nehorai (1998), additive Gaussian process noise. With a measurement at
+    every step k = 0..T-1 (lessonkit's update-then-predict convention: ``P0`` is the prior for the
+    state at the time of the first measurement), in information form::
 
-        J_0     = P0^-1
+        J_0     = P0^-1 + Jz_0
         J_{k+1} = (Q + F J_k^-1 F^T)^-1 + Jz_{k+1},      Jz_k = E[ H_k^T R^-1 H_k ]
 
     where ``H_k`` is the measurement Jacobian at the TRUE state and the expectation runs over the
     truth distribution (in practice a Monte Carlo average over simulated truths). The bound on the
-    error covariance of any estimator is ``B_k = J_k^-1``. It is propagated here in covariance form
-    without an explicit inverse::
+    error covariance of any estimator of ``x_k`` given ``z_0..z_k`` is ``B_k = J_k^-1``. It is
+    propagated in covariance form without an explicit inverse::
 
-        M_{k+1} = F B_k F^T + Q
-        B_{k+1} = (M^-1 + Jz)^-1 = solve(I + M Jz, M)
+        M_0 = P0,   M_{k+1} = F B_k F^T + Q
+        B_k = (M_k^-1 + Jz_k)^-1 = solve(I + M_k Jz_k, M_k)
 
-    For a linear measurement (``Jz = H^T R^-1 H``, constant) this is exactly the Kalman filter's
-    covariance recursion: the Kalman filter attains the bound.
+    For a linear measurement (``Jz = H^T R^-1 H``) this is exactly the Kalman filter's posterior
+    covariance: the Kalman filter attains the bound.
 
     Parameters
     ----------
     F : (n, n) transition matrix.
     Q : (n, n) process noise covariance (positive semi-definite).
-    P0 : (n, n) prior covariance of the initial state (positive definite).
-    measurement_information : (steps, n, n)
-        Expected measurement information ``Jz_k`` for k = 1..steps (positive semi-definite; a zero
+    P0 : (n, n) prior covariance of the state at step 0 (positive definite).
+    measurement_information : (T, n, n)
+        Expected measurement information ``Jz_k`` for k = 0..T-1 (positive semi-definite; a zero
         matrix means no measurement at that step).
 
     Returns
     -------
-    ndarray (steps + 1, n, n): the bounds ``B_0 = P0, B_1, ..., B_steps`` (units^2).
+    ndarray (T, n, n): the bounds ``B_0, ..., B_{T-1}`` on the posterior covariance (units^2).
 
     Examples
     --------
     >>> F = np.array([[1.0]]); Q = np.array([[0.5]]); P0 = np.array([[4.0]])
-    >>> Jz = np.full((2, 1, 1), 1.0)     # scalar KF with H = 1, R = 1: 4.5 / 5.5, then 1.318 / 2.318
+    >>> Jz = np.full((3, 1, 1), 1.0)     # scalar KF with H = 1, R = 1: 4 / 5, then 1.3 / 2.3, ...
     >>> np.round(posterior_crlb(F, Q, P0, Jz)[:, 0, 0], 4)
-    array([4.    , 0.8182, 0.5686])
+    array([0.8   , 0.5652, 0.5158])
     """
     F = as_array(F, "F", ndim=2)
     n = F.shape[0]
@@ -239,16 +241,15 @@ def posterior_crlb(F, Q, P0, measurement_information):
         raise ValueError(f"P0: expected a single ({n}, {n}) matrix, got shape {P0.shape}")
     Jz = _check_psd(measurement_information, "measurement_information", n)
     if Jz.ndim != 3:
-        raise ValueError(f"measurement_information: expected shape (steps, {n}, {n}), got {Jz.shape}")
-    out = np.empty((Jz.shape[0] + 1, n, n))
-    out[0] = P0
+        raise ValueError(f"measurement_information: expected shape (T, {n}, {n}), got {Jz.shape}")
+    out = np.empty(Jz.shape)
     eye = np.eye(n)
-    B = P0
-    for k, J in enumerate(Jz, start=1):
-        M = F @ B @ F.T + Q
+    M = P0
+    for k, J in enumerate(Jz):
         B = np.linalg.solve(eye + M @ J, M)
         B = 0.5 * (B + B.T)
         out[k] = B
+        M = F @ B @ F.T + Q
     return out
 
 
@@ -264,14 +265,14 @@ def range_bearing_information(positions, sigma_range, sigma_bearing, sensor=(0.0
 
     Parameters
     ----------
-    positions : array_like (..., 2), m. Must not coincide with the sensor.
+    positions : array_like (..., 2), ``(x, y)`` in m. Must not coincide with the sensor.
     sigma_range : float > 0, m.
     sigma_bearing : float > 0, rad.
     sensor : (2,) sensor position, m.
 
     Returns
     -------
-    ndarray (..., 2, 2), 1/m^2.
+    ndarray (..., 2, 2), 1/m^2, over ``(x, y)``.
 
     Examples
     --------
@@ -294,12 +295,7 @@ def range_bearing_information(positions, sigma_range, sigma_bearing, sensor=(0.0
     )[..., None, None]
 
 
-def _cv_model(dt, q):
-    """Constant-velocity model for state [x, y, vx, vy]: F and the white-acceleration Q (q in m^2/s^3)."""
-    I2 = np.eye(2)
-    F = np.block([[I2, dt * I2], [np.zeros((2, 2)), I2]])
-    Q = q * np.block([[dt**3 / 3 * I2, dt**2 / 2 * I2], [dt**2 / 2 * I2, dt * I2]])
-    return F, Q
+_POS = [0, 2]  # position entries of the state [x, vx, y, vy] (lessonkit.sim's ordering)
 
 
 def _wrap(a):
@@ -307,24 +303,25 @@ def _wrap(a):
 
 
 def _range_bearing_ekf(z, x0, P0, F, Q, R, sensor):
-    """EKF over many runs at once. z (steps, runs, 2) range/bearing; returns estimates (steps+1, runs, 4)
-    and covariances (steps+1, runs, 4, 4), index 0 being the initial (x0, P0)."""
-    steps, runs = z.shape[:2]
+    """EKF over many runs at once, update-then-predict, state [x, vx, y, vy].
+
+    z (T, runs, 2) range/bearing. Returns posterior estimates (T, runs, 4) and covariances
+    (T, runs, 4, 4); row k is the estimate after z_k, and (x0, P0) is the prior for step 0.
+    """
+    T, runs = z.shape[:2]
     xh = np.broadcast_to(x0, (runs, 4)).copy()
     P = np.broadcast_to(P0, (runs, 4, 4)).copy()
-    est = np.empty((steps + 1, runs, 4))
-    covs = np.empty((steps + 1, runs, 4, 4))
-    est[0], covs[0] = xh, P
+    est = np.empty((T, runs, 4))
+    covs = np.empty((T, runs, 4, 4))
     eye = np.eye(4)
-    for k in range(1, steps + 1):
-        xh = xh @ F.T
-        P = F @ P @ F.T + Q
-        dd = xh[:, :2] - sensor
-        r = np.hypot(dd[:, 0], dd[:, 1])
+    for k in range(T):
+        dx, dy = xh[:, 0] - sensor[0], xh[:, 2] - sensor[1]
+        r2 = dx**2 + dy**2
+        r = np.sqrt(r2)
         H = np.zeros((runs, 2, 4))
-        H[:, 0, 0], H[:, 0, 1] = dd[:, 0] / r, dd[:, 1] / r
-        H[:, 1, 0], H[:, 1, 1] = -dd[:, 1] / r**2, dd[:, 0] / r**2
-        innov = z[k - 1] - np.stack([r, np.arctan2(dd[:, 1], dd[:, 0])], axis=-1)
+        H[:, 0, 0], H[:, 0, 2] = dx / r, dy / r
+        H[:, 1, 0], H[:, 1, 2] = -dy / r2, dx / r2
+        innov = z[k] - np.stack([r, np.arctan2(dy, dx)], axis=-1)
         innov[:, 1] = _wrap(innov[:, 1])
         HP = H @ P
         S = HP @ np.swapaxes(H, 1, 2) + R
@@ -334,34 +331,28 @@ def _range_bearing_ekf(z, x0, P0, F, Q, R, sensor):
         P = A @ P @ np.swapaxes(A, 1, 2) + K @ R @ np.swapaxes(K, 1, 2)   # Joseph form
         P = 0.5 * (P + np.swapaxes(P, 1, 2))
         est[k], covs[k] = xh, P
+        xh = xh @ F.T
+        P = F @ P @ F.T + Q
     return est, covs
 
 
 def ekf_vs_pcrlb(runs=500, steps=60, seed=0, *, dt=1.0, q=0.01, sigma_range=2.0, sigma_bearing=0.05,
-                 sensor=(0.0, 0.0), x0=(-150.0, 150.0, 5.0, 0.0), P0=None):
+                 sensor=(0.0, 0.0), x0=(-150.0, 5.0, 150.0, 0.0), P0=None):
     """Monte Carlo campaign: an EKF tracking a constant-velocity target by range + bearing, vs the PCRLB.
 
-    Every run draws its own truth ``x_0 ~ N(x0, P0)``, ``x_{k+1} = F x_k + w``, ``w ~ N(0, Q)``
-    (white-acceleration model, spectral density ``q``), and measurements
-    ``z_k = (|p_k - s|, atan2(p_k - s)) + v``, ``v ~ N(0, diag(sigma_range^2, sigma_bearing^2))`` for
-    k = 1..steps. All runs are filtered at once (numpy over the run axis) by an EKF started at
-    ``(x0, P0)``. The bound uses :func:`posterior_crlb` with ``Jz_k`` the average of
-    :func:`range_bearing_information` over the same simulated truths at step k.
-
-    Returns
-    -------
-    dict with
-        ``time`` (steps + 1,) s;
-        ``rmse_position`` (steps + 1,) m: sqrt(mean over runs of |p_hat - p|^2);
-        ``pcrlb_position`` (steps + 1,) m: sqrt(trace of the position block of the bound);
-        ``ekf_position_sd`` (steps + 1,) m: sqrt(mean over runs of trace of the EKF's position P);
-        ``nees`` (steps + 1,): average NEES over runs (4 DOF when consistent);
-        ``bound`` (steps + 1, 4, 4): the full PCRLB; ``runs``, ``seed``.
+    State ``[x, vx, y, vy]`` (m, m/s) and the constant-velocity model of
+    :func:`lessonkit.sim.constant_velocity` (white-acceleration spectral density ``q``, m^2/s^3).
+    Every run draws its own truth ``x_0 ~ N(x0, P0)``, ``x_{k+1} = F x_k + w``, ``w ~ N(0, Q)``, and
+    measurements ``z_k = (|p_k - s|, atan2(p_k - s)) + v``, ``v ~ N(0, diag(sigma_range^2,
+    sigma_bearing^2))`` at every step k = 0..steps-1. All runs are filtered at once (numpy over the
+    run axis) by an EKF whose prior for step 0 is ``(x0, P0)`` (update-then-predict, as in
+    :func:`lessonkit.sim.run_filter`). The bound is :func:`posterior_crlb` with ``Jz_k`` the average
+    of :func:`range_bearing_information` over the same simulated truths at step k.
 
     Defaults: a target starting 212 m from the sensor at 5 m/s and passing it at about 150 m, 2 m
     range and 0.05 rad (2.9 deg) bearing noise, a 30 m (1-sigma per axis) initial position error,
-    ``P0 = diag(30^2, 30^2, 0.3^2, 0.3^2)``. The large initial error makes the first linearisations
-    poor: the EKF sits 40-60 % above the bound and is overconfident (NEES about 6-7 instead of 4) for
+    ``P0 = diag(30^2, 0.3^2, 30^2, 0.3^2)``. The large initial error makes the first linearisations
+    poor: the EKF sits 40-55 % above the bound and is overconfident (NEES about 6-8 instead of 4) for
     the first few steps, then settles about 25 % above it; the early velocity errors it locked in
     with too much confidence persist, because a nearly-constant-velocity filter has a long memory. In a
     near-linear setting (small initial error, far target) the EKF meets the bound. Keep the truths
@@ -371,12 +362,30 @@ def ekf_vs_pcrlb(runs=500, steps=60, seed=0, *, dt=1.0, q=0.01, sigma_range=2.0,
     The RMSE can never be below the bound except by Monte Carlo noise (relative standard error of
     the RMSE ~ 1 / (2 sqrt(runs)) per step for two roughly equal position axes).
 
+    Parameters
+    ----------
+    runs : int >= 2, Monte Carlo runs.   steps : int >= 1, time steps T (measurements).
+    seed : int or numpy Generator.   dt : s.   q : m^2/s^3.   sigma_range : m.   sigma_bearing : rad.
+    sensor : (2,) m.   x0 : (4,) initial mean state.   P0 : (4, 4) initial covariance, or None.
+
+    Returns
+    -------
+    dict with
+        ``time`` (T,) s;
+        ``rmse_position`` (T,) m: sqrt(mean over runs of |p_hat - p|^2);
+        ``pcrlb_position`` (T,) m: sqrt(trace of the position block of the bound);
+        ``ekf_position_sd`` (T,) m: sqrt(mean over runs of trace of the EKF's position P);
+        ``nees`` (T,): average NEES over runs (4 DOF when consistent);
+        ``bound`` (T, 4, 4): the full PCRLB; ``runs``, ``seed``.
+
     Examples
     --------
     >>> out = ekf_vs_pcrlb(runs=200, steps=20, seed=1)
     >>> bool(np.all(out["rmse_position"] >= 0.8 * out["pcrlb_position"]))
     True
     """
+    from .sim import constant_velocity  # the course's one CV model (imported here: sim is heavier)
+
     runs = check_count(runs, "runs", minimum=2)
     steps = check_count(steps, "steps", minimum=1)
     dt = check_positive(dt, "dt")
@@ -386,41 +395,48 @@ def ekf_vs_pcrlb(runs=500, steps=60, seed=0, *, dt=1.0, q=0.01, sigma_range=2.0,
     s = as_array(sensor, "sensor", ndim=1, last_dim=2)
     m0 = as_array(x0, "x0", ndim=1, last_dim=4)
     if P0 is None:
-        P0 = np.diag([30.0**2, 30.0**2, 0.3**2, 0.3**2])
+        P0 = np.diag([30.0**2, 0.3**2, 30.0**2, 0.3**2])
     P0, L0 = check_covariance(P0, "P0", n=4)
-    F, Q = _cv_model(dt, q)
+    model = constant_velocity(dt, q)
+    F, Q = np.array(model.F), np.array(model.Q)
     R = np.diag([sigma_range**2, sigma_bearing**2])
     rng = np.random.default_rng(seed)
     LQ = np.linalg.cholesky(Q)
     LR = np.linalg.cholesky(R)
 
-    # truth and measurements, all runs at once
-    truth = np.empty((steps + 1, runs, 4))
+    # truth and measurements, all runs at once: truth (T, runs, 4), z (T, runs, 2)
+    truth = np.empty((steps, runs, 4))
     truth[0] = m0 + rng.standard_normal((runs, 4)) @ L0.T
-    for k in range(1, steps + 1):
+    for k in range(1, steps):
         truth[k] = truth[k - 1] @ F.T + rng.standard_normal((runs, 4)) @ LQ.T
-    d = truth[1:, :, :2] - s
+    pos = truth[..., _POS]
+    d = pos - s
     z = np.stack([np.hypot(d[..., 0], d[..., 1]), np.arctan2(d[..., 1], d[..., 0])], axis=-1)
     z = z + rng.standard_normal(z.shape) @ LR.T
 
     est, covs = _range_bearing_ekf(z, m0, P0, F, Q, R, s)
 
-    err = est - truth
-    rmse = np.sqrt(np.mean(np.sum(err[..., :2] ** 2, axis=-1), axis=1))
+    err = truth - est  # lessonkit's sign convention: truth - estimate
+    rmse = np.sqrt(np.mean(np.sum(err[..., _POS] ** 2, axis=-1), axis=1))
     chol = np.linalg.cholesky(covs)
     w = np.linalg.solve(chol, err[..., None])[..., 0]
     nees = np.mean(np.sum(w**2, axis=-1), axis=1)
-    ekf_sd = np.sqrt(np.mean(np.trace(covs[..., :2, :2], axis1=-2, axis2=-1), axis=1))
+    pos_cov = covs[..., _POS, :][..., :, _POS]
+    ekf_sd = np.sqrt(np.mean(np.trace(pos_cov, axis1=-2, axis2=-1), axis=1))
 
     # expected measurement information over the simulated truths, embedded in the 4-state
-    Jpos = range_bearing_information(truth[1:, :, :2], sigma_range, sigma_bearing, s).mean(axis=1)
+    Jpos = range_bearing_information(pos, sigma_range, sigma_bearing, s).mean(axis=1)
     Jz = np.zeros((steps, 4, 4))
-    Jz[:, :2, :2] = Jpos
+    Jz[:, _POS[0], _POS[0]] = Jpos[:, 0, 0]
+    Jz[:, _POS[0], _POS[1]] = Jpos[:, 0, 1]
+    Jz[:, _POS[1], _POS[0]] = Jpos[:, 1, 0]
+    Jz[:, _POS[1], _POS[1]] = Jpos[:, 1, 1]
     bound = posterior_crlb(F, Q, P0, Jz)
+    bound_pos = bound[:, _POS, :][:, :, _POS]
     return {
-        "time": dt * np.arange(steps + 1),
+        "time": dt * np.arange(steps),
         "rmse_position": rmse,
-        "pcrlb_position": np.sqrt(np.trace(bound[:, :2, :2], axis1=-2, axis2=-1)),
+        "pcrlb_position": np.sqrt(np.trace(bound_pos, axis1=-2, axis2=-1)),
         "ekf_position_sd": ekf_sd,
         "nees": nees,
         "bound": bound,

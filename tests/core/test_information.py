@@ -13,7 +13,6 @@ from filterpy.kalman import ExtendedKalmanFilter, KalmanFilter
 from hypothesis import given, settings, strategies as st
 
 from lessonkit.information import (
-    _cv_model,
     _range_bearing_ekf,
     crlb_gaussian_mean,
     efficiency,
@@ -24,6 +23,12 @@ from lessonkit.information import (
     posterior_crlb,
     range_bearing_information,
 )
+from lessonkit.sim import constant_velocity
+
+
+def _cv_model(dt, q):
+    model = constant_velocity(dt, q)  # state [x, vx, y, vy]
+    return np.array(model.F), np.array(model.Q)
 
 
 # --- worked example: sigma = 2 V, N = 25 -----------------------------------------------------------
@@ -135,9 +140,9 @@ def test_matrix_and_scalar_correlation_agree():
 
 def test_pcrlb_equals_kalman_filter_covariance_for_a_linear_measurement():
     F, Q = _cv_model(1.0, 0.05)
-    H = np.hstack([np.eye(2), np.zeros((2, 2))])
+    H = np.array([[1.0, 0, 0, 0], [0, 0, 1.0, 0]])
     R = np.diag([4.0, 1.0])
-    P0 = np.diag([25.0, 16.0, 1.0, 2.0])
+    P0 = np.diag([25.0, 1.0, 16.0, 2.0])
     Jz = H.T @ np.linalg.solve(R, H)
     steps = 40
     bound = posterior_crlb(F, Q, P0, np.broadcast_to(Jz, (steps, 4, 4)))
@@ -145,19 +150,19 @@ def test_pcrlb_equals_kalman_filter_covariance_for_a_linear_measurement():
     kf.F, kf.Q, kf.H, kf.R, kf.P = F, Q, H, R, P0.copy()
     kf.x = np.zeros((4, 1))
     rng = np.random.default_rng(0)
-    np.testing.assert_allclose(bound[0], kf.P)
-    for k in range(1, steps + 1):
-        kf.predict()
+    for k in range(steps):  # update-then-predict, as everywhere in lessonkit
         kf.update(rng.standard_normal((2, 1)))  # P does not depend on the measured values
         np.testing.assert_allclose(bound[k], kf.P, rtol=1e-9, atol=1e-12)
+        kf.predict()
 
 
 def test_pcrlb_without_measurements_is_pure_prediction():
     F, Q = _cv_model(0.5, 0.2)
-    P0 = np.diag([1.0, 1.0, 0.1, 0.1])
+    P0 = np.diag([1.0, 0.1, 1.0, 0.1])
     bound = posterior_crlb(F, Q, P0, np.zeros((5, 4, 4)))
     P = P0
-    for k in range(1, 6):
+    np.testing.assert_allclose(bound[0], P0)
+    for k in range(1, 5):
         P = F @ P @ F.T + Q
         np.testing.assert_allclose(bound[k], P, rtol=1e-12)
 
@@ -172,10 +177,11 @@ def test_pcrlb_information_form_matches_covariance_form():
         G = rng.standard_normal((4, 2))
         Jz[k] = G @ G.T  # rank 2, like a position-only sensor
     bound = posterior_crlb(F, Q, P0, Jz)
-    J = np.linalg.inv(P0)
-    for k in range(10):
+    J = np.linalg.inv(P0) + Jz[0]
+    np.testing.assert_allclose(bound[0], np.linalg.inv(J), rtol=1e-8, atol=1e-12)
+    for k in range(1, 10):
         J = np.linalg.inv(Q + F @ np.linalg.inv(J) @ F.T) + Jz[k]
-        np.testing.assert_allclose(bound[k + 1], np.linalg.inv(J), rtol=1e-8, atol=1e-12)
+        np.testing.assert_allclose(bound[k], np.linalg.inv(J), rtol=1e-8, atol=1e-12)
 
 
 def test_range_bearing_information_matches_numerical_jacobian():
@@ -202,22 +208,22 @@ def test_batched_ekf_agrees_with_filterpy_extended_kalman_filter():
     F, Q = _cv_model(1.0, 0.01)
     R = np.diag([4.0, 0.05**2])
     sensor = np.array([10.0, -5.0])
-    x0 = np.array([-150.0, 100.0, 5.0, 0.0])
-    P0 = np.diag([900.0, 900.0, 0.09, 0.09])
+    x0 = np.array([-150.0, 5.0, 150.0, 0.0])
+    P0 = np.diag([900.0, 0.09, 900.0, 0.09])
     runs, steps = 3, 25
-    z = np.stack([np.hypot(*(rng.uniform(50, 200, (2, runs)))), rng.uniform(-np.pi, np.pi, runs)], axis=-1)
+    z = np.stack([rng.uniform(150, 250, runs), rng.uniform(-np.pi, np.pi, runs)], axis=-1)
     z = np.broadcast_to(z, (steps, runs, 2)) + rng.normal(0, [2.0, 0.05], (steps, runs, 2))
     est, covs = _range_bearing_ekf(z, x0, P0, F, Q, R, sensor)
 
     def hx(x):
-        d = x[:2, 0] - sensor
+        d = x[[0, 2], 0] - sensor
         return np.array([[np.hypot(*d)], [np.arctan2(d[1], d[0])]])
 
     def jac(x):
-        d = x[:2, 0] - sensor
+        d = x[[0, 2], 0] - sensor
         r2 = d @ d
         r = math.sqrt(r2)
-        return np.array([[d[0] / r, d[1] / r, 0, 0], [-d[1] / r2, d[0] / r2, 0, 0]])
+        return np.array([[d[0] / r, 0, d[1] / r, 0], [-d[1] / r2, 0, d[0] / r2, 0]])
 
     def residual(a, b):
         y = a - b
@@ -227,19 +233,19 @@ def test_batched_ekf_agrees_with_filterpy_extended_kalman_filter():
     for i in range(runs):
         ekf = ExtendedKalmanFilter(dim_x=4, dim_z=2)
         ekf.F, ekf.Q, ekf.R, ekf.P, ekf.x = F, Q, R, P0.copy(), x0.reshape(4, 1).copy()
-        for k in range(1, steps + 1):
-            ekf.predict()
-            ekf.update(z[k - 1, i].reshape(2, 1), jac, hx, residual=residual)
+        for k in range(steps):
+            ekf.update(z[k, i].reshape(2, 1), jac, hx, residual=residual)
             np.testing.assert_allclose(est[k, i], ekf.x[:, 0], rtol=1e-8, atol=1e-8)
             np.testing.assert_allclose(covs[k, i], ekf.P, rtol=1e-8, atol=1e-10)
+            ekf.predict()
 
 
 # --- the EKF campaign ---------------------------------------------------------------------------------
 
 def test_ekf_attains_the_bound_when_nearly_linear():
     # far target (500 m), 1 m initial error, precise bearing: linearisation errors are negligible.
-    out = ekf_vs_pcrlb(1000, 40, seed=3, q=0.001, sigma_bearing=0.01, x0=(300.0, 400.0, -2.0, 0.0),
-                       P0=np.diag([1.0, 1.0, 0.05**2, 0.05**2]))
+    out = ekf_vs_pcrlb(1000, 40, seed=3, q=0.001, sigma_bearing=0.01, x0=(300.0, -2.0, 400.0, 0.0),
+                       P0=np.diag([1.0, 0.05**2, 1.0, 0.05**2]))
     ratio = out["rmse_position"] / out["pcrlb_position"]
     # per-step RMSE relative SE ~ 1 / (2 sqrt(1000)) = 1.6 %; the time average is at least as precise,
     # so 0.97..1.08 allows 2 SE below and a few percent of residual (Jensen) looseness above
@@ -253,22 +259,22 @@ def test_ekf_attains_the_bound_when_nearly_linear():
 def test_ekf_never_beats_the_bound_and_pays_for_linearisation_early():
     runs = 600
     out = ekf_vs_pcrlb(runs, 60, seed=0)
-    assert out["rmse_position"].shape == out["pcrlb_position"].shape == out["time"].shape == (61,)
-    assert out["bound"].shape == (61, 4, 4)
+    assert out["rmse_position"].shape == out["pcrlb_position"].shape == out["time"].shape == (60,)
+    assert out["bound"].shape == (60, 4, 4)
     ratio = out["rmse_position"] / out["pcrlb_position"]
     # RMSE >= sqrt(PCRLB) at every step up to 4 Monte Carlo standard errors (1 / (2 sqrt(runs)))
     assert np.all(ratio >= 1 - 4 / (2 * math.sqrt(runs)))
     # the 30 m initial error: the first updates are poor linearisations (gap > 30 %, NEES > 4)
-    assert ratio[1:6].mean() > 1.3
-    assert out["nees"][1:6].mean() > 5.0
+    assert ratio[:5].mean() > 1.3
+    assert out["nees"][:5].mean() > 5.0
     # then it settles about a quarter above the floor (documented; a 600-run mean over 40 steps)
     assert 1.1 < ratio[20:].mean() < 1.45
     # the default geometry keeps truths away from the sensor, so the bound is smooth (no 1/r^2 dips)
     # once past the initial transient: step-to-step changes stay below 3 % (a close pass dips ~10 %)
     b = out["pcrlb_position"][10:]
     assert np.all(np.abs(np.diff(b)) / b[:-1] < 0.03)
-    # the bound starts at the prior: sqrt(30^2 + 30^2)
-    assert out["pcrlb_position"][0] == pytest.approx(math.sqrt(1800))
+    # the first measurement already shrinks the 30 m per-axis prior to a few metres
+    assert out["pcrlb_position"][0] < 0.25 * math.sqrt(1800)
 
 
 def test_ekf_campaign_is_reproducible_by_seed():
