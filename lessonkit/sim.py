@@ -183,8 +183,9 @@ def simulate_truth(model, steps, rng, x0=None, *, runs=None):
     -------
     ndarray, shape (T, n), or (runs, T, n) when ``runs`` is given. Units of the state.
 
-    Random draws: one ``rng.standard_normal((runs, T - 1, n))`` call (``(T - 1, n)`` without ``runs``),
-    scaled by the Cholesky factor of Q, so the same generator state gives the same trajectory.
+    Random draws: one ``rng.standard_normal((T - 1, n, runs))`` call (time-major; ``(T - 1, n)`` without
+    ``runs``), scaled by a factor of Q, so the same generator state gives the same trajectories and a
+    one-run batch equals the single-run call.
 
     >>> truth = simulate_truth(constant_velocity(q=0.0), 3, np.random.default_rng(0))
     >>> truth.tolist()   # no process noise: straight line at 1 m/s per axis
@@ -203,13 +204,25 @@ def simulate_truth(model, steps, rng, x0=None, *, runs=None):
         raise ValueError(f"x0: expected shape ({n},) for a single run, got {x0.shape}")
     if M is not None and x0.shape not in ((n,), (M, n)):
         raise ValueError(f"x0: expected shape ({n},) or ({M}, {n}), got {x0.shape}")
-    batch = () if M is None else (M,)
-    w = rng.standard_normal(batch + (T - 1, n)) @ G.T
-    out = np.empty(batch + (T, n))
-    out[..., 0, :] = x0
-    Ft = F.T
-    for k in range(1, T):
-        out[..., k, :] = out[..., k - 1, :] @ Ft + w[..., k - 1, :]
+    starts = np.broadcast_to(x0, (1 if M is None else M, n)).T          # (n, runs)
+    out = _truth_time_major(F, G, T, rng, starts)            # (T, n, runs)
+    if M is None:
+        return out[:, :, 0].copy()
+    return np.ascontiguousarray(out.transpose(2, 0, 1))
+
+
+def _truth_time_major(F, G, T, rng, starts):
+    """Core of :func:`simulate_truth` in time-major layout: returns (T, n, M) from starts (n, M).
+
+    Draws ``rng.standard_normal((T - 1, n, M))`` (for M = 1 the same numbers as ``(T - 1, n)``)."""
+    n, M = starts.shape
+    out = np.empty((T, n, M))
+    out[0] = starts
+    if T > 1:
+        w = np.matmul(G, rng.standard_normal((T - 1, n, M)))
+        for k in range(1, T):
+            np.matmul(F, out[k - 1], out=out[k])
+            out[k] += w[k - 1]
     return out
 
 
