@@ -1,0 +1,16 @@
+"""Interactive widgets of the course (anywidget), each also runnable on a static page without a kernel.
+
+>>> from lessonkit.widgets import TheLie, NeesProber, Lab
+>>> TheLie()          # Chapter 0: same RMSE, different claims        # doctest: +SKIP
+>>> NeesProber()      # Chapter 2: probe a claimed covariance with NEES  # doctest: +SKIP
+>>> Lab()             # Chapter 8: the consistency lab                  # doctest: +SKIP
+
+Displayed in JupyterLab they are live widgets (traitlets synced both ways); in a myst-nb page that
+prefers ``text/html`` they run from a module script with an in-page model (see ``_base``).
+"""
+from ._base import LessonWidget, WIDGET_NAMES, assemble_esm, static_page
+from .lab import PRESETS as LAB_PRESETS, Lab
+from .nees_prober import NeesProber
+from .the_lie import TheLie
+
+__all__ = ["LessonWidget", "TheLie", "NeesProber", "Lab", "LAB_PRESETS", "WIDGET_NAMES", "assemble_esm", "static_page"]

@@ -1,0 +1,191 @@
+"""The widget mechanism: one anywidget base class whose front end runs in JupyterLab AND on a static page.
+
+``LessonWidget`` subclasses name their ES module (``_module = "the_lie.js"``); the class's ``_esm`` is
+assembled, without a bundler, from ``static/lessonkit_core.js`` (its ``export`` keywords removed)
+followed by the widget's module (its ``import ... from "./lessonkit_core.js"`` lines removed). The result
+is one valid ES module with a default export ``{ render({ model, el }) }``.
+
+``_repr_mimebundle_`` returns the live widget view (used by JupyterLab) and ``text/html``: a static
+fallback figure in ``<noscript>``, a container ``<div>`` and a ``<script type="module">`` that imports the
+same ES module from a Blob URL and renders it against a small in-page model built from the widget's
+JSON state (``get``/``set``/``on``/``off``/``save_changes``/``send``). No require.js, no CDN, no request to
+any other host, so a Jupyter Book page (myst-nb preferring ``text/html``) runs the widget with no kernel.
+"""
+from __future__ import annotations
+
+import base64
+import html
+import json
+import re
+import uuid
+from functools import lru_cache
+from pathlib import Path
+
+import anywidget
+import traitlets as t
+
+STATIC = Path(__file__).resolve().parent / "static"
+CORE_FILE = "lessonkit_core.js"
+WIDGET_NAMES = ("the_lie", "nees_prober", "lab")
+
+_EXPORT_DECL = re.compile(r"^export\s+(?=(?:async\s+)?(?:function|const|let|class)\b)", re.M)
+_CORE_IMPORT = re.compile(r"^import\s*\{[^}]*\}\s*from\s*[\"']\./lessonkit_core\.js[\"'];?[ \t]*\n", re.M)
+# Traits every ipywidget carries that mean nothing on a static page.
+_SKIP_STATE = {"layout", "tabbable", "tooltip", "keys"}
+
+
+@lru_cache(maxsize=None)
+def assemble_esm(module_file: str) -> str:
+    """Return the single ES module for ``static/<module_file>``: core (un-exported) + widget module.
+
+    >>> src = assemble_esm("the_lie.js")
+    >>> "export default" in src and "import {" not in src
+    True
+    """
+    core = (STATIC / CORE_FILE).read_text(encoding="utf-8")
+    own = (STATIC / module_file).read_text(encoding="utf-8")
+    if not _CORE_IMPORT.search(own):
+        raise ValueError(f"module_file: {module_file} must import its helpers from './lessonkit_core.js'")
+    core = _EXPORT_DECL.sub("", core)
+    own = _CORE_IMPORT.sub("", own)
+    return f"// ---- lessonkit_core.js\n{core}\n// ---- {module_file}\n{own}"
+
+
+@lru_cache(maxsize=None)
+def widget_css() -> str:
+    """The shared stylesheet (every rule is scoped under ``.lessonkit-widget``)."""
+    return (STATIC / "lessonkit.css").read_text(encoding="utf-8")
+
+
+def _script_json(value) -> str:
+    """JSON that is safe inside a ``<script>`` element (no ``</script>`` or ``<!--`` can appear)."""
+    s = json.dumps(value, allow_nan=False, separators=(",", ":"))
+    return s.replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
+
+
+# The in-page loader. %(...)s fields are filled with script-safe JSON.
+_LOADER = """<script type="module">
+const host = document.getElementById(%(host_id)s);
+const state = %(state)s;
+const esm = %(esm)s;
+const css = %(css)s;
+if (!document.querySelector('style[data-lessonkit-css]')) {
+  const style = document.createElement("style");
+  style.setAttribute("data-lessonkit-css", "");
+  style.textContent = css;
+  document.head.append(style);
+}
+const listeners = new Map();
+const model = {
+  get: (key) => state[key],
+  set(key, value) {
+    const old = state[key];
+    state[key] = value;
+    if (old !== value) for (const cb of [...(listeners.get("change:" + key) || [])]) cb({ name: key, old, new: value });
+  },
+  on(event, cb) { if (!listeners.has(event)) listeners.set(event, new Set()); listeners.get(event).add(cb); },
+  off(event, cb) { if (!event) listeners.clear(); else if (!cb) listeners.delete(event); else listeners.get(event)?.delete(cb); },
+  save_changes() {},
+  send() {},
+};
+const url = URL.createObjectURL(new Blob([esm], { type: "text/javascript" }));
+try {
+  const mod = await import(url);
+  const widget = typeof mod.default === "function" ? await mod.default() : mod.default;
+  await widget.render({ model, el: host });
+  host.lessonkitModel = model;
+} catch (err) {
+  host.textContent = "This interactive figure failed to load: " + err;
+  console.error(err);
+} finally {
+  URL.revokeObjectURL(url);
+}
+</script>"""
+
+
+class LessonWidget(anywidget.AnyWidget):
+    """Base class of the course widgets: anywidget front end + a self-contained ``text/html`` bundle.
+
+    Subclasses set ``widget_name`` (the ``data-widget`` value), ``_module`` (their file in ``static/``),
+    ``caption`` (one line) and ``alt`` (alt text), and implement ``fallback_png(state) -> bytes``.
+    Control traits (``tag(sync=True, control=True)``) get a ``defaults`` entry so the front end's Reset
+    button restores them.
+    """
+
+    widget_name: str = ""
+    _module: str = ""
+    caption: str = ""
+    alt: str = ""
+
+    _css = widget_css()
+    defaults = t.Dict(help="default values of the control traits (read by the Reset button)").tag(sync=True)
+
+    def __init_subclass__(cls, **kwargs):
+        if cls.__dict__.get("_module"):
+            cls._esm = assemble_esm(cls._module)
+        super().__init_subclass__(**kwargs)
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.defaults = {name: tr.default_value for name, tr in self.traits(control=True).items()}
+
+    # ------------------------------------------------------------------ state and static rendering
+    def static_state(self) -> dict:
+        """The widget's public JSON state (what the in-page model serves): synced traits minus internals."""
+        state = self.get_state()
+        return {k: v for k, v in state.items() if not k.startswith("_") and k not in _SKIP_STATE}
+
+    def control_values(self) -> dict:
+        """Current values of the control traits (the dials a reader can move)."""
+        return {name: getattr(self, name) for name in self.traits(control=True)}
+
+    def fallback_png(self) -> bytes:  # pragma: no cover - every subclass overrides
+        raise NotImplementedError
+
+    def fallback_html(self) -> str:
+        """``<figure>`` with the static PNG (base64), its alt text and the one-line caption."""
+        png = _cached_png(type(self), tuple(sorted(self.control_values().items())))
+        b64 = base64.b64encode(png).decode("ascii")
+        return (f'<figure class="lessonkit-fallback" data-fallback="{self.widget_name}">'
+                f'<img src="data:image/png;base64,{b64}" alt="{html.escape(self.alt)}" style="max-width:100%">'
+                f"<figcaption>{html.escape(self.caption)}</figcaption></figure>")
+
+    def static_html(self) -> str:
+        """Self-contained HTML: ``<noscript>`` fallback + container + module script running the widget."""
+        host_id = f"lessonkit-{self.widget_name}-{uuid.uuid4().hex[:10]}"
+        loader = _LOADER % {
+            "host_id": _script_json(host_id),
+            "state": _script_json(self.static_state()),
+            "esm": _script_json(self._esm),
+            "css": _script_json(self._css),
+        }
+        return (f'<div class="lessonkit-static" data-lessonkit-static="{self.widget_name}">'
+                f"<noscript>{self.fallback_html()}</noscript>"
+                f'<div id="{host_id}" class="lessonkit-host"></div>{loader}</div>')
+
+    def _repr_mimebundle_(self, **kwargs):
+        bundle = super()._repr_mimebundle_(**kwargs)
+        if bundle is None:  # pragma: no cover - anywidget returns None only without a view
+            return None
+        data, metadata = bundle
+        data["text/html"] = self.static_html()
+        return data, metadata
+
+
+@lru_cache(maxsize=32)
+def _cached_png(cls, controls: tuple) -> bytes:
+    """Render (and remember) a widget class's fallback figure for one setting of its controls."""
+    return cls._render_fallback(dict(controls))
+
+
+def static_page(widgets, title="lessonkit widgets") -> str:
+    """A complete HTML page showing each widget's ``text/html`` bundle (for tests and benchmarks).
+
+    >>> from lessonkit.widgets import TheLie
+    >>> page = static_page([TheLie()])
+    >>> 'data-lessonkit-static="the_lie"' in page
+    True
+    """
+    body = "\n".join(f"<section>{w._repr_mimebundle_()[0]['text/html']}</section>" for w in widgets)
+    return (f'<!doctype html><html lang="en"><head><meta charset="utf-8"><title>{html.escape(title)}</title>'
+            f'<link rel="icon" href="data:,"></head><body>\n{body}\n</body></html>\n')

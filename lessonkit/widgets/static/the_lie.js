@@ -1,0 +1,104 @@
+// the_lie (Chapter 0): two filters with identical errors, one honest and one overconfident.
+// Filter A claims sigma_a per axis (0.5 m, honest); filter B has errors of the same size but claims
+// sigma_b (0.05 m by default). The containment counters give the fraction of steps whose truth lies
+// inside each filter's 95% ellipse {e : |e|^2 / sigma^2 <= chi2.ppf(0.95, 2)}.
+import { PALETTE, makeRng, chi2Quantile, svgOpen, axes, polyline, dots, ellipseFromCov, legend, scaleLinear, niceTicks, text, fmt, makeRoot, h, rangeControl, checkboxControl, buttonControl, setAndSave } from "./lessonkit_core.js";
+
+// Figure-eight drone path (metres) and two error sequences rescaled so that both filters have a
+// per-axis RMSE of exactly sigmaTrue: RMSE = sqrt(mean over steps and axes of e^2).
+export function simulateLie({ seed = 7, steps = 200, sigmaTrue = 0.5 } = {}) {
+  const rng = makeRng(seed);
+  const truth = [], eA = [], eB = [];
+  for (let i = 0; i < steps; i++) {
+    const s = (2 * Math.PI * i) / steps;
+    truth.push([20 * Math.sin(s), 8 * Math.sin(2 * s)]);
+  }
+  for (const e of [eA, eB]) {
+    let ss = 0;
+    for (let i = 0; i < steps; i++) { const v = [rng.normal(), rng.normal()]; ss += v[0] ** 2 + v[1] ** 2; e.push(v); }
+    const k = sigmaTrue / Math.sqrt(ss / (2 * steps));
+    for (const v of e) { v[0] *= k; v[1] *= k; }
+  }
+  const rmse = (e) => Math.sqrt(e.reduce((s, v) => s + v[0] ** 2 + v[1] ** 2, 0) / (2 * e.length));
+  const est = (e) => truth.map((p, i) => [p[0] + e[i][0], p[1] + e[i][1]]);
+  return { truth, eA, eB, estA: est(eA), estB: est(eB), rmseA: rmse(eA), rmseB: rmse(eB) };
+}
+
+// Fraction of steps whose truth lies inside the claimed 95% ellipse (covariance sigma^2 I).
+export function containment(errors, sigma, level = 0.95) {
+  const k2 = chi2Quantile(level, 2);
+  let inside = 0;
+  for (const [ex, ey] of errors) if ((ex * ex + ey * ey) / (sigma * sigma) <= k2) inside++;
+  return inside / errors.length;
+}
+
+const CONTROLS = ["sigma_b", "show_ellipses"];
+
+function render({ model, el }) {
+  const root = makeRoot(el, "the_lie", "The lie: same RMSE, different claims");
+  const controls = h("div", { class: "lk-controls" });
+  const sig = rangeControl(controls, { name: "sigma_b", label: "Filter B claimed σ (m)", min: 0.01, max: 1, step: 0.01, value: model.get("sigma_b"), format: (v) => `${v.toFixed(2)} m` });
+  const show = checkboxControl(controls, { name: "show_ellipses", label: "Show 95% ellipses", checked: model.get("show_ellipses") });
+  const reset = buttonControl(controls, { name: "reset", label: "Reset" });
+  const fig = h("div", { class: "lk-figure" });
+  const readout = h("div", { class: "lk-readout", "aria-live": "polite" });
+  const note = h("div", { class: "lk-note" });
+  root.append(controls, fig, readout, note);
+
+  let sim = null, simKey = "";
+  function redraw() {
+    const seed = model.get("seed"), steps = model.get("steps"), sigmaTrue = model.get("sigma_true");
+    const key = `${seed}/${steps}/${sigmaTrue}`;
+    if (key !== simKey) { sim = simulateLie({ seed, steps, sigmaTrue }); simKey = key; }
+    const sa = model.get("sigma_a"), sb = model.get("sigma_b"), showE = model.get("show_ellipses");
+    const ca = containment(sim.eA, sa), cb = containment(sim.eB, sb);
+    const k = Math.sqrt(chi2Quantile(0.95, 2));
+
+    const W = 680, H = 360, box = { left: 56, top: 14, width: 600, height: 290 };
+    const x = scaleLinear(-24, 24, box.left, box.left + box.width);
+    const ppm = box.width / 48; // pixels per metre, same on both axes
+    const y = scaleLinear(0, 1, box.top + box.height / 2, box.top + box.height / 2 - ppm);
+    const yl = -(box.height / 2) / ppm;
+    let s = svgOpen(W, H, "Truth trajectory and two filter tracks with identical RMSE");
+    s += axes({ box, x, y, xTicks: niceTicks(-24, 24, 8), yTicks: niceTicks(yl, -yl, 6), xLabel: "east (m)", yLabel: "north (m)" });
+    s += `<defs><clipPath id="lk-lie-clip"><rect x="${box.left}" y="${box.top}" width="${box.width}" height="${box.height}"/></clipPath></defs><g clip-path="url(#lk-lie-clip)">`;
+    const px = (p) => [x(p[0]), y(p[1])];
+    if (showE) {
+      const every = 4;
+      let ea = "", eb = "";
+      for (let i = 0; i < sim.truth.length; i += every) {
+        const [ax, ay] = px(sim.estA[i]), [bx, by] = px(sim.estB[i]);
+        ea += ellipseFromCov(ax, ay, [[sa * sa, 0], [0, sa * sa]], k, ppm, ppm, { stroke: PALETTE.honest, width: 0.8, fill: PALETTE.honest, opacity: 0.06 });
+        eb += ellipseFromCov(bx, by, [[sb * sb, 0], [0, sb * sb]], k, ppm, ppm, { stroke: PALETTE.overconfident, width: 0.9, fill: PALETTE.overconfident, opacity: 0.1 });
+      }
+      s += `<g class="lk-ellipses-a">${ea}</g><g class="lk-ellipses-b">${eb}</g>`;
+    }
+    s += polyline(sim.estA.map(px), { stroke: PALETTE.honest, width: 1.3, opacity: 0.9, cls: "lk-track-a" });
+    s += polyline(sim.estB.map(px), { stroke: PALETTE.overconfident, width: 1.3, opacity: 0.9, cls: "lk-track-b" });
+    s += polyline(sim.truth.map(px), { stroke: PALETTE.truth, width: 2.4, cls: "lk-truth" });
+    if (showE) s += dots(sim.truth.filter((_, i) => i % 4 === 0).map(px), { r: 1.8, fill: PALETTE.truth });
+    s += `</g>`;
+    s += `<rect x="${box.left + 4}" y="${box.top + 4}" width="250" height="52" fill="#fff" fill-opacity="0.85" stroke="${PALETTE.band}"/>`;
+    s += legend(box.left + 10, box.top + 20, [[PALETTE.truth, "truth"], [PALETTE.honest, `filter A (claims σ = ${sa.toFixed(2)} m)`], [PALETTE.overconfident, `filter B (claims σ = ${sb.toFixed(2)} m)`]]);
+    s += text(box.left + box.width, H - 4, showE ? "ellipses drawn every 4th step; counters use every step" : "tick “Show 95% ellipses” to see each filter's claim", { anchor: "end", size: 11, fill: "#4b5563" });
+    fig.innerHTML = s + "</svg>";
+
+    const pct = (v) => `${(100 * v).toFixed(0)}%`;
+    readout.innerHTML =
+      `<span class="lk-stat lk-a">Filter A: RMSE <b data-stat="rmse_a">${fmt(sim.rmseA)} m</b>, truth inside 95% ellipse <b data-stat="contain_a">${pct(ca)}</b></span>` +
+      `<span class="lk-stat lk-b">Filter B: RMSE <b data-stat="rmse_b">${fmt(sim.rmseB)} m</b>, truth inside 95% ellipse <b data-stat="contain_b">${pct(cb)}</b></span>`;
+    note.textContent = `RMSE per axis over ${sim.truth.length} steps. An honest filter's 95% ellipse holds the truth about 95% of the time; B's errors are ${(sim.rmseB / sb).toFixed(1)}× its claimed σ.`;
+    sig.set(sb); show.set(showE);
+    setAndSave(model, { contain_a: ca, contain_b: cb, rmse_a: sim.rmseA, rmse_b: sim.rmseB });
+  }
+
+  sig.input.addEventListener("input", () => { model.set("sigma_b", sig.get()); model.save_changes(); });
+  show.input.addEventListener("change", () => { model.set("show_ellipses", show.get()); model.save_changes(); });
+  reset.addEventListener("click", () => { setAndSave(model, model.get("defaults")); redraw(); });
+  const keys = [...CONTROLS, "sigma_a", "seed", "steps", "sigma_true"];
+  for (const k of keys) model.on(`change:${k}`, redraw);
+  redraw();
+  return () => { for (const k of keys) model.off(`change:${k}`, redraw); };
+}
+
+export default { render };
