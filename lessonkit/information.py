@@ -3,7 +3,7 @@
 Static problems
     :func:`fisher_information_gaussian_mean`, :func:`crlb_gaussian_mean` - N samples of a constant
     in Gaussian noise; :func:`efficiency` - bound / achieved variance; :func:`median_variance_gaussian`
-    - the exact variance of the sample median, for the "median is ~64 % efficient" comparison;
+    - the exact variance of the sample median (any n), for the "median is ~64 % efficient" comparison;
     :func:`fused_information` - what k correlated sensors of one quantity are really worth.
 
 Dynamic problems
@@ -19,7 +19,7 @@ time, a measurement at every step, update-then-predict, errors ``truth - estimat
 from __future__ import annotations
 
 import numpy as np
-from scipy import special, stats
+from scipy import integrate, special, stats
 
 from ._validate import as_array, check_count, check_covariance, check_positive
 
@@ -91,27 +91,42 @@ def efficiency(crlb, variance):
 
 
 def median_variance_gaussian(n, sigma=1.0):
-    """Exact variance of the sample median of ``n`` (odd) iid N(mu, sigma^2) samples.
+    """Exact variance of the sample median of ``n`` iid N(mu, sigma^2) samples (units of sigma^2).
 
-    The median is the order statistic ``X_(m)``, ``m = (n + 1) / 2``; with ``U = Phi((X_(m) - mu) / sigma)``
-    distributed Beta(m, n - m + 1)::
+    Odd n: the median is the order statistic ``X_(m)``, ``m = (n + 1) / 2``, and
+    ``U = Phi((X_(m) - mu) / sigma)`` is Beta(m, n - m + 1) distributed, so::
 
-        Var(median) = sigma^2 * E[ Phi^-1(U)^2 ]
+        Var(median) = sigma^2 * E[ Phi^-1(U)^2 ]                       (one-dimensional quadrature)
 
-    evaluated by quadrature. As n grows, ``Var -> pi sigma^2 / (2 n)``, i.e. efficiency 2/pi = 0.637;
-    at small n the median does a little better (efficiency 0.648 at n = 25).
+    Even n = 2m: the median is ``(X_(m) + X_(m+1)) / 2``; with ``u < v`` the uniforms of the two
+    middle order statistics, whose joint density is ``n! / ((m-1)!)^2 u^(m-1) (1 - v)^(m-1)``::
+
+        Var(median) = sigma^2 * E[ ((Phi^-1(u) + Phi^-1(v)) / 2)^2 ]    (two-dimensional quadrature)
+
+    As n grows, ``Var -> pi sigma^2 / (2 n)``, i.e. efficiency 2/pi = 0.637; at small n the median
+    does a little better (efficiency 0.648 at n = 25). n = 1 and n = 2 give the mean's variance.
 
     Examples
     --------
     >>> round(crlb_gaussian_mean(25, 2.0) / median_variance_gaussian(25, 2.0), 3)
     0.648
+    >>> round(median_variance_gaussian(2, 2.0), 6)      # the median of two samples is their mean
+    2.0
     """
     n = check_count(n, "n", minimum=1)
-    if n % 2 == 0:
-        raise ValueError(f"n: expected an odd sample size (the median is then one order statistic), got {n}")
     sigma = check_positive(sigma, "sigma")
-    m = (n + 1) // 2
-    second_moment = stats.beta(m, n - m + 1).expect(lambda u: special.ndtri(u) ** 2)
+    if n % 2 == 1:
+        m = (n + 1) // 2
+        second_moment = stats.beta(m, n - m + 1).expect(lambda u: special.ndtri(u) ** 2)
+    else:
+        m = n // 2
+        log_c = special.gammaln(n + 1) - 2.0 * special.gammaln(m)
+
+        def integrand(v, u):  # dblquad order: inner variable v in (u, 1), outer u in (0, 1)
+            weight = np.exp(log_c + (m - 1) * (np.log(u) + np.log1p(-v)))
+            return weight * (0.5 * (special.ndtri(u) + special.ndtri(v))) ** 2
+
+        second_moment, _ = integrate.dblquad(integrand, 0.0, 1.0, lambda u: u, 1.0, epsabs=1e-12, epsrel=1e-10)
     return float(sigma**2 * second_moment)
 
 

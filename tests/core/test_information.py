@@ -74,10 +74,18 @@ def test_median_variance_tends_to_pi_over_2n():
         assert crlb_gaussian_mean(n, 1.0) / median_variance_gaussian(n, 1.0) == pytest.approx(2 / math.pi, rel=3 / n)
 
 
-def test_median_variance_matches_simulation_at_n_5():
-    rng = np.random.default_rng(5)
-    v = np.median(rng.standard_normal((200_000, 5)), axis=1).var()
-    assert v == pytest.approx(median_variance_gaussian(5), rel=4 * math.sqrt(2 / 200_000))
+@pytest.mark.parametrize("n", [4, 5, 10, 24])
+def test_median_variance_matches_simulation(n):
+    # odd n: one order statistic; even n: the mean of the two middle ones (np.median's definition)
+    rng = np.random.default_rng(n)
+    v = np.median(rng.standard_normal((200_000, n)), axis=1).var()
+    assert v == pytest.approx(median_variance_gaussian(n), rel=4 * math.sqrt(2 / 200_000))
+
+
+def test_median_of_two_is_the_mean_and_even_n_tends_to_2_over_pi():
+    assert median_variance_gaussian(2, 3.0) == pytest.approx(4.5, rel=1e-8)
+    for n in (100, 400, 1600):
+        assert crlb_gaussian_mean(n, 1.0) / median_variance_gaussian(n, 1.0) == pytest.approx(2 / math.pi, rel=3 / n)
 
 
 # --- fusing sensors ---------------------------------------------------------------------------------
@@ -311,9 +319,10 @@ def test_efficiency_bad_inputs(args, name):
         efficiency(*args)
 
 
-def test_median_variance_rejects_even_n():
-    with pytest.raises(ValueError, match="^n:"):
-        median_variance_gaussian(24)
+@pytest.mark.parametrize("n, sigma, name", [(0, 1.0, "n"), (2.5, 1.0, "n"), (5, 0.0, "sigma")])
+def test_median_variance_bad_inputs(n, sigma, name):
+    with pytest.raises(ValueError, match=f"^{name}:"):
+        median_variance_gaussian(n, sigma)
 
 
 @pytest.mark.parametrize("sigmas, rho, name", [
