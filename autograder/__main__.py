@@ -1,0 +1,79 @@
+"""``python -m autograder``: release the exercises, grade submissions.
+
+    python -m autograder release [--solutions DIR] [--exercises DIR] [--check]
+    python -m autograder grade SUBMISSIONS --assignment NAME --out grades.csv
+                               [--jobs N] [--timeout S] [--db URL] [--no-sandbox] ...
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+
+def _release(args) -> int:
+    from autograder import release
+
+    if args.check:
+        stale = release.stale(args.solutions, args.exercises)
+        for name in stale:
+            print(f"out of date: exercises/{name}/{name}.ipynb (run: python -m autograder release)")
+        return 1 if stale else 0
+    for path in release.release(args.solutions, args.exercises):
+        print(f"wrote {path}")
+    return 0
+
+
+def _grade(args) -> int:
+    from autograder.grade import GradingError, exit_code, grade_batch
+
+    try:
+        results = grade_batch(args.submissions, args.assignment, args.out, jobs=args.jobs, timeout=args.timeout,
+                              db=args.db, use_sandbox=not args.no_sandbox, solutions=args.solutions,
+                              feedback_dir=args.feedback, json_out=args.json, progress=not args.no_progress,
+                              submission_timeout=args.submission_timeout, zip_regexp=args.zip_regexp)
+    except GradingError as exc:
+        print(f"autograder: {exc}", file=sys.stderr)
+        return 2
+    counts = {}
+    for r in results:
+        counts[r.status] = counts.get(r.status, 0) + 1
+    print(f"graded {len(results)} submission(s) of {args.assignment}: "
+          + ", ".join(f"{n} {s}" for s, n in sorted(counts.items())) + f"; grades in {args.out}")
+    return exit_code(results)
+
+
+def main(argv=None) -> int:
+    from autograder.config import DEFAULT_CELL_TIMEOUT
+    from autograder.grade import ZIP_REGEXP
+
+    ap = argparse.ArgumentParser(prog="python -m autograder", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = ap.add_subparsers(dest="command", required=True)
+    r = sub.add_parser("release", help="regenerate exercises/ from solutions/ (nbgrader generate_assignment)")
+    r.add_argument("--solutions", type=Path, default=None, help="solutions folder (default: the repo's)")
+    r.add_argument("--exercises", type=Path, default=None, help="exercises folder (default: the repo's)")
+    r.add_argument("--check", action="store_true", help="only report exercises that are out of date")
+    r.set_defaults(func=_release)
+    g = sub.add_parser("grade", help="grade a folder (nbgrader layout) or an LMS zip of submissions")
+    g.add_argument("submissions", type=Path, help="SUBMISSIONS/<student>/<assignment>/<assignment>.ipynb or a zip")
+    g.add_argument("--assignment", required=True, help="assignment name, e.g. ch02-nees")
+    g.add_argument("--out", required=True, type=Path, help="grades CSV to write")
+    g.add_argument("--jobs", type=int, default=2, help="parallel workers (default 2)")
+    g.add_argument("--timeout", type=int, default=DEFAULT_CELL_TIMEOUT, help="seconds per cell (default 30)")
+    g.add_argument("--submission-timeout", type=float, default=None,
+                   help="wall-clock seconds per submission (default max(120, 10 x --timeout))")
+    g.add_argument("--db", default=None, help="gradebook SQLAlchemy URL (default sqlite:///<out dir>/gradebook.db)")
+    g.add_argument("--no-sandbox", action="store_true", help="run kernels without bubblewrap (trusted code only)")
+    g.add_argument("--solutions", type=Path, default=None, help="solutions folder (default: the repo's)")
+    g.add_argument("--feedback", type=Path, default=None, help="feedback folder (default <out dir>/feedback)")
+    g.add_argument("--json", type=Path, default=None, help="also write the full results as JSON")
+    g.add_argument("--zip-regexp", default=ZIP_REGEXP, help="nbgrader ZipCollect-style file name pattern")
+    g.add_argument("--no-progress", action="store_true", help="no progress bar")
+    g.set_defaults(func=_grade)
+    args = ap.parse_args(argv)
+    return args.func(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
