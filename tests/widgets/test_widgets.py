@@ -1,0 +1,188 @@
+"""Python side of the widgets: traits and validation, the assembled ES module, the text/html bundle,
+the static fallbacks, the JS palette, and the Node fixtures' freshness."""
+from __future__ import annotations
+
+import importlib.util
+import json
+import re
+import struct
+from pathlib import Path
+
+import numpy as np
+import pytest
+import traitlets
+
+from lessonkit import palette
+from lessonkit.widgets import LAB_PRESETS, WIDGET_NAMES, Lab, LessonWidget, NeesProber, TheLie, assemble_esm, static_page
+from lessonkit.widgets._base import STATIC
+
+ROOT = Path(__file__).resolve().parents[2]
+WIDGETS = [TheLie, NeesProber, Lab]
+VIEW_MIME = "application/vnd.jupyter.widget-view+json"
+
+
+def test_public_names_and_widget_names():
+    assert [w.widget_name for w in WIDGETS] == list(WIDGET_NAMES) == ["the_lie", "nees_prober", "lab"]
+    assert all(issubclass(w, LessonWidget) for w in WIDGETS)
+
+
+@pytest.mark.parametrize("cls", WIDGETS)
+def test_mimebundle_has_live_view_and_static_html(cls):
+    w = cls()
+    data, _meta = w._repr_mimebundle_()
+    assert data[VIEW_MIME]["model_id"] == w.model_id
+    page = data["text/html"]
+    assert f'data-lessonkit-static="{w.widget_name}"' in page
+    assert '<script type="module">' in page and "URL.createObjectURL" in page
+    assert "<noscript>" in page and 'alt="' in page and "<figcaption>" in page
+    # no foreign requests: no require.js, no CDN, no absolute URL other than the SVG namespace
+    assert "require" not in re.sub(r"required|requirement", "", page)
+    urls = set(re.findall(r"https?://[^\s\\\"'<>)]+", page))
+    assert urls <= {"http://www.w3.org/2000/svg"}, urls
+    # nothing can close the script early: every "<" inside the JSON payloads is escaped
+    script = page[page.index('<script type="module">') + 22: page.rindex("</script>")]
+    assert "</script" not in script and "<!--" not in script
+
+
+@pytest.mark.parametrize("cls", WIDGETS)
+def test_static_state_is_json_and_public(cls):
+    state = cls().static_state()
+    json.dumps(state, allow_nan=False)
+    assert not any(k.startswith("_") for k in state)
+    controls = cls().control_values()
+    assert set(state["defaults"]) == set(controls) and controls
+    for k in controls:
+        assert k in state
+
+
+@pytest.mark.parametrize("cls", WIDGETS)
+def test_assembled_module_is_one_module_with_a_default_export(cls):
+    src = assemble_esm(cls._module)
+    assert "export default { render }" in src
+    assert not re.search(r"^\s*import\s", src, re.M), "the core import must be stripped"
+    assert not re.search(r"^export\s+(function|const|let|class)\s+(mulberry32|chi2Quantile|cholesky)\b", src, re.M)
+    # every helper the widget imports is defined exactly once in the core
+    own = (STATIC / cls._module).read_text()
+    names = re.search(r"import\s*\{([^}]*)\}", own).group(1)
+    for name in (n.strip() for n in names.split(",") if n.strip()):
+        assert len(re.findall(rf"^(?:function|const|let|class)\s+{name}\b", src, re.M)) == 1, name
+
+
+def test_assemble_rejects_a_module_without_the_core_import(tmp_path, monkeypatch):
+    from lessonkit.widgets import _base
+
+    (tmp_path / "lessonkit_core.js").write_text((STATIC / "lessonkit_core.js").read_text())
+    (tmp_path / "bad.js").write_text("export default { render() {} };\n")
+    monkeypatch.setattr(_base, "STATIC", tmp_path)
+    with pytest.raises(ValueError, match="module_file"):
+        _base.assemble_esm.__wrapped__("bad.js")
+
+
+def test_the_lie_traits_and_validation():
+    w = TheLie()
+    assert (w.sigma_a, w.sigma_b, w.sigma_true, w.show_ellipses) == (0.5, 0.05, 0.5, False)
+    w.sigma_b = 0.4
+    assert w.sigma_b == 0.4
+    with pytest.raises(traitlets.TraitError):
+        w.sigma_b = 0.0  # below the slider's minimum
+    with pytest.raises(traitlets.TraitError):
+        w.sigma_b = "wide"
+    assert w.defaults == {"sigma_b": 0.05, "show_ellipses": False}
+
+
+def test_nees_prober_traits_and_numpy_property():
+    w = NeesProber()
+    assert w.claimed_p0 == [[0.09, 0.02], [0.02, 0.04]]
+    assert w.rho == pytest.approx(1 / 3)
+    with pytest.raises(traitlets.TraitError):
+        w.p_scale = 100.0
+    w.nees_values = [1.0, 2.5]
+    assert isinstance(w.nees, np.ndarray) and w.nees.tolist() == [1.0, 2.5]
+
+
+def test_lab_presets_match_the_seed_experiments():
+    P = {k: v["dials"] for k, v in LAB_PRESETS.items()}
+    assert P["honest"]["r_f"] == P["honest"]["r_true"] and P["honest"]["q_f"] == P["honest"]["q_true"]
+    assert P["overconfident_r"]["r_f"] < P["overconfident_r"]["r_true"]       # Exp. 1
+    assert P["underconfident_r"]["r_f"] > P["underconfident_r"]["r_true"]     # Exp. 2
+    assert P["q_near_zero"]["q_f"] <= P["q_near_zero"]["q_true"] / 100        # Exp. 3
+    both = P["both_scaled"]                                                   # Exp. 4: same factor
+    assert both["r_f"] / both["r_true"] == pytest.approx(both["q_f"] / both["q_true"]) and both["r_f"] > both["r_true"]
+    # the Node tests use the same dial values (tests/js/widgets.test.mjs)
+    js = (ROOT / "tests/js/widgets.test.mjs").read_text()
+    for name in P:
+        assert name in js
+
+
+def test_lab_apply_preset_and_validation():
+    lab = Lab()
+    lab.apply_preset("q_near_zero")
+    assert lab.preset == "q_near_zero" and lab.q_f == LAB_PRESETS["q_near_zero"]["dials"]["q_f"]
+    with pytest.raises(ValueError, match="name"):
+        lab.apply_preset("nonsense")
+    with pytest.raises(traitlets.TraitError):
+        lab.preset = "nonsense"
+    with pytest.raises(traitlets.TraitError):
+        lab.r_f = -1.0
+    assert lab.nees.shape == (0,)
+    lab.nis_series = [2.0, 1.5, 3.0]
+    assert lab.nis.dtype == float and lab.nis.shape == (3,)
+
+
+@pytest.mark.parametrize("cls", WIDGETS)
+def test_fallback_is_a_png_with_alt_text(cls):
+    png = cls._render_fallback(cls().control_values())
+    assert png[:8] == b"\x89PNG\r\n\x1a\n"
+    width, height = struct.unpack(">II", png[16:24])
+    assert width >= 500 and height >= 250
+    assert len(cls.alt) > 40 and len(cls.caption) > 40 and "\n" not in cls.caption
+
+
+def test_js_palette_equals_python_palette():
+    core = (STATIC / "lessonkit_core.js").read_text()
+    block = re.search(r"export const PALETTE = \{(.*?)\};", core, re.S).group(1)
+    js = dict(re.findall(r'(\w+):\s*"(#[0-9a-fA-F]{6})"', block))
+    assert js == palette.PALETTE
+    css = (STATIC / "lessonkit.css").read_text()
+    for colour in (palette.TRUTH, palette.HONEST, palette.OVERCONFIDENT, palette.UNDERCONFIDENT, palette.ALARM):
+        assert colour in css
+
+
+def test_css_is_scoped_under_the_root_class():
+    css = (STATIC / "lessonkit.css").read_text()
+    css = re.sub(r"/\*.*?\*/", "", css, flags=re.S)
+    for selector_group in re.findall(r"([^{}]+)\{", css):
+        for sel in selector_group.split(","):
+            assert sel.strip().startswith(".lessonkit-widget"), sel
+
+
+def test_static_page_contains_every_widget():
+    page = static_page([TheLie(), NeesProber(), Lab()])
+    assert page.startswith("<!doctype html>")
+    for name in WIDGET_NAMES:
+        assert f'data-lessonkit-static="{name}"' in page
+
+
+def test_node_fixtures_are_up_to_date():
+    spec = importlib.util.spec_from_file_location("make_fixtures", ROOT / "tests/js/make_fixtures.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    fresh = json.loads(json.dumps(mod.build()))
+    committed = json.loads((ROOT / "tests/js/fixtures.json").read_text())
+    assert fresh.keys() == committed.keys()
+
+    def same(a, b, path="fixtures"):
+        if isinstance(a, dict):
+            assert a.keys() == b.keys(), path
+            for k in a:
+                same(a[k], b[k], f"{path}.{k}")
+        elif isinstance(a, list):
+            assert len(a) == len(b), path
+            for i, (x, y) in enumerate(zip(a, b)):
+                same(x, y, f"{path}[{i}]")
+        elif isinstance(a, float):
+            assert a == pytest.approx(b, rel=1e-12, abs=1e-300), path
+        else:
+            assert a == b, path
+
+    same(fresh, committed)
