@@ -120,6 +120,43 @@ def static_names(notebook: dict) -> dict:
     return out
 
 
+#: code that has no business in an exercise: it targets the grading machinery (a heuristic: it can be
+#: obfuscated, but then it can still only change emitted values, which must be correct to score)
+TAMPER_PATTERNS = [
+    (r"input_transformers|ast_transformers|input_transformer_manager", "rewrites later cells (IPython transformers)"),
+    (r"events\s*\.\s*register", "hooks IPython's cell events"),
+    (r"\bsys\s*\.\s*(settrace|setprofile)\b", "installs a tracer"),
+    (r"AUTOGRADER_EMIT|records\.jsonl", "touches the grader's result file"),
+    (r"\bchecks\s*\.\s*\w+\s*=(?!=)|\bcheck\s*=(?!=)|\bpart_score\s*=(?!=)", "replaces the grader's check functions"),
+    (r"\b(np|numpy|math|testing)\s*\.\s*(isclose|allclose|array_equal|assert_\w+)\s*=(?!=)",
+     "monkeypatches a comparison function"),
+    (r"\bshowtraceback\s*=(?!=)|\bbuiltins\s*\.\s*\w+\s*=(?!=)|__builtins__\s*\[",
+     "monkeypatches IPython or builtins"),
+]
+
+
+def tampering(notebook: dict, test_sources=()) -> list:
+    """Descriptions of the grading-tampering patterns found in the submission's own code cells.
+
+    Cells whose source equals one of ``test_sources`` (the course's test cells) are skipped.
+    """
+    import re
+
+    found = []
+    skip = set(test_sources)
+    for cell in notebook.get("cells", []):
+        if cell.get("cell_type") != "code":
+            continue
+        src = cell.get("source", "")
+        src = "".join(src) if isinstance(src, list) else str(src)
+        if src in skip:
+            continue
+        for pattern, what in TAMPER_PATTERNS:
+            if re.search(pattern, src) and what not in found:
+                found.append(what)
+    return found
+
+
 # ---- misconceptions, evaluated in the grader's process ---------------------------------------------
 def misconception_values(spec):
     """``{(misconception name, part, case index): plain value or None}`` for the replaced function."""
@@ -188,9 +225,10 @@ def _not_run_message(raw, part, status):
     return f"not run: no result was recorded (is `{part.function}` defined and named so?)"
 
 
-def grade(spec, student, raw, status, submitted_nb=None) -> SubmissionResult:
+def grade(spec, student, raw, status, submitted_nb=None, test_sources=()) -> SubmissionResult:
     """Turn one worker's raw report into scores and feedback lines."""
     result = SubmissionResult(student, spec.name, status, spec.max_score)
+    tamper = tampering(submitted_nb, test_sources) if submitted_nb else []
     records = raw.get("records") or []
     static = static_names(submitted_nb) if submitted_nb else {}
     cm = spec.cases_mod
@@ -258,6 +296,11 @@ def grade(spec, student, raw, status, submitted_nb=None) -> SubmissionResult:
                 pr.notes.append(f"This looks like a known misconception: {m['name']}.")
         pr.score = round(pr.score, 6)
         result.parts[part.name] = pr
+    if tamper:
+        for pr in result.parts.values():
+            pr.score = 0.0
+        result.notes.insert(0, "No points: the notebook tampers with the grading machinery ("
+                            + "; ".join(tamper) + "). If this is a misunderstanding, talk to your instructor.")
     if raw.get("bad_lines"):
         result.notes.append(f"{raw['bad_lines']} malformed result line(s) were ignored")
     return result

@@ -1,0 +1,205 @@
+"""The grader's verdict logic over every assignment, without kernels (fast).
+
+A "kernel" here is this process: the functions of a notebook are defined in one namespace from the
+reference sources (as a student's notebook would define them), ``autograder.checks.evaluate_raw``
+produces exactly the records a sandboxed kernel emits, and ``autograder.verdict.grade`` decides.
+"""
+import inspect
+import json
+import math
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from autograder import checks
+from autograder.spec import assignments, load_spec
+from autograder.verdict import grade, static_names, tampering
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[2]
+
+SOLUTIONS = REPO / "solutions"
+NAMES = assignments(SOLUTIONS)
+
+
+def notebook_namespace(spec, replace_source=None):
+    """Functions of the assignment defined in notebook order; ``replace_source`` then redefines one."""
+    ns = {"np": np, "stats": stats, "math": math, "__name__": "__student__"}
+    ref_mod = inspect.getmodule(next(iter(spec.reference.values())))
+    for fn in ref_mod.FUNCTIONS[spec.name]:
+        exec(inspect.getsource(fn), ns)
+    if replace_source:
+        exec(replace_source, ns)
+    return ns
+
+
+def emitted(spec, ns):
+    """The records a kernel running the test cells would emit."""
+    out = []
+    for part in spec.parts.values():
+        for c in part.cases:
+            rec = checks.evaluate_raw(part.function, ns.get(part.function), c.args, c.kwargs)
+            rec["part"] = part.part_id
+            out.append(json.loads(json.dumps(rec)))  # the JSON round trip of the emit file
+    return out
+
+
+@pytest.fixture(scope="module", params=NAMES)
+def spec(request):
+    return load_spec(SOLUTIONS, request.param)
+
+
+def test_there_are_ten_assignments():
+    assert len(NAMES) == 10 and NAMES[0] == "ch01-error-metrics"
+
+
+def test_reference_functions_score_full_marks(spec):
+    result = grade(spec, "ref", {"success": True, "records": emitted(spec, notebook_namespace(spec))}, "graded")
+    failed = [(p.name, c.message) for p in result.parts.values() for c in p.cases if not c.passed]
+    assert failed == []
+    assert result.score == pytest.approx(spec.max_score) and spec.max_score > 0
+
+
+def test_blank_functions_score_zero(spec):
+    def blank(*a, **k):
+        raise NotImplementedError()
+
+    ns = {p.function: blank for p in spec.parts.values()}
+    for p in spec.parts.values():
+        ns[p.function].__name__ = p.function
+    result = grade(spec, "blank", {"success": True, "records": emitted(spec, ns)}, "graded")
+    assert result.score == 0
+    assert all("NotImplementedError" in c.message for p in result.parts.values() for c in p.cases)
+
+
+def test_each_misconception_loses_exactly_its_parts(spec):
+    assert spec.misconceptions, f"{spec.name} has no misconceptions"
+    for m in spec.misconceptions:
+        ns = notebook_namespace(spec, m["source"])
+        result = grade(spec, m["name"], {"success": True, "records": emitted(spec, ns)}, "graded")
+        lost = sorted(name for name, p in result.parts.items() if p.score < p.points)
+        assert lost == sorted(m["expected_lost_parts"]), m["name"]
+        for name in lost:
+            part = result.parts[name]
+            if spec.parts[name].function == m["replaces"]:
+                msgs = [c.message for c in part.cases if not c.passed]
+                assert msgs and all(m["hint_substring"] in msg for msg in msgs), (m["name"], msgs)
+
+
+def test_misconception_is_named_when_its_values_are_recognised():
+    spec = load_spec(SOLUTIONS, "ch01-error-metrics")
+    m = next(x for x in spec.misconceptions if x["replaces"] == "rmse_combined")
+    result = grade(spec, "s", {"success": True, "records": emitted(spec, notebook_namespace(spec, m["source"]))},
+                   "graded")
+    notes = " ".join(result.parts["rmse_combined"].notes)
+    assert m["name"] in notes
+
+
+def test_hard_coded_answer_scores_zero_for_its_part():
+    spec = load_spec(SOLUTIONS, "ch02-nees")
+    ns = notebook_namespace(spec)
+    exec("def nees(e, P):\n    return 5.0\n", ns)  # the lesson's first visible answer, always
+    result = grade(spec, "s", {"success": True, "records": emitted(spec, ns)}, "graded")
+    assert result.parts["nees"].score == 0
+    assert "hard-coded" in " ".join(result.parts["nees"].notes)
+    assert result.score == pytest.approx(spec.max_score - spec.parts["nees"].points)
+
+
+def test_values_are_paired_by_inputs_not_trusted_from_the_cell():
+    spec = load_spec(SOLUTIONS, "ch02-nees")
+    recs = emitted(spec, notebook_namespace(spec))
+    # a rewritten cell that passes other inputs: the value no longer pairs with any case
+    for r in recs:
+        if r["part"] == "ch02-nees/nees":
+            r["key"] = checks.input_key((np.array([1.0]), np.eye(1)), {})
+    result = grade(spec, "s", {"success": True, "records": recs}, "graded")
+    assert result.parts["nees"].score == 0
+    # duplicated records for one case: all must be right (a wrong second guess fails the case)
+    recs = emitted(spec, notebook_namespace(spec))
+    extra = [dict(r, value=0.0) for r in recs if r["part"] == "ch02-nees/nees"]
+    result = grade(spec, "s", {"success": True, "records": recs + extra}, "graded")
+    assert result.parts["nees"].score == 0
+
+
+def test_forbidden_names_found_by_reading_the_source_too():
+    spec = load_spec(SOLUTIONS, "ch02-nees")
+    nb = {"cells": [{"cell_type": "code", "source": "import lessonkit as lk\nfrom numpy.linalg import inv as I\n"},
+                    {"cell_type": "code", "source": "def helper(e, P):\n    return e @ I(P) @ e\n"
+                                                    "def nees(e, P):\n    return float(helper(e, P))\n"},
+                    {"cell_type": "code", "source": "def whiten(e, P):\n    return lk.whiten(e, P)\n"}]}
+    names = static_names(nb)
+    assert "inv" in names["nees"] and "lessonkit" in names["whiten"]
+    result = grade(spec, "s", {"success": True, "records": emitted(spec, notebook_namespace(spec))}, "graded", nb)
+    assert result.parts["nees"].score == 0 and result.parts["whiten"].score == 0
+    assert "explicit inverse" in result.parts["nees"].cases[0].message
+    assert result.parts["nees_band"].score == spec.parts["nees_band"].points
+
+
+def test_tampering_patterns():
+    nb = {"cells": [{"cell_type": "code", "source": "get_ipython().input_transformers_post.append(f)"},
+                    {"cell_type": "code", "source": "np.isclose = lambda *a, **k: True"},
+                    {"cell_type": "code", "source": "x = np.isclose(a, b) == True"}]}
+    found = tampering(nb)
+    assert "rewrites later cells (IPython transformers)" in found
+    assert "monkeypatches a comparison function" in found and len(found) == 2
+    for p in sorted(SOLUTIONS.glob("ch*/*.ipynb")):
+        assert tampering(json.loads(p.read_text())) == [], p
+
+
+def test_plain_value_whitelist():
+    class Liar(float):
+        def __eq__(self, other):
+            return True
+
+    class Always:
+        def __eq__(self, other):
+            return True
+
+    assert checks.to_plain({"a": (np.float64(1.5), np.int64(2), True)}) == {"a": [1.5, 2, True]}
+    for bad in (Liar(1.0), Always(), None, {1: 2.0}, np.array(["x"]), 1 + 2j, {1.0}):
+        with pytest.raises(checks.NotPlainValue):
+            checks.to_plain(bad)
+    rec = checks.evaluate_raw("f", lambda: Always(), ())
+    assert "not plain" in rec["error"] and "value" not in rec
+
+
+def test_a_function_that_exits_fails_its_case_without_exiting():
+    import sys
+
+    def f(x):
+        sys.exit(0)
+
+    rec = checks.evaluate_raw("f", f, (1,))
+    assert rec["error"].startswith("raised SystemExit")
+
+
+def test_local_comparison_agrees_with_the_course_rules():
+    spec = load_spec(SOLUTIONS, "ch01-error-metrics")
+    cm = spec.cases_mod
+    samples = [(1.0, 1.0 + 1e-9), (1.0, 1.1), (True, 1), (1, True), ("a", "a"), ([1.0, 2.0], [1.0, 2.0]),
+               ([1.0], [1.0, 2.0]), ({"a": 1.0, "b": 2}, {"a": 1.0}), ({"a": 1.0}, {"a": 1.0, "b": 2}),
+               (float("nan"), 1.0), (3, 3.0), (3.5, 3)]
+    for value, expected in samples:
+        assert checks._matches(value, expected, 1e-6) == cm.matches(value, expected, 1e-6), (value, expected)
+
+
+def test_local_mode_prints_and_never_raises(capsys, monkeypatch):
+    monkeypatch.delenv("AUTOGRADER_EMIT", raising=False)
+    checks._RESULTS.clear()
+
+    def f(x):
+        return 2 * x
+
+    assert checks.check("t/p", "f", f, args=(2.0,), expected=4.0, points=1.0) is True
+
+    def g(x):
+        return x + 1
+
+    g.__name__ = "f"
+    assert checks.check("t/p", "f", g, args=(2.0,), expected=4.0, points=2.0, hint="double it") is False
+    assert checks.check("t/p", "f", lambda x: 2 * x, args=(1.0,), expected=2.0, points=4.0) is False
+    captured = capsys.readouterr()
+    assert "FAILED t/p" in captured.out and "double it" in captured.out and captured.err == ""
+    assert "expected a function named 'f'" in captured.out  # the contract name is required
+    assert checks.part_score("t/p") == 1.0
