@@ -205,7 +205,7 @@ PARTS = {
         "A deployed monitor averages the last `window` NIS values and alarms when the average leaves the "
         "window band. Return the index of the first step whose (full) window average is outside the band, "
         "or -1. Check by hand: for ten values of 2.0 followed by ten of 6.0, m = 2 and window 5, the band is "
-        "[0.649, 4.096]; the windows ending at steps 10, 11, 12 average 2.8, 3.6, 4.4, so the alarm is at "
+        "[0.649, 4.097]; the windows ending at steps 10, 11, 12 average 2.8, 3.6, 4.4, so the alarm is at "
         "step 12. A hidden check runs a simulated 400-step stream whose innovation variance jumps by 2.5x at "
         "step 250. (Chapter 3, 'A windowed monitor'.)"
     ),

@@ -322,22 +322,36 @@ def test_notebook_is_valid_and_up_to_date(assignment, builder):
                     assert case["args"] in where
 
 
-def _released_source(source):
-    """What nbgrader's release leaves of a solution cell: the block replaced by NotImplementedError."""
-    return re.sub(r"( *)### BEGIN SOLUTION.*?### END SOLUTION\n?",
-                  lambda m: f"{m.group(1)}# YOUR CODE HERE\n{m.group(1)}raise NotImplementedError()\n",
-                  source, flags=re.S)
+def _released(assignment):
+    """The student version, made by nbgrader's own preprocessors (what the release does to the cells)."""
+    import nbformat
+    from nbgrader.preprocessors import ClearHiddenTests, ClearSolutions
+
+    nb = nbformat.read(SOLUTIONS / assignment / f"{assignment}.ipynb", as_version=4)
+    nb, res = ClearSolutions().preprocess(nb, {})
+    nb, _ = ClearHiddenTests().preprocess(nb, res)
+    return nb
 
 
 @pytest.mark.parametrize("assignment", EXPECTED_ASSIGNMENTS)
-def test_released_solution_cells_define_the_functions_but_score_nothing(assignment):
-    import nbformat
-
-    nb = nbformat.read(SOLUTIONS / assignment / f"{assignment}.ipynb", as_version=4)
+def test_released_notebook_hides_answers_and_scores_nothing(assignment):
+    nb = _released(assignment)
     ns = {"__name__": "__main__"}
     for c in nb.cells:
         if c.cell_type == "code" and not c.metadata["nbgrader"]["grade"]:
-            exec(_released_source(c.source), ns)
+            exec(c.source, ns)
+        if c.cell_type == "code" and c.metadata["nbgrader"]["solution"]:
+            assert "raise NotImplementedError()" in c.source and "BEGIN SOLUTION" not in c.source
+    for c in nb.cells:
+        if not c.metadata["nbgrader"]["grade"]:
+            continue
+        assert "HIDDEN TESTS" not in c.source
+        part = c.metadata["nbgrader"]["grade_id"][len("test_"):]
+        mine = [k for k in cases.CASES[assignment] if k["part"] == part]
+        shown = {k["args"] for k in mine if k["visible"]}
+        for k in mine:
+            if not k["visible"] and k["args"] not in shown:
+                assert f"args=({k['args']},)" not in c.source, f"{part}: a hidden input leaked into the release"
     result = grade(assignment, ns)
     assert all(earned == 0 for earned, _, _ in result.values())
     assert all("NotImplementedError" in msg for _, _, failed in result.values() for msg in failed)
@@ -346,7 +360,7 @@ def test_released_solution_cells_define_the_functions_but_score_nothing(assignme
 @pytest.fixture(scope="module")
 def checks_path(tmp_path_factory):
     """A directory to put on the kernel's PYTHONPATH so ``from autograder.checks import check`` works."""
-    if (ROOT / "autograder" / "checks.py").exists():
+    if (ROOT / "autograder" / "checks.py").exists() and not os.environ.get("GRADING_USE_FAKE_CHECKS"):
         return None, "real"
     d = tmp_path_factory.mktemp("fakeautograder")
     (d / "autograder").mkdir()
@@ -357,43 +371,64 @@ def checks_path(tmp_path_factory):
     return d, "fake"
 
 
-@pytest.mark.timeout(120)
-def test_notebooks_execute_with_full_marks(checks_path, tmp_path):
-    """Every source notebook runs top to bottom (< 20 s each) and every test cell returns its points."""
+async def _run_notebooks(names, cwd, limit=3):
+    """Execute the source notebooks with nbclient, at most ``limit`` kernels at a time.
+
+    Returns {assignment: (executed notebook, seconds)}."""
+    import asyncio
     import time
 
     import nbformat
     from nbclient import NotebookClient
 
+    sem = asyncio.Semaphore(limit)
+
+    async def one(name):
+        nb = nbformat.read(SOLUTIONS / name / f"{name}.ipynb", as_version=4)
+        async with sem:
+            t0 = time.perf_counter()
+            await NotebookClient(nb, timeout=60, kernel_name="python3",
+                                 resources={"metadata": {"path": str(cwd)}}).async_execute()
+            return name, nb, time.perf_counter() - t0
+
+    done = await asyncio.gather(*(one(n) for n in names))
+    return {name: (nb, secs) for name, nb, secs in done}
+
+
+@pytest.mark.timeout(120)
+def test_notebooks_execute_with_full_marks(checks_path, tmp_path):
+    """Every source notebook runs top to bottom (< 20 s each) and every test cell returns its points."""
+    import asyncio
+
     extra, kind = checks_path
     env_path = os.pathsep.join([p for p in [str(extra) if extra else "", str(ROOT), os.environ.get("PYTHONPATH", "")] if p])
-    old = {k: os.environ.get(k) for k in ("PYTHONPATH", "LESSON_CHECK_LOG")}
+    old = {k: os.environ.get(k) for k in ("PYTHONPATH", "LESSON_CHECK_LOG", "AUTOGRADER_EMIT")}
     log = tmp_path / "checks.jsonl"
     os.environ["PYTHONPATH"] = env_path
     os.environ["LESSON_CHECK_LOG"] = str(log)
+    os.environ.pop("AUTOGRADER_EMIT", None)  # local mode: the helper decides in the kernel
     try:
-        for assignment in EXPECTED_ASSIGNMENTS:
-            nb = nbformat.read(SOLUTIONS / assignment / f"{assignment}.ipynb", as_version=4)
-            t0 = time.perf_counter()
-            NotebookClient(nb, timeout=60, kernel_name="python3", resources={"metadata": {"path": str(tmp_path)}}).execute()
-            assert time.perf_counter() - t0 < 20, f"{assignment} took too long"
-            for c in nb.cells:
-                meta = c.metadata["nbgrader"]
-                if c.cell_type != "code":
-                    continue
-                assert not [o for o in c.outputs if o.get("name") == "stderr" or o.output_type == "error"], (
-                    assignment, meta["grade_id"], c.outputs)
-                if meta["grade"]:
-                    results = [o for o in c.outputs if o.output_type == "execute_result"]
-                    assert results, (assignment, meta["grade_id"], "test cell returned nothing")
-                    assert float(results[-1]["data"]["text/plain"]) == pytest.approx(meta["points"]), (
-                        assignment, meta["grade_id"], c.outputs)
+        executed = asyncio.run(_run_notebooks(EXPECTED_ASSIGNMENTS, tmp_path))
     finally:
         for k, v in old.items():
             if v is None:
                 os.environ.pop(k, None)
             else:
                 os.environ[k] = v
+    for assignment, (nb, seconds) in executed.items():
+        assert seconds < 20, f"{assignment} took {seconds:.1f} s"
+        for c in nb.cells:
+            meta = c.metadata["nbgrader"]
+            if c.cell_type != "code":
+                continue
+            assert not [o for o in c.outputs if o.get("name") == "stderr" or o.output_type == "error"], (
+                assignment, meta["grade_id"], c.outputs)
+            if meta["grade"]:
+                results = [o for o in c.outputs if o.output_type == "execute_result"]
+                assert results, (assignment, meta["grade_id"], "test cell returned nothing")
+                assert float(results[-1]["data"]["text/plain"]) == pytest.approx(meta["points"]), (
+                    assignment, meta["grade_id"], c.outputs)
+                assert not [o for o in c.outputs if "FAILED" in o.get("text", "")], (assignment, c.outputs)
     if kind == "fake":
         records = [json.loads(line) for line in log.read_text().splitlines()]
         assert len(records) == sum(len(v) for v in cases.CASES.values())
