@@ -240,6 +240,7 @@ CASES = {
         _c("efficiency", "efficiency", "0.16, 0.4", 0.5, tol=1e-9, visible=True, published=0.4),
         _c("efficiency", "efficiency", "0.16, 0.16", 0.5, tol=1e-9, visible=True, published=1.0),
         _c("efficiency", "efficiency", "0.0625, 0.1", 0.5),
+        _c("efficiency", "efficiency", "0.25, 1.0", 0.5),
         _c("fused_independent", "fused_variance", "np.diag([4.0, 4.0])", 1.0, tol=1e-9, visible=True, published=2.0),
         _c("fused_independent", "fused_variance", "np.diag([4.0, 1.0])", 0.5),
         _c("fused_independent", "fused_variance", "np.diag([1.0, 2.0, 4.0])", 0.5),
@@ -251,6 +252,7 @@ CASES = {
     "ch05-campaigns": [
         _c("standard_error", "standard_error", "0.10, 50", 1.0, tol=1e-5, visible=True, published=0.01414),
         _c("standard_error", "standard_error", "0.3, 200", 0.5),
+        _c("standard_error", "standard_error", "1.2, 12", 0.5),
         _c("mse_rmse_ci", "mse_rmse_ci", "0.25, 0.10, 50", 1.0, tol=1e-4, visible=True,
            published=[[0.2223, 0.2777], [0.4715, 0.5270]]),
         _c("mse_rmse_ci", "mse_rmse_ci", "1.0, 0.5, 100", 0.5),
@@ -261,6 +263,7 @@ CASES = {
         _c("runs_for_ci_shrink", "runs_for_ci_shrink", "10, 1.5", 0.5),
         _c("variance_ratio", "variance_ratio", "0.36, 0.09", 1.0, tol=1e-9, visible=True, published=[4.0, 2.0]),
         _c("variance_ratio", "variance_ratio", "0.05, 0.2", 0.5),
+        _c("variance_ratio", "variance_ratio", "0.09, 0.09", 0.5),
         _c("paired_difference_variance", "paired_difference_variance", "0.01, 0.01, 0.9", 1.0, tol=1e-9,
            visible=True, published=[0.02, 0.002]),
         _c("paired_difference_variance", "paired_difference_variance", "0.04, 0.01, 0.5", 0.5),
@@ -354,6 +357,7 @@ CASES = {
         _c("breakeven_drift", "breakeven_drift", "200, 0.5, 3", 0.5, kwargs={"target": 0.99}),
         _c("drift_headroom", "drift_headroom", "0.01, 200, 0.5, 3", 1.0, tol=1e-4, visible=True, published=0.0888),
         _c("drift_headroom", "drift_headroom", "0.005, 1000, 2.0, 12", 0.5),
+        _c("drift_headroom", "drift_headroom", "0.008, 200, 0.5, 3", 0.5, kwargs={"target": 0.9}),
     ],
 }
 
