@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from types import SimpleNamespace
 
 import numpy as np
 from scipy import stats
@@ -367,31 +366,44 @@ def _filter_time_major(Z, F, H, Q, R, x0, P0, gate, X):
         P_tm, S_tm = Pseq, Sseq
         acc = np.broadcast_to(use[:, None], (T, M)).copy()
     else:
-        P = np.array(np.broadcast_to(P0[:, :, None], (n, n, M)))
+        P = np.array(np.broadcast_to(P0[:, :, None], (n, n, M)))    # prior of the current step
+        buf = np.empty((n, n, M))
         P_tm, S_tm = np.empty((T, n, n, M)), np.empty((T, m, m, M))
         nis = np.empty((T, M))
         acc = np.empty((T, M), dtype=bool)
         Rb, Qb = R[:, :, None], Q[:, :, None]
         for k in range(T):
             PHt = np.matmul(H, P)                                     # (n, m, M): (P H^T)[i, a]
-            S = (H @ PHt.reshape(n, m * M)).reshape(m, m, M) + Rb     # H P H^T + R
-            S_tm[k] = S
-            y = Z[k] - H @ x
+            S = S_tm[k]
+            np.matmul(H, PHt.reshape(n, m * M), out=S.reshape(m, m * M))
+            S += Rb                                                   # H P H^T + R
+            y = inn[k]
+            np.subtract(Z[k], H @ x, out=y)
             L = _chol(S, "S", axis=0)
             u = _fsub(L, list(y))
-            q = u[0] * u[0]
+            q = nis[k]
+            np.multiply(u[0], u[0], out=q)
             for ua in u[1:]:
-                q = q + ua * ua
+                q += ua * ua
             ok = present[k] if threshold is None else present[k] & (q <= threshold)
+            acc[k] = ok
             okf = ok.astype(float)
             W = _fsub(L, [PHt[:, a, :] for a in range(m)])           # rows of L^-1 H P, each (n, M)
+            xk, Pk = est[k], P_tm[k]                                  # posterior written in place
             for a in range(m):
                 Wa = W[a] * okf                                       # rejected/missing: no update
-                x += Wa * np.where(ok, u[a], 0.0)                     # K y = sum_a W_a u_a
-                P -= Wa[:, None, :] * Wa[None, :, :]                  # K S K^T = sum_a W_a W_a^T
-            est[k], P_tm[k], inn[k], nis[k], acc[k] = x, P, y, q, ok
-            x = F @ x
-            P = (F @ np.matmul(F, P).reshape(n, n * M)).reshape(n, n, M) + Qb   # F P F^T + Q
+                dx = Wa * np.where(ok, u[a], 0.0)                     # K y = sum_a W_a u_a
+                dP = Wa[:, None, :] * Wa[None, :, :]                  # K S K^T = sum_a W_a W_a^T
+                if a == 0:
+                    np.add(x, dx, out=xk)
+                    np.subtract(P, dP, out=Pk)
+                else:
+                    xk += dx
+                    Pk -= dP
+            np.matmul(F, xk, out=x)
+            np.matmul(F, Pk, out=buf)                                 # (P F^T) stacked by rows
+            np.matmul(F, buf.reshape(n, n * M), out=P.reshape(n, n * M))
+            P += Qb                                                   # F P F^T + Q
         nis[~present] = np.nan
 
     errors_tm = nees = None
