@@ -433,3 +433,72 @@ def test_notebooks_execute_with_full_marks(checks_path, tmp_path):
         records = [json.loads(line) for line in log.read_text().splitlines()]
         assert len(records) == sum(len(v) for v in cases.CASES.values())
         assert all(r["passed"] for r in records)
+
+
+# --------------------------------------------------------------------------------------------------
+# other correct solutions also get full marks (the cases do not over-specify one implementation)
+# --------------------------------------------------------------------------------------------------
+ALTERNATIVES = {
+    "ch01-error-metrics": {
+        "rmse_per_axis": "def rmse_per_axis(truth, est):\n"
+                         "    d = np.array(truth) - np.array(est)\n"
+                         "    return np.sqrt((d * d).sum(axis=0) / len(d))\n",
+        "aggregate_runs": "import statistics\n"
+                          "def aggregate_runs(run_values, fail_threshold):\n"
+                          "    v = list(run_values)\n"
+                          "    return dict(median=statistics.median(v), mean=statistics.fmean(v), max=max(v),\n"
+                          "                failures=sum(x > fail_threshold for x in v), note='extra keys are fine')\n",
+        "angle_error": "def angle_error(truth, est):\n"
+                       "    d = np.asarray(truth) - np.asarray(est)\n"
+                       "    w = np.arctan2(np.sin(d), np.cos(d))\n"
+                       "    return w\n",
+    },
+    "ch02-nees": {
+        "nees": "def nees(e, P):\n"
+                "    L = np.linalg.cholesky(P)\n"
+                "    u = np.linalg.solve(L, e)\n"
+                "    return u @ u\n",
+        "nees_band": "def nees_band(dof, runs, confidence=0.95):\n"
+                     "    d = stats.chi2(runs * dof)\n"
+                     "    return np.array(d.interval(confidence)) / runs\n",
+    },
+    "ch03-nis": {
+        "first_alarm": "def first_alarm(nis_values, m, window, confidence=0.95):\n"
+                       "    lo, hi = stats.chi2.interval(confidence, window * m)\n"
+                       "    for t in range(window - 1, len(nis_values)):\n"
+                       "        s = sum(nis_values[t - window + 1:t + 1])\n"
+                       "        if s < lo or s > hi:\n"
+                       "            return t\n"
+                       "    return -1\n",
+        "gate_accepts": "def gate_accepts(nu, S, probability=0.99):\n"
+                        "    q = nu @ np.linalg.solve(S, nu)\n"
+                        "    return stats.chi2.cdf(q, len(nu)) <= probability\n",
+    },
+    "ch06-trajectories": {
+        "umeyama_2d": "def umeyama_2d(gt, est):\n"
+                      "    g = gt - gt.mean(0); e = est - est.mean(0)\n"
+                      "    th = np.arctan2(np.sum(e[:, 0] * g[:, 1] - e[:, 1] * g[:, 0]), np.sum(e * g))\n"
+                      "    R = np.array([[np.cos(th), -np.sin(th)], [np.sin(th), np.cos(th)]])\n"
+                      "    return R, gt.mean(0) - R @ est.mean(0)\n",
+    },
+    "ch07-trials": {
+        "wilson": "def wilson(k, n, confidence=0.95):\n"
+                  "    z = stats.norm.isf((1 - confidence) / 2)\n"
+                  "    p = k / n\n"
+                  "    c = (k + z * z / 2) / (n + z * z)\n"
+                  "    h = z * n ** 0.5 / (n + z * z) * (p * (1 - p) + z * z / (4 * n)) ** 0.5\n"
+                  "    return [c - h, c + h]\n",
+        "binomial_range": "def binomial_range(p, n, confidence=0.95):\n"
+                          "    return tuple(stats.binom(n, p).interval(confidence))\n",
+    },
+}
+
+
+@pytest.mark.parametrize("assignment", sorted(ALTERNATIVES))
+def test_other_correct_implementations_score_full_marks(assignment):
+    ns = notebook_namespace(assignment)
+    for name, src in ALTERNATIVES[assignment].items():
+        exec(src, ns)
+    result = grade(assignment, ns)
+    for part, (earned, possible, failed) in result.items():
+        assert earned == possible, (part, failed)
