@@ -1,0 +1,149 @@
+"""A live JupyterLab on 127.0.0.1: run a notebook cell that shows the lab widget, move a control in the
+browser, and check that traitlets sync both ways (front end -> kernel and kernel -> front end)."""
+from __future__ import annotations
+
+import json
+import os
+import secrets
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+from pathlib import Path
+
+import pytest
+
+pytestmark = pytest.mark.browser
+
+BIN = Path(sys.executable).parent
+CELLS = [
+    "from lessonkit.widgets import Lab\nlab = Lab()\nlab",
+    "print('FROM-BROWSER', lab.regime, lab.preset, lab.nees.shape, lab.nis.shape)",
+    "lab.apply_preset('underconfident_r')",
+    "import time; time.sleep(0.5)\nprint('FROM-KERNEL', lab.regime, round(lab.avg_nis, 2) < 1.0)",
+]
+
+
+def _free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _notebook(cells):
+    return {
+        "cells": [{"cell_type": "code", "execution_count": None, "id": f"c{i}", "metadata": {}, "outputs": [],
+                   "source": src} for i, src in enumerate(cells)],
+        "metadata": {"kernelspec": {"display_name": "Python 3 (ipykernel)", "language": "python", "name": "python3"},
+                     "language_info": {"name": "python"}},
+        "nbformat": 4, "nbformat_minor": 5,
+    }
+
+
+@pytest.fixture(scope="module")
+def jupyterlab(tmp_path_factory):
+    root = tmp_path_factory.mktemp("jlab")
+    nbdir, cfg, runtime, settings, data = (root / d for d in ("notebooks", "config", "runtime", "settings", "data"))
+    for d in (nbdir, cfg, runtime, settings, data):
+        d.mkdir()
+    (nbdir / "lab.ipynb").write_text(json.dumps(_notebook(CELLS)))
+    # no news / update checks (no request to any other host)
+    notif = settings / "@jupyterlab" / "apputils-extension"
+    notif.mkdir(parents=True)
+    (notif / "notification.jupyterlab-settings").write_text(json.dumps({"fetchNews": "false", "checkForUpdates": False}))
+    token, port = secrets.token_hex(16), _free_port()
+    env = dict(os.environ, JUPYTER_CONFIG_DIR=str(cfg), JUPYTER_RUNTIME_DIR=str(runtime), JUPYTER_DATA_DIR=str(data),
+               JUPYTERLAB_SETTINGS_DIR=str(settings), JUPYTERLAB_WORKSPACES_DIR=str(root / "workspaces"),
+               PATH=f"{BIN}{os.pathsep}{os.environ.get('PATH', '')}", MPLBACKEND="Agg")
+    log = open(root / "server.log", "w")
+    proc = subprocess.Popen(
+        [str(BIN / "jupyter"), "lab", "--ip=127.0.0.1", f"--port={port}", "--no-browser",
+         f"--ServerApp.token={token}", f"--ServerApp.root_dir={nbdir}", "--ServerApp.port_retries=0",
+         "--LabApp.news_url="] + (["--allow-root"] if os.geteuid() == 0 else []),
+        env=env, stdout=log, stderr=subprocess.STDOUT, cwd=nbdir)
+    base = f"http://127.0.0.1:{port}"
+    try:
+        deadline = time.monotonic() + 60
+        while True:
+            try:
+                with urllib.request.urlopen(f"{base}/api/status?token={token}", timeout=2) as r:
+                    if r.status == 200:
+                        break
+            except OSError:
+                pass
+            if proc.poll() is not None or time.monotonic() > deadline:
+                log.flush()
+                pytest.fail(f"jupyter lab did not start:\n{(root / 'server.log').read_text()[-3000:]}")
+            time.sleep(0.3)
+        yield {"base": base, "token": token, "log": root / "server.log"}
+    finally:
+        proc.terminate()
+        try:
+            proc.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+        log.close()
+
+
+def _wait_kernel_idle(base, token, timeout=60):
+    """Wait until the server reports a started, idle kernel (the notebook's session)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        with urllib.request.urlopen(f"{base}/api/kernels?token={token}", timeout=5) as r:
+            kernels = json.load(r)
+        if kernels and all(k["execution_state"] == "idle" for k in kernels):
+            return
+        time.sleep(0.3)
+    pytest.fail("the notebook's kernel did not become idle")
+
+
+def _run_cell(page, index):
+    cell = page.locator(".jp-Notebook .jp-CodeCell").nth(index)
+    cell.locator(".jp-InputArea-editor").click()
+    page.keyboard.press("Shift+Enter")
+    return cell
+
+
+def test_lab_widget_renders_and_syncs_both_ways(jupyterlab, browser, tmp_path):
+    base, token = jupyterlab["base"], jupyterlab["token"]
+    context = browser.new_context(viewport={"width": 1200, "height": 1000})
+    page = context.new_page()
+    errors, foreign = [], []
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    page.on("request", lambda r: r.url.startswith(("http:", "https:")) and not r.url.startswith(base) and foreign.append(r.url))
+    try:
+        page.goto(f"{base}/lab/tree/lab.ipynb?token={token}")
+        page.wait_for_selector(".jp-Notebook .jp-CodeCell", timeout=60_000)
+        page.wait_for_selector(".jp-Notebook-ExecutionIndicator[data-status=idle]", timeout=60_000)
+        _wait_kernel_idle(base, token)
+        out = _run_cell(page, 0)
+        root = out.locator(".lessonkit-widget[data-widget=lab]")
+        root.wait_for(timeout=25_000)
+        badge = root.locator(".lk-badge")
+        assert badge.get_attribute("data-regime") == "HONEST"
+        # browser -> kernel: pick a preset in the widget, then read the traits from Python
+        root.get_by_label("Preset").select_option("overconfident_r")
+        assert badge.get_attribute("data-regime") == "OVERCONFIDENT"
+        page.wait_for_timeout(500)
+        cell = _run_cell(page, 1)
+        cell.locator(".jp-OutputArea-output", has_text="FROM-BROWSER").wait_for(timeout=30_000)
+        text = cell.locator(".jp-OutputArea-output").inner_text()
+        assert "FROM-BROWSER OVERCONFIDENT overconfident_r (400,) (400,)" in text, text
+        # kernel -> browser: apply a preset from Python; the widget recomputes and writes back
+        _run_cell(page, 2)
+        page.wait_for_function(
+            "() => document.querySelector('.lessonkit-widget[data-widget=lab] .lk-badge')?.dataset.regime === 'UNDERCONFIDENT'",
+            timeout=30_000)
+        cell = _run_cell(page, 3)
+        cell.locator(".jp-OutputArea-output", has_text="FROM-KERNEL").wait_for(timeout=30_000)
+        assert "FROM-KERNEL UNDERCONFIDENT True" in cell.locator(".jp-OutputArea-output").inner_text()
+        root.screenshot(path=str(tmp_path / "jupyterlab_lab.png"))
+        assert errors == [], errors
+        assert foreign == [], foreign
+    except Exception:
+        page.screenshot(path=str(tmp_path / "jupyterlab_failure.png"))  # kept by pytest's tmp_path
+        raise
+    finally:
+        context.close()
