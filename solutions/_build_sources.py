@@ -120,40 +120,40 @@ PARTS = {
         "each component, averages **over time** and takes the root, giving one number per axis. In the "
         "lesson's five-step run the x and y errors are `[0.3, -0.4, 0.5, 0.2, -0.1]` and "
         "`[0.1, 0.2, -0.3, 0.4, 0.0]` m, so RMSE_x = sqrt(0.55/5) = 0.332 m and RMSE_y = sqrt(0.30/5) = "
-        "0.245 m. (Chapter 1, 'Per-axis RMSE'.)"
+        "0.245 m. (Chapter 1, 'RMSE, one axis at a time'.)"
     ),
     ("ch01-error-metrics", "rmse_combined"): (
         "## Part 2 - Combined RMSE\n\n"
         "For position, average the squared *norm* of the error vector over time and take the root. Because "
         "the squares add, the combined RMSE is the Pythagorean sum of the per-axis values: "
         "0.11 + 0.06 = 0.17, so 0.412 m for the worked run. It is neither the mean of the per-axis RMSEs "
-        "nor the error at the end. (Chapter 1, 'Combined RMSE'.)"
+        "nor the error at the end. (Chapter 1, 'The terminal-error trap, by hand'.)"
     ),
     ("ch01-error-metrics", "terminal_error"): (
         "## Part 3 - Terminal error, and why it flatters\n\n"
         "Terminal error is the norm of the last error only. For the worked run it is 0.1 m, while the RMSE "
         "is 0.412 m (4.1 times larger) and the worst step (t = 2) is 0.583 m: a report that quotes only the "
-        "end hides the excursion. (Chapter 1, 'The terminal-error trap'.)"
+        "end hides the excursion. (Chapter 1, 'The terminal-error trap, by hand'.)"
     ),
     ("ch01-error-metrics", "aggregate_runs"): (
         "## Part 4 - Aggregating across runs with a failure\n\n"
         "Ten missions have per-run RMSEs `[0.30, 0.32, 0.28, 0.35, 0.31, 0.29, 0.33, 0.30, 0.34, 4.10]` m; "
         "the last one diverged. The mean (0.692 m) is dragged up by it, the median (0.315 m) ignores it. "
         "Return median, mean, max and the number of failures (runs strictly above `fail_threshold`), all "
-        "over every run - the honest report is the four together. (Chapter 1, 'Aggregating across runs'.)"
+        "over every run - the honest report is the four together. (Chapter 1, 'Across runs: mean, median, max and failures'.)"
     ),
     ("ch01-error-metrics", "angle_error"): (
         "## Part 5 - Heading errors wrap\n\n"
         "A heading of 1 deg against an estimate of 359 deg is 2 deg off, not 358 deg. Subtract, then wrap "
         "into `[-pi, pi)` with `((d + pi) mod 2 pi) - pi`; work in radians and accept scalars or arrays. "
-        "(Chapter 1, 'Angles wrap'.)"
+        "(Chapter 1, 'RMSE, one axis at a time'.)"
     ),
     ("ch02-nees", "nees"): (
         "## Part 1 - NEES with a linear solve\n\n"
         "NEES = `e^T P^-1 e`. Compute `P^-1 e` with `np.linalg.solve(P, e)`: never form the inverse. The "
         "lesson's error `e = [0.3, -0.4]` gives 5.0 against `P = diag(0.09, 0.04)` and 7.125 against the "
         "correlated `P = [[0.09, 0.02], [0.02, 0.04]]`: the claimed positive correlation makes an error with "
-        "opposite signs less plausible. (Chapter 2, 'From error to NEES'.)"
+        "opposite signs less plausible. (Chapter 2, 'The statistic'.)"
     ),
     ("ch02-nees", "whiten"): (
         "## Part 2 - Whitening\n\n"
@@ -161,21 +161,20 @@ PARTS = {
         "filter is honest, and `u @ u` is the NEES: a sum of n squared standard normals, hence chi-square "
         "with n degrees of freedom. Solve the triangular system `L u = e` (e.g. "
         "`scipy.linalg.solve_triangular(L, e, lower=True)`). For the diagonal worked case u = [1, -2]. "
-        "(Chapter 2, 'Whitening'.)"
+        "(Chapter 2, 'Why it is chi-square: whitening'.)"
     ),
     ("ch02-nees", "nees_band"): (
         "## Part 3 - The band for a campaign average\n\n"
         "One NEES sample of a 2-state filter lies in [0.051, 7.38] 95 % of the time. The sum of N "
         "independent chi-square(n) values is chi-square(N n), so the average of N runs has band "
         "`chi2.ppf([a/2, 1 - a/2], N n) / N` with `a = 1 - confidence`; for 50 runs that is [1.484, 2.591]. "
-        "(Chapter 2, 'Averaging over runs'.)"
+        "(Chapter 2, 'Bands: one sample, and an average of many'.)"
     ),
     ("ch02-nees", "nees_verdict"): (
         "## Part 4 - The verdict for a campaign average\n\n"
         "Above the N-run band the errors are larger than `P` admits: overconfident. Below it, `P` is "
         "inflated: underconfident. Inside (edges included): consistent. An average NEES of 7.1 over 50 runs "
-        "is far above 2.591 even though each single sample could have looked fine. (Chapter 2, 'Reading "
-        "the verdict'.)"
+        "is far above 2.591 even though each single sample could have looked fine. (Chapter 2, 'The verdicts'.)"
     ),
     ("ch03-nis", "nis"): (
         "## Part 1 - NIS\n\n"
@@ -189,8 +188,8 @@ PARTS = {
         "NIS is chi-square with m degrees of freedom, m the **measurement** dimension - the number of rows "
         "of `H`, not the state dimension. A 4-state constant-velocity tracker with 2-D position fixes has "
         "NEES DOF 4 but NIS DOF 2. Averaging a window of K steps gives the band "
-        "`chi2.ppf([a/2, 1-a/2], K m) / K`: [1.627, 2.411] for K = 100, m = 2. (Chapter 3, 'Degrees of "
-        "freedom'.)"
+        "`chi2.ppf([a/2, 1-a/2], K m) / K`: [1.627, 2.411] for K = 100, m = 2. (Chapter 3, 'Move the test from the state to the "
+        "measurement'.)"
     ),
     ("ch03-nis", "gate_accepts"): (
         "## Part 3 - The validation gate\n\n"
@@ -198,7 +197,7 @@ PARTS = {
         "The lesson's death spiral: the true innovation spread is S = 4 but the filter believes S = 0.25. "
         "An ordinary innovation of 2 gives NIS 1 under the truth but 16 for the filter, above its gate of "
         "6.63, so the filter throws the good measurement away. Compare the *squared* distance (filterpy's "
-        "`kf.mahalanobis` is the square root). (Chapter 3, 'The validation gate'.)"
+        "`kf.mahalanobis` is the square root). (Chapter 3, 'The windowed monitor and the validation gate'.)"
     ),
     ("ch03-nis", "first_alarm"): (
         "## Part 4 - A windowed monitor on a recorded stream\n\n"
@@ -207,7 +206,7 @@ PARTS = {
         "or -1. Check by hand: for ten values of 2.0 followed by ten of 6.0, m = 2 and window 5, the band is "
         "[0.649, 4.097]; the windows ending at steps 10, 11, 12 average 2.8, 3.6, 4.4, so the alarm is at "
         "step 12. A hidden check runs a simulated 400-step stream whose innovation variance jumps by 2.5x at "
-        "step 250. (Chapter 3, 'A windowed monitor'.)"
+        "step 250. (Chapter 3, 'The windowed monitor and the validation gate'.)"
     ),
     ("ch04-crlb", "crlb_gaussian_mean"): (
         "## Part 1 - The bound for a Gaussian mean\n\n"

@@ -33,7 +33,7 @@ FORBIDDEN = {
     "*": {"names": ["lessonkit"], "hint": LESSONKIT_HINT},
     "nees": {"names": ["inv", "pinv"],
              "hint": "Use np.linalg.solve(P, e), not an explicit inverse (np.linalg.inv): it is cheaper and "
-                     "numerically stabler - see Chapter 2, 'From error to NEES'"},
+                     "numerically stabler - see Chapter 2, 'The statistic'"},
     "nis": {"names": ["inv", "pinv"],
             "hint": "Use np.linalg.solve(S, nu), not an explicit inverse (np.linalg.inv) - see Chapter 3, "
                     "'The innovation test'"},
@@ -45,38 +45,37 @@ FORBIDDEN = {
 _H = {
     # ch01
     "rmse_per_axis": "RMSE per axis squares the errors, averages over time (axis 0) and then takes the root - "
-                     "average over time, not over axes - see Chapter 1, 'Per-axis RMSE'",
+                     "average over time, not over axes - see Chapter 1, 'RMSE, one axis at a time'",
     "rmse_combined": "Combined RMSE is sqrt(mean over time of the squared error norm) = the Pythagorean sum of the "
-                     "per-axis RMSEs, not their mean and not the terminal error - see Chapter 1, 'Combined RMSE'",
+                     "per-axis RMSEs, not their mean and not the terminal error - see Chapter 1, 'The terminal-error trap, by hand'",
     "terminal_error": "Terminal error is the norm of the error at the last step only (not the worst step, not "
-                      "the RMSE) - see Chapter 1, 'The terminal-error trap'",
+                      "the RMSE) - see Chapter 1, 'The terminal-error trap, by hand'",
     "aggregate_runs": "Report median, mean, max and the failure count over ALL runs (a failure is a value strictly "
                       "above the threshold); dropping the failed run or averaging medians hides the tail - see "
-                      "Chapter 1, 'Aggregating across runs'",
+                      "Chapter 1, 'Across runs: mean, median, max and failures'",
     "angle_error": "Heading differences must be wrapped into [-pi, pi) before use: a raw difference of 359 deg vs "
-                   "1 deg is 2 deg, not 358 deg (work in radians) - see Chapter 1, 'Angles wrap'",
+                   "1 deg is 2 deg, not 358 deg (work in radians) - see Chapter 1, 'RMSE, one axis at a time'",
     # ch02
     "nees": "NEES is e^T P^-1 e with the full P (off-diagonal terms matter), computed with np.linalg.solve; "
-            "dividing by the diagonal only ignores the correlation - see Chapter 2, 'From error to NEES'",
+            "dividing by the diagonal only ignores the correlation - see Chapter 2, 'The statistic'",
     "whiten": "Whiten with the lower Cholesky factor L of P (P = L L^T) and solve L u = e; dividing by "
-              "sqrt(diag(P)) ignores the correlation - see Chapter 2, 'Whitening'",
+              "sqrt(diag(P)) ignores the correlation - see Chapter 2, 'Why it is chi-square: whitening'",
     "nees_band": "The average of N runs of chi2(n) is chi2(N n) / N: use N*dof degrees of freedom AND divide "
-                 "the quantiles by the number of runs - see Chapter 2, 'Averaging over runs'",
+                 "the quantiles by the number of runs - see Chapter 2, 'Bands: one sample, and an average of many'",
     "nees_verdict": "Compare the campaign average with the N-run band (not the single-run band): above -> "
-                    "overconfident, below -> underconfident, inside -> consistent - see Chapter 2, 'Reading "
-                    "the verdict'",
+                    "overconfident, below -> underconfident, inside -> consistent - see Chapter 2, 'The verdicts'",
     # ch03
     "nis": "NIS is nu^T S^-1 nu computed with np.linalg.solve(S, nu) using the full innovation covariance S - "
-           "see Chapter 3, 'The innovation test'",
+           "see Chapter 3, 'Move the test from the state to the measurement'",
     "nis_band": "NIS uses the measurement dimension m = H.shape[0], not the state dimension n = H.shape[1]; "
-                "and the window average of K steps has band chi2.ppf(q, K m) / K - see Chapter 3, 'Degrees of "
-                "freedom'",
+                "and the window average of K steps has band chi2.ppf(q, K m) / K - see Chapter 3, 'Move the test from the state to the "
+                "measurement'",
     "gate_accepts": "The gate compares the squared Mahalanobis distance (the NIS itself, not its square root) "
                     "with chi2.ppf(probability, m), m the measurement dimension - see Chapter 3, 'The "
                     "validation gate'",
     "first_alarm": "Average the last `window` NIS values (full windows only), compare with chi2.ppf(q, window m) "
                    "/ window, and return the index of the step that ends the first window outside the band "
-                   "(-1 if none) - see Chapter 3, 'A windowed monitor'",
+                   "(-1 if none) - see Chapter 3, 'The windowed monitor and the validation gate'",
     # ch04
     "crlb_gaussian_mean": "Fisher information adds over samples, I = n / sigma^2, and the CRLB is 1/I = "
                           "sigma^2 / n (a variance, not a standard deviation) - see Chapter 4, 'The bound'",
