@@ -288,6 +288,9 @@ def test_notebook_is_valid_and_up_to_date(assignment, builder):
     fresh = builder.build_notebook(assignment)
     assert nbformat.writes(fresh) == path.read_text(), "out of date: run python solutions/_build_sources.py"
 
+    from nbgrader.preprocessors import CheckCellMetadata
+
+    CheckCellMetadata().preprocess(nbformat.read(path, as_version=4), {})  # nbgrader's own metadata check
     assert nb.cells[0].cell_type == "markdown", "first cell must be the markdown introduction"
     ids = [c.metadata["nbgrader"]["grade_id"] for c in nb.cells if "nbgrader" in c.metadata]
     assert len(ids) == len(set(ids)), "grade_ids must be unique"
