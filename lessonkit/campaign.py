@@ -112,7 +112,8 @@ class CampaignResult:
     ``nees`` (M, T); ``measurements``, ``innovations`` (M, T, m); ``S`` (M, T, m, m); ``nis`` (M, T);
     ``accepted`` (M, T) bool. Missing measurements give NaN innovations and NIS. When
     ``shared_covariance`` is True, ``P`` and ``S`` are read-only broadcast views of one (T, ...)
-    sequence. ``config`` records the true and assumed noise, P0, the initial-error covariance, the gate
+    sequence. The arrays are (M, T, ...) views of time-major buffers (not C-contiguous; copy with
+    ``np.ascontiguousarray`` if a run-major layout matters). ``config`` records the true and assumed noise, P0, the initial-error covariance, the gate
     and the seed.
     """
 
@@ -128,6 +129,32 @@ class CampaignResult:
     accepted: np.ndarray
     shared_covariance: bool
     config: dict = field(default_factory=dict)
+
+    def __repr__(self):
+        kind = "shared" if self.shared_covariance else "per-run"
+        gate = self.config.get("gate")
+        return (f"CampaignResult(runs={self.runs}, steps={self.steps}, n={self.n}, m={self.m}, "
+                f"covariance={kind}, gate={gate!r}, seed={self.config.get('seed')!r})")
+
+    def summary(self, confidence=0.95, start=0, axes=None):
+        """Headline numbers: time-averaged NEES/NIS with their M-run bands and verdicts, and the RMSE.
+
+        ``axes`` restricts the RMSE to some components (e.g. ``(0, 2)`` = positions); ``start`` skips an
+        initial transient. Returns a dict of plain floats/strings (handy for glueing into prose).
+        """
+        out = {"runs": self.runs, "steps": self.steps}
+        for stat in ("nees", "nis"):
+            if stat == "nees" and self.nees is None:
+                continue
+            lo, hi = self.band(stat, confidence)
+            out[stat] = self.time_averaged(stat, start)
+            out[f"{stat}_band"] = (lo, hi)
+            out[f"{stat}_verdict"] = self.verdict(stat, confidence, start)
+        if self.errors is not None:
+            e = self._axes(axes)[:, start:, :]
+            out["rmse"] = float(np.sqrt(np.einsum("mtj,mtj->", e, e) / (e.shape[0] * e.shape[1])))
+        out["rejected_fraction"] = float(1.0 - self.accepted.mean())
+        return out
 
     @property
     def runs(self):

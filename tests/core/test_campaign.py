@@ -281,3 +281,12 @@ def test_run_campaign_bad_input(kw, name):
 def test_statistics_bad_input(call, name):
     with pytest.raises(ValueError, match=f"^{name}"):
         call()
+
+
+def test_summary_and_repr_are_compact(honest):
+    out = honest.summary(axes=(0, 2))
+    assert out["nees_verdict"] == out["nis_verdict"] == "consistent"
+    assert out["nees"] == pytest.approx(honest.time_averaged("nees"))
+    np.testing.assert_allclose(out["rmse"], np.sqrt(np.mean(honest.per_run_rmse(axes=(0, 2)) ** 2)))
+    assert out["rejected_fraction"] == 0.0
+    assert len(repr(honest)) < 200 and "shared" in repr(honest)
