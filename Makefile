@@ -26,7 +26,7 @@ test-py: setup
 	$(PYTHON) -m pytest -q
 
 test-js:
-	@if ls tests/js/*.test.mjs >/dev/null 2>&1; then node --test tests/js/; else echo "no JS tests yet"; fi
+	node --test tests/js/
 
 book: setup
 	$(PYTHON) book/build.py
@@ -36,7 +36,7 @@ serve: book
 	$(PYTHON) -m http.server --bind $(HOST) $(PORT) --directory book/_build/html
 
 lab: setup
-	$(BIN)/jupyter lab --ip=$(HOST) --port=$(LABPORT) --no-browser --notebook-dir=.
+	$(BIN)/jupyter lab --ip=127.0.0.1 --port=$(LABPORT) --no-browser --ServerApp.root_dir=exercises $(if $(filter 0,$(shell id -u)),--allow-root)
 
 bench: setup
 	$(PYTHON) benchmarks/campaign.py

@@ -3,7 +3,7 @@
 // truth x_k = F x_{k-1} + w_k, w_k ~ N(0, Q(q_true)) (the random accelerations are the manoeuvres);
 // measurements z_k = [x, y] + v_k, v_k ~ N(0, r_true I). Per step: NEES = e^T P^{-1} e (4 states, needs
 // truth) and NIS = y^T S^{-1} y (2 measurements, deployable), windowed averages, chi-square bands.
-import { PALETTE, makeRng, cholesky, matVec, kfPredict, kfUpdate, cvModel, mahalanobisSquared, chi2Band, movingAverage, svgOpen, axes, polyline, dots, ellipseFromCov, legend, rect, scaleLinear, scaleLog, niceTicks, text, fmt, makeRoot, h, rangeControl, checkboxControl, selectControl, buttonControl, setAndSave } from "./lessonkit_core.js";
+import { PALETTE, makeRng, cholesky, matVec, kfPredict, kfUpdate, cvModel, mahalanobisSquared, chi2Band, movingAverage, svgOpen, axes, polyline, dots, ellipseFromCov, legend, rect, scaleLinear, scaleLog, niceTicks, text, fmt, makeRoot, h, uid, rangeControl, checkboxControl, selectControl, buttonControl, setAndSave } from "./lessonkit_core.js";
 
 export const P0 = [[4, 0, 0, 0], [0, 4, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]];
 export const X0 = [0, 0, 4, 1.5];
@@ -246,7 +246,7 @@ function render({ model, el }) {
   root.append(controls, status, track, neesLane, nisLane, note);
 
   let noise = null, noiseKey = "", batching = false;
-  const cache = {};
+  const cache = {}, clipA = uid("lk-lab-clip"), clipB = uid("lk-lab-clip");
   function params() {
     const p = {};
     for (const k of ["steps", "dt", "window", "r_true", "q_true", "r_f", "q_f", "hide_truth"]) p[k] = model.get(k);
@@ -256,7 +256,9 @@ function render({ model, el }) {
     if (batching) return;
     const p = params(), key = `${model.get("seed")}/${p.steps}`;
     if (key !== noiseKey) { noise = labNoise(model.get("seed"), p.steps); noiseKey = key; }
+    const t0 = performance.now();
     const c = labCompute(p, noise, cache);
+    const t1 = performance.now();
     const T = p.steps, colour = REGIME_COLOUR[c.regime];
 
     // track view: the whole run (left) and a zoom on the last ZOOM steps (right), equal aspect each
@@ -280,8 +282,8 @@ function render({ model, el }) {
       return g + "</g>";
     };
     const ZOOM = Math.min(30, T);
-    s += panel({ left: 56, top: 22, width: 270, height: 220 }, 0, "lk-lab-clip-a", false);
-    s += panel({ left: 416, top: 22, width: 290, height: 220 }, T - ZOOM, "lk-lab-clip-b", true);
+    s += panel({ left: 56, top: 22, width: 270, height: 220 }, 0, clipA, false);
+    s += panel({ left: 416, top: 22, width: 290, height: 220 }, T - ZOOM, clipB, true);
     s += text(56, 14, `whole run (${T} steps)`, { size: 12, weight: "bold" }) + text(416, 14, `last ${ZOOM} steps, 95% ellipse every 2nd step`, { size: 12, weight: "bold" });
     s += legendRow(p.hide_truth, colour);
     track.innerHTML = s + "</svg>";
@@ -298,6 +300,8 @@ function render({ model, el }) {
     note.textContent = `${c.regime}: ${REGIME_TEXT[c.regime]}. NIS run band: ${T} independent steps (innovations are white when the filter is honest); NEES run band: an effective ${Math.round(c.neesEff)} independent steps, because one run's NEES is correlated in time.`;
     for (const [name] of DIALS) dials[name].set(model.get(name));
     presetSel.set(model.get("preset")); hide.set(p.hide_truth);
+    const t2 = performance.now();
+    root.dataset.computeMs = (t1 - t0).toFixed(3); root.dataset.drawMs = (t2 - t1).toFixed(3);
     setAndSave(model, { nees_series: Array.from(c.nees), nis_series: Array.from(c.nis), avg_nees: c.avgNees, avg_nis: c.avgNis, regime: c.regime, rmse: c.rmse, rmse_honest: c.rmseHonest });
   }
 

@@ -2,7 +2,7 @@
 // True errors e = L z with L L^T = Sigma(rho) (the claimed variances, true correlation rho); the filter
 // claims P = scale * P0. NEES_i = e_i^T P^{-1} e_i (Cholesky solve); the run average is tested against
 // [chi2.ppf(0.025, 2N)/N, chi2.ppf(0.975, 2N)/N] ([1.48, 2.59] for N = 50 runs).
-import { PALETTE, makeRng, cholesky, matVec, mahalanobisSquared, chi2Band, chi2Pdf, histogram, svgOpen, axes, dots, ellipseFromCov, legend, rect, scaleLinear, niceTicks, text, fmt, makeRoot, h, rangeControl, buttonControl, setAndSave } from "./lessonkit_core.js";
+import { PALETTE, makeRng, cholesky, matVec, mahalanobisSquared, chi2Band, chi2Pdf, histogram, svgOpen, axes, dots, ellipseFromCov, legend, rect, scaleLinear, niceTicks, text, fmt, makeRoot, h, uid, rangeControl, buttonControl, setAndSave } from "./lessonkit_core.js";
 
 export function proberDraws(seed, runs) {
   const rng = makeRng(seed);
@@ -45,6 +45,7 @@ function render({ model, el }) {
   root.append(controls, row, needle, verdictEl);
 
   let z = null, zKey = "";
+  const clipId = uid("lk-prober-clip");
   function redraw() {
     const seed = model.get("seed"), runs = model.get("runs");
     if (`${seed}/${runs}` !== zKey) { z = proberDraws(seed, runs); zKey = `${seed}/${runs}`; }
@@ -58,7 +59,7 @@ function render({ model, el }) {
     const y = scaleLinear(-ylim, ylim, box.top + box.height, box.top);
     let s = svgOpen(W, H, "Cross-run errors against the claimed 1, 2 and 3 sigma ellipses");
     s += axes({ box, x, y, xTicks: niceTicks(-lim, lim, 6), yTicks: niceTicks(-ylim, ylim, 6), xLabel: "x error (m)", yLabel: "y error (m)" });
-    s += `<defs><clipPath id="lk-prober-clip"><rect x="${box.left}" y="${box.top}" width="${box.width}" height="${box.height}"/></clipPath></defs><g clip-path="url(#lk-prober-clip)">`;
+    s += `<defs><clipPath id="${clipId}"><rect x="${box.left}" y="${box.top}" width="${box.width}" height="${box.height}"/></clipPath></defs><g clip-path="url(#${clipId})">`;
     for (const k of [1, 2, 3]) s += ellipseFromCov(x(0), y(0), st.P, k, ppm, ppm, { stroke: PALETTE.honest, width: k === 2 ? 1.6 : 1.1, dash: k === 3 ? "5 3" : "" });
     const inPts = [], outPts = [];
     st.errors.forEach((e, i) => (st.nees[i] > 9 ? outPts : inPts).push([x(e[0]), y(e[1])]));

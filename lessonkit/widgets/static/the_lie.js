@@ -2,7 +2,7 @@
 // Filter A claims sigma_a per axis (0.5 m, honest); filter B has errors of the same size but claims
 // sigma_b (0.05 m by default). The containment counters give the fraction of steps whose truth lies
 // inside each filter's 95% ellipse {e : |e|^2 / sigma^2 <= chi2.ppf(0.95, 2)}.
-import { PALETTE, makeRng, chi2Quantile, svgOpen, axes, polyline, dots, ellipseFromCov, legend, scaleLinear, niceTicks, text, fmt, makeRoot, h, rangeControl, checkboxControl, buttonControl, setAndSave } from "./lessonkit_core.js";
+import { PALETTE, makeRng, chi2Quantile, svgOpen, axes, polyline, dots, ellipseFromCov, legend, scaleLinear, niceTicks, text, fmt, makeRoot, h, uid, rangeControl, checkboxControl, buttonControl, setAndSave } from "./lessonkit_core.js";
 
 // Figure-eight drone path (metres) and two error sequences rescaled so that both filters have a
 // per-axis RMSE of exactly sigmaTrue: RMSE = sqrt(mean over steps and axes of e^2).
@@ -46,6 +46,7 @@ function render({ model, el }) {
   root.append(controls, fig, readout, note);
 
   let sim = null, simKey = "";
+  const clipId = uid("lk-lie-clip");
   function redraw() {
     const seed = model.get("seed"), steps = model.get("steps"), sigmaTrue = model.get("sigma_true");
     const key = `${seed}/${steps}/${sigmaTrue}`;
@@ -61,7 +62,7 @@ function render({ model, el }) {
     const yl = -(box.height / 2) / ppm;
     let s = svgOpen(W, H, "Truth trajectory and two filter tracks with identical RMSE");
     s += axes({ box, x, y, xTicks: niceTicks(-24, 24, 8), yTicks: niceTicks(yl, -yl, 6), xLabel: "east (m)", yLabel: "north (m)" });
-    s += `<defs><clipPath id="lk-lie-clip"><rect x="${box.left}" y="${box.top}" width="${box.width}" height="${box.height}"/></clipPath></defs><g clip-path="url(#lk-lie-clip)">`;
+    s += `<defs><clipPath id="${clipId}"><rect x="${box.left}" y="${box.top}" width="${box.width}" height="${box.height}"/></clipPath></defs><g clip-path="url(#${clipId})">`;
     const px = (p) => [x(p[0]), y(p[1])];
     if (showE) {
       const every = 4;

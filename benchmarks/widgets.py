@@ -1,0 +1,114 @@
+"""Widget responsiveness: median input-to-redraw time per widget on the static page, against 16 ms.
+
+For each widget the heaviest control is moved 50 times in headless chromium (Debian ``chromium``,
+page served on 127.0.0.1). One sample = ``performance.now()`` before setting the input's value and
+dispatching its ``input`` event, to after the synchronous redraw and a forced layout
+(``getBoundingClientRect``). Also, in Node, the lab's flat Kalman loop against the generic
+``kfPredict``/``kfUpdate`` loop on the same 400-step track (side-by-side ratio).
+
+Run: ``.venv/bin/python benchmarks/widgets.py`` (or ``make bench``).
+"""
+from __future__ import annotations
+
+import functools
+import http.server
+import json
+import shutil
+import socketserver
+import statistics
+import subprocess
+import sys
+import tempfile
+import threading
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from lessonkit.widgets import Lab, NeesProber, TheLie, static_page  # noqa: E402
+
+BUDGET_MS = 16.0
+MOVES = 50
+CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+                 "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+# widget -> (label of its heaviest control, 50 slider values in the slider's own units)
+CASES = {
+    "the_lie": ("Filter B claimed σ (m)", [f"{0.02 + 0.019 * i:.2f}" for i in range(MOVES)]),
+    "nees_prober": ("Claimed P scale", [f"{-1 + 0.04 * i:.2f}" for i in range(MOVES)]),
+    "lab": ("R true (m²)", [f"{-1.5 + 0.06 * i:.2f}" for i in range(MOVES)]),
+}
+MEASURE = """([name, label, values]) => {
+  const root = document.querySelector(`.lessonkit-widget[data-widget=${name}]`);
+  const lab = [...root.querySelectorAll('label')].find((l) => l.textContent === label);
+  const input = document.getElementById(lab.htmlFor);
+  const times = [];
+  for (const v of values) {
+    const t0 = performance.now();
+    input.value = v;
+    input.dispatchEvent(new Event('input', { bubbles: true }));
+    root.getBoundingClientRect();
+    times.push(performance.now() - t0);
+  }
+  return times;
+}"""
+NODE_FILTER = """
+import * as lab from %s;
+const noise = lab.labNoise(11, 400);
+const p = { steps: 400, dt: 0.1, window: 20, hide_truth: false, r_true: 1, q_true: 1, r_f: 0.4, q_f: 1 };
+const { truth, meas } = lab.labTruth(noise, p);
+const time = (f) => { for (let i = 0; i < 20; i++) f(); const t = []; for (let i = 0; i < 50; i++) { const t0 = performance.now(); f(); t.push(performance.now() - t0); } t.sort((a, b) => a - b); return t[25]; };
+console.log(JSON.stringify({ fast: time(() => lab.labFilter(noise, truth, meas, p)), generic: time(() => lab.labFilterReference(noise, truth, meas, p)) }));
+"""
+
+
+class _Quiet(http.server.SimpleHTTPRequestHandler):
+    def log_message(self, *args):
+        pass
+
+
+def browser_times():
+    from playwright.sync_api import sync_playwright
+
+    with tempfile.TemporaryDirectory() as site:
+        Path(site, "index.html").write_text(static_page([TheLie(show_ellipses=True), NeesProber(), Lab()]))
+        srv = socketserver.TCPServer(("127.0.0.1", 0), functools.partial(_Quiet, directory=site))
+        threading.Thread(target=srv.serve_forever, daemon=True).start()
+        try:
+            with sync_playwright() as p:
+                browser = p.chromium.launch(executable_path="/usr/bin/chromium", args=CHROMIUM_ARGS)
+                page = browser.new_page(viewport={"width": 1000, "height": 900})
+                page.goto(f"http://127.0.0.1:{srv.server_address[1]}/index.html")
+                page.wait_for_selector(".lessonkit-widget[data-widget=lab] .lk-badge")
+                out = {name: page.evaluate(MEASURE, [name, label, values]) for name, (label, values) in CASES.items()}
+                browser.close()
+        finally:
+            srv.shutdown()
+            srv.server_close()
+    return out
+
+
+def node_filter_times():
+    if not shutil.which("node"):
+        return None
+    url = json.dumps((ROOT / "lessonkit/widgets/static/lab.js").as_uri())
+    res = subprocess.run(["node", "--input-type=module", "-e", NODE_FILTER % url], capture_output=True, text=True, check=True)
+    return json.loads(res.stdout)
+
+
+def main():
+    times = browser_times()
+    print(f"input-to-redraw on the static page, {MOVES} moves of the heaviest control (chromium, headless)")
+    print(f"{'widget':<12} {'control':<24} {'median ms':>9} {'p90 ms':>8} {'budget ms':>9} {'median/budget':>13}")
+    for name, (label, _) in CASES.items():
+        t = sorted(times[name])
+        med, p90 = statistics.median(t), t[int(0.9 * (len(t) - 1))]
+        print(f"{name:<12} {label:<24} {med:9.2f} {p90:8.2f} {BUDGET_MS:9.1f} {med / BUDGET_MS:13.2f}")
+    nf = node_filter_times()
+    if nf:
+        print("\nlab filter, 400 steps (node, median of 50)")
+        print(f"{'flat loop ms':>12} {'generic kfPredict/kfUpdate ms':>30} {'generic/flat':>12}")
+        print(f"{nf['fast']:12.3f} {nf['generic']:30.3f} {nf['generic'] / nf['fast']:12.1f}")
+
+
+if __name__ == "__main__":
+    main()
