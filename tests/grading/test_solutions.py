@@ -195,13 +195,25 @@ def test_misconception_loses_exactly_its_parts(assignment, index):
 # cheating does not pay
 # --------------------------------------------------------------------------------------------------
 def _visible_answer_function(assignment, function):
-    """A 'student' who hard-codes the visible answer(s) of a function."""
-    answers = [(cases.materialize(c), c["published"]) for c in cases.CASES[assignment]
-               if c["function"] == function and c["visible"] and c["select"] is None]
+    """A 'student' who hard-codes the visible answer(s) of a function (dict answers of the parts that
+    select entries of one result are merged, as a student copying every visible figure would)."""
+    answers = []
+    for c in cases.CASES[assignment]:
+        if c["function"] != function or not c["visible"]:
+            continue
+        inputs = cases.materialize(c)
+        for (a, k), pub in answers:
+            if c["select"] is not None and k == inputs[1] and len(a) == len(inputs[0]) and all(
+                    np.array_equal(np.asarray(x), np.asarray(y)) for x, y in zip(a, inputs[0])):
+                pub.update(c["published"])
+                break
+        else:
+            answers.append((inputs, dict(c["published"]) if c["select"] is not None else c["published"]))
 
     def cheat(*args, **kwargs):
         for (a, k), pub in answers:
-            if k == kwargs and all(np.array_equal(np.asarray(x), np.asarray(y)) for x, y in zip(a, args)):
+            if k == kwargs and len(a) == len(args) and all(
+                    np.array_equal(np.asarray(x), np.asarray(y)) for x, y in zip(a, args)):
                 return pub
         return answers[0][1]
 
@@ -213,13 +225,13 @@ def _visible_answer_function(assignment, function):
 def test_hard_coded_visible_answers_lose_the_hidden_points(assignment):
     ns = notebook_namespace(assignment)
     for fn in reference.FUNCTIONS[assignment]:
-        if any(c["function"] == fn.__name__ and c["visible"] and c["select"] is None for c in cases.CASES[assignment]):
+        if any(c["function"] == fn.__name__ and c["visible"] for c in cases.CASES[assignment]):
             ns[fn.__name__] = _visible_answer_function(assignment, fn.__name__)
     result = grade(assignment, ns)
     for part, fn, _ in cases.parts(assignment):
-        if ns[fn].__code__.co_name == "cheat":
-            earned, possible, _ = result[part]
-            assert earned < possible, f"{assignment}/{part}: hard-coding the worked example still scores full marks"
+        assert ns[fn].__code__.co_name == "cheat"
+        earned, possible, _ = result[part]
+        assert earned < possible, f"{assignment}/{part}: hard-coding the worked example still scores full marks"
 
 
 def test_lying_objects_lessonkit_and_inverses_are_rejected():
