@@ -290,3 +290,49 @@ def test_summary_and_repr_are_compact(honest):
     np.testing.assert_allclose(out["rmse"], np.sqrt(np.mean(honest.per_run_rmse(axes=(0, 2)) ** 2)))
     assert out["rejected_fraction"] == 0.0
     assert len(repr(honest)) < 200 and "shared" in repr(honest)
+
+
+def test_docstring_examples_hold():
+    import doctest
+    result = doctest.testmod(campaign, optionflags=doctest.ELLIPSIS)
+    assert result.attempted > 10 and result.failed == 0
+
+
+# ------------------------------------------------------------------------------------ properties
+from hypothesis import given, strategies as st  # noqa: E402
+from hypothesis.extra.numpy import arrays  # noqa: E402
+
+_finite = st.floats(-1e3, 1e3, allow_nan=False, allow_infinity=False)
+
+
+@given(arrays(float, st.tuples(st.integers(2, 30), st.integers(1, 5)), elements=_finite))
+def test_empirical_covariance_is_np_cov(E):
+    np.testing.assert_allclose(empirical_covariance(E), np.atleast_2d(np.cov(E, rowvar=False)),
+                               rtol=1e-9, atol=1e-9 * max(1.0, float(np.abs(E).max()) ** 2))
+
+
+@given(st.integers(2, 40).flatmap(lambda M: st.tuples(arrays(float, M, elements=_finite),
+                                                       arrays(float, M, elements=_finite))))
+def test_paired_variance_identity_holds_for_any_sample(ab):
+    a, b = ab
+    out = paired_difference(a, b)
+    scale = 1e-9 * max(1.0, out["var_a"] + out["var_b"])
+    assert abs(out["var_paired"] - (out["var_a"] + out["var_b"] - 2 * out["cov_ab"])) <= scale
+
+
+@given(arrays(float, (7, 3, 3), elements=st.floats(-2, 2)))
+def test_batched_cholesky_helper_matches_lapack(A):
+    S = A @ np.swapaxes(A, 1, 2) + 0.5 * np.eye(3)        # SPD batch
+    L = campaign._chol(S, axis=1)
+    dense = np.zeros_like(S)
+    for i in range(3):
+        for j in range(i + 1):
+            dense[:, i, j] = L[i][j]
+    np.testing.assert_allclose(dense, np.linalg.cholesky(S), rtol=1e-10, atol=1e-12)
+    v = np.random.default_rng(0).standard_normal((7, 3))
+    q = campaign._whitened_norm2(_expand1(L), v[:, :, None])
+    np.testing.assert_allclose(q[:, 0], lk_nees(v, S), rtol=1e-9)
+
+
+def _expand1(L):
+    return campaign._expand(L, 1)

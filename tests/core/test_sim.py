@@ -229,3 +229,9 @@ def test_run_filter_bad_input():
         sim.run_filter(model, Z[:, :1], X[0], np.eye(4))
     with pytest.raises(ValueError, match="^model"):
         sim.run_filter(object(), Z, X[0], np.eye(4))
+
+
+def test_docstring_examples_hold():
+    import doctest
+    result = doctest.testmod(sim, optionflags=doctest.ELLIPSIS)
+    assert result.attempted > 5 and result.failed == 0
