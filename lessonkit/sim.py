@@ -268,7 +268,7 @@ def _ct_step(omega, dt):
     ])
 
 
-def maneuvering_truth(steps, dt=DEFAULT_DT, rng=None, turns=None, *, speed=10.0, x0=None, q=0.0):
+def maneuvering_truth(steps, dt=DEFAULT_DT, rng=None, turns=None, *, speed=10.0, x0=None, q=0.0, runs=None):
     """A maneuvering target: straight legs joined by coordinated (constant-rate) turns.
 
     The velocity vector keeps its length through a turn and rotates by ``omega * dt`` per step; the
@@ -289,10 +289,12 @@ def maneuvering_truth(steps, dt=DEFAULT_DT, rng=None, turns=None, *, speed=10.0,
     speed : float > 0, m/s, used for the default initial state.
     x0 : array_like (4,), optional. Default: origin, heading uniform on [0, 2 pi), at ``speed``.
     q : float >= 0, m^2/s^3: optional white-noise-acceleration jitter added on top (CV-model Q).
+    runs : int, optional. Simulate a batch, vectorised over runs: each run draws its own random schedule
+        (when ``turns`` is None) and heading (when ``x0`` is None); ``x0`` may then be (4,) or (runs, 4).
 
     Returns
     -------
-    ndarray, shape (steps, 4), state ``[x, vx, y, vy]``.
+    ndarray, shape (steps, 4), or (runs, steps, 4) with ``runs``; state ``[x, vx, y, vy]``.
 
     >>> path = maneuvering_truth(5, 1.0, turns=[(1, 2, np.pi / 2)], x0=[0, 1, 0, 0])
     >>> path[:, [1, 3]].round(6).tolist()   # east; quarter turns on steps 1->2 and 2->3; then west
@@ -305,26 +307,9 @@ def maneuvering_truth(steps, dt=DEFAULT_DT, rng=None, turns=None, *, speed=10.0,
     need_rng = turns is None or x0 is None or q > 0
     if need_rng:
         rng = _rng(rng)
-    omega = np.zeros(T)   # omega[k]: turn rate applied on the step from k to k + 1
-    if turns is None:
-        k = 0
-        while k < T:
-            k += int(rng.integers(10, 31))
-            length = int(rng.integers(5, 16))
-            rate = rng.uniform(0.05, 0.2) * rng.choice([-1.0, 1.0])
-            omega[k:k + length] = rate
-            k += length
-    else:
-        for i, turn in enumerate(turns):
-            try:
-                start, length, rate = turn
-            except (TypeError, ValueError):
-                raise ValueError(f"turns: expected (start_step, n_steps, omega) triples, item {i} is {turn!r}") from None
-            start = check_count(start, f"turns[{i}] start", minimum=0)
-            length = check_count(length, f"turns[{i}] n_steps", minimum=0)
-            if not np.isfinite(rate):
-                raise ValueError(f"turns[{i}] omega: expected a finite turn rate, got {rate!r}")
-            omega[start:start + length] = float(rate)
+    if runs is not None:
+        return _maneuvering_batch(T, dt, rng, turns, speed, x0, q, check_count(runs, "runs", minimum=1))
+    omega = _turn_schedule(T, rng if turns is None else None, turns)   # rate on step k -> k + 1
     if x0 is None:
         heading = rng.uniform(0.0, 2.0 * np.pi)
         x = np.array([0.0, speed * np.cos(heading), 0.0, speed * np.sin(heading)])
@@ -341,6 +326,69 @@ def maneuvering_truth(steps, dt=DEFAULT_DT, rng=None, turns=None, *, speed=10.0,
             x = x + G @ rng.standard_normal(4)
         out[k] = x
     return out
+
+
+def _turn_schedule(T, rng, turns):
+    """omega (T,): the turn rate on each transition k -> k + 1 (random when ``turns`` is None)."""
+    omega = np.zeros(T)
+    if turns is None:
+        k = 0
+        while k < T:
+            k += int(rng.integers(10, 31))
+            length = int(rng.integers(5, 16))
+            rate = rng.uniform(0.05, 0.2) * rng.choice([-1.0, 1.0])
+            omega[k:k + length] = rate
+            k += length
+        return omega
+    for i, turn in enumerate(turns):
+        try:
+            start, length, rate = turn
+        except (TypeError, ValueError):
+            raise ValueError(f"turns: expected (start_step, n_steps, omega) triples, item {i} is {turn!r}") from None
+        start = check_count(start, f"turns[{i}] start", minimum=0)
+        length = check_count(length, f"turns[{i}] n_steps", minimum=0)
+        if not np.isfinite(rate):
+            raise ValueError(f"turns[{i}] omega: expected a finite turn rate, got {rate!r}")
+        omega[start:start + length] = float(rate)
+    return omega
+
+
+def _maneuvering_batch(T, dt, rng, turns, speed, x0, q, M):
+    """maneuvering_truth for M runs at once: the coordinated-turn step written out elementwise."""
+    if turns is None or x0 is None or q > 0:
+        rng = _rng(rng)
+    if turns is None:
+        omega = np.stack([_turn_schedule(T, rng, None) for _ in range(M)])      # (M, T)
+    else:
+        omega = np.broadcast_to(_turn_schedule(T, None, turns), (M, T))
+    if x0 is None:
+        heading = rng.uniform(0.0, 2.0 * np.pi, size=M)
+        X = np.stack([np.zeros(M), speed * np.cos(heading), np.zeros(M), speed * np.sin(heading)])
+    else:
+        x0 = as_array(x0, "x0", last_dim=4)
+        if x0.shape not in ((4,), (M, 4)):
+            raise ValueError(f"x0: expected shape (4,) or ({M}, 4), got {x0.shape}")
+        X = np.array(np.broadcast_to(x0, (M, 4)).T)                              # (4, M)
+    G = np.linalg.cholesky(constant_velocity(dt, q, 1.0).Q) if q > 0 else None
+    out = np.empty((T, 4, M))
+    out[0] = X
+    for k in range(1, T):
+        w = omega[:, k - 1]
+        straight = np.abs(w) < 1e-12
+        safe = np.where(straight, 1.0, w)
+        s, c = np.sin(w * dt), np.cos(w * dt)
+        a = np.where(straight, dt, s / safe)          # sin(wT)/w  -> dt
+        b = np.where(straight, 0.0, (1.0 - c) / safe)  # (1 - cos wT)/w -> 0
+        s, c = np.where(straight, 0.0, s), np.where(straight, 1.0, c)
+        px, vx, py, vy = out[k - 1]
+        nxt = out[k]
+        nxt[0] = px + a * vx - b * vy
+        nxt[1] = c * vx - s * vy
+        nxt[2] = py + b * vx + a * vy
+        nxt[3] = s * vx + c * vy
+        if G is not None:
+            nxt += G @ rng.standard_normal((4, M))
+    return np.ascontiguousarray(out.transpose(2, 0, 1))
 
 
 # --------------------------------------------------------------------------------------------------

@@ -235,3 +235,21 @@ def test_docstring_examples_hold():
     import doctest
     result = doctest.testmod(sim, optionflags=doctest.ELLIPSIS)
     assert result.attempted > 5 and result.failed == 0
+
+
+def test_batched_maneuvers_match_single_runs():
+    turns = [(5, 10, 0.15), (30, 8, -0.2)]
+    x0 = np.array([[0.0, 10.0, 0.0, 0.0], [5.0, 0.0, -3.0, 7.0], [1.0, -4.0, 2.0, 4.0]])
+    batch = sim.maneuvering_truth(50, 0.5, turns=turns, x0=x0, runs=3)
+    for i in range(3):
+        single = sim.maneuvering_truth(50, 0.5, turns=turns, x0=x0[i])
+        np.testing.assert_allclose(batch[i], single, rtol=1e-12, atol=1e-9)
+
+
+def test_batched_random_maneuvers_differ_per_run_and_keep_speed():
+    X = sim.maneuvering_truth(120, 1.0, np.random.default_rng(8), runs=40, speed=6.0)
+    assert X.shape == (40, 120, 4)
+    np.testing.assert_allclose(np.hypot(X[..., 1], X[..., 3]), 6.0, rtol=1e-12)
+    assert np.std(X[:, -1, 0]) > 10.0                        # runs spread out: different schedules/headings
+    again = sim.maneuvering_truth(120, 1.0, np.random.default_rng(8), runs=40, speed=6.0)
+    np.testing.assert_array_equal(X, again)
