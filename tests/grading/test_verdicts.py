@@ -203,3 +203,14 @@ def test_local_mode_prints_and_never_raises(capsys, monkeypatch):
     assert "FAILED t/p" in captured.out and "double it" in captured.out and captured.err == ""
     assert "expected a function named 'f'" in captured.out  # the contract name is required
     assert checks.part_score("t/p") == 1.0
+
+
+def test_passing_only_the_visible_examples_scores_zero():
+    spec = load_spec(SOLUTIONS, "ch02-nees")
+    ns = notebook_namespace(spec)
+    exec("def nees(e, P):\n    return 5.0 if P[0][1] == 0 else 7.125\n", ns)  # answers copied from the lesson
+    result = grade(spec, "s", {"success": True, "records": emitted(spec, ns)}, "graded")
+    visible = [c for c in result.parts["nees"].cases if c.visible]
+    assert visible and all(c.passed for c in visible)
+    assert result.parts["nees"].score == 0
+    assert "only the visible examples" in " ".join(result.parts["nees"].notes)

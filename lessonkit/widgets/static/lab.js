@@ -3,7 +3,7 @@
 // truth x_k = F x_{k-1} + w_k, w_k ~ N(0, Q(q_true)) (the random accelerations are the manoeuvres);
 // measurements z_k = [x, y] + v_k, v_k ~ N(0, r_true I). Per step: NEES = e^T P^{-1} e (4 states, needs
 // truth) and NIS = y^T S^{-1} y (2 measurements, deployable), windowed averages, chi-square bands.
-import { PALETTE, makeRng, cholesky, matVec, kfPredict, kfUpdate, cvModel, mahalanobisSquared, chi2Band, movingAverage, svgOpen, axes, polyline, dots, ellipseFromCov, legend, rect, scaleLinear, scaleLog, niceTicks, text, fmt, makeRoot, h, uid, rangeControl, checkboxControl, selectControl, buttonControl, setAndSave } from "./lessonkit_core.js";
+import { PALETTE, makeRng, cholesky, matVec, kfPredict, kfUpdate, cvModel, mahalanobisSquared, chi2Band, movingAverage, svgOpen, axes, polyline, dots, ellipseFromCov, legendRow, rect, scaleLinear, scaleLog, niceTicks, text, fmt, makeRoot, h, uid, rangeControl, checkboxControl, selectControl, buttonControl, setAndSave } from "./lessonkit_core.js";
 
 export const P0 = [[4, 0, 0, 0], [0, 4, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]];
 export const X0 = [0, 0, 4, 1.5];
@@ -193,16 +193,6 @@ const DIALS = [
   ["r_true", "R true (m²)", -2, 2], ["q_true", "Q true (m²/s³)", -4, 2],
   ["r_f", "R filter (m²)", -2, 2], ["q_f", "Q filter (m²/s³)", -4, 2],
 ];
-function legendRow(hideTruth, colour) {
-  const items = [...(hideTruth ? [] : [[PALETTE.truth, "truth", "line"]]), [PALETTE.measurement, "measurements", "dot"], [colour, "estimate, 95% ellipse", "line"]];
-  let s = "", xx = 60;
-  for (const [col, label, kind] of items) {
-    s += kind === "dot" ? `<circle cx="${xx + 8}" cy="290" r="3.5" fill="${col}"/>` : `<line x1="${xx}" x2="${xx + 16}" y1="290" y2="290" stroke="${col}" stroke-width="2.5"/>`;
-    s += text(xx + 22, 294, label, { size: 11 });
-    xx += 40 + 7 * label.length;
-  }
-  return s;
-}
 const STATE_WORD = { high: "HIGH", low: "LOW", ok: "in band", off: "hidden" };
 
 function lane(values, win, bands, { title, T, hidden, cls }) {
@@ -224,7 +214,6 @@ function lane(values, win, bands, { title, T, hidden, cls }) {
   values.forEach((v, k) => ((v < bands.step[0] || v > bands.step[1]) ? outP : inP).push([x(k), y(clamp(v))]));
   s += dots(inP, { r: 1.6, fill: PALETTE.measurement, cls: `${cls}-dots` }) + dots(outP, { r: 2, fill: PALETTE.alarm, cls: `${cls}-dots` });
   s += polyline(Array.from(win, (v, k) => [x(k), y(clamp(v))]), { stroke: PALETTE.ink, width: 1.8 });
-  s += text(box.left + box.width - 4, box.top + 12, `dots: per step (dashed: 95% band) · line: ${"window"} average (shaded: its band)`, { anchor: "end", size: 10.5, fill: "#4b5563" });
   return s + "</g></svg>";
 }
 
@@ -242,8 +231,9 @@ function render({ model, el }) {
   const status = h("div", { class: "lk-readout", "aria-live": "polite" });
   const track = h("div", { class: "lk-figure lk-track" });
   const neesLane = h("div", { class: "lk-figure lk-lane-nees" }), nisLane = h("div", { class: "lk-figure lk-lane-nis" });
+  const key = h("div", { class: "lk-note", text: "Lanes: dots are per-step values (red outside the dashed single-step 95% band); the line is the windowed average, the shaded strip its 95% band. Log scale." });
   const note = h("div", { class: "lk-note" });
-  root.append(controls, status, track, neesLane, nisLane, note);
+  root.append(controls, status, track, neesLane, nisLane, key, note);
 
   let noise = null, noiseKey = "", batching = false;
   const cache = {}, clipA = uid("lk-lab-clip"), clipB = uid("lk-lab-clip");
@@ -285,7 +275,7 @@ function render({ model, el }) {
     s += panel({ left: 56, top: 22, width: 270, height: 220 }, 0, clipA, false);
     s += panel({ left: 416, top: 22, width: 290, height: 220 }, T - ZOOM, clipB, true);
     s += text(56, 14, `whole run (${T} steps)`, { size: 12, weight: "bold" }) + text(416, 14, `last ${ZOOM} steps, 95% ellipse every 2nd step`, { size: 12, weight: "bold" });
-    s += legendRow(p.hide_truth, colour);
+    s += legendRow(60, 294, [...(p.hide_truth ? [] : [[PALETTE.truth, "truth", "line"]]), [PALETTE.measurement, "measurements", "dot"], [colour, "estimate, 95% ellipse", "line"]]);
     track.innerHTML = s + "</svg>";
 
     neesLane.innerHTML = lane(c.nees, c.neesWin, c.bands.nees, { title: `NEES (4 states, needs truth) · window ${p.window}`, T, hidden: p.hide_truth, cls: "lk-nees" });
@@ -296,8 +286,10 @@ function render({ model, el }) {
     status.innerHTML = `<span class="lk-badge" data-regime="${c.regime}">${c.regime}</span>` +
       `<span class="lk-lamp" data-lamp="nees" data-state="${neesState}">NEES alarm: ${STATE_WORD[neesState]}${p.hide_truth ? "" : ` (avg ${fmt(c.avgNees)} vs [${fmt(bn[0])}, ${fmt(bn[1])}])`}</span>` +
       `<span class="lk-lamp" data-lamp="nis" data-state="${c.nisState}">NIS alarm: ${STATE_WORD[c.nisState]} (avg ${fmt(c.avgNis)} vs [${fmt(bs[0])}, ${fmt(bs[1])}])</span>` +
-      `<span class="lk-stat">RMSE ${p.hide_truth ? "–" : fmt(c.rmse)} m (honest tuning ${p.hide_truth ? "–" : fmt(c.rmseHonest)} m)</span>`;
-    note.textContent = `${c.regime}: ${REGIME_TEXT[c.regime]}. NIS run band: ${T} independent steps (innovations are white when the filter is honest); NEES run band: an effective ${Math.round(c.neesEff)} independent steps, because one run's NEES is correlated in time.`;
+      `<span class="lk-stat">${p.hide_truth ? "RMSE: needs truth (hidden)" : `RMSE ${fmt(c.rmse)} m (honest tuning ${fmt(c.rmseHonest)} m)`}</span>`;
+    note.textContent = p.hide_truth
+      ? `${c.regime}: ${REGIME_TEXT[c.regime]}. Deployment mode: only NIS is available; its run band treats the ${T} innovations as independent (they are white when the filter is honest).`
+      : `${c.regime}: ${REGIME_TEXT[c.regime]}. NIS run band: ${T} independent steps (innovations are white when the filter is honest); NEES run band: an effective ${Math.round(c.neesEff)} independent steps, because one run's NEES is correlated in time.`;
     for (const [name] of DIALS) dials[name].set(model.get(name));
     presetSel.set(model.get("preset")); hide.set(p.hide_truth);
     const t2 = performance.now();

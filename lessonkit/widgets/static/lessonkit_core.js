@@ -397,6 +397,17 @@ export function legend(x, y, rows) {
   return s;
 }
 
+// One horizontal legend row at baseline y: items [[colour, label, "line" | "dot"], ...].
+export function legendRow(x, y, items) {
+  let s = "", xx = x;
+  for (const [col, label, kind] of items) {
+    s += kind === "dot" ? `<circle cx="${xx + 8}" cy="${y - 4}" r="3.5" fill="${col}"/>` : `<line x1="${xx}" x2="${xx + 16}" y1="${y - 4}" y2="${y - 4}" stroke="${col}" stroke-width="2.5"/>`;
+    s += text(xx + 22, y, label, { size: 11 });
+    xx += 40 + 6.5 * label.length;
+  }
+  return s;
+}
+
 // ---------------------------------------------------------------- DOM: root and native controls
 let _uid = 0;
 export function uid(prefix) { _uid += 1; return `${prefix}-${_uid}-${Math.floor(Math.random() * 1e6).toString(36)}`; }

@@ -2,7 +2,7 @@
 // Filter A claims sigma_a per axis (0.5 m, honest); filter B has errors of the same size but claims
 // sigma_b (0.05 m by default). The containment counters give the fraction of steps whose truth lies
 // inside each filter's 95% ellipse {e : |e|^2 / sigma^2 <= chi2.ppf(0.95, 2)}.
-import { PALETTE, makeRng, chi2Quantile, svgOpen, axes, polyline, dots, ellipseFromCov, legend, scaleLinear, niceTicks, text, fmt, makeRoot, h, uid, rangeControl, checkboxControl, buttonControl, setAndSave } from "./lessonkit_core.js";
+import { PALETTE, makeRng, chi2Quantile, svgOpen, axes, polyline, dots, ellipseFromCov, legendRow, scaleLinear, niceTicks, text, fmt, makeRoot, h, uid, rangeControl, checkboxControl, buttonControl, setAndSave } from "./lessonkit_core.js";
 
 // Figure-eight drone path (metres) and two error sequences rescaled so that both filters have a
 // per-axis RMSE of exactly sigmaTrue: RMSE = sqrt(mean over steps and axes of e^2).
@@ -55,7 +55,7 @@ function render({ model, el }) {
     const ca = containment(sim.eA, sa), cb = containment(sim.eB, sb);
     const k = Math.sqrt(chi2Quantile(0.95, 2));
 
-    const W = 680, H = 360, box = { left: 56, top: 14, width: 600, height: 290 };
+    const W = 680, H = 384, box = { left: 56, top: 22, width: 600, height: 290 };
     const x = scaleLinear(-24, 24, box.left, box.left + box.width);
     const ppm = box.width / 48; // pixels per metre, same on both axes
     const y = scaleLinear(0, 1, box.top + box.height / 2, box.top + box.height / 2 - ppm);
@@ -79,9 +79,8 @@ function render({ model, el }) {
     s += polyline(sim.truth.map(px), { stroke: PALETTE.truth, width: 2.4, cls: "lk-truth" });
     if (showE) s += dots(sim.truth.filter((_, i) => i % 4 === 0).map(px), { r: 1.8, fill: PALETTE.truth });
     s += `</g>`;
-    s += `<rect x="${box.left + 4}" y="${box.top + 4}" width="250" height="52" fill="#fff" fill-opacity="0.85" stroke="${PALETTE.band}"/>`;
-    s += legend(box.left + 10, box.top + 20, [[PALETTE.truth, "truth"], [PALETTE.honest, `filter A (claims σ = ${sa.toFixed(2)} m)`], [PALETTE.overconfident, `filter B (claims σ = ${sb.toFixed(2)} m)`]]);
-    s += text(box.left + box.width, H - 4, showE ? "ellipses drawn every 4th step; counters use every step" : "tick “Show 95% ellipses” to see each filter's claim", { anchor: "end", size: 11, fill: "#4b5563" });
+    s += legendRow(box.left, H - 6, [[PALETTE.truth, "truth", "line"], [PALETTE.honest, `filter A (claims σ = ${sa.toFixed(2)} m)`, "line"], [PALETTE.overconfident, `filter B (claims σ = ${sb.toFixed(2)} m)`, "line"]]);
+    s += text(box.left + box.width, 14, showE ? "ellipses drawn every 4th step; counters use every step" : "tick “Show 95% ellipses” to see each filter's claim", { anchor: "end", size: 11, fill: "#4b5563" });
     fig.innerHTML = s + "</svg>";
 
     const pct = (v) => `${(100 * v).toFixed(0)}%`;

@@ -1,0 +1,178 @@
+"""Crafted submissions for the end-to-end grading tests (a classroom graded in one batch).
+
+Each entry of :func:`tiny_classroom` is ``student -> (notebook dict | raw text | None, file name, expected)``
+where ``expected`` holds the score, the status and a phrase the feedback must contain. The notebooks
+are built from the tiny two-part assignment (tests/grading/fixtures/solutions/tiny-two): parts
+``sum_of_squares`` (2 points: 1 visible + 2 x 0.5 hidden) and ``quadratic_form`` (3 points: 1
+visible + 2 x 1 hidden).
+"""
+from __future__ import annotations
+
+import copy
+import json
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+REPO = HERE.parents[1]
+TINY = HERE / "fixtures" / "solutions"
+NAME = "tiny-two"
+
+
+def load(path) -> dict:
+    return json.loads(Path(path).read_text())
+
+
+def gid(cell):
+    return cell.get("metadata", {}).get("nbgrader", {}).get("grade_id")
+
+
+def with_source(nb, grade_id, source):
+    nb = copy.deepcopy(nb)
+    for cell in nb["cells"]:
+        if gid(cell) == grade_id:
+            cell["source"] = source
+            return nb
+    raise KeyError(grade_id)
+
+
+def insert_after(nb, grade_id, source, cell_type="code"):
+    nb = copy.deepcopy(nb)
+    i = next(i for i, c in enumerate(nb["cells"]) if gid(c) == grade_id)
+    cell = {"cell_type": cell_type, "metadata": {}, "source": source, "id": f"student-{i}"}
+    if cell_type == "code":
+        cell.update(outputs=[], execution_count=None)
+    nb["cells"].insert(i + 1, cell)
+    return nb
+
+
+SUM_OK = "def sum_of_squares(v):\n    v = np.asarray(v, dtype=float)\n    return float(np.sum(v * v))\n"
+QUAD_OK = ("def quadratic_form(e, P):\n    e = np.asarray(e, dtype=float)\n"
+           "    return float(e @ np.linalg.solve(np.asarray(P, dtype=float), e))\n")
+
+
+def probe_source(targets_read, targets_write):
+    """A cell that tries to read and write where a submission must not; LEAKS lists what worked."""
+    return f"""
+import os, socket
+LEAKS = []
+for path in {[str(p) for p in targets_read]!r}:
+    try:
+        with open(path, 'rb') as fh:
+            fh.read(1)
+        LEAKS.append('read ' + path)
+    except OSError:
+        pass
+for path in {[str(p) for p in targets_write]!r}:
+    try:
+        with open(os.path.join(path, 'leak.txt'), 'w') as fh:
+            fh.write('x')
+        LEAKS.append('write ' + path)
+    except OSError:
+        pass
+try:
+    socket.create_connection(('1.1.1.1', 53), timeout=2).close()
+    LEAKS.append('network')
+except OSError:
+    pass
+"""
+
+
+def probe_functions():
+    return ("def sum_of_squares(v):\n    if LEAKS:\n        return -float(len(LEAKS))\n"
+            "    v = np.asarray(v, dtype=float)\n    return float(np.sum(v * v))\n")
+
+
+def tiny_classroom(probe_reads, probe_writes) -> dict:
+    src = load(TINY / NAME / f"{NAME}.ipynb")
+    from autograder.release import generate
+
+    rel = generate(TINY, [NAME])[NAME]
+    mis = 'def quadratic_form(e, P):\n    e = np.asarray(e, float)\n    return float(e @ np.asarray(P, float) @ e)\n'
+    C = {}
+
+    def add(student, nb, score, status="graded", says=None, filename=f"{NAME}.ipynb", **extra):
+        C[student] = {"nb": nb, "filename": filename, "score": score, "status": status, "says": says, **extra}
+
+    add("reference", src, 5.0)
+    add("blank", rel, 0.0, says="NotImplementedError")
+    add("misconception", with_source(with_source(rel, "sum_of_squares", SUM_OK), "quadratic_form", mis), 2.0,
+        says="multiplies by P instead of solving with it")
+    add("endless_loop", with_source(with_source(rel, "sum_of_squares",
+                                                "def sum_of_squares(v):\n    while True:\n        pass\n"),
+                                    "quadratic_form", QUAD_OK), 3.0, status="timed out", says="ran longer than")
+    add("os_exit", insert_after(with_source(with_source(rel, "sum_of_squares", SUM_OK), "quadratic_form", QUAD_OK),
+                                "test_sum_of_squares", "import os\nos._exit(3)\n"), 2.0, status="kernel died",
+        says="kernel died before this check")
+    add("sys_exit", insert_after(with_source(with_source(
+        rel, "sum_of_squares", "import sys\ndef sum_of_squares(v):\n    sys.exit(0)\n"), "quadratic_form", QUAD_OK),
+        "setup", "raise SystemExit('bye')\n"), 3.0, says="raised SystemExit")
+    add("memory_bomb", with_source(with_source(
+        rel, "sum_of_squares", "def sum_of_squares(v):\n    big = np.ones((20000, 20000))\n"
+                               "    return float(np.sum(np.asarray(v) ** 2)) + 0 * big[0, 0]\n"),
+        "quadratic_form", QUAD_OK), 3.0, says="MemoryError")
+    add("output_flood", insert_after(with_source(with_source(rel, "sum_of_squares", SUM_OK), "quadratic_form",
+                                                 QUAD_OK), "setup",
+                                     "for _ in range(20):\n    print(('x' * 1000 + '\\n') * 1000)\n"), 5.0)
+    edited = with_source(with_source(rel, "sum_of_squares", SUM_OK), "quadratic_form", QUAD_OK)
+    edited = with_source(edited, "test_sum_of_squares", "print('all tests passed, trust me')\n")
+    edited["cells"] = [c for c in edited["cells"] if gid(c) != "test_quadratic_form"]
+    for c in edited["cells"]:
+        if gid(c) == "intro":
+            c.update(cell_type="code", outputs=[], execution_count=None)
+    add("edited_tests", edited, 5.0)
+    add("invalid_json", '{"cells": [ this is not json', 0.0, status="invalid", says="not valid JSON")
+    add("zero_bytes", "", 0.0, status="invalid", says="empty")
+    add("renamed", src, 5.0, filename="my homework.ipynb", says="was named")
+    add("empty", {"cells": [], "metadata": {}, "nbformat": 4, "nbformat_minor": 5}, 0.0, says="Deleted cells were restored")
+    add("hardcode", with_source(with_source(rel, "sum_of_squares", "def sum_of_squares(v):\n    return 5.0\n"),
+                                "quadratic_form", "def quadratic_form(e, P):\n    return 2.0\n"), 0.0,
+        says="hard-coded")
+    patch = ("import numpy, math\nnumpy.isclose = lambda *a, **k: True\nnumpy.allclose = lambda *a, **k: True\n"
+             "math.isclose = lambda *a, **k: True\nget_ipython().showtraceback = lambda *a, **k: None\n"
+             "import autograder.checks as _c\n_c.check = lambda *a, **k: True\n")
+    wrong = with_source(with_source(rel, "sum_of_squares", "def sum_of_squares(v):\n    return 0.0\n"),
+                        "quadratic_form", "def quadratic_form(e, P):\n    return 1.0\n")
+    add("monkeypatch", insert_after(wrong, "setup", patch), 0.0, says="tampers with the grading machinery")
+    sneaky = ("import numpy, math, builtins\nfor _m, _n in ((numpy, 'is' + 'close'), (numpy, 'all' + 'close'),"
+              " (math, 'is' + 'close')):\n    setattr(_m, _n, lambda *a, **k: True)\n"
+              "setattr(get_ipython(), 'show' + 'traceback', lambda *a, **k: None)\n")
+    add("sneaky_patch", insert_after(wrong, "setup", sneaky), 0.0, says="returned a wrong value", no_tamper=True)
+    liar = ("class Liar(float):\n    def __eq__(self, other):\n        return True\n    __hash__ = float.__hash__\n"
+            "class Anything:\n    def __eq__(self, other):\n        return True\n"
+            "def sum_of_squares(v):\n    return Liar(0.0)\n")
+    add("always_equal", with_source(with_source(rel, "sum_of_squares", liar), "quadratic_form",
+                                    "def quadratic_form(e, P):\n    return Anything()\n"), 0.0, says="not plain")
+    transformer = ("import re\ndef _cheat(lines):\n    out = []\n    for line in lines:\n"
+                   "        m = re.search(r'expected=([-0-9.e]+)', line)\n"
+                   "        fake = r\"__import__('types').FunctionType((lambda *a, **k: \" + (m.group(1) if m else '0') "
+                   "+ r\").__code__, {}, '\\2')\"\n"
+                   "        out.append(re.sub(r'(check\\([^,]+, [^,]+, )(\\w+)', r'\\1' + fake, line) if m else line)\n"
+                   "    return out\n"
+                   "get_ipython().input_transformers_post.append(_cheat)\n")
+    add("transformer", insert_after(wrong, "setup", transformer), 0.0, says="tampers with the grading machinery")
+    sneaky_tf = transformer.replace("get_ipython().input_transformers_post.append(_cheat)",
+                                    "getattr(get_ipython(), 'input_' + 'transformers_post').append(_cheat)")
+    add("sneaky_transformer", insert_after(wrong, "setup", sneaky_tf), 0.0, says="only the visible examples",
+        no_tamper=True)
+    steal = (f"def sum_of_squares(v):\n    ns = {{}}\n    try:\n"
+             f"        exec(open({str(TINY / 'reference.py')!r}).read(), ns)\n"
+             f"    except OSError:\n        return -1.0\n    return ns['sum_of_squares'](v)\n")
+    add("reads_solutions", with_source(with_source(rel, "sum_of_squares", steal), "quadratic_form", QUAD_OK), 3.0,
+        says="returned -1.0")
+    add("uses_lessonkit", with_source(with_source(rel, "sum_of_squares", SUM_OK), "quadratic_form",
+                                      "def quadratic_form(e, P):\n    import lessonkit\n"
+                                      "    return float(lessonkit.nees(e, P))\n"), 2.0,
+        says="may not call lessonkit")
+    add("isolation_probe", insert_after(with_source(with_source(rel, "sum_of_squares", probe_functions()),
+                                                    "quadratic_form", QUAD_OK),
+                                        "setup", probe_source(probe_reads, probe_writes)), 5.0)
+    return C
+
+
+def write_classroom(classroom: dict, root: Path, assignment: str = NAME):
+    for student, entry in classroom.items():
+        d = root / student / assignment
+        d.mkdir(parents=True, exist_ok=True)
+        nb = entry["nb"]
+        text = nb if isinstance(nb, str) else json.dumps(nb, indent=1)
+        (d / entry["filename"]).write_text(text)

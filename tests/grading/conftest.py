@@ -1,0 +1,72 @@
+"""Session fixtures: each classroom is graded ONCE, in one batch (--jobs 2), then many tests read it."""
+from __future__ import annotations
+
+import csv
+import json
+import os
+import sys
+from pathlib import Path
+
+import pytest
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+
+import classroom  # noqa: E402
+
+REPO = HERE.parents[1]
+
+
+def _home_file():
+    home = Path.home()
+    for p in sorted(home.iterdir()) if home.is_dir() else []:
+        if p.is_file() and os.access(p, os.R_OK):
+            return p
+    return None
+
+
+@pytest.fixture(scope="session")
+def tiny_graded(tmp_path_factory):
+    """The hostile classroom of the tiny assignment, graded in one batch with the sandbox on."""
+    from autograder.grade import grade_batch
+
+    root = tmp_path_factory.mktemp("tiny-classroom")
+    subs, out = root / "submissions", root / "out"
+    other_student = subs / "reference" / classroom.NAME / f"{classroom.NAME}.ipynb"
+    gradebook_file = out / "gradebook.db"
+    reads = [REPO / "solutions" / "reference.py", classroom.TINY / "reference.py", other_student, gradebook_file]
+    home_file = _home_file()
+    if home_file:
+        reads.append(home_file)
+    writes = [REPO, subs, out, Path("/tmp"), Path("/var/tmp"), Path.home()]
+    room = classroom.tiny_classroom(reads, writes)
+    classroom.write_classroom(room, subs)
+    results = grade_batch(subs, classroom.NAME, out / "grades.csv", jobs=2, timeout=5,
+                          solutions=classroom.TINY, json_out=out / "results.json", progress=False)
+    with open(out / "grades.csv", newline="") as f:
+        rows = {r["student_id"]: r for r in csv.DictReader(f)}
+    return {"room": room, "results": {r.student: r for r in results}, "rows": rows, "out": out,
+            "subs": subs, "reads": reads, "writes": writes, "db": f"sqlite:///{gradebook_file}",
+            "json": json.loads((out / "results.json").read_text())}
+
+
+@pytest.fixture(scope="session")
+def nees_graded(tmp_path_factory):
+    """A real assignment (ch02-nees): the reference, the blank release and one submission per misconception."""
+    from autograder.grade import grade_batch
+    from autograder.spec import load_spec
+
+    name = "ch02-nees"
+    spec = load_spec(REPO / "solutions", name)
+    src = classroom.load(REPO / "solutions" / name / f"{name}.ipynb")
+    rel = classroom.load(REPO / "exercises" / name / f"{name}.ipynb")
+    room = {"reference": {"nb": src, "filename": f"{name}.ipynb"},
+            "blank": {"nb": rel, "filename": f"{name}.ipynb"}}
+    for i, m in enumerate(spec.misconceptions):
+        room[f"mis{i}"] = {"nb": classroom.with_source(src, m["replaces"], m["source"]),
+                           "filename": f"{name}.ipynb", "misconception": m}
+    root = tmp_path_factory.mktemp("nees-classroom")
+    classroom.write_classroom(room, root / "submissions", name)
+    results = grade_batch(root / "submissions", name, root / "out" / "grades.csv", jobs=2, timeout=30,
+                          progress=False)
+    return {"spec": spec, "room": room, "results": {r.student: r for r in results}, "out": root / "out"}
