@@ -456,7 +456,7 @@ def _filter_time_major(Z, F, H, Q, R, x0, P0, gate, X):
 # --------------------------------------------------------------------------------------------------
 def run_campaign(runs, steps, seed, *, model=None, dt=None, q_true=None, r_true=None, q_filter=None,
                  r_filter=None, Q_true=None, R_true=None, Q_filter=None, R_filter=None, x0=None,
-                 x0_cov=None, init_error_cov=None, P0=None, gate=None, faults=None):
+                 x0_cov=None, init_error_cov=None, P0=None, gate=None, faults=None, truth=None):
     """A seed-controlled Monte Carlo campaign of a linear Kalman filter, batched over runs.
 
     Scenario (the world): a 2-D constant-velocity target (:func:`lessonkit.sim.constant_velocity`,
@@ -489,6 +489,12 @@ def run_campaign(runs, steps, seed, *, model=None, dt=None, q_true=None, r_true=
     gate : probability in (0, 1) or None: reject a measurement when ``NIS > chi2.ppf(gate, m)``.
     faults : sequence of dicts of :func:`lessonkit.sim.inject_fault` keyword arguments (``kind``,
         ``start``, ...), applied in order to the measurement stream (``R`` defaults to ``R_true``).
+    truth : callable ``truth(rng, runs, steps) -> (runs, steps, n)``, or an array (runs, steps, n) or
+        (steps, n), optional: a scenario other than the CV model's own motion, e.g.
+        ``lambda rng, M, T: lessonkit.sim.maneuvering_truth(T, 1.0, rng, runs=M)``. The callable gets
+        the process-noise stream, so pairing still holds. ``Q_true``/``q_true`` then only set the
+        filter's default assumption (no longer "honest": pass ``q_filter``), and ``x0``/``x0_cov`` must
+        be left out. A single (steps, n) trajectory for every run evaluates one maneuver, not the filter.
 
     Returns
     -------
@@ -540,6 +546,10 @@ def run_campaign(runs, steps, seed, *, model=None, dt=None, q_true=None, r_true=
         Rf = R_filter
     Rf = _check_noise(Rf, "R_filter", m, allow_zero=False)
 
+    if truth is not None:
+        for nm, v in (("x0", x0), ("x0_cov", x0_cov)):
+            if v is not None:
+                raise ValueError(f"{nm}: the starting state comes from truth; leave {nm} out")
     if x0 is None:
         x0 = np.array([0.0, 1.0, 0.0, 1.0]) if n == 4 else np.zeros(n)
     x0 = as_array(x0, "x0", ndim=1, last_dim=n)
@@ -554,11 +564,22 @@ def run_campaign(runs, steps, seed, *, model=None, dt=None, q_true=None, r_true=
 
     s_start, s_init, s_proc, s_meas, s_fault = (np.random.default_rng(s)
                                                 for s in np.random.SeedSequence(seed).spawn(5))
-    starts = np.broadcast_to(x0, (M, n))
-    if x0_cov is not None:
-        starts = starts + s_start.standard_normal((M, n)) @ sim._psd_factor(np.asarray(x0_cov, float), "x0_cov").T
-    # time-major simulation: truth (T, n, M), measurements (T, m, M)
-    truth = sim._truth_time_major(F, sim._psd_factor(Qt, "Q_true"), T, s_proc, np.ascontiguousarray(starts.T))
+    if truth is None:
+        starts = np.broadcast_to(x0, (M, n))
+        if x0_cov is not None:
+            G0 = sim._psd_factor(np.asarray(x0_cov, float), "x0_cov")
+            starts = starts + s_start.standard_normal((M, n)) @ G0.T
+        # time-major simulation: truth (T, n, M), measurements (T, m, M)
+        truth = sim._truth_time_major(F, sim._psd_factor(Qt, "Q_true"), T, s_proc,
+                                      np.ascontiguousarray(starts.T))
+    else:
+        Xr = truth(s_proc, M, T) if callable(truth) else truth
+        Xr = as_array(Xr, "truth", min_ndim=2)
+        if Xr.shape == (T, n):
+            Xr = np.broadcast_to(Xr, (M, T, n))
+        if Xr.shape != (M, T, n):
+            raise ValueError(f"truth: expected shape ({M}, {T}, {n}) or ({T}, {n}), got {Xr.shape}")
+        truth = np.ascontiguousarray(Xr.transpose(1, 2, 0))
     Lr = np.linalg.cholesky(Rt)
     z = np.matmul(H, truth) + np.matmul(Lr, s_meas.standard_normal((T, m, M)))
     if faults:

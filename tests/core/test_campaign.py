@@ -336,3 +336,35 @@ def test_batched_cholesky_helper_matches_lapack(A):
 
 def _expand1(L):
     return campaign._expand(L, 1)
+
+
+def _maneuvers(rng, M, T):
+    return sim.maneuvering_truth(T, 1.0, rng, runs=M, speed=8.0)
+
+
+def test_maneuvering_scenario_breaks_a_smug_filter_in_the_turns():
+    res = run_campaign(runs=60, steps=150, seed=21, truth=_maneuvers, q_filter=0.001)
+    omega_proxy = np.abs(np.diff(np.unwrap(np.arctan2(res.truth[..., 3], res.truth[..., 1])), axis=1))
+    turning = omega_proxy[:, :-1] > 1e-9                   # transitions k -> k+1 inside a turn
+    late = res.nees[:, 1:-1]
+    assert not turning[:, :8].any()                     # every schedule starts with >= 10 straight steps
+    before_any_turn = res.nees[:, 2:9].mean()
+    assert before_any_turn < chi2_band(4, runs=60 * 7)[1]
+    assert np.median(late[turning]) > 20 * before_any_turn
+    assert res.verdict("nees") == "overconfident"
+    # the same seed pairs the worlds for another tuning, and the batched filter still equals filterpy
+    wide = run_campaign(runs=60, steps=150, seed=21, truth=_maneuvers, q_filter=2.0)
+    np.testing.assert_array_equal(res.truth, wide.truth)
+    small = run_campaign(runs=4, steps=60, seed=21, truth=_maneuvers, q_filter=0.5, gate=0.99)
+    for i, (run, ref_nees) in enumerate(_loop_reference(small, 0.99)):
+        np.testing.assert_allclose(small.nees[i], ref_nees, rtol=1e-9, atol=1e-9)
+
+
+def test_fixed_truth_array_and_its_checks():
+    path = sim.maneuvering_truth(30, 1.0, turns=[(10, 5, 0.2)], x0=[0, 5, 0, 0])
+    res = run_campaign(runs=5, steps=30, seed=0, truth=path, q_filter=0.5)
+    np.testing.assert_array_equal(res.truth[3], path)
+    with pytest.raises(ValueError, match="^truth"):
+        run_campaign(runs=5, steps=31, seed=0, truth=path)
+    with pytest.raises(ValueError, match="^x0"):
+        run_campaign(runs=5, steps=30, seed=0, truth=path, x0=[0, 0, 0, 0])
