@@ -75,12 +75,16 @@ def _chol(A, name="matrix", axis=0):
 
 
 def _fsub(L, b):
-    """Forward substitution ``L u = b`` with ``b`` a list of k arrays; L entries broadcast against them."""
+    """Forward substitution ``L u = b`` with ``b`` a list of k arrays; L entries broadcast against them.
+
+    Entries that are exactly zero over the whole batch (e.g. the x/y cross terms of the CV model's
+    block-diagonal covariances) are skipped: the result is the same, with fewer passes over the batch."""
     u = []
     for i in range(len(L)):
         t = b[i]
         for p in range(i):
-            t = t - L[i][p] * u[p]
+            if np.any(L[i][p]):
+                t = t - L[i][p] * u[p]
         u.append(t / L[i][i])
     return u
 
