@@ -9,6 +9,9 @@ Steps, each cheap when already done:
    installing a kernelspec into ``sys.prefix`` when it does not.
 3. ``jupyter-book build book -W --keep-going``: warnings are errors, a failing cell fails the build
    (``raise_on_error`` in ``_config.yml``), execution is cached in ``book/_build/.jupyter_cache``.
+   The cache is keyed on the cells' code only, so when ``lessonkit`` itself changes (its Python, or
+   the widgets' JS/CSS) the cache is cleared and every page re-read: the numbers and widgets on the
+   site always come from the library as it is now.
 
 Options: ``--cold`` deletes ``book/_build`` first (a from-scratch build); ``--quiet`` hides Sphinx's
 progress output unless the build fails. Exit status is non-zero when anything fails.
@@ -16,6 +19,7 @@ progress output unless the build fails. Exit status is non-zero when anything fa
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import os
 import shutil
@@ -91,7 +95,33 @@ def ensure_kernel() -> None:
                        check=True)
 
 
-def build(quiet: bool = False) -> int:
+LESSONKIT = BOOK.parent / "lessonkit"
+STAMP = BUILD / ".lessonkit-digest"
+
+
+def lessonkit_digest() -> str:
+    """Digest of every lessonkit source file the pages execute or embed (py, js, mjs, css)."""
+    h = hashlib.sha256()
+    for path in sorted(LESSONKIT.rglob("*")):
+        if path.is_file() and path.suffix in {".py", ".js", ".mjs", ".css"} and "__pycache__" not in path.parts:
+            h.update(path.relative_to(LESSONKIT).as_posix().encode())
+            h.update(path.read_bytes())
+    return h.hexdigest()
+
+
+def invalidate_if_library_changed(digest: str) -> bool:
+    """Clear the execution cache when lessonkit changed since the last build; True if it did."""
+    old = STAMP.read_text() if STAMP.exists() else None
+    if old == digest:
+        return False
+    cache = BUILD / ".jupyter_cache"
+    if cache.exists():
+        _log("lessonkit changed since the last build: re-executing every page")
+        shutil.rmtree(cache)
+    return True
+
+
+def build(quiet: bool = False, everything: bool = False) -> int:
     env = dict(os.environ)
     bindir = str(Path(sys.executable).parent)
     env["PATH"] = bindir + os.pathsep + env.get("PATH", "")
@@ -99,6 +129,8 @@ def build(quiet: bool = False) -> int:
     env["PYDEVD_DISABLE_FILE_VALIDATION"] = "1"  # keep the debugger's frozen-modules note off stderr
     cmd = [str(Path(bindir) / "jupyter-book"), "build", str(BOOK), "-W", "--keep-going",
            "--builder", "html"]
+    if everything:
+        cmd.append("--all")
     if quiet:
         proc = subprocess.run(cmd, env=env, capture_output=True, text=True)
         if proc.returncode:
@@ -119,7 +151,9 @@ def main(argv=None) -> int:
     version = ensure_mathjax()
     stage_mathjax(version)
     ensure_kernel()
-    rc = build(quiet=a.quiet)
+    digest = lessonkit_digest()           # taken before the build: a later edit triggers a rebuild
+    changed = invalidate_if_library_changed(digest)
+    rc = build(quiet=a.quiet, everything=changed)
     dt = time.perf_counter() - t0
     if rc:
         _log(f"FAILED after {dt:.1f} s (exit {rc})")
@@ -127,6 +161,7 @@ def main(argv=None) -> int:
     if not (HTML / "mathjax" / "tex-chtml.js").exists():
         _log("FAILED: mathjax was not copied into the site")
         return 1
+    STAMP.write_text(digest)
     _log(f"built {HTML.relative_to(BOOK.parent)} in {dt:.1f} s")
     return 0
 
