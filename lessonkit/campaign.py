@@ -621,6 +621,24 @@ class RmseBand:
     bands: np.ndarray
     rmse: np.ndarray
 
+    @property
+    def lo(self):
+        """The lowest percentile's curve (the band's lower edge), (T,)."""
+        return self.bands[int(np.argmin(self.percentiles))]
+
+    @property
+    def hi(self):
+        """The highest percentile's curve (the band's upper edge), (T,)."""
+        return self.bands[int(np.argmax(self.percentiles))]
+
+    @property
+    def median(self):
+        """The 50th-percentile curve, (T,) (AttributeError when 50 was not computed)."""
+        try:
+            return self[50]
+        except KeyError:
+            raise AttributeError("median: the 50th percentile was not computed") from None
+
     def __getitem__(self, p):
         """``band[50]`` -> the median curve."""
         for q, row in zip(self.percentiles, self.bands):

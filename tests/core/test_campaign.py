@@ -80,6 +80,10 @@ def test_rmse_band_matches_definition():
     np.testing.assert_allclose(band.bands, np.percentile(norms, [5, 50, 95], axis=0))
     np.testing.assert_allclose(band.rmse, np.sqrt((norms**2).mean(axis=0)))
     np.testing.assert_array_equal(band[50], band.bands[1])
+    np.testing.assert_array_equal(band.lo, band[5])
+    np.testing.assert_array_equal(band.median, band[50])
+    np.testing.assert_array_equal(band.hi, band[95])
+    assert not hasattr(rmse_band(E, percentiles=(10, 90)), "median")
     assert np.all(band[5] <= band[50]) and np.all(band[50] <= band[95])
     with pytest.raises(KeyError):
         band[25]
@@ -368,3 +372,13 @@ def test_fixed_truth_array_and_its_checks():
         run_campaign(runs=5, steps=31, seed=0, truth=path)
     with pytest.raises(ValueError, match="^x0"):
         run_campaign(runs=5, steps=30, seed=0, truth=path, x0=[0, 0, 0, 0])
+
+
+def test_band_feeds_the_chapter_figure(honest):
+    plots = pytest.importorskip("lessonkit.plots")
+    band = honest.rmse_band(axes=(0, 2))
+    t = np.arange(honest.steps) * honest.config["dt"]
+    fig = plots.rmse_band_figure(t, band)
+    assert fig.axes[0].get_xlabel() == "time [s]"
+    import matplotlib.pyplot as plt
+    plt.close(fig)
