@@ -352,15 +352,15 @@ export function text(x, y, s, { anchor = "start", size = 12, fill = PALETTE.ink,
   return `<text x="${x.toFixed(1)}" y="${y.toFixed(1)}" text-anchor="${anchor}" font-size="${size}" fill="${fill}" font-weight="${weight}"${cls ? ` class="${cls}"` : ""}${tr}>${esc(s)}</text>`;
 }
 // Axes box: frame, ticks with labels, axis titles. box = {left, top, width, height}; x, y scales.
-export function axes({ box, x, y, xTicks = [], yTicks = [], xLabel = "", yLabel = "", xFmt = (v) => String(+v.toFixed(6)), yFmt = (v) => String(+v.toFixed(6)), grid = true }) {
+export function axes({ box, x, y, xTicks = [], yTicks = [], xLabel = "", yLabel = "", xFmt = (v) => String(+v.toFixed(6)), yFmt = (v) => String(+v.toFixed(6)), grid = true, size = 11 }) {
   const { left, top, width, height } = box, bottom = top + height, right = left + width;
   let s = `<g class="lk-axes">`;
   if (grid) for (const t of yTicks) s += `<line x1="${left}" x2="${right}" y1="${y(t).toFixed(1)}" y2="${y(t).toFixed(1)}" stroke="#eef0f3"/>`;
   s += `<rect x="${left}" y="${top}" width="${width}" height="${height}" fill="none" stroke="${PALETTE.ink}" stroke-width="1"/>`;
-  for (const t of xTicks) { const px = x(t).toFixed(1); s += `<line x1="${px}" x2="${px}" y1="${bottom}" y2="${bottom + 4}" stroke="${PALETTE.ink}"/>` + text(+px, bottom + 16, xFmt(t), { anchor: "middle", size: 11 }); }
-  for (const t of yTicks) { const py = y(t).toFixed(1); s += `<line x1="${left - 4}" x2="${left}" y1="${py}" y2="${py}" stroke="${PALETTE.ink}"/>` + text(left - 6, +py + 4, yFmt(t), { anchor: "end", size: 11 }); }
-  if (xLabel) s += text(left + width / 2, bottom + 32, xLabel, { anchor: "middle", size: 12 });
-  if (yLabel) s += text(left - 42, top + height / 2, yLabel, { anchor: "middle", size: 12, rotate: -90 });
+  for (const t of xTicks) { const px = x(t).toFixed(1); s += `<line x1="${px}" x2="${px}" y1="${bottom}" y2="${bottom + 4}" stroke="${PALETTE.ink}"/>` + text(+px, bottom + 5 + size, xFmt(t), { anchor: "middle", size }); }
+  for (const t of yTicks) { const py = y(t).toFixed(1); s += `<line x1="${left - 4}" x2="${left}" y1="${py}" y2="${py}" stroke="${PALETTE.ink}"/>` + text(left - 6, +py + size / 3, yFmt(t), { anchor: "end", size }); }
+  if (xLabel) s += text(left + width / 2, bottom + 10 + 2 * size, xLabel, { anchor: "middle", size: size + 1 });
+  if (yLabel) s += text(left - 4 * size, top + height / 2, yLabel, { anchor: "middle", size: size + 1, rotate: -90 });
   return s + `</g>`;
 }
 export function polyline(points, { stroke = PALETTE.ink, width = 1.5, dash = "", opacity = 1, cls = "" } = {}) {
@@ -387,12 +387,12 @@ export function ellipseFromCov(cx, cy, P, k, sx, sy, { stroke = PALETTE.ink, wid
   return `<ellipse cx="${cx.toFixed(1)}" cy="${cy.toFixed(1)}" rx="${(k * Math.sqrt(l1)).toFixed(2)}" ry="${(k * Math.sqrt(l2)).toFixed(2)}" transform="rotate(${ang.toFixed(2)} ${cx.toFixed(1)} ${cy.toFixed(1)})" fill="${fill}" stroke="${stroke}" stroke-width="${width}"${opacity < 1 ? ` fill-opacity="${opacity}"` : ""}${dash ? ` stroke-dasharray="${dash}"` : ""}${cls ? ` class="${cls}"` : ""}/>`;
 }
 // Legend rows: [[colour, label, kind("line" | "dot")], ...] drawn from (x, y) downwards.
-export function legend(x, y, rows) {
+export function legend(x, y, rows, size = 11) {
   let s = "";
   rows.forEach(([colour, label, kind], i) => {
-    const yy = y + i * 16;
+    const yy = y + i * (size + 5);
     s += kind === "dot" ? `<circle cx="${x + 8}" cy="${yy - 4}" r="3.5" fill="${colour}"/>` : `<line x1="${x}" x2="${x + 16}" y1="${yy - 4}" y2="${yy - 4}" stroke="${colour}" stroke-width="2.5"/>`;
-    s += text(x + 22, yy, label, { size: 11 });
+    s += text(x + 22, yy, label, { size });
   });
   return s;
 }

@@ -52,24 +52,24 @@ function render({ model, el }) {
     const st = proberState(z, { claimedP0: model.get("claimed_p0"), pScale: model.get("p_scale"), rho: model.get("rho") });
 
     // left: error dots against the claimed 1/2/3-sigma ellipses
-    const W = 360, H = 330, box = { left: 52, top: 12, width: 290, height: 270 };
+    const W = 360, H = 340, box = { left: 62, top: 12, width: 284, height: 270 };
     const lim = 1.2, ppm = box.width / (2 * lim);
     const x = scaleLinear(-lim, lim, box.left, box.left + box.width);
     const ylim = box.height / 2 / ppm;
     const y = scaleLinear(-ylim, ylim, box.top + box.height, box.top);
     let s = svgOpen(W, H, "Cross-run errors against the claimed 1, 2 and 3 sigma ellipses");
-    s += axes({ box, x, y, xTicks: niceTicks(-lim, lim, 6), yTicks: niceTicks(-ylim, ylim, 6), xLabel: "x error (m)", yLabel: "y error (m)" });
+    s += axes({ box, x, y, xTicks: niceTicks(-lim, lim, 6), yTicks: niceTicks(-ylim, ylim, 6), xLabel: "x error (m)", yLabel: "y error (m)", size: 13 });
     s += `<defs><clipPath id="${clipId}"><rect x="${box.left}" y="${box.top}" width="${box.width}" height="${box.height}"/></clipPath></defs><g clip-path="url(#${clipId})">`;
     for (const k of [1, 2, 3]) s += ellipseFromCov(x(0), y(0), st.P, k, ppm, ppm, { stroke: PALETTE.honest, width: k === 2 ? 1.6 : 1.1, dash: k === 3 ? "5 3" : "" });
     const inPts = [], outPts = [];
     st.errors.forEach((e, i) => (st.nees[i] > 9 ? outPts : inPts).push([x(e[0]), y(e[1])]));
     s += dots(inPts, { r: 3, fill: PALETTE.truth, opacity: 0.85, cls: "lk-dots-in" });
     s += dots(outPts, { r: 4, fill: PALETTE.alarm, cls: "lk-dots-out" });
-    s += `</g>` + legend(box.left + 6, box.top + 14, [[PALETTE.honest, "claimed 1σ / 2σ / 3σ"], [PALETTE.truth, "error of one run", "dot"], [PALETTE.alarm, `outside 3σ: ${outPts.length}`, "dot"]]);
+    s += `</g>` + legend(box.left + 6, box.top + 14, [[PALETTE.honest, "claimed 1σ / 2σ / 3σ"], [PALETTE.truth, "error of one run", "dot"], [PALETTE.alarm, `outside 3σ: ${outPts.length}`, "dot"]], 13);
     left.innerHTML = s + "</svg>";
 
     // right: NEES histogram over the chi-square(2) density, single-run 95% band shaded
-    const hb = { left: 58, top: 12, width: 284, height: 270 }, hi = 16, bins = 16;
+    const hb = { left: 62, top: 12, width: 284, height: 270 }, hi = 16, bins = 16;
     const hist = histogram(st.nees, 0, hi, bins);
     const n = st.nees.length;
     const peak = Math.max(...hist.counts, hist.over, 0.5 * n * hist.width, 1);
@@ -77,7 +77,7 @@ function render({ model, el }) {
     const hy = scaleLinear(0, peak * 1.1, hb.top + hb.height, hb.top);
     let r = svgOpen(W, H, "Histogram of NEES values over the chi-square(2) density");
     r += rect(hx(st.band1[0]), hb.top, hx(st.band1[1]), hb.top + hb.height, { fill: PALETTE.band, opacity: 0.7 });
-    r += axes({ box: hb, x: hx, y: hy, xTicks: [0, 2, 4, 6, 8, 10, 12, 14, 16], yTicks: niceTicks(0, peak * 1.1, 5), xLabel: "NEES (2 states)", yLabel: "runs", xFmt: (v) => (v === 16 ? "16+" : String(v)) });
+    r += axes({ box: hb, x: hx, y: hy, xTicks: [0, 4, 8, 12, 16], yTicks: niceTicks(0, peak * 1.1, 5), xLabel: "NEES (2 states)", yLabel: "runs", xFmt: (v) => (v === 16 ? "16+" : String(v)), size: 13 });
     let bars = "";
     hist.counts.forEach((c, i) => { if (c) bars += rect(hx(hist.edges[i]) + 0.5, hy(c), hx(hist.edges[i + 1]) - 0.5, hy(0), { fill: PALETTE.overconfident, opacity: 0.55 }); });
     if (hist.over) bars += rect(hx(hi) + 0.5, hy(hist.over), hx(hi + 2) - 0.5, hy(0), { fill: PALETTE.alarm, opacity: 0.8 });
@@ -85,20 +85,20 @@ function render({ model, el }) {
     const curve = [];
     for (let v = 0.05; v <= hi; v += 0.1) curve.push([hx(v), hy(chi2Pdf(v, 2) * n * hist.width)]);
     r += `<polyline points="${curve.map(([a, b]) => `${a.toFixed(1)},${b.toFixed(1)}`).join(" ")}" fill="none" stroke="${PALETTE.ink}" stroke-width="1.8"/>`;
-    r += legend(hb.left + 120, hb.top + 14, [[PALETTE.ink, "χ²(2) density × runs"], [PALETTE.band, `95% band [${fmt(st.band1[0], 3)}, ${fmt(st.band1[1])}]`], [PALETTE.overconfident, "NEES of the runs"]]);
+    r += legend(hb.left + 100, hb.top + 16, [[PALETTE.ink, "χ²(2) density × runs"], [PALETTE.band, `95% band [${fmt(st.band1[0], 3)}, ${fmt(st.band1[1])}]`], [PALETTE.overconfident, "NEES of the runs"]], 13);
     right.innerHTML = r + "</svg>";
 
     // needle: the N-run average against its band
-    const NW = 720, NH = 74, nb = { left: 48, top: 14, width: 640, height: 24 }, nmax = 8;
+    const NW = 560, NH = 80, nb = { left: 30, top: 14, width: 510, height: 24 }, nmax = 8;
     const nx = scaleLinear(0, nmax, nb.left, nb.left + nb.width);
     const avgC = Math.min(st.avg, nmax);
     const vcol = st.verdict === "consistent" ? PALETTE.truth : st.verdict === "overconfident" ? PALETTE.overconfident : PALETTE.underconfident;
     let q = svgOpen(NW, NH, `Average NEES ${fmt(st.avg)} against its ${n}-run band`);
     q += rect(nx(0), nb.top, nx(nmax), nb.top + nb.height, { fill: "#f6f7f9", stroke: PALETTE.ink });
     q += rect(nx(st.bandN[0]), nb.top, nx(st.bandN[1]), nb.top + nb.height, { fill: PALETTE.band });
-    q += axes({ box: nb, x: nx, y: (v) => v, xTicks: [0, 1, 2, 3, 4, 5, 6, 7, 8], xLabel: "", grid: false });
+    q += axes({ box: nb, x: nx, y: (v) => v, xTicks: [0, 1, 2, 3, 4, 5, 6, 7, 8], xLabel: "", grid: false, size: 13 });
     q += `<line class="lk-needle-line" x1="${nx(avgC).toFixed(1)}" x2="${nx(avgC).toFixed(1)}" y1="${nb.top - 6}" y2="${nb.top + nb.height + 6}" stroke="${vcol}" stroke-width="4"/>`;
-    q += text(nb.left + nb.width, NH - 4, `${n}-run average NEES ${fmt(st.avg)}${st.avg > nmax ? " (off scale)" : ""}; band [${fmt(st.bandN[0])}, ${fmt(st.bandN[1])}]`, { anchor: "end", size: 12 });
+    q += text(nb.left + nb.width, NH - 4, `${n}-run average NEES ${fmt(st.avg)}${st.avg > nmax ? " (off scale)" : ""}; band [${fmt(st.bandN[0])}, ${fmt(st.bandN[1])}]`, { anchor: "end", size: 13 });
     needle.innerHTML = q + "</svg>";
 
     verdictEl.innerHTML = `<span class="lk-verdict" data-verdict="${st.verdict}">${VERDICT_TEXT[st.verdict]}</span>` +
