@@ -30,6 +30,7 @@ __all__ = [
     "CampaignResult",
     "RmseBand",
     "run_campaign",
+    "paired_campaigns",
     "batch_filter",
     "rmse_band",
     "empirical_covariance",
@@ -512,6 +513,62 @@ def run_campaign(runs, steps, seed, *, model=None, dt=None, q_true=None, r_true=
     >>> run_campaign(runs=200, steps=50, seed=1, r_filter=0.1).verdict("nees")   # trusts the sensor 10x
     'overconfident'
     """
+    spec = _world_spec(runs, steps, seed, model=model, dt=dt, q_true=q_true, r_true=r_true,
+                       Q_true=Q_true, R_true=R_true, x0=x0, x0_cov=x0_cov,
+                       init_error_cov=init_error_cov, faults=faults, truth=truth)
+    fspec = _filter_spec(spec, q_filter=q_filter, r_filter=r_filter, Q_filter=Q_filter,
+                         R_filter=R_filter, P0=P0, gate=gate)
+    return _filter_world(_simulate(spec), fspec)
+
+
+_FILTER_KEYS = ("q_filter", "r_filter", "Q_filter", "R_filter", "P0", "gate")
+
+
+def paired_campaigns(runs, steps, seed, filters, **world):
+    """Several filter configurations on one simulated world (same seed: same truth, noise, initial errors).
+
+    The world is simulated once and every filter runs on it, so the results share their truth and
+    measurement arrays and every per-seed difference is a paired one.
+
+    Parameters
+    ----------
+    runs, steps, seed : as for :func:`run_campaign`.
+    filters : mapping ``name -> dict`` of filter settings, keys among ``q_filter, r_filter, Q_filter,
+        R_filter, P0, gate`` (an empty dict is the honest filter).
+    **world : the scenario keyword arguments of :func:`run_campaign` (``dt, q_true, r_true, model,
+        Q_true, R_true, x0, x0_cov, init_error_cov, faults, truth``).
+
+    Returns
+    -------
+    dict ``name -> CampaignResult``
+
+    >>> out = paired_campaigns(100, 40, seed=3, filters={"honest": {}, "trusting": {"r_filter": 0.1}})
+    >>> [out[k].verdict() for k in ("honest", "trusting")]
+    ['consistent', 'overconfident']
+    >>> bool(np.shares_memory(out["honest"].truth, out["trusting"].truth))   # one world, not two
+    True
+    """
+    if not hasattr(filters, "items") or len(filters) == 0:
+        raise ValueError("filters: expected a non-empty mapping of name -> filter settings")
+    bad = [k for k in world if k in _FILTER_KEYS]
+    if bad:
+        raise ValueError(f"{bad[0]}: a filter setting; put it in filters, not in the world arguments")
+    spec = _world_spec(runs, steps, seed, **world)
+    fspecs = {}
+    for name, cfg in filters.items():
+        if not hasattr(cfg, "items"):
+            raise ValueError(f"filters: expected a dict of settings for {name!r}, got {type(cfg).__name__}")
+        unknown = [k for k in cfg if k not in _FILTER_KEYS]
+        if unknown:
+            raise ValueError(f"filters: unknown setting {unknown[0]!r} for {name!r}; use {_FILTER_KEYS}")
+        fspecs[name] = _filter_spec(spec, **cfg)
+    wsim = _simulate(spec)
+    return {name: _filter_world(wsim, f) for name, f in fspecs.items()}
+
+
+def _world_spec(runs, steps, seed, *, model=None, dt=None, q_true=None, r_true=None, Q_true=None,
+                R_true=None, x0=None, x0_cov=None, init_error_cov=None, faults=None, truth=None):
+    """Validate the scenario (everything that does not depend on the filter's settings)."""
     M = check_count(runs, "runs", minimum=1)
     T = check_count(steps, "steps", minimum=1)
     seed = check_count(seed, "seed", minimum=0)
@@ -529,27 +586,6 @@ def run_campaign(runs, steps, seed, *, model=None, dt=None, q_true=None, r_true=
     n, m = F.shape[0], H.shape[0]
     Qt = _check_noise(Qt if Q_true is None else Q_true, "Q_true", n, allow_zero=True)
     Rt = _check_noise(Rt if R_true is None else R_true, "R_true", m, allow_zero=False)
-
-    if Q_filter is not None and q_filter is not None:
-        raise ValueError("Q_filter: pass either q_filter or Q_filter, not both")
-    if R_filter is not None and r_filter is not None:
-        raise ValueError("R_filter: pass either r_filter or R_filter, not both")
-    if Q_filter is None:
-        if q_filter is None:
-            Qf = Qt
-        elif cv is None:
-            raise ValueError("q_filter: the scalar form needs the constant-velocity scenario; pass Q_filter")
-        else:
-            Qf = sim.constant_velocity(cv.dt, check_positive(q_filter, "q_filter", allow_zero=True), 1.0).Q
-    else:
-        Qf = Q_filter
-    Qf = _check_noise(Qf, "Q_filter", n, allow_zero=True)
-    if R_filter is None:
-        Rf = Rt if r_filter is None else check_positive(r_filter, "r_filter") * np.eye(m)
-    else:
-        Rf = R_filter
-    Rf = _check_noise(Rf, "R_filter", m, allow_zero=False)
-
     if truth is not None:
         for nm, v in (("x0", x0), ("x0_cov", x0_cov)):
             if v is not None:
@@ -560,22 +596,64 @@ def run_campaign(runs, steps, seed, *, model=None, dt=None, q_true=None, r_true=
     if init_error_cov is None:
         init_error_cov = np.diag([4.0, 1.0, 4.0, 1.0]) if n == 4 else np.eye(n)
     C0, L0 = check_covariance(init_error_cov, "init_error_cov", n=n)
-    P0 = C0 if P0 is None else check_covariance(P0, "P0", n=n)[0]
     if x0_cov is not None:
         _check_noise(x0_cov, "x0_cov", n, allow_zero=True)
-    if gate is not None:
-        check_probability(gate, "gate")
+    faults = list(faults or ())
+    for i, f in enumerate(faults):
+        if not isinstance(f, dict) or "kind" not in f or "start" not in f:
+            raise ValueError(f"faults: expected dicts with at least 'kind' and 'start', item {i} is {f!r}")
+    return dict(M=M, T=T, seed=seed, F=F, H=H, Qt=Qt, Rt=Rt, cv=cv, n=n, m=m, x0=x0, x0_cov=x0_cov,
+                C0=C0, L0=L0, faults=faults, truth=truth)
 
+
+def _filter_spec(spec, *, q_filter=None, r_filter=None, Q_filter=None, R_filter=None, P0=None,
+                 gate=None):
+    """Validate one filter configuration against a scenario; defaults are the honest settings."""
+    n, m, cv = spec["n"], spec["m"], spec["cv"]
+    if Q_filter is not None and q_filter is not None:
+        raise ValueError("Q_filter: pass either q_filter or Q_filter, not both")
+    if R_filter is not None and r_filter is not None:
+        raise ValueError("R_filter: pass either r_filter or R_filter, not both")
+    if Q_filter is None:
+        if q_filter is None:
+            Qf = spec["Qt"]
+        elif cv is None:
+            raise ValueError("q_filter: the scalar form needs the constant-velocity scenario; pass Q_filter")
+        else:
+            Qf = sim.constant_velocity(cv.dt, check_positive(q_filter, "q_filter", allow_zero=True), 1.0).Q
+    else:
+        Qf = Q_filter
+    Qf = _check_noise(Qf, "Q_filter", n, allow_zero=True)
+    if R_filter is None:
+        Rf = spec["Rt"] if r_filter is None else check_positive(r_filter, "r_filter") * np.eye(m)
+    else:
+        Rf = R_filter
+    Rf = _check_noise(Rf, "R_filter", m, allow_zero=False)
+    P0 = spec["C0"] if P0 is None else check_covariance(P0, "P0", n=n)[0]
+    if P0.ndim != 2:
+        raise ValueError(f"P0: expected one ({n}, {n}) matrix, got shape {P0.shape}")
+    if gate is not None:
+        gate = check_probability(gate, "gate")
+    return dict(Q=Qf, R=Rf, P0=P0, gate=gate)
+
+
+def _simulate(spec):
+    """Draw the world: truth (T, n, M), measurements (T, m, M), initial estimates (M, n).
+
+    Five independent child streams of SeedSequence(seed): starts, initial errors, process noise,
+    measurement noise, faults; none depends on the filter, which is what makes seeds pair."""
+    M, T, n, m = spec["M"], spec["T"], spec["n"], spec["m"]
+    F, H, Qt, Rt = spec["F"], spec["H"], spec["Qt"], spec["Rt"]
     s_start, s_init, s_proc, s_meas, s_fault = (np.random.default_rng(s)
-                                                for s in np.random.SeedSequence(seed).spawn(5))
+                                                for s in np.random.SeedSequence(spec["seed"]).spawn(5))
+    truth = spec["truth"]
     if truth is None:
-        starts = np.broadcast_to(x0, (M, n))
-        if x0_cov is not None:
-            G0 = sim._psd_factor(np.asarray(x0_cov, float), "x0_cov")
+        starts = np.broadcast_to(spec["x0"], (M, n))
+        if spec["x0_cov"] is not None:
+            G0 = sim._psd_factor(np.asarray(spec["x0_cov"], float), "x0_cov")
             starts = starts + s_start.standard_normal((M, n)) @ G0.T
-        # time-major simulation: truth (T, n, M), measurements (T, m, M)
-        truth = sim._truth_time_major(F, sim._psd_factor(Qt, "Q_true"), T, s_proc,
-                                      np.ascontiguousarray(starts.T))
+        X = sim._truth_time_major(F, sim._psd_factor(Qt, "Q_true"), T, s_proc,
+                                  np.ascontiguousarray(starts.T))
     else:
         Xr = truth(s_proc, M, T) if callable(truth) else truth
         Xr = as_array(Xr, "truth", min_ndim=2)
@@ -583,14 +661,12 @@ def run_campaign(runs, steps, seed, *, model=None, dt=None, q_true=None, r_true=
             Xr = np.broadcast_to(Xr, (M, T, n))
         if Xr.shape != (M, T, n):
             raise ValueError(f"truth: expected shape ({M}, {T}, {n}) or ({T}, {n}), got {Xr.shape}")
-        truth = np.ascontiguousarray(Xr.transpose(1, 2, 0))
+        X = np.ascontiguousarray(Xr.transpose(1, 2, 0))
     Lr = np.linalg.cholesky(Rt)
-    z = np.matmul(H, truth) + np.matmul(Lr, s_meas.standard_normal((T, m, M)))
-    if faults:
+    z = np.matmul(H, X) + np.matmul(Lr, s_meas.standard_normal((T, m, M)))
+    if spec["faults"]:
         zr = z.transpose(2, 0, 1)
-        for i, f in enumerate(faults):
-            if not isinstance(f, dict) or "kind" not in f or "start" not in f:
-                raise ValueError(f"faults: expected dicts with at least 'kind' and 'start', item {i} is {f!r}")
+        for f in spec["faults"]:
             kw = dict(f)
             if kw["kind"] == "noise_scale":
                 kw.setdefault("R", Rt)
@@ -598,14 +674,20 @@ def run_campaign(runs, steps, seed, *, model=None, dt=None, q_true=None, r_true=
                 kw.setdefault("rng", s_fault)
             zr = sim.inject_fault(zr, **kw)
         z = np.ascontiguousarray(zr.transpose(1, 2, 0))
-    x_hat0 = truth[0].T - s_init.standard_normal((M, n)) @ L0.T    # truth - estimate ~ N(0, C0)
+    x_hat0 = X[0].T - s_init.standard_normal((M, n)) @ spec["L0"].T    # truth - estimate ~ N(0, C0)
+    return dict(spec=spec, truth=X, z=z, x_hat0=x_hat0)
 
-    res = _filter_time_major(z, F, H, Qf, Rf, np.ascontiguousarray(x_hat0.T), P0, gate, truth)
-    res.config.update({"runs": M, "steps": T, "seed": seed, "Q_true": Qt, "R_true": Rt,
-                       "init_error_cov": C0, "x0": x0, "x0_cov": x0_cov, "initial_estimates": x_hat0,
-                       "faults": list(faults or ())})
-    if cv is not None:
-        res.config["dt"] = cv.dt
+
+def _filter_world(world, f):
+    spec = world["spec"]
+    res = _filter_time_major(world["z"], spec["F"], spec["H"], f["Q"], f["R"],
+                             np.ascontiguousarray(world["x_hat0"].T), f["P0"], f["gate"], world["truth"])
+    res.config.update({"runs": spec["M"], "steps": spec["T"], "seed": spec["seed"], "Q_true": spec["Qt"],
+                       "R_true": spec["Rt"], "init_error_cov": spec["C0"], "x0": spec["x0"],
+                       "x0_cov": spec["x0_cov"], "initial_estimates": world["x_hat0"],
+                       "faults": list(spec["faults"])})
+    if spec["cv"] is not None:
+        res.config["dt"] = spec["cv"].dt
     return res
 
 

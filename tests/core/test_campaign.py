@@ -382,3 +382,21 @@ def test_band_feeds_the_chapter_figure(honest):
     assert fig.axes[0].get_xlabel() == "time [s]"
     import matplotlib.pyplot as plt
     plt.close(fig)
+
+
+def test_paired_campaigns_equal_separate_runs_and_share_the_world():
+    filters = {"honest": {}, "trusting": {"r_filter": 0.1}, "gated": {"gate": 0.99, "q_filter": 0.01}}
+    out = campaign.paired_campaigns(20, 60, 5, filters, q_true=0.2,
+                                    faults=[{"kind": "dropout", "start": 0, "rate": 0.1}])
+    for name, cfg in filters.items():
+        alone = run_campaign(20, 60, 5, q_true=0.2, faults=[{"kind": "dropout", "start": 0, "rate": 0.1}],
+                             **cfg)
+        np.testing.assert_array_equal(out[name].estimates, alone.estimates)
+        np.testing.assert_array_equal(out[name].nees, alone.nees)
+        assert np.shares_memory(out[name].measurements, out["honest"].measurements)
+    with pytest.raises(ValueError, match="^filters"):
+        campaign.paired_campaigns(5, 5, 0, {"x": {"r_true": 2.0}})
+    with pytest.raises(ValueError, match="^gate"):
+        campaign.paired_campaigns(5, 5, 0, {"x": {}}, gate=0.9)
+    with pytest.raises(ValueError, match="^filters"):
+        campaign.paired_campaigns(5, 5, 0, {})
