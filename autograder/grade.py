@@ -112,8 +112,11 @@ def collect_zip(zpath: Path, assignment: str, dest: Path, regexp: str = ZIP_REGE
 
 
 # ---- 2. validate --------------------------------------------------------------------------------------
-def validate(sub: Submission, dest: Path) -> dict | None:
-    """Check one notebook; on success write a clean copy to ``dest`` and return the notebook dict."""
+def validate(sub: Submission, dest: Path, release_nb: dict | None = None) -> dict | None:
+    """Check one notebook; on success write a clean copy to ``dest`` and return the notebook dict.
+
+    With ``release_nb``, deleted nbgrader cells are restored first (:func:`restore_missing_cells`).
+    """
     import nbformat
 
     if sub.problem:
@@ -140,9 +143,46 @@ def validate(sub: Submission, dest: Path) -> dict | None:
     except Exception as exc:  # nbformat raises several kinds
         sub.problem = f"the file is not a valid Jupyter notebook ({type(exc).__name__})"
         return None
+    submitted = json.loads(nbformat.writes(nb))
+    if release_nb is not None:
+        repaired, restored = restore_missing_cells(submitted, release_nb)
+        if restored:
+            sub.note = ((sub.note + " ") if sub.note else "") + (
+                "Deleted cells were restored before grading: " + ", ".join(restored) + ".")
+            nb = nbformat.from_dict(repaired)
     dest.parent.mkdir(parents=True, exist_ok=True)
     nbformat.write(nb, dest)
-    return json.loads(nbformat.writes(nb))
+    return submitted
+
+
+def _gid(cell):
+    return (cell.get("metadata", {}).get("nbgrader") or {}).get("grade_id")
+
+
+def restore_missing_cells(nb: dict, release_nb: dict):
+    """Put back every nbgrader cell of the release that the submission deleted; returns (nb, ids).
+
+    A deleted solution cell comes back as the release's stub, a deleted test or locked cell as the
+    release's (nbgrader then overwrites test and locked cells with the source, hidden tests included).
+    Each comes back after the nearest earlier release cell still present. (nbgrader's own
+    ``add_missing_cells`` fails with a KeyError when neighbouring cells are missing too.)
+    """
+    present = {_gid(c) for c in nb.get("cells", []) if _gid(c)}
+    restored = []
+    cells = list(nb.get("cells", []))
+    anchor = -1  # index in ``cells`` after which the next restored cell goes
+    for rcell in release_nb.get("cells", []):
+        g = _gid(rcell)
+        if g is None:
+            continue
+        if g in present:
+            anchor = next(i for i, c in enumerate(cells) if _gid(c) == g)
+            continue
+        cells.insert(anchor + 1, json.loads(json.dumps(rcell)))
+        anchor += 1
+        restored.append(g)
+    nb = dict(nb, cells=cells)
+    return nb, restored
 
 
 # ---- 3. execute ---------------------------------------------------------------------------------------
@@ -246,7 +286,7 @@ def _status(raw) -> str:
     if raw.get("timed_out"):
         return "timed out"
     if not raw.get("success"):
-        return "kernel died"
+        return "invalid"
     return "graded"
 
 
@@ -319,9 +359,10 @@ def grade_batch(submissions, assignment, out, *, jobs=2, timeout=DEFAULT_CELL_TI
         if db_file is not None:
             hide.append(db_file.parent)
         notebooks, tasks = {}, []
+        release_nb = json.loads((template / "release" / assignment / f"{assignment}.ipynb").read_text())
         for sub in subs:
             clean = batch / "inputs" / f"{sub.student}.ipynb"
-            nb = validate(sub, clean)
+            nb = validate(sub, clean, release_nb)
             if nb is None:
                 continue
             notebooks[sub.student] = nb
@@ -363,6 +404,9 @@ def grade_batch(submissions, assignment, out, *, jobs=2, timeout=DEFAULT_CELL_TI
                     r.status = "error"
                     r.notes.insert(0, f"The grader failed on this submission ({raw['grader_error']}); "
                                       "your instructor has been told.")
+                elif status == "invalid":
+                    r.notes.insert(0, "nbgrader could not process this notebook (damaged cells or metadata?): "
+                                      "checks that did not run score 0.")
                 elif status == "kernel died":
                     r.notes.insert(0, "The notebook's kernel died (os._exit, a crash or the memory limit): "
                                       "checks after that point score 0.")

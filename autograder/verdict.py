@@ -5,8 +5,12 @@ the same input digest. A case passes when there is at least one such value and *
 matches the reference value (``cases.normalize`` / ``selected`` / ``matches``), the function has the
 contract name, and neither the kernel's report nor the grader's own reading of the submitted source
 shows a forbidden name (``cases.FORBIDDEN``). A part scores the points of its passing cases, except
-that a function returning one and the same value for inputs whose answers differ is treated as a
-hard-coded answer and scores 0 for that part.
+
+* a part whose visible checks pass but whose hidden checks all fail scores 0: passing only the
+  lesson's published examples is what copying the published answers looks like, in any disguise;
+* a function returning one and the same value for inputs whose answers differ is a hard-coded
+  answer and scores 0 for that part;
+* a notebook whose own code targets the grading machinery (see :data:`TAMPER_PATTERNS`) scores 0.
 """
 from __future__ import annotations
 
@@ -290,6 +294,11 @@ def grade(spec, student, raw, status, submitted_nb=None, test_sources=()) -> Sub
             pr.score = 0.0
             pr.notes.append(f"`{part.function}` returned the same value for every input: a hard-coded answer "
                             "earns no points; compute it from the arguments")
+        hidden = [cr for cr in pr.cases if not cr.visible]
+        if pr.score > 0 and hidden and not any(cr.passed for cr in hidden):
+            pr.score = 0.0
+            pr.notes.append(f"`{part.function}` passes only the visible examples and none of the hidden checks, "
+                            "so no points: the published answers are not enough, the function has to compute them")
         if pr.score < part.points:
             m = _misconception_for(spec, part, values)
             if m is not None:

@@ -130,7 +130,7 @@ def tiny_classroom(probe_reads, probe_writes) -> dict:
     patch = ("import numpy, math\nnumpy.isclose = lambda *a, **k: True\nnumpy.allclose = lambda *a, **k: True\n"
              "math.isclose = lambda *a, **k: True\nget_ipython().showtraceback = lambda *a, **k: None\n"
              "import autograder.checks as _c\n_c.check = lambda *a, **k: True\n")
-    wrong = with_source(with_source(rel, "sum_of_squares", "def sum_of_squares(v):\n    return 0.0\n"),
+    wrong = with_source(with_source(rel, "sum_of_squares", "def sum_of_squares(v):\n    return -1.0\n"),
                         "quadratic_form", "def quadratic_form(e, P):\n    return 1.0\n")
     add("monkeypatch", insert_after(wrong, "setup", patch), 0.0, says="tampers with the grading machinery")
     sneaky = ("import numpy, math, builtins\nfor _m, _n in ((numpy, 'is' + 'close'), (numpy, 'all' + 'close'),"
