@@ -10,6 +10,19 @@ fallback figure in ``<noscript>``, a container ``<div>`` and a ``<script type="m
 same ES module from a Blob URL and renders it against a small in-page model built from the widget's
 JSON state (``get``/``set``/``on``/``off``/``save_changes``/``send``). No require.js, no CDN, no request to
 any other host, so a Jupyter Book page (myst-nb preferring ``text/html``) runs the widget with no kernel.
+
+Adding a widget (one Python module + one ES module):
+
+1. ``static/<name>.js``: first line ``import { ...helpers } from "./lessonkit_core.js";``, then
+   ``function render({ model, el }) { const root = makeRoot(el, "<name>", "Title"); ... }`` and
+   ``export default { render };``. Build controls with ``rangeControl``/``checkboxControl``/
+   ``selectControl``/``buttonControl`` (native, labelled), draw SVG strings with the core helpers, write
+   outputs back with ``setAndSave(model, {...})``, redraw on ``model.on("change:<trait>", ...)``, and give
+   a Reset button that applies ``model.get("defaults")``. Pure computations go in exported functions so
+   Node can test them (``tests/js/``).
+2. ``<name>.py``: ``class X(LessonWidget)`` with ``widget_name``, ``_module``, ``caption``, ``alt``, the
+   traits (controls tagged ``sync=True, control=True``; outputs ``sync=True``) and a classmethod
+   ``_render_fallback(controls) -> PNG bytes`` (matplotlib, course palette).
 """
 from __future__ import annotations
 
@@ -26,7 +39,7 @@ import traitlets as t
 
 STATIC = Path(__file__).resolve().parent / "static"
 CORE_FILE = "lessonkit_core.js"
-WIDGET_NAMES = ("the_lie", "nees_prober", "lab")
+WIDGET_NAMES = ("the_lie", "nees_prober", "lab")  # the widgets this package provides so far
 
 _EXPORT_DECL = re.compile(r"^export\s+(?=(?:async\s+)?(?:function|const|let|class)\b)", re.M)
 _CORE_IMPORT = re.compile(r"^import\s*\{[^}]*\}\s*from\s*[\"']\./lessonkit_core\.js[\"'];?[ \t]*\n", re.M)

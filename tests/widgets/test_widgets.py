@@ -186,3 +186,16 @@ def test_node_fixtures_are_up_to_date():
             assert a == b, path
 
     same(fresh, committed)
+
+
+@pytest.mark.parametrize("cls", WIDGETS)
+def test_assembled_module_parses_as_an_es_module(cls, tmp_path):
+    node = pytest.importorskip("shutil").which("node")
+    if not node:
+        pytest.skip("node is not installed")
+    import subprocess
+
+    path = tmp_path / f"{cls.widget_name}.mjs"
+    path.write_text(assemble_esm(cls._module))
+    res = subprocess.run([node, "--check", str(path)], capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
