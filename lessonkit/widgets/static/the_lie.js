@@ -32,6 +32,25 @@ export function containment(errors, sigma, level = 0.95) {
   return inside / errors.length;
 }
 
+// Magnified view (+-1.5 m) around one step: the truth, both estimates and their 95% circles.
+function zoomInset(sim, i, sa, sb, k, cx, cy, px, clipId) {
+  const size = 110, half = 1.5, ppm = size / (2 * half);
+  const t = sim.truth[i], left = cx - size / 2, top = cy - size / 2;
+  const zx = (v) => left + size / 2 + (v - t[0]) * ppm, zy = (v) => top + size / 2 - (v - t[1]) * ppm;
+  const [mx, my] = px(t);
+  let g = `<g class="lk-zoom"><rect x="${(mx - 5).toFixed(1)}" y="${(my - 5).toFixed(1)}" width="10" height="10" fill="none" stroke="${PALETTE.ink}"/>`;
+  g += `<line x1="${mx.toFixed(1)}" y1="${my.toFixed(1)}" x2="${left.toFixed(1)}" y2="${(top + size / 2).toFixed(1)}" stroke="${PALETTE.ink}" stroke-width="0.6" stroke-dasharray="2 2"/>`;
+  g += `<rect x="${left.toFixed(1)}" y="${top.toFixed(1)}" width="${size}" height="${size}" fill="#fff" stroke="${PALETTE.ink}"/>`;
+  g += `<clipPath id="${clipId}"><rect x="${left.toFixed(1)}" y="${top.toFixed(1)}" width="${size}" height="${size}"/></clipPath><g clip-path="url(#${clipId})">`;
+  for (const [est, sig, col] of [[sim.estA[i], sa, PALETTE.honest], [sim.estB[i], sb, PALETTE.overconfident]]) {
+    g += ellipseFromCov(zx(est[0]), zy(est[1]), [[sig * sig, 0], [0, sig * sig]], k, ppm, ppm, { stroke: col, width: 1.4, fill: col, opacity: 0.12 });
+    g += dots([[zx(est[0]), zy(est[1])]], { r: 3, fill: col });
+  }
+  g += dots([[zx(t[0]), zy(t[1])]], { r: 3.5, fill: PALETTE.truth }) + `</g>`;
+  g += text(left + 4, top + size - 5, `step ${i}, ±${half} m`, { size: 10, fill: "#4b5563" });
+  return g + `</g>`;
+}
+
 const CONTROLS = ["sigma_b", "show_ellipses"];
 
 function render({ model, el }) {
@@ -79,6 +98,7 @@ function render({ model, el }) {
     s += polyline(sim.truth.map(px), { stroke: PALETTE.truth, width: 2.4, cls: "lk-truth" });
     if (showE) s += dots(sim.truth.filter((_, i) => i % 4 === 0).map(px), { r: 1.8, fill: PALETTE.truth });
     s += `</g>`;
+    if (showE) s += zoomInset(sim, Math.round(sim.truth.length * 0.75), sa, sb, k, x(-10.5), y(0), px, `${clipId}-zoom`);
     s += legendRow(box.left, H - 6, [[PALETTE.truth, "truth", "line"], [PALETTE.honest, `filter A (claims σ = ${sa.toFixed(2)} m)`, "line"], [PALETTE.overconfident, `filter B (claims σ = ${sb.toFixed(2)} m)`, "line"]]);
     s += text(box.left + box.width, 14, showE ? "ellipses drawn every 4th step; counters use every step" : "tick “Show 95% ellipses” to see each filter's claim", { anchor: "end", size: 11, fill: "#4b5563" });
     fig.innerHTML = s + "</svg>";
