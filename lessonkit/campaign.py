@@ -419,12 +419,16 @@ def _filter_time_major(Z, F, H, Q, R, x0, P0, gate, X):
                 q += ua * ua
             ok = present[k] if threshold is None else present[k] & (q <= threshold)
             acc[k] = ok
-            okf = ok.astype(float)
+            every = bool(ok.all())
+            okf = None if every else ok.astype(float)
             W = _fsub(L, [PHt[:, a, :] for a in range(m)])           # rows of L^-1 H P, each (n, M)
             xk, Pk = est[k], P_tm[k]                                  # posterior written in place
             for a in range(m):
-                Wa = W[a] * okf                                       # rejected/missing: no update
-                dx = Wa * np.where(ok, u[a], 0.0)                     # K y = sum_a W_a u_a
+                if every:
+                    Wa, ua = W[a], u[a]
+                else:                                                 # rejected/missing: no update
+                    Wa, ua = W[a] * okf, np.where(ok, u[a], 0.0)
+                dx = Wa * ua                                          # K y = sum_a W_a u_a
                 dP = Wa[:, None, :] * Wa[None, :, :]                  # K S K^T = sum_a W_a W_a^T
                 if a == 0:
                     np.add(x, dx, out=xk)
@@ -722,7 +726,14 @@ class RmseBand:
             raise AttributeError("median: the 50th percentile was not computed") from None
 
     def __getitem__(self, p):
-        """``band[50]`` -> the median curve."""
+        """``band[50]`` -> the median curve; ``band["rmse"]`` (or "lo", "median", "hi") by name."""
+        if isinstance(p, str):
+            if p in ("rmse", "lo", "median", "hi", "bands", "percentiles"):
+                try:
+                    return getattr(self, p)
+                except AttributeError as exc:
+                    raise KeyError(str(exc)) from None
+            raise KeyError(f"{p!r}: expected a computed percentile or one of rmse, lo, median, hi")
         for q, row in zip(self.percentiles, self.bands):
             if q == p:
                 return row

@@ -84,6 +84,8 @@ def test_rmse_band_matches_definition():
     np.testing.assert_array_equal(band.median, band[50])
     np.testing.assert_array_equal(band.hi, band[95])
     assert not hasattr(rmse_band(E, percentiles=(10, 90)), "median")
+    np.testing.assert_array_equal(band["rmse"], band.rmse)
+    np.testing.assert_array_equal(band["hi"], band[95])
     assert np.all(band[5] <= band[50]) and np.all(band[50] <= band[95])
     with pytest.raises(KeyError):
         band[25]
