@@ -100,6 +100,10 @@ def tiny_classroom(probe_reads, probe_writes) -> dict:
     add("endless_loop", with_source(with_source(rel, "sum_of_squares",
                                                 "def sum_of_squares(v):\n    while True:\n        pass\n"),
                                     "quadratic_form", QUAD_OK), 3.0, status="timed out", says="ran longer than")
+    add("sigint_ignorer", with_source(with_source(
+        rel, "sum_of_squares", SUM_OK), "quadratic_form",
+        "import signal\ndef quadratic_form(e, P):\n    signal.signal(signal.SIGINT, signal.SIG_IGN)\n"
+        "    while True:\n        pass\n"), 2.0, status="timed out", says="ran longer than")
     add("os_exit", insert_after(with_source(with_source(rel, "sum_of_squares", SUM_OK), "quadratic_form", QUAD_OK),
                                 "test_sum_of_squares", "import os\nos._exit(3)\n"), 2.0, status="kernel died",
         says="kernel died before this check")

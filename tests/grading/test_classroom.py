@@ -4,9 +4,12 @@ Every submission gets the score it earned and a clear feedback line; the batch g
 submission does (endless loops, os._exit, memory and output bombs, edited or deleted cells, broken
 files, and cheats).
 """
+import csv
 import json
 import os
 import re
+import subprocess
+import sys
 
 import pytest
 
@@ -77,7 +80,6 @@ def test_regrading_overwrites_old_scores(tiny_graded, tmp_path):
     import zipfile
 
     from autograder.gradebook import scores
-    from autograder.grade import grade_batch
 
     room = tiny_graded["room"]
     zpath = tmp_path / "lms.zip"
@@ -90,9 +92,14 @@ def test_regrading_overwrites_old_scores(tiny_graded, tmp_path):
                     json.dumps(room["reference"]["nb"]))
         zf.writestr("readme.txt", "not a notebook")
     out = tmp_path / "grades.csv"
-    results = grade_batch(zpath, classroom.NAME, out, jobs=2, timeout=5, solutions=classroom.TINY,
-                          db=tiny_graded["db"], feedback_dir=tmp_path / "fb", progress=False)
-    got = {r.student: r.score for r in results}
+    cmd = [sys.executable, "-m", "autograder", "grade", str(zpath), "--assignment", classroom.NAME,
+           "--out", str(out), "--jobs", "2", "--timeout", "5", "--solutions", str(classroom.TINY),
+           "--db", tiny_graded["db"], "--feedback", str(tmp_path / "fb")]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=600, cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "grading tiny-two" in proc.stderr and "2/2" in proc.stderr  # the tqdm progress bar
+    with open(out, newline="") as f:
+        got = {r["student_id"]: float(r["score"]) for r in csv.DictReader(f)}
     assert got == {"reference": 0.0, "latecomer": 5.0}
     book = scores(tiny_graded["db"], classroom.NAME)
     assert book["reference"] == 0.0 and book["latecomer"] == 5.0

@@ -1,0 +1,81 @@
+"""Release (nbgrader generate_assignment) and the grader's refusals, without grading anything."""
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from autograder import grade, release, sandbox
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(scope="module")
+def fresh():
+    return release.generate(REPO / "solutions")
+
+
+def test_committed_exercises_are_what_release_generates(fresh):
+    assert sorted(fresh) == sorted(p.name for p in (REPO / "exercises").iterdir() if p.is_dir())
+    for name, nb in fresh.items():
+        committed = json.loads((REPO / "exercises" / name / f"{name}.ipynb").read_text())
+        assert release.normalise(committed) == release.normalise(nb), \
+            f"exercises/{name} is out of date: run python -m autograder release"
+
+
+def test_release_strips_solutions_and_hidden_tests(fresh):
+    for name, nb in fresh.items():
+        text = json.dumps(nb)
+        assert "BEGIN HIDDEN TESTS" not in text and "BEGIN SOLUTION" not in text, name
+        src = json.loads((REPO / "solutions" / name / f"{name}.ipynb").read_text())
+        assert "BEGIN HIDDEN TESTS" in json.dumps(src) and "BEGIN SOLUTION" in json.dumps(src)
+        stubs = [c for c in nb["cells"] if c["metadata"].get("nbgrader", {}).get("solution")]
+        assert stubs and all("raise NotImplementedError()" in "".join(c["source"]) for c in stubs)
+        tests = [c for c in nb["cells"] if c["metadata"].get("nbgrader", {}).get("grade")]
+        assert tests and all(c["metadata"]["nbgrader"]["locked"] for c in tests)
+
+
+def test_normalise_sees_a_changed_cell(fresh):
+    name, nb = next(iter(fresh.items()))
+    changed = json.loads(json.dumps(nb))
+    changed["cells"][0]["source"] = "edited"
+    assert release.normalise(changed) != release.normalise(nb)
+
+
+def test_refuses_without_bwrap_unless_told(monkeypatch, tmp_path, capsys):
+    monkeypatch.setattr(sandbox, "bwrap_path", lambda: None)
+    with pytest.raises(grade.GradingError, match="--no-sandbox"):
+        grade.check_sandbox()
+    from autograder.__main__ import main
+
+    code = main(["grade", str(tmp_path), "--assignment", "ch02-nees", "--out", str(tmp_path / "g.csv")])
+    assert code == 2 and "bwrap" in capsys.readouterr().err
+
+
+def test_kernel_argv_hides_and_limits(tmp_path):
+    job = {k: tmp_path / k for k in ("work", "runtime", "emit", "home", "tmp")}
+    for d in job.values():
+        d.mkdir()
+    job["emit_file"] = job["emit"] / "records.jsonl"
+    argv = sandbox.kernel_argv(job, hide=[REPO, REPO / "solutions"], memory=10**9)
+    joined = " ".join(argv)
+    assert argv[0].endswith("bwrap") and "--unshare-net" in argv and "--cap-drop" in argv
+    assert f"--tmpfs {REPO}" in joined and f"--bind {job['work']} {job['work']}" in joined
+    assert "--as=1000000000" in joined and argv[-2:] == ["-f", "{connection_file}"]
+    assert "--clearenv" in argv and f"AUTOGRADER_EMIT {job['emit_file']}" in joined
+
+
+def test_a_submission_past_its_deadline_is_stopped(tmp_path):
+    """The pool kills a worker that overruns and reports a whole-submission timeout (no grading)."""
+    got = []
+    task = {"job_dir": str(tmp_path / "job"), "student": "s", "assignment": "a", "template": str(tmp_path),
+            "notebook": str(tmp_path / "x.ipynb"), "sandbox": False, "hide": [], "memory": 10**9, "timeout": 1}
+    grade.WorkerPool(1, deadline=0.2).run([task], lambda t, r: got.append(r))
+    assert got and got[0]["whole_timeout"] and got[0]["records"] == []
+
+
+def test_cli_help_lists_the_commands():
+    out = subprocess.run([sys.executable, "-m", "autograder", "grade", "--help"], capture_output=True, text=True)
+    for flag in ("--assignment", "--out", "--jobs", "--timeout", "--db", "--no-sandbox"):
+        assert flag in out.stdout
