@@ -211,7 +211,10 @@ class CampaignResult:
         """Mean over steps ``k >= start`` of the run-averaged statistic (a scalar; honest ~ n or m)."""
         self._dof(statistic)
         k0 = check_count(start, "start", minimum=0, maximum=self.steps - 1)
-        return float(np.nanmean(self._series(statistic)[k0:]))
+        a = self._series(statistic)[k0:]
+        if not np.any(np.isfinite(a)):
+            raise ValueError(f"statistic: no {statistic.upper()} values from step {k0} on (every measurement missing)")
+        return float(np.nanmean(a))
 
     def fraction_inside(self, statistic="nees", confidence=0.95, start=0):
         """Fraction of steps whose run-averaged statistic lies inside its M-run band (honest ~ confidence)."""

@@ -402,3 +402,11 @@ def test_paired_campaigns_equal_separate_runs_and_share_the_world():
         campaign.paired_campaigns(5, 5, 0, {"x": {}}, gate=0.9)
     with pytest.raises(ValueError, match="^filters"):
         campaign.paired_campaigns(5, 5, 0, {})
+
+
+def test_all_measurements_missing_is_reported_not_averaged():
+    res = run_campaign(10, 20, 1, faults=[{"kind": "dropout", "start": 0}])
+    assert res.verdict("nees") in ("consistent", "overconfident", "underconfident")
+    assert np.all(np.diff(res.P[0, :, 0, 0]) > 0)            # predict only: uncertainty only grows
+    with pytest.raises(ValueError, match="^statistic"):
+        res.verdict("nis")
