@@ -267,6 +267,20 @@ class CampaignResult:
             P = P[np.ix_(ix, ix)]
         return np.array(P)
 
+    def overlay(self, step, axes=(0, 2)):
+        """The consistency overlay at one step: the cloud of errors across runs with the filter's
+        predicted covariance and the cloud's empirical covariance (default: the two positions).
+
+        Returns a dict: ``errors`` (M, k), ``predicted`` (k, k), ``empirical`` (k, k), ``ratio`` and
+        ``sigma_factor`` per axis (see :func:`variance_ratio`), ``nees_average`` at that step.
+        """
+        emp = self.empirical_covariance(step, axes)
+        pred = self.predicted_covariance(step, axes)
+        vr = variance_ratio(np.diag(emp), np.diag(pred))
+        return {"errors": np.array(self._axes(axes)[:, step, :]), "predicted": pred, "empirical": emp,
+                "ratio": vr["ratio"], "sigma_factor": vr["sigma_factor"],
+                "nees_average": float(self.nees[:, step].mean())}
+
     def variance_ratio(self, step, axes=None):
         """:func:`variance_ratio` of empirical vs predicted per-axis variance at ``step``."""
         return variance_ratio(np.diag(self.empirical_covariance(step, axes)),

@@ -410,3 +410,12 @@ def test_all_measurements_missing_is_reported_not_averaged():
     assert np.all(np.diff(res.P[0, :, 0, 0]) > 0)            # predict only: uncertainty only grows
     with pytest.raises(ValueError, match="^statistic"):
         res.verdict("nis")
+
+
+def test_overlay_at_a_step(honest):
+    ov = honest.overlay(60)
+    assert ov["errors"].shape == (200, 2)
+    np.testing.assert_allclose(ov["empirical"], np.cov(honest.errors[:, 60][:, [0, 2]].T))
+    np.testing.assert_allclose(ov["predicted"], honest.P[0, 60][np.ix_([0, 2], [0, 2])])
+    np.testing.assert_allclose(ov["ratio"], np.diag(ov["empirical"]) / np.diag(ov["predicted"]))
+    assert ov["nees_average"] == pytest.approx(honest.average_nees()[60])
