@@ -157,7 +157,9 @@ class LessonWidget(anywidget.AnyWidget):
 
     def fallback_html(self) -> str:
         """``<figure>`` with the static PNG (base64), its alt text and the one-line caption."""
-        png = _cached_png(type(self), tuple(sorted(self.control_values().items())))
+        # anywidget's add_traits swaps each instance's class for a fresh subclass; key on the declared one
+        declared = next(c for c in type(self).__mro__ if "_module" in c.__dict__)
+        png = _cached_png(declared, tuple(sorted(self.control_values().items())))
         b64 = base64.b64encode(png).decode("ascii")
         return (f'<figure class="lessonkit-fallback" data-fallback="{self.widget_name}">'
                 f'<img src="data:image/png;base64,{b64}" alt="{html.escape(self.alt)}" style="max-width:100%">'

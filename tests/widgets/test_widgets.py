@@ -199,3 +199,13 @@ def test_assembled_module_parses_as_an_es_module(cls, tmp_path):
     path.write_text(assemble_esm(cls._module))
     res = subprocess.run([node, "--check", str(path)], capture_output=True, text=True)
     assert res.returncode == 0, res.stderr
+
+
+def test_fallback_figure_is_rendered_once_per_setting():
+    from lessonkit.widgets._base import _cached_png
+
+    TheLie(sigma_b=0.07).fallback_html()
+    before = _cached_png.cache_info()
+    TheLie(sigma_b=0.07).fallback_html()  # a new instance (anywidget gives it a new class) hits the cache
+    after = _cached_png.cache_info()
+    assert after.hits == before.hits + 1 and after.misses == before.misses
