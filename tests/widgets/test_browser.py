@@ -128,3 +128,26 @@ def test_no_console_errors_and_only_same_origin_requests(page, tmp_path):
     foreign = [u for u in log["requests"] if urlsplit(u).scheme in ("http", "https") and urlsplit(u).netloc != origin]
     assert foreign == [], foreign
     assert any(u.endswith("/index.html") for u in log["requests"])  # the log really recorded requests
+
+
+def test_two_copies_on_one_page_are_independent(browser, serve_dir, tmp_path):
+    (tmp_path / "twice.html").write_text(static_page([NeesProber(), NeesProber(p_scale=0.3)]), encoding="utf-8")
+    pg = browser.new_page()
+    errors = []
+    pg.on("pageerror", lambda e: errors.append(str(e)))
+    try:
+        pg.goto(f"{serve_dir(tmp_path)}/twice.html")
+        roots = pg.locator(".lessonkit-widget[data-widget=nees_prober]")
+        roots.nth(1).locator(".lk-verdict").wait_for()
+        assert roots.count() == 2
+        verdicts = [roots.nth(i).locator(".lk-verdict").get_attribute("data-verdict") for i in range(2)]
+        assert verdicts == ["consistent", "overconfident"]
+        assert pg.locator("style[data-lessonkit-css]").count() == 1
+        ids = pg.evaluate("() => [...document.querySelectorAll('[id]')].map((e) => e.id)")
+        assert len(ids) == len(set(ids)), "duplicate element ids"
+        roots.nth(0).get_by_label("Claimed P scale").fill("0.6")  # x4: underconfident; the other is untouched
+        assert roots.nth(0).locator(".lk-verdict").get_attribute("data-verdict") == "underconfident"
+        assert roots.nth(1).locator(".lk-verdict").get_attribute("data-verdict") == "overconfident"
+        assert errors == []
+    finally:
+        pg.close()
