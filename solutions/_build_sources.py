@@ -213,27 +213,27 @@ PARTS = {
         "Each sample of `z_i = a + noise`, noise N(0, sigma^2), carries Fisher information 1/sigma^2, and "
         "information adds over independent samples: I = n/sigma^2. No unbiased estimator has variance "
         "below 1/I. For n = 25 samples with sigma = 2 V: I = 6.25, CRLB = 0.16 V^2 (a standard deviation of "
-        "0.4 V). (Chapter 4, 'The bound'.)"
+        "0.4 V). (Chapter 4, 'The bound and efficiency'.)"
     ),
     ("ch04-crlb", "efficiency"): (
         "## Part 2 - Efficiency\n\n"
         "Efficiency = CRLB / (the estimator's variance). The sample mean of all 25 samples has variance "
         "4/25 = 0.16: efficiency 1. Averaging only the first 10 gives variance 0.4: efficiency 0.4, the "
-        "information of 10 samples. (Chapter 4, 'Efficiency'.)"
+        "information of 10 samples. (Chapter 4, 'The bound and efficiency'.)"
     ),
     ("ch04-crlb", "fused_independent"): (
         "## Part 3 - Two independent receivers\n\n"
         "k receivers measure the same quantity with joint noise covariance C. The bound is "
         "`1 / (1^T C^-1 1)` (use a solve). For two independent receivers with sigma = 2 each (C = diag(4, 4)) "
         "information adds to 0.5 and the variance floor halves to 2.0 - but the standard deviation only "
-        "drops from 2 to 1.414, a 29 % gain, not 50 %. (Chapter 4, 'Two receivers'.)"
+        "drops from 2 to 1.414, a 29 % gain, not 50 %. (Chapter 4, 'Two receivers are not twice as good'.)"
     ),
     ("ch04-crlb", "fused_correlated"): (
         "## Part 4 - Two correlated receivers\n\n"
         "Receivers that share multipath and atmosphere have correlated noise. With correlation 0.8 the "
         "same formula gives a floor of 3.6 instead of 2.0: the second receiver adds about 11 % information, "
         "not 100 %. Your `fused_variance` from Part 3 should already handle this - information adds only for "
-        "independent errors. (Chapter 4, 'Two receivers'.)"
+        "independent errors. (Chapter 4, 'Two receivers are not twice as good'.)"
     ),
     ("ch05-campaigns", "standard_error"): (
         "## Part 1 - Standard error of a campaign mean\n\n"

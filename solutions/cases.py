@@ -78,14 +78,14 @@ _H = {
                    "(-1 if none) - see Chapter 3, 'The windowed monitor and the validation gate'",
     # ch04
     "crlb_gaussian_mean": "Fisher information adds over samples, I = n / sigma^2, and the CRLB is 1/I = "
-                          "sigma^2 / n (a variance, not a standard deviation) - see Chapter 4, 'The bound'",
+                          "sigma^2 / n (a variance, not a standard deviation) - see Chapter 4, 'The bound and efficiency'",
     "efficiency": "Efficiency is CRLB / variance of the estimator (at most 1), not the inverse ratio - see "
-                  "Chapter 4, 'Efficiency'",
+                  "Chapter 4, 'The bound and efficiency'",
     "fused_independent": "For independent receivers information adds: I = sum 1/sigma_i^2 and the bound is 1/I "
-                         "(a variance) - see Chapter 4, 'Two receivers'",
+                         "(a variance) - see Chapter 4, 'Two receivers are not twice as good'",
     "fused_correlated": "Information adds only for independent noise: with correlated receivers use the full "
                         "covariance, I = 1^T C^-1 1 (solve, not inverse), so duplication adds little - see "
-                        "Chapter 4, 'Two receivers'",
+                        "Chapter 4, 'Two receivers are not twice as good'",
     # ch05
     "standard_error": "The standard error of a mean over M runs is s / sqrt(M) - see Chapter 5, 'How many runs'",
     "mse_rmse_ci": "CI on the MSE is mse +/- z s / sqrt(M) with z = norm.ppf(0.975) at 95 %; the RMSE CI is the "
