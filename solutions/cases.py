@@ -163,7 +163,9 @@ _D = "np.array([[0.0, 0], [1, 0.1], [2, 0.2], [3, 0.3], [4, 0.4]])"
 _LOOP_GT = "np.array([[0.0, 0], [4, 0], [4, 3], [0, 3], [0, 0.5]])"
 _LOOP_EST = "np.array([[0.0, 0], [4.1, 0], [4.2, 3.1], [0.1, 3.2], [0.3, 0.9]])"
 _SHAPE = "np.array([[0.0, 0], [3, 0], [3, 1], [1, 2], [-1, 0.5]])"
-_STREAM = ("np.random.default_rng(2026).chisquare(2, 400) * np.r_[np.ones(250), np.full(150, 2.5)], 2, 100")
+# recorded NIS streams (m = 2) whose innovation variance jumps 2.5x at step 250; no false alarm before it
+_STREAM = "np.random.default_rng(2027).chisquare(2, 400) * np.r_[np.ones(250), np.full(150, 2.5)], 2, 100"
+_STREAM_SHORT = "np.random.default_rng(2033).chisquare(2, 400) * np.r_[np.ones(250), np.full(150, 2.5)], 2, 20"
 
 CASES = {
     "ch01-error-metrics": [
@@ -229,6 +231,7 @@ CASES = {
         _c("first_alarm", "first_alarm", "np.r_[np.full(10, 2.0), np.full(10, 6.0)], 2, 5", 1.0, visible=True,
            published=12),
         _c("first_alarm", "first_alarm", _STREAM, 1.0),
+        _c("first_alarm", "first_alarm", _STREAM_SHORT, 0.5),
         _c("first_alarm", "first_alarm", "np.full(30, 2.0), 2, 10", 0.5),
         _c("first_alarm", "first_alarm", "np.r_[np.full(20, 1.0), np.full(20, 0.1)], 1, 8", 0.5),
     ],

@@ -517,3 +517,15 @@ def test_other_correct_implementations_score_full_marks(assignment):
     result = grade(assignment, ns)
     for part, (earned, possible, failed) in result.items():
         assert earned == possible, (part, failed)
+
+
+def test_recorded_streams_alarm_after_the_fault_not_before():
+    """The ch03 hidden streams test detection latency: no false alarm before the fault at step 250."""
+    streams = [c for c in cases.CASES["ch03-nis"] if c["function"] == "first_alarm" and "chisquare" in c["args"]]
+    assert len(streams) >= 2
+    for c in streams:
+        args, kwargs = cases.materialize(c)
+        t = reference.first_alarm(*args, **kwargs)
+        assert 250 <= t < 400, (c["args"], t)
+        healthy = (args[0][:250],) + args[1:]
+        assert reference.first_alarm(*healthy, **kwargs) == -1
