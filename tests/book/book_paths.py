@@ -1,0 +1,47 @@
+"""Paths of the book and a reader for the values its pages glue (shared by the book tests)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+BOOK = ROOT / "book"
+HTML = BOOK / "_build" / "html"
+EXECUTED = BOOK / "_build" / "jupyter_execute"
+CHAPTERS = sorted(BOOK.glob("[0-9][0-9]-*.md"))
+WRITTEN = [p for p in CHAPTERS if int(p.name[:2]) <= 4]   # chapters 0-4 are complete
+
+
+
+def executed_notebook(chapter: Path):
+    """The executed notebook of a chapter, from the build's jupyter-cache (matched on its current code).
+
+    (myst-nb strips glue outputs from the copies in ``jupyter_execute/``; the cache keeps them.)
+    """
+    import jupytext
+    from jupyter_cache import get_cache
+
+    cache = get_cache(str(BOOK / "_build" / ".jupyter_cache"))
+    record = cache.match_cache_notebook(jupytext.read(str(chapter)))   # KeyError if stale/missing
+    return cache.get_cache_bundle(record.pk).nb
+
+
+def glued_values(chapter: Path) -> dict:
+    """Every value a page glued, read from its executed notebook (outputs with ``scrapbook`` metadata).
+
+    Numbers come back as floats (they are glued as plain floats); anything else as its text/markdown
+    (or text/plain) representation.
+    """
+    out = {}
+    for cell in executed_notebook(chapter).cells:
+        for o in cell.get("outputs", []):
+            meta = o.get("metadata", {}).get("scrapbook")
+            if not meta:
+                continue
+            prefix = meta.get("mime_prefix", "")          # e.g. application/papermill.record/
+            data = {k[len(prefix):] if k.startswith(prefix) else k: v for k, v in o.get("data", {}).items()}
+            text = data.get("text/plain")
+            try:
+                out[meta["name"]] = float(text)
+            except (TypeError, ValueError):
+                out[meta["name"]] = data.get("text/markdown", text)
+    return out
