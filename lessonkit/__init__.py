@@ -21,15 +21,18 @@ _API = {
         "nees", "nis", "chi2_band", "bounds_sheet", "validation_gate", "consistency_verdict",
         "NISMonitor", "innovation_autocorrelation", "innovation_mean_test",
     ],
-    "information": ["crlb_gaussian_mean", "efficiency", "fused_information"],
+    "information": ["crlb_gaussian_mean", "efficiency", "fused_information",
+                    "fisher_information_gaussian_mean", "posterior_crlb", "ekf_vs_pcrlb"],
     "campaign": [
         "run_campaign", "rmse_band", "empirical_covariance", "mse_confidence_interval",
-        "runs_for_ci_width", "paired_difference",
+        "runs_for_ci_width", "paired_difference", "paired_variance", "variance_ratio",
+        "CampaignResult",
     ],
-    "trajectory": ["umeyama", "ate", "rpe", "drift_rate", "read_tum", "write_tum"],
+    "trajectory": ["umeyama", "ate", "rpe", "drift_rate", "read_tum", "write_tum", "ate_details",
+                   "rpe_details", "path_length"],
     "trials": [
         "wilson_interval", "wald_interval", "binomial_range", "spl", "poisson_rate_interval",
-        "winners_curse", "two_proportion_sample_size",
+        "winners_curse", "two_proportion_sample_size", "wilson_center_halfwidth",
     ],
     "margins": ["fusion_step_1d", "mission_pass_probability", "breakeven_drift"],
 }
