@@ -1,0 +1,53 @@
+"""The public API is a contract: every name promised in issue #2 is importable from the package root,
+is documented with an example, and the documented examples run."""
+import doctest
+import importlib
+import inspect
+
+import pytest
+
+import lessonkit
+
+CONTRACT = """
+error_signal rmse_per_axis rmse error_over_time terminal_error wrap_angle aggregate_runs
+five_number_summary ecdf nees nis chi2_band bounds_sheet validation_gate consistency_verdict NISMonitor
+innovation_autocorrelation innovation_mean_test crlb_gaussian_mean efficiency fused_information
+run_campaign rmse_band empirical_covariance mse_confidence_interval runs_for_ci_width paired_difference
+umeyama ate rpe drift_rate read_tum write_tum wilson_interval wald_interval binomial_range spl
+poisson_rate_interval winners_curse two_proportion_sample_size fusion_step_1d mission_pass_probability
+breakeven_drift
+""".split()
+
+MODULES = ["metrics", "consistency", "information", "sim", "campaign", "trajectory", "trials", "margins"]
+
+
+@pytest.mark.parametrize("name", CONTRACT)
+def test_contract_name_importable_and_documented(name):
+    obj = getattr(lessonkit, name)
+    assert callable(obj), name
+    doc = inspect.getdoc(obj) or ""
+    assert ">>>" in doc, f"{name}: docstring needs a tiny example"
+    assert len(doc) > 120, f"{name}: docstring should state formula, shapes and units"
+
+
+def test_from_import_and_dir():
+    ns = {}
+    exec("from lessonkit import nees, run_campaign, ate, wilson_interval", ns)
+    assert ns["nees"]([0.3, -0.4], [[0.09, 0.0], [0.0, 0.04]]) == pytest.approx(5.0)
+    assert set(CONTRACT) <= set(dir(lessonkit))
+    with pytest.raises(AttributeError):
+        lessonkit.no_such_function  # noqa: B018
+
+
+def test_run_campaign_in_its_module():
+    from lessonkit.campaign import run_campaign
+
+    assert run_campaign is lessonkit.run_campaign
+
+
+@pytest.mark.parametrize("module", MODULES)
+def test_module_doctests(module):
+    mod = importlib.import_module(f"lessonkit.{module}")
+    result = doctest.testmod(mod, optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
+    assert result.attempted > 0, f"lessonkit.{module} has no doctest examples"
+    assert result.failed == 0
