@@ -3,7 +3,8 @@
 For each widget the heaviest control is moved 50 times in headless chromium (Debian ``chromium``,
 page served on 127.0.0.1). One sample = ``performance.now()`` before setting the input's value and
 dispatching its ``input`` event, to after the synchronous redraw and a forced layout
-(``getBoundingClientRect``). Also, in Node, the lab's flat Kalman loop against the generic
+(``getBoundingClientRect``); for the lab also its own compute / draw split (``data-compute-ms``,
+``data-draw-ms`` on the root). Also, in Node, the lab's flat Kalman loop against the generic
 ``kfPredict``/``kfUpdate`` loop on the same 400-step track (side-by-side ratio).
 
 Run: ``.venv/bin/python benchmarks/widgets.py`` (or ``make bench``).
@@ -47,7 +48,7 @@ MEASURE = """([name, label, values]) => {
     input.value = v;
     input.dispatchEvent(new Event('input', { bubbles: true }));
     root.getBoundingClientRect();
-    times.push(performance.now() - t0);
+    times.push([performance.now() - t0, +(root.dataset.computeMs ?? NaN), +(root.dataset.drawMs ?? NaN)]);
   }
   return times;
 }"""
@@ -100,9 +101,14 @@ def main():
     print(f"input-to-redraw on the static page, {MOVES} moves of the heaviest control (chromium, headless)")
     print(f"{'widget':<12} {'control':<24} {'median ms':>9} {'p90 ms':>8} {'budget ms':>9} {'median/budget':>13}")
     for name, (label, _) in CASES.items():
-        t = sorted(times[name])
+        t = sorted(x[0] for x in times[name])
         med, p90 = statistics.median(t), t[int(0.9 * (len(t) - 1))]
         print(f"{name:<12} {label:<24} {med:9.2f} {p90:8.2f} {BUDGET_MS:9.1f} {med / BUDGET_MS:13.2f}")
+    lab = times["lab"]
+    comp, draw = statistics.median(x[1] for x in lab), statistics.median(x[2] for x in lab)
+    total = statistics.median(x[0] for x in lab)
+    print(f"\nlab breakdown (median ms): compute {comp:.2f} | build SVG + innerHTML {draw:.2f} | "
+          f"rest (write-back, layout) {max(total - comp - draw, 0):.2f} | compute/total {comp / total:.2f}")
     nf = node_filter_times()
     if nf:
         print("\nlab filter, 400 steps (node, median of 50)")
