@@ -25,6 +25,7 @@ that file, and a line is only data: to pass, it must carry the correct value for
 """
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import math
@@ -209,6 +210,7 @@ def evaluate_raw(name, func, args=(), kwargs=None):
 _RESULTS: list = []
 
 
+@functools.lru_cache(maxsize=4)
 def _local_rules():
     """The repository's solutions/cases.py and reference.py when they are at hand (instructors)."""
     root = Path(os.environ.get("AUTOGRADER_SOLUTIONS", Path(__file__).resolve().parents[1] / "solutions"))
@@ -255,17 +257,23 @@ def _local_verdict(part_id, name, rec, expected, tol, select, hint):
         return False, f"{name}: {rec['error']}"
     if rec.get("fn") != name:
         return False, f"expected a function named {name!r}"
+    cases, reference = _local_rules()
+    if cases is not None:
+        table = getattr(cases, "FORBIDDEN", {}) or {}
+        for key in ("*", name):
+            rule = table.get(key)
+            if rule and set(rec.get("used") or ()) & set(rule["names"]):
+                return False, rule["hint"]
     try:
         value = _select(rec["value"], select)
-        wanted = []
         if expected is not None:
-            wanted.append(_select(to_plain(expected), select))
+            wanted = _select(to_plain(expected), select)
+        elif reference is not None and name in getattr(reference, "REFERENCE", {}):
+            wanted = _select(to_plain(reference.REFERENCE[name](*rec["_args"], **rec["_kwargs"])), select)
         else:
-            cases, reference = _local_rules()
-            if reference is None or name not in getattr(reference, "REFERENCE", {}):
-                return None, "not checked here (the grader checks it)"
-            wanted.append(_select(to_plain(reference.REFERENCE[name](*rec["_args"], **rec["_kwargs"])), select))
-        ok = all(_matches(value, w, tol) for w in wanted)
+            return None, "not checked here (the grader checks it)"
+        rec["_wanted"] = wanted
+        ok = _matches(value, wanted, tol)
     except NotPlainValue as exc:
         return False, f"{name} returned {exc}"
     return ok, ("" if ok else f"{name} returned {rec['value']!r}")
@@ -313,7 +321,9 @@ def check(part_id, name, func, args=(), kwargs=None, *, expected=None, tol=1e-6,
         return None
     rec["_args"], rec["_kwargs"] = args, kwargs
     ok, msg = _local_verdict(part_id, name, rec, expected, tol, select, hint)
-    _RESULTS.append((str(part_id), float(points), ok))
+    _RESULTS.append({"part": str(part_id), "points": float(points), "ok": ok, "visible": expected is not None,
+                     "value": json.dumps(rec.get("value"), sort_keys=True),
+                     "wanted": json.dumps(rec.get("_wanted"), sort_keys=True)})
     if ok is False:
         print(f"FAILED {part_id}: {msg}; {hint}")
     return ok
@@ -327,4 +337,13 @@ def part_score(part_id) -> float:
     """
     if os.environ.get("AUTOGRADER_EMIT"):
         return 0.0
-    return float(sum(p for pid, p, ok in _RESULTS if pid == str(part_id) and ok))
+    mine = [r for r in _RESULTS if r["part"] == str(part_id)]
+    score = float(sum(r["points"] for r in mine if r["ok"]))
+    hidden = [r for r in mine if not r["visible"]]
+    # the grader's two part rules (autograder.verdict): visible-only passes, one constant answer
+    if score and hidden and not any(r["ok"] for r in hidden):
+        return 0.0
+    if (score < sum(r["points"] for r in mine) and len({r["wanted"] for r in mine}) > 1
+            and len({r["value"] for r in mine}) == 1 and all(r["value"] != "null" for r in mine)):
+        return 0.0
+    return score

@@ -194,7 +194,14 @@ class WorkerPool:
         self.env = dict(os.environ, PYTHONUNBUFFERED="1", OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1",
                         MKL_NUM_THREADS="1", PYTHONWARNINGS="ignore")
 
+    def prestart(self):
+        """Start the workers now, so their imports overlap with the parent's own preparations."""
+        self._ready = [self._spawn() for _ in range(self.n)]
+
     def _spawn(self):
+        ready = getattr(self, "_ready", None)
+        if ready:
+            return ready.pop()
         return subprocess.Popen([sys.executable, "-m", "autograder.worker"], stdin=subprocess.PIPE,
                                 stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, env=self.env,
                                 start_new_session=True)
@@ -276,6 +283,9 @@ class WorkerPool:
             t.start()
         for t in threads:
             t.join()
+        for proc in getattr(self, "_ready", None) or []:  # started but never needed
+            self._kill(proc)
+        self._ready = []
 
 
 def _status(raw) -> str:
@@ -331,6 +341,8 @@ def grade_batch(submissions, assignment, out, *, jobs=2, timeout=DEFAULT_CELL_TI
     submission_timeout = submission_timeout or max(120, 10 * timeout)
 
     batch = Path(tempfile.mkdtemp(prefix="autograder-batch-"))
+    pool = WorkerPool(jobs, submission_timeout)
+    pool.prestart()
     try:
         from autograder.release import build_course
         template = build_course(batch / "template", solutions, [assignment])
@@ -384,7 +396,7 @@ def grade_batch(submissions, assignment, out, *, jobs=2, timeout=DEFAULT_CELL_TI
                 if bar is not None:
                     bar.update(1)
 
-        WorkerPool(jobs, submission_timeout).run(tasks, done)
+        pool.run(tasks, done)
         if bar is not None:
             bar.close()
 
@@ -427,6 +439,8 @@ def grade_batch(submissions, assignment, out, *, jobs=2, timeout=DEFAULT_CELL_TI
             Path(json_out).write_text(json.dumps([r.to_json() for r in results], indent=1))
         return results
     finally:
+        for proc in getattr(pool, "_ready", None) or []:
+            pool._kill(proc)
         shutil.rmtree(batch, ignore_errors=True)
 
 

@@ -119,6 +119,11 @@ def main():
     proto = os.fdopen(os.dup(1), "w", buffering=1)
     os.dup2(2, 1)  # anything else printed goes to stderr, never into the protocol
     sys.stdout = sys.stderr
+    import warnings
+
+    warnings.filterwarnings("ignore")
+    import nbgrader.apps  # noqa: F401 - the slow imports happen before the first task arrives
+    import nbgrader.converters.autograde  # noqa: F401
     for line in sys.stdin:
         task = json.loads(line)
         job = Path(task["job_dir"])

@@ -203,6 +203,7 @@ def test_local_mode_prints_and_never_raises(capsys, monkeypatch):
     assert "FAILED t/p" in captured.out and "double it" in captured.out and captured.err == ""
     assert "expected a function named 'f'" in captured.out  # the contract name is required
     assert checks.part_score("t/p") == 1.0
+    checks._RESULTS.clear()
 
 
 def test_passing_only_the_visible_examples_scores_zero():

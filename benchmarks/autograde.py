@@ -1,0 +1,117 @@
+"""Benchmark: plain serial ``nbgrader autograde`` vs ``python -m autograder grade --jobs 2``.
+
+Generates 40 submissions of one assignment (the reference solution, the blank release and every
+misconception, round robin), grades them
+
+1. with plain nbgrader: a course folder with ``autograder/nbgrader_config.py``, ``nbgrader
+   generate_assignment`` then one ``nbgrader autograde`` over all students (serial, the stock
+   python3 kernel, the verdict taken in-kernel by ``part_score``), and
+2. with our grader: ``--jobs 2``, sandboxed kernels, verdicts outside the kernel,
+
+prints submissions per minute for each and their ratio (target >= 1.8x on two cores), and checks that
+both give every student the same total.
+
+    python benchmarks/autograde.py [--n 40] [--assignment ch02-nees] [--jobs 2]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+
+
+def make_submissions(assignment: str, n: int, root: Path):
+    """``root/<student>/<assignment>/<assignment>.ipynb`` for n students; returns {student: kind}."""
+    from autograder.spec import load_spec
+
+    spec = load_spec(REPO / "solutions", assignment)
+    src = json.loads((REPO / "solutions" / assignment / f"{assignment}.ipynb").read_text())
+    rel = json.loads((REPO / "exercises" / assignment / f"{assignment}.ipynb").read_text())
+    kinds = [("reference", src), ("blank", rel)]
+    for m in spec.misconceptions:
+        nb = json.loads(json.dumps(src))
+        for cell in nb["cells"]:
+            if cell.get("metadata", {}).get("nbgrader", {}).get("grade_id") == m["replaces"]:
+                cell["source"] = m["source"]
+        kinds.append((m["name"], nb))
+    made = {}
+    for i in range(n):
+        kind, nb = kinds[i % len(kinds)]
+        student = f"s{i:03d}"
+        d = root / student / assignment
+        d.mkdir(parents=True)
+        (d / f"{assignment}.ipynb").write_text(json.dumps(nb))
+        made[student] = kind
+    return made
+
+
+def plain_nbgrader(assignment: str, subs: Path, work: Path) -> tuple[float, dict]:
+    """Serial stock nbgrader in a fresh course; returns (seconds, {student: score})."""
+    from nbgrader.api import Gradebook
+
+    course = work / "plain-course"
+    (course / "source" / assignment).mkdir(parents=True)
+    shutil.copy(REPO / "solutions" / assignment / f"{assignment}.ipynb", course / "source" / assignment)
+    shutil.copy(REPO / "autograder" / "nbgrader_config.py", course / "nbgrader_config.py")
+    shutil.copytree(subs, course / "submitted")
+    env = dict(os.environ, PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}",
+               OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", PYTHONWARNINGS="ignore")
+    nbg = [sys.executable, "-m", "nbgrader"]
+    t0 = time.perf_counter()
+    for cmd in (nbg + ["generate_assignment", assignment, "--force"], nbg + ["autograde", assignment, "--force"]):
+        proc = subprocess.run(cmd, cwd=course, env=env, capture_output=True, text=True)
+        if proc.returncode != 0:
+            raise RuntimeError(f"{' '.join(cmd)} failed:\n{proc.stderr[-3000:]}")
+    seconds = time.perf_counter() - t0
+    with Gradebook(f"sqlite:///{course / 'gradebook.db'}") as gb:
+        scores = {s.student.id: float(s.score) for s in gb.find_assignment(assignment).submissions}
+    return seconds, scores
+
+
+def ours(assignment: str, subs: Path, work: Path, jobs: int) -> tuple[float, dict]:
+    from autograder.grade import grade_batch
+
+    t0 = time.perf_counter()
+    results = grade_batch(subs, assignment, work / "ours" / "grades.csv", jobs=jobs, progress=True)
+    return time.perf_counter() - t0, {r.student: r.score for r in results}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--n", type=int, default=40)
+    ap.add_argument("--assignment", default="ch02-nees")
+    ap.add_argument("--jobs", type=int, default=2)
+    args = ap.parse_args(argv)
+    with tempfile.TemporaryDirectory(prefix="autograde-bench-") as tmp:
+        tmp = Path(tmp)
+        kinds = make_submissions(args.assignment, args.n, tmp / "subs")
+        t_plain, s_plain = plain_nbgrader(args.assignment, tmp / "subs", tmp)
+        t_ours, s_ours = ours(args.assignment, tmp / "subs", tmp, args.jobs)
+    rate_plain, rate_ours = 60 * args.n / t_plain, 60 * args.n / t_ours
+    print(f"{args.n} submissions of {args.assignment} ({len(set(kinds.values()))} kinds: reference, blank, "
+          "misconceptions)")
+    print(f"{'grader':<42}{'seconds':>9}{'subs/min':>10}")
+    print(f"{'plain nbgrader autograde (serial)':<42}{t_plain:>9.1f}{rate_plain:>10.1f}")
+    print(f"{f'python -m autograder grade --jobs {args.jobs}':<42}{t_ours:>9.1f}{rate_ours:>10.1f}")
+    ratio = rate_ours / rate_plain
+    print(f"ratio ours / plain: {ratio:.2f}x (target >= 1.8x)")
+    diff = {s: (s_plain.get(s), s_ours.get(s)) for s in kinds if abs((s_plain.get(s) or -1) - (s_ours.get(s) or -1)) > 1e-9}
+    if diff:
+        print(f"DIFFERENT GRADES for {len(diff)} submission(s): " + ", ".join(
+            f"{s} ({kinds[s]}): plain {a} vs ours {b}" for s, (a, b) in sorted(diff.items())[:10]))
+        return 1
+    print(f"identical grades for all {args.n} submissions")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
