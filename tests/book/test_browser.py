@@ -1,0 +1,144 @@
+"""The built site in a real browser (Debian chromium driven by Playwright), with every other origin cut off.
+
+Each page is served from 127.0.0.1; any request to another origin is aborted and counted as a failure,
+as is any console error, uncaught page error or failed same-origin response. On top: MathJax rendered,
+search answers, download buttons are there, and each widget that has landed is on its chapter and
+renders.
+"""
+from __future__ import annotations
+
+import functools
+import http.server
+import importlib
+import importlib.util
+import shutil
+import threading
+from urllib.parse import urlsplit
+
+import pytest
+
+from book_paths import CHAPTERS, HTML, WRITTEN
+
+pytestmark = pytest.mark.browser
+
+CHROMIUM = "/usr/bin/chromium"
+ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+        "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+PAGES = ["index"] + [p.stem for p in CHAPTERS] + ["glossary", "bibliography", "genindex"]
+# data-widget name -> (chapter page, class in lessonkit.widgets)
+WIDGETS = {"the_lie": ("00-the-lie", "TheLie"), "anatomy": ("01-error-metrics", "Anatomy"),
+           "nees_prober": ("02-nees", "NeesProber"), "nis_monitor": ("03-nis", "NisMonitor"),
+           "crlb_race": ("04-crlb", "CrlbRace")}
+
+
+class _Quiet(http.server.SimpleHTTPRequestHandler):
+    def log_message(self, *args):
+        pass
+
+
+@pytest.fixture(scope="module")
+def site(built_book):
+    if not shutil.which(CHROMIUM):
+        pytest.skip("Debian chromium is not installed")
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), functools.partial(_Quiet, directory=str(built_book)))
+    thread = threading.Thread(target=server.serve_forever, daemon=True)
+    thread.start()
+    yield f"http://127.0.0.1:{server.server_address[1]}"
+    server.shutdown()
+    server.server_close()
+
+
+@pytest.fixture(scope="module")
+def browser(site):
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as p:
+        b = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+        yield b
+        b.close()
+
+
+class Visit:
+    """One page load with its problems recorded: foreign requests (aborted), console errors, page errors."""
+
+    def __init__(self, browser, base, path):
+        self.base = base
+        self.problems = []
+        self.page = browser.new_page(viewport={"width": 1280, "height": 900})
+        self.page.route("**/*", self._route)
+        self.page.on("console", lambda m: m.type == "error" and self.problems.append(f"console: {m.text}"))
+        self.page.on("pageerror", lambda e: self.problems.append(f"page error: {e}"))
+        self.page.on("response", lambda r: r.status >= 400 and self.problems.append(f"HTTP {r.status} {r.url}"))
+        self.page.goto(f"{base}/{path}", wait_until="load")
+
+    def _route(self, route):
+        url = route.request.url
+        if urlsplit(url)[:2] != urlsplit(self.base)[:2] and not url.startswith(("data:", "blob:")):
+            self.problems.append(f"foreign request: {url}")
+            route.abort()
+        else:
+            route.continue_()
+
+    def close(self):
+        self.page.close()
+
+
+def _widget_available(class_name):
+    if importlib.util.find_spec("lessonkit.widgets") is None:
+        return False
+    return hasattr(importlib.import_module("lessonkit.widgets"), class_name)
+
+
+@pytest.mark.parametrize("name", PAGES)
+def test_page_is_clean_offline(browser, site, name):
+    v = Visit(browser, site, f"{name}.html")
+    try:
+        if v.page.locator("span.math, div.math").count():
+            v.page.wait_for_selector("mjx-container", timeout=20_000)
+            assert v.page.locator("mjx-container").count() >= v.page.locator("span.math, div.math").count()
+        v.page.wait_for_timeout(300)   # let late scripts (widgets, theme) report errors
+        assert not v.problems, f"{name}.html:\n" + "\n".join(v.problems)
+    finally:
+        v.close()
+
+
+@pytest.mark.parametrize("chapter", WRITTEN, ids=[p.stem for p in WRITTEN])
+def test_chapter_has_rendered_math_and_download_buttons(browser, site, chapter):
+    v = Visit(browser, site, f"{chapter.stem}.html")
+    try:
+        v.page.wait_for_selector("mjx-container", timeout=20_000)
+        for suffix in (".ipynb", ".md"):
+            assert v.page.locator(f'a[href$="_sources/{chapter.stem}{suffix}"]').count() == 1, suffix
+        assert v.page.locator(".copybtn").count() >= 1          # sphinx-copybutton on code cells
+    finally:
+        v.close()
+
+
+def test_search_finds_nees(browser, site):
+    v = Visit(browser, site, "search.html?q=NEES")
+    try:
+        v.page.wait_for_selector("#search-results ul.search li", timeout=20_000)
+        hits = v.page.locator("#search-results ul.search li a").evaluate_all("els => els.map(e => e.href)")
+        assert any("02-nees.html" in h for h in hits), hits
+        assert not v.problems, "\n".join(v.problems)
+    finally:
+        v.close()
+
+
+@pytest.mark.parametrize("widget", sorted(WIDGETS))
+def test_widget_is_on_its_chapter(browser, site, widget):
+    chapter, class_name = WIDGETS[widget]
+    if not _widget_available(class_name):
+        pytest.skip(f"lessonkit.widgets.{class_name} has not landed yet")
+    v = Visit(browser, site, f"{chapter}.html")
+    try:
+        root = v.page.locator(f'.lessonkit-widget[data-widget="{widget}"]')
+        root.first.wait_for(timeout=20_000)
+        assert root.count() == 1
+        v.page.wait_for_function(
+            f"""() => document.querySelector('.lessonkit-widget[data-widget="{widget}"] svg, '
+                + '.lessonkit-widget[data-widget="{widget}"] canvas') !== null""", timeout=20_000)
+        assert root.first.locator("input, select, button").count() >= 1, "no controls rendered"
+        assert not v.problems, "\n".join(v.problems)
+    finally:
+        v.close()
