@@ -25,10 +25,9 @@ CHROMIUM = "/usr/bin/chromium"
 ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
         "--disable-background-networking", "--disable-component-update", "--disable-sync"]
 PAGES = ["index"] + [p.stem for p in CHAPTERS] + ["glossary", "bibliography", "genindex"]
-# data-widget name -> (chapter page, class in lessonkit.widgets)
-WIDGETS = {"the_lie": ("00-the-lie", "TheLie"), "anatomy": ("01-error-metrics", "Anatomy"),
-           "nees_prober": ("02-nees", "NeesProber"), "nis_monitor": ("03-nis", "NisMonitor"),
-           "crlb_race": ("04-crlb", "CrlbRace")}
+# data-widget name -> the chapter page that embeds it
+WIDGETS = {"the_lie": "00-the-lie", "anatomy": "01-error-metrics", "nees_prober": "02-nees",
+           "nis_monitor": "03-nis", "crlb_race": "04-crlb"}
 
 
 class _Quiet(http.server.SimpleHTTPRequestHandler):
@@ -83,10 +82,13 @@ class Visit:
         self.page.close()
 
 
-def _widget_available(class_name):
+def _widget_available(widget_name):
+    """True when lessonkit.widgets has a class whose data-widget name is `widget_name`."""
     if importlib.util.find_spec("lessonkit.widgets") is None:
         return False
-    return hasattr(importlib.import_module("lessonkit.widgets"), class_name)
+    module = importlib.import_module("lessonkit.widgets")
+    return any(isinstance(o, type) and getattr(o, "widget_name", None) == widget_name
+               for o in vars(module).values())
 
 
 @pytest.mark.parametrize("name", PAGES)
@@ -127,9 +129,9 @@ def test_search_finds_nees(browser, site):
 
 @pytest.mark.parametrize("widget", sorted(WIDGETS))
 def test_widget_is_on_its_chapter(browser, site, widget):
-    chapter, class_name = WIDGETS[widget]
-    if not _widget_available(class_name):
-        pytest.skip(f"lessonkit.widgets.{class_name} has not landed yet")
+    chapter = WIDGETS[widget]
+    if not _widget_available(widget):
+        pytest.skip(f"lessonkit.widgets has no {widget!r} widget yet")
     v = Visit(browser, site, f"{chapter}.html")
     try:
         root = v.page.locator(f'.lessonkit-widget[data-widget="{widget}"]')
