@@ -58,6 +58,8 @@ def collect_dir(root: Path, assignment: str) -> list:
     for sdir in sorted(p for p in Path(root).iterdir() if p.is_dir()):
         student = sdir.name
         if not _SAFE_ID.match(student):
+            print(f"autograder: skipping folder {student!r}: not a usable student id "
+                  "(letters, digits, _ . @ - only)", file=sys.stderr)
             continue
         adir = sdir / assignment
         expected = adir / f"{assignment}.ipynb"

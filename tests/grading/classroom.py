@@ -82,10 +82,17 @@ def probe_functions():
             "    v = np.asarray(v, dtype=float)\n    return float(np.sum(v * v))\n")
 
 
+STUDENTS = ("reference", "blank", "misconception", "endless_loop", "sigint_ignorer", "os_exit", "sys_exit",
+            "memory_bomb", "output_flood", "edited_tests", "invalid_json", "zero_bytes", "renamed", "empty",
+            "hardcode", "monkeypatch", "sneaky_patch", "always_equal", "transformer", "sneaky_transformer",
+            "reads_solutions", "uses_lessonkit", "isolation_probe")
+
+
 def tiny_classroom(probe_reads, probe_writes) -> dict:
-    src = load(TINY / NAME / f"{NAME}.ipynb")
+    """The crafted submissions (keys: :data:`STUDENTS`), built on a fresh release of the tiny assignment."""
     from autograder.release import generate
 
+    src = load(TINY / NAME / f"{NAME}.ipynb")
     rel = generate(TINY, [NAME])[NAME]
     mis = 'def quadratic_form(e, P):\n    e = np.asarray(e, float)\n    return float(e @ np.asarray(P, float) @ e)\n'
     C = {}

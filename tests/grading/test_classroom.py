@@ -15,10 +15,11 @@ import pytest
 
 import classroom
 
-STUDENTS = list(classroom.tiny_classroom([], []))
+STUDENTS = classroom.STUDENTS
 
 
 def test_every_submission_is_in_the_csv(tiny_graded):
+    assert list(tiny_graded["room"]) == list(STUDENTS)
     assert sorted(tiny_graded["rows"]) == sorted(STUDENTS)
     header = list(next(iter(tiny_graded["rows"].values())))
     assert header == ["student_id", "assignment", "score", "max_score", "status", "sum_of_squares",
