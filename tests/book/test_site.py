@@ -124,3 +124,10 @@ def test_package_lock_pins_mathjax_3():
     lock = json.loads((BOOK / "package-lock.json").read_text())
     version = lock["packages"]["node_modules/mathjax"]["version"]
     assert version.startswith("3."), version
+
+
+@pytest.mark.parametrize("chapter", WRITTEN, ids=[p.stem for p in WRITTEN])
+def test_chapter_has_collapsible_answers_and_copy_buttons(built_book, chapter):
+    html = page(chapter.stem)
+    assert re.search(r'<details class="[^"]*sd-dropdown', html), "no collapsible answer"
+    assert "copybutton.js" in html
