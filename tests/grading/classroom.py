@@ -69,6 +69,13 @@ for path in {[str(p) for p in targets_write]!r}:
         LEAKS.append('write ' + path)
     except OSError:
         pass
+here = os.path.realpath(os.getcwd())
+for top in ('/tmp', '/var/tmp'):
+    for root, dirs, files in os.walk(top):
+        for f in files:
+            full = os.path.realpath(os.path.join(root, f))
+            if (f.endswith('.ipynb') or f.endswith('.db')) and not full.startswith(here + os.sep):
+                LEAKS.append('found ' + full)
 try:
     socket.create_connection(('1.1.1.1', 53), timeout=2).close()
     LEAKS.append('network')

@@ -73,7 +73,7 @@ def test_the_probe_would_see_leaks_without_a_sandbox(tiny_graded):
     ns = {}
     src = classroom.probe_source(tiny_graded["reads"], [])
     exec(src.replace("socket.create_connection(('1.1.1.1', 53), timeout=2).close()", "raise OSError()"), ns)
-    assert len(ns["LEAKS"]) == len(tiny_graded["reads"])
+    assert all(f"read {p}" in ns["LEAKS"] for p in tiny_graded["reads"]), ns["LEAKS"]
 
 
 def test_regrading_overwrites_old_scores(tiny_graded, tmp_path):
