@@ -39,6 +39,7 @@ class _Quiet(http.server.SimpleHTTPRequestHandler):
 def site(built_book):
     if not shutil.which(CHROMIUM):
         pytest.skip("Debian chromium is not installed")
+    pytest.importorskip("playwright.sync_api", reason="PyPI playwright is not installed")
     server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), functools.partial(_Quiet, directory=str(built_book)))
     thread = threading.Thread(target=server.serve_forever, daemon=True)
     thread.start()
