@@ -73,7 +73,7 @@ def test_chapter_offers_notebook_and_source_downloads(built_book, chapter):
         assert (HTML / href).is_file()
 
 
-@pytest.mark.parametrize("chapter", WRITTEN[1:], ids=[p.stem for p in WRITTEN[1:]])
+@pytest.mark.parametrize("chapter", CHAPTERS[1:], ids=[p.stem for p in CHAPTERS[1:]])
 def test_chapter_links_its_exercise(built_book, chapter):
     nn = chapter.stem[:2]
     html = page(chapter.stem)
