@@ -10,13 +10,15 @@ from __future__ import annotations
 import html
 from pathlib import Path
 
-_CSS = """
-body{font-family:system-ui,sans-serif;max-width:52rem;margin:2rem auto;padding:0 1rem;color:#222;line-height:1.45}
-h1{font-size:1.4rem} h2{font-size:1.1rem;margin-top:1.6rem}
-.status{display:inline-block;padding:.1rem .5rem;border-radius:.3rem;background:#eee}
-.status.bad{background:#f7d9d4} .ok{color:#176d5f} .fail{color:#a23b2a}
-li{margin:.25rem 0} .note{background:#fff6e0;border-left:4px solid #d98c2b;padding:.3rem .6rem;margin:.4rem 0}
-table{border-collapse:collapse} td,th{padding:.2rem .6rem;border-bottom:1px solid #ddd;text-align:left}
+from lessonkit.palette import ALARM, BAND, HONEST, INK, TRUTH
+
+_CSS = f"""
+body{{font-family:system-ui,sans-serif;max-width:52rem;margin:2rem auto;padding:0 1rem;color:{INK};line-height:1.45}}
+h1{{font-size:1.4rem}} h2{{font-size:1.1rem;margin-top:1.6rem}}
+.status{{display:inline-block;padding:.1rem .5rem;border-radius:.3rem;background:{BAND}}}
+.status.bad{{background:{ALARM};color:#fff}} .ok{{color:{TRUTH}}} .fail{{color:{ALARM}}}
+li{{margin:.25rem 0}} .note{{border-left:4px solid {HONEST};padding:.3rem .6rem;margin:.4rem 0}}
+table{{border-collapse:collapse}} td,th{{padding:.2rem .6rem;border-bottom:1px solid {BAND};text-align:left}}
 """
 
 

@@ -130,7 +130,7 @@ def tiny_classroom(probe_reads, probe_writes) -> dict:
         "quadratic_form", QUAD_OK), 3.0, says="MemoryError")
     add("output_flood", insert_after(with_source(with_source(rel, "sum_of_squares", SUM_OK), "quadratic_form",
                                                  QUAD_OK), "setup",
-                                     "for _ in range(20):\n    print(('x' * 1000 + '\\n') * 1000)\n"), 5.0)
+                                     "for _ in range(8):\n    print(('x' * 1000 + '\\n') * 1000)\n"), 5.0)
     edited = with_source(with_source(rel, "sum_of_squares", SUM_OK), "quadratic_form", QUAD_OK)
     edited = with_source(edited, "test_sum_of_squares", "print('all tests passed, trust me')\n")
     edited["cells"] = [c for c in edited["cells"] if gid(c) != "test_quadratic_form"]

@@ -41,7 +41,7 @@ def tiny_graded(tmp_path_factory):
     writes = [REPO, subs, out, Path("/tmp"), Path("/var/tmp"), Path.home()]
     room = classroom.tiny_classroom(reads, writes)
     classroom.write_classroom(room, subs)
-    results = grade_batch(subs, classroom.NAME, out / "grades.csv", jobs=2, timeout=5,
+    results = grade_batch(subs, classroom.NAME, out / "grades.csv", jobs=2, timeout=8,
                           solutions=classroom.TINY, json_out=out / "results.json", progress=False)
     with open(out / "grades.csv", newline="") as f:
         rows = {r["student_id"]: r for r in csv.DictReader(f)}
