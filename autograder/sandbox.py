@@ -41,6 +41,14 @@ def python_paths():
     return sorted({p.resolve() for p in paths if p.exists()})
 
 
+#: never covered, even when a hidden path would contain them (the kernel needs them to start)
+SYSTEM_DIRS = [Path(p) for p in ("/usr", "/bin", "/sbin", "/lib", "/lib64", "/etc", "/dev", "/proc", "/sys")]
+
+
+def _hideable(p: Path) -> bool:
+    return not any(p == s or p in s.parents for s in SYSTEM_DIRS)
+
+
 def _existing(paths):
     out = []
     for p in paths:
@@ -82,7 +90,7 @@ def kernel_argv(job, *, sandbox=True, hide=(), memory=DEFAULT_MEMORY, fsize=DEFA
         raise RuntimeError("bwrap (bubblewrap) is not installed: refusing to run student code unsandboxed")
     writable = _existing([job["work"], job["runtime"], job["emit"], job["home"], job["tmp"]])
     expose = [p for p in python_paths() if not any(p == w or w in p.parents for w in writable)]
-    hidden = _existing(list(hide) + [Path.home()])
+    hidden = [h for h in _existing(list(hide) + [Path.home()]) if _hideable(h)]
     argv = [bw, "--ro-bind", "/", "/", "--dev", "/dev", "--proc", "/proc", "--tmpfs", "/tmp"]
     for h in hidden:
         argv += ["--tmpfs", str(h)]

@@ -64,6 +64,9 @@ def test_kernel_argv_hides_and_limits(tmp_path):
     assert f"--tmpfs {REPO}" in joined and f"--bind {job['work']} {job['work']}" in joined
     assert "--as=1000000000" in joined and argv[-2:] == ["-f", "{connection_file}"]
     assert "--clearenv" in argv and f"AUTOGRADER_EMIT {job['emit_file']}" in joined
+    # a hidden folder that holds the system (say, grading from /usr) is left alone, or nothing starts
+    argv = sandbox.kernel_argv(job, hide=[Path("/usr"), Path("/")])
+    assert "--tmpfs /usr" not in " ".join(argv) and "--tmpfs / " not in " ".join(argv)
 
 
 def test_a_submission_past_its_deadline_is_stopped(tmp_path):
