@@ -90,6 +90,8 @@ def collect_zip(zpath: Path, assignment: str, dest: Path, regexp: str = ZIP_REGE
                 continue
             m = re.match(regexp, base)
             if not m or not _SAFE_ID.match(m.group("student_id")):
+                print(f"autograder: skipping {info.filename!r} in the zip: its name does not match "
+                      f"--zip-regexp {regexp!r}", file=sys.stderr)
                 continue
             gd = m.groupdict()
             key = gd["student_id"]
