@@ -33,6 +33,7 @@ __all__ = [
     "box_and_ecdf",
     "rmse_band_figure",
     "trajectory_figure",
+    "rmse_vs_bound_figure",
     "ESTIMATE_COLOURS",
 ]
 
@@ -395,4 +396,60 @@ def trajectory_figure(gt, est_list, labels=None, *, align=None, show_metrics=Tru
     ax.set_title(title or f"Trajectories {how}")
     _style(ax)
     ax.legend(loc="best", fontsize="small", framealpha=0.9)
+    return fig
+
+
+def rmse_vs_bound_figure(t, rmse, bound_sd, claimed_sd=None, *, runs=None, unit="m",
+                         quantity="position error", title=None):
+    """Chapter 4's figure: a filter's Monte Carlo RMSE against the square root of the Cramer-Rao bound.
+
+    Draws ``rmse`` (the filter's actual error, e.g. from a campaign), ``bound_sd`` (sqrt of the trace of
+    the posterior CRLB over the same components, e.g. ``lessonkit.information.ekf_vs_pcrlb``'s
+    ``pcrlb_position``) and, optionally, the filter's own claimed standard deviation, on a log axis;
+    the band between RMSE and bound, where RMSE is above it, is shaded: the algorithm's inefficiency.
+    Efficiency in variance at time k is ``(bound_sd_k / rmse_k)^2``.
+
+    Parameters
+    ----------
+    t : array_like (T,), seconds
+    rmse, bound_sd : array_like (T,), > 0, in ``unit``
+    claimed_sd : array_like (T,), > 0, optional, in ``unit``
+    runs : int, optional, number of Monte Carlo runs behind ``rmse`` (for the legend)
+
+    Returns a Figure with one axes.
+
+    >>> fig = rmse_vs_bound_figure([0, 1, 2], [3.0, 2.0, 1.5], [2.0, 1.5, 1.2], runs=100)
+    >>> fig.axes[0].get_yscale(), fig.axes[0].get_xlabel()
+    ('log', 'time [s]')
+    """
+    tt = as_array(t, "t", ndim=1)
+    series = {}
+    for name, values in (("rmse", rmse), ("bound_sd", bound_sd), ("claimed_sd", claimed_sd)):
+        if values is None:
+            continue
+        a = as_array(values, name, ndim=1)
+        if a.shape != tt.shape:
+            raise ValueError(f"{name}: expected shape {tt.shape} to match t, got {a.shape}")
+        if np.any(a <= 0):
+            raise ValueError(f"{name}: expected values > 0 (they are drawn on a log axis)")
+        series[name] = a
+    if runs is not None and (isinstance(runs, bool) or not isinstance(runs, (int, np.integer)) or runs < 1):
+        raise ValueError(f"runs: expected a positive integer, got {runs!r}")
+    r, b = series["rmse"], series["bound_sd"]
+    fig, ax = _new_figure(1, width=9.0, height=4.2)
+    ax.plot(tt, r, color=palette.HONEST, linewidth=2,
+            label="filter RMSE" + (f" over {runs} runs" if runs else ""))
+    if "claimed_sd" in series:
+        ax.plot(tt, series["claimed_sd"], color=palette.HONEST, linestyle="--", linewidth=1.2,
+                label="filter's claimed sd, sqrt(trace P)")
+    ax.plot(tt, b, color=palette.TRUTH, linewidth=2, label="sqrt(posterior CRLB)")
+    ax.fill_between(tt, b, r, where=r >= b, color=palette.HONEST, alpha=0.15, linewidth=0,
+                    label="gap: the algorithm's inefficiency")
+    ax.set_yscale("log")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel(f"{quantity} [{unit}]")
+    ax.set_title(title or "Filter against the information floor")
+    _style(ax)
+    ax.grid(True, which="both", color=palette.BAND, linewidth=0.6)
+    ax.legend(loc="upper right", fontsize="small", framealpha=0.9)
     return fig
