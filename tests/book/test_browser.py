@@ -27,7 +27,7 @@ ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-f
 PAGES = ["index"] + [p.stem for p in CHAPTERS] + ["glossary", "bibliography", "genindex"]
 # data-widget name -> the chapter page that embeds it
 WIDGETS = {"the_lie": "00-the-lie", "anatomy": "01-error-metrics", "nees_prober": "02-nees",
-           "nis_monitor": "03-nis", "crlb_race": "04-crlb"}
+           "nis_monitor": "03-nis", "crlb_race": "04-crlb", "lab": "08-lab"}
 
 
 class _Quiet(http.server.SimpleHTTPRequestHandler):
