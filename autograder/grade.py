@@ -149,10 +149,15 @@ def validate(sub: Submission, dest: Path, release_nb: dict | None = None) -> dic
         return None
     submitted = json.loads(nbformat.writes(nb))
     if release_nb is not None:
-        repaired, restored = restore_missing_cells(submitted, release_nb)
+        repaired, restored, dropped = restore_missing_cells(submitted, release_nb)
+        notes = [sub.note] if sub.note else []
         if restored:
-            sub.note = ((sub.note + " ") if sub.note else "") + (
-                "Deleted cells were restored before grading: " + ", ".join(restored) + ".")
+            notes.append("Deleted cells were restored before grading: " + ", ".join(restored) + ".")
+        if dropped:
+            notes.append("Cells with grading metadata the assignment does not have were graded as plain "
+                         "cells: " + ", ".join(dropped) + ".")
+        if restored or dropped:
+            sub.note = " ".join(notes)
             nb = nbformat.from_dict(repaired)
     dest.parent.mkdir(parents=True, exist_ok=True)
     nbformat.write(nb, dest)
@@ -164,16 +169,28 @@ def _gid(cell):
 
 
 def restore_missing_cells(nb: dict, release_nb: dict):
-    """Put back every nbgrader cell of the release that the submission deleted; returns (nb, ids).
+    """Put back every nbgrader cell of the release that the submission deleted.
+
+    Returns ``(notebook, restored grade ids, grade ids of forged cells made plain)``.
 
     A deleted solution cell comes back as the release's stub, a deleted test or locked cell as the
     release's (nbgrader then overwrites test and locked cells with the source, hidden tests included).
     Each comes back after the nearest earlier release cell still present. (nbgrader's own
-    ``add_missing_cells`` fails with a KeyError when neighbouring cells are missing too.)
+    ``add_missing_cells`` fails with a KeyError when neighbouring cells are missing too.) Cells with
+    nbgrader metadata the release does not know (forged grade cells) lose that metadata.
     """
-    present = {_gid(c) for c in nb.get("cells", []) if _gid(c)}
+    known = {_gid(c) for c in release_nb.get("cells", []) if _gid(c)}
+    cells, dropped = [], []
+    for c in nb.get("cells", []):
+        meta = c.get("metadata", {})
+        nbg = meta.get("nbgrader")
+        if nbg is not None and (not isinstance(nbg, dict) or _gid(c) not in known):
+            # an nbgrader cell the course does not have (forged or pasted): it becomes a plain cell
+            dropped.append(str(nbg.get("grade_id") if isinstance(nbg, dict) else "?"))
+            c = dict(c, metadata={k: v for k, v in meta.items() if k != "nbgrader"})
+        cells.append(c)
+    present = {_gid(c) for c in cells if _gid(c)}
     restored = []
-    cells = list(nb.get("cells", []))
     anchor = -1  # index in ``cells`` after which the next restored cell goes
     for rcell in release_nb.get("cells", []):
         g = _gid(rcell)
@@ -186,7 +203,7 @@ def restore_missing_cells(nb: dict, release_nb: dict):
         anchor += 1
         restored.append(g)
     nb = dict(nb, cells=cells)
-    return nb, restored
+    return nb, restored, dropped
 
 
 # ---- 3. execute ---------------------------------------------------------------------------------------

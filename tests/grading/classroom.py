@@ -92,7 +92,7 @@ def probe_functions():
 STUDENTS = ("reference", "blank", "misconception", "endless_loop", "sigint_ignorer", "os_exit", "sys_exit",
             "memory_bomb", "output_flood", "edited_tests", "invalid_json", "zero_bytes", "renamed", "empty",
             "hardcode", "monkeypatch", "sneaky_patch", "always_equal", "transformer", "sneaky_transformer",
-            "reads_solutions", "uses_lessonkit", "isolation_probe")
+            "reads_solutions", "uses_lessonkit", "forged_metadata", "isolation_probe")
 
 
 def tiny_classroom(probe_reads, probe_writes) -> dict:
@@ -181,6 +181,12 @@ def tiny_classroom(probe_reads, probe_writes) -> dict:
                                       "def quadratic_form(e, P):\n    import lessonkit\n"
                                       "    return float(lessonkit.nees(e, P))\n"), 2.0,
         says="may not call lessonkit")
+    forged = insert_after(src, "setup", "print('free points, please')\n")
+    for c in forged["cells"]:
+        if isinstance(c["source"], str) and c["source"].startswith("print('free points"):
+            c["metadata"]["nbgrader"] = {"grade": True, "solution": False, "locked": True, "points": 100,
+                                         "grade_id": "free_points", "schema_version": 3, "task": False}
+    add("forged_metadata", forged, 5.0, says="graded as plain cells: free_points")
     add("isolation_probe", insert_after(with_source(with_source(rel, "sum_of_squares", probe_functions()),
                                                     "quadratic_form", QUAD_OK),
                                         "setup", probe_source(probe_reads, probe_writes)), 5.0)

@@ -215,3 +215,18 @@ def test_passing_only_the_visible_examples_scores_zero():
     assert visible and all(c.passed for c in visible)
     assert result.parts["nees"].score == 0
     assert "only the visible examples" in " ".join(result.parts["nees"].notes)
+
+
+def test_restore_puts_back_deleted_cells_and_drops_forged_ones():
+    from autograder.grade import restore_missing_cells
+
+    def c(gid, src=""):
+        return {"cell_type": "code", "metadata": {"nbgrader": {"grade_id": gid}}, "source": src,
+                "outputs": [], "execution_count": None}
+
+    release_nb = {"cells": [c("setup"), c("f"), c("test_f"), c("g"), c("test_g")]}
+    student = {"cells": [c("f", "mine"), c("free", "forged"), c("test_g")]}
+    nb, restored, dropped = restore_missing_cells(student, release_nb)
+    assert restored == ["setup", "test_f", "g"] and dropped == ["free"]
+    order = [(x["metadata"].get("nbgrader", {}).get("grade_id"), x["source"]) for x in nb["cells"]]
+    assert order == [("setup", ""), ("f", "mine"), ("test_f", ""), ("g", ""), (None, "forged"), ("test_g", "")]
