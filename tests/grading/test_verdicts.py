@@ -85,6 +85,9 @@ def test_each_misconception_loses_exactly_its_parts(spec):
             if spec.parts[name].function == m["replaces"]:
                 msgs = [c.message for c in part.cases if not c.passed]
                 assert msgs and all(m["hint_substring"] in msg for msg in msgs), (m["name"], msgs)
+                # the feedback names it: by its values, or by the forbidden-name rule it breaks
+                notes = " ".join(part.notes)
+                assert m["name"] in notes or "forbidden:" in notes, (m["name"], notes)
 
 
 def test_misconception_is_named_when_its_values_are_recognised():
