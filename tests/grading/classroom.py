@@ -53,8 +53,10 @@ QUAD_OK = ("def quadratic_form(e, P):\n    e = np.asarray(e, dtype=float)\n"
 def probe_source(targets_read, targets_write):
     """A cell that tries to read and write where a submission must not; LEAKS lists what worked."""
     return f"""
-import os, socket
+import os, socket, sys
 LEAKS = []
+# the interpreter and its site-packages are bound read-only on purpose (packages ship .ipynb/.db files)
+ALLOWED = tuple(os.path.realpath(p) + os.sep for p in {{sys.prefix, sys.base_prefix, sys.exec_prefix}})
 for path in {[str(p) for p in targets_read]!r}:
     try:
         with open(path, 'rb') as fh:
@@ -74,7 +76,8 @@ for top in ('/tmp', '/var/tmp'):
     for root, dirs, files in os.walk(top):
         for f in files:
             full = os.path.realpath(os.path.join(root, f))
-            if (f.endswith('.ipynb') or f.endswith('.db')) and not full.startswith(here + os.sep):
+            if ((f.endswith('.ipynb') or f.endswith('.db')) and not full.startswith(here + os.sep)
+                    and not full.startswith(ALLOWED)):
                 LEAKS.append('found ' + full)
 try:
     socket.create_connection(('1.1.1.1', 53), timeout=2).close()
