@@ -236,9 +236,9 @@ CASES = {
         _c("first_alarm", "first_alarm", "np.r_[np.full(20, 1.0), np.full(20, 0.1)], 1, 8", 0.5),
     ],
     "ch04-crlb": [
-        _c("crlb_gaussian_mean", "crlb_gaussian_mean", "2.0, 25", 1.0, tol=1e-9, visible=True, published=0.16),
-        _c("crlb_gaussian_mean", "crlb_gaussian_mean", "0.5, 4", 0.5),
-        _c("crlb_gaussian_mean", "crlb_gaussian_mean", "3.0, 1", 0.5),
+        _c("crlb_gaussian_mean", "crlb_gaussian_mean", "25, 2.0", 1.0, tol=1e-9, visible=True, published=0.16),
+        _c("crlb_gaussian_mean", "crlb_gaussian_mean", "4, 0.5", 0.5),
+        _c("crlb_gaussian_mean", "crlb_gaussian_mean", "1, 3.0", 0.5),
         _c("efficiency", "efficiency", "0.16, 0.4", 0.5, tol=1e-9, visible=True, published=0.4),
         _c("efficiency", "efficiency", "0.16, 0.16", 0.5, tol=1e-9, visible=True, published=1.0),
         _c("efficiency", "efficiency", "0.0625, 0.1", 0.5),

@@ -108,7 +108,7 @@ MISCONCEPTIONS = {
                    "    return float(1.0 / np.sum(1.0 / np.diag(noise_cov)))\n",
          "expected_lost_parts": ["fused_correlated"], "hint_substring": "only for independent noise"},
         {"name": "CRLB as a standard deviation", "replaces": "crlb_gaussian_mean",
-         "source": "def crlb_gaussian_mean(sigma, n):\n"
+         "source": "def crlb_gaussian_mean(n, sigma):\n"
                    "    return float(sigma / math.sqrt(n))\n",
          "expected_lost_parts": ["crlb_gaussian_mean"], "hint_substring": "not a standard deviation"},
         {"name": "efficiency upside down", "replaces": "efficiency",

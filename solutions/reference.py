@@ -236,13 +236,13 @@ def first_alarm(nis_values, m, window, confidence=0.95):
 # ==================================================================================================
 # ch04-crlb
 # ==================================================================================================
-def crlb_gaussian_mean(sigma, n):
+def crlb_gaussian_mean(n, sigma):
     """Cramer-Rao lower bound on the variance of an unbiased estimate of a Gaussian mean.
 
     Each sample carries Fisher information 1/sigma**2 and information adds over n independent
     samples, so ``I = n / sigma**2`` and ``CRLB = 1 / I = sigma**2 / n`` (units of sigma squared).
 
-    >>> crlb_gaussian_mean(2.0, 25)
+    >>> crlb_gaussian_mean(25, 2.0)
     0.16
     """
     return float(sigma) ** 2 / n
