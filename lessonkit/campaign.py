@@ -96,13 +96,54 @@ def _expand(L, extra):
     return [[None if v is None else v[idx] for v in row] for row in L]
 
 
+_CHUNK = 1 << 14     # elements per component in one block of _whitened_norm2 (128 kB: stays in cache)
+
+
 def _whitened_norm2(L, V):
     """``v^T A^-1 v`` for time-major vectors V (T, k, M), given A's Cholesky list L (entries broadcast
-    with V[:, 0, :])."""
-    u = _fsub(L, [V[:, i, :] for i in range(V.shape[1])])
-    out = u[0] * u[0]
-    for ui in u[1:]:
-        out = out + ui * ui
+    with V[:, 0, :]).
+
+    The forward substitution ``L u = v`` and the sum of squares ``|u|^2`` of :func:`_fsub`, done in
+    blocks of time steps into preallocated buffers (``out=``), so the temporaries stay in cache instead
+    of streaming the whole (T, M) batch through memory once per operation. Same operations in the same
+    order as ``_fsub`` (hence the same bits); exactly-zero entries of L are skipped the same way, and an
+    entry that is one number over a whole block (a shared covariance past its fixed point) is applied
+    as a scalar rather than broadcast row by row."""
+    T, k = V.shape[0], V.shape[1]
+    rest = V.shape[2:]
+    out = np.empty((T,) + rest)
+    width = int(np.prod(rest, dtype=np.int64)) if rest else 1
+    rows = max(1, min(T, _CHUNK // max(width, 1)))
+    nonzero = [[bool(np.any(L[i][p])) for p in range(i)] for i in range(k)]
+
+    def block(a, t0, t1):                   # an entry of L restricted to time steps t0:t1
+        a = np.asarray(a)
+        if a.ndim == V.ndim - 1 and a.shape[0] == T:
+            a = a[t0:t1]
+            if a.size == t1 - t0 and a.size and np.all(a == a.flat[0]):
+                return a.flat[0]            # one value for the whole block: a scalar operand
+        return a
+
+    u = np.empty((k, rows) + rest)
+    tmp = np.empty((rows,) + rest)
+    for t0 in range(0, T, rows):
+        t1 = min(T, t0 + rows)
+        c = t1 - t0
+        tc = tmp[:c]
+        for i in range(k):
+            ui = u[i, :c]
+            src = V[t0:t1, i]
+            for p in range(i):
+                if nonzero[i][p]:
+                    np.multiply(block(L[i][p], t0, t1), u[p, :c], out=tc)
+                    np.subtract(src, tc, out=ui)
+                    src = ui
+            np.divide(src, block(L[i][i], t0, t1), out=ui)
+        q = out[t0:t1]
+        np.multiply(u[0, :c], u[0, :c], out=q)
+        for i in range(1, k):
+            np.multiply(u[i, :c], u[i, :c], out=tc)
+            q += tc
     return out
 
 
@@ -349,7 +390,9 @@ def batch_filter(measurements, F, H, Q, R, x0, P0, gate=None, truth=None):
 
 def _filter_time_major(Z, F, H, Q, R, x0, P0, gate, X):
     """batch_filter on time-major arrays: Z (T, m, M), x0 (n, M) or (n, 1), X (T, n, M) or None."""
-    if np.any(np.isinf(Z)):
+    finite = np.isfinite(Z)
+    all_finite = bool(finite.all())
+    if not all_finite and np.any(np.isinf(Z)):
         raise ValueError("measurements: expected finite values or NaN (missing), found inf")
     T, m, M = Z.shape
     F = as_array(F, "F", ndim=2)
@@ -370,7 +413,7 @@ def _filter_time_major(Z, F, H, Q, R, x0, P0, gate, X):
     if gate is not None:
         threshold = float(stats.chi2.ppf(check_probability(gate, "gate"), m))
 
-    present = np.all(np.isfinite(Z), axis=1)                         # (T, M)
+    present = np.ones((T, M), dtype=bool) if all_finite else np.all(finite, axis=1)    # (T, M)
     shared = threshold is None and bool(np.all(present == present[:, :1]))
     est = np.empty((T, n, M))
     inn = np.empty((T, m, M))
@@ -401,16 +444,29 @@ def _filter_time_major(Z, F, H, Q, R, x0, P0, gate, X):
                 break
             P = P_next
             k += 1
-        hx, kyv = np.empty((m, M)), np.empty((n, M))
-        for k in range(T):
-            np.matmul(H, x, out=hx)
-            np.subtract(Z[k], hx, out=inn[k])
-            if use[k]:
-                np.matmul(K[k], inn[k], out=kyv)
-                np.add(x, kyv, out=est[k])
-            else:
-                est[k] = x
-            np.matmul(F, est[k], out=x)
+        # The state recursion, with the data-free gains known in advance. The posterior
+        # x_k = x_k^- + K_k (z_k - H x_k^-), x_k^- = F x_{k-1}, is the linear recursion
+        #     x_k = B_k x_{k-1} + K_k z_k,     B_k = (I - K_k H) F      (x_0 from the prior x0),
+        # so the input term K_k z_k is one batched product over all steps, written straight into the
+        # estimates buffer, and the sequential part is one small product and one add per step.
+        # A missing step has K_k = 0 (B_k = F) and contributes no input. The innovations are then
+        # z_k - H x_k^- = z_k - (H F) x_{k-1} for every step at once.
+        A = np.eye(n) - K @ H                                         # (T, n, n)
+        B = A @ F
+        if use.all():
+            np.matmul(K, Z, out=est)
+        else:
+            est[use] = K[use] @ Z[use]
+            est[~use] = 0.0
+        est[0] += A[0] @ x
+        step = np.empty((n, M))
+        for k in range(1, T):
+            np.matmul(B[k], est[k - 1], out=step)
+            est[k] += step
+        inn[0] = H @ x
+        if T > 1:
+            np.matmul(H @ F, est[:-1], out=inn[1:])
+        np.subtract(Z, inn, out=inn)
         nis = _whitened_norm2(_expand(_chol(Sseq, "S", axis=1), 1), inn)       # (T, M); NaN where missing
         P_tm, S_tm = Pseq, Sseq
         acc = np.broadcast_to(use[:, None], (T, M)).copy()
@@ -684,7 +740,17 @@ def _simulate(spec):
             raise ValueError(f"truth: expected shape ({M}, {T}, {n}) or ({T}, {n}), got {Xr.shape}")
         X = np.ascontiguousarray(Xr.transpose(1, 2, 0))
     Lr = np.linalg.cholesky(Rt)
-    z = np.matmul(H, X) + np.matmul(Lr, s_meas.standard_normal((T, m, M)))
+    # z = H x + Lr e, e ~ N(0, I) drawn in one call; formed in place in the draws' buffer, a block of
+    # steps at a time (the noise term goes through a small scratch buffer): the same bits as
+    # H @ X + Lr @ e, without two full-size temporaries.
+    z = s_meas.standard_normal((T, m, M))
+    rows = max(1, min(T, _CHUNK // max(M, 1)))
+    v = np.empty((rows, m, M))
+    for t0 in range(0, T, rows):
+        t1 = min(T, t0 + rows)
+        vb = np.matmul(Lr, z[t0:t1], out=v[:t1 - t0])
+        np.matmul(H, X[t0:t1], out=z[t0:t1])
+        z[t0:t1] += vb
     if spec["faults"]:
         zr = z.transpose(2, 0, 1)
         for f in spec["faults"]:

@@ -219,10 +219,26 @@ def _truth_time_major(F, G, T, rng, starts):
     out = np.empty((T, n, M))
     out[0] = starts
     if T > 1:
-        w = np.matmul(G, rng.standard_normal((T - 1, n, M)))
-        for k in range(1, T):
-            np.matmul(F, out[k - 1], out=out[k])
-            out[k] += w[k - 1]
+        # The normals are drawn straight into rows 1.. of the output (a contiguous (T - 1, n, M) block:
+        # the same numbers as standard_normal((T - 1, n, M))), then each row k holding e_{k-1} becomes
+        # x_k = F x_{k-1} + G e_{k-1}: no separate noise buffer, and the same arithmetic (so the same
+        # bits) as computing w = G e for all steps first.
+        rng.standard_normal(out=out[1:])
+        if M >= 128:
+            # wide batches: the step's G e is formed while e_{k-1} is still in cache
+            ge = np.empty((n, M))
+            for k in range(1, T):
+                np.matmul(G, out[k], out=ge)
+                np.matmul(F, out[k - 1], out=out[k])
+                out[k] += ge
+        else:
+            # narrow batches (e.g. a single run): per-call overhead dominates, so scale all steps at once
+            # (numpy buffers the overlapping in-place product)
+            np.matmul(G, out[1:], out=out[1:])
+            fx = np.empty((n, M))
+            for k in range(1, T):
+                np.matmul(F, out[k - 1], out=fx)
+                out[k] += fx
     return out
 
 
