@@ -147,6 +147,22 @@ def _whitened_norm2(L, V):
     return out
 
 
+def _chol_whitened_norm2(A, V, name):
+    """``v^T A^-1 v`` for per-run matrices A (T, k, k, M) and vectors V (T, k, M), shape (T, M).
+
+    :func:`_chol` and :func:`_whitened_norm2` applied a block of time steps at a time, so the factor's
+    k (k + 1) / 2 entries exist only for one cache-sized block, never as full (T, M) arrays. The same
+    operations per element as factoring everything first (V must be finite: an exactly-zero factor
+    entry is skipped per block)."""
+    T, M = V.shape[0], V.shape[2]
+    rows = max(1, min(T, _CHUNK // max(M, 1)))
+    out = np.empty((T, M))
+    for t0 in range(0, T, rows):
+        t1 = min(T, t0 + rows)
+        out[t0:t1] = _whitened_norm2(_chol(A[t0:t1], name, axis=1), V[t0:t1])
+    return out
+
+
 # --------------------------------------------------------------------------------------------------
 # The batched filter
 # --------------------------------------------------------------------------------------------------
@@ -445,27 +461,31 @@ def _filter_time_major(Z, F, H, Q, R, x0, P0, gate, X):
             P = P_next
             k += 1
         # The state recursion, with the data-free gains known in advance. The posterior
-        # x_k = x_k^- + K_k (z_k - H x_k^-), x_k^- = F x_{k-1}, is the linear recursion
-        #     x_k = B_k x_{k-1} + K_k z_k,     B_k = (I - K_k H) F      (x_0 from the prior x0),
-        # so the input term K_k z_k is one batched product over all steps, written straight into the
-        # estimates buffer, and the sequential part is one small product and one add per step.
-        # A missing step has K_k = 0 (B_k = F) and contributes no input. The innovations are then
-        # z_k - H x_k^- = z_k - (H F) x_{k-1} for every step at once.
-        A = np.eye(n) - K @ H                                         # (T, n, n)
-        B = A @ F
+        #     x_k = x_k^- + K_k (z_k - H x_k^-),   x_k^- = F x_{k-1}   (x_0^- = x0)
+        # is x_k = F x_{k-1} + (K_k z_k - C_k x_{k-1}) with C_k = K_k H F. The input term K_k z_k is
+        # one batched product over all steps, written straight into the estimates buffer; the
+        # sequential part is one small product [C_k; F] x_{k-1} and two adds per step. The
+        # correction is formed first and the prediction F x_{k-1} added last, as in the innovation
+        # form (folding it into one matrix (I - K H) F would round a coefficient of size ~1 that then
+        # multiplies the full state every step). A missing step has K_k = 0: C_k = 0, no input.
+        # The innovations are then z_k - (H F) x_{k-1} for every step at once.
+        HF = H @ F
+        CF = np.concatenate([K @ HF, np.broadcast_to(F, (T, n, n))], axis=1)    # (T, 2n, n)
         if use.all():
             np.matmul(K, Z, out=est)
         else:
             est[use] = K[use] @ Z[use]
             est[~use] = 0.0
-        est[0] += A[0] @ x
-        step = np.empty((n, M))
+        est[0] -= K[0] @ (H @ x)
+        est[0] += x
+        pred = np.empty((2 * n, M))
         for k in range(1, T):
-            np.matmul(B[k], est[k - 1], out=step)
-            est[k] += step
+            np.matmul(CF[k], est[k - 1], out=pred)
+            est[k] -= pred[:n]
+            est[k] += pred[n:]
         inn[0] = H @ x
         if T > 1:
-            np.matmul(H @ F, est[:-1], out=inn[1:])
+            np.matmul(HF, est[:-1], out=inn[1:])
         np.subtract(Z, inn, out=inn)
         nis = _whitened_norm2(_expand(_chol(Sseq, "S", axis=1), 1), inn)       # (T, M); NaN where missing
         P_tm, S_tm = Pseq, Sseq
@@ -518,8 +538,10 @@ def _filter_time_major(Z, F, H, Q, R, x0, P0, gate, X):
     errors_tm = nees = None
     if X is not None:
         errors_tm = X - est
-        Lp = _chol(P_tm, "P", axis=1)
-        nees = _whitened_norm2(_expand(Lp, 1) if shared else Lp, errors_tm)
+        if shared:
+            nees = _whitened_norm2(_expand(_chol(P_tm, "P", axis=1), 1), errors_tm)
+        else:
+            nees = _chol_whitened_norm2(P_tm, errors_tm, "P")
     if shared:
         P_out = np.broadcast_to(Pseq[None], (M, T, n, n))
         S_out = np.broadcast_to(Sseq[None], (M, T, m, m))
