@@ -9,6 +9,7 @@ import socket
 import subprocess
 import sys
 import time
+import urllib.error
 import urllib.request
 from pathlib import Path
 
@@ -87,16 +88,24 @@ def jupyterlab(tmp_path_factory):
         log.close()
 
 
-def _wait_kernel_idle(base, token, timeout=60):
-    """Wait until the server reports a started, idle kernel (the notebook's session)."""
+def _wait_kernel_idle(base, token, timeout=60, log=None):
+    """Wait until the server reports a started, idle kernel (the notebook's session).
+
+    While a kernel is starting on a loaded machine the kernels endpoint can answer 500 for a moment;
+    such answers are retried until the deadline, and the last one is reported if it never settles."""
     deadline = time.monotonic() + timeout
+    last = None
     while time.monotonic() < deadline:
-        with urllib.request.urlopen(f"{base}/api/kernels?token={token}", timeout=5) as r:
-            kernels = json.load(r)
+        try:
+            with urllib.request.urlopen(f"{base}/api/kernels?token={token}", timeout=5) as r:
+                kernels = json.load(r)
+        except (urllib.error.HTTPError, urllib.error.URLError, TimeoutError) as exc:
+            last, kernels = exc, None
         if kernels and all(k["execution_state"] == "idle" for k in kernels):
             return
         time.sleep(0.3)
-    pytest.fail("the notebook's kernel did not become idle")
+    tail = log.read_text()[-3000:] if log is not None and log.exists() else ""
+    pytest.fail(f"the notebook's kernel did not become idle (last error: {last})\n{tail}")
 
 
 def _run_cell(page, index):
@@ -117,7 +126,7 @@ def test_lab_widget_renders_and_syncs_both_ways(jupyterlab, browser, tmp_path):
         page.goto(f"{base}/lab/tree/lab.ipynb?token={token}")
         page.wait_for_selector(".jp-Notebook .jp-CodeCell", timeout=60_000)
         page.wait_for_selector(".jp-Notebook-ExecutionIndicator[data-status=idle]", timeout=60_000)
-        _wait_kernel_idle(base, token)
+        _wait_kernel_idle(base, token, log=jupyterlab["log"])
         out = _run_cell(page, 0)
         root = out.locator(".lessonkit-widget[data-widget=lab]")
         root.wait_for(timeout=25_000)
