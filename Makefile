@@ -36,7 +36,7 @@ serve: book
 	$(PYTHON) -m http.server --bind $(HOST) $(PORT) --directory book/_build/html
 
 lab: setup
-	$(BIN)/jupyter lab --ip=127.0.0.1 --port=$(LABPORT) --no-browser --ServerApp.root_dir=exercises $(if $(filter 0,$(shell id -u)),--allow-root)
+	$(BIN)/jupyter lab --ip=127.0.0.1 --port=$(LABPORT) --no-browser --ServerApp.root_dir=. $(if $(filter 0,$(shell id -u)),--allow-root)
 
 bench: setup
 	$(PYTHON) benchmarks/campaign.py
