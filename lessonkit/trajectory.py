@@ -487,17 +487,23 @@ def write_tum(path, timestamps, positions, quaternions=None):
     if quaternions is None:
         q = np.tile([0.0, 0.0, 0.0, 1.0], (len(t), 1))
     else:
-        q = as_array(quaternions, "quaternions", ndim=2, last_dim=4)
-        if q.shape[0] != t.shape[0]:
-            raise ValueError(f"quaternions: expected {t.shape[0]} rows to match timestamps, got {q.shape[0]}")
-        norms = np.linalg.norm(q, axis=1)
-        if np.any(np.abs(norms - 1.0) > 1e-6):
-            raise ValueError(f"quaternions: expected unit quaternions, got norms from {norms.min():.6g} to {norms.max():.6g}")
+        q = _unit_quaternions(quaternions, t.shape[0], "timestamps")
     mat = np.column_stack([t, p, q])
     with open(path, "w", encoding="utf-8") as fh:
         fh.write("# timestamp tx ty tz qx qy qz qw\n")
         for row in mat:
             fh.write(" ".join(repr(float(v)) for v in row) + "\n")
+
+
+def _unit_quaternions(quaternions, rows, against):
+    """Validate (rows, 4) unit quaternions (TUM ``qx qy qz qw`` order), one per row of ``against``."""
+    q = as_array(quaternions, "quaternions", ndim=2, last_dim=4)
+    if q.shape[0] != rows:
+        raise ValueError(f"quaternions: expected {rows} rows to match {against}, got {q.shape[0]}")
+    norms = np.linalg.norm(q, axis=1)
+    if np.any(np.abs(norms - 1.0) > 1e-6):
+        raise ValueError(f"quaternions: expected unit quaternions, got norms from {norms.min():.6g} to {norms.max():.6g}")
+    return q
 
 
 def poses_from_tum(positions, quaternions):
@@ -513,12 +519,7 @@ def poses_from_tum(positions, quaternions):
     from scipy.spatial.transform import Rotation
 
     p = as_array(positions, "positions", ndim=2, last_dim=3)
-    q = as_array(quaternions, "quaternions", ndim=2, last_dim=4)
-    if q.shape[0] != p.shape[0]:
-        raise ValueError(f"quaternions: expected {p.shape[0]} rows to match positions, got {q.shape[0]}")
-    norms = np.linalg.norm(q, axis=1)
-    if np.any(np.abs(norms - 1.0) > 1e-6):
-        raise ValueError(f"quaternions: expected unit quaternions, got norms from {norms.min():.6g} to {norms.max():.6g}")
+    q = _unit_quaternions(quaternions, p.shape[0], "positions")
     poses = np.tile(np.eye(4), (p.shape[0], 1, 1))
     poses[:, :3, :3] = Rotation.from_quat(q).as_matrix()
     poses[:, :3, 3] = p
