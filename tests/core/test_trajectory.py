@@ -506,3 +506,17 @@ def test_docstring_examples_run():
 
     result = doctest.testmod(tr, optionflags=doctest.NORMALIZE_WHITESPACE)
     assert result.attempted > 10 and result.failed == 0
+
+
+def test_quaternion_checks_name_the_argument(tmp_path):
+    from lessonkit.trajectory import poses_from_tum
+
+    t, p = [0.0, 1.0], [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]]
+    with pytest.raises(ValueError, match=r"^quaternions: expected unit quaternions"):
+        write_tum(tmp_path / "x.txt", t, p, [[0, 0, 0, 2.0], [0, 0, 0, 1.0]])
+    with pytest.raises(ValueError, match=r"^quaternions: expected 2 rows to match timestamps"):
+        write_tum(tmp_path / "x.txt", t, p, [[0, 0, 0, 1.0]])
+    with pytest.raises(ValueError, match=r"^quaternions: expected 2 rows to match positions"):
+        poses_from_tum(p, [[0, 0, 0, 1.0]])
+    with pytest.raises(ValueError, match=r"^quaternions: expected unit quaternions"):
+        poses_from_tum(p, [[0, 0, 0, 1.0], [0.5, 0, 0, 0.5]])
