@@ -201,7 +201,7 @@ class CampaignResult:
     def summary(self, confidence=0.95, start=0, axes=None):
         """Headline numbers: time-averaged NEES/NIS with their M-run bands and verdicts, and the RMSE.
 
-        ``axes`` restricts the RMSE to some components (e.g. ``(0, 2)`` = positions); ``start`` skips an
+        ``axes`` restricts the RMSE to some components (e.g. ``sim.POSITION_AXES``); ``start`` skips an
         initial transient. Returns a dict of plain floats/strings (handy for glueing into prose).
         """
         out = {"runs": self.runs, "steps": self.steps}
@@ -299,7 +299,7 @@ class CampaignResult:
         return self.errors[..., list(axes)]
 
     def rmse_band(self, percentiles=(5, 50, 95), axes=None):
-        """:func:`rmse_band` of the errors restricted to ``axes`` (e.g. ``(0, 2)`` = positions)."""
+        """:func:`rmse_band` of the errors restricted to ``axes`` (e.g. ``sim.POSITION_AXES``)."""
         return rmse_band(self._axes(axes), percentiles)
 
     def squared_error(self, step=-1, axes=None):
@@ -324,7 +324,7 @@ class CampaignResult:
             P = P[np.ix_(ix, ix)]
         return np.array(P)
 
-    def overlay(self, step, axes=(0, 2)):
+    def overlay(self, step, axes=sim.POSITION_AXES):
         """The consistency overlay at one step: the cloud of errors across runs with the filter's
         predicted covariance and the cloud's empirical covariance (default: the two positions).
 

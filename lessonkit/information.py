@@ -22,6 +22,7 @@ import numpy as np
 from scipy import integrate, special, stats
 
 from ._validate import as_array, check_count, check_covariance, check_positive
+from .sim import POSITION_AXES
 
 __all__ = [
     "fisher_information_gaussian_mean",
@@ -310,7 +311,7 @@ def range_bearing_information(positions, sigma_range, sigma_bearing, sensor=(0.0
     )[..., None, None]
 
 
-_POS = [0, 2]  # position entries of the state [x, vx, y, vy] (lessonkit.sim's ordering)
+_POS = list(POSITION_AXES)  # position entries of lessonkit.sim's state order
 
 
 def _wrap(a):

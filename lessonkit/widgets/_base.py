@@ -11,7 +11,8 @@ same ES module from a Blob URL and renders it against a small in-page model buil
 JSON state (``get``/``set``/``on``/``off``/``save_changes``/``send``). No require.js, no CDN, no request to
 any other host, so a Jupyter Book page (myst-nb preferring ``text/html``) runs the widget with no kernel.
 
-Adding a widget (one Python module + one ES module):
+Adding a widget is adding two files, nothing else (no list to edit: a subclass that sets
+``widget_name`` registers itself, and ``lessonkit.widgets`` imports every module of the package):
 
 1. ``static/<name>.js``: first line ``import { ...helpers } from "./lessonkit_core.js";``, then
    ``function render({ model, el }) { const root = makeRoot(el, "<name>", "Title"); ... }`` and
@@ -22,7 +23,13 @@ Adding a widget (one Python module + one ES module):
    Node can test them (``tests/js/``).
 2. ``<name>.py``: ``class X(LessonWidget)`` with ``widget_name``, ``_module``, ``caption``, ``alt``, the
    traits (controls tagged ``sync=True, control=True``; outputs ``sync=True``) and a classmethod
-   ``_render_fallback(controls) -> PNG bytes`` (matplotlib, course palette).
+   ``_render_fallback(controls) -> PNG bytes``: the static figure for readers without JavaScript,
+   drawn in the same module with matplotlib and the course palette (``figure_png`` and
+   ``style_axes`` below do the shared part).
+
+State vectors: Python's constant-velocity state is ``lessonkit.sim.STATE_ORDER`` (``x, vx, y, vy``);
+the JS core's is ``STATE_ORDER`` in ``lessonkit_core.js`` (``x, y, vx, vy``). Convert at the one
+boundary (``sim.to_js_order`` / ``toPyOrder``), never by hard-coded indices.
 """
 from __future__ import annotations
 
@@ -39,7 +46,8 @@ import traitlets as t
 
 STATIC = Path(__file__).resolve().parent / "static"
 CORE_FILE = "lessonkit_core.js"
-WIDGET_NAMES = ("the_lie", "nees_prober", "lab")  # the widgets this package provides so far
+_REGISTRY: dict = {}   # data-widget name -> LessonWidget subclass, filled by __init_subclass__
+_DPI = 80
 
 _EXPORT_DECL = re.compile(r"^export\s+(?=(?:async\s+)?(?:function|const|let|class)\b)", re.M)
 _CORE_IMPORT = re.compile(r"^import\s*\{[^}]*\}\s*from\s*[\"']\./lessonkit_core\.js[\"'];?[ \t]*\n", re.M)
@@ -120,7 +128,9 @@ class LessonWidget(anywidget.AnyWidget):
     """Base class of the course widgets: anywidget front end + a self-contained ``text/html`` bundle.
 
     Subclasses set ``widget_name`` (the ``data-widget`` value), ``_module`` (their file in ``static/``),
-    ``caption`` (one line) and ``alt`` (alt text), and implement ``fallback_png(state) -> bytes``.
+    ``caption`` (one line) and ``alt`` (alt text), and implement the classmethod
+    ``_render_fallback(controls: dict) -> bytes`` (a PNG of the widget at those control values).
+    Defining such a subclass registers it under its ``widget_name`` (see :func:`registry`).
     Control traits (``tag(sync=True, control=True)``) get a ``defaults`` entry so the front end's Reset
     button restores them.
     """
@@ -134,9 +144,19 @@ class LessonWidget(anywidget.AnyWidget):
     defaults = t.Dict(help="default values of the control traits (read by the Reset button)").tag(sync=True)
 
     def __init_subclass__(cls, **kwargs):
-        if cls.__dict__.get("_module"):
-            cls._esm = assemble_esm(cls._module)
         super().__init_subclass__(**kwargs)
+        if not cls.__dict__.get("_module"):
+            return   # e.g. the per-instance subclasses anywidget makes; they are not new widgets
+        cls._esm = assemble_esm(cls._module)
+        name = cls.__dict__.get("widget_name", "")
+        if not re.fullmatch(r"[a-z][a-z0-9_]*", name or ""):
+            raise TypeError(f"{cls.__name__}.widget_name: expected a lower_snake_case name, got {name!r}")
+        if "_render_fallback" not in cls.__dict__:
+            raise TypeError(f"{cls.__name__}: a widget must define the classmethod _render_fallback(controls)")
+        other = _REGISTRY.get(name)
+        if other is not None and other.__qualname__ != cls.__qualname__:
+            raise TypeError(f"{cls.__name__}.widget_name: {name!r} is already used by {other.__name__}")
+        _REGISTRY[name] = cls
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -151,9 +171,6 @@ class LessonWidget(anywidget.AnyWidget):
     def control_values(self) -> dict:
         """Current values of the control traits (the dials a reader can move)."""
         return {name: getattr(self, name) for name in self.traits(control=True)}
-
-    def fallback_png(self) -> bytes:  # pragma: no cover - every subclass overrides
-        raise NotImplementedError
 
     def fallback_html(self) -> str:
         """``<figure>`` with the static PNG (base64), its alt text and the one-line caption."""
@@ -185,6 +202,35 @@ class LessonWidget(anywidget.AnyWidget):
         data, metadata = bundle
         data["text/html"] = self.static_html()
         return data, metadata
+
+
+def registry() -> dict:
+    """``{data-widget name: widget class}`` for every widget defined so far, in definition order.
+
+    >>> import lessonkit.widgets
+    >>> registry()["the_lie"].__name__
+    'TheLie'
+    """
+    return dict(_REGISTRY)
+
+
+def figure_png(fig) -> bytes:
+    """PNG bytes of a matplotlib ``Figure`` (the fallback figures' resolution)."""
+    import io
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=_DPI)
+    return buf.getvalue()
+
+
+def style_axes(ax) -> None:
+    """The course's axes style: light grid below the data, no top/right spines."""
+    from .. import palette
+
+    ax.grid(True, color=palette.BAND, linewidth=0.6)
+    ax.set_axisbelow(True)
+    for side in ("top", "right"):
+        ax.spines[side].set_visible(False)
 
 
 @lru_cache(maxsize=32)

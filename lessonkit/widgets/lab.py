@@ -3,9 +3,10 @@ from __future__ import annotations
 
 import numpy as np
 import traitlets as t
+from matplotlib.figure import Figure
 
-from ._base import LessonWidget
-from . import fallback
+from .. import palette
+from ._base import LessonWidget, figure_png, style_axes
 
 _Q_TRUE, _R_TRUE = 1.0, 1.0
 
@@ -99,4 +100,54 @@ class Lab(LessonWidget):
 
     @classmethod
     def _render_fallback(cls, controls):
-        return fallback.lab_png(**{k: controls[k] for k in ("r_true", "q_true", "r_f", "q_f")})
+        return fallback_png(**{k: controls[k] for k in ("r_true", "q_true", "r_f", "q_f")})
+
+
+def fallback_png(r_true=1.0, q_true=1.0, r_f=1.0, q_f=1.0, steps=400, window=20, seed=11, dt=0.1) -> bytes:
+    """The lab's honest scene with lessonkit.sim (filterpy): track + 95% ellipse, NEES and NIS lanes."""
+    from .. import sim
+    from ..consistency import chi2_band, nees
+    from ..plots import covariance_ellipse, lane_with_band
+
+    rng = np.random.default_rng(seed)
+    world = sim.constant_velocity(dt=dt, q=q_true, r=r_true)
+    truth = sim.simulate_truth(world, steps, rng, x0=[0.0, 4.0, 0.0, 1.5])       # [x, vx, y, vy]
+    z = sim.simulate_measurements(truth, world.H, world.R, rng)
+    P0 = np.diag([4.0, 1.0, 4.0, 1.0])
+    x0 = truth[0] + np.linalg.cholesky(P0) @ rng.standard_normal(4)
+    filt = world.with_noise(q=q_f, r=r_f)
+    run = sim.run_filter(filt, z, x0, P0)
+    q_nees = nees(truth - run.estimates, run.P)
+    kern = np.ones(window) / window
+    fig = Figure(figsize=(9, 8), layout="constrained")
+    top, ax_e, ax_s = fig.subfigures(3, 1, height_ratios=[1.5, 1, 1])
+    ax_e, ax_s = ax_e.subplots(), ax_s.subplots()
+    pos = list(sim.POSITION_AXES)
+    zoom = 30
+    for ax, start, title in zip(top.subplots(1, 2), (0, steps - zoom),
+                                (f"whole run ({steps} steps)", f"last {zoom} steps, 95% ellipse every 2nd step")):
+        sl = slice(start, steps)
+        ax.scatter(z[sl, 0], z[sl, 1], s=4 if start else 2, color=palette.MEASUREMENT, label="measurements")
+        ax.plot(truth[sl, 0], truth[sl, 2], color=palette.TRUTH, lw=2, label="truth")
+        ax.plot(run.estimates[sl, 0], run.estimates[sl, 2], color=palette.HONEST, lw=1.3, label="estimate")
+        if start:
+            for i in range(start, steps, 2):
+                covariance_ellipse(ax, run.estimates[i, pos], run.P[i][np.ix_(pos, pos)], prob=0.95,
+                                   edgecolor=palette.HONEST, linewidth=0.8, label="95% ellipse" if i == start else None)
+            ax.legend(fontsize="x-small", loc="best")
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_xlabel("east [m]")
+        ax.set_ylabel("north [m]")
+        ax.set_title(title, fontsize="medium")
+        style_axes(ax)
+    top.suptitle(f"CV tracker: R_true={r_true:g}, Q_true={q_true:g}, R_f={r_f:g}, Q_f={q_f:g}")
+    t = np.arange(steps)
+    for ax, vals, dof, name in ((ax_e, q_nees, 4, "NEES"), (ax_s, run.nis, 2, "NIS")):
+        lo, hi = chi2_band(dof)
+        win = np.convolve(vals, kern)[:steps] / np.minimum(np.arange(1, steps + 1), window) * window
+        lane_with_band(ax, t, vals, lo, hi, windowed=win, ylabel=f"{name} [-]", xlabel="step [-]",
+                       color=palette.MEASUREMENT, title=f"{name} ({dof} dof), per step and {window}-step average")
+        ax.set_yscale("log")
+        ax.set_ylim(1e-3, 1e3)
+        ax.legend(loc="lower right", fontsize="x-small", ncol=4, framealpha=0.9)
+    return figure_png(fig)

@@ -3,9 +3,11 @@ from __future__ import annotations
 
 import numpy as np
 import traitlets as t
+from matplotlib.figure import Figure
+from scipy import stats
 
-from ._base import LessonWidget
-from . import fallback
+from .. import palette
+from ._base import LessonWidget, figure_png, style_axes
 
 #: the lesson's claimed covariance (m^2): sigma_x = 0.3 m, sigma_y = 0.2 m, correlation 1/3
 CLAIMED_P0 = [[0.09, 0.02], [0.02, 0.04]]
@@ -50,4 +52,47 @@ class NeesProber(LessonWidget):
 
     @classmethod
     def _render_fallback(cls, controls):
-        return fallback.nees_prober_png(p_scale=controls["p_scale"], rho=controls["rho"], seed=controls["seed"])
+        return fallback_png(p_scale=controls["p_scale"], rho=controls["rho"], seed=controls["seed"])
+
+
+def fallback_png(p_scale=1.0, rho=1 / 3, seed=2, runs=50, claimed_p0=((0.09, 0.02), (0.02, 0.04))) -> bytes:
+    """50 error draws vs the claimed 1/2/3-sigma ellipses, and their NEES histogram over chi2(2)."""
+    from ..consistency import chi2_band, nees
+    from ..plots import covariance_ellipse
+
+    P0 = np.asarray(claimed_p0, float)
+    sx, sy = np.sqrt(np.diag(P0))
+    Sigma = np.array([[sx**2, rho * sx * sy], [rho * sx * sy, sy**2]])
+    e = np.random.default_rng(seed).standard_normal((runs, 2)) @ np.linalg.cholesky(Sigma).T
+    P = p_scale * P0
+    q = nees(e, P)
+    lo1, hi1 = chi2_band(2)
+    loN, hiN = chi2_band(2, runs)
+    avg = float(np.mean(q))
+    verdict = "overconfident" if avg > hiN else "underconfident" if avg < loN else "consistent"
+    fig = Figure(figsize=(9, 3.9), layout="constrained")
+    a1, a2 = fig.subplots(1, 2)
+    for k in (1, 2, 3):
+        covariance_ellipse(a1, [0, 0], P, n_sigma=k, edgecolor=palette.HONEST, linestyle="--" if k == 3 else "-",
+                           label="claimed 1σ/2σ/3σ" if k == 1 else None)
+    out = q > 9
+    a1.scatter(e[~out, 0], e[~out, 1], s=14, color=palette.TRUTH, label="error of one run")
+    a1.scatter(e[out, 0], e[out, 1], s=18, color=palette.ALARM, label=f"outside 3σ ({out.sum()})")
+    a1.set_aspect("equal")
+    a1.set_xlim(-1.2, 1.2)
+    a1.set_ylim(-1.0, 1.0)
+    a1.set_xlabel("x error [m]")
+    a1.set_ylabel("y error [m]")
+    a1.set_title(f"{runs} runs vs the claimed covariance (scale ×{p_scale:g})")
+    a1.legend(fontsize="x-small", loc="upper left")
+    style_axes(a1)
+    a2.axvspan(lo1, hi1, color=palette.BAND, alpha=0.8, label=f"95% band [{lo1:.3f}, {hi1:.2f}]")
+    a2.hist(np.minimum(q, 16.5), bins=np.arange(0, 18, 1.0), color=palette.OVERCONFIDENT, alpha=0.55, label="NEES of the runs")
+    x = np.linspace(0.02, 16, 300)
+    a2.plot(x, stats.chi2.pdf(x, 2) * runs, color=palette.INK, lw=1.8, label="χ²(2) density × runs")
+    a2.set_xlabel("NEES (2 states) [-]")
+    a2.set_ylabel("runs")
+    a2.set_title(f"mean {avg:.2f}, {runs}-run band [{loN:.2f}, {hiN:.2f}]: {verdict}", fontsize="medium")
+    a2.legend(fontsize="x-small")
+    style_axes(a2)
+    return figure_png(fig)

@@ -1,10 +1,13 @@
 """Chapter 0 widget: two filters with identical errors, one honest (A) and one overconfident (B)."""
 from __future__ import annotations
 
+import numpy as np
 import traitlets as t
+from matplotlib.figure import Figure
+from scipy import stats
 
-from ._base import LessonWidget
-from . import fallback
+from .. import palette
+from ._base import LessonWidget, figure_png, style_axes
 
 
 class TheLie(LessonWidget):
@@ -42,4 +45,40 @@ class TheLie(LessonWidget):
 
     @classmethod
     def _render_fallback(cls, controls):
-        return fallback.the_lie_png(sigma_b=controls["sigma_b"])
+        return fallback_png(sigma_b=controls["sigma_b"])
+
+
+def fallback_png(sigma_b=0.05, sigma_a=0.5, sigma_true=0.5, steps=200, seed=7) -> bytes:
+    """Figure-eight truth, two tracks with per-axis RMSE exactly ``sigma_true``, 95% circles every 4th step.
+
+    Containment (in the title): fraction of steps with ``|e|^2 / sigma^2 <= chi2.ppf(0.95, 2)``.
+    """
+    from ..plots import covariance_ellipse
+
+    rng = np.random.default_rng(seed)
+    s = 2 * np.pi * np.arange(steps) / steps
+    truth = np.column_stack([20 * np.sin(s), 8 * np.sin(2 * s)])
+    errs = []
+    for _ in range(2):
+        e = rng.standard_normal((steps, 2))
+        errs.append(e * sigma_true / np.sqrt(np.mean(e**2)))
+    k2 = stats.chi2.ppf(0.95, 2)
+    contain = [np.mean(np.sum(e**2, 1) / sig**2 <= k2) for e, sig in zip(errs, (sigma_a, sigma_b))]
+    fig = Figure(figsize=(8.5, 4.2), layout="constrained")
+    ax = fig.subplots()
+    colours = (palette.HONEST, palette.OVERCONFIDENT)
+    for e, sig, col, name, c in zip(errs, (sigma_a, sigma_b), colours, "AB", contain):
+        est = truth + e
+        ax.plot(est[:, 0], est[:, 1], color=col, lw=1.1,
+                label=f"filter {name}: claims σ = {sig:.2f} m, RMSE {np.sqrt(np.mean(e**2)):.2f} m, "
+                      f"truth inside 95% ellipse {100 * c:.0f}%")
+        for i in range(0, steps, 4):
+            covariance_ellipse(ax, est[i], sig**2 * np.eye(2), prob=0.95, edgecolor=col, linewidth=0.7)
+    ax.plot(truth[:, 0], truth[:, 1], color=palette.TRUTH, lw=2.2, label="truth")
+    ax.set_aspect("equal")
+    ax.set_xlabel("east [m]")
+    ax.set_ylabel("north [m]")
+    ax.set_title("Same RMSE, different claims (95% ellipses every 4th step)")
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.18), fontsize="small", ncol=1, frameon=False)
+    style_axes(ax)
+    return figure_png(fig)

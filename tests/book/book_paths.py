@@ -8,7 +8,9 @@ BOOK = ROOT / "book"
 HTML = BOOK / "_build" / "html"
 EXECUTED = BOOK / "_build" / "jupyter_execute"
 CHAPTERS = sorted(BOOK.glob("[0-9][0-9]-*.md"))
-WRITTEN = [p for p in CHAPTERS if int(p.name[:2]) <= 4]   # chapters 0-4 are complete
+PLACEHOLDER = "This chapter is being written."
+# A chapter is written once its placeholder note is gone (every written chapter is a MyST notebook).
+WRITTEN = [p for p in CHAPTERS if PLACEHOLDER not in p.read_text(encoding="utf-8")]
 
 
 

@@ -13,17 +13,63 @@ import pytest
 import traitlets
 
 from lessonkit import palette
-from lessonkit.widgets import LAB_PRESETS, WIDGET_NAMES, Lab, LessonWidget, NeesProber, TheLie, assemble_esm, static_page
+from lessonkit import sim
+from lessonkit.widgets import LAB_PRESETS, WIDGET_NAMES, Lab, LessonWidget, NeesProber, TheLie, assemble_esm, registry, static_page
 from lessonkit.widgets._base import STATIC
 
 ROOT = Path(__file__).resolve().parents[2]
-WIDGETS = [TheLie, NeesProber, Lab]
+WIDGETS = [registry()[name] for name in WIDGET_NAMES]
+CONTRACT = ["the_lie", "anatomy", "distribution", "nees_prober", "nis_monitor", "crlb_race", "campaign",
+            "trajectory_xray", "honest_meter", "lab"]
 VIEW_MIME = "application/vnd.jupyter.widget-view+json"
 
 
 def test_public_names_and_widget_names():
-    assert [w.widget_name for w in WIDGETS] == list(WIDGET_NAMES) == ["the_lie", "nees_prober", "lab"]
+    assert [w.widget_name for w in WIDGETS] == list(WIDGET_NAMES)
+    assert {"the_lie", "nees_prober", "lab"} <= set(WIDGET_NAMES)
+    # every widget is one of the contract's names, listed in the course's order
+    assert [n for n in CONTRACT if n in WIDGET_NAMES] == list(WIDGET_NAMES)
     assert all(issubclass(w, LessonWidget) for w in WIDGETS)
+    import lessonkit.widgets as pkg
+    assert all(getattr(pkg, w.__name__) is w for w in WIDGETS)
+
+
+def test_each_widget_is_one_python_module_and_one_es_module():
+    """Adding a widget = adding <name>.py and static/<name>.js: no other file names it."""
+    pkg = ROOT / "lessonkit" / "widgets"
+    for cls in WIDGETS:
+        assert cls.__module__ == f"lessonkit.widgets.{cls.widget_name}"
+        assert cls._module == f"{cls.widget_name}.js" and (pkg / "static" / cls._module).is_file()
+        assert "_render_fallback" in cls.__dict__
+    modules = {p.stem for p in pkg.glob("*.py") if not p.stem.startswith("_")}
+    assert modules == set(WIDGET_NAMES)
+
+
+def test_registration_rejects_a_widget_without_fallback_or_with_a_taken_name():
+    with pytest.raises(TypeError, match="_render_fallback"):
+        type("NoFallback", (LessonWidget,), {"widget_name": "no_fallback", "_module": "the_lie.js"})
+    with pytest.raises(TypeError, match="already used"):
+        type("Twin", (LessonWidget,), {"widget_name": "the_lie", "_module": "the_lie.js",
+                                       "_render_fallback": classmethod(lambda cls, c: b"")})
+    assert registry()["the_lie"] is TheLie
+
+
+def test_state_order_is_named_once_per_language_and_the_two_agree():
+    """sim.STATE_ORDER is Python's order; lessonkit_core.js mirrors sim.JS_STATE_ORDER and converts to it."""
+    assert sim.STATE_ORDER == ("x", "vx", "y", "vy")
+    assert [sim.STATE_ORDER[i] for i in sim.POSITION_AXES] == ["x", "y"]
+    core = (ROOT / "lessonkit/widgets/static/lessonkit_core.js").read_text()
+    m = re.search(r"export const STATE_ORDER = \[([^\]]*)\]", core)
+    assert m, "lessonkit_core.js must export STATE_ORDER"
+    assert tuple(json.loads(f"[{m.group(1)}]")) == sim.JS_STATE_ORDER
+    m = re.search(r"const PY_STATE_ORDER = \[([^\]]*)\]", core)
+    assert tuple(json.loads(f"[{m.group(1)}]")) == sim.STATE_ORDER
+    x = np.arange(4.0)
+    np.testing.assert_array_equal(sim.from_js_order(sim.to_js_order(x)), x)
+    P = np.arange(16.0).reshape(4, 4)
+    np.testing.assert_array_equal(sim.to_js_order(P, axis=(-2, -1))[1, 1], P[2, 2])
+    with pytest.raises(ValueError, match="a: expected length 4"):
+        sim.to_js_order(np.zeros(3))
 
 
 @pytest.mark.parametrize("cls", WIDGETS)
@@ -157,7 +203,7 @@ def test_css_is_scoped_under_the_root_class():
 
 
 def test_static_page_contains_every_widget():
-    page = static_page([TheLie(), NeesProber(), Lab()])
+    page = static_page([cls() for cls in WIDGETS])
     assert page.startswith("<!doctype html>")
     for name in WIDGET_NAMES:
         assert f'data-lessonkit-static="{name}"' in page

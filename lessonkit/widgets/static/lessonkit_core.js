@@ -156,6 +156,14 @@ export function kfUpdate(x, P, z, H, R) {
 }
 
 // Constant-velocity model, state [x, y, vx, vy]; white-noise acceleration of intensity q (m^2/s^3).
+// The constant-velocity state in this module is [x, y, vx, vy] (lessonkit.sim uses [x, vx, y, vy]:
+// sim.STATE_ORDER); a test checks that these constants mirror sim.JS_STATE_ORDER. Convert with toPyOrder.
+export const STATE_ORDER = ["x", "y", "vx", "vy"];
+export const POSITION_AXES = [STATE_ORDER.indexOf("x"), STATE_ORDER.indexOf("y")];
+const PY_STATE_ORDER = ["x", "vx", "y", "vy"];
+// A state vector in this module's order -> lessonkit.sim's order.
+export function toPyOrder(x) { return PY_STATE_ORDER.map((name) => x[STATE_ORDER.indexOf(name)]); }
+// Constant-velocity model in STATE_ORDER: white-acceleration intensity q (m^2/s^3), step dt (s).
 export function cvModel(dt, q) {
   const F = [[1, 0, dt, 0], [0, 1, 0, dt], [0, 0, 1, 0], [0, 0, 0, 1]];
   const a = q * dt ** 3 / 3, b = q * dt ** 2 / 2, c = q * dt;

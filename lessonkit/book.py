@@ -1,0 +1,91 @@
+"""Helpers the book's chapters share: glue computed values into the prose, and embed a widget.
+
+Every number a chapter prints is computed in a code cell and glued (myst-nb ``glue``); the prose
+refers to it as ``{glue:text}`name:.3f``` (numbers) or ``{glue:md}`name``` (typeset text). These
+helpers are the one place that decides how a value is glued, so every chapter does it the same way.
+
+>>> from lessonkit import book
+>>> book.sci_md(1.52e-23)
+'$1.5 \\\\times 10^{-23}$'
+"""
+from __future__ import annotations
+
+import os
+
+__all__ = ["put", "put_sci", "put_md", "put_list", "sci_md", "widget"]
+
+
+def _glue(name, value):
+    from myst_nb import glue
+
+    glue(name, value, display=False)
+
+
+def _md(text):
+    from IPython.display import Markdown
+
+    return Markdown(text)
+
+
+def put(name: str, value) -> float:
+    """Glue ``value`` as a plain float under ``name`` (prose: ``{glue:text}`name:.3f```); returns it.
+
+    Raises ``ValueError`` when the value is not a finite real number, so a NaN can never reach the page.
+    """
+    import math
+
+    try:
+        v = float(value)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"value: expected a real number for glue {name!r}, got {value!r}") from exc
+    if not math.isfinite(v):
+        raise ValueError(f"value: expected a finite number for glue {name!r}, got {v}")
+    _glue(name, v)
+    return v
+
+
+def sci_md(value: float, digits: int = 1) -> str:
+    """``value`` in typeset scientific notation, e.g. ``$1.5 \\times 10^{-23}$``."""
+    mantissa, exponent = f"{float(value):.{digits}e}".split("e")
+    return rf"${mantissa} \times 10^{{{int(exponent)}}}$"
+
+
+def put_sci(name: str, value, digits: int = 1) -> float:
+    """Glue the float under ``name`` and its scientific-notation text under ``name_md``."""
+    v = put(name, value)
+    _glue(name + "_md", _md(sci_md(v, digits)))
+    return v
+
+
+def put_md(name: str, text: str) -> str:
+    """Glue a computed piece of text (a verdict, a sentence, a list) as Markdown: ``{glue:md}`name```."""
+    if not isinstance(text, str):
+        raise ValueError(f"text: expected a str for glue {name!r}, got {type(text).__name__}")
+    _glue(name, _md(text))
+    return text
+
+
+def put_list(name: str, values, fmt: str) -> str:
+    """Glue a computed list as comma-separated text, each entry formatted with ``fmt`` (e.g. ``".2f"``)."""
+    return put_md(name, ", ".join(format(float(v), fmt) for v in values))
+
+
+def widget(widget_name: str, **traits):
+    """A new instance of the course widget whose ``data-widget`` name is ``widget_name``.
+
+    Raises ``LookupError`` naming the widgets that exist when there is none of that name, so a chapter
+    can never silently lose its instrument. (While a chapter is drafted before its widget exists,
+    ``LESSONKIT_BOOK_DRAFT=1`` in the environment shows a visible draft note instead; the real build
+    and the tests never set it.)
+    """
+    from . import widgets
+
+    registry = widgets.registry()
+    if widget_name in registry:
+        return registry[widget_name](**traits)
+    if os.environ.get("LESSONKIT_BOOK_DRAFT") == "1":
+        from IPython.display import display
+
+        display(_md(f"**Draft build: the `{widget_name}` widget does not exist yet.**"))
+        return None
+    raise LookupError(f"widget_name: no widget {widget_name!r}; the widgets are {sorted(registry)}")
