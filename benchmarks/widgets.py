@@ -26,18 +26,17 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from lessonkit.widgets import Lab, NeesProber, TheLie, static_page  # noqa: E402
+from lessonkit.widgets import WIDGET_NAMES, registry, static_page  # noqa: E402
 
-BUDGET_MS = 16.0
+BUDGET_MS = 16.0      # median input-to-redraw
+P90_BUDGET_MS = 33.0  # 90th percentile
 MOVES = 50
 CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
                  "--disable-background-networking", "--disable-component-update", "--disable-sync"]
-# widget -> (label of its heaviest control, 50 slider values in the slider's own units)
-CASES = {
-    "the_lie": ("Filter B claimed σ (m)", [f"{0.02 + 0.019 * i:.2f}" for i in range(MOVES)]),
-    "nees_prober": ("Claimed P scale", [f"{-1 + 0.04 * i:.2f}" for i in range(MOVES)]),
-    "lab": ("R true (m²)", [f"{-1.5 + 0.06 * i:.2f}" for i in range(MOVES)]),
-}
+# widget -> (label of its heaviest control, slider values in the slider's own units): each widget's probe
+CASES = {name: (registry()[name].probe[0], list(registry()[name].probe[1])[:MOVES]) for name in WIDGET_NAMES}
+# the state each widget is benchmarked in (its heaviest drawing), where it differs from the defaults
+STATE = {"the_lie": {"show_ellipses": True}}
 MEASURE = """([name, label, values]) => {
   const root = document.querySelector(`.lessonkit-widget[data-widget=${name}]`);
   const lab = [...root.querySelectorAll('label')].find((l) => l.textContent === label);
@@ -71,7 +70,7 @@ def browser_times():
     from playwright.sync_api import sync_playwright
 
     with tempfile.TemporaryDirectory() as site:
-        Path(site, "index.html").write_text(static_page([TheLie(show_ellipses=True), NeesProber(), Lab()]))
+        Path(site, "index.html").write_text(static_page([registry()[n](**STATE.get(n, {})) for n in WIDGET_NAMES]))
         srv = socketserver.TCPServer(("127.0.0.1", 0), functools.partial(_Quiet, directory=site))
         threading.Thread(target=srv.serve_forever, daemon=True).start()
         try:
@@ -79,7 +78,8 @@ def browser_times():
                 browser = p.chromium.launch(executable_path="/usr/bin/chromium", args=CHROMIUM_ARGS)
                 page = browser.new_page(viewport={"width": 1000, "height": 900})
                 page.goto(f"http://127.0.0.1:{srv.server_address[1]}/index.html")
-                page.wait_for_selector(".lessonkit-widget[data-widget=lab] .lk-badge")
+                for name in WIDGET_NAMES:
+                    page.wait_for_selector(f".lessonkit-widget[data-widget={name}] svg")
                 out = {name: page.evaluate(MEASURE, [name, label, values]) for name, (label, values) in CASES.items()}
                 browser.close()
         finally:
@@ -99,11 +99,13 @@ def node_filter_times():
 def main():
     times = browser_times()
     print(f"input-to-redraw on the static page, {MOVES} moves of the heaviest control (chromium, headless)")
-    print(f"{'widget':<12} {'control':<24} {'median ms':>9} {'p90 ms':>8} {'budget ms':>9} {'median/budget':>13}")
+    print(f"budgets: median < {BUDGET_MS:g} ms, p90 < {P90_BUDGET_MS:g} ms")
+    print(f"{'widget':<16} {'control':<28} {'median ms':>9} {'p90 ms':>8} {'median/16':>9} {'p90/33':>7} {'within':>6}")
     for name, (label, _) in CASES.items():
         t = sorted(x[0] for x in times[name])
         med, p90 = statistics.median(t), t[int(0.9 * (len(t) - 1))]
-        print(f"{name:<12} {label:<24} {med:9.2f} {p90:8.2f} {BUDGET_MS:9.1f} {med / BUDGET_MS:13.2f}")
+        ok = "yes" if med < BUDGET_MS and p90 < P90_BUDGET_MS else "NO"
+        print(f"{name:<16} {label:<28} {med:9.2f} {p90:8.2f} {med / BUDGET_MS:9.2f} {p90 / P90_BUDGET_MS:7.2f} {ok:>6}")
     lab = times["lab"]
     comp, draw = statistics.median(x[1] for x in lab), statistics.median(x[2] for x in lab)
     total = statistics.median(x[0] for x in lab)

@@ -23,6 +23,8 @@ Adding a widget is adding two files, nothing else (no list to edit: a subclass t
    Node can test them (``tests/js/``).
 2. ``<name>.py``: ``class X(LessonWidget)`` with ``widget_name``, ``_module``, ``caption``, ``alt``, the
    traits (controls tagged ``sync=True, control=True``; outputs ``sync=True``) and a classmethod
+   ``probe = (label, [values])`` (the heaviest control and a sweep of its values, used by the browser
+   tests at 390 px and 1280 px and by ``benchmarks/widgets.py``), and a classmethod
    ``_render_fallback(controls) -> PNG bytes``: the static figure for readers without JavaScript,
    drawn in the same module with matplotlib and the course palette (``figure_png`` and
    ``style_axes`` below do the shared part).
@@ -139,6 +141,10 @@ class LessonWidget(anywidget.AnyWidget):
     _module: str = ""
     caption: str = ""
     alt: str = ""
+    #: the widget's heaviest control and a sweep of values to give it, in the slider's own units:
+    #: ``(label text, [value, ...])``. The browser tests move it at both page widths and
+    #: ``benchmarks/widgets.py`` times input-to-redraw with it.
+    probe: tuple = ()
 
     _css = widget_css()
     defaults = t.Dict(help="default values of the control traits (read by the Reset button)").tag(sync=True)
@@ -151,6 +157,8 @@ class LessonWidget(anywidget.AnyWidget):
         name = cls.__dict__.get("widget_name", "")
         if not re.fullmatch(r"[a-z][a-z0-9_]*", name or ""):
             raise TypeError(f"{cls.__name__}.widget_name: expected a lower_snake_case name, got {name!r}")
+        if len(cls.__dict__.get("probe", ())) != 2 or not cls.probe[1]:
+            raise TypeError(f"{cls.__name__}.probe: expected (label of its heaviest control, [values])")
         if "_render_fallback" not in cls.__dict__:
             raise TypeError(f"{cls.__name__}: a widget must define the classmethod _render_fallback(controls)")
         other = _REGISTRY.get(name)

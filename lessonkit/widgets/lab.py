@@ -51,6 +51,7 @@ class Lab(LessonWidget):
                "chi-square bands, for the honest tuning.")
     alt = ("Top, a wandering target's truth in teal, grey measurements and an orange estimate with a 95% "
            "ellipse; below, NEES and NIS values over 400 steps scattered inside grey chi-square bands.")
+    probe = ("R true (m²)", [f"{-1.5 + 0.06 * i:.2f}" for i in range(50)])
 
     r_true = t.Float(_R_TRUE, help="true measurement noise variance per axis (m^2)", **_R_RANGE).tag(sync=True, control=True)
     q_true = t.Float(_Q_TRUE, help="true process noise intensity (m^2/s^3)", **_Q_RANGE).tag(sync=True, control=True)

@@ -33,6 +33,7 @@ class NeesProber(LessonWidget):
                "the chi-square(2) density, and the 50-run average against its band [1.48, 2.59].")
     alt = ("Left, 50 error dots inside orange 1, 2 and 3 sigma ellipses; right, a histogram of NEES values "
            "following the chi-square density with two degrees of freedom, the 95% band shaded.")
+    probe = ("Claimed P scale", [f"{-1 + 0.04 * i:.2f}" for i in range(50)])
 
     p_scale = t.Float(1.0, min=0.1, max=10.0, help="claimed P = p_scale * claimed_p0").tag(sync=True, control=True)
     rho = t.Float(1 / 3, min=-0.9, max=0.9, help="true correlation of the x and y errors").tag(sync=True, control=True)

@@ -30,6 +30,7 @@ class TheLie(LessonWidget):
                "time, filter B's (ten times too small) almost never.")
     alt = ("A figure-eight truth trajectory in teal with two noisy filter tracks; orange 95% circles "
            "around filter A's estimates contain the truth, tiny purple circles around filter B's do not.")
+    probe = ("Filter B claimed σ (m)", [f"{0.02 + 0.019 * i:.2f}" for i in range(50)])
 
     sigma_b = t.Float(0.05, min=0.01, max=1.0, help="filter B's claimed sigma per axis (m)").tag(sync=True, control=True)
     show_ellipses = t.Bool(False, help="draw the 95% ellipses").tag(sync=True, control=True)

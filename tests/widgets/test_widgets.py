@@ -47,9 +47,13 @@ def test_each_widget_is_one_python_module_and_one_es_module():
 
 def test_registration_rejects_a_widget_without_fallback_or_with_a_taken_name():
     with pytest.raises(TypeError, match="_render_fallback"):
-        type("NoFallback", (LessonWidget,), {"widget_name": "no_fallback", "_module": "the_lie.js"})
+        type("NoFallback", (LessonWidget,), {"widget_name": "no_fallback", "_module": "the_lie.js",
+                                             "probe": ("x", ["1"])})
+    with pytest.raises(TypeError, match="probe"):
+        type("NoProbe", (LessonWidget,), {"widget_name": "no_probe", "_module": "the_lie.js",
+                                          "_render_fallback": classmethod(lambda cls, c: b"")})
     with pytest.raises(TypeError, match="already used"):
-        type("Twin", (LessonWidget,), {"widget_name": "the_lie", "_module": "the_lie.js",
+        type("Twin", (LessonWidget,), {"widget_name": "the_lie", "_module": "the_lie.js", "probe": ("x", ["1"]),
                                        "_render_fallback": classmethod(lambda cls, c: b"")})
     assert registry()["the_lie"] is TheLie
 
