@@ -104,7 +104,8 @@ def simulate_channel(fault="bias", fault_step=300, bias_m=2.0, noise_factor=3.0,
                      weave_accel=0.3, steps=600, seed=5):
     """The widget's stream drawn with numpy and filtered by :func:`lessonkit.sim.run_filter` (filterpy).
 
-    Returns ``(truth (T, 2), measurements (T, 2) with NaN rows for lost fixes, FilterRun)``.
+    Returns ``(truth (T, 2), measurements (T, 2) with NaN rows for lost fixes, x0 (2,), FilterRun)``, with
+    ``x0`` the filter's initial estimate (truth plus an error drawn from ``P0``).
     """
     from types import SimpleNamespace
 
@@ -140,7 +141,7 @@ def simulate_channel(fault="bias", fault_step=300, bias_m=2.0, noise_factor=3.0,
     model = SimpleNamespace(F=F, H=np.array([[1.0, 0.0], [1.0, 0.0]]), Q=Q, R=np.diag([MODEL["rA"], MODEL["rB"]]))
     P0 = np.asarray(MODEL["P0"])
     x0 = truth[0] + np.linalg.cholesky(P0) @ rng.standard_normal(2)
-    return truth, z, sim.run_filter(model, z, x0, P0)
+    return truth, z, x0, sim.run_filter(model, z, x0, P0)
 
 
 def monitor_alarms(nis, window):
@@ -167,7 +168,7 @@ def fallback_png(fault="bias", fault_step=300, bias_m=2.0, noise_factor=3.0, jam
     """Innovations, per-step NIS and the windowed NIS with its band and the first alarm (numpy + filterpy)."""
     from ..consistency import chi2_band
 
-    truth, z, run = simulate_channel(fault, fault_step, bias_m, noise_factor, jam_factor, dropout_fraction,
+    truth, z, _x0, run = simulate_channel(fault, fault_step, bias_m, noise_factor, jam_factor, dropout_fraction,
                                      weave_accel, steps, seed)
     win, alarm = monitor_alarms(run.nis, window)
     after = np.flatnonzero(alarm[fault_step:]) if fault != "none" else np.array([], int)
