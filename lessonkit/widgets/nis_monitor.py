@@ -41,7 +41,7 @@ class NisMonitor(LessonWidget):
     widget_name = "nis_monitor"
     _module = "nis_monitor.js"
     caption = ("NIS monitor: a 2 m bias on the GPS from step 300; the 100-step windowed NIS leaves its band "
-               "[1.63, 2.41] and the latching alarm fires a few steps later.")
+               "[1.63, 2.41] and the latching alarm fires soon after.")
     alt = ("Four panels over 600 steps: the GPS and lidar innovations, which separate after the fault line; "
            "per-step NIS dots on a log scale with their band; the windowed NIS line rising out of its grey "
            "band with a red alarm mark; and the window-length trade of latency against false alarms.")
