@@ -171,7 +171,7 @@ function likelihoodSvg({ n, sigma, z }) {
     const a = TRUE_VALUE - 4 + (8 * i) / 160, l = logLikelihood(a, z, sigma) - lmax;
     if (l >= -6.2) pts.push([x(a), y(l)]);
   }
-  s += polyline(pts, { stroke: PALETTE.honest, width: 2.2, cls: "lk-loglik" });
+  s += polyline(pts, { stroke: PALETTE.honest, width: 2.2, cls: "lk-loglik-curve" });
   s += `<line x1="${x(TRUE_VALUE).toFixed(1)}" x2="${x(TRUE_VALUE).toFixed(1)}" y1="${box.top}" y2="${box.top + box.height}" stroke="${PALETTE.truth}" stroke-width="2"/>`;
   s += dots([[x(zbar), y(0)]], { r: 4, fill: PALETTE.ink });
   s += text(box.left, 32, `curvature −N/σ² = ${fmt(-info, 3)} V⁻²; 1/√I = ${fmt(half, 3)} V (shaded)`, { size: 12, cls: "lk-curvature" });

@@ -240,7 +240,11 @@ function render({ model, el }) {
   nb.input.addEventListener("input", () => { stop(); batch({ n_b: Math.round(nb.get()) }); });
   cmp.input.addEventListener("change", () => batch({ compare: cmp.get() }));
   rev.input.addEventListener("change", () => batch({ reveal: rev.get() }));
-  ani.input.addEventListener("change", () => { if (!ani.get()) finish(); batch({ animate: ani.get() }); });
+  ani.input.addEventListener("change", () => {
+    const on = ani.get();
+    batching = true; try { setAndSave(model, { animate: on }); } finally { batching = false; }
+    if (!on) finish(); else redraw();
+  });
   run1.addEventListener("click", () => runTrials(1));
   run20.addEventListener("click", () => runTrials(20));
   paper.addEventListener("click", () => {
