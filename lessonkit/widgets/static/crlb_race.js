@@ -150,7 +150,7 @@ function keyRow(x, y, items) {
   for (const [col, label, dash] of items) {
     s += `<line x1="${xx}" x2="${xx + 16}" y1="${y - 4}" y2="${y - 4}" stroke="${col}" stroke-width="2.5"${dash ? ` stroke-dasharray="${dash}"` : ""}/>`;
     s += text(xx + 20, y, label, { size: 12 });
-    xx += 26 + 6.4 * label.length;
+    xx += 30 + 7.1 * label.length;
   }
   return s;
 }
@@ -183,12 +183,13 @@ function varianceSvg(race, n, sigma) {
   const H = 282, box = { left: 62, top: 30, width: 322, height: 170 };
   const s2 = sigma * sigma;
   const x = scaleLog(1, race.nMax, box.left, box.left + box.width);
-  const y = scaleLog(s2 / (race.nMax * 1.6), s2 * 2, box.top + box.height, box.top);
+  const v0 = 10 ** Math.floor(Math.log10(s2 / (race.nMax * 1.6))), v1 = 10 ** Math.ceil(Math.log10(s2 * 2));
+  const y = scaleLog(v0, v1, box.top + box.height, box.top);
   let s = svgOpen(VW, H, "Variance of three estimators against the CRLB floor as N grows");
   s += text(box.left, 14, "Variance vs N, against the floor σ²/N", { size: FS, weight: "bold" });
   const decades = [];
-  for (let e = -4; e <= 2; e++) { const v = 10 ** e; if (v >= s2 / (race.nMax * 1.6) && v <= s2 * 2) decades.push(v); }
-  s += axes({ box, x, y, xTicks: [1, 10, 100].filter((v) => v <= race.nMax), yTicks: decades, xLabel: "samples N (log)", yLabel: "variance (V²)", yFmt: (v) => (v >= 1 ? String(v) : v.toExponential(0).replace("e-", "e−")), size: 12 });
+  for (let v = v0; v <= v1 * 1.001; v *= 10) decades.push(+v.toPrecision(1));
+  s += axes({ box, x, y, xTicks: [1, 10, 100].filter((v) => v <= race.nMax), yTicks: decades, xLabel: "samples N (log)", yLabel: "variance (V²)", yFmt: (v) => (v >= 0.001 ? String(v) : v.toExponential(0).replace("e-", "e−")), size: 12 });
   const floor = [];
   for (let i = 0; i <= 40; i++) { const nn = race.nMax ** (i / 40); floor.push([x(nn), y(s2 / nn)]); }
   s += polyline(floor, { stroke: PALETTE.ink, width: 2.2, dash: "6 4", cls: "lk-crlb" });
