@@ -84,7 +84,7 @@ function trialsSvg(label, outs, colour) {
 }
 
 function meterSvg(rows, reveal, sep) {
-  const H = 64 + 52 * rows.length, box = { left: 20, top: 30, width: 360, height: 52 * rows.length };
+  const H = 70 + 52 * rows.length, box = { left: 20, top: 30, width: 360, height: 52 * rows.length };
   const x = scaleLinear(0, 1, box.left, box.left + box.width), y0 = box.top;
   let s = svgOpen(VW, H, "Observed success rates with their 95% Wilson intervals");
   s += text(box.left, 16, "Observed rate with its 95% Wilson interval", { size: FS, weight: "bold" });
@@ -101,15 +101,15 @@ function meterSvg(rows, reveal, sep) {
       s += `<path class="lk-true-${r.key}" d="M${tx.toFixed(1)} ${cy - 10}l6 10l-6 10l-6 -10z" fill="${PALETTE.truth}" stroke="#fff"/>`;
     }
   });
-  if (rows.length > 1) s += text(box.left + box.width, 16, sep ? "intervals separate" : "intervals overlap", { anchor: "end", size: 12, fill: sep ? PALETTE.truth : "#4b5563" });
+  if (rows.length > 1) s += text(box.left + box.width, H - 4, sep ? "intervals separate" : "intervals overlap", { anchor: "end", size: 12, fill: sep ? PALETTE.truth : "#4b5563", cls: "lk-overlap" });
   return s + "</svg>";
 }
 
 function paperSvg(res, shownBatches, p, reveal) {
-  const H = 250, box = { left: 50, top: 30, width: 334, height: 150 };
+  const H = 250, box = { left: 64, top: 30, width: 320, height: 150 };
   const x = scaleLinear(-0.5, BATCH + 0.5, box.left, box.left + box.width);
   let s = svgOpen(VW, H, "Paper mode: success counts of every 20-trial batch run until one reached 90%");
-  s += text(box.left, 14, "Paper mode: 20-trial batches until one hits 90%", { size: FS, weight: "bold" });
+  s += text(12, 14, "Paper mode: 20-trial batches until one hits 90%", { size: FS, weight: "bold" });
   if (!res) {
     s += axes({ box, x, y: (v) => v, xTicks: [0, 5, 10, 15, 20], xLabel: "successes in a 20-trial batch", grid: false, size: 12 });
     s += text(box.left + box.width / 2, box.top + box.height / 2, "press “Paper mode”", { anchor: "middle", size: 13, fill: "#4b5563" });
@@ -139,7 +139,7 @@ function paperSvg(res, shownBatches, p, reveal) {
   const stamp = !done ? `running… batch ${upto}` : res.gaveUp ? `gave up after ${res.discarded} batches` : `PUBLISH! ${res.published}/${BATCH} = ${pct(res.published / BATCH)}`;
   s += text(box.left + 8, box.top + 18, stamp, { size: 14, weight: "bold", fill: done && !res.gaveUp ? PALETTE.alarm : PALETTE.ink, cls: "lk-stamp" });
   if (done) s += text(box.left + 8, box.top + 36, `${res.discarded} honest batch${res.discarded === 1 ? "" : "es"} discarded`, { size: 13, cls: "lk-discarded" });
-  s += text(box.left, H - 8, reveal ? "grey: batches run · red: published · dashed: Binomial(20, p)" : "grey: batches run · red: the one published", { size: 12, fill: "#4b5563" });
+  s += text(box.left, H - 8, reveal ? "grey: run · red: published · dashed: Binomial(20, p)" : "grey: batches run · red: the one published", { size: 12, fill: "#4b5563" });
   return s + "</svg>";
 }
 

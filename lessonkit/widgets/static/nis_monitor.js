@@ -369,11 +369,14 @@ function render({ model, el }) {
     for (const k of ["seed", "steps", "window", "fault", "fault_step", "bias_m", "noise_factor", "jam_factor", "dropout_fraction", "weave_accel", "cursor"]) p[k] = model.get(k);
     const c = monitorCompute(p, cache);
     c.faultStep = p.fault_step;
-    figs[0].innerHTML = channelSvg(c, clip);
-    figs[1].innerHTML = nisSvg(c);
-    figs[2].innerHTML = windowSvg(c, p.window);
-    figs[3].innerHTML = whiteSvg(c);
-    figs[4].innerHTML = tradeSvg(c, p.window);
+    // redraw only the plots whose inputs changed (the window slider leaves the stream plots alone)
+    const streamKey = `${cache.skey}/${cache.nkey}/${c.cursor}`, winKey = `${streamKey}/${p.window}`;
+    const draw = (i, key, make) => { if (figs[i].dataset.key !== key) { figs[i].innerHTML = make(); figs[i].dataset.key = key; } };
+    draw(0, streamKey, () => channelSvg(c, clip));
+    draw(1, streamKey, () => nisSvg(c));
+    draw(2, winKey, () => windowSvg(c, p.window));
+    draw(3, winKey, () => whiteSvg(c));
+    draw(4, `${cache.skey}/${cache.nkey}/${p.window}`, () => tradeSvg(c, p.window));
     const shown = alarmOnsets(c.mon.alarm, 0, c.cursor);
     const latched = shown.length > 0, first = latched ? shown[0] : null;
     const det = c.det, seen = det.alarmStep !== null && det.alarmStep < c.cursor;
