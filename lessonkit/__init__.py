@@ -4,40 +4,54 @@ Every public function is importable from the package root (``from lessonkit impo
 are imported lazily on first use, so ``import lessonkit`` stays cheap for the widgets and the grader.
 
 Chapters: metrics (1), consistency (2-3), information (4), campaign (5), trajectory (6), trials (7),
-margins (8, 10); sim holds the models and truth generators; plots the book's figures.
+margins (8, 10); sim holds the models and truth generators; plots the book's figures; book the
+chapters' glue helpers; widgets the interactive instruments.
+
+The public API is declared once, by each chapter module's ``__all__``: the root exports the union of
+:data:`API_MODULES`' ``__all__`` lists, read from their source without importing them (so the import
+stays lazy), and type checkers and IDEs see the same names through the ``TYPE_CHECKING`` imports below.
 """
 from __future__ import annotations
 
 import importlib
+import re
+import os
+TYPE_CHECKING = False  # the typing-free idiom that type checkers read as typing.TYPE_CHECKING
 
 __version__ = "0.1.0"
 
-_API = {
-    "metrics": [
-        "error_signal", "rmse_per_axis", "rmse", "error_over_time", "terminal_error", "wrap_angle",
-        "aggregate_runs", "five_number_summary", "ecdf",
-    ],
-    "consistency": [
-        "nees", "nis", "chi2_band", "bounds_sheet", "validation_gate", "consistency_verdict",
-        "NISMonitor", "innovation_autocorrelation", "innovation_mean_test",
-    ],
-    "information": ["crlb_gaussian_mean", "efficiency", "fused_information",
-                    "fisher_information_gaussian_mean", "posterior_crlb", "ekf_vs_pcrlb"],
-    "campaign": [
-        "run_campaign", "rmse_band", "empirical_covariance", "mse_confidence_interval",
-        "runs_for_ci_width", "paired_difference", "paired_variance", "variance_ratio",
-        "CampaignResult",
-    ],
-    "trajectory": ["umeyama", "ate", "rpe", "drift_rate", "read_tum", "write_tum", "ate_details",
-                   "rpe_details", "path_length"],
-    "trials": [
-        "wilson_interval", "wald_interval", "binomial_range", "spl", "poisson_rate_interval",
-        "winners_curse", "two_proportion_sample_size", "wilson_center_halfwidth",
-    ],
-    "margins": ["fusion_step_1d", "mission_pass_probability", "breakeven_drift"],
-}
-_WHERE = {name: mod for mod, names in _API.items() for name in names}
-_SUBMODULES = set(_API) | {"sim", "plots", "palette", "widgets"}
+#: the modules whose public names (their ``__all__``) are importable from the package root
+API_MODULES = ("metrics", "consistency", "information", "campaign", "trajectory", "trials", "margins")
+_SUBMODULES = set(API_MODULES) | {"sim", "plots", "palette", "widgets", "book"}
+
+if TYPE_CHECKING:  # pragma: no cover - for IDEs and type checkers only; at run time names load lazily
+    from .campaign import *  # noqa: F401,F403
+    from .consistency import *  # noqa: F401,F403
+    from .information import *  # noqa: F401,F403
+    from .margins import *  # noqa: F401,F403
+    from .metrics import *  # noqa: F401,F403
+    from .trajectory import *  # noqa: F401,F403
+    from .trials import *  # noqa: F401,F403
+
+
+_ALL = re.compile(r"^__all__\s*=\s*(\[[^\]]*\])", re.M)
+
+
+def _declared_all(module: str) -> list:
+    """The literal ``__all__`` list of ``lessonkit/<module>.py``, read from its source (not imported)."""
+    with open(os.path.join(os.path.dirname(__file__), f"{module}.py"), encoding="utf-8") as fh:
+        m = _ALL.search(fh.read())
+    if m is None:
+        raise ImportError(f"lessonkit.{module} declares no literal __all__ = [...] list")
+    return re.findall(r"[\"'](\w+)[\"']", m.group(1))
+
+
+_WHERE = {}
+for _mod in API_MODULES:
+    for _name in _declared_all(_mod):
+        if _name in _WHERE:
+            raise ImportError(f"lessonkit: {_name!r} is public in both {_WHERE[_name]} and {_mod}")
+        _WHERE[_name] = _mod
 
 __all__ = sorted(_WHERE) + sorted(_SUBMODULES)
 

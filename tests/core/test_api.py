@@ -39,6 +39,36 @@ def test_from_import_and_dir():
         lessonkit.no_such_function  # noqa: B018
 
 
+def test_root_api_is_exactly_the_modules_declared_all():
+    """One declaration: each chapter module's __all__; the root exports their union, nothing else."""
+    declared = {}
+    for module in lessonkit.API_MODULES:
+        mod = importlib.import_module(f"lessonkit.{module}")
+        for name in mod.__all__:
+            assert name not in declared, f"{name} public in two modules"
+            declared[name] = mod
+    public = set(lessonkit.__all__) - {"sim", "plots", "palette", "widgets", "book", *lessonkit.API_MODULES}
+    assert public == set(declared)
+    for name, mod in declared.items():
+        assert getattr(lessonkit, name) is getattr(mod, name), name
+    assert set(CONTRACT) <= public
+    # the names the old hand-kept table had lost
+    for name in ("paired_campaigns", "batch_filter", "RmseBand", "poses_from_tum", "ATEDetails", "RPEDetails",
+                 "nees_2x2_adjugate", "range_bearing_information", "median_variance_gaussian",
+                 "poisson_exposure_needed"):
+        assert name in public, name
+
+
+def test_import_lessonkit_stays_lazy():
+    """The root import reads the modules' __all__ from source: it must not import numpy or scipy."""
+    import subprocess
+    import sys
+
+    code = "import sys, lessonkit; print(sorted(m for m in ('numpy', 'scipy', 'matplotlib', 'typing') if m in sys.modules))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"
+
+
 def test_run_campaign_in_its_module():
     from lessonkit.campaign import run_campaign
 
