@@ -53,6 +53,10 @@ def jupyterlab(tmp_path_factory):
     notif = settings / "@jupyterlab" / "apputils-extension"
     notif.mkdir(parents=True)
     (notif / "notification.jupyterlab-settings").write_text(json.dumps({"fetchNews": "false", "checkForUpdates": False}))
+    # every cell stays in the DOM (no virtual scrolling), so tests can address cells by index
+    tracker = settings / "@jupyterlab" / "notebook-extension"
+    tracker.mkdir(parents=True)
+    (tracker / "tracker.jupyterlab-settings").write_text(json.dumps({"windowingMode": "none"}))
     token, port = secrets.token_hex(16), _free_port()
     env = dict(os.environ, JUPYTER_CONFIG_DIR=str(cfg), JUPYTER_RUNTIME_DIR=str(runtime), JUPYTER_DATA_DIR=str(data),
                JUPYTERLAB_SETTINGS_DIR=str(settings), JUPYTERLAB_WORKSPACES_DIR=str(root / "workspaces"),
@@ -153,6 +157,93 @@ def test_lab_widget_renders_and_syncs_both_ways(jupyterlab, browser, tmp_path):
         assert foreign == [], foreign
     except Exception:
         page.screenshot(path=str(tmp_path / "jupyterlab_failure.png"))  # kept by pytest's tmp_path
+        raise
+    finally:
+        context.close()
+
+
+# ---------------------------------------------------------------- every widget, both directions
+_SNAPSHOT = ("import json\n"
+             "def outputs(w):\n"
+             "    skip = set(w.traits(control=True)) | {'defaults', 'layout', 'tabbable', 'tooltip', 'keys'}\n"
+             "    return json.dumps({k: v for k, v in w.get_state().items() if not k.startswith('_') and k not in skip},\n"
+             "                      sort_keys=True, default=str)\n")
+
+
+def _every_widget_cells():
+    """Per widget four cells: show it; snapshot its outputs; (browser moves the probe) report; reset from Python."""
+    from lessonkit.widgets import WIDGET_NAMES
+
+    cells = ["from lessonkit.widgets import registry\n" + _SNAPSHOT + "W, BEFORE = {}, {}"]
+    for name in WIDGET_NAMES:
+        cells += [f"W[{name!r}] = registry()[{name!r}]()\nW[{name!r}]",
+                  f"BEFORE[{name!r}] = outputs(W[{name!r}])\nprint('BEFORE-{name}')",
+                  f"w = W[{name!r}]\nprint('MOVED-{name}', w.control_values() != w.defaults, "
+                  f"outputs(w) != BEFORE[{name!r}])",
+                  f"with W[{name!r}].hold_sync():\n    for k, v in W[{name!r}].defaults.items():\n"
+                  f"        setattr(W[{name!r}], k, v)\nprint('RESET-{name}')"]
+    return cells, list(WIDGET_NAMES)
+
+
+def test_every_widget_syncs_both_ways(jupyterlab, browser, tmp_path):
+    """For each registered widget: it renders in JupyterLab; moving its probe control in the browser
+    changes the control trait and the front end's outputs in the kernel; setting the trait back from
+    the kernel moves the browser's control back."""
+    base, token = jupyterlab["base"], jupyterlab["token"]
+    cells, names = _every_widget_cells()
+    nb = Path(jupyterlab["log"]).parent / "notebooks" / "every.ipynb"
+    nb.write_text(json.dumps(_notebook(cells)))
+    from lessonkit.widgets import registry
+
+    context = browser.new_context(viewport={"width": 1200, "height": 1000})
+    page = context.new_page()
+    errors, foreign = [], []
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    page.on("request", lambda r: r.url.startswith(("http:", "https:")) and not r.url.startswith(base) and foreign.append(r.url))
+
+    def printed(index, marker):
+        cell = _run_cell(page, index)
+        out = cell.locator(".jp-OutputArea-output", has_text=marker)
+        out.wait_for(timeout=30_000)
+        return out.inner_text().strip()
+
+    try:
+        page.goto(f"{base}/lab/workspaces/every/tree/every.ipynb?token={token}&reset")  # a fresh workspace
+        page.wait_for_selector(".jp-Notebook .jp-CodeCell", timeout=60_000)
+        page.wait_for_selector(".jp-Notebook-ExecutionIndicator[data-status=idle]", timeout=60_000)
+        _wait_kernel_idle(base, token, log=jupyterlab["log"])
+        # this notebook's own kernel may still be starting (the other test's kernel is idle already):
+        # run the first cell until its prompt shows it ran
+        prompt = page.locator(".jp-Notebook .jp-CodeCell").nth(0).locator(".jp-InputPrompt")
+        for _attempt in range(6):
+            _run_cell(page, 0)
+            try:
+                page.wait_for_function("(el) => /\\[\\d+\\]/.test(el.textContent)", arg=prompt.element_handle(),
+                                       timeout=10_000)
+                break
+            except Exception:  # noqa: BLE001 - not run yet: the kernel was not connected; try again
+                continue
+        for i, name in enumerate(names):
+            show = 1 + 4 * i
+            root = _run_cell(page, show).locator(f".lessonkit-widget[data-widget={name}]")
+            root.locator("svg").first.wait_for(timeout=25_000)
+            label, values = registry()[name].probe
+            control = root.get_by_label(label, exact=True)
+            first_value = control.input_value()
+            page.wait_for_timeout(300)
+            printed(show + 1, f"BEFORE-{name}")
+            control.fill(str(values[-1]))                      # browser -> kernel
+            page.wait_for_timeout(500)
+            text = printed(show + 2, f"MOVED-{name}")
+            assert text == f"MOVED-{name} True True", f"{name}: the move did not reach the kernel ({text})"
+            printed(show + 3, f"RESET-{name}")                 # kernel -> browser
+            page.wait_for_function("([el, v]) => el.value === v", arg=[control.element_handle(), first_value],
+                                   timeout=15_000)
+        page.screenshot(path=str(tmp_path / "jupyterlab_every.png"), full_page=True)
+        assert errors == [], errors
+        assert foreign == [], foreign
+    except Exception:
+        page.screenshot(path=str(tmp_path / "jupyterlab_every_failure.png"))
         raise
     finally:
         context.close()
