@@ -3,7 +3,8 @@
 Every public function is importable from the package root (``from lessonkit import nees``). Submodules
 are imported lazily on first use, so ``import lessonkit`` stays cheap for the widgets and the grader.
 
-Chapters: metrics (1), consistency (2-3), information (4), campaign (5), trajectory (6), trials (7),
+Chapters: metrics (1), consistency (2-3), information (4), campaign + kalman_batch + campaign_stats (5),
+trajectory (6), trials (7),
 margins (8, 10); sim holds the models and truth generators; plots the book's figures; book the
 chapters' glue helpers; widgets the interactive instruments.
 
@@ -21,11 +22,14 @@ TYPE_CHECKING = False  # the typing-free idiom that type checkers read as typing
 __version__ = "0.1.0"
 
 #: the modules whose public names (their ``__all__``) are importable from the package root
-API_MODULES = ("metrics", "consistency", "information", "campaign", "trajectory", "trials", "margins")
+API_MODULES = ("metrics", "consistency", "information", "campaign", "kalman_batch", "campaign_stats",
+               "trajectory", "trials", "margins")
 _SUBMODULES = set(API_MODULES) | {"sim", "plots", "palette", "widgets", "book"}
 
 if TYPE_CHECKING:  # pragma: no cover - for IDEs and type checkers only; at run time names load lazily
     from .campaign import *  # noqa: F401,F403
+    from .campaign_stats import *  # noqa: F401,F403
+    from .kalman_batch import *  # noqa: F401,F403
     from .consistency import *  # noqa: F401,F403
     from .information import *  # noqa: F401,F403
     from .margins import *  # noqa: F401,F403

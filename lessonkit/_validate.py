@@ -14,7 +14,14 @@ import numpy as np
 
 __all__ = [
     "as_array",
+    "as_points",
+    "check_alignment",
     "check_covariance",
+    "check_model",
+    "check_noise",
+    "check_psd",
+    "psd_factor",
+    "two_sided_z",
     "check_count",
     "check_probability",
     "check_positive",
@@ -114,3 +121,100 @@ def check_same_shape(a, b, name_a, name_b):
     """Raise when two arrays differ in shape."""
     if a.shape != b.shape:
         raise ValueError(f"{name_b}: expected the same shape as {name_a} {a.shape}, got {b.shape}")
+
+
+def _check_symmetric(a, name):
+    if not np.allclose(a, np.swapaxes(a, -1, -2), rtol=1e-9, atol=1e-12):
+        raise ValueError(f"{name}: expected a symmetric matrix")
+
+
+def _check_eigenvalues(w, name, rtol=1e-12):
+    """Positive semi-definite up to round-off: no eigenvalue below -rtol x the largest (or 1)."""
+    scale = max(1.0, float(np.abs(w).max()))
+    if np.any(w < -rtol * scale):
+        raise ValueError(f"{name}: expected a positive semi-definite matrix, smallest eigenvalue {w.min():.3g}")
+
+
+def check_psd(A, name, n, rtol=1e-9):
+    """Check a (batch of) symmetric positive *semi*-definite matrices of shape (..., n, n); return it.
+
+    ``rtol``: how negative an eigenvalue may be, relative to the largest, and still count as round-off."""
+    a = as_array(A, name, min_ndim=2)
+    if a.shape[-2:] != (n, n):
+        raise ValueError(f"{name}: expected matrices of shape (..., {n}, {n}), got shape {a.shape}")
+    _check_symmetric(a, name)
+    _check_eigenvalues(np.linalg.eigvalsh(a), name, rtol)
+    return a
+
+
+def psd_factor(Q, name):
+    """A factor ``G`` with ``G G^T = Q`` for a symmetric positive *semi*-definite Q (q = 0 allowed)."""
+    Q = as_array(Q, name, ndim=2)
+    if Q.shape[0] != Q.shape[1]:
+        raise ValueError(f"{name}: expected a square matrix, got shape {Q.shape}")
+    if not np.any(Q):
+        return np.zeros_like(Q)
+    _check_symmetric(Q, name)
+    try:
+        return np.linalg.cholesky(Q)
+    except np.linalg.LinAlgError:
+        w, V = np.linalg.eigh(Q)
+        _check_eigenvalues(w, name)
+        return V * np.sqrt(np.clip(w, 0.0, None))
+
+
+def check_noise(Q, name, n, allow_zero):
+    """A noise covariance: one symmetric (n, n) matrix, PSD (zero allowed) when ``allow_zero``, else SPD."""
+    A = as_array(Q, name, ndim=2)
+    if A.shape != (n, n):
+        raise ValueError(f"{name}: expected a {n}x{n} matrix, got shape {A.shape}")
+    if allow_zero:
+        psd_factor(A, name)
+        return A
+    return check_covariance(A, name, n=n)[0]
+
+
+def check_model(model, name="model"):
+    """``(F, H, Q, R)`` of a model-like object (attributes F, H, Q, R), as float arrays of matching sizes."""
+    try:
+        F = as_array(model.F, f"{name}.F", ndim=2)
+        H = as_array(model.H, f"{name}.H", ndim=2)
+        Q = as_array(model.Q, f"{name}.Q", ndim=2)
+        R = as_array(model.R, f"{name}.R", ndim=2)
+    except AttributeError:
+        raise ValueError(f"{name}: expected a model with F, H, Q, R (e.g. constant_velocity()), "
+                         f"got {type(model).__name__}") from None
+    n = F.shape[0]
+    if F.shape != (n, n):
+        raise ValueError(f"{name}.F: expected a square matrix, got shape {F.shape}")
+    if H.shape[1] != n:
+        raise ValueError(f"{name}.H: expected shape (m, {n}), got {H.shape}")
+    return F, H, Q, R
+
+
+def two_sided_z(confidence, name="confidence"):
+    """The two-sided standard-normal quantile ``z`` with ``P(|Z| <= z) = confidence`` (1.96 for 0.95)."""
+    from scipy import stats
+
+    c = check_probability(confidence, name)
+    return float(stats.norm.ppf(0.5 + c / 2.0))
+
+
+def as_points(x, name, *, min_points=1):
+    """Return ``x`` as an (N, d) float array of points with d in {2, 3} and N >= min_points."""
+    a = as_array(x, name, ndim=2)
+    if a.shape[1] not in (2, 3):
+        raise ValueError(f"{name}: expected points as rows of 2 or 3 coordinates (N, 2) or (N, 3), got shape {a.shape}")
+    if a.shape[0] < min_points:
+        raise ValueError(f"{name}: expected at least {min_points} points, got {a.shape[0]}")
+    return a
+
+
+ALIGNMENTS = (None, "se", "sim")
+
+
+def check_alignment(align, name="align"):
+    """A trajectory alignment: None (as given), 'se' (rotation + translation) or 'sim' (+ scale)."""
+    if not (align is None or (isinstance(align, str) and align in ALIGNMENTS)):
+        raise ValueError(f"{name}: expected one of None, 'se', 'sim', got {align!r}")
+    return align

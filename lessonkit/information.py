@@ -21,7 +21,8 @@ from __future__ import annotations
 import numpy as np
 from scipy import integrate, special, stats
 
-from ._validate import as_array, check_count, check_covariance, check_positive
+from ._validate import as_array, check_count, check_covariance, check_positive, check_psd
+from .metrics import wrap_angle
 from .sim import POSITION_AXES
 
 __all__ = [
@@ -191,19 +192,6 @@ def fused_information(sigmas, rho=0.0):
 # dynamic problems: posterior CRLB
 # --------------------------------------------------------------------------------------------------
 
-def _check_psd(A, name, n):
-    a = as_array(A, name, min_ndim=2)
-    if a.shape[-2:] != (n, n):
-        raise ValueError(f"{name}: expected matrices of shape (..., {n}, {n}), got shape {a.shape}")
-    if not np.allclose(a, np.swapaxes(a, -1, -2), rtol=1e-9, atol=1e-12):
-        raise ValueError(f"{name}: expected symmetric matrices")
-    w = np.linalg.eigvalsh(a)
-    scale = max(1.0, float(np.abs(w).max()))
-    if np.any(w < -1e-9 * scale):
-        raise ValueError(f"{name}: expected positive semi-definite matrices, smallest eigenvalue {w.min():.3g}")
-    return a
-
-
 def posterior_crlb(F, Q, P0, measurement_information):
     """Recursive posterior Cramer-Rao bound for ``x_{k+1} = F x_k + w_k``, ``w ~ N(0, Q)``.
 
@@ -249,13 +237,13 @@ def posterior_crlb(F, Q, P0, measurement_information):
     n = F.shape[0]
     if F.shape != (n, n):
         raise ValueError(f"F: expected a square matrix, got shape {F.shape}")
-    Q = _check_psd(Q, "Q", n)
+    Q = check_psd(Q, "Q", n)
     if Q.ndim != 2:
         raise ValueError(f"Q: expected a single ({n}, {n}) matrix, got shape {Q.shape}")
     P0, _ = check_covariance(P0, "P0", n=n)
     if P0.ndim != 2:
         raise ValueError(f"P0: expected a single ({n}, {n}) matrix, got shape {P0.shape}")
-    Jz = _check_psd(measurement_information, "measurement_information", n)
+    Jz = check_psd(measurement_information, "measurement_information", n)
     if Jz.ndim != 3:
         raise ValueError(f"measurement_information: expected shape (T, {n}, {n}), got {Jz.shape}")
     out = np.empty(Jz.shape)
@@ -314,10 +302,6 @@ def range_bearing_information(positions, sigma_range, sigma_bearing, sensor=(0.0
 _POS = list(POSITION_AXES)  # position entries of lessonkit.sim's state order
 
 
-def _wrap(a):
-    return (a + np.pi) % (2 * np.pi) - np.pi
-
-
 def _range_bearing_ekf(z, x0, P0, F, Q, R, sensor):
     """EKF over many runs at once, update-then-predict, state [x, vx, y, vy].
 
@@ -338,7 +322,7 @@ def _range_bearing_ekf(z, x0, P0, F, Q, R, sensor):
         H[:, 0, 0], H[:, 0, 2] = dx / r, dy / r
         H[:, 1, 0], H[:, 1, 2] = -dy / r2, dx / r2
         innov = z[k] - np.stack([r, np.arctan2(dy, dx)], axis=-1)
-        innov[:, 1] = _wrap(innov[:, 1])
+        innov[:, 1] = wrap_angle(innov[:, 1])
         HP = H @ P
         S = HP @ np.swapaxes(H, 1, 2) + R
         K = np.swapaxes(np.linalg.solve(S, HP), 1, 2)          # P H^T S^-1 (S symmetric)

@@ -25,7 +25,7 @@ from matplotlib.patches import Ellipse
 from scipy import stats
 
 from . import palette
-from ._validate import as_array, check_covariance, check_positive, check_probability
+from ._validate import as_array, as_points, check_alignment, check_covariance, check_positive, check_probability
 
 __all__ = [
     "covariance_ellipse",
@@ -358,14 +358,14 @@ def trajectory_figure(gt, est_list, labels=None, *, align=None, show_metrics=Tru
     """
     from . import trajectory as trj  # lazy
 
-    g = trj._points(gt, "gt", min_points=2)
+    g = as_points(gt, "gt", min_points=2)
     if isinstance(est_list, np.ndarray) and est_list.ndim == 2:
         est_list = [est_list]
     if not isinstance(est_list, (list, tuple)) or len(est_list) == 0:
         raise ValueError("est_list: expected a non-empty list of (N, d) arrays")
     ests = []
     for k, e in enumerate(est_list):
-        a = trj._points(e, f"est_list[{k}]")
+        a = as_points(e, f"est_list[{k}]")
         if a.shape != g.shape:
             raise ValueError(f"est_list[{k}]: expected the same shape as gt {g.shape}, got {a.shape}")
         ests.append(a)
@@ -373,7 +373,7 @@ def trajectory_figure(gt, est_list, labels=None, *, align=None, show_metrics=Tru
         labels = [f"estimate {k + 1}" for k in range(len(ests))]
     if not isinstance(labels, (list, tuple)) or len(labels) != len(ests) or not all(isinstance(s, str) for s in labels):
         raise ValueError(f"labels: expected {len(ests)} strings, one per estimate, got {labels!r}")
-    trj._check_align(align)
+    check_alignment(align)
 
     fig, ax = _new_figure(1, width=6.4, height=5.0)
     ax.plot(g[:, 0], g[:, 1], color=palette.TRUTH, linewidth=2.2, label="ground truth", zorder=3)

@@ -21,7 +21,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import stats
 
-from ._validate import as_array, check_count, check_covariance, check_positive, check_probability
+from ._batched import truth_time_major
+from ._validate import (as_array, check_count, check_covariance, check_model, check_positive,
+                        check_probability, psd_factor)
 
 #: names of the constant-velocity state's entries, in lessonkit's order (one position-velocity block per
 #: axis). The widgets' JS core orders the same state ``x, y, vx, vy`` (its ``STATE_ORDER``); convert
@@ -175,42 +177,6 @@ def constant_velocity(dt=DEFAULT_DT, q=DEFAULT_Q, r=DEFAULT_R):
     return CVModel(dt=dt, q=q, r=r, F=F, H=H, Q=Q, R=R)
 
 
-def _model_matrices(model, name="model"):
-    try:
-        F = as_array(model.F, f"{name}.F", ndim=2)
-        H = as_array(model.H, f"{name}.H", ndim=2)
-        Q = as_array(model.Q, f"{name}.Q", ndim=2)
-        R = as_array(model.R, f"{name}.R", ndim=2)
-    except AttributeError:
-        raise ValueError(f"{name}: expected a model with F, H, Q, R (e.g. constant_velocity()), "
-                         f"got {type(model).__name__}") from None
-    n = F.shape[0]
-    if F.shape != (n, n):
-        raise ValueError(f"{name}.F: expected a square matrix, got shape {F.shape}")
-    if H.shape[1] != n:
-        raise ValueError(f"{name}.H: expected shape (m, {n}), got {H.shape}")
-    return F, H, Q, R
-
-
-def _psd_factor(Q, name):
-    """A factor ``G`` with ``G G^T = Q`` for a symmetric positive *semi*-definite Q (q = 0 allowed)."""
-    Q = as_array(Q, name, ndim=2)
-    if Q.shape[0] != Q.shape[1]:
-        raise ValueError(f"{name}: expected a square matrix, got shape {Q.shape}")
-    if not np.allclose(Q, Q.T, rtol=1e-9, atol=1e-12):
-        raise ValueError(f"{name}: expected a symmetric matrix")
-    if not np.any(Q):
-        return np.zeros_like(Q)
-    try:
-        return np.linalg.cholesky(Q)
-    except np.linalg.LinAlgError:
-        w, V = np.linalg.eigh(Q)
-        if w.min() < -1e-12 * max(1.0, w.max()):
-            raise ValueError(f"{name}: expected a positive semi-definite matrix, smallest eigenvalue "
-                             f"{w.min():.3g}") from None
-        return V * np.sqrt(np.clip(w, 0.0, None))
-
-
 # --------------------------------------------------------------------------------------------------
 # Truth and measurements
 # --------------------------------------------------------------------------------------------------
@@ -239,7 +205,7 @@ def simulate_truth(model, steps, rng, x0=None, *, runs=None):
     [[0.0, 1.0, 0.0, 1.0], [1.0, 1.0, 1.0, 1.0], [2.0, 1.0, 2.0, 1.0]]
     """
     F = as_array(getattr(model, "F", None), "model.F", ndim=2)
-    G = _psd_factor(getattr(model, "Q", None), "model.Q")
+    G = psd_factor(getattr(model, "Q", None), "model.Q")
     n = F.shape[0]
     T = check_count(steps, "steps", minimum=1)
     rng = _rng(rng)
@@ -252,41 +218,10 @@ def simulate_truth(model, steps, rng, x0=None, *, runs=None):
     if M is not None and x0.shape not in ((n,), (M, n)):
         raise ValueError(f"x0: expected shape ({n},) or ({M}, {n}), got {x0.shape}")
     starts = np.broadcast_to(x0, (1 if M is None else M, n)).T          # (n, runs)
-    out = _truth_time_major(F, G, T, rng, starts)            # (T, n, runs)
+    out = truth_time_major(F, G, T, rng, starts)            # (T, n, runs)
     if M is None:
         return out[:, :, 0].copy()
     return np.ascontiguousarray(out.transpose(2, 0, 1))
-
-
-def _truth_time_major(F, G, T, rng, starts):
-    """Core of :func:`simulate_truth` in time-major layout: returns (T, n, M) from starts (n, M).
-
-    Draws ``rng.standard_normal((T - 1, n, M))`` (for M = 1 the same numbers as ``(T - 1, n)``)."""
-    n, M = starts.shape
-    out = np.empty((T, n, M))
-    out[0] = starts
-    if T > 1:
-        # The normals are drawn straight into rows 1.. of the output (a contiguous (T - 1, n, M) block:
-        # the same numbers as standard_normal((T - 1, n, M))), then each row k holding e_{k-1} becomes
-        # x_k = F x_{k-1} + G e_{k-1}: no separate noise buffer, and the same arithmetic (so the same
-        # bits) as computing w = G e for all steps first.
-        rng.standard_normal(out=out[1:])
-        if M >= 128:
-            # wide batches: the step's G e is formed while e_{k-1} is still in cache
-            ge = np.empty((n, M))
-            for k in range(1, T):
-                np.matmul(G, out[k], out=ge)
-                np.matmul(F, out[k - 1], out=out[k])
-                out[k] += ge
-        else:
-            # narrow batches (e.g. a single run): per-call overhead dominates, so scale all steps at once
-            # (numpy buffers the overlapping in-place product)
-            np.matmul(G, out[1:], out=out[1:])
-            fx = np.empty((n, M))
-            for k in range(1, T):
-                np.matmul(F, out[k - 1], out=fx)
-                out[k] += fx
-    return out
 
 
 def simulate_measurements(truth, H, R, rng):
@@ -592,7 +527,7 @@ def run_filter(model, measurements, x0, P0, Q=None, R=None, gate=None):
     """
     from filterpy.kalman import KalmanFilter
 
-    F, H, Qm, Rm = _model_matrices(model)
+    F, H, Qm, Rm = check_model(model)
     n, m = F.shape[0], H.shape[0]
     if Q is not None:
         Qm = as_array(Q, "Q", ndim=2)

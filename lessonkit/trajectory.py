@@ -31,7 +31,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._validate import as_array, check_count, check_positive, check_same_shape
+from ._validate import (ALIGNMENTS as _ALIGNMENTS, as_array, as_points, check_alignment, check_count,
+                        check_positive, check_same_shape)
 
 __all__ = [
     "umeyama",
@@ -48,28 +49,17 @@ __all__ = [
     "poses_from_tum",
 ]
 
-_ALIGNMENTS = (None, "se", "sim")
 _UNITS = ("frames", "m")
 
 
 # --------------------------------------------------------------------------------------------------
 # validation helpers (private)
 # --------------------------------------------------------------------------------------------------
-def _points(x, name, *, min_points=1):
-    """Return ``x`` as an (N, d) float array with d in {2, 3} and N >= min_points."""
-    a = as_array(x, name, ndim=2)
-    if a.shape[1] not in (2, 3):
-        raise ValueError(f"{name}: expected points as rows of 2 or 3 coordinates (N, 2) or (N, 3), got shape {a.shape}")
-    if a.shape[0] < min_points:
-        raise ValueError(f"{name}: expected at least {min_points} points, got {a.shape[0]}")
-    return a
-
-
 def _track(x, name, *, min_points=1):
     """Positions (N, d) and rotations ((N, 3, 3) or None) from points (N, d) or SE(3) poses (N, 4, 4)."""
     a = as_array(x, name, min_ndim=2)
     if a.ndim == 2:
-        return _points(a, name, min_points=min_points), None
+        return as_points(a, name, min_points=min_points), None
     if a.ndim != 3 or a.shape[1:] != (4, 4):
         raise ValueError(f"{name}: expected points (N, 2) or (N, 3), or SE(3) poses (N, 4, 4), got shape {a.shape}")
     if a.shape[0] < min_points:
@@ -92,12 +82,6 @@ def _pair_tracks(gt, est, *, min_points=1):
                          f"{'poses' if Rg is not None else 'points'} for gt")
     check_same_shape(g, e, "gt", "est")
     return g, e, Rg, Re
-
-
-def _check_align(align):
-    if not (align is None or (isinstance(align, str) and align in _ALIGNMENTS)):
-        raise ValueError(f"align: expected one of None, 'se', 'sim', got {align!r}")
-    return align
 
 
 def _check_spread(a, name):
@@ -149,8 +133,8 @@ def umeyama(gt, est, with_scale=False):
     """
     if not isinstance(with_scale, (bool, np.bool_)):
         raise ValueError(f"with_scale: expected True or False, got {with_scale!r}")
-    g = _points(gt, "gt")
-    e = _points(est, "est")
+    g = as_points(gt, "gt")
+    e = as_points(est, "est")
     check_same_shape(g, e, "gt", "est")
     n, d = g.shape
     if n < d:
@@ -208,7 +192,7 @@ def ate_details(gt, est, align="se"):
     >>> round(d.rmse, 3), d.errors.round(3).tolist()
     (0.3, [0.3, 0.3, 0.3])
     """
-    align = _check_align(align)
+    align = check_alignment(align)
     g, e, _, _ = _pair_tracks(gt, est)
     d = g.shape[1]
     if align is None:
@@ -275,7 +259,7 @@ def path_length(points):
     >>> path_length([[0., 0.], [3., 4.], [3., 5.]])
     6.0
     """
-    p = _points(points, "points")
+    p = as_points(points, "points")
     return float(np.sum(np.linalg.norm(np.diff(p, axis=0), axis=1)))
 
 
@@ -477,7 +461,7 @@ def write_tum(path, timestamps, positions, quaternions=None):
     if not isinstance(path, (str, os.PathLike)):
         raise ValueError(f"path: expected a file path, got {type(path).__name__}")
     t = as_array(timestamps, "timestamps", ndim=1)
-    p = _points(positions, "positions")
+    p = as_points(positions, "positions")
     if p.shape[0] != t.shape[0]:
         raise ValueError(f"positions: expected {t.shape[0]} rows to match timestamps, got {p.shape[0]}")
     if p.shape[1] == 2:

@@ -21,7 +21,7 @@ from collections.abc import Iterable
 import numpy as np
 from scipy import stats
 
-from ._validate import check_count, check_positive, check_probability
+from ._validate import check_count, check_positive, check_probability, two_sided_z
 
 __all__ = [
     "wilson_interval",
@@ -40,11 +40,6 @@ def _counts(k, n):
     n = check_count(n, "n", minimum=1)
     k = check_count(k, "k", minimum=0, maximum=n)
     return k, n
-
-
-def _z(confidence):
-    confidence = check_probability(confidence, "confidence")
-    return float(stats.norm.ppf(0.5 + confidence / 2.0))
 
 
 def wilson_center_halfwidth(k, n, confidence=0.95):
@@ -69,7 +64,7 @@ def wilson_center_halfwidth(k, n, confidence=0.95):
     (0.7936, 0.15403)
     """
     k, n = _counts(k, n)
-    z = _z(confidence)
+    z = two_sided_z(confidence)
     p = k / n
     z2n = z * z / n
     denom = 1.0 + z2n
@@ -128,7 +123,7 @@ def wald_interval(k, n, confidence=0.95):
     True
     """
     k, n = _counts(k, n)
-    z = _z(confidence)
+    z = two_sided_z(confidence)
     p = k / n
     half = z * math.sqrt(p * (1.0 - p) / n)
     return p - half, p + half

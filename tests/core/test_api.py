@@ -18,7 +18,8 @@ poisson_rate_interval winners_curse two_proportion_sample_size fusion_step_1d mi
 breakeven_drift
 """.split()
 
-MODULES = ["metrics", "consistency", "information", "sim", "campaign", "trajectory", "trials", "margins"]
+MODULES = ["metrics", "consistency", "information", "sim", "campaign", "kalman_batch", "campaign_stats",
+           "trajectory", "trials", "margins"]
 
 
 @pytest.mark.parametrize("name", CONTRACT)

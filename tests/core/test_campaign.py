@@ -5,7 +5,7 @@ import pytest
 from scipy import stats
 from statsmodels.stats.weightstats import DescrStatsW
 
-from lessonkit import campaign, sim
+from lessonkit import _batched, campaign, sim
 from lessonkit.campaign import (empirical_covariance, mse_confidence_interval, paired_difference,
                                 paired_variance, rmse_band, run_campaign, runs_for_ci_width,
                                 variance_ratio)
@@ -300,8 +300,11 @@ def test_summary_and_repr_are_compact(honest):
 
 def test_docstring_examples_hold():
     import doctest
-    result = doctest.testmod(campaign, optionflags=doctest.ELLIPSIS)
-    assert result.attempted > 10 and result.failed == 0
+    from lessonkit import campaign_stats, kalman_batch
+
+    results = [doctest.testmod(mod, optionflags=doctest.ELLIPSIS) for mod in (campaign, kalman_batch, campaign_stats)]
+    assert sum(r.attempted for r in results) > 10 and all(r.failed == 0 for r in results)
+    assert all(r.attempted > 0 for r in results)
 
 
 # ------------------------------------------------------------------------------------ properties
@@ -329,19 +332,19 @@ def test_paired_variance_identity_holds_for_any_sample(ab):
 @given(arrays(float, (7, 3, 3), elements=st.floats(-2, 2)))
 def test_batched_cholesky_helper_matches_lapack(A):
     S = A @ np.swapaxes(A, 1, 2) + 0.5 * np.eye(3)        # SPD batch
-    L = campaign._chol(S, axis=1)
+    L = _batched.chol(S, axis=1)
     dense = np.zeros_like(S)
     for i in range(3):
         for j in range(i + 1):
             dense[:, i, j] = L[i][j]
     np.testing.assert_allclose(dense, np.linalg.cholesky(S), rtol=1e-10, atol=1e-12)
     v = np.random.default_rng(0).standard_normal((7, 3))
-    q = campaign._whitened_norm2(_expand1(L), v[:, :, None])
+    q = _batched.whitened_norm2(_expand1(L), v[:, :, None])
     np.testing.assert_allclose(q[:, 0], lk_nees(v, S), rtol=1e-9)
 
 
 def _expand1(L):
-    return campaign._expand(L, 1)
+    return _batched.expand(L, 1)
 
 
 def _maneuvers(rng, M, T):

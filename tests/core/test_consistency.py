@@ -395,7 +395,7 @@ def test_docstring_examples_run():
 
 
 def test_public_names_resolve_from_package_root():
-    for name in lessonkit._API["consistency"]:
+    for name in consistency.__all__:
         assert getattr(lessonkit, name) is getattr(consistency, name)
 
 

@@ -249,7 +249,7 @@ def test_docstring_examples_run():
 
 
 def test_public_names_resolve_from_package_root():
-    for name in lessonkit._API["metrics"]:
+    for name in metrics.__all__:
         assert getattr(lessonkit, name) is getattr(metrics, name)
 
 
