@@ -45,7 +45,7 @@ class NisMonitor(LessonWidget):
     alt = ("Four panels over 600 steps: the GPS and lidar innovations, which separate after the fault line; "
            "per-step NIS dots on a log scale with their band; the windowed NIS line rising out of its grey "
            "band with a red alarm mark; and the window-length trade of latency against false alarms.")
-    probe = ("Window length K", [str(5 + 4 * i) for i in range(50)])
+    probe = ("Window length K", [str(min(200, 5 + 4 * i)) for i in range(50)])
 
     fault = t.Enum(FAULTS, default_value="bias", help="which fault to inject").tag(sync=True, control=True)
     fault_step = t.Int(300, min=0, help="step at which the fault starts").tag(sync=True, control=True)
