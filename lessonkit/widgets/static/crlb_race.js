@@ -141,7 +141,7 @@ export function makeRace(seed, datasets, nMax) {
 }
 
 // ---------------------------------------------------------------- drawing
-const FS = 13, VW = 400;
+const FS = 13;
 const COLOUR = { mean: PALETTE.honest, first10: PALETTE.overconfident, median: PALETTE.underconfident };
 const NAME = { mean: "sample mean", first10: "mean of first 10", median: "median" };
 
@@ -155,8 +155,8 @@ function keyRow(x, y, items) {
   return s;
 }
 
-function likelihoodSvg({ n, sigma, z }) {
-  const H = 262, box = { left: 52, top: 44, width: 334, height: 160 };
+function likelihoodSvg({ n, sigma, z }, VW = 400) {
+  const H = 262, box = { left: 52, top: 44, width: VW - 66, height: 160 };
   const zbar = z.reduce((s, v) => s + v, 0) / n, info = fisherInformation(n, sigma);
   const x = scaleLinear(TRUE_VALUE - 4, TRUE_VALUE + 4, box.left, box.left + box.width);
   const y = scaleLinear(-6, 0.3, box.top + box.height, box.top);
@@ -179,8 +179,8 @@ function likelihoodSvg({ n, sigma, z }) {
   return s + "</svg>";
 }
 
-function varianceSvg(race, n, sigma) {
-  const H = 282, box = { left: 62, top: 30, width: 322, height: 170 };
+function varianceSvg(race, n, sigma, VW = 400) {
+  const H = 282, box = { left: 62, top: 30, width: VW - 78, height: 170 };
   const s2 = sigma * sigma;
   const x = scaleLog(1, race.nMax, box.left, box.left + box.width);
   const v0 = 10 ** Math.floor(Math.log10(s2 / (race.nMax * 1.6))), v1 = 10 ** Math.ceil(Math.log10(s2 * 2));
@@ -205,8 +205,8 @@ function varianceSvg(race, n, sigma) {
   return s + "</svg>";
 }
 
-function efficiencySvg(race, n) {
-  const H = 250, box = { left: 52, top: 30, width: 332, height: 160 };
+function efficiencySvg(race, n, VW = 400) {
+  const H = 250, box = { left: 52, top: 30, width: VW - 68, height: 160 };
   const x = scaleLog(1, race.nMax, box.left, box.left + box.width), y = scaleLinear(0, 1.2, box.top + box.height, box.top);
   let s = svgOpen(VW, H, "Efficiency CRLB / variance of each estimator against N, with the median's 2/pi asymptote");
   s += text(box.left, 14, "Efficiency = CRLB / variance", { size: FS, weight: "bold" });

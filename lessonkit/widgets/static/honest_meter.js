@@ -59,13 +59,13 @@ export function histogram21(counts, upto = counts.length, batch = BATCH) {
 }
 
 // ---------------------------------------------------------------- drawing
-const FS = 13, VW = 400;
+const FS = 13;
 const COL = { a: PALETTE.honest, b: PALETTE.overconfident };
 const pct = (v) => `${(100 * v).toFixed(0)}%`;
 
-function trialsSvg(label, outs, colour) {
+function trialsSvg(label, outs, colour, VW = 400) {
   const n = outs.length, shown = outs.slice(Math.max(0, n - SHOWN_TRIALS)), first = n - shown.length;
-  const cols = 20, cell = 17, rows = Math.max(1, Math.ceil(shown.length / cols)), top = 30, left = 30;
+  const cols = 20, left = 30, cell = Math.max(12, Math.min(19, (VW - 2 * left) / cols)), rows = Math.max(1, Math.ceil(shown.length / cols)), top = 30;
   const H = top + rows * cell + 24;
   let s = svgOpen(VW, H, `${label}: the last ${shown.length} trials as ticks and crosses`);
   const k = outs.filter(Boolean).length;
@@ -83,8 +83,8 @@ function trialsSvg(label, outs, colour) {
   return s + "</svg>";
 }
 
-function meterSvg(rows, reveal, sep) {
-  const H = 70 + 52 * rows.length, box = { left: 20, top: 30, width: 360, height: 52 * rows.length };
+function meterSvg(rows, reveal, sep, VW = 400) {
+  const H = 70 + 52 * rows.length, box = { left: 20, top: 30, width: VW - 40, height: 52 * rows.length };
   const x = scaleLinear(0, 1, box.left, box.left + box.width), y0 = box.top;
   let s = svgOpen(VW, H, "Observed success rates with their 95% Wilson intervals");
   s += text(box.left, 16, "Observed rate with its 95% Wilson interval", { size: FS, weight: "bold" });
@@ -105,8 +105,8 @@ function meterSvg(rows, reveal, sep) {
   return s + "</svg>";
 }
 
-function paperSvg(res, shownBatches, p, reveal) {
-  const H = 250, box = { left: 64, top: 30, width: 320, height: 150 };
+function paperSvg(res, shownBatches, p, reveal, VW = 400) {
+  const H = 250, box = { left: 64, top: 30, width: VW - 80, height: 150 };
   const x = scaleLinear(-0.5, BATCH + 0.5, box.left, box.left + box.width);
   let s = svgOpen(VW, H, "Paper mode: success counts of every 20-trial batch run until one reached 90%");
   s += text(12, 14, "Paper mode: 20-trial batches until one hits 90%", { size: FS, weight: "bold" });
@@ -195,7 +195,8 @@ function render({ model, el }) {
       (compare ? `<span class="lk-stat lk-b">Robot B: <b data-stat="rate_b">${B.n ? pct(B.k / B.n) : "–"}</b> from ${B.n} trials, Wilson <b data-stat="interval_b">[${pct(B.ci[0])}, ${pct(B.ci[1])}]</b>${reveal ? `, true ${pct(B.p)}` : ""}</span>` +
         `<span class="lk-lamp" data-lamp="verdict" data-state="${sep ? "ok" : "off"}">${sep ? "DISTINGUISHABLE: the intervals separate" : "cannot tell them apart yet: the intervals overlap"}</span>` : "") +
       (paperRes && shownBatches >= paperRes.counts.length ? `<span class="lk-stat">paper mode: <b data-stat="discarded">${paperRes.discarded}</b> honest batches discarded${paperRes.gaveUp ? " (never reached 90%)" : ""}</span>` : "");
-    note.textContent = "Each tick is a success, each cross a failure. The Wilson interval narrows only like 1/√n: four times the trials for half the width. Paper mode reruns 20-trial batches until one looks like 90% and publishes only that one; the discarded batches are the honest evidence.";
+    note.textContent = "Each tick is a success, each cross a failure. The Wilson interval narrows only like 1/√n: four times the trials for half the width. Paper mode reruns 20-trial batches until one looks like 90% and publishes only that one; the discarded batches are the honest evidence." +
+      (compare ? " Two 95% intervals that do not overlap is a conservative test: a two-proportion test can find a difference a little before the intervals separate." : "");
     pa.set(A.p); pb.set(B.p); na.set(A.n); nb.set(B.n); cmp.set(compare); rev.set(reveal); ani.set(model.get("animate"));
     setAndSave(model, {
       successes_a: A.k, successes_b: B.k, interval: A.ci, interval_b: B.ci, separated: sep,

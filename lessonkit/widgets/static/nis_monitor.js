@@ -196,8 +196,9 @@ export function x0From(truth0, z0, P0 = MODEL.P0) {
 
 // ---------------------------------------------------------------- drawing (each plot its own small SVG)
 const FS = 13; // plot text size (user units); the SVGs are 400 wide, so >= 11 px at a 340 px phone column
-const BOX = { left: 52, top: 30, width: 334, height: 140 };
-const VW = 400, VH = 240;
+const VH = 240;
+// plot box for a figure VW user units wide (400 by default; the layout adapts to any width >= 300)
+function boxFor(VW) { return { left: 52, top: 30, width: VW - 66, height: 140 }; }
 
 function keyRow(x, y, items) {
   let s = "", xx = x;
@@ -216,7 +217,8 @@ function faultShade(x, st, box) {
     `<line x1="${x0.toFixed(1)}" x2="${x0.toFixed(1)}" y1="${box.top}" y2="${box.top + box.height}" stroke="${PALETTE.alarm}" stroke-width="1.5" stroke-dasharray="4 3"/>`;
 }
 
-function channelSvg(c, clip) {
+function channelSvg(c, clip, VW = 400) {
+  const BOX = boxFor(VW);
   const T = c.meas.length, x = scaleLinear(0, T, BOX.left, BOX.left + BOX.width);
   const lim = 8, y = scaleLinear(-lim, lim, BOX.top + BOX.height, BOX.top);
   const clamp = (v) => Math.max(-lim, Math.min(lim, v));
@@ -243,7 +245,8 @@ function channelSvg(c, clip) {
   return s + "</svg>";
 }
 
-function nisSvg(c) {
+function nisSvg(c, VW = 400) {
+  const BOX = boxFor(VW);
   const T = c.meas.length, x = scaleLinear(0, T, BOX.left, BOX.left + BOX.width);
   const y = scaleLog(0.01, 100, BOX.top + BOX.height, BOX.top);
   const [lo1, hi1] = chi2Band(2, 1);
@@ -262,7 +265,8 @@ function nisSvg(c) {
   return s + "</svg>";
 }
 
-function windowSvg(c, W) {
+function windowSvg(c, W, VW = 400) {
+  const BOX = boxFor(VW);
   const T = c.meas.length, x = scaleLinear(0, T, BOX.left, BOX.left + BOX.width);
   const top = Math.max(6, Math.min(40, 1.15 * Math.max(...Array.from(c.mon.windowed.slice(0, c.cursor)).filter(Number.isFinite), 0)));
   const y = scaleLinear(0, top, BOX.top + BOX.height, BOX.top);
@@ -282,7 +286,8 @@ function windowSvg(c, W) {
   return s + "</svg>";
 }
 
-function whiteSvg(c) {
+function whiteSvg(c, VW = 400) {
+  const BOX = boxFor(VW);
   const acf = c.white.acf, L = Math.max(acf.length, 1), b = c.white.bound;
   const x = scaleLinear(0.3, L + 0.7, BOX.left, BOX.left + BOX.width), y = scaleLinear(-1, 1, BOX.top + BOX.height, BOX.top);
   let s = svgOpen(VW, VH, "Whiteness: autocorrelation of the recent GPS innovations with the white-noise bounds");
@@ -299,8 +304,8 @@ function whiteSvg(c) {
   return s + "</svg>";
 }
 
-function tradeSvg(c, W) {
-  const H2 = 266, box = { left: 52, top: 44, width: 300, height: 70 }, box2 = { left: 52, top: 146, width: 300, height: 70 };
+function tradeSvg(c, W, VW = 400) {
+  const H2 = 266, box = { left: 52, top: 44, width: VW - 100, height: 70 }, box2 = { left: 52, top: 146, width: VW - 100, height: 70 };
   const x = scaleLog(4, 250, box.left, box.left + box.width);
   const lats = c.trade.map((t) => t.latency).filter((v) => v !== null);
   const lmax = Math.max(10, ...lats) * 1.15, rmax = Math.max(1, ...c.trade.map((t) => t.rate)) * 1.15;
@@ -325,9 +330,9 @@ function tradeSvg(c, W) {
 }
 
 const NOTES = {
-  none: "Honest stream: NIS scatters inside its band. Any alarm here is a false alarm; shorter windows raise more of them.",
+  none: "Honest stream: any alarm here is a false alarm. With a 95% band the windowed mean sits outside it about 5% of the time at every K; a short window splits that time into many more separate alarms.",
   bias: "A bias on one sensor makes the two readings disagree for as long as it lasts, so the windowed NIS settles above its band.",
-  noise: "A noisier GPS than the filter claims: every innovation is larger than S predicts and NIS jumps.",
+  noise: "A noisier GPS than the filter claims: the innovations scatter wider than S predicts, so NIS jumps at once.",
   jamming: "Jamming degrades the fix gradually; single steps look plausible for a while, the windowed mean catches the drift.",
   dropout: "Lost fixes produce no innovations, so NIS has nothing to judge and stays quiet (the filter's P grows honestly). Detect dropout with a freshness check, not with NIS.",
   manoeuvre: "An unmodelled weave: the filter's constant-velocity model lags the vehicle, the innovations become correlated in time (see the whiteness view) and NIS rises.",
