@@ -3,6 +3,8 @@ run animated or not to the same result, paper mode discards honest batches (the 
 without animation), and the verdict lamp lights only when the two Wilson intervals separate."""
 from __future__ import annotations
 
+import time
+
 import pytest
 
 from lessonkit.trials import wilson_interval
@@ -65,8 +67,11 @@ def test_run_buttons_animated_or_not_reach_the_same_counts(page):
     assert instant["n_a"] == 40
     reset(page)
     assert state(page, "animate")["animate"] is True
+    t0 = time.monotonic()
     w.get_by_role("button", name="Run 20 trials").click()
     page.wait_for_function(f"() => {HOST}.get('n_a') === 40", timeout=30000)
+    speed = state(page, "speed")["speed"]                          # trials per second
+    assert time.monotonic() - t0 >= 0.8 * 20 / speed                # animated at (no faster than) its speed
     assert state(page, "n_a", "successes_a", "interval") == instant
     # an animation can be skipped: it jumps to where it was going
     w.get_by_role("button", name="Run 20 trials").click()

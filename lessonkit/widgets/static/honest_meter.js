@@ -167,7 +167,7 @@ function render({ model, el }) {
   const note = h("div", { class: "lk-note" });
   root.append(controls, status, row, row2, note);
 
-  let draws = null, dkey = "", paperRes = null, pkey = "", shownBatches = 0, anim = null, target = null, batching = false, last = 0;
+  let draws = null, dkey = "", paperRes = null, pkey = "", shownBatches = 0, anim = null, target = null, batching = false, last = 0, acc = 0;
   const bRows = [pb, nb].map((c) => c.input.closest(".lk-control"));
 
   function redraw() {
@@ -215,20 +215,27 @@ function render({ model, el }) {
   }
   function frame(now) {
     const dt = Math.min(0.25, (now - last) / 1000); last = now;
-    const rate = model.get("speed");                // trials per second
-    const step = Math.max(1, Math.round(rate * dt));
-    let busy = false;
+    acc += model.get("speed") * dt;                 // speed: trials per second
+    const step = Math.floor(acc); acc -= step;
+    let busy = !!target;
     const upd = {};
-    if (target) for (const k of ["n_a", "n_b"]) if (target[k] !== undefined && model.get(k) < target[k]) { upd[k] = Math.min(target[k], model.get(k) + step); busy = busy || upd[k] < target[k]; }
-    if (paperRes && shownBatches < paperRes.counts.length) { shownBatches = Math.min(paperRes.counts.length, shownBatches + Math.max(1, Math.ceil(paperRes.counts.length / 60))); busy = busy || shownBatches < paperRes.counts.length; }
-    if (Object.keys(upd).length) batch(upd); else redraw();
+    if (target) {
+      busy = false;
+      for (const k of ["n_a", "n_b"]) if (target[k] !== undefined && model.get(k) < target[k]) {
+        upd[k] = Math.min(target[k], model.get(k) + step); busy = busy || model.get(k) + step < target[k];
+        if (upd[k] === model.get(k)) delete upd[k];
+      }
+    }
+    let moved = false;
+    if (paperRes && shownBatches < paperRes.counts.length) { shownBatches = Math.min(paperRes.counts.length, shownBatches + Math.max(1, Math.ceil(paperRes.counts.length / 60))); busy = busy || shownBatches < paperRes.counts.length; moved = true; }
+    if (Object.keys(upd).length) batch(upd); else if (moved) redraw();
     if (busy) anim = requestAnimationFrame(frame); else finish();
   }
   function start(values) {
     stop();
     const animate = model.get("animate") && model.get("speed") > 0;
     if (!animate) { if (paperRes) shownBatches = paperRes.counts.length; batch(values); return; }
-    target = values; last = performance.now(); anim = requestAnimationFrame(frame);
+    target = values; last = performance.now(); acc = 1; anim = requestAnimationFrame(frame);
   }
   function runTrials(k) {
     const t = { n_a: Math.min(MAX_TRIALS, model.get("n_a") + k) };
