@@ -114,6 +114,7 @@ def fallback_png(n=25, sigma=2.0, datasets=4000, seed=0) -> bytes:
     a1.plot(a, np.where(ll >= -6.2, ll, np.nan), color=palette.HONEST, lw=2, label="log-likelihood − max")
     a1.axvline(TRUE_VALUE, color=palette.TRUTH, lw=2, label="true value")
     a1.set_ylim(-6, 0.3)
+    a1.set_xlim(TRUE_VALUE - 4, TRUE_VALUE + 4)
     a1.set_xlabel("candidate value a [V]")
     a1.set_ylabel("log-likelihood [-]")
     a1.set_title(f"N = {n}, σ = {sigma:g} V: curvature −N/σ² = {-info:.3g} V⁻²", fontsize="medium")

@@ -97,7 +97,7 @@ def fallback_png(p_a=0.75, n_a=20, seed=3) -> bytes:
                 fmt="o", color=palette.HONEST, capsize=6, lw=3, ms=8, label=f"observed {k}/{n_a}, Wilson [{lo:.0%}, {hi:.0%}]")
     a1.plot([p_a], [0.15], "D", color=palette.TRUTH, ms=9, label=f"true rate {p_a:.0%}")
     a1.set_xlim(0, 1)
-    a1.set_ylim(-0.5, 0.6)
+    a1.set_ylim(-0.35, 0.45)
     a1.set_yticks([])
     a1.set_xlabel("success rate [-]")
     a1.set_title(f"Robot A after {n_a} trials", fontsize="medium")
