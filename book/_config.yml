@@ -67,7 +67,16 @@ sphinx:
       - sphinx_book_theme
       - sphinxcontrib.bibtex
       - lessonkit_book
+      - sphinx.ext.autodoc
+      - sphinx.ext.napoleon
     html_theme: sphinx_book_theme
+    # API reference (book/api.md): numpy-style docstrings, signatures without type hints, in source order
+    napoleon_google_docstring: false
+    napoleon_numpy_docstring: true
+    napoleon_use_rtype: false
+    autodoc_member_order: bysource
+    autodoc_typehints: none
+    autodoc_default_options: {members: true, show-inheritance: false}
     html_theme_options:
       search_bar_text: "Search this book..."
       use_download_button: true

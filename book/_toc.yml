@@ -24,4 +24,5 @@ parts:
   - caption: Reference
     chapters:
       - file: glossary
+      - file: api
       - file: bibliography

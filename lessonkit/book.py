@@ -1,8 +1,9 @@
 """Helpers the book's chapters share: glue computed values into the prose, and embed a widget.
 
-Every number a chapter prints is computed in a code cell and glued (myst-nb ``glue``); the prose
-refers to it as ``{glue:text}`name:.3f``` (numbers) or ``{glue:md}`name``` (typeset text). These
-helpers are the one place that decides how a value is glued, so every chapter does it the same way.
+Every number a chapter prints is computed in a code cell and glued (myst-nb ``glue``); the prose refers
+to a number with the ``glue:text`` role and a format (for example ``name:.3f``) and to typeset text with
+the ``glue:md`` role. These helpers are the one place that decides how a value is glued, so every
+chapter does it the same way.
 
 >>> from lessonkit import book
 >>> book.sci_md(1.52e-23)
@@ -28,7 +29,7 @@ def _md(text):
 
 
 def put(name: str, value) -> float:
-    """Glue ``value`` as a plain float under ``name`` (prose: ``{glue:text}`name:.3f```); returns it.
+    """Glue ``value`` as a plain float under ``name`` (the prose shows it with ``glue:text``); returns it.
 
     Raises ``ValueError`` when the value is not a finite real number, so a NaN can never reach the page.
     """
@@ -58,7 +59,7 @@ def put_sci(name: str, value, digits: int = 1) -> float:
 
 
 def put_md(name: str, text: str) -> str:
-    """Glue a computed piece of text (a verdict, a sentence, a list) as Markdown: ``{glue:md}`name```."""
+    """Glue a computed piece of text (a verdict, a sentence, a list) as Markdown (shown with ``glue:md``)."""
     if not isinstance(text, str):
         raise ValueError(f"text: expected a str for glue {name!r}, got {type(text).__name__}")
     _glue(name, _md(text))

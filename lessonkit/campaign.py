@@ -120,19 +120,40 @@ def run_campaign(runs, steps, seed, *, model=None, dt=None, q_true=None, r_true=
 
     Parameters
     ----------
-    runs : int >= 1 (M).  steps : int >= 1 (T).  seed : int >= 0.
-    model : object with F, H, Q, R, optional: replaces the CV scenario (then leave dt/q_true/r_true).
-    dt : s (default 1.0).  q_true : m^2/s^3 (default 0.1).  r_true : m^2 (default 1.0).
-    q_filter, r_filter : the filter's assumed q and r (CV scenario only); default = true values.
-    Q_true, R_true, Q_filter, R_filter : full matrices, overriding the scalar forms.
-    x0 : (n,) mean starting state (default ``[0, 1, 0, 1]``).  x0_cov : (n, n) spread of starts.
-    init_error_cov : (n, n) SPD, initial-error covariance (default ``diag(4, 1, 4, 1)``: 2 m, 1 m/s).
-    P0 : (n, n) SPD, the filter's initial covariance (default ``init_error_cov``).
-    gate : probability in (0, 1) or None: reject a measurement when ``NIS > chi2.ppf(gate, m)``.
-    faults : sequence of dicts of :func:`lessonkit.sim.inject_fault` keyword arguments (``kind``,
-        ``start``, ...), applied in order to the measurement stream (``R`` defaults to ``R_true``).
-    truth : callable ``truth(rng, runs, steps) -> (runs, steps, n)``, or an array (runs, steps, n) or
-        (steps, n), optional: a scenario other than the CV model's own motion, e.g.
+    runs : int >= 1
+        Number of Monte Carlo runs M.
+    steps : int >= 1
+        Time steps T per run.
+    seed : int >= 0
+        Seed of every random draw (paired across filter settings, see above).
+    model : object with F, H, Q, R, optional
+        Replaces the constant-velocity scenario (then leave ``dt``, ``q_true``, ``r_true`` out).
+    dt : float, optional
+        Time step in seconds (default 1.0).
+    q_true : float, optional
+        True white-acceleration intensity in m^2/s^3 (default 0.1).
+    r_true : float, optional
+        True measurement noise variance per axis in m^2 (default 1.0).
+    q_filter, r_filter : float, optional
+        The filter's assumed q and r (constant-velocity scenario only); default: the true values.
+    Q_true, R_true, Q_filter, R_filter : array_like, optional
+        Full noise matrices, overriding the scalar forms.
+    x0 : array_like, shape (n,), optional
+        Mean starting state (default ``[0, 1, 0, 1]``).
+    x0_cov : array_like, shape (n, n), optional
+        Spread of the starting states across runs.
+    init_error_cov : array_like, shape (n, n), optional
+        Covariance of the filter's initial error, SPD (default ``diag(4, 1, 4, 1)``: 2 m, 1 m/s).
+    P0 : array_like, shape (n, n), optional
+        The filter's initial covariance, SPD (default ``init_error_cov``).
+    gate : float in (0, 1) or None
+        Reject a measurement when ``NIS > chi2.ppf(gate, m)``.
+    faults : sequence of dict, optional
+        Keyword arguments of :func:`lessonkit.sim.inject_fault` (``kind``, ``start``, ...), applied in
+        order to the measurement stream (``R`` defaults to ``R_true``).
+    truth : callable or array_like, optional
+        ``truth(rng, runs, steps) -> (runs, steps, n)``, or an array (runs, steps, n) or (steps, n): a
+        scenario other than the CV model's own motion, e.g.
         ``lambda rng, M, T: lessonkit.sim.maneuvering_truth(T, 1.0, rng, runs=M)``. The callable gets
         the process-noise stream, so pairing still holds. ``Q_true``/``q_true`` then only set the
         filter's default assumption (no longer "honest": pass ``q_filter``), and ``x0``/``x0_cov`` must
@@ -142,6 +163,8 @@ def run_campaign(runs, steps, seed, *, model=None, dt=None, q_true=None, r_true=
     -------
     CampaignResult, with ``config`` holding every setting.
 
+    Examples
+    --------
     >>> res = run_campaign(runs=200, steps=50, seed=1)
     >>> res.errors.shape, res.P.shape, res.nis.shape, res.shared_covariance
     ((200, 50, 4), (200, 50, 4, 4), (200, 50), True)
@@ -170,15 +193,19 @@ def paired_campaigns(runs, steps, seed, filters, **world):
     Parameters
     ----------
     runs, steps, seed : as for :func:`run_campaign`.
-    filters : mapping ``name -> dict`` of filter settings, keys among ``q_filter, r_filter, Q_filter,
-        R_filter, P0, gate`` (an empty dict is the honest filter).
-    **world : the scenario keyword arguments of :func:`run_campaign` (``dt, q_true, r_true, model,
-        Q_true, R_true, x0, x0_cov, init_error_cov, faults, truth``).
+    filters : mapping
+        ``name -> dict`` of filter settings, keys among ``q_filter``, ``r_filter``, ``Q_filter``,
+        ``R_filter``, ``P0``, ``gate`` (an empty dict is the honest filter).
+    **world
+        The scenario keyword arguments of :func:`run_campaign` (``dt``, ``q_true``, ``r_true``,
+        ``model``, ``Q_true``, ``R_true``, ``x0``, ``x0_cov``, ``init_error_cov``, ``faults``, ``truth``).
 
     Returns
     -------
     dict ``name -> CampaignResult``
 
+    Examples
+    --------
     >>> out = paired_campaigns(100, 40, seed=3, filters={"honest": {}, "trusting": {"r_filter": 0.1}})
     >>> [out[k].verdict() for k in ("honest", "trusting")]
     ['consistent', 'overconfident']

@@ -263,6 +263,8 @@ def rmse_band(errors, percentiles=(5, 50, 95)):
     -------
     RmseBand with ``bands`` (len(percentiles), T) and ``rmse`` (T,), in the errors' unit.
 
+    Examples
+    --------
     >>> e = np.array([[[3.0, 4.0]], [[0.0, 0.0]]])          # 2 runs, 1 step: norms 5 and 0
     >>> b = rmse_band(e, percentiles=(50,))
     >>> float(b[50][0]), round(float(b.rmse[0]), 4)          # median 2.5, RMSE sqrt(25/2)
@@ -291,6 +293,8 @@ def empirical_covariance(errors_at_t):
     -------
     ndarray (n, n), state units squared. Equals ``np.cov(errors_at_t, rowvar=False)``.
 
+    Examples
+    --------
     >>> empirical_covariance([[1.0, 0.0], [-1.0, 0.0], [0.0, 2.0], [0.0, -2.0]]).tolist()
     [[0.6666666666666666, 0.0], [0.0, 2.6666666666666665]]
     """
@@ -317,6 +321,8 @@ def mse_confidence_interval(squared_errors, confidence=0.95):
     -------
     dict with ``mse, s, se, mse_ci, rmse, rmse_ci, runs, z``.
 
+    Examples
+    --------
     >>> out = mse_confidence_interval([0.15, 0.35] * 25)            # mean 0.25, M = 50
     >>> round(out["mse"], 4), round(out["rmse"], 4)
     (0.25, 0.5)
@@ -350,6 +356,8 @@ def runs_for_ci_width(half_width=None, *, s=None, confidence=0.95, current_runs=
     -------
     int
 
+    Examples
+    --------
     >>> runs_for_ci_width(current_runs=50, shrink=2), runs_for_ci_width(current_runs=50, shrink=4)
     (200, 800)
     >>> runs_for_ci_width(0.02772 / 2, s=0.10)       # halve the lesson's 50-run half-width
@@ -402,9 +410,13 @@ def paired_difference(a, b, confidence=0.95):
 
     Returns
     -------
-    dict with ``mean_difference, ci, se_paired, ci_unpaired, se_unpaired, var_a, var_b, cov_ab, rho,
-    var_paired, var_unpaired, variance_reduction`` (= var_unpaired / var_paired), ``runs``.
+    dict
+        Keys ``mean_difference``, ``ci``, ``se_paired``, ``ci_unpaired``, ``se_unpaired``, ``var_a``,
+        ``var_b``, ``cov_ab``, ``rho``, ``var_paired``, ``var_unpaired``, ``variance_reduction``
+        (= var_unpaired / var_paired) and ``runs``.
 
+    Examples
+    --------
     >>> out = paired_difference([0.50, 0.60, 0.70], [0.45, 0.56, 0.64])
     >>> round(out["mean_difference"], 4), out["ci"][0] > 0, out["ci_unpaired"][0] > 0
     (0.05, True, False)
@@ -449,6 +461,8 @@ def variance_ratio(empirical, predicted):
     -------
     dict with ``ratio`` and ``sigma_factor`` (floats for scalar input, else (n,) arrays).
 
+    Examples
+    --------
     >>> out = variance_ratio(0.36, 0.09)
     >>> round(out["ratio"], 6), round(out["sigma_factor"], 6)
     (4.0, 2.0)

@@ -94,6 +94,8 @@ def nees(e, P):
     float for a single vector, else ndarray of the broadcast batch shape. Dimensionless; for an honest
     filter ~ chi2(n) with mean n.
 
+    Examples
+    --------
     >>> nees([0.3, -0.4], [[0.09, 0.0], [0.0, 0.04]])  # doctest: +ELLIPSIS
     5.0...
     >>> nees([0.5], [[0.0025]])  # Chapter 0's liar: a 0.5 m error against a claimed 0.05 m sigma
@@ -117,6 +119,8 @@ def nis(nu, S):
     float for a single innovation, else ndarray of the broadcast batch shape; ~ chi2(m) when honest,
     m being the measurement dimension.
 
+    Examples
+    --------
     >>> round(nis([1.2, -0.8], [[4.0, 1.0], [1.0, 2.0]]), 4)
     1.0514
     """
@@ -135,6 +139,8 @@ def nees_2x2_adjugate(e, P):
     e : array_like, shape (2,)
     P : array_like, shape (2, 2), symmetric positive definite
 
+    Examples
+    --------
     >>> round(nees_2x2_adjugate([0.3, -0.4], [[0.09, 0.02], [0.02, 0.04]]), 6)
     7.125
     """
@@ -163,6 +169,8 @@ def chi2_band(dof, runs=1, confidence=0.95):
     -------
     (lo, hi) : tuple of float
 
+    Examples
+    --------
     >>> [round(b, 4) for b in chi2_band(2)]
     [0.0506, 7.3778]
     >>> [round(b, 4) for b in chi2_band(2, runs=100)]
@@ -244,6 +252,8 @@ class NISMonitor:
     gate_probability : float
         Probability of the per-measurement validation gate ``chi2.ppf(gate_probability, m)``.
 
+    Notes
+    -----
     Alarm policy (a decision, documented): the alarm is raised only once the buffer is **full**. The
     band ``[lo, hi]`` is the band of a ``window``-sample average; a half-filled buffer's mean has a wider
     spread, and judging it against the tight band would false-alarm on nearly every start-up (the very
@@ -254,6 +264,8 @@ class NISMonitor:
     ``count`` (values in the buffer), ``steps`` (updates since reset), ``full``, ``alarm`` (full and the
     windowed mean outside ``[lo, hi]``), ``gate`` and ``gated`` (this step's NIS above the gate).
 
+    Examples
+    --------
     >>> mon = NISMonitor(m=2)
     >>> r = mon.update([1.2, -0.8], [[4.0, 1.0], [1.0, 2.0]])
     >>> round(r["nis"], 4), round(r["lo"], 3), round(r["hi"], 3), r["alarm"]
@@ -347,6 +359,8 @@ def innovation_autocorrelation(innovations, max_lag, confidence=0.95):
     dict with ``lags`` (max_lag,), ``acf`` (max_lag, m), ``bound`` (float), ``outside`` (m,) count of
     lags beyond the bound, ``q_stat`` (m,), ``p_value`` (m,), ``white`` (m,) bool.
 
+    Examples
+    --------
     >>> rng = np.random.default_rng(1)
     >>> res = innovation_autocorrelation(rng.normal(size=(500, 2)), max_lag=10)
     >>> res["acf"].shape, round(res["bound"], 4)
@@ -401,6 +415,8 @@ def innovation_mean_test(innovations, S=None, confidence=0.95):
     dict with ``mean``, ``se``, ``z``, ``p_value`` (each (m,)), ``biased`` (m,) bool, ``n`` (N) and
     ``method`` (``'claimed'`` or ``'sample'``).
 
+    Examples
+    --------
     >>> r = innovation_mean_test([[0.1], [0.3], [0.2], [0.2]], S=[[0.04]])
     >>> round(float(r["mean"][0]), 3), round(float(r["z"][0]), 3)
     (0.2, 2.0)

@@ -364,15 +364,32 @@ def ekf_vs_pcrlb(runs=500, steps=60, seed=0, *, dt=1.0, q=0.01, sigma_range=2.0,
 
     Parameters
     ----------
-    runs : int >= 2, Monte Carlo runs.   steps : int >= 1, time steps T (measurements).
-    seed : int or numpy Generator.   dt : s.   q : m^2/s^3.   sigma_range : m.   sigma_bearing : rad.
-    sensor : (2,) m.   x0 : (4,) initial mean state.   P0 : (4, 4) initial covariance, or None.
+    runs : int >= 2
+        Monte Carlo runs.
+    steps : int >= 1
+        Time steps T (measurements).
+    seed : int or numpy Generator
+        Seed of the campaign's random draws.
+    dt : float
+        Time step (s).
+    q : float
+        White-acceleration intensity (m^2/s^3).
+    sigma_range : float
+        Range noise standard deviation (m).
+    sigma_bearing : float
+        Bearing noise standard deviation (rad).
+    sensor : array_like, shape (2,)
+        Sensor position (m).
+    x0 : array_like, shape (4,)
+        Initial mean state.
+    P0 : array_like, shape (4, 4), or None
+        Initial covariance.
 
     Returns
     -------
     dict with
         ``time`` (T,) s;
-        ``rmse_position`` (T,) m: sqrt(mean over runs of |p_hat - p|^2);
+        ``rmse_position`` (T,) m: sqrt(mean over runs of ``|p_hat - p|^2``);
         ``pcrlb_position`` (T,) m: sqrt(trace of the position block of the bound);
         ``ekf_position_sd`` (T,) m: sqrt(mean over runs of trace of the EKF's position P);
         ``nees`` (T,): average NEES over runs (4 DOF when consistent);

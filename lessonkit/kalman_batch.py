@@ -37,15 +37,31 @@ def batch_filter(measurements, F, H, Q, R, x0, P0, gate=None, truth=None):
 
     Parameters
     ----------
-    measurements : (M, T, m), NaN rows missing.   F (n, n), H (m, n), Q (n, n) PSD, R (m, m) SPD.
-    x0 : (M, n) or (n,) initial prior means;  P0 : (n, n) SPD prior covariance.
-    gate : probability in (0, 1) or None.
-    truth : (M, T, n), optional; when given, errors and NEES are filled in.
+    measurements : array_like, shape (M, T, m)
+        One stream per run; NaN rows are missing measurements.
+    F : array_like, shape (n, n)
+        State transition.
+    H : array_like, shape (m, n)
+        Measurement matrix.
+    Q : array_like, shape (n, n)
+        Assumed process noise covariance, symmetric positive semi-definite.
+    R : array_like, shape (m, m)
+        Assumed measurement noise covariance, symmetric positive definite.
+    x0 : array_like, shape (M, n) or (n,)
+        Initial prior means.
+    P0 : array_like, shape (n, n)
+        Prior covariance, symmetric positive definite.
+    gate : float in (0, 1) or None
+        Validation-gate probability: reject a measurement whose NIS exceeds ``chi2.ppf(gate, m)``.
+    truth : array_like, shape (M, T, n), optional
+        When given, errors and NEES are filled in.
 
     Returns
     -------
     CampaignResult (truth/errors/nees are None without ``truth``).
 
+    Examples
+    --------
     >>> model = sim.constant_velocity()
     >>> z = np.zeros((3, 10, 2))
     >>> out = batch_filter(z, model.F, model.H, model.Q, model.R, np.zeros(4), np.eye(4))

@@ -84,6 +84,8 @@ def error_signal(truth, est, *, angle_axes=None):
     -------
     ndarray, shape (..., n)
 
+    Examples
+    --------
     >>> error_signal([1.0, 2.0], [0.5, 2.5]).tolist()
     [0.5, -0.5]
     """
@@ -126,6 +128,8 @@ def rmse_per_axis(truth, est):
     -------
     ndarray, shape (n,), in the state's units.
 
+    Examples
+    --------
     >>> rmse_per_axis([[0.0, 0.0], [0.0, 0.0]], [[3.0, 1.0], [-3.0, 1.0]]).tolist()
     [3.0, 1.0]
     """
@@ -148,6 +152,8 @@ def rmse(truth, est):
     -------
     float, in the state's units.
 
+    Examples
+    --------
     >>> rmse([[0.0, 0.0]], [[3.0, 4.0]])
     5.0
     """
@@ -167,6 +173,8 @@ def error_over_time(truth, est):
     -------
     ndarray, shape (T,) for one run, (M, T) for M runs: the input's shape without its last axis.
 
+    Examples
+    --------
     >>> error_over_time([[0.0, 0.0], [0.0, 0.0]], [[3.0, 4.0], [0.0, 1.0]]).tolist()
     [5.0, 1.0]
     """
@@ -188,6 +196,8 @@ def terminal_error(truth, est):
     -------
     float for one run; ndarray of shape (M,) (the leading axes) for several runs.
 
+    Examples
+    --------
     >>> terminal_error([[0.0, 0.0], [0.0, 0.0]], [[3.0, 4.0], [0.0, 1.0]])
     1.0
     """
@@ -218,6 +228,8 @@ def aggregate_runs(values, fail_threshold):
         ``failure_rate`` (failures / M), and ``median_passing`` / ``mean_passing``: the same statistics
         over the runs that did not fail (NaN when every run failed).
 
+    Examples
+    --------
     >>> r = aggregate_runs([0.3, 0.3, 4.0], fail_threshold=1.0)
     >>> r["median"], r["failures"], r["runs"]
     (0.3, 1, 3)
@@ -255,6 +267,8 @@ def five_number_summary(x):
     -------
     dict of floats (``outliers`` is an ndarray).
 
+    Examples
+    --------
     >>> s = five_number_summary([1.0, 2.0, 3.0, 4.0, 100.0])
     >>> s["median"], s["q3"], s["outliers"].tolist()
     (3.0, 4.0, [100.0])
@@ -294,6 +308,8 @@ def ecdf(x):
     -------
     (x_sorted, fractions) : two ndarrays of shape (N,)
 
+    Examples
+    --------
     >>> xs, F = ecdf([0.3, 0.1, 0.2, 0.4])
     >>> xs.tolist(), F.tolist()
     ([0.1, 0.2, 0.3, 0.4], [0.25, 0.5, 0.75, 1.0])

@@ -73,11 +73,19 @@ def covariance_ellipse(ax, mean, cov, n_sigma=None, *, prob=None, **kw):
     ax : matplotlib Axes
     mean : array_like (2,), same units as the axes (e.g. metres)
     cov : array_like (2, 2), symmetric positive definite, units squared
-    n_sigma : float > 0, optional.  prob : float in (0, 1), optional.
+    n_sigma : float > 0, optional
+        Size as a number of standard deviations (the Mahalanobis radius).
+    prob : float in (0, 1), optional
+        Size as the probability mass inside (chi-square(2) quantile); give n_sigma or prob.
     **kw : passed to :class:`matplotlib.patches.Ellipse` (default: honest orange outline, no fill).
 
-    Returns the :class:`~matplotlib.patches.Ellipse` added to ``ax``.
+    Returns
+    -------
+    matplotlib.patches.Ellipse
+        The ellipse added to ``ax``.
 
+    Examples
+    --------
     >>> fig = Figure(); ax = fig.subplots()
     >>> e = covariance_ellipse(ax, [0, 0], [[4.0, 0.0], [0.0, 1.0]], n_sigma=2)
     >>> e.width, e.height, e.angle
@@ -129,6 +137,8 @@ def lane_with_band(
 
     Returns ``ax``; its title, labels and legend are set.
 
+    Examples
+    --------
     >>> fig = Figure(); ax = fig.subplots()
     >>> _ = lane_with_band(ax, [0, 1, 2], [1.0, 9.0, 2.0], 0.0506, 7.378)
     >>> ax.get_ylabel()
@@ -194,6 +204,8 @@ def box_and_ecdf(values, fail_threshold, *, unit="m", quantity="per-run RMSE", t
 
     Returns a Figure with two axes.
 
+    Examples
+    --------
     >>> fig = box_and_ecdf([0.30, 0.32, 0.28, 0.35, 0.31, 0.29, 0.33, 0.30, 0.34, 4.10], 1.0)
     >>> [ax.get_xlabel() for ax in fig.axes]
     ['', 'per-run RMSE [m]']
@@ -310,6 +322,8 @@ def rmse_band_figure(t, band, *, runs=None, unit="m", band_label="5th-95th perce
 
     Returns a Figure with one axes.
 
+    Examples
+    --------
     >>> t = np.arange(5.0); runs = np.abs(np.random.default_rng(0).normal(size=(20, 5)))
     >>> lo, med, hi = np.percentile(runs, [5, 50, 95], axis=0)
     >>> fig = rmse_band_figure(t, {"lo": lo, "median": med, "hi": hi}, runs=runs)
@@ -348,9 +362,14 @@ def trajectory_figure(gt, est_list, labels=None, *, align=None, show_metrics=Tru
         before drawing (None draws them as given)
     show_metrics : append ATE (with the same alignment) and per-frame RPE to each legend entry
 
-    Returns a Figure with one axes, equal aspect. Truth is teal; estimates take
-    :data:`ESTIMATE_COLOURS` in turn. Circles mark the start, crosses the end.
+    Returns
+    -------
+    Figure
+        One axes, equal aspect. Truth is teal; estimates take
+        :data:`ESTIMATE_COLOURS` in turn. Circles mark the start, crosses the end.
 
+    Examples
+    --------
     >>> gt = np.array([[0., 0.], [1, 0], [2, 0], [3, 0], [4, 0]])
     >>> fig = trajectory_figure(gt, [gt + [0, 0.1]], ["shifted"])
     >>> fig.axes[0].get_xlabel(), fig.axes[0].get_ylabel()
@@ -418,6 +437,8 @@ def rmse_vs_bound_figure(t, rmse, bound_sd, claimed_sd=None, *, runs=None, unit=
 
     Returns a Figure with one axes.
 
+    Examples
+    --------
     >>> fig = rmse_vs_bound_figure([0, 1, 2], [3.0, 2.0, 1.5], [2.0, 1.5, 1.2], runs=100)
     >>> fig.axes[0].get_yscale(), fig.axes[0].get_xlabel()
     ('log', 'time [s]')

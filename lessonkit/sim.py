@@ -152,12 +152,19 @@ def constant_velocity(dt=DEFAULT_DT, q=DEFAULT_Q, r=DEFAULT_R):
 
     Parameters
     ----------
-    dt : float > 0, seconds.   q : float >= 0, m^2/s^3.   r : float > 0, m^2.
+    dt : float > 0
+        Time step (s).
+    q : float >= 0
+        White-acceleration intensity (m^2/s^3).
+    r : float > 0
+        Measurement noise variance per axis (m^2).
 
     Returns
     -------
     CVModel
 
+    Examples
+    --------
     >>> model = constant_velocity(dt=1.0, q=0.1, r=1.0)
     >>> model.F.shape, model.H.shape, model.Q[0, :2].round(4).tolist(), model.R.tolist()
     ((4, 4), (2, 4), [0.0333, 0.05], [[1.0, 0.0], [0.0, 1.0]])
@@ -200,6 +207,8 @@ def simulate_truth(model, steps, rng, x0=None, *, runs=None):
     ``runs``), scaled by a factor of Q, so the same generator state gives the same trajectories and a
     one-run batch equals the single-run call.
 
+    Examples
+    --------
     >>> truth = simulate_truth(constant_velocity(q=0.0), 3, np.random.default_rng(0))
     >>> truth.tolist()   # no process noise: straight line at 1 m/s per axis
     [[0.0, 1.0, 0.0, 1.0], [1.0, 1.0, 1.0, 1.0], [2.0, 1.0, 2.0, 1.0]]
@@ -238,6 +247,8 @@ def simulate_measurements(truth, H, R, rng):
     -------
     ndarray, shape (..., T, m)
 
+    Examples
+    --------
     >>> model = constant_velocity(r=1e-12)
     >>> z = simulate_measurements([[3.0, 1.0, 4.0, 1.0]], model.H, model.R, np.random.default_rng(1))
     >>> z.round(3).tolist()
@@ -294,6 +305,8 @@ def maneuvering_truth(steps, dt=DEFAULT_DT, rng=None, turns=None, *, speed=10.0,
     -------
     ndarray, shape (steps, 4), or (runs, steps, 4) with ``runs``; state ``[x, vx, y, vy]``.
 
+    Examples
+    --------
     >>> path = maneuvering_truth(5, 1.0, turns=[(1, 2, np.pi / 2)], x0=[0, 1, 0, 0])
     >>> path[:, [1, 3]].round(6).tolist()   # east; quarter turns on steps 1->2 and 2->3; then west
     [[1.0, 0.0], [1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [-1.0, 0.0]]
@@ -413,8 +426,13 @@ def inject_fault(measurements, kind, start, stop=None, *, bias=None, scale=None,
     Parameters
     ----------
     measurements : array_like, shape (..., T, m); may already contain NaN rows.
-    start : int in [0, T];  stop : int in [start, T] or None (= T).
+    start : int in [0, T]
+        First faulty step.
+    stop : int in [start, T] or None
+        One past the last faulty step (None: to the end).
 
+    Examples
+    --------
     >>> z = np.zeros((4, 2))
     >>> inject_fault(z, "bias", 2, bias=[0.5, 0.0]).tolist()
     [[0.0, 0.0], [0.0, 0.0], [0.5, 0.0], [0.5, 0.0]]
@@ -509,7 +527,10 @@ def run_filter(model, measurements, x0, P0, Q=None, R=None, gate=None):
     ----------
     model : CVModel (or object with F, H, Q, R): the filter's model.
     measurements : array_like, shape (T, m); NaN rows are missing.
-    x0 : (n,) prior mean for step 0;  P0 : (n, n) prior covariance, SPD.
+    x0 : array_like, shape (n,)
+        Prior mean for step 0.
+    P0 : array_like, shape (n, n)
+        Prior covariance, symmetric positive definite.
     Q, R : optional overrides of the model's noise (what the filter *assumes*).
     gate : probability in (0, 1) or None.
 
@@ -517,6 +538,8 @@ def run_filter(model, measurements, x0, P0, Q=None, R=None, gate=None):
     -------
     FilterRun
 
+    Examples
+    --------
     >>> model = constant_velocity()
     >>> rng = np.random.default_rng(0)
     >>> truth = simulate_truth(model, 50, rng)

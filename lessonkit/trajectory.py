@@ -222,8 +222,10 @@ def ate(gt, est, align="se"):
     are accepted too (only their positions enter, as evo's ``APE(translation_part)``). Returns a float.
     Use :func:`ate_details` for the per-pose errors, the aligned estimate and the transform.
 
-    Example (the lesson's zigzag, whose optimal alignment is the identity)
-    -------
+    Examples
+    --------
+    The lesson's zigzag, whose optimal alignment is the identity:
+
     >>> gt = np.array([[0., 0.], [1, 0], [2, 0], [3, 0], [4, 0]])
     >>> Z = np.array([[0., 0.], [1, .2], [2, -.2], [3, .2], [4, -.2]])
     >>> round(ate(gt, Z, align=None), 5)
@@ -362,8 +364,10 @@ def rpe(gt, est, delta=1, unit="frames", *, all_pairs=True):
 
     Parameters: gt, est (N, d) with d in {2, 3} or (N, 4, 4), metres, N >= 2. Returns a float.
 
-    Example (the lesson's drift: a constant 0.1 m per-step bias)
-    -------
+    Examples
+    --------
+    The lesson's drift, a constant 0.1 m per-step bias:
+
     >>> gt = np.array([[0., 0.], [1, 0], [2, 0], [3, 0], [4, 0]])
     >>> D = np.array([[0., 0.], [1, .1], [2, .2], [3, .3], [4, .4]])
     >>> round(rpe(gt, D), 5)
