@@ -164,7 +164,8 @@ function likelihoodSvg({ n, sigma, z }, VW = 400) {
   let s = svgOpen(VW, H, `Log-likelihood of a for N = ${n} samples with sigma = ${sigma} V: curvature ${-info}`);
   s += text(box.left, 14, `Log-likelihood, N = ${n}, σ = ${fmt(sigma, 2)} V`, { size: FS, weight: "bold" });
   const half = 1 / Math.sqrt(info);   // l drops by 1/2 at zbar +- 1/sqrt(I)
-  s += rect(x(zbar - half), box.top, x(zbar + half), box.top + box.height, { fill: PALETTE.band, opacity: 0.6 });
+  const clampX = (v) => Math.max(box.left, Math.min(box.left + box.width, v));
+  s += rect(clampX(x(zbar - half)), box.top, clampX(x(zbar + half)), box.top + box.height, { fill: PALETTE.band, opacity: 0.6 });
   s += axes({ box, x, y, xTicks: niceTicks(TRUE_VALUE - 4, TRUE_VALUE + 4, 8), yTicks: [-6, -4, -2, 0], xLabel: "candidate value a (V)", yLabel: "", size: 12 });
   const pts = [];
   for (let i = 0; i <= 160; i++) {
@@ -173,7 +174,7 @@ function likelihoodSvg({ n, sigma, z }, VW = 400) {
   }
   s += polyline(pts, { stroke: PALETTE.honest, width: 2.2, cls: "lk-loglik-curve" });
   s += `<line x1="${x(TRUE_VALUE).toFixed(1)}" x2="${x(TRUE_VALUE).toFixed(1)}" y1="${box.top}" y2="${box.top + box.height}" stroke="${PALETTE.truth}" stroke-width="2"/>`;
-  s += dots([[x(zbar), y(0)]], { r: 4, fill: PALETTE.ink });
+  if (x(zbar) >= box.left && x(zbar) <= box.left + box.width) s += dots([[x(zbar), y(0)]], { r: 4, fill: PALETTE.ink });
   s += text(box.left, 32, `curvature −N/σ² = ${fmt(-info, 3)} V⁻²; 1/√I = ${fmt(half, 3)} V (shaded)`, { size: 12, cls: "lk-curvature" });
   s += keyRow(box.left, H - 8, [[PALETTE.honest, "l(a) − max"], [PALETTE.truth, "true a"], [PALETTE.ink, "peak: sample mean"]]);
   return s + "</svg>";
