@@ -22,6 +22,8 @@ class HonestMeter(LessonWidget):
     (``paper_round`` counts its presses) reruns 20-trial batches of robot A until one reaches 90 %, as
     :func:`lessonkit.trials.winners_curse` simulates, and reports how many honest batches it discarded.
     With ``compare`` on, the verdict lamp lights only when the two Wilson intervals do not overlap.
+    "New mystery robot" (``mystery_round``) draws a hidden ``p_a`` in [0.50, 0.95] from the seed and
+    starts its trials from zero.
 
     Outputs written by the front end: ``successes_a``/``successes_b``, ``interval`` (robot A's Wilson
     interval, as :func:`lessonkit.trials.wilson_interval`), ``interval_b``, ``separated``,
@@ -51,6 +53,7 @@ class HonestMeter(LessonWidget):
     reveal = t.Bool(False, help="show the true rates").tag(sync=True, control=True)
     animate = t.Bool(True, help="animate the Run and Paper mode buttons").tag(sync=True, control=True)
     paper_round = t.Int(0, min=0, help="how many times paper mode has been run (0 = not yet)").tag(sync=True, control=True)
+    mystery_round = t.Int(0, min=0, help="presses of 'New mystery robot' (each draws a hidden p_a)").tag(sync=True, control=True)
     speed = t.Int(12, min=0, max=2000, help="animated trials per second; 0 = no animation").tag(sync=True)
     seed = t.Int(3, min=0, help="random seed of the trials").tag(sync=True)
     # written by the front end

@@ -66,3 +66,10 @@ test("trials are a function of the seed: the same counts every time, monotone in
   close(sum / seeds, 15, 4 * Math.sqrt(20 * 0.75 * 0.25 / seeds), "mean successes");
   assert.ok(inside / seeds >= 0.94, `inside [${lo}, ${hi}]: ${inside / seeds}`);
 });
+
+test("a mystery robot's hidden rate is a seeded draw in [0.50, 0.95], to the percent", () => {
+  const rates = Array.from({ length: 200 }, (_, r) => hm.mysteryRate(3, r + 1));
+  assert.deepEqual(rates, Array.from({ length: 200 }, (_, r) => hm.mysteryRate(3, r + 1)));
+  assert.ok(rates.every((p) => p >= 0.5 && p <= 0.95 && Math.abs(100 * p - Math.round(100 * p)) < 1e-9));
+  assert.ok(new Set(rates).size > 30 && Math.min(...rates) < 0.55 && Math.max(...rates) > 0.9);
+});

@@ -120,3 +120,19 @@ def test_verdict_lamp_lights_only_when_intervals_separate(page):
     assert lamp.get_attribute("data-state") == "off"           # ... but not with 20 against 1000
     reset(page)
     assert w.locator("[data-lamp=verdict]").count() == 0
+
+
+def test_new_mystery_robot_hides_a_fresh_rate(page):
+    w = root(page)
+    w.get_by_label("Reveal true rates").check()
+    w.get_by_role("button", name="New mystery robot").click()
+    s = state(page, "p_a", "n_a", "reveal", "mystery_round")
+    assert s["n_a"] == 0 and s["reveal"] is False and s["mystery_round"] == 1 and 0.5 <= s["p_a"] <= 0.95
+    assert "hidden" in w.locator(".lk-controls").inner_text()
+    w.get_by_label("Animate").uncheck()
+    for _ in range(10):
+        w.get_by_role("button", name="Run 20 trials").click()
+    s = state(page, "successes_a", "n_a", "interval", "p_a")
+    assert s["n_a"] == 200 and s["interval"] == pytest.approx(list(wilson_interval(s["successes_a"], 200)), abs=1e-12)
+    reset(page)
+    assert state(page, "p_a")["p_a"] == 0.75

@@ -52,6 +52,12 @@ export function paperMode(seed, round, p, { batch = BATCH, threshold = PUBLISH_A
   return { counts, discarded: counts.length, published: null, gaveUp: true };
 }
 
+// "New mystery robot": a true rate drawn uniformly from [0.50, 0.95] (to the percent) for press `round`.
+export function mysteryRate(seed, round) {
+  const u = makeRng((seed * 7919 + round * 104729 + 17) >>> 0).uniform();
+  return Math.round(100 * (0.5 + 0.45 * u)) / 100;
+}
+
 export function histogram21(counts, upto = counts.length, batch = BATCH) {
   const hist = new Array(batch + 1).fill(0);
   for (let i = 0; i < upto; i++) hist[counts[i]]++;
@@ -154,6 +160,7 @@ function render({ model, el }) {
   const nb = rangeControl(controls, { name: "n_b", label: "Robot B trials", min: 0, max: MAX_TRIALS, step: 1, value: model.get("n_b"), format: (v) => String(v) });
   const rev = checkboxControl(controls, { name: "reveal", label: "Reveal true rates", checked: model.get("reveal") });
   const ani = checkboxControl(controls, { name: "animate", label: "Animate", checked: model.get("animate") });
+  const mystery = buttonControl(controls, { name: "mystery", label: "New mystery robot" });
   const run1 = buttonControl(controls, { name: "run1", label: "Run 1 trial" });
   const run20 = buttonControl(controls, { name: "run20", label: "Run 20 trials" });
   const paper = buttonControl(controls, { name: "paper", label: "Paper mode" });
@@ -252,6 +259,11 @@ function render({ model, el }) {
     const on = ani.get();
     batching = true; try { setAndSave(model, { animate: on }); } finally { batching = false; }
     if (!on) finish(); else redraw();
+  });
+  mystery.addEventListener("click", () => {
+    stop();
+    const round = model.get("mystery_round") + 1;
+    batch({ mystery_round: round, p_a: mysteryRate(model.get("seed"), round), n_a: 0, reveal: false, paper_round: 0 });
   });
   run1.addEventListener("click", () => runTrials(1));
   run20.addEventListener("click", () => runTrials(20));
