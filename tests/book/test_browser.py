@@ -7,12 +7,8 @@ renders.
 """
 from __future__ import annotations
 
-import functools
-import http.server
 import importlib
 import importlib.util
-import shutil
-import threading
 from urllib.parse import urlsplit
 
 import pytest
@@ -21,41 +17,10 @@ from book_paths import CHAPTERS, HTML, WRITTEN
 
 pytestmark = pytest.mark.browser
 
-CHROMIUM = "/usr/bin/chromium"
-ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-        "--disable-background-networking", "--disable-component-update", "--disable-sync"]
 PAGES = ["index"] + [p.stem for p in CHAPTERS] + ["glossary", "bibliography", "genindex"]
 # data-widget name -> the chapter page that embeds it
 WIDGETS = {"the_lie": "00-the-lie", "anatomy": "01-error-metrics", "nees_prober": "02-nees",
            "nis_monitor": "03-nis", "crlb_race": "04-crlb", "lab": "08-lab"}
-
-
-class _Quiet(http.server.SimpleHTTPRequestHandler):
-    def log_message(self, *args):
-        pass
-
-
-@pytest.fixture(scope="module")
-def site(built_book):
-    if not shutil.which(CHROMIUM):
-        pytest.skip("Debian chromium is not installed")
-    pytest.importorskip("playwright.sync_api", reason="PyPI playwright is not installed")
-    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), functools.partial(_Quiet, directory=str(built_book)))
-    thread = threading.Thread(target=server.serve_forever, daemon=True)
-    thread.start()
-    yield f"http://127.0.0.1:{server.server_address[1]}"
-    server.shutdown()
-    server.server_close()
-
-
-@pytest.fixture(scope="module")
-def browser(site):
-    from playwright.sync_api import sync_playwright
-
-    with sync_playwright() as p:
-        b = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
-        yield b
-        b.close()
 
 
 class Visit:
