@@ -25,3 +25,4 @@ parts:
     chapters:
       - file: glossary
       - file: bibliography
+      - file: cheat-sheet
