@@ -108,12 +108,12 @@ SHEET = BOOK / "cheat-sheet.md"
 
 def _table(text, header):
     start = text.index(header)
-    return text[start:text.index("\n\n", start)]
+    return text[start:text.index("\n```", start)]
 
 
 def test_cheat_sheet_tables_are_the_chapters_tables():
     chapter, sheet = (BOOK / f"{CH}.md").read_text(), SHEET.read_text()
-    for header in ("| instrument | what it answers |", "| statistic | symbols |"):
+    for header in ("| instrument | what it answers |", "| formula | symbols, and the acceptance rule |"):
         assert _table(sheet, header) == _table(chapter, header)
 
 
