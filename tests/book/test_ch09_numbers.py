@@ -150,3 +150,10 @@ def test_check_yourself(glue):
     assert g["ch9_cy_verdict"].strip() == "overconfident"
     assert g["ch9_cy_avg"] > g["ch9_cy_hi"]
     assert g["ch9_cy_gate"] == pytest.approx(2.0)
+
+
+def test_drill_page_embeds_the_nees_prober_set_up_as_the_drill(built_book):
+    html = (built_book / f"{CH}.html").read_text()
+    assert html.count('data-widget="nees_prober"') >= 1
+    # the widget's state is the drill's: the claim inflated 5x over 100 runs
+    assert '"p_scale": 5.0' in html and '"runs": 100' in html
