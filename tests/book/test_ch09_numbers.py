@@ -154,6 +154,6 @@ def test_check_yourself(glue):
 
 def test_drill_page_embeds_the_nees_prober_set_up_as_the_drill(built_book):
     html = (built_book / f"{CH}.html").read_text()
-    assert html.count('data-widget="nees_prober"') >= 1
+    assert html.count('data-lessonkit-static="nees_prober"') == 1   # the root gets data-widget in the browser
     # the widget's state is the drill's: the claim inflated 5x over 100 runs
     assert '"p_scale": 5.0' in html and '"runs": 100' in html
