@@ -157,3 +157,9 @@ def test_drill_page_embeds_the_nees_prober_set_up_as_the_drill(built_book):
     assert html.count('data-lessonkit-static="nees_prober"') == 1   # the root gets data-widget in the browser
     # the widget's state is the drill's: the claim inflated 5x over 100 runs
     assert '"p_scale": 5.0' in html and '"runs": 100' in html
+
+
+@pytest.mark.parametrize("title", ["Is this improvement real?", "The 60-second drill", "The bounds sheet"])
+def test_sections_the_exercise_hints_cite_exist(built_book, title):
+    html = (built_book / f"{CH}.html").read_text()
+    assert f">{title}<" in html, f"no section titled {title!r} (the ch09 exercise hints cite it)"

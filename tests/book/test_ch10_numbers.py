@@ -148,3 +148,9 @@ def test_cheat_sheet_is_built_listed_under_reference_and_prints(built_book):
     block = css[css.index("@media print"):]
     assert ".bd-sidebar-primary" in block and "display: none" in block
     assert (HTML / "_static" / "lessonkit-book.css").read_text() == css
+
+
+@pytest.mark.parametrize("title", ["The mission margin", "Stress the margin"])
+def test_sections_the_exercise_hints_cite_exist(built_book, title):
+    html = (HTML / f"{CH}.html").read_text()
+    assert f">{title}<" in html, f"no section titled {title!r} (the ch10 exercise hints cite it)"
