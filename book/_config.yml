@@ -70,6 +70,7 @@ sphinx:
       - sphinx.ext.autodoc
       - sphinx.ext.napoleon
     html_theme: sphinx_book_theme
+    html_favicon: _static/favicon.svg   # else every browser's first request is a 404 for /favicon.ico
     # API reference (book/api.md): numpy-style docstrings, signatures without type hints, in source order
     napoleon_google_docstring: false
     napoleon_numpy_docstring: true
