@@ -34,9 +34,11 @@ from ._validate import (as_array, check_count, check_covariance, check_model, ch
                         check_probability, psd_factor)
 from .campaign_stats import (CampaignResult, RmseBand, empirical_covariance, mse_confidence_interval,  # noqa: F401
                              paired_difference, paired_variance, rmse_band, runs_for_ci_width, variance_ratio)
+from .harness import StreamedCampaign, paired_filter_campaigns, run_filter_campaign
 from .kalman_batch import batch_filter  # noqa: F401  (re-exported: lessonkit.campaign.batch_filter)
 
-__all__ = ["run_campaign", "paired_campaigns", "WorldSpec", "FilterSpec"]
+__all__ = ["run_campaign", "paired_campaigns", "WorldSpec", "FilterSpec", "run_filter_campaign",
+           "paired_filter_campaigns", "StreamedCampaign"]
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,520 @@
+"""Monte Carlo campaigns for *any* filter: local processes or a Dask cluster, in memory or streamed.
+
+:func:`run_filter_campaign` runs a filter you build (filterpy's ``KalmanFilter``,
+``ExtendedKalmanFilter``, ``UnscentedKalmanFilter``, or any object with ``predict()``, ``update(z)``,
+``x`` and ``P``) over ``runs`` independent draws of a scenario, and returns the same
+:class:`~lessonkit.campaign_stats.CampaignResult` as :func:`lessonkit.run_campaign`, so every statistic,
+figure and verdict of Chapter 5 works on it. It is imported from :mod:`lessonkit.campaign` (and the
+package root); this module holds the machinery.
+
+How a run goes (the course's convention, as :func:`lessonkit.sim.run_filter`): the fresh filter's
+``(x, P)`` is its prior for the state at the first measurement; at every step it updates with ``z_k``
+(a NaN row is a missing measurement: no update), the posterior is recorded, then it predicts.
+
+Seeds: run ``r`` draws all its randomness from ``numpy.random.default_rng(SeedSequence(seed).spawn(runs)[r])``,
+whatever the chunking, the number of workers or the order chunks finish in, so the same seed gives the
+same numbers everywhere, and :func:`paired_filter_campaigns` runs every filter on each run's one draw
+(common random numbers, Chapter 5's paired seeds).
+"""
+from __future__ import annotations
+
+import math
+import os
+import sys
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import stats
+
+from ._validate import as_array, check_count, check_probability
+
+# public through lessonkit.campaign (and the package root), which lists these names in its __all__
+_PUBLIC = ("run_filter_campaign", "paired_filter_campaigns", "StreamedCampaign")
+
+#: NEES/NIS histogram bin edges, in units of the degrees of freedom (value / dof); the last bin is open
+HIST_EDGES = np.concatenate([np.linspace(0.0, 5.0, 51), [np.inf]])
+
+
+# --------------------------------------------------------------------------------------------------
+# filter adapters
+# --------------------------------------------------------------------------------------------------
+class _Adapter:
+    """Uniform ``update(z)``, ``predict()``, ``x`` (n,), ``P`` (n, n), ``innovation()`` over filter kinds."""
+
+    def __init__(self, f, update_kwargs):
+        for attr in ("predict", "update"):
+            if not callable(getattr(f, attr, None)):
+                raise ValueError(f"make_filter: the filter must have a {attr}() method, got {type(f).__name__}")
+        for attr in ("x", "P"):
+            if getattr(f, attr, None) is None:
+                raise ValueError(f"make_filter: the filter must expose its state {attr!r}, got {type(f).__name__}")
+        self.f = f
+        self.kwargs = update_kwargs
+        # filterpy's EKF keeps x as a column and forms y = z - Hx(x) as given: give it columns, or a
+        # (2,) residual would broadcast against the (4, 1) state into a (4, 4) "state"
+        self.column = type(f).__name__ == "ExtendedKalmanFilter"
+        # filterpy's UKF updates from the sigma points its last predict() left; a fresh filter has none
+        # yet, so draw them from its prior (x, P), as predict() would have
+        if type(f).__name__ == "UnscentedKalmanFilter" and hasattr(f, "points_fn"):
+            f.sigmas_f = f.points_fn.sigma_points(f.x, f.P)
+        if self.column and not update_kwargs:
+            raise ValueError("update_kwargs: filterpy's ExtendedKalmanFilter.update needs HJacobian and Hx; "
+                             "pass update_kwargs={'HJacobian': ..., 'Hx': ...}")
+
+    def update(self, z):
+        kw = dict(self.kwargs(z) if callable(self.kwargs) else (self.kwargs or {}))
+        if self.column:
+            hx = kw.get("Hx")
+            if hx is not None:
+                kw["Hx"] = lambda x, *a, _h=hx: np.reshape(_h(x, *a), (-1, 1))
+            z = np.reshape(z, (-1, 1))
+        self.f.update(z, **kw)
+
+    def predict(self):
+        self.f.predict()
+
+    def state(self):
+        return np.asarray(self.f.x, dtype=float).reshape(-1), np.asarray(self.f.P, dtype=float)
+
+    def innovation(self):
+        y, S = getattr(self.f, "y", None), getattr(self.f, "S", None)
+        if y is None or S is None:
+            return None, None
+        return np.asarray(y, dtype=float).reshape(-1), np.atleast_2d(np.asarray(S, dtype=float))
+
+
+# --------------------------------------------------------------------------------------------------
+# one chunk of runs (what a worker executes)
+# --------------------------------------------------------------------------------------------------
+def _one_run(make_filter, truth, z, update_kwargs):
+    T, n = truth.shape
+    m = z.shape[1]
+    ad = _Adapter(make_filter(), update_kwargs)
+    est = np.empty((T, n))
+    P = np.empty((T, n, n))
+    inn = np.full((T, m), np.nan)
+    S = np.full((T, m, m), np.nan)
+    have_inn = True
+    for k in range(T):
+        present = bool(np.all(np.isfinite(z[k])))
+        if present:
+            ad.update(z[k].copy())
+            y, Sk = ad.innovation()
+            if y is None:
+                have_inn = False
+            elif y.shape != (m,) or Sk.shape != (m, m):
+                raise ValueError(f"make_filter: the filter's innovation y {y.shape} / S {Sk.shape} do not match "
+                                 f"the measurement size m = {m}")
+            else:
+                inn[k], S[k] = y, Sk
+        x, Pk = ad.state()
+        if x.shape != (n,) or Pk.shape != (n, n):
+            raise ValueError(f"make_filter: the filter's x {x.shape} / P {Pk.shape} do not match the scenario's "
+                             f"state size n = {n}")
+        est[k], P[k] = x, Pk
+        ad.predict()
+    return est, P, (inn, S) if have_inn else (None, None)
+
+
+def _quad(v, M):
+    """v^T M^-1 v over leading axes (Cholesky); NaN where v has NaN (missing measurements)."""
+    ok = np.all(np.isfinite(v), axis=-1)
+    out = np.full(v.shape[:-1], np.nan)
+    if np.any(ok):
+        L = np.linalg.cholesky(M[ok])
+        w = np.linalg.solve(L, v[ok][..., None])[..., 0]
+        out[ok] = np.sum(w * w, axis=-1)
+    return out
+
+
+def _draw(scenario, child):
+    rng = np.random.default_rng(child)
+    out = scenario(rng)
+    if not (isinstance(out, tuple) and len(out) == 2):
+        raise ValueError("scenario: expected scenario(rng) to return (truth, measurements)")
+    truth = as_array(out[0], "scenario truth", ndim=2)
+    z = as_array(out[1], "scenario measurements", ndim=2, finite=False)
+    if z.shape[0] != truth.shape[0]:
+        raise ValueError(f"scenario: truth has {truth.shape[0]} steps but measurements {z.shape[0]}")
+    if np.any(np.isinf(z)):
+        raise ValueError("scenario measurements: expected finite values or NaN (missing), found inf")
+    return truth, z
+
+
+def _chunk(payload, children, stream, confidence):
+    """Run every filter of ``payload`` on the runs seeded by ``children``; arrays or streamed sums."""
+    import cloudpickle
+
+    filters, scenario, update_kwargs = cloudpickle.loads(payload)
+    runs = []
+    for child in children:
+        truth, z = _draw(scenario, child)
+        per_filter = {name: _one_run(mk, truth, z, update_kwargs.get(name)) for name, mk in filters.items()}
+        runs.append((truth, z, per_filter))
+    out = {}
+    for name in filters:
+        truth = np.stack([r[0] for r in runs])
+        z = np.stack([r[1] for r in runs])
+        est = np.stack([r[2][name][0] for r in runs])
+        P = np.stack([r[2][name][1] for r in runs])
+        has_inn = all(r[2][name][2][0] is not None for r in runs)
+        inn = np.stack([r[2][name][2][0] for r in runs]) if has_inn else None
+        S = np.stack([r[2][name][2][1] for r in runs]) if has_inn else None
+        err = truth - est
+        nees = _quad(err, P)
+        nis = _quad(inn, S) if has_inn else None
+        arrays = dict(truth=truth, measurements=z, estimates=est, errors=err, P=P, nees=nees,
+                      innovations=inn, S=S, nis=nis)
+        out[name] = _sums(arrays, confidence) if stream else arrays
+    return out
+
+
+def _sums(a, confidence):
+    """Per-time-step sums of one chunk (they add across chunks): moments, NEES/NIS, coverage, histograms."""
+    e, n = a["errors"], a["errors"].shape[-1]
+    q_nees = stats.chi2.ppf(confidence, n)
+    s = {
+        "count": np.full(e.shape[1], e.shape[0], dtype=np.int64),
+        "e_sum": e.sum(axis=0),                                   # (T, n)
+        "ee_sum": np.einsum("mti,mtj->tij", e, e),                # (T, n, n)
+        "P_sum": a["P"].sum(axis=0),                              # (T, n, n)
+        "nees_sum": a["nees"].sum(axis=0),
+        "nees_inside": (a["nees"] <= q_nees).sum(axis=0),
+        "nees_hist": _hist(a["nees"] / n),
+    }
+    if a["nis"] is not None:
+        m = a["innovations"].shape[-1]
+        ok = np.isfinite(a["nis"])
+        s["nis_count"] = ok.sum(axis=0)
+        s["nis_sum"] = np.where(ok, a["nis"], 0.0).sum(axis=0)
+        s["nis_inside"] = (np.where(ok, a["nis"], np.inf) <= stats.chi2.ppf(confidence, m)).sum(axis=0)
+        s["nis_hist"] = _hist(np.where(ok, a["nis"] / m, np.nan))
+        s["m"] = m
+    return s
+
+
+def _hist(v):
+    """Counts (T, bins) of v (M, T) over HIST_EDGES; NaN is not counted."""
+    idx = np.searchsorted(HIST_EDGES, v, side="right") - 1
+    T, B = v.shape[1], len(HIST_EDGES) - 1
+    out = np.zeros((T, B), dtype=np.int64)
+    ok = np.isfinite(v)
+    t = np.broadcast_to(np.arange(T), v.shape)
+    np.add.at(out, (t[ok], np.clip(idx[ok], 0, B - 1)), 1)
+    return out
+
+
+def _add(acc, s):
+    if acc is None:
+        return dict(s)
+    for k, v in s.items():
+        if k != "m":
+            acc[k] = acc[k] + v
+    return acc
+
+
+# --------------------------------------------------------------------------------------------------
+# the streamed result
+# --------------------------------------------------------------------------------------------------
+@dataclass
+class StreamedCampaign:
+    """Per-time-step summaries of a campaign too big to hold (``run_filter_campaign(..., stream=True)``).
+
+    All arrays have time as their first axis (T steps), n states, m measurement components:
+    ``nees_mean`` and ``nis_mean`` (T,) (``nis_mean`` is None when the filter exposes no innovations);
+    ``rmse`` (T,) over ``rmse_axes`` (all state components unless given: mixed units add as numbers);
+    ``rmse_per_axis`` (T, n); ``mean_error`` (T, n); ``empirical_covariance`` (T, n, n) (about the mean,
+    ddof 1) and ``predicted_covariance`` (T, n, n) (the mean of P); ``nees_coverage`` and
+    ``nis_coverage`` (T,), the fraction of runs inside the ``confidence`` quantile; ``nees_hist`` and
+    ``nis_hist`` (T, bins), counts of NEES/n (NIS/m) over :data:`HIST_EDGES`; ``runs``, ``n``, ``m``.
+    """
+
+    runs: int
+    n: int
+    m: int
+    confidence: float
+    rmse_axes: tuple
+    nees_mean: np.ndarray
+    nis_mean: np.ndarray
+    rmse: np.ndarray
+    rmse_per_axis: np.ndarray
+    mean_error: np.ndarray
+    empirical_covariance: np.ndarray
+    predicted_covariance: np.ndarray
+    nees_coverage: np.ndarray
+    nis_coverage: np.ndarray
+    nees_hist: np.ndarray
+    nis_hist: np.ndarray
+    config: dict = field(default_factory=dict)
+
+    def band(self, statistic="nees", confidence=0.95):
+        """Two-sided band of the ``runs``-run average: ``chi2.ppf([a/2, 1-a/2], runs*dof) / runs``."""
+        dof = {"nees": self.n, "nis": self.m}[statistic]
+        a = 1.0 - check_probability(confidence, "confidence")
+        return tuple(float(v) for v in stats.chi2.ppf([a / 2, 1 - a / 2], self.runs * dof) / self.runs)
+
+
+def _finish(acc, runs, n, confidence, rmse_axes, config):
+    cnt = acc["count"].astype(float)
+    mean_e = acc["e_sum"] / cnt[:, None]
+    msq = np.einsum("tii->ti", acc["ee_sum"]) / cnt[:, None]
+    axes = tuple(range(n)) if rmse_axes is None else tuple(rmse_axes)
+    cov = (acc["ee_sum"] - cnt[:, None, None] * mean_e[:, :, None] * mean_e[:, None, :]) / np.maximum(cnt - 1, 1)[:, None, None]
+    has_nis = "nis_sum" in acc
+    nis_cnt = acc.get("nis_count", np.zeros_like(acc["count"])).astype(float)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        nis_mean = acc["nis_sum"] / nis_cnt if has_nis else None
+        nis_cov = acc["nis_inside"] / nis_cnt if has_nis else None
+    return StreamedCampaign(
+        runs=runs, n=n, m=acc.get("m", 0), confidence=confidence, rmse_axes=axes,
+        nees_mean=acc["nees_sum"] / cnt, nis_mean=nis_mean,
+        rmse=np.sqrt(msq[:, list(axes)].sum(axis=1)), rmse_per_axis=np.sqrt(msq), mean_error=mean_e,
+        empirical_covariance=cov, predicted_covariance=acc["P_sum"] / cnt[:, None, None],
+        nees_coverage=acc["nees_inside"] / cnt, nis_coverage=nis_cov,
+        nees_hist=acc["nees_hist"], nis_hist=acc.get("nis_hist"), config=config)
+
+
+def _concat(parts, name, config):
+    from .campaign_stats import CampaignResult
+
+    def cat(key):
+        if any(p[name][key] is None for p in parts):
+            return None
+        return np.concatenate([p[name][key] for p in parts], axis=0)
+
+    nis = cat("nis")
+    return CampaignResult(truth=cat("truth"), estimates=cat("estimates"), measurements=cat("measurements"),
+                          errors=cat("errors"), P=cat("P"), nees=cat("nees"), innovations=cat("innovations"),
+                          S=cat("S"), nis=nis, accepted=None if nis is None else np.isfinite(nis),
+                          shared_covariance=False, config=dict(config))
+
+
+# --------------------------------------------------------------------------------------------------
+# running the chunks: in this process, local processes, or Dask
+# --------------------------------------------------------------------------------------------------
+def _connect(client):
+    if isinstance(client, str):
+        try:
+            from distributed import Client
+        except ImportError:  # pragma: no cover - dask is in the dev/cluster extras
+            raise ValueError("client: a scheduler address needs dask.distributed (pip install 'dask[distributed]')") from None
+        try:
+            return Client(client, timeout="5s"), True
+        except (OSError, TimeoutError) as exc:
+            raise ConnectionError(f"client: cannot reach a Dask scheduler at {client!r} ({exc}); start one with "
+                                  f"'dask scheduler' and pass its address, e.g. 'tcp://host:8786'") from None
+    if not (hasattr(client, "submit") and hasattr(client, "gather")):
+        raise ValueError(f"client: expected a distributed.Client or a scheduler address string, got {type(client).__name__}")
+    return client, False
+
+
+def _progress(total, enabled):
+    if enabled is None:
+        enabled = total > 1 and sys.stderr.isatty()
+    if not enabled:
+        return None
+    from tqdm.auto import tqdm
+
+    return tqdm(total=total, unit="chunk", desc="campaign", leave=False)
+
+
+def _execute(payload, chunks, stream, confidence, jobs, client, progress):
+    """Run the chunks; return their results in chunk order (whatever order they finished in)."""
+    bar = _progress(len(chunks), progress)
+    results = [None] * len(chunks)
+    try:
+        if client is not None:
+            from distributed import as_completed
+
+            cl, own = _connect(client)
+            try:
+                data = cl.scatter(payload, broadcast=True)
+                futs = [cl.submit(_chunk, data, c, stream, confidence, pure=False) for c in chunks]
+                index = {f.key: i for i, f in enumerate(futs)}
+                for fut in as_completed(futs):
+                    results[index[fut.key]] = fut.result()
+                    if bar is not None:
+                        bar.update(1)
+            finally:
+                if own:
+                    cl.close()
+        elif jobs == 1:
+            for i, c in enumerate(chunks):
+                results[i] = _chunk(payload, c, stream, confidence)
+                if bar is not None:
+                    bar.update(1)
+        else:
+            import concurrent.futures as cf
+            import multiprocessing as mp
+
+            ctx = mp.get_context("fork" if "fork" in mp.get_all_start_methods() else "spawn")
+            with cf.ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
+                futs = {pool.submit(_chunk, payload, c, stream, confidence): i for i, c in enumerate(chunks)}
+                for fut in cf.as_completed(futs):
+                    results[futs[fut]] = fut.result()
+                    if bar is not None:
+                        bar.update(1)
+    finally:
+        if bar is not None:
+            bar.close()
+    return results
+
+
+def _campaign(filters, scenario, runs, seed, *, jobs, client, stream, update_kwargs, chunk_size,
+              progress, confidence, rmse_axes):
+    import cloudpickle
+
+    runs = check_count(runs, "runs", minimum=1)
+    seed = check_count(seed, "seed", minimum=0)
+    if not callable(scenario):
+        raise ValueError(f"scenario: expected a callable scenario(rng) -> (truth, measurements), got {type(scenario).__name__}")
+    for name, mk in filters.items():
+        if not callable(mk):
+            raise ValueError(f"make_filter: expected a callable returning a fresh filter for {name!r}, "
+                             f"got {type(mk).__name__}")
+    jobs = check_count(jobs, "jobs", minimum=1)
+    if client is not None and jobs != 1:
+        raise ValueError("jobs: pass either jobs (local processes) or client (a Dask cluster), not both")
+    confidence = check_probability(confidence, "confidence")
+    if chunk_size is None:
+        chunk_size = max(1, min(256, math.ceil(runs / 64)))      # a function of runs only: same sums everywhere
+    chunk_size = check_count(chunk_size, "chunk_size", minimum=1)
+    children = np.random.SeedSequence(seed).spawn(runs)
+    chunks = [children[i:i + chunk_size] for i in range(0, runs, chunk_size)]
+    try:
+        payload = cloudpickle.dumps((filters, scenario, update_kwargs))
+    except Exception as exc:  # noqa: BLE001 - report what could not be shipped to the workers
+        raise ValueError(f"make_filter/scenario: cannot be serialised for the workers ({exc})") from None
+    # one run in this process first: a broken filter or scenario fails fast, with its own error
+    probe = _chunk(payload, chunks[0][:1], False, confidence)
+    n = next(iter(probe.values()))["truth"].shape[-1]
+    if rmse_axes is not None:
+        rmse_axes = tuple(int(a) for a in rmse_axes)
+        if not rmse_axes or any(a < 0 or a >= n for a in rmse_axes):
+            raise ValueError(f"rmse_axes: expected indices in [0, {n}), got {rmse_axes}")
+    results = _execute(payload, chunks, stream, confidence, jobs, client, progress)
+    config = {"runs": runs, "seed": seed, "chunk_size": chunk_size, "harness": True}
+    out = {}
+    for name in filters:
+        if stream:
+            acc = None
+            for r in results:                                   # chunk order: deterministic sums
+                acc = _add(acc, r[name])
+            out[name] = _finish(acc, runs, n, confidence, rmse_axes, config)
+        else:
+            out[name] = _concat(results, name, config)
+    return out
+
+
+def run_filter_campaign(make_filter, scenario, runs, seed, *, jobs=1, client=None, stream=False,
+                        update_kwargs=None, pair=None, pair_update_kwargs=None, chunk_size=None, progress=None,
+                        confidence=0.95, rmse_axes=None):
+    """Monte Carlo campaign of any filter over ``runs`` seeded draws of ``scenario``.
+
+    Parameters
+    ----------
+    make_filter : callable
+        ``make_filter()`` returns a fresh filter whose ``x`` and ``P`` are its prior for the first step:
+        a filterpy ``KalmanFilter``, ``ExtendedKalmanFilter`` (give ``update_kwargs``) or
+        ``UnscentedKalmanFilter``, or any object with ``predict()``, ``update(z)``, ``x`` (n,) or
+        (n, 1) and ``P`` (n, n). Innovations ``y`` and their covariance ``S`` are read after each update
+        where the filter exposes them (filterpy does), which gives NIS.
+    scenario : callable
+        ``scenario(rng)`` returns ``(truth, measurements)`` of shapes (T, n) and (T, m) for one run,
+        drawing all its randomness from the ``numpy.random.Generator`` it is given (NaN rows in
+        ``measurements`` are missing). :func:`lessonkit.sim.cv_scenario` and
+        :func:`lessonkit.sim.range_bearing_scenario` are ready-made.
+    runs : int >= 1
+        Number of runs M.
+    seed : int >= 0
+        Campaign seed; run r uses child r of ``numpy.random.SeedSequence(seed)``.
+    jobs : int >= 1
+        Local worker processes (1: run in this process).
+    client : distributed.Client or str, optional
+        A Dask client, or a scheduler address such as ``"tcp://scheduler:8786"``: the chunks run on
+        the cluster (a chunk lost with its worker is recomputed by Dask).
+    stream : bool
+        False: a :class:`~lessonkit.campaign_stats.CampaignResult` with every per-run array. True: a
+        :class:`StreamedCampaign` of per-time-step sums combined across chunks, in memory that does
+        not grow with ``runs``.
+    update_kwargs : dict or callable, optional
+        Extra keyword arguments of each ``update`` call, or ``update_kwargs(z) -> dict``: the hook
+        for an EKF's ``HJacobian`` and ``Hx`` (e.g. ``sim.range_bearing_hooks(sensor)``).
+    pair : callable, optional
+        A second ``make_filter``: both filters run on every run's identical draw and the call returns
+        ``(result, paired_result)`` (see :func:`paired_filter_campaigns`).
+    pair_update_kwargs : dict or callable, optional
+        ``update_kwargs`` of the ``pair`` filter.
+    chunk_size : int, optional
+        Runs per task (default from ``runs`` only, so results do not depend on ``jobs``).
+    progress : bool or None
+        Show a progress bar over chunks (None: when stderr is a terminal).
+    confidence : float in (0, 1)
+        Coverage level of the streamed summaries.
+    rmse_axes : sequence of int, optional
+        State components of the streamed ``rmse`` (default: all).
+
+    Returns
+    -------
+    CampaignResult or StreamedCampaign
+        (a pair of them with ``pair``). ``config`` records runs, seed and chunk size.
+
+    Examples
+    --------
+    >>> from filterpy.kalman import KalmanFilter
+    >>> from lessonkit import sim
+    >>> scen = sim.cv_scenario(steps=30, dt=1.0, q=0.1, r=1.0)
+    >>> res = run_filter_campaign(scen.make_kalman_filter, scen, runs=100, seed=1)
+    >>> res.nees.shape, res.verdict("nees"), res.verdict("nis")
+    ((100, 30), 'consistent', 'consistent')
+    """
+    filters = {"a": make_filter} if pair is None else {"a": make_filter, "b": pair}
+    kw = {"a": update_kwargs, "b": pair_update_kwargs}
+    out = _campaign(filters, scenario, runs, seed, jobs=jobs, client=client, stream=stream, update_kwargs=kw,
+                    chunk_size=chunk_size, progress=progress, confidence=confidence, rmse_axes=rmse_axes)
+    return out["a"] if pair is None else (out["a"], out["b"])
+
+
+def paired_filter_campaigns(filters, scenario, runs, seed, *, update_kwargs=None, **options):
+    """Several filters on the same draws (common random numbers): ``{name: result}``.
+
+    Parameters
+    ----------
+    filters : mapping
+        ``name -> make_filter`` (see :func:`run_filter_campaign`).
+    scenario : callable
+        ``scenario(rng) -> (truth, measurements)``, drawn once per run and given to every filter.
+    runs, seed : int
+        As for :func:`run_filter_campaign`.
+    update_kwargs : mapping, optional
+        ``name -> update_kwargs`` for the filters that need them (an EKF).
+    **options
+        ``jobs``, ``client``, ``stream``, ``chunk_size``, ``progress``, ``confidence``, ``rmse_axes``.
+
+    Returns
+    -------
+    dict
+        ``name -> CampaignResult`` (or ``StreamedCampaign``), sharing identical truth and measurements.
+
+    Examples
+    --------
+    >>> from lessonkit import sim
+    >>> scen = sim.cv_scenario(steps=30, dt=1.0, q=0.1, r=1.0)
+    >>> out = paired_filter_campaigns({"honest": scen.make_kalman_filter,
+    ...                                "trusting": lambda: scen.make_kalman_filter(r=0.1)}, scen, 100, seed=2)
+    >>> [out[k].verdict("nees") for k in ("honest", "trusting")]
+    ['consistent', 'overconfident']
+    """
+    if not hasattr(filters, "items") or not filters:
+        raise ValueError("filters: expected a non-empty mapping of name -> make_filter")
+    kw = dict(update_kwargs or {})
+    unknown = set(kw) - set(filters)
+    if unknown:
+        raise ValueError(f"update_kwargs: names {sorted(unknown)} are not among the filters {sorted(filters)}")
+    allowed = {"jobs", "client", "stream", "chunk_size", "progress", "confidence", "rmse_axes"}
+    bad = set(options) - allowed
+    if bad:
+        raise ValueError(f"{sorted(bad)[0]}: not an option of paired_filter_campaigns; use {sorted(allowed)}")
+    opts = {"jobs": 1, "client": None, "stream": False, "chunk_size": None, "progress": None,
+            "confidence": 0.95, "rmse_axes": None, **options}
+    return _campaign(dict(filters), scenario, runs, seed, update_kwargs=kw, **opts)

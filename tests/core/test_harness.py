@@ -1,0 +1,228 @@
+"""run_filter_campaign: any filter, local processes or a Dask cluster, in memory or streamed."""
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import time
+
+import numpy as np
+import pytest
+
+import lessonkit as lk
+from lessonkit import sim
+from lessonkit.campaign import StreamedCampaign, paired_filter_campaigns, run_filter_campaign
+
+CV = sim.cv_scenario(steps=25, dt=1.0, q=0.1, r=1.0)
+RB = sim.range_bearing_scenario(steps=30)
+
+
+@pytest.fixture(scope="module")
+def kf_campaign():
+    return run_filter_campaign(CV.make_kalman_filter, CV, runs=60, seed=11, progress=False)
+
+
+# ---------------------------------------------------------------- the worked case: filterpy's KalmanFilter
+def test_filterpy_kalman_filter_reproduces_the_batched_filter(kf_campaign):
+    """Same truth and measurements through lessonkit's batched filter (run_campaign's engine): same NEES/NIS."""
+    m = CV.model
+    ref = lk.batch_filter(kf_campaign.measurements, m.F, m.H, m.Q, m.R, CV.x0, CV.P0, truth=kf_campaign.truth)
+    np.testing.assert_allclose(kf_campaign.nees, ref.nees, rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(kf_campaign.nis, ref.nis, rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(kf_campaign.estimates, ref.estimates, rtol=1e-9, atol=1e-9)
+    assert kf_campaign.nees.shape == (60, 25) and kf_campaign.innovations.shape == (60, 25, 2)
+
+
+def test_result_is_a_campaign_result_the_chapter_tools_accept(kf_campaign):
+    assert isinstance(kf_campaign, lk.CampaignResult)
+    assert kf_campaign.verdict("nees") == "consistent" and kf_campaign.verdict("nis") == "consistent"
+    band = kf_campaign.rmse_band(axes=sim.POSITION_AXES)
+    assert band.median.shape == (25,)
+    assert kf_campaign.config["runs"] == 60 and kf_campaign.config["seed"] == 11
+
+
+def test_the_truth_starts_from_the_true_initial_uncertainty():
+    """Initial truths scatter as N(x0, P0): the honest filter's P0 claims exactly that spread."""
+    res = run_filter_campaign(CV.make_kalman_filter, CV, runs=2000, seed=5, progress=False)
+    start = res.truth[:, 0]
+    np.testing.assert_allclose(start.mean(axis=0), CV.x0, atol=0.15)
+    np.testing.assert_allclose(np.cov(start.T), CV.P0, atol=0.35)
+
+
+# ---------------------------------------------------------------- seeds, workers, chunks
+def test_results_do_not_depend_on_the_number_of_processes(kf_campaign):
+    two = run_filter_campaign(CV.make_kalman_filter, CV, runs=60, seed=11, jobs=2, progress=False)
+    for key in ("truth", "measurements", "estimates", "P", "nees", "nis"):
+        np.testing.assert_array_equal(getattr(two, key), getattr(kf_campaign, key), err_msg=key)
+
+
+def test_each_run_has_its_own_seed_whatever_the_chunking(kf_campaign):
+    small = run_filter_campaign(CV.make_kalman_filter, CV, runs=60, seed=11, chunk_size=7, progress=False)
+    np.testing.assert_array_equal(small.nees, kf_campaign.nees)
+    other = run_filter_campaign(CV.make_kalman_filter, CV, runs=60, seed=12, progress=False)
+    assert not np.array_equal(other.truth, kf_campaign.truth)
+
+
+def test_paired_filters_see_identical_draws_and_the_overconfident_one_is_caught():
+    out = paired_filter_campaigns({"honest": CV.make_kalman_filter, "trusting": lambda: CV.make_kalman_filter(r=0.1)},
+                                  CV, runs=80, seed=3, progress=False)
+    assert np.array_equal(out["honest"].truth, out["trusting"].truth)
+    assert np.array_equal(out["honest"].measurements, out["trusting"].measurements)
+    assert out["honest"].verdict("nees") == "consistent" and out["trusting"].verdict("nees") == "overconfident"
+    a, b = run_filter_campaign(CV.make_kalman_filter, CV, 80, 3, pair=lambda: CV.make_kalman_filter(r=0.1), progress=False)
+    np.testing.assert_array_equal(a.nees, out["honest"].nees)
+    np.testing.assert_array_equal(b.nees, out["trusting"].nees)
+
+
+# ---------------------------------------------------------------- other filters
+def test_ekf_on_the_range_bearing_scenario_end_to_end():
+    res = run_filter_campaign(RB.make_ekf, RB, runs=80, seed=4, update_kwargs=RB.ekf_hooks(), progress=False)
+    assert res.nees.shape == (80, 30) and np.all(np.isfinite(res.nees)) and np.all(np.isfinite(res.nis))
+    assert 2.0 < res.nees.mean() < 8.0            # four states; the early linearisation pushes it up a little
+    with pytest.raises(ValueError, match="update_kwargs: filterpy's ExtendedKalmanFilter"):
+        run_filter_campaign(RB.make_ekf, RB, runs=2, seed=0, progress=False)
+
+
+def test_ukf_campaign_end_to_end_agrees_with_the_ekf_on_the_same_draws():
+    ekf, ukf = run_filter_campaign(RB.make_ekf, RB, runs=60, seed=4, update_kwargs=RB.ekf_hooks(),
+                                   pair=RB.make_ukf, progress=False)
+    assert np.array_equal(ekf.truth, ukf.truth)
+    assert ukf.verdict("nis") == "consistent"
+    e_rmse = np.sqrt(np.mean(np.sum(ekf.errors[:, -1][:, list(sim.POSITION_AXES)] ** 2, axis=-1)))
+    u_rmse = np.sqrt(np.mean(np.sum(ukf.errors[:, -1][:, list(sim.POSITION_AXES)] ** 2, axis=-1)))
+    assert 0.5 < u_rmse / e_rmse < 2.0
+
+
+class PlainFilter:
+    """A filter of the reader's own: a scalar-gain position smoother with an honest-looking P, no innovations."""
+
+    def __init__(self):
+        self.x = CV.x0.copy()
+        self.P = CV.P0.copy()
+
+    def predict(self):
+        self.x = CV.model.F @ self.x
+        self.P = CV.model.F @ self.P @ CV.model.F.T + CV.model.Q
+
+    def update(self, z):
+        H, R = CV.model.H, CV.model.R
+        K = self.P @ H.T @ np.linalg.inv(H @ self.P @ H.T + R)
+        self.x = self.x + K @ (z - H @ self.x)
+        self.P = (np.eye(4) - K @ H) @ self.P
+
+
+def test_any_object_with_predict_update_x_and_P_works():
+    res = run_filter_campaign(PlainFilter, CV, runs=40, seed=2, progress=False)
+    assert res.nis is None and res.innovations is None          # it exposes no innovations
+    assert res.verdict("nees") == "consistent"
+
+
+# ---------------------------------------------------------------- streaming
+def test_streamed_summaries_equal_the_in_memory_ones(kf_campaign):
+    s = run_filter_campaign(CV.make_kalman_filter, CV, runs=60, seed=11, stream=True, progress=False,
+                            rmse_axes=sim.POSITION_AXES)
+    assert isinstance(s, StreamedCampaign) and s.runs == 60 and s.n == 4 and s.m == 2
+    r = kf_campaign
+    np.testing.assert_allclose(s.nees_mean, r.nees.mean(axis=0), rtol=1e-12)
+    np.testing.assert_allclose(s.nis_mean, r.nis.mean(axis=0), rtol=1e-12)
+    pos = list(sim.POSITION_AXES)
+    np.testing.assert_allclose(s.rmse, np.sqrt(np.mean(np.sum(r.errors[..., pos] ** 2, axis=-1), axis=0)), rtol=1e-12)
+    np.testing.assert_allclose(s.rmse_per_axis, np.sqrt(np.mean(r.errors**2, axis=0)), rtol=1e-12)
+    for t in (0, 12, 24):
+        np.testing.assert_allclose(s.empirical_covariance[t], np.cov(r.errors[:, t].T), rtol=1e-10, atol=1e-12)
+        np.testing.assert_allclose(s.predicted_covariance[t], r.P[:, t].mean(axis=0), rtol=1e-12)
+    from scipy import stats
+    np.testing.assert_allclose(s.nees_coverage, np.mean(r.nees <= stats.chi2.ppf(0.95, 4), axis=0))
+    assert s.nees_hist.sum(axis=1).tolist() == [60] * 25
+    assert s.band("nees") == pytest.approx(lk.chi2_band(4, runs=60))
+
+
+def test_streamed_sums_do_not_depend_on_the_number_of_processes():
+    one = run_filter_campaign(CV.make_kalman_filter, CV, runs=90, seed=8, stream=True, progress=False)
+    two = run_filter_campaign(CV.make_kalman_filter, CV, runs=90, seed=8, stream=True, jobs=2, progress=False)
+    np.testing.assert_array_equal(one.nees_mean, two.nees_mean)
+    np.testing.assert_array_equal(one.empirical_covariance, two.empirical_covariance)
+
+
+# ---------------------------------------------------------------- bad input
+def _free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.mark.parametrize("kwargs, error, match", [
+    ({"scenario": 3}, ValueError, "scenario: expected a callable"),
+    ({"scenario": lambda rng: np.zeros((3, 4))}, ValueError, r"scenario: expected scenario\(rng\) to return"),
+    ({"scenario": lambda rng: (np.zeros((3, 4)), np.zeros((4, 2)))}, ValueError, "scenario: truth has 3 steps"),
+    ({"make_filter": lambda: object()}, ValueError, r"make_filter: the filter must have a predict\(\)"),
+    ({"make_filter": 5}, ValueError, "make_filter: expected a callable"),
+    ({"runs": 0}, ValueError, "runs: expected an integer >= 1"),
+    ({"jobs": 0}, ValueError, "jobs: expected an integer >= 1"),
+    ({"chunk_size": 0}, ValueError, "chunk_size: expected an integer >= 1"),
+    ({"client": 42}, ValueError, "client: expected a distributed.Client"),
+    ({"jobs": 2, "client": "tcp://127.0.0.1:1"}, ValueError, "jobs: pass either jobs"),
+    ({"rmse_axes": (7,), "stream": True}, ValueError, r"rmse_axes: expected indices in \[0, 4\)"),
+])
+def test_bad_input_names_the_argument(kwargs, error, match):
+    args = {"make_filter": CV.make_kalman_filter, "scenario": CV, "runs": 4, "seed": 0, "progress": False}
+    args.update(kwargs)
+    with pytest.raises(error, match=match):
+        run_filter_campaign(**args)
+
+
+def test_a_closed_scheduler_port_gives_a_clear_error():
+    address = f"tcp://127.0.0.1:{_free_port()}"          # nothing listens there
+    with pytest.raises(ConnectionError, match="client: cannot reach a Dask scheduler at 'tcp://127.0.0.1:"):
+        run_filter_campaign(CV.make_kalman_filter, CV, runs=4, seed=0, client=address, progress=False)
+
+
+# ---------------------------------------------------------------- Dask
+@pytest.fixture(scope="module")
+def dask_cluster():
+    distributed = pytest.importorskip("distributed")
+    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=None,
+                                       processes=True, silence_logs=50)
+    client = distributed.Client(cluster)
+    yield client
+    client.close()
+    cluster.close()
+
+
+def test_dask_cluster_gives_the_numbers_of_local_processes(dask_cluster, kf_campaign):
+    res = run_filter_campaign(CV.make_kalman_filter, CV, runs=60, seed=11, client=dask_cluster, progress=False)
+    np.testing.assert_array_equal(res.nees, kf_campaign.nees)
+    np.testing.assert_array_equal(res.nis, kf_campaign.nis)
+    addr = dask_cluster.scheduler.address
+    by_address = run_filter_campaign(CV.make_kalman_filter, CV, runs=60, seed=11, client=addr, stream=True,
+                                     progress=False)
+    np.testing.assert_allclose(by_address.nees_mean, kf_campaign.nees.mean(axis=0), rtol=1e-12)
+
+
+class SlowScenario:
+    """The CV scenario, slowed so that a worker can be killed while chunks are running."""
+
+    def __call__(self, rng):
+        time.sleep(0.025)
+        return CV(rng)
+
+
+def test_a_worker_killed_mid_campaign_costs_only_its_chunk(dask_cluster):
+    scen = SlowScenario()
+    ref = run_filter_campaign(CV.make_kalman_filter, scen, runs=160, seed=21, chunk_size=4, progress=False)
+    pids = dask_cluster.run(os.getpid)
+    import threading
+
+    def kill_one():
+        time.sleep(0.6)
+        os.kill(next(iter(pids.values())), signal.SIGKILL)
+
+    killer = threading.Thread(target=kill_one)
+    killer.start()
+    t0 = time.monotonic()
+    res = run_filter_campaign(CV.make_kalman_filter, scen, runs=160, seed=21, chunk_size=4, client=dask_cluster,
+                              progress=False)
+    killer.join()
+    assert time.monotonic() - t0 > 0.6, "the campaign finished before the worker was killed"
+    np.testing.assert_array_equal(res.nees, ref.nees)             # every run is there, computed once more
+    assert set(dask_cluster.run(os.getpid).values()) != set(pids.values())   # one worker really died
