@@ -21,6 +21,21 @@ Adding a widget is adding two files, nothing else (no list to edit: a subclass t
    outputs back with ``setAndSave(model, {...})``, redraw on ``model.on("change:<trait>", ...)``, and give
    a Reset button that applies ``model.get("defaults")``. Pure computations go in exported functions so
    Node can test them (``tests/js/``).
+
+   Plots (phones first; ``tests/widgets/test_every_widget_browser.py`` checks 390 px and 1280 px: no
+   SVG text under 10 CSS px, no sideways scroll): make every plot its own SVG with the core's
+   ``figure(parent, { cls, draw: (W) => svg })`` and call ``fig.update()`` from your redraw. ``draw``
+   receives the container's measured width ``W`` in CSS pixels and returns ``svgOpen(W, H, label) ...
+   "</svg>"``: the viewBox is as wide as the screen's box, so one user unit is one CSS pixel and a
+   ``size: 12`` label is 12 px on any screen. Lay the panel out from ``W`` (axes box
+   ``W - margins``, heights clamped, ``tickCount(box.width, 60)`` ticks, short titles); keep text
+   >= 11 units. Put two plots that belong side by side in ``h("div", {class: "lk-row"})``: they sit
+   side by side when the row is >= 560 px wide and stack on a phone (``lessonkit.css``). Put legends in
+   HTML (``legendHtml([[colour, label, "line"|"dot"|"dash"|"box"], ...])``) so they wrap. A
+   ResizeObserver re-draws a figure when its width changes (window resize, a JupyterLab output that was
+   not attached at render time: it is first drawn at ``fallbackWidth``); call ``fig.disconnect()`` in
+   the cleanup ``render`` returns. The three original widgets (``the_lie``, ``nees_prober``, ``lab``)
+   are worked examples.
 2. ``<name>.py``: ``class X(LessonWidget)`` with ``widget_name``, ``_module``, ``caption``, ``alt``, the
    traits (controls tagged ``sync=True, control=True``; outputs ``sync=True``) and a classmethod
    ``probe = (label, [values])`` (the heaviest control and a sweep of its values, used by the browser

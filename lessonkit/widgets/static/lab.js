@@ -3,7 +3,7 @@
 // truth x_k = F x_{k-1} + w_k, w_k ~ N(0, Q(q_true)) (the random accelerations are the manoeuvres);
 // measurements z_k = [x, y] + v_k, v_k ~ N(0, r_true I). Per step: NEES = e^T P^{-1} e (4 states, needs
 // truth) and NIS = y^T S^{-1} y (2 measurements, deployable), windowed averages, chi-square bands.
-import { PALETTE, makeRng, cholesky, matVec, kfPredict, kfUpdate, cvModel, mahalanobisSquared, chi2Band, movingAverage, svgOpen, axes, polyline, dots, ellipseFromCov, legendRow, rect, scaleLinear, scaleLog, niceTicks, text, fmt, makeRoot, h, uid, rangeControl, checkboxControl, selectControl, buttonControl, setAndSave } from "./lessonkit_core.js";
+import { PALETTE, makeRng, cholesky, matVec, kfPredict, kfUpdate, cvModel, mahalanobisSquared, chi2Band, movingAverage, svgOpen, axes, polyline, dots, ellipseFromCov, legendHtml, rect, scaleLinear, scaleLog, niceTicks, tickCount, text, fmt, makeRoot, h, uid, figure, rangeControl, checkboxControl, selectControl, buttonControl, setAndSave } from "./lessonkit_core.js";
 
 export const P0 = [[4, 0, 0, 0], [0, 4, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]];
 export const X0 = [0, 0, 4, 1.5];
@@ -195,17 +195,18 @@ const DIALS = [
 ];
 const STATE_WORD = { high: "HIGH", low: "LOW", ok: "in band", off: "hidden" };
 
-function lane(values, win, bands, { title, T, hidden, cls }) {
-  const W = 720, H = 142, box = { left: 56, top: 18, width: 640, height: 84 };
+function lane(W, values, win, bands, { title, T, hidden, cls }) {
+  const H = 142, box = { left: 52, top: 18, width: W - 64, height: 84 };
   const x = scaleLinear(0, T - 1, box.left, box.left + box.width);
   const y = scaleLog(0.01, 1000, box.top + box.height, box.top);
   let s = svgOpen(W, H, title) + `<g class="${cls}" data-hidden="${hidden ? "true" : "false"}">`;
-  s += text(box.left, 12, title, { size: 12, weight: "bold" });
+  s += text(W < 480 ? 4 : box.left, 12, title, { size: 12, weight: "bold" });
   if (!hidden) s += rect(box.left, y(bands.window[1]), box.left + box.width, y(bands.window[0]), { fill: PALETTE.band, opacity: 0.9 });
-  s += axes({ box, x, y, xTicks: niceTicks(0, T - 1, 8), yTicks: [0.01, 0.1, 1, 10, 100, 1000], xLabel: "step", yLabel: "", yFmt: (v) => String(v) });
+  s += axes({ box, x, y, xTicks: niceTicks(0, T - 1, tickCount(box.width, 60)), yTicks: [0.01, 0.1, 1, 10, 100, 1000], xLabel: "step", yLabel: "", yFmt: (v) => String(v) });
   if (hidden) {
     s += rect(box.left + 1, box.top + 1, box.left + box.width - 1, box.top + box.height - 1, { fill: "#f3f4f6" });
-    s += text(box.left + box.width / 2, box.top + box.height / 2 + 4, "NEES hidden: it needs ground truth, which a deployed robot does not have", { anchor: "middle", size: 13, fill: "#4b5563" });
+    const lines = box.width < 480 ? ["NEES hidden: it needs ground truth,", "which a deployed robot does not have"] : ["NEES hidden: it needs ground truth, which a deployed robot does not have"];
+    lines.forEach((line, i) => { s += text(box.left + box.width / 2, box.top + box.height / 2 + 4 + 17 * (i - (lines.length - 1) / 2), line, { anchor: "middle", size: 13, fill: "#4b5563" }); });
     return s + "</g></svg>";
   }
   for (const b of bands.step) s += `<line x1="${box.left}" x2="${box.left + box.width}" y1="${y(b).toFixed(1)}" y2="${y(b).toFixed(1)}" stroke="${PALETTE.ink}" stroke-dasharray="3 3" stroke-width="0.8"/>`;
@@ -215,6 +216,29 @@ function lane(values, win, bands, { title, T, hidden, cls }) {
   s += dots(inP, { r: 1.6, fill: PALETTE.measurement, cls: `${cls}-dots` }) + dots(outP, { r: 2, fill: PALETTE.alarm, cls: `${cls}-dots` });
   s += polyline(Array.from(win, (v, k) => [x(k), y(clamp(v))]), { stroke: PALETTE.ink, width: 1.8 });
   return s + "</g></svg>";
+}
+
+// One track panel W CSS pixels wide (equal aspect): steps `from`..T-1 of truth, measurements, estimate.
+function trackPanel(W, c, p, from, clipId, withEllipses, title) {
+  const box = { left: 52, top: 22, width: W - 62, height: 0 };
+  box.height = Math.round(Math.min(260, Math.max(180, 0.78 * box.width)));
+  const H = box.top + box.height + 44, T = p.steps, colour = REGIME_COLOUR[c.regime], k95 = Math.sqrt(5.991464547107979);
+  let x0 = Infinity, x1 = -Infinity, y0 = Infinity, y1 = -Infinity;
+  for (const pts of [c.truth, c.est]) for (let i = from; i < T; i++) { const q = pts[i]; x0 = Math.min(x0, q[0]); x1 = Math.max(x1, q[0]); y0 = Math.min(y0, q[1]); y1 = Math.max(y1, q[1]); }
+  const ppm = Math.min(box.width / ((x1 - x0) * 1.15 + 1e-9), box.height / ((y1 - y0) * 1.15 + 1e-9));
+  const cx = (x0 + x1) / 2, cy = (y0 + y1) / 2, hw = box.width / 2 / ppm, hh = box.height / 2 / ppm;
+  const x = scaleLinear(cx - hw, cx + hw, box.left, box.left + box.width), y = scaleLinear(cy - hh, cy + hh, box.top + box.height, box.top);
+  const px = (q) => [x(q[0]), y(q[1])];
+  let g = svgOpen(W, H, title) + text(box.left, 14, title, { size: 12, weight: "bold" });
+  g += axes({ box, x, y, xTicks: niceTicks(cx - hw, cx + hw, tickCount(box.width, 65)), yTicks: niceTicks(cy - hh, cy + hh, tickCount(box.height, 45)), xLabel: "east (m)", yLabel: "north (m)" });
+  g += `<defs><clipPath id="${clipId}"><rect x="${box.left}" y="${box.top}" width="${box.width}" height="${box.height}"/></clipPath></defs><g clip-path="url(#${clipId})">`;
+  g += dots(c.meas.slice(from).map(px), { r: withEllipses ? 2.2 : 1, fill: PALETTE.measurement, opacity: 0.7 });
+  if (withEllipses) for (let i = from; i < T; i += 2) { const [ex, ey] = px(c.est[i]); g += ellipseFromCov(ex, ey, c.Ppos[i], k95, ppm, ppm, { stroke: colour, width: 0.9, fill: colour, opacity: 0.05 }); }
+  if (!p.hide_truth) g += polyline(c.truth.slice(from).map(px), { stroke: PALETTE.truth, width: 2.2, cls: "lk-truth" });
+  g += polyline(c.est.slice(from).map(px), { stroke: colour, width: 1.6, cls: "lk-estimate" });
+  const [lx, ly] = px(c.est[T - 1]);
+  g += ellipseFromCov(lx, ly, c.Ppos[T - 1], k95, ppm, ppm, { stroke: colour, width: 2, fill: colour, opacity: 0.15, cls: "lk-ellipse-now" });
+  return g + "</g></svg>";
 }
 
 function render({ model, el }) {
@@ -229,14 +253,25 @@ function render({ model, el }) {
   const hide = checkboxControl(controls, { name: "hide_truth", label: "Hide truth", checked: model.get("hide_truth") });
   const reset = buttonControl(controls, { name: "reset", label: "Reset" });
   const status = h("div", { class: "lk-readout", "aria-live": "polite" });
-  const track = h("div", { class: "lk-figure lk-track" });
-  const neesLane = h("div", { class: "lk-figure lk-lane-nees" }), nisLane = h("div", { class: "lk-figure lk-lane-nis" });
+  const track = h("div", { class: "lk-row lk-track" });
+  root.append(controls, status, track);
+  let c = null, p = null;
+  const ZOOM = () => Math.min(30, p.steps);
+  const clipA = uid("lk-lab-clip"), clipB = uid("lk-lab-clip");
+  const figs = [
+    figure(track, { cls: "lk-track-whole", draw: (W) => trackPanel(W, c, p, 0, clipA, false, `whole run (${p.steps} steps)`) }),
+    figure(track, { cls: "lk-track-zoom", draw: (W) => trackPanel(W, c, p, p.steps - ZOOM(), clipB, true, `last ${ZOOM()} steps, 95% ellipse every 2nd step`) }),
+  ];
+  const trackKey = h("div", { class: "lk-key-row" });
+  root.append(trackKey);
+  figs.push(figure(root, { cls: "lk-lane-nees", draw: (W) => lane(W, c.nees, c.neesWin, c.bands.nees, { title: `NEES (4 states, needs truth), window ${p.window}`, T: p.steps, hidden: p.hide_truth, cls: "lk-nees" }) }));
+  figs.push(figure(root, { cls: "lk-lane-nis", draw: (W) => lane(W, c.nis, c.nisWin, c.bands.nis, { title: `NIS (2 measurements, deployable), window ${p.window}`, T: p.steps, hidden: false, cls: "lk-nis" }) }));
   const key = h("div", { class: "lk-note", text: "Lanes: dots are per-step values (red outside the dashed single-step 95% band); the line is the windowed average, the shaded strip its 95% band. Log scale." });
   const note = h("div", { class: "lk-note" });
-  root.append(controls, status, track, neesLane, nisLane, key, note);
+  root.append(key, note);
 
   let noise = null, noiseKey = "", batching = false;
-  const cache = {}, clipA = uid("lk-lab-clip"), clipB = uid("lk-lab-clip");
+  const cache = {};
   function params() {
     const p = {};
     for (const k of ["steps", "dt", "window", "r_true", "q_true", "r_f", "q_f", "hide_truth"]) p[k] = model.get(k);
@@ -244,42 +279,15 @@ function render({ model, el }) {
   }
   function redraw() {
     if (batching) return;
-    const p = params(), key = `${model.get("seed")}/${p.steps}`;
+    p = params();
+    const key = `${model.get("seed")}/${p.steps}`;
     if (key !== noiseKey) { noise = labNoise(model.get("seed"), p.steps); noiseKey = key; }
     const t0 = performance.now();
-    const c = labCompute(p, noise, cache);
+    c = labCompute(p, noise, cache);
     const t1 = performance.now();
     const T = p.steps, colour = REGIME_COLOUR[c.regime];
-
-    // track view: the whole run (left) and a zoom on the last ZOOM steps (right), equal aspect each
-    let s = svgOpen(720, 300, "Track view: truth, measurements, estimate and its 95% ellipse; right, zoom on the latest steps");
-    const k95 = Math.sqrt(5.991464547107979);
-    const panel = (box, from, clipId, withEllipses) => {
-      let x0 = Infinity, x1 = -Infinity, y0 = Infinity, y1 = -Infinity;
-      for (const pts of [c.truth, c.est]) for (let i = from; i < T; i++) { const q = pts[i]; x0 = Math.min(x0, q[0]); x1 = Math.max(x1, q[0]); y0 = Math.min(y0, q[1]); y1 = Math.max(y1, q[1]); }
-      const ppm = Math.min(box.width / ((x1 - x0) * 1.15 + 1e-9), box.height / ((y1 - y0) * 1.15 + 1e-9));
-      const cx = (x0 + x1) / 2, cy = (y0 + y1) / 2, hw = box.width / 2 / ppm, hh = box.height / 2 / ppm;
-      const x = scaleLinear(cx - hw, cx + hw, box.left, box.left + box.width), y = scaleLinear(cy - hh, cy + hh, box.top + box.height, box.top);
-      const px = (q) => [x(q[0]), y(q[1])];
-      let g = axes({ box, x, y, xTicks: niceTicks(cx - hw, cx + hw, 4), yTicks: niceTicks(cy - hh, cy + hh, 5), xLabel: "east (m)", yLabel: "north (m)" });
-      g += `<defs><clipPath id="${clipId}"><rect x="${box.left}" y="${box.top}" width="${box.width}" height="${box.height}"/></clipPath></defs><g clip-path="url(#${clipId})">`;
-      g += dots(c.meas.slice(from).map(px), { r: withEllipses ? 2.2 : 1, fill: PALETTE.measurement, opacity: 0.7 });
-      if (withEllipses) for (let i = from; i < T; i += 2) { const [ex, ey] = px(c.est[i]); g += ellipseFromCov(ex, ey, c.Ppos[i], k95, ppm, ppm, { stroke: colour, width: 0.9, fill: colour, opacity: 0.05 }); }
-      if (!p.hide_truth) g += polyline(c.truth.slice(from).map(px), { stroke: PALETTE.truth, width: 2.2, cls: "lk-truth" });
-      g += polyline(c.est.slice(from).map(px), { stroke: colour, width: 1.6, cls: "lk-estimate" });
-      const [lx, ly] = px(c.est[T - 1]);
-      g += ellipseFromCov(lx, ly, c.Ppos[T - 1], k95, ppm, ppm, { stroke: colour, width: 2, fill: colour, opacity: 0.15, cls: "lk-ellipse-now" });
-      return g + "</g>";
-    };
-    const ZOOM = Math.min(30, T);
-    s += panel({ left: 56, top: 22, width: 270, height: 220 }, 0, clipA, false);
-    s += panel({ left: 416, top: 22, width: 290, height: 220 }, T - ZOOM, clipB, true);
-    s += text(56, 14, `whole run (${T} steps)`, { size: 12, weight: "bold" }) + text(416, 14, `last ${ZOOM} steps, 95% ellipse every 2nd step`, { size: 12, weight: "bold" });
-    s += legendRow(60, 294, [...(p.hide_truth ? [] : [[PALETTE.truth, "truth", "line"]]), [PALETTE.measurement, "measurements", "dot"], [colour, "estimate, 95% ellipse", "line"]]);
-    track.innerHTML = s + "</svg>";
-
-    neesLane.innerHTML = lane(c.nees, c.neesWin, c.bands.nees, { title: `NEES (4 states, needs truth) · window ${p.window}`, T, hidden: p.hide_truth, cls: "lk-nees" });
-    nisLane.innerHTML = lane(c.nis, c.nisWin, c.bands.nis, { title: `NIS (2 measurements, deployable) · window ${p.window}`, T, hidden: false, cls: "lk-nis" });
+    for (const f of figs) f.update();
+    trackKey.innerHTML = legendHtml([...(p.hide_truth ? [] : [[PALETTE.truth, "truth", "line"]]), [PALETTE.measurement, "measurements", "dot"], [colour, "estimate, 95% ellipse", "line"]]);
 
     const neesState = p.hide_truth ? "off" : c.neesState;
     const bn = c.bands.nees.run, bs = c.bands.nis.run;
@@ -308,7 +316,7 @@ function render({ model, el }) {
   const keys = ["r_true", "q_true", "r_f", "q_f", "hide_truth", "seed", "steps", "dt", "window", "preset"];
   for (const k of keys) model.on(`change:${k}`, redraw);
   redraw();
-  return () => { for (const k of keys) model.off(`change:${k}`, redraw); };
+  return () => { for (const f of figs) f.disconnect(); for (const k of keys) model.off(`change:${k}`, redraw); };
 }
 
 export default { render };

@@ -7,7 +7,7 @@
 //
 // Contents: palette, seeded RNG, small dense linear algebra (Cholesky, solve), linear Kalman
 // predict/update, regularized gamma + chi-square quantiles, normal quantile, Wilson interval, 2-D
-// Umeyama, percentiles, SVG string helpers and native labelled controls.
+// Umeyama, percentiles, SVG string helpers, responsive figures (`figure`) and native labelled controls.
 
 // ---------------------------------------------------------------- palette (mirrors lessonkit/palette.py)
 export const PALETTE = {
@@ -368,7 +368,7 @@ export function axes({ box, x, y, xTicks = [], yTicks = [], xLabel = "", yLabel 
   for (const t of xTicks) { const px = x(t).toFixed(1); s += `<line x1="${px}" x2="${px}" y1="${bottom}" y2="${bottom + 4}" stroke="${PALETTE.ink}"/>` + text(+px, bottom + 5 + size, xFmt(t), { anchor: "middle", size }); }
   for (const t of yTicks) { const py = y(t).toFixed(1); s += `<line x1="${left - 4}" x2="${left}" y1="${py}" y2="${py}" stroke="${PALETTE.ink}"/>` + text(left - 6, +py + size / 3, yFmt(t), { anchor: "end", size }); }
   if (xLabel) s += text(left + width / 2, bottom + 10 + 2 * size, xLabel, { anchor: "middle", size: size + 1 });
-  if (yLabel) s += text(left - 4 * size, top + height / 2, yLabel, { anchor: "middle", size: size + 1, rotate: -90 });
+  if (yLabel) s += text(Math.max(left - 4 * size, size + 3), top + height / 2, yLabel, { anchor: "middle", size: size + 1, rotate: -90 });
   return s + `</g>`;
 }
 export function polyline(points, { stroke = PALETTE.ink, width = 1.5, dash = "", opacity = 1, cls = "" } = {}) {
@@ -414,6 +414,61 @@ export function legendRow(x, y, items) {
     xx += 40 + 6.5 * label.length;
   }
   return s;
+}
+
+// How many ticks fit along an axis `px` CSS pixels long with about `spacing` pixels between labels.
+export function tickCount(px, spacing = 70, min = 2, max = 10) { return Math.max(min, Math.min(max, Math.floor(px / spacing))); }
+
+// ---------------------------------------------------------------- responsive figures
+// Every plot is its own <svg> inside its own <div class="lk-figure">, drawn in CSS pixels: the SVG's
+// viewBox is as wide as the container measured on screen, so one user unit is one CSS pixel, a
+// `size: 11` label is 11 px on a phone and on a desktop, and the drawing function lays the plot out for
+// the width it is given (fewer ticks, a taller-than-wide panel, a legend that wraps). Side-by-side plots
+// go in a `<div class="lk-row">`: side by side when the row is at least 560 px wide, stacked below that
+// (lessonkit.css). A ResizeObserver re-draws a
+// figure (on the next animation frame) when its width changes: window resizes, a JupyterLab cell that
+// was not attached yet, a scrollbar appearing.
+//
+//   const fig = figure(row, { cls: "lk-track", draw: (W) => svgOpen(W, 300, "label") + ... + "</svg>" });
+//   fig.update();           // call from the widget's redraw(); draw() reads the widget's current state
+//
+// `draw(W)` returns the SVG markup for width W (CSS px). Before the element has a width (not attached
+// yet) it is drawn at `fallbackWidth`. Keep text >= 11 user units (tests check >= 10 CSS px).
+export function figure(parent, { cls = "", draw, fallbackWidth = 640, label = "" }) {
+  const el = h("div", { class: `lk-figure ${cls}`.trim() });
+  if (label) el.dataset.figure = label;
+  parent.append(el);
+  let measured = 0, drawn = 0, pending = false;
+  const fig = {
+    el,
+    width() {
+      if (!measured) measured = Math.floor(el.clientWidth || 0);   // once; afterwards the observer updates it
+      return measured || fallbackWidth;
+    },
+    update() { const w = fig.width(); drawn = w; el.innerHTML = draw(w); },
+    disconnect() {},
+  };
+  if (typeof ResizeObserver !== "undefined") {
+    const ro = new ResizeObserver((entries) => {
+      const w = Math.floor(entries[entries.length - 1].contentRect.width);
+      if (!w) return;
+      measured = w;
+      if (w === drawn || pending) return;
+      pending = true;
+      requestAnimationFrame(() => { pending = false; if (measured !== drawn) fig.update(); });
+    });
+    ro.observe(el);
+    fig.disconnect = () => ro.disconnect();
+  }
+  return fig;
+}
+
+// Legend as HTML (wraps on narrow screens, text at the widget's font size): items
+// [[colour, label, "line" | "dot" | "dash" | "box"], ...].
+export function legendHtml(items, cls = "") {
+  const key = { line: "lk-key-line", dot: "lk-key-dot", dash: "lk-key-dash", box: "lk-key-box" };
+  return `<div class="lk-legend${cls ? " " + cls : ""}">` + items.map(([col, label, kind = "line"]) =>
+    `<span class="lk-key"><i class="${key[kind] || key.line}" style="--lk-key:${col}"></i>${esc(label)}</span>`).join("") + `</div>`;
 }
 
 // ---------------------------------------------------------------- DOM: root and native controls

@@ -2,7 +2,7 @@
 // Filter A claims sigma_a per axis (0.5 m, honest); filter B has errors of the same size but claims
 // sigma_b (0.05 m by default). The containment counters give the fraction of steps whose truth lies
 // inside each filter's 95% ellipse {e : |e|^2 / sigma^2 <= chi2.ppf(0.95, 2)}.
-import { PALETTE, makeRng, chi2Quantile, svgOpen, axes, polyline, dots, ellipseFromCov, legendRow, scaleLinear, niceTicks, text, fmt, makeRoot, h, uid, rangeControl, checkboxControl, buttonControl, setAndSave } from "./lessonkit_core.js";
+import { PALETTE, makeRng, chi2Quantile, svgOpen, axes, polyline, dots, ellipseFromCov, legendHtml, scaleLinear, niceTicks, tickCount, text, fmt, makeRoot, h, uid, figure, rangeControl, checkboxControl, buttonControl, setAndSave } from "./lessonkit_core.js";
 
 // Figure-eight drone path (metres) and two error sequences rescaled so that both filters have a
 // per-axis RMSE of exactly sigmaTrue: RMSE = sqrt(mean over steps and axes of e^2).
@@ -33,8 +33,8 @@ export function containment(errors, sigma, level = 0.95) {
 }
 
 // Magnified view (+-1.5 m) around one step: the truth, both estimates and their 95% circles.
-function zoomInset(sim, i, sa, sb, k, cx, cy, px, clipId) {
-  const size = 110, half = 1.5, ppm = size / (2 * half);
+function zoomInset(sim, i, sa, sb, k, cx, cy, px, clipId, size = 110) {
+  const half = 1.5, ppm = size / (2 * half);
   const t = sim.truth[i], left = cx - size / 2, top = cy - size / 2;
   const zx = (v) => left + size / 2 + (v - t[0]) * ppm, zy = (v) => top + size / 2 - (v - t[1]) * ppm;
   const [mx, my] = px(t);
@@ -47,11 +47,45 @@ function zoomInset(sim, i, sa, sb, k, cx, cy, px, clipId) {
     g += dots([[zx(est[0]), zy(est[1])]], { r: 3, fill: col });
   }
   g += dots([[zx(t[0]), zy(t[1])]], { r: 3.5, fill: PALETTE.truth }) + `</g>`;
-  g += text(left + 4, top + size - 5, `step ${i}, ±${half} m`, { size: 10, fill: "#4b5563" });
+  g += text(left + 4, top + size - 5, `step ${i}, ±${half} m`, { size: 11, fill: "#4b5563" });
   return g + `</g>`;
 }
 
 const CONTROLS = ["sigma_b", "show_ellipses"];
+
+// The track plot for a figure W CSS pixels wide: equal aspect, 48 m of east across the axes box.
+function drawTrack(W, sim, { sa, sb, showE, k, clipId }) {
+  const box = { left: 52, top: 8, width: W - 62, height: 0 };
+  const ppm = box.width / 48; // pixels per metre, same on both axes
+  box.height = Math.round(Math.min(330, Math.max(170, ppm * 22)));
+  const H = box.top + box.height + 44;
+  const x = scaleLinear(-24, 24, box.left, box.left + box.width);
+  const y = scaleLinear(0, 1, box.top + box.height / 2, box.top + box.height / 2 - ppm);
+  const yl = -(box.height / 2) / ppm;
+  let s = svgOpen(W, H, "Truth trajectory and two filter tracks with identical RMSE");
+  s += axes({ box, x, y, xTicks: niceTicks(-24, 24, tickCount(box.width, 55)), yTicks: niceTicks(yl, -yl, tickCount(box.height, 40)), xLabel: "east (m)", yLabel: "north (m)" });
+  s += `<defs><clipPath id="${clipId}"><rect x="${box.left}" y="${box.top}" width="${box.width}" height="${box.height}"/></clipPath></defs><g clip-path="url(#${clipId})">`;
+  const px = (p) => [x(p[0]), y(p[1])];
+  if (showE) {
+    let ea = "", eb = "";
+    for (let i = 0; i < sim.truth.length; i += 4) {
+      const [ax, ay] = px(sim.estA[i]), [bx, by] = px(sim.estB[i]);
+      ea += ellipseFromCov(ax, ay, [[sa * sa, 0], [0, sa * sa]], k, ppm, ppm, { stroke: PALETTE.honest, width: 0.8, fill: PALETTE.honest, opacity: 0.06 });
+      eb += ellipseFromCov(bx, by, [[sb * sb, 0], [0, sb * sb]], k, ppm, ppm, { stroke: PALETTE.overconfident, width: 0.9, fill: PALETTE.overconfident, opacity: 0.1 });
+    }
+    s += `<g class="lk-ellipses-a">${ea}</g><g class="lk-ellipses-b">${eb}</g>`;
+  }
+  s += polyline(sim.estA.map(px), { stroke: PALETTE.honest, width: 1.3, opacity: 0.9, cls: "lk-track-a" });
+  s += polyline(sim.estB.map(px), { stroke: PALETTE.overconfident, width: 1.3, opacity: 0.9, cls: "lk-track-b" });
+  s += polyline(sim.truth.map(px), { stroke: PALETTE.truth, width: 2.4, cls: "lk-truth" });
+  if (showE) s += dots(sim.truth.filter((_, i) => i % 4 === 0).map(px), { r: 1.8, fill: PALETTE.truth });
+  s += `</g>`;
+  if (showE) {
+    const size = Math.round(Math.min(110, 0.6 * box.height, 0.38 * box.width));
+    s += zoomInset(sim, Math.round(sim.truth.length * 0.75), sa, sb, k, x(-10.5), y(0), px, `${clipId}-zoom`, size);
+  }
+  return s + "</svg>";
+}
 
 function render({ model, el }) {
   const root = makeRoot(el, "the_lie", "The lie: same RMSE, different claims");
@@ -59,55 +93,31 @@ function render({ model, el }) {
   const sig = rangeControl(controls, { name: "sigma_b", label: "Filter B claimed σ (m)", min: 0.01, max: 1, step: 0.01, value: model.get("sigma_b"), format: (v) => `${v.toFixed(2)} m` });
   const show = checkboxControl(controls, { name: "show_ellipses", label: "Show 95% ellipses", checked: model.get("show_ellipses") });
   const reset = buttonControl(controls, { name: "reset", label: "Reset" });
-  const fig = h("div", { class: "lk-figure" });
+  root.append(controls);
+  let sim = null, simKey = "", view = null;
+  const clipId = uid("lk-lie-clip");
+  const fig = figure(root, { cls: "lk-track", draw: (W) => drawTrack(W, sim, view) });
+  const key = h("div", { class: "lk-key-row" });
   const readout = h("div", { class: "lk-readout", "aria-live": "polite" });
   const note = h("div", { class: "lk-note" });
-  root.append(controls, fig, readout, note);
+  root.append(key, readout, note);
 
-  let sim = null, simKey = "";
-  const clipId = uid("lk-lie-clip");
   function redraw() {
     const seed = model.get("seed"), steps = model.get("steps"), sigmaTrue = model.get("sigma_true");
-    const key = `${seed}/${steps}/${sigmaTrue}`;
-    if (key !== simKey) { sim = simulateLie({ seed, steps, sigmaTrue }); simKey = key; }
+    const simId = `${seed}/${steps}/${sigmaTrue}`;
+    if (simId !== simKey) { sim = simulateLie({ seed, steps, sigmaTrue }); simKey = simId; }
     const sa = model.get("sigma_a"), sb = model.get("sigma_b"), showE = model.get("show_ellipses");
     const ca = containment(sim.eA, sa), cb = containment(sim.eB, sb);
-    const k = Math.sqrt(chi2Quantile(0.95, 2));
-
-    const W = 680, H = 384, box = { left: 56, top: 22, width: 600, height: 290 };
-    const x = scaleLinear(-24, 24, box.left, box.left + box.width);
-    const ppm = box.width / 48; // pixels per metre, same on both axes
-    const y = scaleLinear(0, 1, box.top + box.height / 2, box.top + box.height / 2 - ppm);
-    const yl = -(box.height / 2) / ppm;
-    let s = svgOpen(W, H, "Truth trajectory and two filter tracks with identical RMSE");
-    s += axes({ box, x, y, xTicks: niceTicks(-24, 24, 8), yTicks: niceTicks(yl, -yl, 6), xLabel: "east (m)", yLabel: "north (m)" });
-    s += `<defs><clipPath id="${clipId}"><rect x="${box.left}" y="${box.top}" width="${box.width}" height="${box.height}"/></clipPath></defs><g clip-path="url(#${clipId})">`;
-    const px = (p) => [x(p[0]), y(p[1])];
-    if (showE) {
-      const every = 4;
-      let ea = "", eb = "";
-      for (let i = 0; i < sim.truth.length; i += every) {
-        const [ax, ay] = px(sim.estA[i]), [bx, by] = px(sim.estB[i]);
-        ea += ellipseFromCov(ax, ay, [[sa * sa, 0], [0, sa * sa]], k, ppm, ppm, { stroke: PALETTE.honest, width: 0.8, fill: PALETTE.honest, opacity: 0.06 });
-        eb += ellipseFromCov(bx, by, [[sb * sb, 0], [0, sb * sb]], k, ppm, ppm, { stroke: PALETTE.overconfident, width: 0.9, fill: PALETTE.overconfident, opacity: 0.1 });
-      }
-      s += `<g class="lk-ellipses-a">${ea}</g><g class="lk-ellipses-b">${eb}</g>`;
-    }
-    s += polyline(sim.estA.map(px), { stroke: PALETTE.honest, width: 1.3, opacity: 0.9, cls: "lk-track-a" });
-    s += polyline(sim.estB.map(px), { stroke: PALETTE.overconfident, width: 1.3, opacity: 0.9, cls: "lk-track-b" });
-    s += polyline(sim.truth.map(px), { stroke: PALETTE.truth, width: 2.4, cls: "lk-truth" });
-    if (showE) s += dots(sim.truth.filter((_, i) => i % 4 === 0).map(px), { r: 1.8, fill: PALETTE.truth });
-    s += `</g>`;
-    if (showE) s += zoomInset(sim, Math.round(sim.truth.length * 0.75), sa, sb, k, x(-10.5), y(0), px, `${clipId}-zoom`);
-    s += legendRow(box.left, H - 6, [[PALETTE.truth, "truth", "line"], [PALETTE.honest, `filter A (claims σ = ${sa.toFixed(2)} m)`, "line"], [PALETTE.overconfident, `filter B (claims σ = ${sb.toFixed(2)} m)`, "line"]]);
-    s += text(box.left + box.width, 14, showE ? "ellipses drawn every 4th step; counters use every step" : "tick “Show 95% ellipses” to see each filter's claim", { anchor: "end", size: 11, fill: "#4b5563" });
-    fig.innerHTML = s + "</svg>";
+    view = { sa, sb, showE, k: Math.sqrt(chi2Quantile(0.95, 2)), clipId };
+    fig.update();
+    key.innerHTML = legendHtml([[PALETTE.truth, "truth"], [PALETTE.honest, `filter A (claims σ = ${sa.toFixed(2)} m)`], [PALETTE.overconfident, `filter B (claims σ = ${sb.toFixed(2)} m)`]]);
 
     const pct = (v) => `${(100 * v).toFixed(0)}%`;
     readout.innerHTML =
       `<span class="lk-stat lk-a">Filter A: RMSE <b data-stat="rmse_a">${fmt(sim.rmseA)} m</b>, truth inside 95% ellipse <b data-stat="contain_a">${pct(ca)}</b></span>` +
       `<span class="lk-stat lk-b">Filter B: RMSE <b data-stat="rmse_b">${fmt(sim.rmseB)} m</b>, truth inside 95% ellipse <b data-stat="contain_b">${pct(cb)}</b></span>`;
-    note.textContent = `RMSE per axis over ${sim.truth.length} steps. An honest filter's 95% ellipse holds the truth about 95% of the time; B's errors are ${(sim.rmseB / sb).toFixed(1)}× its claimed σ.`;
+    note.textContent = `RMSE per axis over ${sim.truth.length} steps. An honest filter's 95% ellipse holds the truth about 95% of the time; B's errors are ${(sim.rmseB / sb).toFixed(1)}× its claimed σ. ` +
+      (showE ? "Ellipses are drawn every 4th step (the counters use every step); the inset magnifies one step." : "Tick “Show 95% ellipses” to see each filter's claim.");
     sig.set(sb); show.set(showE);
     setAndSave(model, { contain_a: ca, contain_b: cb, rmse_a: sim.rmseA, rmse_b: sim.rmseB });
   }
@@ -118,7 +128,7 @@ function render({ model, el }) {
   const keys = [...CONTROLS, "sigma_a", "seed", "steps", "sigma_true"];
   for (const k of keys) model.on(`change:${k}`, redraw);
   redraw();
-  return () => { for (const k of keys) model.off(`change:${k}`, redraw); };
+  return () => { fig.disconnect(); for (const k of keys) model.off(`change:${k}`, redraw); };
 }
 
 export default { render };
