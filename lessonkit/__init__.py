@@ -14,7 +14,8 @@ __version__ = "0.1.0"
 
 _API = {
     "metrics": [
-        "error_signal", "rmse_per_axis", "rmse", "error_over_time", "terminal_error", "wrap_angle",
+        "error_signal", "rmse_per_axis", "rmse", "error_over_time", "terminal_error", "mae",
+        "time_outside_envelope", "wrap_angle",
         "aggregate_runs", "five_number_summary", "ecdf",
     ],
     "consistency": [

@@ -34,6 +34,8 @@ __all__ = [
     "rmse",
     "error_over_time",
     "terminal_error",
+    "mae",
+    "time_outside_envelope",
     "wrap_angle",
     "aggregate_runs",
     "five_number_summary",
@@ -193,6 +195,62 @@ def terminal_error(truth, est):
     """
     err = _batched_error(truth, est, "a terminal error")
     return _scalar_or_array(np.linalg.norm(err[..., -1, :], axis=-1))
+
+
+def mae(truth, est):
+    """Mean absolute error of the error vector: the mean of the error-over-time curve, ``mean_t ||e_t||``.
+
+    On a plot of ``||e_t||`` this is the height of the "MAE" line; the RMSE line,
+    ``sqrt(mean_t ||e_t||^2)``, is never below it (Jensen), and the gap grows with the spikes.
+
+    Parameters
+    ----------
+    truth, est : array_like, shape (T, n) or (M, T, n)
+        The second-to-last axis is time.
+
+    Returns
+    -------
+    float for one run; ndarray of shape (M,) (the leading axes) for several runs. Same unit as the state.
+
+    >>> mae([[0.0, 0.0], [0.0, 0.0]], [[3.0, 4.0], [0.0, 1.0]])
+    3.0
+    """
+    err = _batched_error(truth, est, "an MAE")
+    return _scalar_or_array(np.mean(np.linalg.norm(err, axis=-1), axis=-1))
+
+
+def time_outside_envelope(truth, est, envelope):
+    """Fraction of the run's time steps whose error norm is strictly above a safety envelope.
+
+    ``mean_t [ ||e_t|| > envelope ]``: with equally spaced steps, the fraction of mission time spent
+    outside the envelope. A run can score a small terminal error and a modest RMSE while spending a
+    large share of its time out here (the Chapter 1 transient).
+
+    Parameters
+    ----------
+    truth, est : array_like, shape (T, n) or (M, T, n)
+    envelope : float > 0, or array_like of positive values with shape (T,)
+        The allowed error norm (same unit as the state); an array gives a per-step envelope.
+
+    Returns
+    -------
+    float in [0, 1] for one run; ndarray of shape (M,) for several runs.
+
+    >>> time_outside_envelope(np.zeros((4, 1)), [[0.2], [1.5], [-2.0], [0.9]], 1.0)
+    0.5
+    """
+    norms = error_over_time(truth, est)
+    if np.ndim(envelope) == 0:
+        env = _finite_real(envelope, "envelope")
+        if env <= 0:
+            raise ValueError(f"envelope: expected a value > 0, got {env}")
+    else:
+        env = as_array(envelope, "envelope", ndim=1)
+        if env.shape[0] != norms.shape[-1]:
+            raise ValueError(f"envelope: expected a scalar or shape ({norms.shape[-1]},) (one per step), got {env.shape}")
+        if np.any(env <= 0):
+            raise ValueError(f"envelope: expected values > 0, got minimum {env.min()}")
+    return _scalar_or_array(np.mean(norms > env, axis=-1))
 
 
 def _finite_real(x, name):
