@@ -319,6 +319,24 @@ export function percentile(a, q) {
   const h = (n - 1) * (q / 100), lo = Math.floor(h), hi = Math.min(lo + 1, n - 1);
   return v[lo] + (h - lo) * (v[hi] - v[lo]);
 }
+// Box-plot numbers as lessonkit.metrics.five_number_summary: numpy's linear quartiles, Tukey's fences
+// q1 - 1.5 iqr and q3 + 1.5 iqr, whiskers at the most extreme points inside the fences, outliers
+// (sorted) strictly beyond them.
+export function fiveNumberSummary(values) {
+  const v = Array.from(values).sort((a, b) => a - b), n = v.length;
+  if (!n) throw new Error("fiveNumberSummary: values must be non-empty");
+  const q = (p) => { const hq = (n - 1) * p, lo = Math.floor(hq), hi = Math.min(lo + 1, n - 1); return v[lo] + (hq - lo) * (v[hi] - v[lo]); };
+  const q1 = q(0.25), median = q(0.5), q3 = q(0.75), iqr = q3 - q1;
+  const lowerFence = q1 - 1.5 * iqr, upperFence = q3 + 1.5 * iqr;
+  const inside = v.filter((x) => x >= lowerFence && x <= upperFence);
+  return { min: v[0], q1, median, q3, max: v[n - 1], iqr, lowerFence, upperFence, whiskerLow: inside[0], whiskerHigh: inside[inside.length - 1],
+    outliers: v.filter((x) => x < lowerFence || x > upperFence) };
+}
+// Empirical CDF as lessonkit.metrics.ecdf: sorted values x and F = k / N at the k-th.
+export function ecdf(values) {
+  const x = Array.from(values).sort((a, b) => a - b), n = x.length;
+  return { x, F: x.map((_, i) => (i + 1) / n) };
+}
 // Trailing moving average over `w` samples (shorter at the start).
 export function movingAverage(a, w) {
   const out = new Float64Array(a.length); let s = 0;
