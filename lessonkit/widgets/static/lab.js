@@ -221,10 +221,12 @@ function lane(W, values, win, bands, { title, T, hidden, cls }) {
 // One track panel W CSS pixels wide (equal aspect): steps `from`..T-1 of truth, measurements, estimate.
 function trackPanel(W, c, p, from, clipId, withEllipses, title) {
   const box = { left: 52, top: 22, width: W - 62, height: 0 };
-  box.height = Math.round(Math.min(260, Math.max(180, 0.78 * box.width)));
-  const H = box.top + box.height + 44, T = p.steps, colour = REGIME_COLOUR[c.regime], k95 = Math.sqrt(5.991464547107979);
+  const T = p.steps, colour = REGIME_COLOUR[c.regime], k95 = Math.sqrt(5.991464547107979);
   let x0 = Infinity, x1 = -Infinity, y0 = Infinity, y1 = -Infinity;
   for (const pts of [c.truth, c.est]) for (let i = from; i < T; i++) { const q = pts[i]; x0 = Math.min(x0, q[0]); x1 = Math.max(x1, q[0]); y0 = Math.min(y0, q[1]); y1 = Math.max(y1, q[1]); }
+  // equal aspect: as tall as the data needs at this width, within [140, 260] px
+  box.height = Math.round(Math.min(260, Math.max(140, box.width * (y1 - y0) / Math.max(x1 - x0, 1e-9))));
+  const H = box.top + box.height + 44;
   const ppm = Math.min(box.width / ((x1 - x0) * 1.15 + 1e-9), box.height / ((y1 - y0) * 1.15 + 1e-9));
   const cx = (x0 + x1) / 2, cy = (y0 + y1) / 2, hw = box.width / 2 / ppm, hh = box.height / 2 / ppm;
   const x = scaleLinear(cx - hw, cx + hw, box.left, box.left + box.width), y = scaleLinear(cy - hh, cy + hh, box.top + box.height, box.top);

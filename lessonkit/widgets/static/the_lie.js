@@ -39,7 +39,8 @@ function zoomInset(sim, i, sa, sb, k, cx, cy, px, clipId, size = 110) {
   const zx = (v) => left + size / 2 + (v - t[0]) * ppm, zy = (v) => top + size / 2 - (v - t[1]) * ppm;
   const [mx, my] = px(t);
   let g = `<g class="lk-zoom"><rect x="${(mx - 5).toFixed(1)}" y="${(my - 5).toFixed(1)}" width="10" height="10" fill="none" stroke="${PALETTE.ink}"/>`;
-  g += `<line x1="${mx.toFixed(1)}" y1="${my.toFixed(1)}" x2="${left.toFixed(1)}" y2="${(top + size / 2).toFixed(1)}" stroke="${PALETTE.ink}" stroke-width="0.6" stroke-dasharray="2 2"/>`;
+  const [lx, ly] = top > my ? [left + size / 2, top] : [left, top + size / 2];   // leader to the inset's near side
+  g += `<line x1="${mx.toFixed(1)}" y1="${my.toFixed(1)}" x2="${lx.toFixed(1)}" y2="${ly.toFixed(1)}" stroke="${PALETTE.ink}" stroke-width="0.8" stroke-dasharray="2 2"/>`;
   g += `<rect x="${left.toFixed(1)}" y="${top.toFixed(1)}" width="${size}" height="${size}" fill="#fff" stroke="${PALETTE.ink}"/>`;
   g += `<clipPath id="${clipId}"><rect x="${left.toFixed(1)}" y="${top.toFixed(1)}" width="${size}" height="${size}"/></clipPath><g clip-path="url(#${clipId})">`;
   for (const [est, sig, col] of [[sim.estA[i], sa, PALETTE.honest], [sim.estB[i], sb, PALETTE.overconfident]]) {
@@ -58,7 +59,9 @@ function drawTrack(W, sim, { sa, sb, showE, k, clipId }) {
   const box = { left: 52, top: 8, width: W - 62, height: 0 };
   const ppm = box.width / 48; // pixels per metre, same on both axes
   box.height = Math.round(Math.min(330, Math.max(170, ppm * 22)));
-  const H = box.top + box.height + 44;
+  // on a narrow screen the magnified inset would hide the left lobe: it goes below the axes instead
+  const insetBelow = showE && box.width < 420, insetSize = insetBelow ? 120 : Math.round(Math.min(110, 0.6 * box.height, 0.38 * box.width));
+  const plotH = box.top + box.height + 44, H = plotH + (insetBelow ? insetSize + 12 : 0);
   const x = scaleLinear(-24, 24, box.left, box.left + box.width);
   const y = scaleLinear(0, 1, box.top + box.height / 2, box.top + box.height / 2 - ppm);
   const yl = -(box.height / 2) / ppm;
@@ -81,8 +84,8 @@ function drawTrack(W, sim, { sa, sb, showE, k, clipId }) {
   if (showE) s += dots(sim.truth.filter((_, i) => i % 4 === 0).map(px), { r: 1.8, fill: PALETTE.truth });
   s += `</g>`;
   if (showE) {
-    const size = Math.round(Math.min(110, 0.6 * box.height, 0.38 * box.width));
-    s += zoomInset(sim, Math.round(sim.truth.length * 0.75), sa, sb, k, x(-10.5), y(0), px, `${clipId}-zoom`, size);
+    const [cx, cy] = insetBelow ? [box.left + box.width / 2, plotH + 6 + insetSize / 2] : [x(-10.5), y(0)];
+    s += zoomInset(sim, Math.round(sim.truth.length * 0.75), sa, sb, k, cx, cy, px, `${clipId}-zoom`, insetSize);
   }
   return s + "</svg>";
 }
