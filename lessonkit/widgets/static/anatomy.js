@@ -5,7 +5,7 @@
 // mismatch), a bias growing with time (drift), or an excursion that dies out before the end (transient).
 // Summaries of ||e_t||: RMSE sqrt(mean ||e||^2), MAE mean ||e||, terminal ||e_T||, max, and the fraction of
 // steps with ||e_t|| > envelope. lessonkit.metrics computes the same (tests/js/anatomy.test.mjs).
-import { PALETTE, makeRng, svgOpen, axes, polyline, dots, rect, text, scaleLinear, niceTicks, tickCount, legendHtml, fmt, makeRoot, h, uid, figure, rangeControl, selectControl, buttonControl, setAndSave } from "./lessonkit_core.js";
+import { PALETTE, makeRng, svgOpen, axes, polyline, dots, rect, text, scaleLinear, niceTicks, tickCount, legendHtml, fmt, makeRoot, h, uid, figure, rangeControl, selectControl, buttonControl, setAndSave, setHtml } from "./lessonkit_core.js";
 
 export const REGIMES = {
   steady: "Steady",
@@ -186,7 +186,7 @@ function render({ model, el }) {
   function drawCursor() {
     for (const f of figs) f.update();
     const v = sc.norm[cursor];
-    now.innerHTML = `At t = ${(cursor * sc.dt).toFixed(1)} s: ‖e‖ = <b data-stat="now">${fmt(v)} m</b>${v > env ? " (outside the envelope)" : ""}${sc.turn[cursor] ? ", in a turn" : ""}.`;
+    setHtml(now, `At t = ${(cursor * sc.dt).toFixed(1)} s: ‖e‖ = <b data-stat="now">${fmt(v)} m</b>${v > env ? " (outside the envelope)" : ""}${sc.turn[cursor] ? ", in a turn" : ""}.`);
     timeC.set(cursor * sc.dt);
   }
   function redraw() {

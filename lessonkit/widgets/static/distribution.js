@@ -2,7 +2,7 @@
 // failed run moves. Runs beyond the upper fence Q3 + 1.5 IQR of all runs count as failed; the toggle
 // removes them. Mean and median with and without them (the lesson's ten runs: mean 0.692 -> 0.313 m,
 // median 0.315 -> 0.310 m). Quartiles are numpy's linear ones (fiveNumberSummary in the core).
-import { PALETTE, mean, fiveNumberSummary, ecdf, svgOpen, axes, polyline, dots, rect, text, scaleLinear, niceTicks, tickCount, legendHtml, fmt, makeRoot, h, figure, rangeControl, checkboxControl, buttonControl, setAndSave } from "./lessonkit_core.js";
+import { PALETTE, mean, fiveNumberSummary, ecdf, svgOpen, axes, polyline, dots, rect, text, scaleLinear, niceTicks, tickCount, legendHtml, fmt, makeRoot, h, figure, rangeControl, checkboxControl, buttonControl, setAndSave, setHtml } from "./lessonkit_core.js";
 
 // Everything the widget shows, from the runs and the two controls (no DOM).
 // worst: value given to the largest run (null keeps the data); dropFailed: remove runs beyond the fence.
@@ -143,7 +143,7 @@ function render({ model, el }) {
     st = distributionState(model.get("runs"), { worst: w, dropFailed: model.get("drop_failed") });
     for (const f of figs) f.update();
     const s5 = st.shown, n = st.data.length;
-    key.innerHTML = legendHtml([[COL.run, "one run", "dot"], [COL.failed, "failed run (beyond the fence)", "dot"], [COL.median, "median"], [COL.mean, "mean", "dash"], [COL.fence, "fence Q3 + 1.5 IQR (all runs)", "dash"]]);
+    setHtml(key, legendHtml([[COL.run, "one run", "dot"], [COL.failed, "failed run (beyond the fence)", "dot"], [COL.median, "median"], [COL.mean, "mean", "dash"], [COL.fence, "fence Q3 + 1.5 IQR (all runs)", "dash"]]));
     readout.innerHTML =
       `<span class="lk-stat lk-b">mean <b data-stat="mean">${fmt(st.mean, 3)} m</b> <small>(all ${fmt(st.meanAll, 3)}, without failed ${fmt(st.meanPassing, 3)})</small></span>` +
       `<span class="lk-stat lk-a">median <b data-stat="median">${fmt(st.median, 3)} m</b> <small>(all ${fmt(st.medianAll, 3)}, without failed ${fmt(st.medianPassing, 3)})</small></span>` +

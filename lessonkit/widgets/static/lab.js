@@ -3,7 +3,7 @@
 // truth x_k = F x_{k-1} + w_k, w_k ~ N(0, Q(q_true)) (the random accelerations are the manoeuvres);
 // measurements z_k = [x, y] + v_k, v_k ~ N(0, r_true I). Per step: NEES = e^T P^{-1} e (4 states, needs
 // truth) and NIS = y^T S^{-1} y (2 measurements, deployable), windowed averages, chi-square bands.
-import { PALETTE, makeRng, cholesky, matVec, kfPredict, kfUpdate, cvModel, mahalanobisSquared, chi2Band, movingAverage, svgOpen, axes, polyline, dots, ellipseFromCov, legendHtml, rect, scaleLinear, scaleLog, niceTicks, tickCount, text, fmt, makeRoot, h, uid, figure, rangeControl, checkboxControl, selectControl, buttonControl, setAndSave } from "./lessonkit_core.js";
+import { PALETTE, makeRng, cholesky, matVec, kfPredict, kfUpdate, cvModel, mahalanobisSquared, chi2Band, movingAverage, svgOpen, axes, polyline, dots, ellipseFromCov, legendHtml, rect, scaleLinear, scaleLog, niceTicks, tickCount, text, fmt, makeRoot, h, uid, figure, rangeControl, checkboxControl, selectControl, buttonControl, setAndSave, setHtml } from "./lessonkit_core.js";
 
 export const P0 = [[4, 0, 0, 0], [0, 4, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]];
 export const X0 = [0, 0, 4, 1.5];
@@ -289,7 +289,7 @@ function render({ model, el }) {
     const t1 = performance.now();
     const T = p.steps, colour = REGIME_COLOUR[c.regime];
     for (const f of figs) f.update();
-    trackKey.innerHTML = legendHtml([...(p.hide_truth ? [] : [[PALETTE.truth, "truth", "line"]]), [PALETTE.measurement, "measurements", "dot"], [colour, "estimate, 95% ellipse", "line"]]);
+    setHtml(trackKey, legendHtml([...(p.hide_truth ? [] : [[PALETTE.truth, "truth", "line"]]), [PALETTE.measurement, "measurements", "dot"], [colour, "estimate, 95% ellipse", "line"]]));
 
     const neesState = p.hide_truth ? "off" : c.neesState;
     const bn = c.bands.nees.run, bs = c.bands.nis.run;

@@ -463,7 +463,7 @@ export function figure(parent, { cls = "", draw, fallbackWidth = 640, label = ""
       if (!measured) measured = Math.floor(el.clientWidth || 0);   // once; afterwards the observer updates it
       return measured || fallbackWidth;
     },
-    update() { const w = fig.width(); drawn = w; el.innerHTML = draw(w); },
+    update() { const w = fig.width(); drawn = w; setHtml(el, draw(w)); },
     disconnect() {},
   };
   if (typeof ResizeObserver !== "undefined") {
@@ -479,6 +479,13 @@ export function figure(parent, { cls = "", draw, fallbackWidth = 640, label = ""
     fig.disconnect = () => ro.disconnect();
   }
   return fig;
+}
+
+// Replace an element's markup only when it changed (re-parsing identical SVG/HTML is the costly part).
+export function setHtml(el, html) {
+  if (el.lkHtml === html) return false;
+  el.innerHTML = html; el.lkHtml = html;
+  return true;
 }
 
 // Legend as HTML (wraps on narrow screens, text at the widget's font size): items

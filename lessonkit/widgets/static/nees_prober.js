@@ -2,7 +2,7 @@
 // True errors e = L z with L L^T = Sigma(rho) (the claimed variances, true correlation rho); the filter
 // claims P = scale * P0. NEES_i = e_i^T P^{-1} e_i (Cholesky solve); the run average is tested against
 // [chi2.ppf(0.025, 2N)/N, chi2.ppf(0.975, 2N)/N] ([1.48, 2.59] for N = 50 runs).
-import { PALETTE, makeRng, cholesky, matVec, mahalanobisSquared, chi2Band, chi2Pdf, histogram, svgOpen, axes, dots, ellipseFromCov, legendHtml, rect, scaleLinear, niceTicks, tickCount, text, fmt, makeRoot, h, uid, figure, rangeControl, buttonControl, setAndSave } from "./lessonkit_core.js";
+import { PALETTE, makeRng, cholesky, matVec, mahalanobisSquared, chi2Band, chi2Pdf, histogram, svgOpen, axes, dots, ellipseFromCov, legendHtml, rect, scaleLinear, niceTicks, tickCount, text, fmt, makeRoot, h, uid, figure, rangeControl, buttonControl, setAndSave, setHtml } from "./lessonkit_core.js";
 
 export function proberDraws(seed, runs) {
   const rng = makeRng(seed);

@@ -2,7 +2,7 @@
 // Filter A claims sigma_a per axis (0.5 m, honest); filter B has errors of the same size but claims
 // sigma_b (0.05 m by default). The containment counters give the fraction of steps whose truth lies
 // inside each filter's 95% ellipse {e : |e|^2 / sigma^2 <= chi2.ppf(0.95, 2)}.
-import { PALETTE, makeRng, chi2Quantile, svgOpen, axes, polyline, dots, ellipseFromCov, legendHtml, scaleLinear, niceTicks, tickCount, text, fmt, makeRoot, h, uid, figure, rangeControl, checkboxControl, buttonControl, setAndSave } from "./lessonkit_core.js";
+import { PALETTE, makeRng, chi2Quantile, svgOpen, axes, polyline, dots, ellipseFromCov, legendHtml, scaleLinear, niceTicks, tickCount, text, fmt, makeRoot, h, uid, figure, rangeControl, checkboxControl, buttonControl, setAndSave, setHtml } from "./lessonkit_core.js";
 
 // Figure-eight drone path (metres) and two error sequences rescaled so that both filters have a
 // per-axis RMSE of exactly sigmaTrue: RMSE = sqrt(mean over steps and axes of e^2).
@@ -113,7 +113,7 @@ function render({ model, el }) {
     const ca = containment(sim.eA, sa), cb = containment(sim.eB, sb);
     view = { sa, sb, showE, k: Math.sqrt(chi2Quantile(0.95, 2)), clipId };
     fig.update();
-    key.innerHTML = legendHtml([[PALETTE.truth, "truth"], [PALETTE.honest, `filter A (claims σ = ${sa.toFixed(2)} m)`], [PALETTE.overconfident, `filter B (claims σ = ${sb.toFixed(2)} m)`]]);
+    setHtml(key, legendHtml([[PALETTE.truth, "truth"], [PALETTE.honest, `filter A (claims σ = ${sa.toFixed(2)} m)`], [PALETTE.overconfident, `filter B (claims σ = ${sb.toFixed(2)} m)`]]));
 
     const pct = (v) => `${(100 * v).toFixed(0)}%`;
     readout.innerHTML =
