@@ -1,0 +1,130 @@
+"""The Chapter 1 widgets in a live JupyterLab on 127.0.0.1: traits sync both ways (a control moved in the
+browser is read from Python, a trait set from Python redraws the widget and its outputs come back), and
+the plots are drawn at the output area's measured width (the figure mechanism's ResizeObserver)."""
+from __future__ import annotations
+
+import json
+import os
+import secrets
+import subprocess
+import time
+import urllib.request
+
+import pytest
+from test_jupyterlab import BIN, _free_port, _notebook, _run_cell, _wait_kernel_idle
+
+from lessonkit.widgets.anatomy import Anatomy
+from lessonkit.widgets.distribution import LESSON_RUNS, distribution_reference
+
+pytestmark = pytest.mark.browser
+
+CELLS = [
+    "from lessonkit.widgets import Anatomy, Distribution\nan = Anatomy()\nan",
+    "ds = Distribution()\nds",
+    "print('FROM-BROWSER', an.regime, round(an.time_outside, 4), round(an.reference()['time_outside'], 4), "
+    "ds.drop_failed, round(ds.mean, 3), round(ds.median, 3), ds.n_shown)",
+    "an.regime = 'drift'\nds.drop_failed = False\nds.worst_rmse = 8.0",
+    "import time; time.sleep(0.5)\nprint('FROM-KERNEL', an.regime, round(an.terminal, 4) == round(an.reference()['terminal'], 4), "
+    "round(ds.mean, 3), ds.failed_runs)",
+]
+
+# every figure's SVG is as wide (in user units) as its container on screen
+FIGURES_AT_SCREEN_WIDTH = """(root) => [...root.querySelectorAll('.lk-figure')].map((f) => {
+  const svg = f.querySelector('svg');
+  return [Math.round(f.getBoundingClientRect().width), svg ? svg.viewBox.baseVal.width : -1];
+})"""
+
+
+@pytest.fixture(scope="module")
+def jupyterlab_ch1(tmp_path_factory):
+    root = tmp_path_factory.mktemp("jlab_ch1")
+    nbdir, cfg, runtime, settings, data = (root / d for d in ("notebooks", "config", "runtime", "settings", "data"))
+    for d in (nbdir, cfg, runtime, settings, data):
+        d.mkdir()
+    (nbdir / "ch1.ipynb").write_text(json.dumps(_notebook(CELLS)))
+    notif = settings / "@jupyterlab" / "apputils-extension"
+    notif.mkdir(parents=True)
+    (notif / "notification.jupyterlab-settings").write_text(json.dumps({"fetchNews": "false", "checkForUpdates": False}))
+    token, port = secrets.token_hex(16), _free_port()
+    env = dict(os.environ, JUPYTER_CONFIG_DIR=str(cfg), JUPYTER_RUNTIME_DIR=str(runtime), JUPYTER_DATA_DIR=str(data),
+               JUPYTERLAB_SETTINGS_DIR=str(settings), JUPYTERLAB_WORKSPACES_DIR=str(root / "workspaces"),
+               PATH=f"{BIN}{os.pathsep}{os.environ.get('PATH', '')}", MPLBACKEND="Agg")
+    log = open(root / "server.log", "w")
+    proc = subprocess.Popen(
+        [str(BIN / "jupyter"), "lab", "--ip=127.0.0.1", f"--port={port}", "--no-browser",
+         f"--ServerApp.token={token}", f"--ServerApp.root_dir={nbdir}", "--ServerApp.port_retries=0",
+         "--LabApp.news_url="] + (["--allow-root"] if os.geteuid() == 0 else []),
+        env=env, stdout=log, stderr=subprocess.STDOUT, cwd=nbdir)
+    base = f"http://127.0.0.1:{port}"
+    try:
+        deadline = time.monotonic() + 60
+        while True:
+            try:
+                with urllib.request.urlopen(f"{base}/api/status?token={token}", timeout=2) as r:
+                    if r.status == 200:
+                        break
+            except OSError:
+                pass
+            if proc.poll() is not None or time.monotonic() > deadline:
+                log.flush()
+                pytest.fail(f"jupyter lab did not start:\n{(root / 'server.log').read_text()[-3000:]}")
+            time.sleep(0.3)
+        yield {"base": base, "token": token, "log": root / "server.log"}
+    finally:
+        proc.terminate()
+        try:
+            proc.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+        log.close()
+
+
+def test_anatomy_and_distribution_sync_both_ways(jupyterlab_ch1, browser, tmp_path):
+    base, token = jupyterlab_ch1["base"], jupyterlab_ch1["token"]
+    context = browser.new_context(viewport={"width": 1200, "height": 1000})
+    page = context.new_page()
+    errors, foreign = [], []
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    page.on("request", lambda r: r.url.startswith(("http:", "https:")) and not r.url.startswith(base) and foreign.append(r.url))
+    try:
+        page.goto(f"{base}/lab/tree/ch1.ipynb?token={token}")
+        page.wait_for_selector(".jp-Notebook .jp-CodeCell", timeout=60_000)
+        page.wait_for_selector(".jp-Notebook-ExecutionIndicator[data-status=idle]", timeout=60_000)
+        _wait_kernel_idle(base, token, log=jupyterlab_ch1["log"])
+        an = _run_cell(page, 0).locator(".lessonkit-widget[data-widget=anatomy]")
+        an.locator("[data-stat=rmse]").wait_for(timeout=25_000)
+        ds = _run_cell(page, 1).locator(".lessonkit-widget[data-widget=distribution]")
+        ds.locator("[data-stat=mean]").wait_for(timeout=25_000)
+        page.wait_for_timeout(300)   # one animation frame for the ResizeObserver re-draw
+        for root in (an, ds):
+            sizes = root.evaluate(FIGURES_AT_SCREEN_WIDTH)
+            assert sizes and all(abs(w - vb) <= 1 for w, vb in sizes), sizes
+        # browser -> kernel
+        an.get_by_label("Error regime").select_option("transient")
+        ds.get_by_label("Remove the failed run").check()
+        page.wait_for_timeout(500)
+        cell = _run_cell(page, 2)
+        cell.locator(".jp-OutputArea-output", has_text="FROM-BROWSER").wait_for(timeout=30_000)
+        text = cell.locator(".jp-OutputArea-output").inner_text()
+        tr = round(Anatomy(regime="transient").reference()["time_outside"], 4)
+        dropped = distribution_reference(LESSON_RUNS, drop_failed=True)
+        expected = f"FROM-BROWSER transient {tr} {tr} True {round(dropped['mean'], 3)} {round(dropped['median'], 3)} 9"
+        assert expected in text, text
+        # kernel -> browser -> kernel
+        _run_cell(page, 3)
+        page.wait_for_function(
+            "() => document.querySelector('.lessonkit-widget[data-widget=anatomy] select[name=regime]')?.value === 'drift'",
+            timeout=30_000)
+        cell = _run_cell(page, 4)
+        cell.locator(".jp-OutputArea-output", has_text="FROM-KERNEL").wait_for(timeout=30_000)
+        eight = distribution_reference(LESSON_RUNS, worst=8.0)
+        assert f"FROM-KERNEL drift True {round(eight['mean'], 3)} [8.0]" in cell.locator(".jp-OutputArea-output").inner_text()
+        assert ds.get_by_label("Worst run's RMSE (m)").input_value() == "8"
+        assert errors == [], errors
+        assert foreign == [], foreign
+    except Exception:
+        page.screenshot(path=str(tmp_path / "jupyterlab_ch1_failure.png"))
+        raise
+    finally:
+        context.close()
