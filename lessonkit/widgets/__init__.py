@@ -1,7 +1,9 @@
 """Interactive widgets of the course (anywidget), each also runnable on a static page without a kernel.
 
->>> from lessonkit.widgets import TheLie, NeesProber, Lab
+>>> from lessonkit.widgets import TheLie, Anatomy, Distribution, NeesProber, Lab
 >>> TheLie()          # Chapter 0: same RMSE, different claims        # doctest: +SKIP
+>>> Anatomy()         # Chapter 1: what RMSE, MAE, terminal error keep  # doctest: +SKIP
+>>> Distribution()    # Chapter 1: ten runs, one failure; mean vs median # doctest: +SKIP
 >>> NeesProber()      # Chapter 2: probe a claimed covariance with NEES  # doctest: +SKIP
 >>> Lab()             # Chapter 8: the consistency lab                  # doctest: +SKIP
 
@@ -14,8 +16,8 @@ Sphinx config needs::
 
 Each widget's ``text/html`` also carries a ``<noscript>`` PNG fallback with alt text and a caption.
 Controls are traits (e.g. ``TheLie(sigma_b=0.3)``, ``Lab().apply_preset("q_near_zero")``); outputs are
-written back by the front end (``TheLie.contain_b``, ``NeesProber.verdict``, ``Lab.regime``,
-``Lab.nees`` / ``Lab.nis`` as numpy arrays).
+written back by the front end (``TheLie.contain_b``, ``Anatomy.time_outside``, ``Distribution.mean``,
+``NeesProber.verdict``, ``Lab.regime``, ``Lab.nees`` / ``Lab.nis`` as numpy arrays).
 
 Every module of this package is imported here, and every widget class it defines is registered and
 exported by its class name: adding a widget is adding ``<name>.py`` and ``static/<name>.js``.

@@ -34,8 +34,11 @@ Adding a widget is adding two files, nothing else (no list to edit: a subclass t
    HTML (``legendHtml([[colour, label, "line"|"dot"|"dash"|"box"], ...])``) so they wrap. A
    ResizeObserver re-draws a figure when its width changes (window resize, a JupyterLab output that was
    not attached at render time: it is first drawn at ``fallbackWidth``); call ``fig.disconnect()`` in
-   the cleanup ``render`` returns. The three original widgets (``the_lie``, ``nees_prober``, ``lab``)
-   are worked examples.
+   the cleanup ``render`` returns. Worked examples: ``the_lie`` (one figure), ``nees_prober`` and
+   ``lab`` (figures in an ``lk-row``), ``anatomy`` (a figure beside an ``lk-side`` text panel),
+   ``distribution``. If the Python side must reproduce the browser's random draws (a fallback figure or
+   a Node fixture of exactly what the widget shows), use ``lessonkit.widgets._jsrng.JsRng(seed)``, the
+   mirror of the core's ``makeRng`` (tests/js/anatomy.test.mjs checks they agree).
 2. ``<name>.py``: ``class X(LessonWidget)`` with ``widget_name``, ``_module``, ``caption``, ``alt``, the
    traits (controls tagged ``sync=True, control=True``; outputs ``sync=True``) and a classmethod
    ``probe = (label, [values])`` (the heaviest control and a sweep of its values, used by the browser
