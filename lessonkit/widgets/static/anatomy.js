@@ -196,6 +196,7 @@ function render({ model, el }) {
       sc = anatomyScenario({ regime, seed, steps, dt }); scKey = id;
       turnSpans = spans(steps, (i) => sc.turn[i] === 1);
       cursor = Math.min(cursor, steps - 1);
+      timeC.input.max = String(+((steps - 1) * dt).toFixed(6)); timeC.input.step = String(dt);
     }
     env = model.get("envelope");
     st = errorSummary(sc.norm, env);

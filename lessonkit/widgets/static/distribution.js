@@ -123,7 +123,7 @@ function drawEcdf(W, st) {
 }
 
 function render({ model, el }) {
-  const root = makeRoot(el, "distribution", "Ten runs, one failure: box plot, ECDF, mean and median");
+  const root = makeRoot(el, "distribution", `${model.get("runs").length} runs' RMSE: box plot, ECDF, mean and median`);
   const controls = h("div", { class: "lk-controls" });
   const drop = checkboxControl(controls, { name: "drop_failed", label: "Remove the failed run", checked: model.get("drop_failed") });
   const worstOf = () => { const w = model.get("worst_rmse"); return w === null || w === undefined ? Math.max(...model.get("runs")) : w; };
