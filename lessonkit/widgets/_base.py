@@ -198,11 +198,16 @@ class LessonWidget(anywidget.AnyWidget):
         """Current values of the control traits (the dials a reader can move)."""
         return {name: getattr(self, name) for name in self.traits(control=True)}
 
+    def fallback_controls(self) -> dict:
+        """What ``_render_fallback`` receives: the control values; a widget whose static figure also
+        depends on data traits adds them here (as hashable values, e.g. tuples)."""
+        return self.control_values()
+
     def fallback_html(self) -> str:
         """``<figure>`` with the static PNG (base64), its alt text and the one-line caption."""
         # anywidget's add_traits swaps each instance's class for a fresh subclass; key on the declared one
         declared = next(c for c in type(self).__mro__ if "_module" in c.__dict__)
-        png = _cached_png(declared, tuple(sorted(self.control_values().items())))
+        png = _cached_png(declared, tuple(sorted(self.fallback_controls().items())))
         b64 = base64.b64encode(png).decode("ascii")
         return (f'<figure class="lessonkit-fallback" data-fallback="{self.widget_name}">'
                 f'<img src="data:image/png;base64,{b64}" alt="{html.escape(self.alt)}" style="max-width:100%">'

@@ -107,9 +107,13 @@ class Distribution(LessonWidget):
         """The numbers the front end shows, from lessonkit.metrics (:func:`distribution_reference`)."""
         return distribution_reference(self.runs, self.worst_rmse, self.drop_failed)
 
+    def fallback_controls(self):
+        return {**self.control_values(), "runs": tuple(self.runs)}
+
     @classmethod
     def _render_fallback(cls, controls):
-        return fallback_png(worst=controls.get("worst_rmse"), drop_failed=controls.get("drop_failed", False))
+        return fallback_png(runs=list(controls.get("runs", LESSON_RUNS)), worst=controls.get("worst_rmse"),
+                            drop_failed=controls.get("drop_failed", False))
 
 
 def fallback_png(runs=LESSON_RUNS, worst=None, drop_failed=False) -> bytes:

@@ -82,3 +82,11 @@ def test_fallback_is_a_png(controls):
     assert png[:8] == b"\x89PNG\r\n\x1a\n"
     width, height = struct.unpack(">II", png[16:24])
     assert width >= 500 and height >= 250
+
+
+def test_fallback_follows_custom_runs():
+    """The static figure shows the runs the widget was given, not the lesson's."""
+    custom = Distribution(runs=[0.2, 0.21, 0.25, 0.3, 1.5])
+    assert custom.fallback_controls()["runs"] == (0.2, 0.21, 0.25, 0.3, 1.5)
+    assert custom.fallback_html() != Distribution().fallback_html()
+    assert Distribution().fallback_html() == Distribution().fallback_html()   # cached and deterministic
