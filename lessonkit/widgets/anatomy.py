@@ -100,10 +100,12 @@ def scenario(regime="transient", seed=6, steps=300, dt=0.1, sigma=0.22, rho=0.9)
 
 
 def summary(truth, est, envelope):
-    """The widget's readouts from lessonkit.metrics: RMSE, MAE, terminal, max and time outside (m, fraction)."""
+    """The widget's readouts from lessonkit.metrics: RMSE, MAE, terminal, max (m), time outside (fraction)
+    and the margin ``envelope - max`` (m; negative when the worst moment breaks out of the envelope)."""
     norms = error_over_time(truth, est)
     return {"rmse": rmse(truth, est), "mae": mae(truth, est), "terminal": terminal_error(truth, est),
-            "max": float(norms.max()), "time_outside": time_outside_envelope(truth, est, envelope)}
+            "max": float(norms.max()), "time_outside": time_outside_envelope(truth, est, envelope),
+            "margin": float(envelope - norms.max())}
 
 
 class Anatomy(LessonWidget):
@@ -113,7 +115,7 @@ class Anatomy(LessonWidget):
     (m). The front end draws the circuit (truth, estimate, a vehicle you can drive with the time slider
     or Play) and ``||e_t||`` with the RMSE, MAE and terminal-error lines and the envelope, and writes back
     ``rmse``, ``mae``, ``terminal``, ``max_error`` (m), ``time_outside`` (fraction of steps with
-    ``||e_t|| > envelope``) and ``error_norm`` (the curve). :meth:`reference` computes the same numbers in
+    ``||e_t|| > envelope``), ``margin`` (``envelope - max_error``, m) and ``error_norm`` (the curve). :meth:`reference` computes the same numbers in
     Python with :mod:`lessonkit.metrics` (no browser needed).
 
     >>> w = Anatomy(regime="transient")
@@ -143,6 +145,7 @@ class Anatomy(LessonWidget):
     terminal = t.Float(None, allow_none=True, help="error norm at the last step (m)").tag(sync=True)
     max_error = t.Float(None, allow_none=True, help="largest error norm of the run (m)").tag(sync=True)
     time_outside = t.Float(None, allow_none=True, help="fraction of steps with ||e|| > envelope").tag(sync=True)
+    margin = t.Float(None, allow_none=True, help="envelope - max ||e|| (m): room left by the worst moment").tag(sync=True)
     error_norm = t.List(t.Float(), help="||e_t|| per step (m)").tag(sync=True)
 
     @property

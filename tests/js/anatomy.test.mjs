@@ -42,6 +42,7 @@ test("readouts equal lessonkit.metrics: RMSE, MAE, terminal, max, time outside t
       close(s.terminal, ref.terminal, 1e-12, 0, `${name} terminal`);
       close(s.max, ref.max, 1e-12, 0, `${name} max`);
       assert.equal(s.timeOutside, ref.time_outside, `${name} time outside ${env} m`);
+      close(s.margin, ref.margin, 1e-12, 1e-15, `${name} margin`);
     }
   }
   // an error exactly on the envelope is inside it (strict inequality, as lessonkit)

@@ -55,6 +55,7 @@ def test_reference_uses_lessonkit_metrics_on_the_widgets_run():
     assert ref["terminal"] == pytest.approx(norms[-1])
     assert ref["max"] == pytest.approx(norms.max())
     assert ref["time_outside"] == pytest.approx(np.mean(norms > 0.8))
+    assert ref["margin"] == pytest.approx(0.8 - norms.max())
     assert run["truth"].shape == run["est"].shape == (300, 2)
 
 

@@ -71,6 +71,8 @@ def test_envelope_slider_moves_the_time_outside_and_the_keyboard_works(page):
         fractions.append(stat(w, "time_outside"))
         assert model(page, "time_outside") == pytest.approx(Anatomy(regime="transient", envelope=float(v)).reference()["time_outside"])
     assert fractions == sorted(fractions, reverse=True) and fractions[-1] == 0.0
+    # the margin follows the envelope one for one (envelope - max error)
+    assert stat(w, "margin") == pytest.approx(3 - stat(w, "max"), abs=0.011)
     env.fill("1")
     env.focus()
     page.keyboard.press("ArrowRight")

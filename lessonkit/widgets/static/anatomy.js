@@ -70,7 +70,8 @@ export function anatomyScenario({ regime = "steady", seed = 6, steps = 300, dt =
 }
 
 // Summaries of an error-norm series: RMSE, MAE, terminal, max (and its step), fraction of steps above
-// the envelope (strictly), as lessonkit.metrics rmse / mae / terminal_error / time_outside_envelope.
+// the envelope (strictly), as lessonkit.metrics rmse / mae / terminal_error / time_outside_envelope, and
+// the margin envelope - max (m): how much room the worst moment leaves (negative: by how much it breaks out).
 export function errorSummary(norm, envelope) {
   const T = norm.length;
   let s1 = 0, s2 = 0, mx = -Infinity, imax = 0, out = 0;
@@ -80,7 +81,7 @@ export function errorSummary(norm, envelope) {
     if (v > mx) { mx = v; imax = i; }
     if (v > envelope) out++;
   }
-  return { rmse: Math.sqrt(s2 / T), mae: s1 / T, terminal: norm[T - 1], max: mx, argmax: imax, timeOutside: out / T };
+  return { rmse: Math.sqrt(s2 / T), mae: s1 / T, terminal: norm[T - 1], max: mx, argmax: imax, timeOutside: out / T, margin: envelope - mx };
 }
 
 // Index ranges [i0, i1) where flag(i) is true: the turns, the stretches outside the envelope.
@@ -210,12 +211,13 @@ function render({ model, el }) {
       `<span class="lk-stat">MAE <b data-stat="mae">${fmt(st.mae)} m</b></span>` +
       `<span class="lk-stat">terminal <b data-stat="terminal">${fmt(st.terminal)} m</b></span>` +
       `<span class="lk-stat">max <b data-stat="max">${fmt(st.max)} m</b> at ${(st.argmax * sc.dt).toFixed(1)} s</span>` +
-      `<span class="lk-stat">time outside the envelope <b data-stat="time_outside">${pct}</b></span>`;
+      `<span class="lk-stat">time outside the envelope <b data-stat="time_outside">${pct}</b></span>` +
+      `<span class="lk-stat">margin to the envelope <b data-stat="margin">${fmt(st.margin)} m</b></span>`;
     verdict.textContent = summaryVerdict(st);
     note.textContent = REGIME_TEXT[regime] || "";
     regimeC.set(regime); envC.set(env);
     drawCursor();
-    setAndSave(model, { rmse: st.rmse, mae: st.mae, terminal: st.terminal, max_error: st.max, time_outside: st.timeOutside, error_norm: Array.from(sc.norm) });
+    setAndSave(model, { rmse: st.rmse, mae: st.mae, terminal: st.terminal, max_error: st.max, time_outside: st.timeOutside, margin: st.margin, error_norm: Array.from(sc.norm) });
   }
 
   // Play: the cursor drives round the circuit (4x real time); local view state, nothing is synced.
