@@ -130,7 +130,7 @@ class Anatomy(LessonWidget):
                "terminal-error lines and a safety envelope, for four regimes (steady, turn spikes, drift, "
                "a transient that reconverges).")
     alt = ("Top, a stadium-shaped circuit in teal with the orange estimate beside it; below, four small plots "
-           "of the error norm over 30 seconds with dashed RMSE and MAE lines, a dotted terminal-error line "
+           "of the error norm over the run with dashed RMSE and MAE lines, a dotted terminal-error line "
            "and a red envelope line; in the transient plot the terminal line sits far below the hump.")
     probe = ("Safety envelope (m)", [f"{0.2 + 0.055 * i:.2f}" for i in range(50)])
 

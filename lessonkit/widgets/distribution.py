@@ -68,11 +68,11 @@ class Distribution(LessonWidget):
 
     widget_name = "distribution"
     _module = "distribution.js"
-    caption = ("Ten runs' per-run RMSE: a box plot with the 1.5 IQR fence and the failed 4.10 m run as an "
-               "outlier, and the ECDF with its long flat plateau; the mean is pulled up, the median is not.")
-    alt = ("Left, a narrow box near 0.3 m with a red triangle pinned at the top labelled 4.10 m and a dashed "
-           "mean line above the box; right, a step curve rising to 90 percent by 0.35 m, flat, then a last "
-           "step at 4.10 m.")
+    caption = ("Per-run RMSE across runs: a box plot with its 1.5 IQR fence and the failed run pinned off scale "
+               "as an outlier, and the ECDF with its long flat plateau; the failure drags the mean, not the median.")
+    alt = ("Left, a narrow horizontal box of the clean runs with a dashed fence line beside it; the failed run "
+           "and the mean it drags are pinned at the right edge with their true values. Right, a step curve that "
+           "rises almost vertically through the clean runs, stays flat, then takes a last step at the failure.")
     probe = ("Worst run's RMSE (m)", [f"{0.3 + 0.15 * i:.2f}" for i in range(50)])
 
     drop_failed = t.Bool(False, help="remove the runs beyond the upper fence of all runs").tag(sync=True, control=True)
