@@ -99,3 +99,30 @@ def test_the_vehicle_drives_and_reset_restores(page):
     assert w.get_by_label("Safety envelope (m)").input_value() == "1"
     assert vehicle.get_attribute("points") == end          # the vehicle back at the end of the run
     assert stat(w, "rmse") == pytest.approx(Anatomy().reference()["rmse"], abs=0.005)
+
+
+FIGURE_WIDTHS = """(root) => [...root.querySelectorAll('.lk-figure')].map((f) => [Math.floor(f.getBoundingClientRect().width),
+  f.querySelector('svg').viewBox.baseVal.width])"""
+
+
+def test_figures_redraw_at_the_new_width_when_the_page_is_resized(browser, serve_dir, tmp_path):
+    """The shared figure mechanism: each SVG is drawn in CSS pixels at its container's width, and a
+    resize (a phone turned sideways) re-draws it at the new width; text stays at its size."""
+    (tmp_path / "index.html").write_text(static_page([Anatomy()]), encoding="utf-8")
+    pg = browser.new_page(viewport={"width": 390, "height": 900})
+    try:
+        pg.goto(f"{serve_dir(tmp_path)}/index.html")
+        root = pg.locator(".lessonkit-widget[data-widget=anatomy]")
+        root.locator("svg").first.wait_for()
+        narrow = root.evaluate(FIGURE_WIDTHS)
+        assert all(abs(w - vb) <= 1 for w, vb in narrow) and max(w for w, _ in narrow) < 390, narrow
+        pg.set_viewport_size({"width": 1280, "height": 900})
+        pg.wait_for_function("""(root) => [...root.querySelectorAll('.lk-figure')].every((f) =>
+            Math.abs(f.getBoundingClientRect().width - f.querySelector('svg').viewBox.baseVal.width) <= 1)""",
+                             arg=root.element_handle(), timeout=5_000)
+        wide = root.evaluate(FIGURE_WIDTHS)
+        assert max(w for w, _ in wide) > 2 * max(w for w, _ in narrow), (narrow, wide)
+        sizes = root.evaluate("(r) => [...r.querySelectorAll('svg text')].map((t) => getComputedStyle(t).fontSize)")
+        assert sizes and min(float(s.rstrip("px")) for s in sizes) >= 11
+    finally:
+        pg.close()
