@@ -76,12 +76,14 @@ function drawBox(W, st) {
   st.data.forEach((v, i) => { if (!st.failed[i]) kept.push([px(v), strip]); });
   s += dots(kept, { r: 3.2, fill: COL.run, opacity: 0.75, cls: "lk-runs" });
   st.data.forEach((v, i) => { if (st.failed[i]) failedPts.push([px(v), v]); });
+  const removed = st.kept.length < st.data.length;
   for (const [p, v] of failedPts) {
-    const removed = st.kept.length < st.data.length;
     s += removed ? `<circle class="lk-removed" cx="${p.toFixed(1)}" cy="${strip}" r="4" fill="#fff" stroke="${COL.failed}" stroke-width="1.5"/>`
       : dots([[p, strip]], { r: 4.5, fill: COL.failed, cls: "lk-outlier" });
-    s += text(p, strip - 9, `${fmt(v)} m${removed ? " (removed)" : ""}`, { anchor: p > W - 60 ? "end" : "middle", size: 11, fill: COL.failed });
+    // one failed run: its true value beside it; several: one count label (the readout lists the values)
+    if (failedPts.length === 1) s += text(p, strip - 9, `${fmt(v)} m${removed ? " (removed)" : ""}`, { anchor: p > W - 60 ? "end" : "middle", size: 11, fill: COL.failed });
   }
+  if (failedPts.length > 1) s += text(W - 6, strip - 10, `${failedPts.length} failed${removed ? ", removed" : ""}`, { anchor: "end", size: 11, fill: COL.failed });
   // the mean as a diamond above the box
   const mx = px(st.mean), my = box.top + 8;
   s += `<path class="lk-mean" d="M${mx.toFixed(1)} ${my - 6} l6 6 l-6 6 l-6 -6 z" fill="${COL.mean}"/>`;
@@ -115,7 +117,9 @@ function drawEcdf(W, st) {
   for (let i = 1; i < e.xs.length; i++) if (e.xs[i] - e.xs[i - 1] > g1 - g0) { g0 = e.xs[i - 1]; g1 = e.xs[i]; }
   if (g1 - g0 > 0.3 * xmax) {
     const Fk = e.F[e.xs.lastIndexOf(g0)];
-    s += text(x(g0) + 8, y(Fk) + 16, `flat: no run between ${fmt(g0)} and ${fmt(g1)} m`, { size: 11, fill: "#4b5563" });
+    const label = `flat: no run between ${fmt(g0)} and ${fmt(g1)} m`, tw = 6.2 * label.length, right = box.left + box.width;
+    const [lx, anchor] = x(g0) + 8 + tw <= right ? [x(g0) + 8, "start"] : x(g1) - 8 - tw >= box.left ? [x(g1) - 8, "end"] : [right - 4, "end"];
+    s += text(lx, y(Fk) + 16, label, { anchor, size: 11, fill: "#4b5563" });
   }
   const vline = (v, col, dash, cls) => `<line class="${cls}" x1="${x(v).toFixed(1)}" x2="${x(v).toFixed(1)}" y1="${box.top}" y2="${box.top + box.height}" stroke="${col}" stroke-width="1.6"${dash ? ` stroke-dasharray="${dash}"` : ""}/>`;
   s += vline(st.median, COL.median, "", "lk-ecdf-median") + vline(st.mean, COL.mean, "6 4", "lk-ecdf-mean");
@@ -149,7 +153,7 @@ function render({ model, el }) {
       `<span class="lk-stat lk-a">median <b data-stat="median">${fmt(st.median, 3)} m</b> <small>(all ${fmt(st.medianAll, 3)}, without failed ${fmt(st.medianPassing, 3)})</small></span>` +
       `<span class="lk-stat">Q1 <b data-stat="q1">${fmt(s5.q1, 4)}</b>, Q3 <b data-stat="q3">${fmt(s5.q3, 4)}</b>, IQR <b data-stat="iqr">${fmt(s5.iqr, 4)}</b> m</span>` +
       `<span class="lk-stat">min <b data-stat="min">${fmt(s5.min)}</b>, max <b data-stat="max">${fmt(s5.max)}</b> m</span>` +
-      `<span class="lk-stat">failed <b data-stat="failures">${st.nFailed}/${n}</b>${st.kept.length < n ? " (removed)" : ""}</span>`;
+      `<span class="lk-stat">failed <b data-stat="failures">${st.nFailed}/${n}</b>${st.nFailed ? `: ${st.data.filter((_, i) => st.failed[i]).sort((a, b) => a - b).map((v) => fmt(v)).join(", ")} m` : ""}${st.kept.length < n ? " (removed)" : ""}</span>`;
     verdict.textContent = shiftVerdict(st);
     note.textContent = `Box: Q1 to Q3 (numpy's linear quartiles) with the median; whiskers reach the last runs inside the fences; the fence is Q3 + 1.5 IQR of all ${n} runs. ECDF: the fraction of runs at or below each RMSE.`;
     drop.set(model.get("drop_failed")); worstC.set(st.data[st.iWorst]);
