@@ -34,7 +34,11 @@ Adding a widget is adding two files, nothing else (no list to edit: a subclass t
    HTML (``legendHtml([[colour, label, "line"|"dot"|"dash"|"box"], ...])``) so they wrap. A
    ResizeObserver re-draws a figure when its width changes (window resize, a JupyterLab output that was
    not attached at render time: it is first drawn at ``fallbackWidth``); call ``fig.disconnect()`` in
-   the cleanup ``render`` returns. Worked examples: ``the_lie`` (one figure), ``nees_prober`` and
+   the cleanup ``render`` returns. For speed (16 ms median input-to-redraw, ``benchmarks/widgets.py``),
+   ``draw`` may return layers ``[svgOpen(W, H, label) + base, svgLayer(W, H) + overlay]``: stacked
+   SVGs with one viewBox, each re-parsed only when its markup changed, so what a slider or a cursor
+   moves goes in the overlay and the static axes and data stay put (``the_lie``, ``anatomy``); every
+   ``innerHTML`` write should go through ``setHtml``, which skips unchanged markup. Worked examples: ``the_lie`` (one figure), ``nees_prober`` and
    ``lab`` (figures in an ``lk-row``), ``anatomy`` (a figure beside an ``lk-side`` text panel),
    ``distribution``. If the Python side must reproduce the browser's random draws (a fallback figure or
    a Node fixture of exactly what the widget shows), use ``lessonkit.widgets._jsrng.JsRng(seed)``, the

@@ -5,7 +5,7 @@
 // mismatch), a bias growing with time (drift), or an excursion that dies out before the end (transient).
 // Summaries of ||e_t||: RMSE sqrt(mean ||e||^2), MAE mean ||e||, terminal ||e_T||, max, and the fraction of
 // steps with ||e_t|| > envelope. lessonkit.metrics computes the same (tests/js/anatomy.test.mjs).
-import { PALETTE, makeRng, svgOpen, axes, polyline, dots, rect, text, scaleLinear, niceTicks, tickCount, legendHtml, fmt, makeRoot, h, uid, figure, rangeControl, selectControl, buttonControl, setAndSave, setHtml } from "./lessonkit_core.js";
+import { PALETTE, makeRng, svgOpen, svgLayer, axes, polyline, dots, rect, text, scaleLinear, niceTicks, tickCount, legendHtml, fmt, makeRoot, h, uid, figure, rangeControl, selectControl, buttonControl, setAndSave, setHtml } from "./lessonkit_core.js";
 
 export const REGIMES = {
   steady: "Steady",
@@ -120,20 +120,24 @@ function drawTrack(W, sc, st, env, cursor, clipId) {
   const px = (q) => [x(q[0]), y(q[1])];
   let s = svgOpen(W, H, "The circuit: truth, the estimate, estimate points outside the envelope, and the vehicle");
   s += axes({ box, x, y, xTicks: niceTicks(cx - hw, cx + hw, tickCount(box.width, 60)), yTicks: niceTicks(cy - hh, cy + hh, tickCount(box.height, 40)), xLabel: "east (m)", yLabel: "north (m)" });
-  s += `<defs><clipPath id="${clipId}"><rect x="${box.left}" y="${box.top}" width="${box.width}" height="${box.height}"/></clipPath></defs><g clip-path="url(#${clipId})">`;
+  const clip = (id) => `<defs><clipPath id="${id}"><rect x="${box.left}" y="${box.top}" width="${box.width}" height="${box.height}"/></clipPath></defs><g clip-path="url(#${id})">`;
+  s += clip(clipId);
   s += polyline(sc.truth.map(px), { stroke: PALETTE.truth, width: 2.4, cls: "lk-truth" });
   s += polyline(sc.est.map(px), { stroke: COL.trace, width: 1.4, cls: "lk-estimate" });
+  s += "</g></svg>";
+  // overlay (what the envelope and the time cursor move): points outside the envelope, the vehicle
+  let o = svgLayer(W, H) + clip(`${clipId}-o`);
   const outPts = [];
   for (let i = 0; i < sc.norm.length; i++) if (sc.norm[i] > env) outPts.push(px(sc.est[i]));
-  s += dots(outPts, { r: 2.2, fill: PALETTE.alarm, cls: "lk-outside" });
+  o += dots(outPts, { r: 2.2, fill: PALETTE.alarm, cls: "lk-outside" });
   // the vehicle at the cursor: a triangle at the truth, pointing along the track; its estimate as a dot
   const i = cursor, [vx, vy] = px(sc.truth[i]), hd = sc.heading(i), a = 11;
   const tri = [[a, 0], [-a * 0.7, a * 0.6], [-a * 0.7, -a * 0.6]].map(([u, v]) => [vx + u * Math.cos(hd) + v * Math.sin(hd), vy - u * Math.sin(hd) + v * Math.cos(hd)]);
   const [ex, ey] = px(sc.est[i]);
-  s += `<line x1="${vx.toFixed(1)}" y1="${vy.toFixed(1)}" x2="${ex.toFixed(1)}" y2="${ey.toFixed(1)}" stroke="${sc.norm[i] > env ? PALETTE.alarm : PALETTE.ink}" stroke-width="1.5"/>`;
-  s += `<polygon class="lk-vehicle" points="${tri.map(([u, v]) => `${u.toFixed(1)},${v.toFixed(1)}`).join(" ")}" fill="${PALETTE.ink}" stroke="#fff" stroke-width="1.5"/>`;
-  s += dots([[ex, ey]], { r: 3.5, fill: COL.trace });
-  return s + "</g></svg>";
+  o += `<line x1="${vx.toFixed(1)}" y1="${vy.toFixed(1)}" x2="${ex.toFixed(1)}" y2="${ey.toFixed(1)}" stroke="${sc.norm[i] > env ? PALETTE.alarm : PALETTE.ink}" stroke-width="1.5"/>`;
+  o += `<polygon class="lk-vehicle" points="${tri.map(([u, v]) => `${u.toFixed(1)},${v.toFixed(1)}`).join(" ")}" fill="${PALETTE.ink}" stroke="#fff" stroke-width="1.5"/>`;
+  o += dots([[ex, ey]], { r: 3.5, fill: COL.trace });
+  return [s, o + "</g></svg>"];
 }
 
 function drawTrace(W, sc, st, env, cursor, turnSpans, outSpans) {
@@ -142,20 +146,22 @@ function drawTrace(W, sc, st, env, cursor, turnSpans, outSpans) {
   const H = box.top + box.height + 44, T = sc.norm.length, tEnd = (T - 1) * sc.dt;
   const ymax = Math.max(st.max, env) * 1.12;
   const x = scaleLinear(0, tEnd, box.left, box.left + box.width), y = scaleLinear(0, ymax, box.top + box.height, box.top);
-  let s = svgOpen(W, H, `Error norm over time with RMSE ${fmt(st.rmse)} m, MAE ${fmt(st.mae)} m, terminal ${fmt(st.terminal)} m and the ${fmt(env)} m envelope`);
+  let s = svgOpen(W, H, `Error norm over time with RMSE ${fmt(st.rmse)} m, MAE ${fmt(st.mae)} m and terminal error ${fmt(st.terminal)} m, against a safety envelope`);
   const bandTop = box.top, bandBot = box.top + box.height;
   for (const [a, b] of turnSpans) s += rect(x(a * sc.dt), bandTop, x(Math.min(b, T - 1) * sc.dt), bandBot, { fill: "#e6e9ee", cls: "lk-turn" });
-  for (const [a, b] of outSpans) s += rect(x(Math.max(a - 0.5, 0) * sc.dt), bandTop, x(Math.min(b - 0.5, T - 1) * sc.dt), bandBot, { fill: PALETTE.alarm, opacity: 0.12, cls: "lk-outside-span" });
   s += axes({ box, x, y, xTicks: niceTicks(0, tEnd, tickCount(box.width, 55)), yTicks: niceTicks(0, ymax, tickCount(box.height, 38)), xLabel: "time (s)", yLabel: "error ‖e‖ (m)" });
   const hline = (v, col, dash, cls, width = 1.6) => `<line class="${cls}" x1="${box.left}" x2="${box.left + box.width}" y1="${y(v).toFixed(1)}" y2="${y(v).toFixed(1)}" stroke="${col}" stroke-width="${width}"${dash ? ` stroke-dasharray="${dash}"` : ""}/>`;
-  s += hline(env, COL.envelope, "", "lk-envelope", 1.4);
   s += polyline(Array.from(sc.norm, (v, i) => [x(i * sc.dt), y(v)]), { stroke: COL.trace, width: 1.8, cls: "lk-trace" });
   s += hline(st.rmse, COL.rmse, "7 4", "lk-rmse") + hline(st.mae, COL.mae, "3 3", "lk-mae") + hline(st.terminal, COL.terminal, "1.5 3", "lk-terminal", 2.2);
-  s += dots([[x(tEnd), y(st.terminal)]], { r: 4, fill: COL.terminal });
+  s += dots([[x(tEnd), y(st.terminal)]], { r: 4, fill: COL.terminal }) + "</svg>";
+  // overlay (what the envelope and the time cursor move): stretches outside, the envelope, the cursor
+  let o = svgLayer(W, H);
+  for (const [a, b] of outSpans) o += rect(x(Math.max(a - 0.5, 0) * sc.dt), bandTop, x(Math.min(b - 0.5, T - 1) * sc.dt), bandBot, { fill: PALETTE.alarm, opacity: 0.12, cls: "lk-outside-span" });
+  o += hline(env, COL.envelope, "", "lk-envelope", 1.4);
   const cxp = x(cursor * sc.dt).toFixed(1);
-  s += `<line class="lk-cursor" x1="${cxp}" x2="${cxp}" y1="${bandTop}" y2="${bandBot}" stroke="${PALETTE.measurement}" stroke-width="1.2"/>`;
-  s += dots([[x(cursor * sc.dt), y(sc.norm[cursor])]], { r: 3.5, fill: PALETTE.ink });
-  return s + "</svg>";
+  o += `<line class="lk-cursor" x1="${cxp}" x2="${cxp}" y1="${bandTop}" y2="${bandBot}" stroke="${PALETTE.measurement}" stroke-width="1.2"/>`;
+  o += dots([[x(cursor * sc.dt), y(sc.norm[cursor])]], { r: 3.5, fill: PALETTE.ink });
+  return [s, o + "</svg>"];
 }
 
 function render({ model, el }) {

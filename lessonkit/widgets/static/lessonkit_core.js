@@ -373,6 +373,11 @@ export function niceTicks(lo, hi, count = 5) {
 export function svgOpen(width, height, label) {
   return `<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 ${width} ${height}" width="100%" role="img" aria-label="${esc(label)}"><title>${esc(label)}</title>`;
 }
+// Opening tag of an overlay layer (see `figure`): same viewBox as its base, hidden from screen readers
+// (the base's label describes the figure).
+export function svgLayer(width, height) {
+  return `<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 ${width} ${height}" width="100%" aria-hidden="true">`;
+}
 export function text(x, y, s, { anchor = "start", size = 12, fill = PALETTE.ink, weight = "normal", cls = "", rotate = 0 } = {}) {
   const tr = rotate ? ` transform="rotate(${rotate} ${x.toFixed(1)} ${y.toFixed(1)})"` : "";
   return `<text x="${x.toFixed(1)}" y="${y.toFixed(1)}" text-anchor="${anchor}" font-size="${size}" fill="${fill}" font-weight="${weight}"${cls ? ` class="${cls}"` : ""}${tr}>${esc(s)}</text>`;
@@ -452,6 +457,9 @@ export function tickCount(px, spacing = 70, min = 2, max = 10) { return Math.max
 //
 // `draw(W)` returns the SVG markup for width W (CSS px). Before the element has a width (not attached
 // yet) it is drawn at `fallbackWidth`. Keep text >= 11 user units (tests check >= 10 CSS px).
+// `draw(W)` may instead return layers, [base, overlay, ...]: full <svg> strings with the same viewBox,
+// stacked on top of each other; only a layer whose markup changed is re-parsed, so put what moves often
+// (a cursor, a marker, the one curve a slider drives) in an overlay over the static axes and data.
 export function figure(parent, { cls = "", draw, fallbackWidth = 640, label = "" }) {
   const el = h("div", { class: `lk-figure ${cls}`.trim() });
   if (label) el.dataset.figure = label;
@@ -463,7 +471,20 @@ export function figure(parent, { cls = "", draw, fallbackWidth = 640, label = ""
       if (!measured) measured = Math.floor(el.clientWidth || 0);   // once; afterwards the observer updates it
       return measured || fallbackWidth;
     },
-    update() { const w = fig.width(); drawn = w; setHtml(el, draw(w)); },
+    update() {
+      const w = fig.width(), out = draw(w);
+      drawn = w;
+      if (typeof out === "string") { if (el.lkLayers) { el.lkLayers = null; el.lkHtml = null; } setHtml(el, out); return; }
+      // layers [base, overlay, ...]: each a full <svg> with the same viewBox, stacked; a layer whose
+      // markup did not change is not touched (e.g. a moving cursor over a static plot)
+      if (!el.lkLayers || el.lkLayers.length !== out.length) {
+        el.lkLayers = out.map(() => h("div", { class: "lk-layer" }));
+        el.lkHtml = null;
+        el.replaceChildren(...el.lkLayers);
+        el.classList.add("lk-layered");
+      }
+      out.forEach((markup, i) => setHtml(el.lkLayers[i], markup));
+    },
     disconnect() {},
   };
   if (typeof ResizeObserver !== "undefined") {

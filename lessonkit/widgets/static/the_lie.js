@@ -2,7 +2,7 @@
 // Filter A claims sigma_a per axis (0.5 m, honest); filter B has errors of the same size but claims
 // sigma_b (0.05 m by default). The containment counters give the fraction of steps whose truth lies
 // inside each filter's 95% ellipse {e : |e|^2 / sigma^2 <= chi2.ppf(0.95, 2)}.
-import { PALETTE, makeRng, chi2Quantile, svgOpen, axes, polyline, dots, ellipseFromCov, legendHtml, scaleLinear, niceTicks, tickCount, text, fmt, makeRoot, h, uid, figure, rangeControl, checkboxControl, buttonControl, setAndSave, setHtml } from "./lessonkit_core.js";
+import { PALETTE, makeRng, chi2Quantile, svgOpen, svgLayer, axes, polyline, dots, ellipseFromCov, legendHtml, scaleLinear, niceTicks, tickCount, text, fmt, makeRoot, h, uid, figure, rangeControl, checkboxControl, buttonControl, setAndSave, setHtml } from "./lessonkit_core.js";
 
 // Figure-eight drone path (metres) and two error sequences rescaled so that both filters have a
 // per-axis RMSE of exactly sigmaTrue: RMSE = sqrt(mean over steps and axes of e^2).
@@ -67,27 +67,28 @@ function drawTrack(W, sim, { sa, sb, showE, k, clipId }) {
   const yl = -(box.height / 2) / ppm;
   let s = svgOpen(W, H, "Truth trajectory and two filter tracks with identical RMSE");
   s += axes({ box, x, y, xTicks: niceTicks(-24, 24, tickCount(box.width, 55)), yTicks: niceTicks(yl, -yl, tickCount(box.height, 40)), xLabel: "east (m)", yLabel: "north (m)" });
-  s += `<defs><clipPath id="${clipId}"><rect x="${box.left}" y="${box.top}" width="${box.width}" height="${box.height}"/></clipPath></defs><g clip-path="url(#${clipId})">`;
+  const clip = (id) => `<defs><clipPath id="${id}"><rect x="${box.left}" y="${box.top}" width="${box.width}" height="${box.height}"/></clipPath></defs><g clip-path="url(#${id})">`;
+  s += clip(clipId);
   const px = (p) => [x(p[0]), y(p[1])];
-  if (showE) {
-    let ea = "", eb = "";
-    for (let i = 0; i < sim.truth.length; i += 4) {
-      const [ax, ay] = px(sim.estA[i]), [bx, by] = px(sim.estB[i]);
-      ea += ellipseFromCov(ax, ay, [[sa * sa, 0], [0, sa * sa]], k, ppm, ppm, { stroke: PALETTE.honest, width: 0.8, fill: PALETTE.honest, opacity: 0.06 });
-      eb += ellipseFromCov(bx, by, [[sb * sb, 0], [0, sb * sb]], k, ppm, ppm, { stroke: PALETTE.overconfident, width: 0.9, fill: PALETTE.overconfident, opacity: 0.1 });
-    }
-    s += `<g class="lk-ellipses-a">${ea}</g><g class="lk-ellipses-b">${eb}</g>`;
-  }
+  const ellipses = (est, sig, col, width, opacity) => {
+    let g = "";
+    for (let i = 0; i < sim.truth.length; i += 4) { const [ex, ey] = px(est[i]); g += ellipseFromCov(ex, ey, [[sig * sig, 0], [0, sig * sig]], k, ppm, ppm, { stroke: col, width, fill: col, opacity }); }
+    return g;
+  };
+  if (showE) s += `<g class="lk-ellipses-a">${ellipses(sim.estA, sa, PALETTE.honest, 0.8, 0.06)}</g>`;
   s += polyline(sim.estA.map(px), { stroke: PALETTE.honest, width: 1.3, opacity: 0.9, cls: "lk-track-a" });
   s += polyline(sim.estB.map(px), { stroke: PALETTE.overconfident, width: 1.3, opacity: 0.9, cls: "lk-track-b" });
   s += polyline(sim.truth.map(px), { stroke: PALETTE.truth, width: 2.4, cls: "lk-truth" });
   if (showE) s += dots(sim.truth.filter((_, i) => i % 4 === 0).map(px), { r: 1.8, fill: PALETTE.truth });
-  s += `</g>`;
+  s += `</g></svg>`;
+  // overlay: what filter B's slider moves (its ellipses) and the magnifier; the base above stays put
+  let o = svgLayer(W, H);
   if (showE) {
+    o += clip(`${clipId}-b`) + `<g class="lk-ellipses-b">${ellipses(sim.estB, sb, PALETTE.overconfident, 0.9, 0.1)}</g></g>`;
     const [cx, cy] = insetBelow ? [box.left + box.width / 2, plotH + 6 + insetSize / 2] : [x(-10.5), y(0)];
-    s += zoomInset(sim, Math.round(sim.truth.length * 0.75), sa, sb, k, cx, cy, px, `${clipId}-zoom`, insetSize);
+    o += zoomInset(sim, Math.round(sim.truth.length * 0.75), sa, sb, k, cx, cy, px, `${clipId}-zoom`, insetSize);
   }
-  return s + "</svg>";
+  return [s, o + "</svg>"];
 }
 
 function render({ model, el }) {
