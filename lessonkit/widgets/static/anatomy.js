@@ -208,17 +208,16 @@ function render({ model, el }) {
     env = model.get("envelope");
     st = errorSummary(sc.norm, env);
     outSpans = spans(steps, (i) => sc.norm[i] > env);
-    key.innerHTML = legendHtml([[PALETTE.truth, "truth"], [COL.trace, "estimate and its error ‖e‖"], [PALETTE.alarm, "outside the envelope", "dot"],
+    setHtml(key, legendHtml([[PALETTE.truth, "truth"], [COL.trace, "estimate and its error ‖e‖"], [PALETTE.alarm, "outside the envelope", "dot"],
       [COL.rmse, `RMSE ${fmt(st.rmse)} m`, "dash"], [COL.mae, `MAE ${fmt(st.mae)} m`, "dash"], [COL.terminal, `terminal ${fmt(st.terminal)} m`, "dash"],
-      [COL.envelope, `envelope ${fmt(env)} m`], ["#e6e9ee", "turns", "box"]]);
+      [COL.envelope, `envelope ${fmt(env)} m`], ["#e6e9ee", "turns", "box"]]));
     const pct = `${(100 * st.timeOutside).toFixed(1)}%`;
-    readout.innerHTML =
-      `<span class="lk-stat">RMSE <b data-stat="rmse">${fmt(st.rmse)} m</b></span>` +
+    setHtml(readout, `<span class="lk-stat">RMSE <b data-stat="rmse">${fmt(st.rmse)} m</b></span>` +
       `<span class="lk-stat">MAE <b data-stat="mae">${fmt(st.mae)} m</b></span>` +
       `<span class="lk-stat">terminal <b data-stat="terminal">${fmt(st.terminal)} m</b></span>` +
       `<span class="lk-stat">max <b data-stat="max">${fmt(st.max)} m</b> at ${(st.argmax * sc.dt).toFixed(1)} s</span>` +
       `<span class="lk-stat">time outside the envelope <b data-stat="time_outside">${pct}</b></span>` +
-      `<span class="lk-stat">margin to the envelope <b data-stat="margin">${fmt(st.margin)} m</b></span>`;
+      `<span class="lk-stat">margin to the envelope <b data-stat="margin">${fmt(st.margin)} m</b></span>`);
     verdict.textContent = summaryVerdict(st);
     note.textContent = REGIME_TEXT[regime] || "";
     regimeC.set(regime); envC.set(env);

@@ -148,12 +148,11 @@ function render({ model, el }) {
     for (const f of figs) f.update();
     const s5 = st.shown, n = st.data.length;
     setHtml(key, legendHtml([[COL.run, "one run", "dot"], [COL.failed, "failed run (beyond the fence)", "dot"], [COL.median, "median"], [COL.mean, "mean", "dash"], [COL.fence, "fence Q3 + 1.5 IQR (all runs)", "dash"]]));
-    readout.innerHTML =
-      `<span class="lk-stat lk-b">mean <b data-stat="mean">${fmt(st.mean, 3)} m</b> <small>(all ${fmt(st.meanAll, 3)}, without failed ${fmt(st.meanPassing, 3)})</small></span>` +
+    setHtml(readout, `<span class="lk-stat lk-b">mean <b data-stat="mean">${fmt(st.mean, 3)} m</b> <small>(all ${fmt(st.meanAll, 3)}, without failed ${fmt(st.meanPassing, 3)})</small></span>` +
       `<span class="lk-stat lk-a">median <b data-stat="median">${fmt(st.median, 3)} m</b> <small>(all ${fmt(st.medianAll, 3)}, without failed ${fmt(st.medianPassing, 3)})</small></span>` +
       `<span class="lk-stat">Q1 <b data-stat="q1">${fmt(s5.q1, 4)}</b>, Q3 <b data-stat="q3">${fmt(s5.q3, 4)}</b>, IQR <b data-stat="iqr">${fmt(s5.iqr, 4)}</b> m</span>` +
       `<span class="lk-stat">min <b data-stat="min">${fmt(s5.min)}</b>, max <b data-stat="max">${fmt(s5.max)}</b> m</span>` +
-      `<span class="lk-stat">failed <b data-stat="failures">${st.nFailed}/${n}</b>${st.nFailed ? `: ${st.data.filter((_, i) => st.failed[i]).sort((a, b) => a - b).map((v) => fmt(v)).join(", ")} m` : ""}${st.kept.length < n ? " (removed)" : ""}</span>`;
+      `<span class="lk-stat">failed <b data-stat="failures">${st.nFailed}/${n}</b>${st.nFailed ? `: ${st.data.filter((_, i) => st.failed[i]).sort((a, b) => a - b).map((v) => fmt(v)).join(", ")} m` : ""}${st.kept.length < n ? " (removed)" : ""}</span>`);
     verdict.textContent = shiftVerdict(st);
     note.textContent = `Box: Q1 to Q3 (numpy's linear quartiles) with the median; whiskers reach the last runs inside the fences; the fence is Q3 + 1.5 IQR of all ${n} runs. ECDF: the fraction of runs at or below each RMSE.`;
     drop.set(model.get("drop_failed")); worstC.set(st.data[st.iWorst]);

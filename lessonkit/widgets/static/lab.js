@@ -293,10 +293,10 @@ function render({ model, el }) {
 
     const neesState = p.hide_truth ? "off" : c.neesState;
     const bn = c.bands.nees.run, bs = c.bands.nis.run;
-    status.innerHTML = `<span class="lk-badge" data-regime="${c.regime}">${c.regime}</span>` +
+    setHtml(status, `<span class="lk-badge" data-regime="${c.regime}">${c.regime}</span>` +
       `<span class="lk-lamp" data-lamp="nees" data-state="${neesState}">NEES alarm: ${STATE_WORD[neesState]}${p.hide_truth ? "" : ` (avg ${fmt(c.avgNees)} vs [${fmt(bn[0])}, ${fmt(bn[1])}])`}</span>` +
       `<span class="lk-lamp" data-lamp="nis" data-state="${c.nisState}">NIS alarm: ${STATE_WORD[c.nisState]} (avg ${fmt(c.avgNis)} vs [${fmt(bs[0])}, ${fmt(bs[1])}])</span>` +
-      `<span class="lk-stat">${p.hide_truth ? "RMSE: needs truth (hidden)" : `RMSE ${fmt(c.rmse)} m (honest tuning ${fmt(c.rmseHonest)} m)`}</span>`;
+      `<span class="lk-stat">${p.hide_truth ? "RMSE: needs truth (hidden)" : `RMSE ${fmt(c.rmse)} m (honest tuning ${fmt(c.rmseHonest)} m)`}</span>`);
     note.textContent = p.hide_truth
       ? `${c.regime}: ${REGIME_TEXT[c.regime]}. Deployment mode: only NIS is available; its run band treats the ${T} innovations as independent (they are white when the filter is honest).`
       : `${c.regime}: ${REGIME_TEXT[c.regime]}. NIS run band: ${T} independent steps (innovations are white when the filter is honest); NEES run band: an effective ${Math.round(c.neesEff)} independent steps, because one run's NEES is correlated in time.`;

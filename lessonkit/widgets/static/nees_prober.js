@@ -118,11 +118,11 @@ function render({ model, el }) {
     st = proberState(z, { claimedP0: model.get("claimed_p0"), pScale: model.get("p_scale"), rho: model.get("rho") });
     for (const f of figs) f.update();
     const n = st.nees.length;
-    key.innerHTML = legendHtml([[PALETTE.honest, "claimed 1σ / 2σ / 3σ ellipses"], [PALETTE.truth, "error of one run", "dot"], [PALETTE.alarm, `outside 3σ: ${st.outside3}`, "dot"],
-      [PALETTE.overconfident, "NEES of the runs", "box"], [PALETTE.ink, "χ²(2) density × runs"], [PALETTE.band, `single-run 95% band [${fmt(st.band1[0], 3)}, ${fmt(st.band1[1])}]`, "box"]]);
-    verdictEl.innerHTML = `<span class="lk-verdict" data-verdict="${st.verdict}">${VERDICT_TEXT[st.verdict]}</span>` +
+    setHtml(key, legendHtml([[PALETTE.honest, "claimed 1σ / 2σ / 3σ ellipses"], [PALETTE.truth, "error of one run", "dot"], [PALETTE.alarm, `outside 3σ: ${st.outside3}`, "dot"],
+      [PALETTE.overconfident, "NEES of the runs", "box"], [PALETTE.ink, "χ²(2) density × runs"], [PALETTE.band, `single-run 95% band [${fmt(st.band1[0], 3)}, ${fmt(st.band1[1])}]`, "box"]]));
+    setHtml(verdictEl, `<span class="lk-verdict" data-verdict="${st.verdict}">${VERDICT_TEXT[st.verdict]}</span>` +
       `<span class="lk-stat">average NEES <b data-stat="avg_nees">${fmt(st.avg)}</b> (expected 2)</span>` +
-      `<span class="lk-stat">runs outside 3σ: <b data-stat="outside3">${st.outside3}</b> of ${n}</span>`;
+      `<span class="lk-stat">runs outside 3σ: <b data-stat="outside3">${st.outside3}</b> of ${n}</span>`);
     scale.set(model.get("p_scale")); rhoC.set(model.get("rho"));
     setAndSave(model, { avg_nees: st.avg, verdict: st.verdict, nees_values: st.nees, outside_3sigma: st.outside3 });
   }

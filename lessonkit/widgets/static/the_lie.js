@@ -117,9 +117,8 @@ function render({ model, el }) {
     setHtml(key, legendHtml([[PALETTE.truth, "truth"], [PALETTE.honest, `filter A (claims σ = ${sa.toFixed(2)} m)`], [PALETTE.overconfident, `filter B (claims σ = ${sb.toFixed(2)} m)`]]));
 
     const pct = (v) => `${(100 * v).toFixed(0)}%`;
-    readout.innerHTML =
-      `<span class="lk-stat lk-a">Filter A: RMSE <b data-stat="rmse_a">${fmt(sim.rmseA)} m</b>, truth inside 95% ellipse <b data-stat="contain_a">${pct(ca)}</b></span>` +
-      `<span class="lk-stat lk-b">Filter B: RMSE <b data-stat="rmse_b">${fmt(sim.rmseB)} m</b>, truth inside 95% ellipse <b data-stat="contain_b">${pct(cb)}</b></span>`;
+    setHtml(readout, `<span class="lk-stat lk-a">Filter A: RMSE <b data-stat="rmse_a">${fmt(sim.rmseA)} m</b>, truth inside 95% ellipse <b data-stat="contain_a">${pct(ca)}</b></span>` +
+      `<span class="lk-stat lk-b">Filter B: RMSE <b data-stat="rmse_b">${fmt(sim.rmseB)} m</b>, truth inside 95% ellipse <b data-stat="contain_b">${pct(cb)}</b></span>`);
     note.textContent = `RMSE per axis over ${sim.truth.length} steps. An honest filter's 95% ellipse holds the truth about 95% of the time; B's errors are ${(sim.rmseB / sb).toFixed(1)}× its claimed σ. ` +
       (showE ? "Ellipses are drawn every 4th step (the counters use every step); the inset magnifies one step." : "Tick “Show 95% ellipses” to see each filter's claim.");
     sig.set(sb); show.set(showE);
