@@ -222,6 +222,8 @@ def mae(truth, est):
     -------
     float for one run; ndarray of shape (M,) (the leading axes) for several runs. Same unit as the state.
 
+    Examples
+    --------
     >>> mae([[0.0, 0.0], [0.0, 0.0]], [[3.0, 4.0], [0.0, 1.0]])
     3.0
     """
@@ -246,6 +248,8 @@ def time_outside_envelope(truth, est, envelope):
     -------
     float in [0, 1] for one run; ndarray of shape (M,) for several runs.
 
+    Examples
+    --------
     >>> time_outside_envelope(np.zeros((4, 1)), [[0.2], [1.5], [-2.0], [0.9]], 1.0)
     0.5
     """
