@@ -82,6 +82,10 @@ def scenario(regime="transient", seed=6, steps=300, dt=0.1, sigma=0.22, rho=0.9)
         raise ValueError(f"steps: expected an integer >= 2, got {steps!r}")
     if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
         raise ValueError(f"dt: expected a time step > 0 (s), got {dt!r}")
+    if not (isinstance(sigma, (int, float)) and math.isfinite(sigma) and sigma >= 0):
+        raise ValueError(f"sigma: expected a noise standard deviation >= 0 (m), got {sigma!r}")
+    if not (isinstance(rho, (int, float)) and 0 <= rho < 1):
+        raise ValueError(f"rho: expected an AR(1) coefficient in [0, 1), got {rho!r}")
     rng, k = JsRng(seed), math.sqrt(1 - rho * rho)
     truth, est, turn = np.zeros((steps, 2)), np.zeros((steps, 2)), np.zeros(steps, bool)
     n0, n1 = sigma * rng.normal(), sigma * rng.normal()

@@ -14,9 +14,19 @@ LESSON_RUNS = [0.30, 0.32, 0.28, 0.35, 0.31, 0.29, 0.33, 0.30, 0.34, 4.10]
 
 
 def runs_with_worst(runs, worst=None):
-    """The runs with the largest one replaced by ``worst`` (m); ``None`` keeps them as they are."""
-    v = np.array(runs, dtype=float)
+    """The runs with the largest one replaced by ``worst`` (m); ``None`` keeps them as they are.
+
+    ``runs``: at least 3 finite values >= 0 (m); ``worst``: ``None`` or a finite value >= 0 (m).
+    """
+    from .._validate import as_array
+
+    v = as_array(runs, "runs", ndim=1).copy()
+    if v.size < 3 or np.any(v < 0):
+        raise ValueError(f"runs: expected at least 3 per-run values >= 0 (m), got {v.tolist()}")
     if worst is not None:
+        if isinstance(worst, bool) or not isinstance(worst, (int, float, np.floating, np.integer)) \
+                or not math.isfinite(worst) or worst < 0:
+            raise ValueError(f"worst: expected None or a finite value >= 0 (m), got {worst!r}")
         v[int(np.argmax(v))] = worst
     return v
 

@@ -38,7 +38,8 @@ def test_validation_of_the_controls():
         w.envelope = 0.0          # below the slider
     with pytest.raises(traitlets.TraitError):
         w.envelope = 10.0
-    for bad, name in ((dict(regime="sideways"), "regime"), (dict(steps=1), "steps"), (dict(dt=0.0), "dt")):
+    for bad, name in ((dict(regime="sideways"), "regime"), (dict(steps=1), "steps"), (dict(dt=0.0), "dt"),
+                      (dict(sigma=-0.1), "sigma"), (dict(rho=1.0), "rho"), (dict(seed="six"), "seed")):
         with pytest.raises(ValueError, match=f"^{name}:"):
             scenario(**{"regime": "steady", **bad})
     with pytest.raises(ValueError, match="^seed:"):

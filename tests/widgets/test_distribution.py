@@ -90,3 +90,18 @@ def test_fallback_follows_custom_runs():
     assert custom.fallback_controls()["runs"] == (0.2, 0.21, 0.25, 0.3, 1.5)
     assert custom.fallback_html() != Distribution().fallback_html()
     assert Distribution().fallback_html() == Distribution().fallback_html()   # cached and deterministic
+
+
+@pytest.mark.parametrize("kwargs, name", [
+    ({"runs": [0.3, 0.4]}, "runs"),
+    ({"runs": [[0.3, 0.4, 0.5]]}, "runs"),
+    ({"runs": [0.3, float("nan"), 0.4]}, "runs"),
+    ({"runs": [0.3, -0.1, 0.4]}, "runs"),
+    ({"runs": LESSON_RUNS, "worst": -1.0}, "worst"),
+    ({"runs": LESSON_RUNS, "worst": float("inf")}, "worst"),
+    ({"runs": LESSON_RUNS, "worst": "4.1"}, "worst"),
+])
+def test_reference_rejects_bad_input_naming_the_argument(kwargs, name):
+    with pytest.raises(ValueError) as info:
+        distribution_reference(**kwargs)
+    assert str(info.value).startswith(name + ":"), str(info.value)
