@@ -21,6 +21,28 @@ Adding a widget is adding two files, nothing else (no list to edit: a subclass t
    outputs back with ``setAndSave(model, {...})``, redraw on ``model.on("change:<trait>", ...)``, and give
    a Reset button that applies ``model.get("defaults")``. Pure computations go in exported functions so
    Node can test them (``tests/js/``).
+
+   Plots (phones first; ``tests/widgets/test_every_widget_browser.py`` checks 390 px and 1280 px: no
+   SVG text under 10 CSS px, no sideways scroll): make every plot its own SVG with the core's
+   ``figure(parent, { cls, draw: (W) => svg })`` and call ``fig.update()`` from your redraw. ``draw``
+   receives the container's measured width ``W`` in CSS pixels and returns ``svgOpen(W, H, label) ...
+   "</svg>"``: the viewBox is as wide as the screen's box, so one user unit is one CSS pixel and a
+   ``size: 12`` label is 12 px on any screen. Lay the panel out from ``W`` (axes box
+   ``W - margins``, heights clamped, ``tickCount(box.width, 60)`` ticks, short titles); keep text
+   >= 11 units. Put two plots that belong side by side in ``h("div", {class: "lk-row"})``: they sit
+   side by side when the row is >= 560 px wide and stack on a phone (``lessonkit.css``). Put legends in
+   HTML (``legendHtml([[colour, label, "line"|"dot"|"dash"|"box"], ...])``) so they wrap. A
+   ResizeObserver re-draws a figure when its width changes (window resize, a JupyterLab output that was
+   not attached at render time: it is first drawn at ``fallbackWidth``); call ``fig.disconnect()`` in
+   the cleanup ``render`` returns. For speed (16 ms median input-to-redraw, ``benchmarks/widgets.py``),
+   ``draw`` may return layers ``[svgOpen(W, H, label) + base, svgLayer(W, H) + overlay]``: stacked
+   SVGs with one viewBox, each re-parsed only when its markup changed, so what a slider or a cursor
+   moves goes in the overlay and the static axes and data stay put (``the_lie``, ``anatomy``); every
+   ``innerHTML`` write should go through ``setHtml``, which skips unchanged markup. Worked examples: ``the_lie`` (one figure), ``nees_prober`` and
+   ``lab`` (figures in an ``lk-row``), ``anatomy`` (a figure beside an ``lk-side`` text panel),
+   ``distribution``. If the Python side must reproduce the browser's random draws (a fallback figure or
+   a Node fixture of exactly what the widget shows), use ``lessonkit.widgets._jsrng.JsRng(seed)``, the
+   mirror of the core's ``makeRng`` (tests/js/anatomy.test.mjs checks they agree).
 2. ``<name>.py``: ``class X(LessonWidget)`` with ``widget_name``, ``_module``, ``caption``, ``alt``, the
    traits (controls tagged ``sync=True, control=True``; outputs ``sync=True``) and a classmethod
    ``probe = (label, [values])`` (the heaviest control and a sweep of its values, used by the browser
@@ -180,11 +202,16 @@ class LessonWidget(anywidget.AnyWidget):
         """Current values of the control traits (the dials a reader can move)."""
         return {name: getattr(self, name) for name in self.traits(control=True)}
 
+    def fallback_controls(self) -> dict:
+        """What ``_render_fallback`` receives: the control values; a widget whose static figure also
+        depends on data traits adds them here (as hashable values, e.g. tuples)."""
+        return self.control_values()
+
     def fallback_html(self) -> str:
         """``<figure>`` with the static PNG (base64), its alt text and the one-line caption."""
         # anywidget's add_traits swaps each instance's class for a fresh subclass; key on the declared one
         declared = next(c for c in type(self).__mro__ if "_module" in c.__dict__)
-        png = _cached_png(declared, tuple(sorted(self.control_values().items())))
+        png = _cached_png(declared, tuple(sorted(self.fallback_controls().items())))
         b64 = base64.b64encode(png).decode("ascii")
         return (f'<figure class="lessonkit-fallback" data-fallback="{self.widget_name}">'
                 f'<img src="data:image/png;base64,{b64}" alt="{html.escape(self.alt)}" style="max-width:100%">'
