@@ -5,7 +5,7 @@
 // sigma^2 / N), the mean of the first 10 samples (variance sigma^2 / min(N, 10)) and the sample median
 // (variance -> pi sigma^2 / (2 N), efficiency -> 2 / pi = 0.637). Their variances are Monte Carlo over
 // `datasets` simulated data sets (common random numbers: data set j's first N samples for every N).
-import { PALETTE, makeRng, svgOpen, axes, dots, polyline, rect, scaleLinear, scaleLog, niceTicks, text, fmt, makeRoot, h, rangeControl, buttonControl, setAndSave } from "./lessonkit_core.js";
+import { PALETTE, makeRng, svgOpen, axes, dots, polyline, rect, scaleLinear, scaleLog, niceTicks, tickCount, text, fmt, makeRoot, h, figure, legendHtml, rangeControl, buttonControl, setAndSave } from "./lessonkit_core.js";
 
 export const TRUE_VALUE = 3.0;   // V, the constant being estimated
 export const N_GRID = [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 14, 16, 18, 20, 23, 25, 28, 32, 36, 40, 45, 50, 56, 63, 71, 80, 90, 100, 112, 125, 141, 158, 178, 200];
@@ -145,18 +145,9 @@ const FS = 13;
 const COLOUR = { mean: PALETTE.honest, first10: PALETTE.overconfident, median: PALETTE.underconfident };
 const NAME = { mean: "sample mean", first10: "mean of first 10", median: "median" };
 
-function keyRow(x, y, items) {
-  let s = "", xx = x;
-  for (const [col, label, dash] of items) {
-    s += `<line x1="${xx}" x2="${xx + 16}" y1="${y - 4}" y2="${y - 4}" stroke="${col}" stroke-width="2.5"${dash ? ` stroke-dasharray="${dash}"` : ""}/>`;
-    s += text(xx + 20, y, label, { size: 12 });
-    xx += 30 + 7.1 * label.length;
-  }
-  return s;
-}
 
 function likelihoodSvg({ n, sigma, z }, VW = 400) {
-  const H = 262, box = { left: 52, top: 44, width: VW - 66, height: 160 };
+  const narrow = VW < 480, H = narrow ? 258 : 244, box = { left: 52, top: narrow ? 56 : 44, width: VW - 66, height: 160 };
   const zbar = z.reduce((s, v) => s + v, 0) / n, info = fisherInformation(n, sigma);
   const x = scaleLinear(TRUE_VALUE - 4, TRUE_VALUE + 4, box.left, box.left + box.width);
   const y = scaleLinear(-6, 0.3, box.top + box.height, box.top);
@@ -166,7 +157,7 @@ function likelihoodSvg({ n, sigma, z }, VW = 400) {
   const half = 1 / Math.sqrt(info);   // l drops by 1/2 at zbar +- 1/sqrt(I)
   const clampX = (v) => Math.max(box.left, Math.min(box.left + box.width, v));
   s += rect(clampX(x(zbar - half)), box.top, clampX(x(zbar + half)), box.top + box.height, { fill: PALETTE.band, opacity: 0.6 });
-  s += axes({ box, x, y, xTicks: niceTicks(TRUE_VALUE - 4, TRUE_VALUE + 4, 8), yTicks: [-6, -4, -2, 0], xLabel: "candidate value a (V)", yLabel: "", size: 12 });
+  s += axes({ box, x, y, xTicks: niceTicks(TRUE_VALUE - 4, TRUE_VALUE + 4, tickCount(box.width, 40)), yTicks: [-6, -4, -2, 0], xLabel: "candidate value a (V)", yLabel: "", size: 12 });
   const pts = [];
   for (let i = 0; i <= 160; i++) {
     const a = TRUE_VALUE - 4 + (8 * i) / 160, l = logLikelihood(a, z, sigma) - lmax;
@@ -175,13 +166,14 @@ function likelihoodSvg({ n, sigma, z }, VW = 400) {
   s += polyline(pts, { stroke: PALETTE.honest, width: 2.2, cls: "lk-loglik-curve" });
   s += `<line x1="${x(TRUE_VALUE).toFixed(1)}" x2="${x(TRUE_VALUE).toFixed(1)}" y1="${box.top}" y2="${box.top + box.height}" stroke="${PALETTE.truth}" stroke-width="2"/>`;
   if (x(zbar) >= box.left && x(zbar) <= box.left + box.width) s += dots([[x(zbar), y(0)]], { r: 4, fill: PALETTE.ink });
-  s += text(box.left, 32, `curvature −N/σ² = ${fmt(-info, 3)} V⁻²; 1/√I = ${fmt(half, 3)} V (shaded)`, { size: 12, cls: "lk-curvature" });
-  s += keyRow(box.left, H - 8, [[PALETTE.honest, "l(a) − max"], [PALETTE.truth, "true a"], [PALETTE.ink, "peak: sample mean"]]);
-  return s + "</svg>";
+  const curv = `curvature −N/σ² = ${fmt(-info, 3)} V⁻²`, width = `1/√I = ${fmt(half, 3)} V (shaded)`;
+  if (VW >= 480) s += text(box.left, 32, `${curv}; ${width}`, { size: 12, cls: "lk-curvature" });
+  else s += text(box.left, 31, curv, { size: 12, cls: "lk-curvature" }) + text(box.left, 46, width, { size: 12 });
+  return s + "</svg>" + legendHtml([[PALETTE.honest, "l(a) − max"], [PALETTE.truth, "true a"], [PALETTE.ink, "peak: sample mean"]]);
 }
 
 function varianceSvg(race, n, sigma, VW = 400) {
-  const H = 282, box = { left: 62, top: 30, width: VW - 78, height: 170 };
+  const H = 240, box = { left: 62, top: 30, width: VW - 78, height: 170 };
   const s2 = sigma * sigma;
   const x = scaleLog(1, race.nMax, box.left, box.left + box.width);
   const v0 = 10 ** Math.floor(Math.log10(s2 / (race.nMax * 1.6))), v1 = 10 ** Math.ceil(Math.log10(s2 * 2));
@@ -202,12 +194,11 @@ function varianceSvg(race, n, sigma, VW = 400) {
     s += dots([pts[pts.length - 1]], { r: 4, fill: COLOUR[e] });
   }
   s += `<line x1="${x(n).toFixed(1)}" x2="${x(n).toFixed(1)}" y1="${box.top}" y2="${box.top + box.height}" stroke="${PALETTE.measurement}" stroke-dasharray="3 3"/>`;
-  s += keyRow(box.left - 50, H - 8, [[PALETTE.ink, "CRLB σ²/N", "6 4"], [COLOUR.mean, "mean"], [COLOUR.first10, "first 10"], [COLOUR.median, "median"]]);
-  return s + "</svg>";
+  return s + "</svg>" + legendHtml([[PALETTE.ink, "CRLB σ²/N", "dash"], [COLOUR.mean, "mean"], [COLOUR.first10, "first 10"], [COLOUR.median, "median"]]);
 }
 
 function efficiencySvg(race, n, VW = 400) {
-  const H = 250, box = { left: 52, top: 30, width: VW - 68, height: 160 };
+  const H = 230, box = { left: 52, top: 30, width: VW - 68, height: 160 };
   const x = scaleLog(1, race.nMax, box.left, box.left + box.width), y = scaleLinear(0, 1.2, box.top + box.height, box.top);
   let s = svgOpen(VW, H, "Efficiency CRLB / variance of each estimator against N, with the median's 2/pi asymptote");
   s += text(box.left, 14, "Efficiency = CRLB / variance", { size: FS, weight: "bold" });
@@ -224,8 +215,7 @@ function efficiencySvg(race, n, VW = 400) {
     s += dots([pts[pts.length - 1]], { r: 4, fill: COLOUR[e] });
   }
   s += `<line x1="${x(n).toFixed(1)}" x2="${x(n).toFixed(1)}" y1="${box.top}" y2="${box.top + box.height}" stroke="${PALETTE.measurement}" stroke-dasharray="3 3"/>`;
-  s += keyRow(box.left, H - 8, [[COLOUR.mean, "mean"], [COLOUR.first10, "first 10"], [COLOUR.median, "median"]]);
-  return s + "</svg>";
+  return s + "</svg>" + legendHtml([[COLOUR.mean, "mean"], [COLOUR.first10, "first 10"], [COLOUR.median, "median"]]);
 }
 
 function render({ model, el }) {
@@ -238,10 +228,15 @@ function render({ model, el }) {
   const other = buttonControl(controls, { name: "new_data", label: "Another data set" });
   const reset = buttonControl(controls, { name: "reset", label: "Reset" });
   const status = h("div", { class: "lk-readout", "aria-live": "polite" });
-  const figs = ["loglik", "variance", "efficiency"].map((n) => h("div", { class: `lk-figure lk-${n}` }));
-  const rows = [figs.slice(0, 2), figs.slice(2)].map((f) => h("div", { class: "lk-row" }, f));
+  const rows = [0, 1].map(() => h("div", { class: "lk-row" }));
   const note = h("div", { class: "lk-note" });
   root.append(controls, status, ...rows, note);
+  let cur = null;   // the latest state; the figures draw it at their measured width
+  const figs = [
+    figure(rows[0], { cls: "lk-loglik", draw: (W) => (cur ? likelihoodSvg(cur, W) : "") }),
+    figure(rows[0], { cls: "lk-variance", draw: (W) => (cur ? varianceSvg(cur.race, cur.n, cur.sigma, W) : "") }),
+    figure(rows[1], { cls: "lk-efficiency", draw: (W) => (cur ? efficiencySvg(cur.race, cur.n, W) : "") }),
+  ];
 
   let R = null, rkey = "", anim = null, batching = false;
   function redraw() {
@@ -254,9 +249,8 @@ function render({ model, el }) {
     const v1 = R.at(n), s2 = sigma * sigma, bound = crlb(n, sigma);
     const vars = {}, eff = {};
     for (const e of ESTIMATORS) { vars[e] = s2 * v1[e]; eff[e] = efficiency(bound, vars[e]); }
-    figs[0].innerHTML = likelihoodSvg({ n, sigma, z });
-    figs[1].innerHTML = varianceSvg(R, n, sigma);
-    figs[2].innerHTML = efficiencySvg(R, n);
+    cur = { n, sigma, z, race: R };
+    for (const f of figs) f.update();
     const theory = { mean: "1", first10: `${Math.min(n, 10)}/N = ${fmt(Math.min(n, 10) / n)}`, median: `→ 2/π = ${fmt(ASYMPTOTE_MEDIAN, 3)}` };
     status.innerHTML = `<span class="lk-stat">CRLB σ²/N <b data-stat="crlb">${fmt(bound, 4)}</b> V² (I = <b data-stat="information">${fmt(fisherInformation(n, sigma), 3)}</b> V⁻²)</span>` +
       ESTIMATORS.map((e) => `<span class="lk-stat" style="border-left-color:${COLOUR[e]}">${NAME[e]}: var ${fmt(vars[e], 4)} V², efficiency <b data-stat="eff_${e}">${fmt(eff[e])}</b> (theory ${theory[e]})</span>`).join("");
@@ -284,7 +278,7 @@ function render({ model, el }) {
   const keys = ["n", "sigma", "seed", "datasets", "shown_dataset"];
   for (const k of keys) model.on(`change:${k}`, redraw);
   redraw();
-  return () => { stop(); for (const k of keys) model.off(`change:${k}`, redraw); };
+  return () => { stop(); for (const f of figs) f.disconnect(); for (const k of keys) model.off(`change:${k}`, redraw); };
 }
 
 export default { render };

@@ -4,7 +4,7 @@
 // comparison whose verdict lamp lights only when the two Wilson intervals do not overlap.
 // Everything is a function of (seed, true rates, trial counts, paper round): trial i of a robot succeeds
 // when its i-th uniform draw is below the true rate, so animation only changes how fast the counts grow.
-import { PALETTE, makeRng, wilsonInterval, lgamma, svgOpen, axes, rect, scaleLinear, text, fmt, makeRoot, h, rangeControl, checkboxControl, buttonControl, setAndSave } from "./lessonkit_core.js";
+import { PALETTE, makeRng, wilsonInterval, lgamma, svgOpen, axes, rect, scaleLinear, text, fmt, makeRoot, h, figure, rangeControl, checkboxControl, buttonControl, setAndSave } from "./lessonkit_core.js";
 
 export const BATCH = 20;            // trials per paper-mode batch
 export const PUBLISH_AT = 0.9;      // headline rate that gets published
@@ -115,7 +115,7 @@ function paperSvg(res, shownBatches, p, reveal, VW = 400) {
   const H = 250, box = { left: 64, top: 30, width: VW - 80, height: 150 };
   const x = scaleLinear(-0.5, BATCH + 0.5, box.left, box.left + box.width);
   let s = svgOpen(VW, H, "Paper mode: success counts of every 20-trial batch run until one reached 90%");
-  s += text(12, 14, "Paper mode: 20-trial batches until one hits 90%", { size: FS, weight: "bold" });
+  s += text(12, 14, VW >= 440 ? "Paper mode: 20-trial batches until one hits 90%" : "Paper mode: rerun batches until 90%", { size: FS, weight: "bold" });
   if (!res) {
     s += axes({ box, x, y: (v) => v, xTicks: [0, 5, 10, 15, 20], xLabel: "successes in a 20-trial batch", grid: false, size: 12 });
     s += text(box.left + box.width / 2, box.top + box.height / 2, "press “Paper mode”", { anchor: "middle", size: 13, fill: "#4b5563" });
@@ -168,11 +168,14 @@ function render({ model, el }) {
   const reset = buttonControl(controls, { name: "reset", label: "Reset" });
   const status = h("div", { class: "lk-readout", "aria-live": "polite" });
   const row = h("div", { class: "lk-row" }), row2 = h("div", { class: "lk-row" });
-  const figA = h("div", { class: "lk-figure lk-trials-a" }), figB = h("div", { class: "lk-figure lk-trials-b" });
-  const figM = h("div", { class: "lk-figure lk-meter" }), figP = h("div", { class: "lk-figure lk-paper" });
-  row.append(figM, figP); row2.append(figA, figB);
   const note = h("div", { class: "lk-note" });
   root.append(controls, status, row, row2, note);
+  let cur = null;   // the latest state; the figures draw it at their measured width
+  const figM = figure(row, { cls: "lk-meter", draw: (W) => (cur ? meterSvg(cur.compare ? [cur.A, cur.B] : [cur.A], cur.reveal, cur.sep, W) : "") });
+  const figP = figure(row, { cls: "lk-paper", draw: (W) => (cur ? paperSvg(cur.paperRes, cur.shownBatches, cur.A.p, cur.reveal, W) : "") });
+  const figA = figure(row2, { cls: "lk-trials-a", draw: (W) => (cur ? trialsSvg("Robot A", cur.A.outs, COL.a, W) : "") });
+  const figB = figure(row2, { cls: "lk-trials-b", draw: (W) => (cur && cur.compare ? trialsSvg("Robot B", cur.B.outs, COL.b, W) : "") });
+  const figs = [figM, figP, figA, figB];
 
   let draws = null, dkey = "", paperRes = null, pkey = "", shownBatches = 0, anim = null, target = null, batching = false, last = 0, acc = 0;
   const bRows = [pb, nb].map((c) => c.input.closest(".lk-control"));
@@ -190,11 +193,9 @@ function render({ model, el }) {
     const key = `${seed}/${round}/${A.p}`;
     if (round > 0 && key !== pkey) { paperRes = paperMode(seed, round, A.p); pkey = key; if (!anim) shownBatches = paperRes.counts.length; }
     if (round === 0) { paperRes = null; pkey = ""; }
-    figM.innerHTML = meterSvg(compare ? [A, B] : [A], reveal, sep);
-    figA.innerHTML = trialsSvg("Robot A", A.outs, COL.a);
-    figB.innerHTML = compare ? trialsSvg("Robot B", B.outs, COL.b) : "";
-    figB.style.display = compare ? "" : "none";
-    figP.innerHTML = paperSvg(paperRes, shownBatches, A.p, reveal);
+    cur = { A, B, compare, reveal, sep, paperRes, shownBatches };
+    figB.el.style.display = compare ? "" : "none";
+    for (const f of figs) f.update();
     for (const r of bRows) r.style.display = compare ? "" : "none";
     const width = (ci) => `±${(50 * (ci[1] - ci[0])).toFixed(0)} pts`;
     status.innerHTML =
@@ -280,7 +281,7 @@ function render({ model, el }) {
   const keys = ["p_a", "p_b", "n_a", "n_b", "compare", "reveal", "animate", "seed", "paper_round", "speed"];
   for (const k of keys) model.on(`change:${k}`, redraw);
   redraw();
-  return () => { stop(); for (const k of keys) model.off(`change:${k}`, redraw); };
+  return () => { stop(); for (const f of figs) f.disconnect(); for (const k of keys) model.off(`change:${k}`, redraw); };
 }
 
 export default { render };

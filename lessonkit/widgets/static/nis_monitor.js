@@ -7,7 +7,7 @@
 // jamming = noise ramping up, dropout = fixes lost) or the vehicle itself (manoeuvre = an unmodelled
 // weave). The monitor mirrors lessonkit.consistency.NISMonitor: a ring buffer of the last K NIS values,
 // alarm only once the buffer is full and its mean leaves chi2_band(2, K).
-import { PALETTE, makeRng, chi2Band, normPpf, svgOpen, axes, dots, polyline, rect, scaleLinear, scaleLog, niceTicks, text, fmt, makeRoot, h, uid, rangeControl, selectControl, buttonControl, setAndSave } from "./lessonkit_core.js";
+import { PALETTE, makeRng, chi2Band, normPpf, svgOpen, axes, dots, polyline, rect, scaleLinear, scaleLog, niceTicks, tickCount, text, fmt, makeRoot, h, uid, figure, legendHtml, rangeControl, selectControl, buttonControl, setAndSave } from "./lessonkit_core.js";
 
 export const MODEL = { dt: 1, q: 0.01, rA: 1, rB: 1, P0: [[4, 0], [0, 1]], v0: 1 };
 export const JAM_RAMP = 100;        // steps for jamming to reach its full noise factor
@@ -196,19 +196,10 @@ export function x0From(truth0, z0, P0 = MODEL.P0) {
 
 // ---------------------------------------------------------------- drawing (each plot its own small SVG)
 const FS = 13; // plot text size (user units); the SVGs are 400 wide, so >= 11 px at a 340 px phone column
-const VH = 240;
+const VH = 218;
 // plot box for a figure VW user units wide (400 by default; the layout adapts to any width >= 300)
 function boxFor(VW) { return { left: 52, top: 30, width: VW - 66, height: 140 }; }
 
-function keyRow(x, y, items) {
-  let s = "", xx = x;
-  for (const [col, label, kind] of items) {
-    s += kind === "dot" ? `<circle cx="${xx + 5}" cy="${y - 4}" r="4" fill="${col}"/>` : kind === "box" ? `<rect x="${xx}" y="${y - 10}" width="12" height="10" fill="${col}"/>` : `<line x1="${xx}" x2="${xx + 14}" y1="${y - 4}" y2="${y - 4}" stroke="${col}" stroke-width="2.5"/>`;
-    s += text(xx + 18, y, label, { size: 12 });
-    xx += 26 + 6.6 * label.length;
-  }
-  return s;
-}
 
 function faultShade(x, st, box) {
   if (!st.hasFault) return "";
@@ -230,7 +221,7 @@ function channelSvg(c, clip, VW = 400) {
   for (let k = 0; k < c.cursor; k += 4) band.push([x(k), y(1.96 * Math.sqrt(c.run.S[k][0][0]))]);
   const lower = band.map(([px, py]) => [px, 2 * y(0) - py]).reverse();
   if (band.length > 1) s += `<polygon points="${[...band, ...lower].map(([a, b]) => `${a.toFixed(1)},${b.toFixed(1)}`).join(" ")}" fill="${PALETTE.band}" fill-opacity="0.7"/>`;
-  s += axes({ box: BOX, x, y, xTicks: niceTicks(0, T, 5), yTicks: [-8, -4, 0, 4, 8], xLabel: "step", yLabel: "", size: 12 });
+  s += axes({ box: BOX, x, y, xTicks: niceTicks(0, T, tickCount(BOX.width, 60)), yTicks: [-8, -4, 0, 4, 8], xLabel: "step", yLabel: "", size: 12 });
   const A = [], B = [], gaps = [];
   for (let k = 0; k < c.cursor; k++) {
     const yk = c.run.innov[k];
@@ -241,8 +232,7 @@ function channelSvg(c, clip, VW = 400) {
   s += dots(B, { r: 1.6, fill: PALETTE.measurement, opacity: 0.8, cls: "lk-innov-b" }) + dots(A, { r: 1.8, fill: PALETTE.honest, cls: "lk-innov-a" });
   if (gaps.length) s += dots(gaps.map((k) => [x(k), BOX.top + BOX.height - 4]), { r: 1.5, fill: PALETTE.alarm, cls: "lk-lost" });
   s += "</g>";
-  s += keyRow(BOX.left, VH - 8, [[PALETTE.honest, "GPS", "dot"], [PALETTE.measurement, "lidar", "dot"], [PALETTE.band, "GPS 95% (±1.96√S)", "box"]]);
-  return s + "</svg>";
+  return s + "</svg>" + legendHtml([[PALETTE.honest, "GPS", "dot"], [PALETTE.measurement, "lidar", "dot"], [PALETTE.band, "GPS 95% (±1.96√S)", "box"]]);
 }
 
 function nisSvg(c, VW = 400) {
@@ -254,15 +244,14 @@ function nisSvg(c, VW = 400) {
   s += text(BOX.left, 14, "NIS per step (2 dof), log scale", { size: FS, weight: "bold" });
   s += faultShade(x, c, BOX);
   s += rect(BOX.left, y(hi1), BOX.left + BOX.width, y(lo1), { fill: PALETTE.band, opacity: 0.7 });
-  s += axes({ box: BOX, x, y, xTicks: niceTicks(0, T, 5), yTicks: [0.01, 0.1, 1, 10, 100], xLabel: "step", yFmt: (v) => String(v), size: 12 });
+  s += axes({ box: BOX, x, y, xTicks: niceTicks(0, T, tickCount(BOX.width, 60)), yTicks: [0.01, 0.1, 1, 10, 100], xLabel: "step", yFmt: (v) => String(v), size: 12 });
   const inP = [], outP = [];
   for (let k = 0; k < c.cursor; k++) {
     const v = c.run.nis[k]; if (v === null) continue;
     (v > hi1 || v < lo1 ? outP : inP).push([x(k), y(Math.min(Math.max(v, 0.011), 95))]);
   }
   s += dots(inP, { r: 1.7, fill: PALETTE.measurement, cls: "lk-nis-dots" }) + dots(outP, { r: 2.1, fill: PALETTE.alarm, cls: "lk-nis-dots" });
-  s += keyRow(BOX.left, VH - 8, [[PALETTE.band, `single-step band [${fmt(lo1, 3)}, ${fmt(hi1)}]`, "box"], [PALETTE.alarm, "outside", "dot"]]);
-  return s + "</svg>";
+  return s + "</svg>" + legendHtml([[PALETTE.band, `single-step band [${fmt(lo1, 3)}, ${fmt(hi1)}]`, "box"], [PALETTE.alarm, "outside", "dot"]]);
 }
 
 function windowSvg(c, W, VW = 400) {
@@ -274,7 +263,7 @@ function windowSvg(c, W, VW = 400) {
   s += text(BOX.left, 14, `Windowed NIS, K = ${W}, band [${fmt(c.mon.lo)}, ${fmt(c.mon.hi)}]`, { size: FS, weight: "bold" });
   s += faultShade(x, c, BOX);
   s += rect(BOX.left, y(c.mon.hi), BOX.left + BOX.width, y(c.mon.lo), { fill: PALETTE.band, opacity: 0.9 });
-  s += axes({ box: BOX, x, y, xTicks: niceTicks(0, T, 5), yTicks: niceTicks(0, top, 4), xLabel: "step", size: 12 });
+  s += axes({ box: BOX, x, y, xTicks: niceTicks(0, T, tickCount(BOX.width, 60)), yTicks: niceTicks(0, top, 4), xLabel: "step", size: 12 });
   const warm = [], ok = [];
   for (let k = 0; k < c.cursor; k++) { const v = c.mon.windowed[k]; if (!Number.isFinite(v)) continue; (c.mon.full[k] ? ok : warm).push([x(k), y(Math.min(v, top))]); }
   if (warm.length > 1) s += polyline(warm, { stroke: PALETTE.measurement, width: 1.6, dash: "3 3", cls: "lk-warmup" });
@@ -282,8 +271,7 @@ function windowSvg(c, W, VW = 400) {
   const al = c.det.alarmStep;
   const onsets = alarmOnsets(c.mon.alarm, 0, c.cursor);
   for (const k of onsets) s += `<line class="lk-alarm-tick" x1="${x(k).toFixed(1)}" x2="${x(k).toFixed(1)}" y1="${BOX.top}" y2="${BOX.top + BOX.height}" stroke="${PALETTE.alarm}" stroke-width="${k === al ? 2.5 : 1}"/>`;
-  s += keyRow(BOX.left, VH - 8, [[PALETTE.ink, "mean of last K", "line"], [PALETTE.measurement, "filling", "line"], [PALETTE.alarm, "alarm", "line"]]);
-  return s + "</svg>";
+  return s + "</svg>" + legendHtml([[PALETTE.ink, "mean of last K", "line"], [PALETTE.measurement, "filling", "line"], [PALETTE.alarm, "alarm", "line"]]);
 }
 
 function whiteSvg(c, VW = 400) {
@@ -300,8 +288,7 @@ function whiteSvg(c, VW = 400) {
     bars += `<line x1="${x(i + 1).toFixed(1)}" x2="${x(i + 1).toFixed(1)}" y1="${y(0).toFixed(1)}" y2="${y(r).toFixed(1)}" stroke="${o ? PALETTE.alarm : PALETTE.underconfident}" stroke-width="5"/>`;
   });
   s += `<g class="lk-acf">${bars}</g>`;
-  s += keyRow(BOX.left, VH - 8, [[PALETTE.band, `±1.96/√K, K = ${c.whiteN}: ±${fmt(b, 3)}`, "box"], [PALETTE.alarm, `outside: ${out}`, "line"]]);
-  return s + "</svg>";
+  return s + "</svg>" + legendHtml([[PALETTE.band, `±1.96/√K, K = ${c.whiteN}: ±${fmt(b, 3)}`, "box"], [PALETTE.alarm, `outside: ${out}`, "line"]]);
 }
 
 function tradeSvg(c, W, VW = 400) {
@@ -351,12 +338,20 @@ function render({ model, el }) {
   const skip = buttonControl(controls, { name: "skip", label: "Skip to end" });
   const reset = buttonControl(controls, { name: "reset", label: "Reset" });
   const status = h("div", { class: "lk-readout", "aria-live": "polite" });
-  const figs = ["channel", "nis", "window", "white", "trade"].map((n) => h("div", { class: `lk-figure lk-${n}` }));
-  const rows = [figs.slice(0, 2), figs.slice(2, 4), figs.slice(4)].map((f) => h("div", { class: "lk-row" }, f));
+  const rows = [0, 1, 2].map(() => h("div", { class: "lk-row" }));
   const note = h("div", { class: "lk-note" });
   root.append(controls, status, ...rows, note);
+  let view = null;   // the latest computation; the figures draw it at their measured width
+  const clip = uid("lk-nism-clip");
+  const figs = [
+    figure(rows[0], { cls: "lk-channel", draw: (W) => (view ? channelSvg(view, clip, W) : "") }),
+    figure(rows[0], { cls: "lk-nis", draw: (W) => (view ? nisSvg(view, W) : "") }),
+    figure(rows[1], { cls: "lk-window", draw: (W) => (view ? windowSvg(view, view.window, W) : "") }),
+    figure(rows[1], { cls: "lk-white", draw: (W) => (view ? whiteSvg(view, W) : "") }),
+    figure(rows[2], { cls: "lk-trade", draw: (W) => (view ? tradeSvg(view, view.window, W) : "") }),
+  ];
 
-  const cache = {}, clip = uid("lk-nism-clip");
+  const cache = {};
   let batching = false, anim = null;
 
   function syncSize() {
@@ -373,15 +368,11 @@ function render({ model, el }) {
     const p = {};
     for (const k of ["seed", "steps", "window", "fault", "fault_step", "bias_m", "noise_factor", "jam_factor", "dropout_fraction", "weave_accel", "cursor"]) p[k] = model.get(k);
     const c = monitorCompute(p, cache);
-    c.faultStep = p.fault_step;
+    c.faultStep = p.fault_step; c.window = p.window; view = c;
     // redraw only the plots whose inputs changed (the window slider leaves the stream plots alone)
     const streamKey = `${cache.skey}/${cache.nkey}/${c.cursor}`, winKey = `${streamKey}/${p.window}`;
-    const draw = (i, key, make) => { if (figs[i].dataset.key !== key) { figs[i].innerHTML = make(); figs[i].dataset.key = key; } };
-    draw(0, streamKey, () => channelSvg(c, clip));
-    draw(1, streamKey, () => nisSvg(c));
-    draw(2, winKey, () => windowSvg(c, p.window));
-    draw(3, winKey, () => whiteSvg(c));
-    draw(4, `${cache.skey}/${cache.nkey}/${p.window}`, () => tradeSvg(c, p.window));
+    const keys = [streamKey, streamKey, winKey, winKey, `${cache.skey}/${cache.nkey}/${p.window}`];
+    figs.forEach((f, i) => { if (f.key !== keys[i]) { f.update(); f.key = keys[i]; } });
     const shown = alarmOnsets(c.mon.alarm, 0, c.cursor);
     const latched = shown.length > 0, first = latched ? shown[0] : null;
     const det = c.det, seen = det.alarmStep !== null && det.alarmStep < c.cursor;
@@ -428,7 +419,7 @@ function render({ model, el }) {
   const keys = ["seed", "steps", "window", "fault", "fault_step", "bias_m", "noise_factor", "jam_factor", "dropout_fraction", "weave_accel", "cursor"];
   for (const k of keys) model.on(`change:${k}`, redraw);
   redraw();
-  return () => { stop(); for (const k of keys) model.off(`change:${k}`, redraw); };
+  return () => { stop(); for (const f of figs) f.disconnect(); for (const k of keys) model.off(`change:${k}`, redraw); };
 }
 
 export default { render };
