@@ -214,7 +214,7 @@ function channelSvg(c, clip, VW = 400) {
   const lim = 8, y = scaleLinear(-lim, lim, BOX.top + BOX.height, BOX.top);
   const clamp = (v) => Math.max(-lim, Math.min(lim, v));
   let s = svgOpen(VW, VH, "Measurement channel: each sensor's innovation over time with its predicted 95% band");
-  s += text(BOX.left, 14, "Measurement channel: innovations (m)", { size: FS, weight: "bold" });
+  s += text(4, 14, "Measurement channel: innovations (m)", { size: FS, weight: "bold" });
   s += faultShade(x, c, BOX);
   // the filter's own 95% band for the GPS innovation, +-1.96 sqrt(S_AA) (a thin strip: S settles fast)
   const band = [];
@@ -241,7 +241,7 @@ function nisSvg(c, VW = 400) {
   const y = scaleLog(0.01, 100, BOX.top + BOX.height, BOX.top);
   const [lo1, hi1] = chi2Band(2, 1);
   let s = svgOpen(VW, VH, "NIS of each step against the single-step 95% band of chi-square(2)");
-  s += text(BOX.left, 14, "NIS per step (2 dof), log scale", { size: FS, weight: "bold" });
+  s += text(4, 14, "NIS per step (2 dof), log scale", { size: FS, weight: "bold" });
   s += faultShade(x, c, BOX);
   s += rect(BOX.left, y(hi1), BOX.left + BOX.width, y(lo1), { fill: PALETTE.band, opacity: 0.7 });
   s += axes({ box: BOX, x, y, xTicks: niceTicks(0, T, tickCount(BOX.width, 60)), yTicks: [0.01, 0.1, 1, 10, 100], xLabel: "step", yFmt: (v) => String(v), size: 12 });
@@ -260,7 +260,7 @@ function windowSvg(c, W, VW = 400) {
   const top = Math.max(6, Math.min(40, 1.15 * Math.max(...Array.from(c.mon.windowed.slice(0, c.cursor)).filter(Number.isFinite), 0)));
   const y = scaleLinear(0, top, BOX.top + BOX.height, BOX.top);
   let s = svgOpen(VW, VH, `Windowed NIS over the last ${W} measurements against its band`);
-  s += text(BOX.left, 14, `Windowed NIS, K = ${W}, band [${fmt(c.mon.lo)}, ${fmt(c.mon.hi)}]`, { size: FS, weight: "bold" });
+  s += text(4, 14, `Windowed NIS: mean of the last K = ${W}`, { size: FS, weight: "bold" });
   s += faultShade(x, c, BOX);
   s += rect(BOX.left, y(c.mon.hi), BOX.left + BOX.width, y(c.mon.lo), { fill: PALETTE.band, opacity: 0.9 });
   s += axes({ box: BOX, x, y, xTicks: niceTicks(0, T, tickCount(BOX.width, 60)), yTicks: niceTicks(0, top, 4), xLabel: "step", size: 12 });
@@ -271,7 +271,7 @@ function windowSvg(c, W, VW = 400) {
   const al = c.det.alarmStep;
   const onsets = alarmOnsets(c.mon.alarm, 0, c.cursor);
   for (const k of onsets) s += `<line class="lk-alarm-tick" x1="${x(k).toFixed(1)}" x2="${x(k).toFixed(1)}" y1="${BOX.top}" y2="${BOX.top + BOX.height}" stroke="${PALETTE.alarm}" stroke-width="${k === al ? 2.5 : 1}"/>`;
-  return s + "</svg>" + legendHtml([[PALETTE.ink, "mean of last K", "line"], [PALETTE.measurement, "filling", "line"], [PALETTE.alarm, "alarm", "line"]]);
+  return s + "</svg>" + legendHtml([[PALETTE.ink, "mean of last K", "line"], [PALETTE.band, `band [${fmt(c.mon.lo)}, ${fmt(c.mon.hi)}]`, "box"], [PALETTE.measurement, "filling", "line"], [PALETTE.alarm, "alarm", "line"]]);
 }
 
 function whiteSvg(c, VW = 400) {
@@ -279,7 +279,7 @@ function whiteSvg(c, VW = 400) {
   const acf = c.white.acf, L = Math.max(acf.length, 1), b = c.white.bound;
   const x = scaleLinear(0.3, L + 0.7, BOX.left, BOX.left + BOX.width), y = scaleLinear(-1, 1, BOX.top + BOX.height, BOX.top);
   let s = svgOpen(VW, VH, "Whiteness: autocorrelation of the recent GPS innovations with the white-noise bounds");
-  s += text(BOX.left, 14, `Whiteness: GPS innovation autocorrelation`, { size: FS, weight: "bold" });
+  s += text(4, 14, "Whiteness: GPS innovation autocorrelation", { size: FS, weight: "bold" });
   if (Number.isFinite(b)) s += rect(BOX.left, y(b), BOX.left + BOX.width, y(-b), { fill: PALETTE.band, opacity: 0.8 });
   s += axes({ box: BOX, x, y, xTicks: niceTicks(1, L, 5).filter((v) => v >= 1 && Number.isInteger(v)), yTicks: [-1, -0.5, 0, 0.5, 1], xLabel: "lag (steps)", size: 12 });
   let out = 0, bars = "";
@@ -298,7 +298,7 @@ function tradeSvg(c, W, VW = 400) {
   const lmax = Math.max(10, ...lats) * 1.15, rmax = Math.max(1, ...c.trade.map((t) => t.rate)) * 1.15;
   const y1 = scaleLinear(0, lmax, box.top + box.height, box.top), y2 = scaleLinear(0, rmax, box2.top + box2.height, box2.top);
   let s = svgOpen(VW, H2, "The window-length trade: detection latency and false-alarm rate against window length");
-  s += text(box.left, 14, "The trade: window length K", { size: FS, weight: "bold" });
+  s += text(4, 14, "The trade: window length K", { size: FS, weight: "bold" });
   s += text(box.left, box.top - 4, c.hasFault ? "detection latency (steps)" : "detection latency: inject a fault", { size: 12 });
   s += axes({ box, x, y: y1, xTicks: [], yTicks: niceTicks(0, lmax, 3), size: 12 });
   s += text(box2.left, box2.top - 4, "false alarms per 1000 honest steps", { size: 12 });
