@@ -77,6 +77,12 @@ test("honest stream: the windowed NIS spends about 5% of the time outside its 95
   }
   // and a shorter window splits that time into many more separate alarms
   assert.ok(nm.falseAlarmRate(nis, 10) > 2 * nm.falseAlarmRate(nis, 100));
+  // the allocation-free counter agrees with the full monitor, also across lost fixes
+  const gappy = nis.slice(0, 3000).map((v, k) => (k % 7 === 3 ? null : v));
+  for (const K of [5, 37, 100, 200]) {
+    assert.equal(nm.countAlarmOnsets(nis, K), nm.alarmOnsets(nm.runMonitor(nis, K).alarm).length, `K=${K}`);
+    assert.equal(nm.countAlarmOnsets(gappy, K), nm.alarmOnsets(nm.runMonitor(gappy, K).alarm).length, `gappy K=${K}`);
+  }
 });
 
 test("a GPS bias is detected, and the latency grows with the window", () => {

@@ -133,10 +133,28 @@ export function detection(alarm, faultStep, hasFault = true) {
   return { alarmStep, latency: alarmStep === null ? null : alarmStep - faultStep, falseAlarms: alarmOnsets(alarm, 0, before).length };
 }
 
+// Alarm onsets of runMonitor(nis, window) counted without storing the per-step series (the honest
+// reference stream is long; this runs for every new window length).
+export function countAlarmOnsets(nis, window, m = 2, confidence = 0.95) {
+  const [lo, hi] = chi2Band(m, window, confidence), buf = new Float64Array(window);
+  let n = 0, steps = 0, sum = 0, prev = 0, onsets = 0;
+  for (let k = 0; k < nis.length; k++) {
+    const val = nis[k];
+    if (val === null || val === undefined) continue;
+    const slot = steps % window;
+    if (n === window) sum -= buf[slot];
+    buf[slot] = val; sum += val; steps++; if (n < window) n++;
+    if (slot === window - 1) { sum = 0; for (let i = 0; i < n; i++) sum += buf[i]; }
+    const w = sum / n, a = n === window && !(lo <= w && w <= hi) ? 1 : 0;
+    if (a && !prev) onsets++;
+    prev = a;
+  }
+  return onsets;
+}
+
 // False alarms per 1000 steps of an honest stream, for one window length.
 export function falseAlarmRate(nisHonest, window) {
-  const { alarm } = runMonitor(nisHonest, window);
-  return (1000 * alarmOnsets(alarm).length) / nisHonest.length;
+  return (1000 * countAlarmOnsets(nisHonest, window)) / nisHonest.length;
 }
 
 // Sample autocorrelation (the biased estimator of statsmodels' acf / lessonkit's
@@ -166,7 +184,7 @@ export function monitorCompute(params, cache = {}) {
     cache.nkey = nkey; cache.noise = monitorNoise(seed, steps); cache.skey = null;
     const hn = monitorNoise(seed + 1000003, HONEST_STEPS);
     const hs = monitorStream(hn, { fault: "none", fault_step: HONEST_STEPS });
-    cache.honestNis = monitorFilter(hs.meas, x0From(hs.truth[0], hn.z0)).nis;
+    cache.honestNis = Float64Array.from(monitorFilter(hs.meas, x0From(hs.truth[0], hn.z0)).nis);   // no lost fixes
     cache.rates = new Map();
   }
   const skey = JSON.stringify(f);
