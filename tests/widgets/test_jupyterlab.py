@@ -3,33 +3,20 @@ browser, and check that traitlets sync both ways (front end -> kernel and kernel
 from __future__ import annotations
 
 import json
-import os
-import secrets
-import socket
-import subprocess
-import sys
 import time
 import urllib.error
 import urllib.request
-from pathlib import Path
 
 import pytest
 
 pytestmark = pytest.mark.browser
 
-BIN = Path(sys.executable).parent
 CELLS = [
     "from lessonkit.widgets import Lab\nlab = Lab()\nlab",
     "print('FROM-BROWSER', lab.regime, lab.preset, lab.nees.shape, lab.nis.shape)",
     "lab.apply_preset('underconfident_r')",
     "import time; time.sleep(0.5)\nprint('FROM-KERNEL', lab.regime, round(lab.avg_nis, 2) < 1.0)",
 ]
-
-
-def _free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def _notebook(cells):
@@ -40,56 +27,6 @@ def _notebook(cells):
                      "language_info": {"name": "python"}},
         "nbformat": 4, "nbformat_minor": 5,
     }
-
-
-@pytest.fixture(scope="module")
-def jupyterlab(tmp_path_factory):
-    root = tmp_path_factory.mktemp("jlab")
-    nbdir, cfg, runtime, settings, data = (root / d for d in ("notebooks", "config", "runtime", "settings", "data"))
-    for d in (nbdir, cfg, runtime, settings, data):
-        d.mkdir()
-    (nbdir / "lab.ipynb").write_text(json.dumps(_notebook(CELLS)))
-    # no news / update checks (no request to any other host)
-    notif = settings / "@jupyterlab" / "apputils-extension"
-    notif.mkdir(parents=True)
-    (notif / "notification.jupyterlab-settings").write_text(json.dumps({"fetchNews": "false", "checkForUpdates": False}))
-    # every cell stays in the DOM (no virtual scrolling), so tests can address cells by index
-    tracker = settings / "@jupyterlab" / "notebook-extension"
-    tracker.mkdir(parents=True)
-    (tracker / "tracker.jupyterlab-settings").write_text(json.dumps({"windowingMode": "none"}))
-    token, port = secrets.token_hex(16), _free_port()
-    env = dict(os.environ, JUPYTER_CONFIG_DIR=str(cfg), JUPYTER_RUNTIME_DIR=str(runtime), JUPYTER_DATA_DIR=str(data),
-               JUPYTERLAB_SETTINGS_DIR=str(settings), JUPYTERLAB_WORKSPACES_DIR=str(root / "workspaces"),
-               PATH=f"{BIN}{os.pathsep}{os.environ.get('PATH', '')}", MPLBACKEND="Agg")
-    log = open(root / "server.log", "w")
-    proc = subprocess.Popen(
-        [str(BIN / "jupyter"), "lab", "--ip=127.0.0.1", f"--port={port}", "--no-browser",
-         f"--ServerApp.token={token}", f"--ServerApp.root_dir={nbdir}", "--ServerApp.port_retries=0",
-         "--LabApp.news_url="] + (["--allow-root"] if os.geteuid() == 0 else []),
-        env=env, stdout=log, stderr=subprocess.STDOUT, cwd=nbdir)
-    base = f"http://127.0.0.1:{port}"
-    try:
-        deadline = time.monotonic() + 60
-        while True:
-            try:
-                with urllib.request.urlopen(f"{base}/api/status?token={token}", timeout=2) as r:
-                    if r.status == 200:
-                        break
-            except OSError:
-                pass
-            if proc.poll() is not None or time.monotonic() > deadline:
-                log.flush()
-                pytest.fail(f"jupyter lab did not start:\n{(root / 'server.log').read_text()[-3000:]}")
-            time.sleep(0.3)
-        yield {"base": base, "token": token, "log": root / "server.log"}
-    finally:
-        proc.terminate()
-        try:
-            proc.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
-        log.close()
 
 
 def _wait_kernel_idle(base, token, timeout=60, log=None):
@@ -112,6 +49,21 @@ def _wait_kernel_idle(base, token, timeout=60, log=None):
     pytest.fail(f"the notebook's kernel did not become idle (last error: {last})\n{tail}")
 
 
+def _run_first_cell(page):
+    """Run cell 0 until its prompt shows it ran (the server may have other kernels idle already while
+    this notebook's own kernel is still starting); return the cell."""
+    prompt = page.locator(".jp-Notebook .jp-CodeCell").nth(0).locator(".jp-InputPrompt")
+    for _attempt in range(6):
+        cell = _run_cell(page, 0)
+        try:
+            page.wait_for_function("(el) => /\\[\\d+\\]/.test(el.textContent)", arg=prompt.element_handle(),
+                                   timeout=10_000)
+            return cell
+        except Exception:  # noqa: BLE001 - not run yet: the kernel was not connected; try again
+            continue
+    pytest.fail("the notebook's first cell never ran (kernel not connected)")
+
+
 def _run_cell(page, index):
     cell = page.locator(".jp-Notebook .jp-CodeCell").nth(index)
     cell.locator(".jp-InputArea-editor").click()
@@ -121,17 +73,18 @@ def _run_cell(page, index):
 
 def test_lab_widget_renders_and_syncs_both_ways(jupyterlab, browser, tmp_path):
     base, token = jupyterlab["base"], jupyterlab["token"]
+    (jupyterlab["notebooks"] / "lab.ipynb").write_text(json.dumps(_notebook(CELLS)))
     context = browser.new_context(viewport={"width": 1200, "height": 1000})
     page = context.new_page()
     errors, foreign = [], []
     page.on("pageerror", lambda e: errors.append(str(e)))
     page.on("request", lambda r: r.url.startswith(("http:", "https:")) and not r.url.startswith(base) and foreign.append(r.url))
     try:
-        page.goto(f"{base}/lab/tree/lab.ipynb?token={token}")
+        page.goto(f"{base}/lab/workspaces/lab/tree/lab.ipynb?token={token}&reset")  # a fresh workspace
         page.wait_for_selector(".jp-Notebook .jp-CodeCell", timeout=60_000)
         page.wait_for_selector(".jp-Notebook-ExecutionIndicator[data-status=idle]", timeout=60_000)
         _wait_kernel_idle(base, token, log=jupyterlab["log"])
-        out = _run_cell(page, 0)
+        out = _run_first_cell(page)
         root = out.locator(".lessonkit-widget[data-widget=lab]")
         root.wait_for(timeout=25_000)
         badge = root.locator(".lk-badge")
@@ -191,7 +144,7 @@ def test_every_widget_syncs_both_ways(jupyterlab, browser, tmp_path):
     the kernel moves the browser's control back."""
     base, token = jupyterlab["base"], jupyterlab["token"]
     cells, names = _every_widget_cells()
-    nb = Path(jupyterlab["log"]).parent / "notebooks" / "every.ipynb"
+    nb = jupyterlab["notebooks"] / "every.ipynb"
     nb.write_text(json.dumps(_notebook(cells)))
     from lessonkit.widgets import registry
 
@@ -212,17 +165,7 @@ def test_every_widget_syncs_both_ways(jupyterlab, browser, tmp_path):
         page.wait_for_selector(".jp-Notebook .jp-CodeCell", timeout=60_000)
         page.wait_for_selector(".jp-Notebook-ExecutionIndicator[data-status=idle]", timeout=60_000)
         _wait_kernel_idle(base, token, log=jupyterlab["log"])
-        # this notebook's own kernel may still be starting (the other test's kernel is idle already):
-        # run the first cell until its prompt shows it ran
-        prompt = page.locator(".jp-Notebook .jp-CodeCell").nth(0).locator(".jp-InputPrompt")
-        for _attempt in range(6):
-            _run_cell(page, 0)
-            try:
-                page.wait_for_function("(el) => /\\[\\d+\\]/.test(el.textContent)", arg=prompt.element_handle(),
-                                       timeout=10_000)
-                break
-            except Exception:  # noqa: BLE001 - not run yet: the kernel was not connected; try again
-                continue
+        _run_first_cell(page)
         for i, name in enumerate(names):
             show = 1 + 4 * i
             root = _run_cell(page, show).locator(f".lessonkit-widget[data-widget={name}]")

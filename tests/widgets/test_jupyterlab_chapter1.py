@@ -4,14 +4,9 @@ the plots are drawn at the output area's measured width (the figure mechanism's 
 from __future__ import annotations
 
 import json
-import os
-import secrets
-import subprocess
-import time
-import urllib.request
 
 import pytest
-from test_jupyterlab import BIN, _free_port, _notebook, _run_cell, _wait_kernel_idle
+from test_jupyterlab import _notebook, _run_cell, _run_first_cell, _wait_kernel_idle
 
 from lessonkit.widgets.anatomy import Anatomy
 from lessonkit.widgets.distribution import LESSON_RUNS, distribution_reference
@@ -35,64 +30,20 @@ FIGURES_AT_SCREEN_WIDTH = """(root) => [...root.querySelectorAll('.lk-figure')].
 })"""
 
 
-@pytest.fixture(scope="module")
-def jupyterlab_ch1(tmp_path_factory):
-    root = tmp_path_factory.mktemp("jlab_ch1")
-    nbdir, cfg, runtime, settings, data = (root / d for d in ("notebooks", "config", "runtime", "settings", "data"))
-    for d in (nbdir, cfg, runtime, settings, data):
-        d.mkdir()
-    (nbdir / "ch1.ipynb").write_text(json.dumps(_notebook(CELLS)))
-    notif = settings / "@jupyterlab" / "apputils-extension"
-    notif.mkdir(parents=True)
-    (notif / "notification.jupyterlab-settings").write_text(json.dumps({"fetchNews": "false", "checkForUpdates": False}))
-    token, port = secrets.token_hex(16), _free_port()
-    env = dict(os.environ, JUPYTER_CONFIG_DIR=str(cfg), JUPYTER_RUNTIME_DIR=str(runtime), JUPYTER_DATA_DIR=str(data),
-               JUPYTERLAB_SETTINGS_DIR=str(settings), JUPYTERLAB_WORKSPACES_DIR=str(root / "workspaces"),
-               PATH=f"{BIN}{os.pathsep}{os.environ.get('PATH', '')}", MPLBACKEND="Agg")
-    log = open(root / "server.log", "w")
-    proc = subprocess.Popen(
-        [str(BIN / "jupyter"), "lab", "--ip=127.0.0.1", f"--port={port}", "--no-browser",
-         f"--ServerApp.token={token}", f"--ServerApp.root_dir={nbdir}", "--ServerApp.port_retries=0",
-         "--LabApp.news_url="] + (["--allow-root"] if os.geteuid() == 0 else []),
-        env=env, stdout=log, stderr=subprocess.STDOUT, cwd=nbdir)
-    base = f"http://127.0.0.1:{port}"
-    try:
-        deadline = time.monotonic() + 60
-        while True:
-            try:
-                with urllib.request.urlopen(f"{base}/api/status?token={token}", timeout=2) as r:
-                    if r.status == 200:
-                        break
-            except OSError:
-                pass
-            if proc.poll() is not None or time.monotonic() > deadline:
-                log.flush()
-                pytest.fail(f"jupyter lab did not start:\n{(root / 'server.log').read_text()[-3000:]}")
-            time.sleep(0.3)
-        yield {"base": base, "token": token, "log": root / "server.log"}
-    finally:
-        proc.terminate()
-        try:
-            proc.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
-        log.close()
-
-
-def test_anatomy_and_distribution_sync_both_ways(jupyterlab_ch1, browser, tmp_path):
-    base, token = jupyterlab_ch1["base"], jupyterlab_ch1["token"]
+def test_anatomy_and_distribution_sync_both_ways(jupyterlab, browser, tmp_path):
+    base, token = jupyterlab["base"], jupyterlab["token"]
     context = browser.new_context(viewport={"width": 1200, "height": 1000})
     page = context.new_page()
     errors, foreign = [], []
     page.on("pageerror", lambda e: errors.append(str(e)))
     page.on("request", lambda r: r.url.startswith(("http:", "https:")) and not r.url.startswith(base) and foreign.append(r.url))
     try:
-        page.goto(f"{base}/lab/tree/ch1.ipynb?token={token}")
+        (jupyterlab["notebooks"] / "ch1.ipynb").write_text(json.dumps(_notebook(CELLS)))
+        page.goto(f"{base}/lab/workspaces/ch1/tree/ch1.ipynb?token={token}&reset")  # a fresh workspace
         page.wait_for_selector(".jp-Notebook .jp-CodeCell", timeout=60_000)
         page.wait_for_selector(".jp-Notebook-ExecutionIndicator[data-status=idle]", timeout=60_000)
-        _wait_kernel_idle(base, token, log=jupyterlab_ch1["log"])
-        an = _run_cell(page, 0).locator(".lessonkit-widget[data-widget=anatomy]")
+        _wait_kernel_idle(base, token, log=jupyterlab["log"])
+        an = _run_first_cell(page).locator(".lessonkit-widget[data-widget=anatomy]")
         an.locator("[data-stat=rmse]").wait_for(timeout=25_000)
         ds = _run_cell(page, 1).locator(".lessonkit-widget[data-widget=distribution]")
         ds.locator("[data-stat=mean]").wait_for(timeout=25_000)
@@ -124,7 +75,7 @@ def test_anatomy_and_distribution_sync_both_ways(jupyterlab_ch1, browser, tmp_pa
         assert errors == [], errors
         assert foreign == [], foreign
     except Exception:
-        page.screenshot(path=str(tmp_path / "jupyterlab_ch1_failure.png"))
+        page.screenshot(path=str(tmp_path / "jupyterlab_failure.png"))
         raise
     finally:
         context.close()
