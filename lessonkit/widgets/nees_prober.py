@@ -29,9 +29,9 @@ class NeesProber(LessonWidget):
 
     widget_name = "nees_prober"
     _module = "nees_prober.js"
-    caption = ("NEES of 50 runs: error dots against the claimed 1/2/3-sigma ellipses, their histogram over "
-               "the chi-square(2) density, and the 50-run average against its band [1.48, 2.59].")
-    alt = ("Left, 50 error dots inside orange 1, 2 and 3 sigma ellipses; right, a histogram of NEES values "
+    caption = ("NEES of Monte Carlo runs: error dots against the claimed 1/2/3-sigma ellipses, their histogram "
+               "over the chi-square(2) density, and the run average against its band (figure title).")
+    alt = ("Left, error dots of the runs inside orange 1, 2 and 3 sigma ellipses; right, a histogram of NEES values "
            "following the chi-square density with two degrees of freedom, the 95% band shaded.")
     probe = ("Claimed P scale", [f"{-1 + 0.04 * i:.2f}" for i in range(50)])
 
@@ -53,7 +53,12 @@ class NeesProber(LessonWidget):
 
     @classmethod
     def _render_fallback(cls, controls):
-        return fallback_png(p_scale=controls["p_scale"], rho=controls["rho"], seed=controls["seed"])
+        return fallback_png(p_scale=controls["p_scale"], rho=controls["rho"], seed=controls["seed"],
+                            runs=controls["runs"])
+
+    def fallback_controls(self):
+        """The static figure draws as many runs as the widget (e.g. Chapter 9's 100-run drill)."""
+        return {**self.control_values(), "runs": self.runs}
 
 
 def fallback_png(p_scale=1.0, rho=1 / 3, seed=2, runs=50, claimed_p0=((0.09, 0.02), (0.02, 0.04))) -> bytes:
@@ -94,6 +99,6 @@ def fallback_png(p_scale=1.0, rho=1 / 3, seed=2, runs=50, claimed_p0=((0.09, 0.0
     a2.set_xlabel("NEES (2 states) [-]")
     a2.set_ylabel("runs")
     a2.set_title(f"mean {avg:.2f}, {runs}-run band [{loN:.2f}, {hiN:.2f}]: {verdict}", fontsize="medium")
-    a2.legend(fontsize="x-small")
+    a2.legend(fontsize="x-small", loc="upper right", framealpha=0.95)
     style_axes(a2)
     return figure_png(fig)

@@ -259,3 +259,9 @@ def test_fallback_figure_is_rendered_once_per_setting():
     TheLie(sigma_b=0.07).fallback_html()  # a new instance (anywidget gives it a new class) hits the cache
     after = _cached_png.cache_info()
     assert after.hits == before.hits + 1 and after.misses == before.misses
+
+
+def test_nees_prober_fallback_draws_the_widgets_own_number_of_runs():
+    """Chapter 9's drill embeds a 100-run prober: its no-JavaScript figure must show 100 runs, not 50."""
+    assert NeesProber(runs=100).fallback_controls()["runs"] == 100
+    assert NeesProber(runs=100).fallback_html() != NeesProber(runs=50).fallback_html()
