@@ -181,7 +181,7 @@ def test_lab_apply_preset_and_validation():
 
 @pytest.mark.parametrize("cls", WIDGETS)
 def test_fallback_is_a_png_with_alt_text(cls):
-    png = cls._render_fallback(cls().control_values())
+    png = cls._render_fallback(cls().fallback_controls())   # what fallback_html hands it
     assert png[:8] == b"\x89PNG\r\n\x1a\n"
     width, height = struct.unpack(">II", png[16:24])
     assert width >= 500 and height >= 250
