@@ -93,7 +93,7 @@ function meterSvg(rows, reveal, sep, VW = 400) {
   const H = 70 + 52 * rows.length, box = { left: 20, top: 30, width: VW - 40, height: 52 * rows.length };
   const x = scaleLinear(0, 1, box.left, box.left + box.width), y0 = box.top;
   let s = svgOpen(VW, H, "Observed success rates with their 95% Wilson intervals");
-  s += text(box.left, 16, "Observed rate with its 95% Wilson interval", { size: FS, weight: "bold" });
+  s += text(box.left, 16, "Observed rate, 95% Wilson interval", { size: FS, weight: "bold" });
   s += axes({ box, x, y: (v) => v, xTicks: [0, 0.2, 0.4, 0.6, 0.8, 1], xFmt: (v) => pct(v), xLabel: "success rate", grid: false, size: 12 });
   for (let g = 0.1; g < 1; g += 0.1) s += `<line x1="${x(g).toFixed(1)}" x2="${x(g).toFixed(1)}" y1="${box.top}" y2="${box.top + box.height}" stroke="#eef0f3"/>`;
   rows.forEach((r, i) => {
