@@ -1,0 +1,95 @@
+"""The campaign widget's Python side: traits and validation, the scenario the JS mirrors, the Python
+reference it is tested against (fixture freshness), and the lessonkit-drawn fallback."""
+from __future__ import annotations
+
+import importlib.util
+import json
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+import traitlets
+
+from lessonkit import campaign as lc
+from lessonkit.widgets import Campaign
+from lessonkit.widgets._base import STATIC
+from lessonkit.widgets.campaign import SCENARIO, filters, per_run_mse, python_scenario
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_defaults_controls_and_outputs():
+    w = Campaign()
+    assert (w.runs, w.step, w.mismatch, w.paired) == (4, 30, 1.0, False)
+    assert w.defaults == {"runs": 4, "step": 30, "mismatch": 1.0, "paired": False}
+    assert w.steps == SCENARIO["steps"]
+    # outputs are empty until a front end has rendered the widget
+    assert w.variance_ratio == [] and w.rmse_ci == [] and w.paired_ci == [] and w.unpaired_ci == []
+    w.paired_ci = [0.04, 0.06]
+    assert w.paired_ci == [0.04, 0.06]
+
+
+def test_validation():
+    w = Campaign()
+    for name, bad in (("runs", 1), ("runs", 401), ("mismatch", 0.0), ("mismatch", 20.0), ("step", -1), ("step", 40)):
+        with pytest.raises(traitlets.TraitError, match=name):
+            setattr(w, name, bad)
+    with pytest.raises(traitlets.TraitError):
+        w.steps = 80           # the scenario's length is fixed
+    with pytest.raises(traitlets.TraitError):
+        w.paired = "yes"
+
+
+def test_js_scenario_mirrors_python():
+    js = (STATIC / "campaign.js").read_text()
+    m = re.search(r"export const SCENARIO = (\{[^}]*\});", js)
+    assert m, "campaign.js must export SCENARIO"
+    as_json = re.sub(r"(\w+):", r'"\1":', m.group(1))
+    assert json.loads(as_json) == json.loads(json.dumps(SCENARIO))
+
+
+def test_python_scenario_is_honest_at_mismatch_one_and_scales_the_world():
+    honest = lc.paired_campaigns(60, SCENARIO["steps"], 3, filters(), **python_scenario(1.0))["A"]
+    noisy = lc.paired_campaigns(60, SCENARIO["steps"], 3, filters(), **python_scenario(4.0))["A"]
+    assert honest.verdict("nees") == "consistent"
+    assert noisy.verdict("nees") == "overconfident"
+    r1 = np.mean(honest.variance_ratio(30, axes=(0, 2))["ratio"])
+    r4 = np.mean(noisy.variance_ratio(30, axes=(0, 2))["ratio"])
+    assert 2.5 < r4 / r1 < 6
+    assert per_run_mse(honest).shape == (60,)
+
+
+def _same(a, b, path="fixtures"):
+    if isinstance(a, dict):
+        assert a.keys() == b.keys(), path
+        for k in a:
+            _same(a[k], b[k], f"{path}.{k}")
+    elif isinstance(a, list):
+        assert len(a) == len(b), path
+        for i, (x, y) in enumerate(zip(a, b)):
+            _same(x, y, f"{path}[{i}]")
+    elif isinstance(a, float):
+        assert a == pytest.approx(b, rel=1e-12, abs=1e-300), path
+    else:
+        assert a == b, path
+
+
+def test_campaign_node_fixtures_are_up_to_date():
+    spec = importlib.util.spec_from_file_location("make_campaign_fixtures", ROOT / "tests/js/make_campaign_fixtures.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    fresh = json.loads(json.dumps(mod.build()))
+    committed = json.loads((ROOT / "tests/js/campaign_fixtures.json").read_text())
+    _same(fresh, committed)
+    # the fixture exercises the three regimes of the overlay
+    ratios = [np.mean(c["ratio"]) for c in committed["cases"]]
+    lo, hi = committed["cases"][0]["ratio_band"]
+    assert [c["mismatch"] for c in committed["cases"]] == [1.0, 4.0, 0.25]
+    assert ratios[1] > hi and ratios[2] < lo
+
+
+def test_fallback_draws_the_lessonkit_campaign():
+    png = Campaign._render_fallback(Campaign().control_values())
+    assert png[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "50-run" in Campaign.caption and "ellipse" in Campaign.alt
