@@ -12,7 +12,7 @@ from ._base import LessonWidget, figure_png, style_axes
 #: dt (s), q (m^2/s^3, the filter's assumed white-acceleration intensity), r (m^2 per axis, its assumed
 #: measurement variance), steps, qB (filter B's assumed q), x0 and p0 (diagonal of the initial-error
 #: covariance) in the JS core's state order [x, y, vx, vy].
-SCENARIO = {"dt": 1.0, "q": 0.1, "r": 1.0, "steps": 40, "qB": 0.4, "x0": [0, 0, 1, 1], "p0": [4, 4, 1, 1]}
+SCENARIO = {"dt": 1.0, "q": 0.1, "r": 1.0, "steps": 40, "qB": 0.2, "x0": [0, 0, 1, 1], "p0": [4, 4, 1, 1]}
 MAX_RUNS = 400
 
 
@@ -22,7 +22,7 @@ class Campaign(LessonWidget):
     World: a 2-D constant-velocity target whose process and measurement noise are ``mismatch`` times
     what filter A assumes (``mismatch = 1`` is honest; above 1 the world is noisier than the filter
     believes). Each of the ``runs`` runs has its own seed stream; filter A and filter B (which assumes
-    4x the process noise) see the same runs when seeds are paired, and independent runs otherwise.
+    2x the process noise) see the same runs when seeds are paired, and independent runs otherwise.
 
     The front end writes back, at timestep ``step``: ``variance_ratio`` (empirical / predicted position
     variance, [east, north]; 4 means the actual sigma is twice the claimed one) with ``ratio_band`` (its

@@ -81,7 +81,7 @@ test("the widget's default campaign tells the lesson's story", () => {
   // paired seeds: a much narrower CI for the comparison, which excludes zero where independent ones do not
   const c = at(50, 1), w = (ci) => ci[1] - ci[0];
   assert.ok(w(c.pairedCI) < w(c.unpairedCI) / 2, `${c.pairedCI} vs ${c.unpairedCI}`);
-  assert.ok(c.pairedCI[0] > 0, "paired: B (4x q) is worse");
+  assert.ok(c.pairedCI[0] > 0, "paired: B (2x q) is worse");
   // the RMSE CI narrows like 1/sqrt(M): 4x the runs, about half the width
   const w50 = w(at(50, 1).ci.rmse_ci), w200 = w(at(200, 1).ci.rmse_ci);
   assert.ok(w200 / w50 > 0.35 && w200 / w50 < 0.7, `width ratio ${w200 / w50}`);

@@ -1,14 +1,14 @@
 // campaign (Chapter 5): build a Monte Carlo campaign run by run and read evidence off it.
 // Scenario: a 2-D constant-velocity target (state [x, y, vx, vy], dt = 1 s), white-acceleration
 // process noise of intensity mismatch * q and position measurements with variance mismatch * r per
-// axis; the filter (A) assumes q and r (honest at mismatch = 1). Filter B assumes 4 q. One linear
+// axis; the filter (A) assumes q and r (honest at mismatch = 1). Filter B assumes 2 q. One linear
 // Kalman filter's covariance recursion never looks at the data, so P_k and K_k are computed once and
 // every run only propagates its state (update with z_k, log, then predict: lessonkit.campaign's order).
 // Per run: position error e_k = truth_k - estimate_k; per-run MSE = mean over steps and both axes of e^2.
 import { PALETTE, makeRng, cholesky, matVec, matMul, transpose, matAdd, matSub, solve, cvModel, chi2Band, normPpf, svgOpen, axes, polyline, dots, ellipseFromCov, legend, rect, scaleLinear, niceTicks, text, fmt, makeRoot, h, uid, rangeControl, checkboxControl, buttonControl, setAndSave } from "./lessonkit_core.js";
 
 // the scenario (mirrors lessonkit/widgets/campaign.py SCENARIO; a Python test checks they agree)
-export const SCENARIO = { dt: 1.0, q: 0.1, r: 1.0, steps: 40, qB: 0.4, x0: [0, 0, 1, 1], p0: [4, 4, 1, 1] };
+export const SCENARIO = { dt: 1.0, q: 0.1, r: 1.0, steps: 40, qB: 0.2, x0: [0, 0, 1, 1], p0: [4, 4, 1, 1] };
 export const K95 = Math.sqrt(5.991464547107979); // sqrt(chi2.ppf(0.95, 2)): 95% ellipse radius in sigmas
 const UNPAIRED_OFFSET = 1000003;                  // independent seeds for filter B when seeds are not paired
 
@@ -272,7 +272,7 @@ function comparePlot(c, paired) {
   const x = scaleLinear(lo, hi, box.left, box.left + box.width);
   let s = svgOpen(W, H, `Filter B minus filter A, per-run MSE difference with 95% confidence intervals, ${paired ? "paired" : "independent"} seeds`);
   s += text(box.left, 18, "MSE of filter B − filter A, 95% CI", { size: FS + 1, weight: "bold" });
-  s += text(box.left, 38, "B assumes 4× the process noise", { size: FS - 1, fill: "#4b5563" });
+  s += text(box.left, 38, "B assumes 2× the process noise", { size: FS - 1, fill: "#4b5563" });
   s += `<line x1="${x(0).toFixed(1)}" x2="${x(0).toFixed(1)}" y1="${box.top - 6}" y2="${box.top + box.height}" stroke="${PALETTE.ink}" stroke-width="1"/>`;
   s += axes({ box: { ...box, top: box.top + box.height, height: 0 }, x, y: (v) => v, xTicks: niceTicks(lo, hi, 4), xLabel: "difference (m²)", grid: false, size: FS - 1 }).replace(/<rect[^>]*\/>/, "");
   const bar = (ci, yy, label, active, cls) => {
