@@ -107,6 +107,7 @@ export function tweenPoints(est, A, B, f) {
 
 // ---------------------------------------------------------------- drawing
 const FS = 13;
+const ALIGN_SHORT = { none: "no", se: "SE", sim: "Sim" };
 const ALIGN_LABEL = { none: "none (first pose)", se: "SE: rotation + translation", sim: "Sim: + scale" };
 
 function bounds(lists) {
@@ -115,15 +116,15 @@ function bounds(lists) {
   return { x0, x1, y0, y1 };
 }
 function mapPlot(c, shown, frame, clipId, align) {
-  const W = 400, H = 330, box = { left: 64, top: 30, width: 322, height: 240 };
+  const W = 400, H = 372, box = { left: 64, top: 30, width: 322, height: 280 };
   const b = frame;
   const cx = (b.x0 + b.x1) / 2, cy = (b.y0 + b.y1) / 2;
   const ppm = Math.min(box.width / Math.max((b.x1 - b.x0) * 1.12, 2), box.height / Math.max((b.y1 - b.y0) * 1.25, 1.5));
   const hw = box.width / 2 / ppm, hh = box.height / 2 / ppm;
   const x = scaleLinear(cx - hw, cx + hw, box.left, box.left + box.width), y = scaleLinear(cy - hh, cy + hh, box.top + box.height, box.top);
   const px = (p) => [x(p[0]), y(p[1])];
-  let s = svgOpen(W, H, `Map: ground truth and the ${align === "none" ? "unaligned" : align.toUpperCase() + "-aligned"} estimate`);
-  s += text(box.left, 18, align === "none" ? "map: estimate as odometry reports it" : `map: estimate after ${align.toUpperCase()} alignment`, { size: FS + 1, weight: "bold" });
+  let s = svgOpen(W, H, `Map: ground truth and the ${align === "none" ? "unaligned" : ALIGN_SHORT[align] + "-aligned"} estimate`);
+  s += text(box.left, 18, align === "none" ? "map: estimate as odometry reports it" : `map: estimate after ${ALIGN_SHORT[align]} alignment`, { size: FS + 1, weight: "bold" });
   s += axes({ box, x, y, xTicks: niceTicks(cx - hw, cx + hw, 5), yTicks: niceTicks(cy - hh, cy + hh, 4), xLabel: "east (m)", yLabel: "north (m)", size: FS - 1 });
   s += `<defs><clipPath id="${clipId}"><rect x="${box.left}" y="${box.top}" width="${box.width}" height="${box.height}"/></clipPath></defs><g clip-path="url(#${clipId})">`;
   let springs = "";
@@ -137,7 +138,7 @@ function mapPlot(c, shown, frame, clipId, align) {
   return s + "</svg>";
 }
 function alongPlot(c) {
-  const W = 400, H = 250, box = { left: 62, top: 30, width: 322, height: 150 };
+  const W = 400, H = 262, box = { left: 62, top: 30, width: 322, height: 150 };
   const errs = c.cur.errors, re = c.rpeErrors, s = c.s, L = s[s.length - 1];
   let ymax = 0.05; for (const v of errs) ymax = Math.max(ymax, v); for (const v of re) ymax = Math.max(ymax, v);
   ymax *= 1.1;
@@ -147,7 +148,7 @@ function alongPlot(c) {
   g += axes({ box, x, y, xTicks: niceTicks(0, L, 5), yTicks: niceTicks(0, ymax, 4), xLabel: "distance travelled (m)", yLabel: "error (m)", size: FS - 1 });
   g += polyline(errs.map((v, i) => [x(s[i]), y(v)]), { stroke: PALETTE.honest, width: 2, cls: "lk-ate-line" });
   g += polyline(re.map((v, i) => [x(s[i + 1]), y(v)]), { stroke: PALETTE.overconfident, width: 2, dash: "5 3", cls: "lk-rpe-line" });
-  g += legend(box.left, H - 24, [[PALETTE.honest, "per-pose error (ATE terms)"], [PALETTE.overconfident, "per-step error (RPE terms), dashed"]], FS - 1);
+  g += legend(box.left, H - 26, [[PALETTE.honest, "per-pose error (ATE terms)"], [PALETTE.overconfident, "per-step error (RPE terms), dashed"]], FS - 1);
   return g + "</svg>";
 }
 function gaugePlot(c, align) {
@@ -162,7 +163,7 @@ function gaugePlot(c, align) {
     g += `<rect class="lk-gauge-forgiven" x="${left}" y="38" width="${(x(none) - left).toFixed(1)}" height="18" fill="none" stroke="${PALETTE.measurement}" stroke-dasharray="4 3"/>`;
   }
   g += bar(38, c.ate, PALETTE.honest, "ATE", "lk-gauge-ate");
-  g += text(left, 72, align === "none" ? "global: no alignment (first pose)" : `global, ${align.toUpperCase()}-aligned: ${fmt(100 * c.forgiven, 0)} % of ${fmt(none, 3)} m forgiven`, { size: FS - 1, fill: "#4b5563" });
+  g += text(left, 72, align === "none" ? "global: no alignment (first pose)" : `global, ${ALIGN_SHORT[align]}-aligned: ${fmt(100 * c.forgiven, 0)} % of ${fmt(none, 3)} m forgiven`, { size: FS - 1, fill: "#4b5563" });
   g += bar(90, c.rpe, PALETTE.overconfident, "RPE", "lk-gauge-rpe");
   g += text(left, 124, "local: per-step motion, needs no alignment", { size: FS - 1, fill: "#4b5563" });
   g += text(16, 156, `drift: ${fmt(c.drift, 1)} % of the ${fmt(c.length, 1)} m travelled`, { size: FS, weight: "bold", cls: "lk-drift" });
@@ -180,8 +181,11 @@ function render({ model, el }) {
   const reset = buttonControl(controls, { name: "reset", label: "Reset" });
   const status = h("div", { class: "lk-readout", "aria-live": "polite" });
   const row = h("div", { class: "lk-row" });
-  const figs = ["lk-map", "lk-along", "lk-gauges"].map((cls) => h("div", { class: `lk-figure ${cls}`, style: "flex: 1 1 380px" }));
-  row.append(...figs);
+  // two columns on a desktop page (map | gauges over the errors along the run), one on a phone
+  const figs = ["lk-map", "lk-along", "lk-gauges"].map((cls) => h("div", { class: `lk-figure ${cls}` }));
+  const right = h("div", { class: "lk-figure lk-readings", style: "flex: 1 1 380px" }, [figs[2], figs[1]]);
+  figs[0].style.flex = "1 1 380px";
+  row.append(figs[0], right);
   const note = h("div", { class: "lk-note" });
   root.append(controls, status, row, note);
 
