@@ -178,7 +178,7 @@ def fallback_png(path="loop", amount=1.0, align="none") -> bytes:
             ax.plot([g[0], e[0]], [g[1], e[1]], color=palette.MEASUREMENT, lw=0.6)
         ax.set_aspect("equal", adjustable="datalim")
         ax.set(xlabel="east [m]", ylabel="north [m]", title=f"{mode}: map")
-        ax.legend(fontsize="small", loc="upper right")
+        ax.legend(fontsize="small", loc="best")
         ax = row[1]
         s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(gt, axis=0), axis=1))])
         step_err = np.linalg.norm(np.diff(est, axis=0) - np.diff(gt, axis=0), axis=1)
@@ -193,7 +193,7 @@ def fallback_png(path="loop", amount=1.0, align="none") -> bytes:
             ax.text(v, y, f" {v:.3f} m", va="center", fontsize="small")
         ax.set_yticks([1, 0], ["ATE", "RPE"])
         ax.set_xlim(0, max(vals) * 1.6)
-        ax.set(xlabel="metres", title=f"drift {m['drift_percent']:.1f} % of distance")
+        ax.set(xlabel="error [m]", title=f"drift {m['drift_percent']:.1f} % of distance")
         for a in row:
             style_axes(a)
     fig.suptitle(f"ATE vs RPE on the {path} (alignment: {align})")
