@@ -93,3 +93,12 @@ def test_fallback_draws_the_lessonkit_campaign():
     png = Campaign._render_fallback(Campaign().control_values())
     assert png[:8] == b"\x89PNG\r\n\x1a\n"
     assert "50-run" in Campaign.caption and "ellipse" in Campaign.alt
+
+
+def test_campaign_module_doctests_run():
+    import doctest
+
+    import lessonkit.widgets.campaign as mod
+
+    result = doctest.testmod(mod, optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
+    assert result.attempted >= 2 and result.failed == 0

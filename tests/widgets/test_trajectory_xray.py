@@ -115,3 +115,12 @@ def test_trajectory_xray_node_fixtures_are_up_to_date():
 def test_fallback_renders_for_each_alignment(align):
     png = TrajectoryXray._render_fallback({"mode": "zigzag", "path": "loop", "amount": 1.0, "align": align})
     assert png[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_trajectory_xray_module_doctests_run():
+    import doctest
+
+    import lessonkit.widgets.trajectory_xray as mod
+
+    result = doctest.testmod(mod, optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
+    assert result.attempted >= 4 and result.failed == 0
