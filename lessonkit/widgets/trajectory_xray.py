@@ -99,8 +99,10 @@ def xray_paths(path="loop", mode="zigzag", amount=1.0):
     return gt, est
 
 
-def xray_metrics(path="loop", mode="zigzag", amount=1.0, align="none"):
+def xray_metrics(path="loop", mode="zigzag", amount=1.0, align="none", rpe_delta=1):
     """The widget's numbers from :mod:`lessonkit.trajectory`: ATE under every alignment, RPE, drift.
+
+    ``rpe_delta`` is the RPE step in frames, capped at N - 1 (the straight path has five poses).
 
     >>> m = xray_metrics("straight", "zigzag")
     >>> round(m["ate"], 3), round(m["rpe"], 3), round(m["drift_percent"], 1)
@@ -115,7 +117,7 @@ def xray_metrics(path="loop", mode="zigzag", amount=1.0, align="none"):
     by = {a: ate(gt, est, align=key[a]) for a in ALIGNMENTS}
     d = ate_details(gt, est, align=key[align])
     return {"gt": gt, "est": est, "aligned": d.aligned, "errors": d.errors, "ate": by[align], "ate_by_alignment": by,
-            "rpe": rpe(gt, est), "drift_percent": drift_rate(gt, est), "path_length": path_length(gt),
+            "rpe": rpe(gt, est, min(int(rpe_delta), len(gt) - 1)), "drift_percent": drift_rate(gt, est), "path_length": path_length(gt),
             "rotation_deg": math.degrees(math.atan2(d.R[1, 0], d.R[0, 0])), "translation": d.t.tolist(), "scale": d.s}
 
 
@@ -126,7 +128,7 @@ class TrajectoryXray(LessonWidget):
     :func:`xray_paths`); ``path`` is the warehouse loop or the lesson's straight five poses; ``align``
     is the alignment the ATE uses: ``'none'`` (the estimate starts at the first true pose, as odometry
     does), ``'se'`` (Umeyama rotation + translation) or ``'sim'`` (also scale). The Align button
-    animates the Umeyama fit. RPE (per frame) and drift (terminal error / distance, %) need no
+    animates the Umeyama fit. RPE (over ``rpe_delta`` frames) and drift (terminal error / distance, %) need no
     alignment. The front end writes back ``ate``, ``rpe``, ``drift_percent`` (%), ``alignment``
     (method, rotation_deg, translation, scale), ``ate_by_alignment`` and ``forgiven`` (the fraction of
     the unaligned ATE the alignment removed).
@@ -149,9 +151,10 @@ class TrajectoryXray(LessonWidget):
     path = t.Enum(PATHS, default_value="loop", help="the warehouse loop or the lesson's straight five poses").tag(sync=True, control=True)
     amount = t.Float(1.0, min=0.0, max=2.0, help="error size in units of the lesson's (0.2 m zigzag, 10 % drift)").tag(sync=True, control=True)
     align = t.Enum(ALIGNMENTS, default_value="none", help="ATE alignment: none (first pose), se, sim").tag(sync=True, control=True)
+    rpe_delta = t.Int(1, min=1, max=10, help="RPE step in frames (capped at N - 1 poses)").tag(sync=True, control=True)
     # written by the front end
     ate = t.Float(None, allow_none=True, help="ATE under `align` (m)").tag(sync=True)
-    rpe = t.Float(None, allow_none=True, help="RPE, 1 frame, no alignment (m)").tag(sync=True)
+    rpe = t.Float(None, allow_none=True, help="RPE over rpe_delta frames, no alignment (m)").tag(sync=True)
     drift_percent = t.Float(None, allow_none=True, help="terminal error / distance travelled (%)").tag(sync=True)
     path_length = t.Float(None, allow_none=True, help="distance travelled by the ground truth (m)").tag(sync=True)
     alignment = t.Dict(help="the fitted transform: method, rotation_deg, translation (m), scale").tag(sync=True)

@@ -24,6 +24,8 @@ test("paths and metrics match lessonkit.trajectory for every path, morph and siz
     closeAll(est.flat(), cs.est.flat(), 1e-12, `${what} estimate`);
     close(xr.rpeDetails(gt, est, 1).rmse, cs.rpe, 1e-12, `${what} RPE`);
     close(xr.rpeDetails(gt, est, 3).rmse, cs.rpe_3, 1e-12, `${what} RPE(3)`);
+    const d10 = xr.effectiveDelta(10, gt.length);
+    close(xr.xrayCompute({ path: cs.path, mode: cs.mode, amount: cs.amount, align: "none", rpe_delta: 10 }).rpe, cs.rpe_10, 1e-12, `${what} RPE(${d10})`);
     close(xr.driftPercent(gt, est), cs.drift, 1e-10, `${what} drift`);
     close(xr.pathLength(gt), cs.length, 1e-12, `${what} length`);
     for (const align of xr.ALIGNMENTS) {
@@ -82,4 +84,11 @@ test("the Align animation starts at the raw estimate and ends exactly at the Ume
   closeAll(xr.tweenPoints(c.est, from, to, 1).flat(), c.cur.aligned.flat(), 1e-9, "end");
   const mid = xr.tweenPoints(c.est, from, to, 0.5);
   assert.ok(mid.some((p, i) => Math.hypot(p[0] - c.est[i][0], p[1] - c.est[i][1]) > 0.1), "the middle frame has moved");
+});
+
+test("a longer RPE step lets drift into RPE and lets the zigzag cancel", () => {
+  const at = (mode, d) => xr.xrayCompute({ path: "loop", mode, amount: 1, align: "none", rpe_delta: d });
+  assert.ok(at("drift", 10).rpe > 8 * at("drift", 1).rpe, "drift: RPE grows with the step");
+  assert.ok(at("zigzag", 2).rpe < 0.25 * at("zigzag", 1).rpe, "zigzag: an even step spans equal offsets");
+  assert.equal(xr.effectiveDelta(10, 5), 4);
 });

@@ -21,9 +21,9 @@ ROOT = Path(__file__).resolve().parents[2]
 def test_defaults_and_validation():
     w = TrajectoryXray()
     assert (w.mode, w.path, w.amount, w.align) == ("zigzag", "loop", 1.0, "none")
-    assert w.defaults == {"mode": "zigzag", "path": "loop", "amount": 1.0, "align": "none"}
+    assert w.defaults == {"mode": "zigzag", "path": "loop", "amount": 1.0, "align": "none", "rpe_delta": 1}
     assert w.ate is None and w.alignment == {} and w.ate_by_alignment == {}
-    for name, bad in (("mode", "wobble"), ("path", "maze"), ("align", "first"), ("amount", -0.1), ("amount", 3.0)):
+    for name, bad in (("mode", "wobble"), ("path", "maze"), ("align", "first"), ("amount", -0.1), ("amount", 3.0), ("rpe_delta", 0), ("rpe_delta", 11)):
         with pytest.raises(traitlets.TraitError):
             setattr(w, name, bad)
 
@@ -113,7 +113,7 @@ def test_trajectory_xray_node_fixtures_are_up_to_date():
 
 @pytest.mark.parametrize("align", ["none", "se", "sim"])
 def test_fallback_renders_for_each_alignment(align):
-    png = TrajectoryXray._render_fallback({"mode": "zigzag", "path": "loop", "amount": 1.0, "align": align})
+    png = TrajectoryXray._render_fallback({"mode": "zigzag", "path": "loop", "amount": 1.0, "align": align, "rpe_delta": 1})
     assert png[:8] == b"\x89PNG\r\n\x1a\n"
 
 

@@ -56,10 +56,16 @@ def test_the_ordering_flips_between_zigzag_and_drift(page):
     # the browser's numbers are lessonkit's
     ref = xray_metrics("loop", "drift", 1.0, "none")
     assert s["ate"] == pytest.approx(ref["ate"], rel=1e-9) and s["rpe"] == pytest.approx(ref["rpe"], rel=1e-9)
+    # a longer RPE step lets the drift accumulate into RPE (protocol choices change the numbers)
+    w.get_by_label("RPE step Δ (frames)", exact=True).fill("10")
+    assert state(page, "rpe")["rpe"] == pytest.approx(xray_metrics("loop", "drift", 1.0, "none", 10)["rpe"], rel=1e-9)
+    assert state(page, "rpe")["rpe"] > 8 * s["rpe"]
+    assert "10 steps" in w.locator("[data-stat=rpe]").locator("..").inner_text()
     # a larger error makes both gauges grow
     w.get_by_label("Error size (× lesson)", exact=True).fill("1.6")
     assert state(page, "ate")["ate"] > s["ate"]
     w.get_by_role("button", name="Reset").click()
+    assert state(page, "rpe_delta")["rpe_delta"] == 1
 
 
 def test_align_animates_umeyama_and_se_shrinks_the_drift_ate(page):

@@ -3,7 +3,7 @@
 // animates the Umeyama fit. Points are [x, y] rows in metres.
 //   ATE = sqrt(mean_i |gt_i - (s R est_i + t)|^2) after alignment: none (the estimate starts at the first
 //         true pose, as odometry does), SE (best rotation + translation) or Sim (also scale);
-//   RPE = sqrt(mean_i |(est_{i+1} - est_i) - (gt_{i+1} - gt_i)|^2) (1 frame, no alignment);
+//   RPE = sqrt(mean_i |(est_{i+D} - est_i) - (gt_{i+D} - gt_i)|^2) (D frames, no alignment);
 //   drift = |est_N - gt_N| / (distance travelled) * 100 %.
 import { PALETTE, umeyama2d, svgOpen, axes, polyline, dots, legend, scaleLinear, niceTicks, text, fmt, makeRoot, h, uid, rangeControl, selectControl, buttonControl, setAndSave } from "./lessonkit_core.js";
 
@@ -78,13 +78,17 @@ export function pathLength(p) { let L = 0; for (let i = 1; i < p.length; i++) L 
 // lessonkit.trajectory.drift_rate: terminal error over distance travelled, percent.
 export function driftPercent(gt, est) { const n = gt.length - 1; return (Math.hypot(est[n][0] - gt[n][0], est[n][1] - gt[n][1]) / pathLength(gt)) * 100; }
 
-export function xrayCompute({ path, mode, amount, align }) {
+// The RPE step actually used: at most N - 1 frames (the straight path has five poses).
+export function effectiveDelta(delta, n) { return Math.max(1, Math.min(Math.round(delta), n - 1)); }
+
+export function xrayCompute({ path, mode, amount, align, rpe_delta = 1 }) {
   const { gt, est, s } = xrayPaths(path, mode, amount);
+  const delta = effectiveDelta(rpe_delta, gt.length);
   const by = {};
   for (const a of ALIGNMENTS) by[a] = ateDetails(gt, est, a);
-  const rp = rpeDetails(gt, est, 1), cur = by[align];
+  const rp = rpeDetails(gt, est, delta), cur = by[align];
   const none = by.none.rmse;
-  return { gt, est, s, by, cur, ate: cur.rmse, rpe: rp.rmse, rpeErrors: rp.errors, drift: driftPercent(gt, est), length: pathLength(gt),
+  return { gt, est, s, by, cur, delta, ate: cur.rmse, rpe: rp.rmse, rpeErrors: rp.errors, drift: driftPercent(gt, est), length: pathLength(gt),
     forgiven: none > 0 ? 1 - cur.rmse / none : 0 };
 }
 
@@ -147,8 +151,8 @@ function alongPlot(c) {
   g += text(box.left, 18, "errors along the run", { size: FS + 1, weight: "bold" });
   g += axes({ box, x, y, xTicks: niceTicks(0, L, 5), yTicks: niceTicks(0, ymax, 4), xLabel: "distance travelled (m)", yLabel: "error (m)", size: FS - 1 });
   g += polyline(errs.map((v, i) => [x(s[i]), y(v)]), { stroke: PALETTE.honest, width: 2, cls: "lk-ate-line" });
-  g += polyline(re.map((v, i) => [x(s[i + 1]), y(v)]), { stroke: PALETTE.overconfident, width: 2, dash: "5 3", cls: "lk-rpe-line" });
-  g += legend(box.left, H - 26, [[PALETTE.honest, "per-pose error (ATE terms)"], [PALETTE.overconfident, "per-step error (RPE terms), dashed"]], FS - 1);
+  g += polyline(re.map((v, i) => [x(s[i + c.delta]), y(v)]), { stroke: PALETTE.overconfident, width: 2, dash: "5 3", cls: "lk-rpe-line" });
+  g += legend(box.left, H - 26, [[PALETTE.honest, "per-pose error (ATE terms)"], [PALETTE.overconfident, `error over ${c.delta === 1 ? "each step" : c.delta + " steps"} (RPE terms), dashed`]], FS - 1);
   return g + "</svg>";
 }
 function gaugePlot(c, align) {
@@ -165,7 +169,7 @@ function gaugePlot(c, align) {
   g += bar(38, c.ate, PALETTE.honest, "ATE", "lk-gauge-ate");
   g += text(left, 72, align === "none" ? "global: no alignment (first pose)" : `global, ${ALIGN_SHORT[align]}-aligned: ${fmt(100 * c.forgiven, 0)} % of ${fmt(none, 3)} m forgiven`, { size: FS - 1, fill: "#4b5563" });
   g += bar(90, c.rpe, PALETTE.overconfident, "RPE", "lk-gauge-rpe");
-  g += text(left, 124, "local: per-step motion, needs no alignment", { size: FS - 1, fill: "#4b5563" });
+  g += text(left, 124, `local: motion over ${c.delta === 1 ? "one step" : c.delta + " steps"}, needs no alignment`, { size: FS - 1, fill: "#4b5563" });
   g += text(16, 156, `drift: ${fmt(c.drift, 1)} % of the ${fmt(c.length, 1)} m travelled`, { size: FS, weight: "bold", cls: "lk-drift" });
   return g + "</svg>";
 }
@@ -176,6 +180,7 @@ function render({ model, el }) {
   const modeC = selectControl(controls, { name: "mode", label: "Estimate", options: [["zigzag", "zigzag (jitter)"], ["drift", "drift (bias)"], ["mixed", "mixed"]], value: model.get("mode") });
   const pathC = selectControl(controls, { name: "path", label: "Ground truth", options: [["loop", "warehouse loop"], ["straight", "lesson's 5 poses"]], value: model.get("path") });
   const amountC = rangeControl(controls, { name: "amount", label: "Error size (× lesson)", min: 0, max: 2, step: 0.02, value: model.get("amount"), format: (v) => `×${v.toFixed(2)}` });
+  const deltaC = rangeControl(controls, { name: "rpe_delta", label: "RPE step Δ (frames)", min: 1, max: 10, step: 1, value: model.get("rpe_delta"), format: (v) => String(v), fromSlider: (v) => Math.round(v) });
   const alignC = selectControl(controls, { name: "align", label: "Alignment", options: ALIGNMENTS.map((a) => [a, ALIGN_LABEL[a]]), value: model.get("align") });
   const alignB = buttonControl(controls, { name: "align_now", label: "Align (Umeyama)" });
   const reset = buttonControl(controls, { name: "reset", label: "Reset" });
@@ -196,7 +201,7 @@ function render({ model, el }) {
   function redraw({ animate = false } = {}) {
     if (batching) return;
     const t0 = performance.now();
-    const p = { path: model.get("path"), mode: model.get("mode"), amount: model.get("amount"), align: model.get("align") };
+    const p = { path: model.get("path"), mode: model.get("mode"), amount: model.get("amount"), align: model.get("align"), rpe_delta: model.get("rpe_delta") };
     const prevT = shownT;
     c = xrayCompute(p);
     const target = transformOf(c.cur, c.est);
@@ -220,14 +225,14 @@ function render({ model, el }) {
     figs[2].innerHTML = gaugePlot(c, p.align);
     const order = c.rpe > c.ate ? "RPE > ATE: local jitter that cancels globally" : "ATE > RPE: small steps that accumulate";
     status.innerHTML = `<span class="lk-stat lk-a">ATE <b data-stat="ate">${fmt(c.ate, 3)}</b> m (${ALIGN_LABEL[p.align]})</span>` +
-      `<span class="lk-stat lk-b">RPE <b data-stat="rpe">${fmt(c.rpe, 3)}</b> m per step</span>` +
+      `<span class="lk-stat lk-b">RPE <b data-stat="rpe">${fmt(c.rpe, 3)}</b> m over ${c.delta === 1 ? "one step" : `${c.delta} steps`}</span>` +
       `<span class="lk-stat">drift <b data-stat="drift">${fmt(c.drift, 1)}</b> % of distance</span>` +
       `<span class="lk-stat" data-stat="order">${order}</span>`;
     const by = c.by;
     note.textContent = `ATE without alignment ${fmt(by.none.rmse, 3)} m, after SE ${fmt(by.se.rmse, 3)} m, after Sim ${fmt(by.sim.rmse, 3)} m. ` +
       (p.path === "straight" ? "On a straight path, a drift at the wrong heading is a rotation of the truth: SE alignment forgives almost all of it, Sim the rest. " : "On the loop, a steady bias cannot be rotated away: SE alignment only removes its mean and best rotation. ") +
-      "RPE compares each step with the true step, so it needs no alignment; report both numbers, with the alignment you used.";
-    modeC.set(p.mode); pathC.set(p.path); amountC.set(p.amount); alignC.set(p.align);
+      `RPE compares the estimate's motion over Δ = ${c.delta} ${c.delta === 1 ? "step" : "steps"} with the true motion, so it needs no alignment: per-step RPE grades jitter, a longer Δ lets drift accumulate into it. Report both numbers, with the alignment and Δ you used.`;
+    modeC.set(p.mode); pathC.set(p.path); amountC.set(p.amount); alignC.set(p.align); deltaC.set(p.rpe_delta);
     const t2 = performance.now();
     root.dataset.computeMs = (t1 - t0).toFixed(3); root.dataset.drawMs = (t2 - t1).toFixed(3);
     const cur = c.cur;
@@ -241,17 +246,18 @@ function render({ model, el }) {
   modeC.input.addEventListener("change", () => batch({ mode: modeC.get() }));
   pathC.input.addEventListener("change", () => batch({ path: pathC.get() }));
   amountC.input.addEventListener("input", () => batch({ amount: amountC.get() }));
+  deltaC.input.addEventListener("input", () => batch({ rpe_delta: deltaC.get() }));
   alignC.input.addEventListener("change", () => batch({ align: alignC.get() }, { animate: true }));
   alignB.addEventListener("click", () => {
     if (model.get("align") === "none") batch({ align: "se" }, { animate: true });
     else { shownT = null; redraw({ animate: true }); } // replay: from the raw estimate to the fit
   });
   reset.addEventListener("click", () => batch(model.get("defaults")));
-  const onAlign = () => redraw({ animate: true }), onOther = () => redraw();
+  const onAlign = () => redraw({ animate: true }), onOther = () => redraw(), OTHER = ["mode", "path", "amount", "rpe_delta"];
   model.on("change:align", onAlign);
-  for (const k of ["mode", "path", "amount"]) model.on(`change:${k}`, onOther);
+  for (const k of OTHER) model.on(`change:${k}`, onOther);
   redraw();
-  return () => { if (anim) cancelAnimationFrame(anim); model.off("change:align", onAlign); for (const k of ["mode", "path", "amount"]) model.off(`change:${k}`, onOther); };
+  return () => { if (anim) cancelAnimationFrame(anim); model.off("change:align", onAlign); for (const k of OTHER) model.off(`change:${k}`, onOther); };
 }
 
 export default { render };
