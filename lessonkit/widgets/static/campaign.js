@@ -340,8 +340,8 @@ function render({ model, el }) {
     const ov = c.ov, ci = c.ci, shown = paired ? c.pairedCI : c.unpairedCI;
     const excl = shown[0] > 0 || shown[1] < 0;
     status.innerHTML = `<span class="lk-verdict" data-verdict="${ov.verdict}">${ov.verdict.toUpperCase()}</span>` +
-      `<span class="lk-stat">empirical ÷ predicted variance at t = ${step} s: east <b data-stat="ratio_x">${fmt(ov.ratio[0])}</b>, north <b data-stat="ratio_y">${fmt(ov.ratio[1])}</b> (honest band [${fmt(ov.band[0])}, ${fmt(ov.band[1])}])</span>` +
-      `<span class="lk-stat lk-a">RMSE <b data-stat="rmse">${fmt(ci.rmse, 3)}</b> m, 95% CI [<span data-stat="rmse_ci">${fmt(ci.rmse_ci[0], 3)}, ${fmt(ci.rmse_ci[1], 3)}</span>] m from ${c.M} runs</span>` +
+      `<span class="lk-stat">empirical ÷ predicted variance at t = ${step} s: east <b data-stat="ratio_x">${fmt(ov.ratio[0])}</b>, north <b data-stat="ratio_y">${fmt(ov.ratio[1])}</b> (honest band [${fmt(ov.band[0])}, ${fmt(ov.band[1])}]; actual σ ≈ ×<span data-stat="sigma_factor">${fmt(Math.sqrt(ov.meanRatio))}</span> the claimed)</span>` +
+      `<span class="lk-stat lk-a">RMSE per axis <b data-stat="rmse">${fmt(ci.rmse, 3)}</b> m, 95% CI [<span data-stat="rmse_ci">${fmt(ci.rmse_ci[0], 3)}, ${fmt(ci.rmse_ci[1], 3)}</span>] m from ${c.M} runs</span>` +
       `<span class="lk-stat">B − A: ${paired ? "paired" : "independent"} CI [${fmt(shown[0], 3)}, ${fmt(shown[1], 3)}] m²: <b data-stat="compare">${excl ? (shown[0] > 0 ? "B is worse" : "B is better") : "cannot tell"}</b></span>`;
     note.textContent = `${ov.verdict[0].toUpperCase() + ov.verdict.slice(1)}: ${VERDICT_TEXT[ov.verdict]}. A variance ratio of 4 means the actual σ is twice the claimed one on that axis. ` +
       `Pairing: both filters see the same seeds, so their per-run MSEs correlate (ρ = ${fmt(c.paired.rho)}) and the shared luck cancels: the difference's variance is ${fmt(c.paired.variance_reduction, 1)}× smaller than for independent campaigns.`;
