@@ -174,12 +174,15 @@ export function overlayAt(errs, Ppos, k) {
 export function campaignCompute(noise1, noise2, { mismatch, step }, sc = SCENARIO, cache = {}) {
   const M = noise1.length, T = sc.steps, s = Math.sqrt(mismatch);
   if (!cache.gA) { cache.gA = gainSequence(sc); cache.gB = gainSequence({ ...sc, q: sc.qB }); cache.parts = []; cache.noise = []; }
-  const errA = [], mseA = new Float64Array(M), mseB = new Float64Array(M), mseB2 = new Float64Array(M);
+  // each run's errors at this mismatch are kept until the mismatch changes (appending runs adds only theirs)
+  if (cache.errScale !== s) { cache.errScale = s; cache.err = []; }
+  const errA = new Array(M), mseA = new Float64Array(M), mseB = new Float64Array(M), mseB2 = new Float64Array(M);
   for (let i = 0; i < M; i++) {
-    if (cache.noise[i] !== noise1[i]) { cache.parts[i] = runParts(noise1[i], noise2[i], sc, cache.gA, cache.gB); cache.noise[i] = noise1[i]; }
-    const p = cache.parts[i], e = new Float64Array(2 * T);
-    for (let j = 0; j < 2 * T; j++) e[j] = p.a1[j] + s * p.a2[j];
-    errA.push(e);
+    if (cache.noise[i] !== noise1[i]) { cache.parts[i] = runParts(noise1[i], noise2[i], sc, cache.gA, cache.gB); cache.noise[i] = noise1[i]; cache.err[i] = null; }
+    const p = cache.parts[i];
+    let e = cache.err[i];
+    if (!e) { e = new Float64Array(2 * T); for (let j = 0; j < 2 * T; j++) e[j] = p.a1[j] + s * p.a2[j]; cache.err[i] = e; }
+    errA[i] = e;
     mseA[i] = mseAt(p.cA, s, T); mseB[i] = mseAt(p.cB, s, T); mseB2[i] = mseAt(p.cB2, s, T);
   }
   const band = rmseBand(errA, T);
@@ -246,7 +249,9 @@ function overlayPlot(c, step, clipId) {
 
 function ciPlot(c) {
   const W = 400, H = 250, box = { left: 70, top: 30, width: 316, height: 160 };
-  const rows = c.ciRuns, mMax = Math.max(c.M, 10);
+  // at most ~120 points per curve (every k-th M; the last M always drawn)
+  const all = c.ciRuns, k = Math.max(1, Math.ceil(all.length / 120));
+  const rows = all.filter((r, i) => i % k === 0 || i === all.length - 1), mMax = Math.max(c.M, 10);
   let ymax = 0, ymin = Infinity;
   for (const r of rows) { ymax = Math.max(ymax, r[3]); ymin = Math.min(ymin, r[2]); }
   if (!rows.length) { ymin = 0; ymax = 1; }
