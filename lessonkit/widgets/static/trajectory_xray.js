@@ -174,6 +174,13 @@ function gaugePlot(c, align) {
   return g + "</svg>";
 }
 
+// What alignment can and cannot forgive, for the current morph and ground truth.
+function forgivenText({ path, mode }) {
+  if (mode === "zigzag") return "Zigzag jitter has zero mean and no global shape: no single transform removes it, so alignment barely moves the ATE. ";
+  if (path === "straight") return "On a straight path, a drift at the wrong heading is (nearly) a rotation of the truth: SE alignment forgives almost all of it, Sim the rest. ";
+  return "On the loop, a steady bias cannot be rotated away: SE alignment only removes its mean and best rotation. ";
+}
+
 function render({ model, el }) {
   const root = makeRoot(el, "trajectory_xray", "Trajectory X-ray: ATE and RPE disagree");
   const controls = h("div", { class: "lk-controls" });
@@ -230,8 +237,8 @@ function render({ model, el }) {
       `<span class="lk-stat" data-stat="order">${order}</span>`;
     const by = c.by;
     note.textContent = `ATE without alignment ${fmt(by.none.rmse, 3)} m, after SE ${fmt(by.se.rmse, 3)} m, after Sim ${fmt(by.sim.rmse, 3)} m. ` +
-      (p.path === "straight" ? "On a straight path, a drift at the wrong heading is a rotation of the truth: SE alignment forgives almost all of it, Sim the rest. " : "On the loop, a steady bias cannot be rotated away: SE alignment only removes its mean and best rotation. ") +
-      `RPE compares the estimate's motion over Δ = ${c.delta} ${c.delta === 1 ? "step" : "steps"} with the true motion, so it needs no alignment: per-step RPE grades jitter, a longer Δ lets drift accumulate into it. Report both numbers, with the alignment and Δ you used.`;
+      forgivenText(p) +
+      `RPE compares the estimate's motion over Δ = ${c.delta} ${c.delta === 1 ? "step" : "steps"} with the true motion, so a global offset cancels and no alignment is needed: per-step RPE grades jitter, a longer Δ lets drift accumulate into it. Report both numbers, with the alignment and Δ you used.`;
     modeC.set(p.mode); pathC.set(p.path); amountC.set(p.amount); alignC.set(p.align); deltaC.set(p.rpe_delta);
     const t2 = performance.now();
     root.dataset.computeMs = (t1 - t0).toFixed(3); root.dataset.drawMs = (t2 - t1).toFixed(3);
