@@ -193,10 +193,11 @@ export function campaignCompute(noise1, noise2, { mismatch, step }, sc = SCENARI
 }
 
 // ---------------------------------------------------------------- drawing (each plot its own small SVG)
+// Each plot function takes the SVG's width W in user units (400 by default) and lays its box out from it.
 const FS = 13; // plot text size in SVG units (viewBoxes are 400 wide: >= 10 CSS px at a 390 px page)
 
-function errorPlot(c, step, clipId) {
-  const W = 400, H = 262, box = { left: 64, top: 30, width: 322, height: 172 };
+function errorPlot(c, step, clipId, W = 400) {
+  const H = 262, box = { left: 64, top: 30, width: W - 78, height: 172 };
   const T = c.T, showBand = c.M > 10;
   let ymax = 0;
   if (showBand) for (const v of c.band.bands[2]) ymax = Math.max(ymax, v);
@@ -226,8 +227,8 @@ function errorPlot(c, step, clipId) {
   return s + "</svg>";
 }
 
-function overlayPlot(c, step, clipId) {
-  const W = 400, H = 380, box = { left: 66, top: 30, width: 300, height: 270 };
+function overlayPlot(c, step, clipId, W = 400) {
+  const H = 380, box = { left: 66, top: 30, width: W - 100, height: 270 };
   const ov = c.ov, pts = c.errA.map((e) => [e[2 * step], e[2 * step + 1]]);
   const eig = (P) => (P[0][0] + P[1][1]) / 2 + Math.hypot((P[0][0] - P[1][1]) / 2, P[0][1]);
   let lim = K95 * Math.sqrt(Math.max(eig(ov.pred), c.M > 2 ? eig(ov.emp) : 0));
@@ -247,8 +248,8 @@ function overlayPlot(c, step, clipId) {
   return s + "</svg>";
 }
 
-function ciPlot(c) {
-  const W = 400, H = 250, box = { left: 70, top: 30, width: 316, height: 160 };
+function ciPlot(c, W = 400) {
+  const H = 250, box = { left: 70, top: 30, width: W - 84, height: 160 };
   // at most ~120 points per curve (every k-th M; the last M always drawn)
   const all = c.ciRuns, k = Math.max(1, Math.ceil(all.length / 120));
   const rows = all.filter((r, i) => i % k === 0 || i === all.length - 1), mMax = Math.max(c.M, 10);
@@ -269,8 +270,8 @@ function ciPlot(c) {
   return s + "</svg>";
 }
 
-function comparePlot(c, paired) {
-  const W = 400, H = 210, box = { left: 16, top: 56, width: 368, height: 96 };
+function comparePlot(c, paired, W = 400) {
+  const H = 210, box = { left: 16, top: 56, width: W - 32, height: 96 };
   const pc = c.pairedCI, uc = c.unpairedCI;
   let lo = Math.min(0, uc[0], pc[0]), hi = Math.max(0, uc[1], pc[1]);
   const pad = 0.08 * (hi - lo || 1); lo -= pad; hi += pad;

@@ -119,8 +119,8 @@ function bounds(lists) {
   for (const pts of lists) for (const [x, y] of pts) { x0 = Math.min(x0, x); x1 = Math.max(x1, x); y0 = Math.min(y0, y); y1 = Math.max(y1, y); }
   return { x0, x1, y0, y1 };
 }
-function mapPlot(c, shown, frame, clipId, align) {
-  const W = 400, H = 372, box = { left: 64, top: 30, width: 322, height: 280 };
+function mapPlot(c, shown, frame, clipId, align, W = 400) {
+  const H = 372, box = { left: 64, top: 30, width: W - 78, height: 280 };
   const b = frame;
   const cx = (b.x0 + b.x1) / 2, cy = (b.y0 + b.y1) / 2;
   const ppm = Math.min(box.width / Math.max((b.x1 - b.x0) * 1.12, 2), box.height / Math.max((b.y1 - b.y0) * 1.25, 1.5));
@@ -141,8 +141,8 @@ function mapPlot(c, shown, frame, clipId, align) {
   s += "</g>" + legend(box.left, H - 12, [[PALETTE.truth, "truth"]], FS - 1) + legend(box.left + 80, H - 12, [[PALETTE.honest, "estimate"]], FS - 1) + legend(box.left + 185, H - 12, [[PALETTE.measurement, "pose errors"]], FS - 1);
   return s + "</svg>";
 }
-function alongPlot(c) {
-  const W = 400, H = 262, box = { left: 62, top: 30, width: 322, height: 150 };
+function alongPlot(c, W = 400) {
+  const H = 262, box = { left: 62, top: 30, width: W - 78, height: 150 };
   const errs = c.cur.errors, re = c.rpeErrors, s = c.s, L = s[s.length - 1];
   let ymax = 0.05; for (const v of errs) ymax = Math.max(ymax, v); for (const v of re) ymax = Math.max(ymax, v);
   ymax *= 1.1;
@@ -155,8 +155,8 @@ function alongPlot(c) {
   g += legend(box.left, H - 26, [[PALETTE.honest, "per-pose error (ATE terms)"], [PALETTE.overconfident, `error over ${c.delta === 1 ? "each step" : c.delta + " steps"} (RPE terms), dashed`]], FS - 1);
   return g + "</svg>";
 }
-function gaugePlot(c, align) {
-  const W = 400, H = 178, left = 70, width = 250;
+function gaugePlot(c, align, W = 400) {
+  const H = 178, left = 70, width = W - 150;
   const none = c.by.none.rmse, vmax = Math.max(none, c.rpe, 1e-3) * 1.12;
   const x = scaleLinear(0, vmax, left, left + width);
   let g = svgOpen(W, H, `Gauges: ATE ${fmt(c.ate, 3)} m, RPE ${fmt(c.rpe, 3)} m, drift ${fmt(c.drift, 1)} % of distance`);
