@@ -47,6 +47,9 @@ def test_js_scenario_mirrors_python():
     assert m, "campaign.js must export SCENARIO"
     as_json = re.sub(r"(\w+):", r'"\1":', m.group(1))
     assert json.loads(as_json) == json.loads(json.dumps(SCENARIO))
+    from lessonkit.widgets.campaign import MAX_RUNS
+
+    assert int(re.search(r"const MAX_RUNS = (\d+);", js).group(1)) == MAX_RUNS == Campaign.runs.max
 
 
 def test_python_scenario_is_honest_at_mismatch_one_and_scales_the_world():

@@ -10,7 +10,8 @@ import { PALETTE, makeRng, cholesky, matVec, matMul, transpose, matAdd, matSub, 
 // the scenario (mirrors lessonkit/widgets/campaign.py SCENARIO; a Python test checks they agree)
 export const SCENARIO = { dt: 1.0, q: 0.1, r: 1.0, steps: 40, qB: 0.2, x0: [0, 0, 1, 1], p0: [4, 4, 1, 1] };
 export const K95 = Math.sqrt(5.991464547107979); // sqrt(chi2.ppf(0.95, 2)): 95% ellipse radius in sigmas
-const UNPAIRED_OFFSET = 1000003;                  // independent seeds for filter B when seeds are not paired
+const UNPAIRED_OFFSET = 1000003;
+const MAX_RUNS = 400;                             // the runs slider's maximum (Campaign.runs' max)                  // independent seeds for filter B when seeds are not paired
 
 // Standard-normal draws of one run: initial error (4), process noise (steps x 4), measurement noise
 // (steps x 2), flat Float64Arrays. Run i of a campaign has its own stream, so appending runs never
@@ -171,6 +172,16 @@ export function overlayAt(errs, Ppos, k) {
 // Everything one redraw needs, from per-run noise lists (world 1, and world 2 for unpaired filter B).
 // `cache` keeps the gains and each run's parts, so a new mismatch costs O(M T) and appending runs
 // computes only the new ones.
+// Fill `cache` with every run's parts (see runParts) for these noise lists: once per seed, so that
+// moving any control later only combines cached parts.
+export function campaignPrepare(noise1, noise2, sc = SCENARIO, cache = {}) {
+  if (!cache.gA) { cache.gA = gainSequence(sc); cache.gB = gainSequence({ ...sc, q: sc.qB }); cache.parts = []; cache.noise = []; cache.err = []; }
+  for (let i = 0; i < noise1.length; i++) {
+    if (cache.noise[i] !== noise1[i]) { cache.parts[i] = runParts(noise1[i], noise2[i], sc, cache.gA, cache.gB); cache.noise[i] = noise1[i]; cache.err[i] = null; }
+  }
+  return cache;
+}
+
 export function campaignCompute(noise1, noise2, { mismatch, step }, sc = SCENARIO, cache = {}) {
   const M = noise1.length, T = sc.steps, s = Math.sqrt(mismatch);
   if (!cache.gA) { cache.gA = gainSequence(sc); cache.gB = gainSequence({ ...sc, q: sc.qB }); cache.parts = []; cache.noise = []; }
@@ -305,7 +316,7 @@ function render({ model, el }) {
   const root = makeRoot(el, "campaign", "Monte Carlo campaign: from anecdotes to evidence");
   const controls = h("div", { class: "lk-controls" });
   const sc = { ...SCENARIO, steps: model.get("steps") };
-  const runsC = rangeControl(controls, { name: "runs", label: "Runs M", min: 2, max: 400, step: 1, value: model.get("runs"), format: (v) => String(v), fromSlider: (v) => Math.round(v) });
+  const runsC = rangeControl(controls, { name: "runs", label: "Runs M", min: 2, max: MAX_RUNS, step: 1, value: model.get("runs"), format: (v) => String(v), fromSlider: (v) => Math.round(v) });
   const add = buttonControl(controls, { name: "add_runs", label: "Add 10 runs" });
   const stepC = rangeControl(controls, { name: "step", label: "Timestep t (s)", min: 0, max: sc.steps - 1, step: 1, value: model.get("step"), format: (v) => `${v} s`, fromSlider: (v) => Math.round(v) });
   const mis = rangeControl(controls, { name: "mismatch", label: "World noise ÷ assumed", min: -1, max: 1, step: 0.05, value: model.get("mismatch"), toSlider: (v) => Math.log10(v), fromSlider: (s) => +(10 ** s).toPrecision(3), format: (v) => `×${v.toPrecision(3)}` });
@@ -322,9 +333,13 @@ function render({ model, el }) {
   const cache = {}, clipA = uid("lk-campaign-clip"), clipB = uid("lk-campaign-clip");
   const noise1 = [], noise2 = [];
   let noiseSeed = null, batching = false;
+  // every run the slider can reach is drawn and filtered once per seed (a few tens of ms, at the first
+  // drawing), so moving M, the mismatch, the step or the toggle only combines cached per-run parts
   function ensureNoise(seed, M) {
     if (seed !== noiseSeed) { noise1.length = 0; noise2.length = 0; noiseSeed = seed; }
-    for (let i = noise1.length; i < M; i++) { noise1.push(runNoise(seed, i, sc.steps)); noise2.push(runNoise(seed, i + UNPAIRED_OFFSET, sc.steps)); }
+    const n = Math.max(M, MAX_RUNS), start = noise1.length;
+    for (let i = start; i < n; i++) { noise1.push(runNoise(seed, i, sc.steps)); noise2.push(runNoise(seed, i + UNPAIRED_OFFSET, sc.steps)); }
+    if (noise1.length !== start) campaignPrepare(noise1, noise2, sc, cache);
   }
   // the world and the filters only change with M and the mismatch; the step and the toggle only redraw
   let last = null, lastKey = "";
@@ -363,7 +378,7 @@ function render({ model, el }) {
   }
   function batch(values) { batching = true; try { setAndSave(model, values); } finally { batching = false; } redraw(); }
   runsC.input.addEventListener("input", () => batch({ runs: runsC.get() }));
-  add.addEventListener("click", () => batch({ runs: Math.min(400, model.get("runs") + 10) }));
+  add.addEventListener("click", () => batch({ runs: Math.min(MAX_RUNS, model.get("runs") + 10) }));
   stepC.input.addEventListener("input", () => batch({ step: stepC.get() }));
   mis.input.addEventListener("input", () => batch({ mismatch: mis.get() }));
   pairedC.input.addEventListener("change", () => batch({ paired: pairedC.get() }));
