@@ -86,3 +86,14 @@ test("the widget's default campaign tells the lesson's story", () => {
   const w50 = w(at(50, 1).ci.rmse_ci), w200 = w(at(200, 1).ci.rmse_ci);
   assert.ok(w200 / w50 > 0.35 && w200 / w50 < 0.7, `width ratio ${w200 / w50}`);
 });
+
+test("a cache prepared for all runs gives the same campaign as computing runs on demand", () => {
+  const sc = cw.SCENARIO, cache = cw.campaignPrepare(noise1, noise2, sc, {});
+  for (const m of [0.5, 2]) {
+    const a = cw.campaignCompute(noise1.slice(0, 7), noise2.slice(0, 7), { mismatch: m, step: 10 }, sc, cache);
+    const b = cw.campaignCompute(noise1.slice(0, 7), noise2.slice(0, 7), { mismatch: m, step: 10 }, sc, {});
+    assert.deepEqual(Array.from(a.mseA), Array.from(b.mseA));
+    assert.deepEqual(a.pairedCI, b.pairedCI);
+    assert.deepEqual(a.ov.ratio, b.ov.ratio);
+  }
+});
