@@ -97,6 +97,14 @@ def test_the_timestep_marker_sweeps_the_overlay(page):
         assert f"t = {k} s" in w.locator(".lk-overlay").inner_text()
     assert marks == sorted(marks) and len(set(marks)) == 3
     assert ratios[0] != ratios[1] != ratios[2]
+    # the marker can be dragged on the error plot too: a click at the plot's left edge picks t = 0
+    fig = w.locator(".lk-errors svg")
+    box = fig.bounding_box()
+    scale = box["width"] / 400
+    fig.click(position={"x": 64 * scale + 1, "y": box["height"] / 2})
+    assert state(page, "step")["step"] == 0 and step.input_value() == "0"
+    fig.click(position={"x": (400 - 14) * scale - 1, "y": box["height"] / 2})
+    assert state(page, "step")["step"] == 39
     reset(page)
 
 

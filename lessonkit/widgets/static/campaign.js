@@ -380,6 +380,20 @@ function render({ model, el }) {
   runsC.input.addEventListener("input", () => batch({ runs: runsC.get() }));
   add.addEventListener("click", () => batch({ runs: Math.min(MAX_RUNS, model.get("runs") + 10) }));
   stepC.input.addEventListener("input", () => batch({ step: stepC.get() }));
+  // the marker can also be dragged on the error plot (the slider stays the keyboard control)
+  const ERR_BOX = { left: 64, right: 14 }; // errorPlot's horizontal margins, in viewBox units
+  function stepAt(ev) {
+    const svg = figs[0].querySelector("svg");
+    if (!svg) return null;
+    const r = svg.getBoundingClientRect(), W = svg.viewBox.baseVal.width, u = ((ev.clientX - r.left) / r.width) * W;
+    const f = (u - ERR_BOX.left) / (W - ERR_BOX.left - ERR_BOX.right);
+    return Math.min(sc.steps - 1, Math.max(0, Math.round(f * (sc.steps - 1))));
+  }
+  let dragging = false;
+  figs[0].style.cursor = "ew-resize";
+  figs[0].addEventListener("pointerdown", (ev) => { const k = stepAt(ev); if (k === null) return; dragging = true; figs[0].setPointerCapture?.(ev.pointerId); if (k !== model.get("step")) batch({ step: k }); });
+  figs[0].addEventListener("pointermove", (ev) => { if (!dragging) return; const k = stepAt(ev); if (k !== null && k !== model.get("step")) batch({ step: k }); });
+  for (const type of ["pointerup", "pointercancel"]) figs[0].addEventListener(type, () => { dragging = false; });
   mis.input.addEventListener("input", () => batch({ mismatch: mis.get() }));
   pairedC.input.addEventListener("change", () => batch({ paired: pairedC.get() }));
   reset.addEventListener("click", () => batch(model.get("defaults")));
