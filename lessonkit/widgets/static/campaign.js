@@ -306,6 +306,9 @@ function comparePlot(c, paired, W = 400) {
   return s + "</svg>";
 }
 
+// Replace a figure's markup only when it changed (the step and the toggle leave two plots as they are).
+function setIfChanged(el, html) { if (el.lkHtml !== html) { el.innerHTML = html; el.lkHtml = html; } }
+
 const VERDICT_TEXT = {
   overconfident: "the cloud spills outside the predicted ellipse: P too small (overconfident)",
   underconfident: "the predicted ellipse dwarfs the cloud: P too large (underconfident)",
@@ -354,10 +357,10 @@ function render({ model, el }) {
     if (key === lastKey) { c = { ...last, ov: overlayAt(last.errA, last.Ppos, step) }; }
     else { c = campaignCompute(noise1.slice(0, M), noise2.slice(0, M), { mismatch, step }, sc, cache); last = c; lastKey = key; }
     const t1 = performance.now();
-    figs[0].innerHTML = errorPlot(c, step, clipA);
-    figs[1].innerHTML = overlayPlot(c, step, clipB);
-    figs[2].innerHTML = ciPlot(c);
-    figs[3].innerHTML = comparePlot(c, paired);
+    setIfChanged(figs[0], errorPlot(c, step, clipA));
+    setIfChanged(figs[1], overlayPlot(c, step, clipB));
+    setIfChanged(figs[2], ciPlot(c));
+    setIfChanged(figs[3], comparePlot(c, paired));
     const ov = c.ov, ci = c.ci, shown = paired ? c.pairedCI : c.unpairedCI;
     const excl = shown[0] > 0 || shown[1] < 0;
     status.innerHTML = `<span class="lk-verdict" data-verdict="${ov.verdict}">${ov.verdict.toUpperCase()}</span>` +
@@ -391,6 +394,7 @@ function render({ model, el }) {
   }
   let dragging = false;
   figs[0].style.cursor = "ew-resize";
+  figs[0].style.touchAction = "pan-y";     // a sideways drag moves the marker, a vertical one scrolls
   figs[0].addEventListener("pointerdown", (ev) => { const k = stepAt(ev); if (k === null) return; dragging = true; figs[0].setPointerCapture?.(ev.pointerId); if (k !== model.get("step")) batch({ step: k }); });
   figs[0].addEventListener("pointermove", (ev) => { if (!dragging) return; const k = stepAt(ev); if (k !== null && k !== model.get("step")) batch({ step: k }); });
   for (const type of ["pointerup", "pointercancel"]) figs[0].addEventListener(type, () => { dragging = false; });
