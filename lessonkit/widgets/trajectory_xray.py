@@ -163,15 +163,16 @@ class TrajectoryXray(LessonWidget):
 
     @classmethod
     def _render_fallback(cls, controls):
-        return fallback_png(path=controls["path"], amount=controls["amount"], align=controls["align"])
+        return fallback_png(path=controls["path"], amount=controls["amount"], align=controls["align"],
+                            rpe_delta=controls.get("rpe_delta", 1))
 
 
-def fallback_png(path="loop", amount=1.0, align="none") -> bytes:
+def fallback_png(path="loop", amount=1.0, align="none", rpe_delta=1) -> bytes:
     """Zigzag (top) and drift (bottom) on the same truth: the map, the errors along the run, the gauges."""
     fig = Figure(figsize=(10.5, 7.6), layout="constrained")
     axs = fig.subplots(2, 3, width_ratios=[1.25, 1.2, 0.7])
     for row, mode in zip(axs, ("zigzag", "drift")):
-        m = xray_metrics(path, mode, amount, align)
+        m = xray_metrics(path, mode, amount, align, rpe_delta)
         gt, est, al = m["gt"], m["est"], m["aligned"]
         ax = row[0]
         ax.plot(gt[:, 0], gt[:, 1], "-o", ms=3, color=palette.TRUTH, lw=2, label="ground truth")
@@ -184,9 +185,11 @@ def fallback_png(path="loop", amount=1.0, align="none") -> bytes:
         ax.legend(fontsize="small", loc="best")
         ax = row[1]
         s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(gt, axis=0), axis=1))])
-        step_err = np.linalg.norm(np.diff(est, axis=0) - np.diff(gt, axis=0), axis=1)
+        d = min(int(rpe_delta), len(gt) - 1)
+        step_err = np.linalg.norm((est[d:] - est[:-d]) - (gt[d:] - gt[:-d]), axis=1)
         ax.plot(s, m["errors"], "-o", ms=2.5, color=palette.HONEST, label="per-pose error (ATE)")
-        ax.plot(s[1:], step_err, "-s", ms=2.5, color=palette.OVERCONFIDENT, label="per-step error (RPE)")
+        ax.plot(s[d:], step_err, "-s", ms=2.5, color=palette.OVERCONFIDENT,
+                label="per-step error (RPE)" if d == 1 else f"error over {d} steps (RPE)")
         ax.set(xlabel="distance travelled [m]", ylabel="error [m]", title="errors along the run")
         ax.legend(fontsize="small")
         ax = row[2]
@@ -195,7 +198,7 @@ def fallback_png(path="loop", amount=1.0, align="none") -> bytes:
         for y, v in zip([1, 0], vals):
             ax.text(v, y, f" {v:.3f} m", va="center", fontsize="small")
         ax.set_yticks([1, 0], ["ATE", "RPE"])
-        ax.set_xlim(0, max(vals) * 1.6)
+        ax.set_xlim(0, max(max(vals) * 1.6, 0.05))
         ax.set(xlabel="error [m]", title=f"drift {m['drift_percent']:.1f} % of distance")
         for a in row:
             style_axes(a)
