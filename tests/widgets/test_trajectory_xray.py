@@ -124,3 +124,10 @@ def test_trajectory_xray_module_doctests_run():
 
     result = doctest.testmod(mod, optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
     assert result.attempted >= 4 and result.failed == 0
+
+
+@pytest.mark.filterwarnings("error")
+def test_fallback_at_zero_error_and_a_long_rpe_step():
+    for controls in ({"mode": "drift", "path": "straight", "amount": 0.0, "align": "sim", "rpe_delta": 10},
+                     {"mode": "mixed", "path": "loop", "amount": 2.0, "align": "se", "rpe_delta": 5}):
+        assert TrajectoryXray._render_fallback(controls)[:8] == b"\x89PNG\r\n\x1a\n"
