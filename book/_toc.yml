@@ -26,3 +26,4 @@ parts:
       - file: glossary
       - file: api
       - file: bibliography
+      - file: cheat-sheet
