@@ -216,7 +216,7 @@ function errorPlot(c, step, clipId, W = 400) {
   ymax = Math.max(ymax * 1.08, 0.5);
   const x = scaleLinear(0, T - 1, box.left, box.left + box.width), y = scaleLinear(0, ymax, box.top + box.height, box.top);
   let s = svgOpen(W, H, `Position error over time of ${c.M} runs${showBand ? ": median and 5-95% band" : ""}`);
-  s += text(box.left, 18, showBand ? `${c.M} runs: median and 5–95% band` : `${c.M} runs: one error curve each`, { size: FS + 1, weight: "bold" });
+  s += text(8, 18, showBand ? `${c.M} runs: median and 5–95% band` : `${c.M} runs: one error curve each`, { size: FS + 1, weight: "bold" });
   s += axes({ box, x, y, xTicks: niceTicks(0, T - 1, 5), yTicks: niceTicks(0, ymax, 4), xLabel: "time (s)", yLabel: "error (m)", size: FS - 1 });
   s += `<defs><clipPath id="${clipId}"><rect x="${box.left}" y="${box.top}" width="${box.width}" height="${box.height}"/></clipPath></defs><g clip-path="url(#${clipId})">`;
   if (showBand) {
@@ -249,7 +249,7 @@ function overlayPlot(c, step, clipId, W = 400) {
   const x = scaleLinear(-lim, lim, box.left, box.left + box.width), y = scaleLinear(-ylim, ylim, box.top + box.height, box.top);
   const col = ov.verdict === "overconfident" ? PALETTE.overconfident : ov.verdict === "underconfident" ? PALETTE.underconfident : PALETTE.honest;
   let s = svgOpen(W, H, `Error cloud of ${c.M} runs at t = ${step} s with the predicted and empirical 95% ellipses`);
-  s += text(box.left, 18, `errors at t = ${step} s across ${c.M} runs`, { size: FS + 1, weight: "bold" });
+  s += text(8, 18, `errors at t = ${step} s across ${c.M} runs`, { size: FS + 1, weight: "bold" });
   s += axes({ box, x, y, xTicks: niceTicks(-lim, lim, 4), yTicks: niceTicks(-ylim, ylim, 4), xLabel: "east error (m)", yLabel: "north error (m)", size: FS - 1 });
   s += `<defs><clipPath id="${clipId}"><rect x="${box.left}" y="${box.top}" width="${box.width}" height="${box.height}"/></clipPath></defs><g clip-path="url(#${clipId})">`;
   s += dots(pts.map(([a, b]) => [x(a), y(b)]), { r: 2.6, fill: PALETTE.ink, opacity: 0.6, cls: "lk-cloud" });
@@ -270,7 +270,7 @@ function ciPlot(c, W = 400) {
   ymin = Math.max(0, ymin - 0.05 * (ymax - ymin)); ymax += 0.05 * (ymax - ymin) + 1e-6;
   const x = scaleLinear(0, mMax, box.left, box.left + box.width), y = scaleLinear(ymin, ymax, box.top + box.height, box.top);
   let s = svgOpen(W, H, `Campaign RMSE and its 95% confidence interval as runs accumulate (M = ${c.M})`);
-  s += text(box.left, 18, "RMSE and its 95% CI as runs accumulate", { size: FS + 1, weight: "bold" });
+  s += text(8, 18, "RMSE and its 95% CI as M grows", { size: FS + 1, weight: "bold" });
   s += axes({ box, x, y, xTicks: niceTicks(0, mMax, 5), yTicks: niceTicks(ymin, ymax, 4), xLabel: "runs M", yLabel: "RMSE (m)", yFmt: (v) => v.toFixed(2), size: FS - 1 });
   if (rows.length) {
     const up = rows.map((r) => `${x(r[0]).toFixed(1)},${y(r[3]).toFixed(1)}`), dn = rows.slice().reverse().map((r) => `${x(r[0]).toFixed(1)},${y(r[2]).toFixed(1)}`);

@@ -128,7 +128,7 @@ function mapPlot(c, shown, frame, clipId, align, W = 400) {
   const x = scaleLinear(cx - hw, cx + hw, box.left, box.left + box.width), y = scaleLinear(cy - hh, cy + hh, box.top + box.height, box.top);
   const px = (p) => [x(p[0]), y(p[1])];
   let s = svgOpen(W, H, `Map: ground truth and the ${align === "none" ? "unaligned" : ALIGN_SHORT[align] + "-aligned"} estimate`);
-  s += text(box.left, 18, align === "none" ? "map: estimate as odometry reports it" : `map: estimate after ${ALIGN_SHORT[align]} alignment`, { size: FS + 1, weight: "bold" });
+  s += text(8, 18, align === "none" ? "map: estimate as odometry reports it" : `map: estimate after ${ALIGN_SHORT[align]} alignment`, { size: FS + 1, weight: "bold" });
   s += axes({ box, x, y, xTicks: niceTicks(cx - hw, cx + hw, 5), yTicks: niceTicks(cy - hh, cy + hh, 4), xLabel: "east (m)", yLabel: "north (m)", size: FS - 1 });
   s += `<defs><clipPath id="${clipId}"><rect x="${box.left}" y="${box.top}" width="${box.width}" height="${box.height}"/></clipPath></defs><g clip-path="url(#${clipId})">`;
   let springs = "";
@@ -148,7 +148,7 @@ function alongPlot(c, W = 400) {
   ymax *= 1.1;
   const x = scaleLinear(0, L, box.left, box.left + box.width), y = scaleLinear(0, ymax, box.top + box.height, box.top);
   let g = svgOpen(W, H, "Per-pose ATE errors and per-step RPE errors along the run");
-  g += text(box.left, 18, "errors along the run", { size: FS + 1, weight: "bold" });
+  g += text(8, 18, "errors along the run", { size: FS + 1, weight: "bold" });
   g += axes({ box, x, y, xTicks: niceTicks(0, L, 5), yTicks: niceTicks(0, ymax, 4), xLabel: "distance travelled (m)", yLabel: "error (m)", size: FS - 1 });
   g += polyline(errs.map((v, i) => [x(s[i]), y(v)]), { stroke: PALETTE.honest, width: 2, cls: "lk-ate-line" });
   g += polyline(re.map((v, i) => [x(s[i + c.delta]), y(v)]), { stroke: PALETTE.overconfident, width: 2, dash: "5 3", cls: "lk-rpe-line" });
@@ -160,7 +160,7 @@ function gaugePlot(c, align, W = 400) {
   const none = c.by.none.rmse, vmax = Math.max(none, c.rpe, 1e-3) * 1.12;
   const x = scaleLinear(0, vmax, left, left + width);
   let g = svgOpen(W, H, `Gauges: ATE ${fmt(c.ate, 3)} m, RPE ${fmt(c.rpe, 3)} m, drift ${fmt(c.drift, 1)} % of distance`);
-  g += text(16, 18, "the two gauges", { size: FS + 1, weight: "bold" });
+  g += text(8, 18, "the two gauges", { size: FS + 1, weight: "bold" });
   const bar = (yy, v, colour, label, cls) => `<g class="${cls}">` + text(16, yy + 12, label, { size: FS, weight: "bold" }) +
     `<rect x="${left}" y="${yy}" width="${Math.max(0, x(v) - left).toFixed(1)}" height="18" fill="${colour}"/>` + text(x(v) + 6, yy + 14, `${fmt(v, 3)} m`, { size: FS }) + "</g>";
   if (align !== "none") {
