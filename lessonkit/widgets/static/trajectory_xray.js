@@ -167,9 +167,9 @@ function gaugePlot(c, align, W = 400) {
     g += `<rect class="lk-gauge-forgiven" x="${left}" y="38" width="${(x(none) - left).toFixed(1)}" height="18" fill="none" stroke="${PALETTE.measurement}" stroke-dasharray="4 3"/>`;
   }
   g += bar(38, c.ate, PALETTE.honest, "ATE", "lk-gauge-ate");
-  g += text(left, 72, align === "none" ? "global: no alignment (first pose)" : `global, ${ALIGN_SHORT[align]}-aligned: ${fmt(100 * c.forgiven, 0)} % of ${fmt(none, 3)} m forgiven`, { size: FS - 1, fill: "#4b5563" });
+  g += text(16, 74, align === "none" ? "global, no alignment (first pose)" : `global, ${ALIGN_SHORT[align]}-aligned: ${fmt(100 * c.forgiven, 0)} % of ${fmt(none, 3)} m forgiven`, { size: FS - 1, fill: "#4b5563" });
   g += bar(90, c.rpe, PALETTE.overconfident, "RPE", "lk-gauge-rpe");
-  g += text(left, 124, `local: motion over ${c.delta === 1 ? "one step" : c.delta + " steps"}, needs no alignment`, { size: FS - 1, fill: "#4b5563" });
+  g += text(16, 126, `local, over ${c.delta === 1 ? "one step" : c.delta + " steps"}; needs no alignment`, { size: FS - 1, fill: "#4b5563" });
   g += text(16, 156, `drift: ${fmt(c.drift, 1)} % of the ${fmt(c.length, 1)} m travelled`, { size: FS, weight: "bold", cls: "lk-drift" });
   return g + "</svg>";
 }
