@@ -234,7 +234,7 @@ function errorPlot(c, step, clipId, W = 400) {
     }
   }
   s += `</g><line class="lk-marker" x1="${x(step).toFixed(1)}" x2="${x(step).toFixed(1)}" y1="${box.top}" y2="${box.top + box.height}" stroke="${PALETTE.ink}" stroke-width="1.5" stroke-dasharray="4 3"/>`;
-  s += legend(box.left + 8, H - 8, [[PALETTE.honest, showBand ? "median (line), 5–95% (band)" : "|error| of one run (band after 10 runs)"]], FS - 1);
+  s += legend(box.left + 8, H - 8, [[PALETTE.honest, showBand ? "median (line), 5–95% (band)" : "|error| of each run (a band once M > 10)"]], FS - 1);
   return s + "</svg>";
 }
 
@@ -277,7 +277,7 @@ function ciPlot(c, W = 400) {
     s += `<polygon class="lk-ci-band" points="${up.concat(dn).join(" ")}" fill="${PALETTE.honest}" fill-opacity="0.22"/>`;
     s += polyline(rows.map((r) => [x(r[0]), y(r[1])]), { stroke: PALETTE.honest, width: 2 });
   }
-  s += legend(box.left + 8, H - 8, [[PALETTE.honest, "RMSE of the first M runs, 95% CI shaded"]], FS - 1);
+  s += legend(box.left + 8, H - 8, [[PALETTE.honest, "RMSE of the first M runs; 95% CI shaded"]], FS - 1);
   return s + "</svg>";
 }
 
