@@ -100,10 +100,11 @@ def test_the_timestep_marker_sweeps_the_overlay(page):
     # the marker can be dragged on the error plot too: a click at the plot's left edge picks t = 0
     fig = w.locator(".lk-errors svg")
     box = fig.bounding_box()
-    scale = box["width"] / 400
+    width = fig.evaluate("(svg) => svg.viewBox.baseVal.width")      # the plot's margins: 64 and 14 units
+    scale = box["width"] / width
     fig.click(position={"x": 64 * scale + 1, "y": box["height"] / 2})
     assert state(page, "step")["step"] == 0 and step.input_value() == "0"
-    fig.click(position={"x": (400 - 14) * scale - 1, "y": box["height"] / 2})
+    fig.click(position={"x": (width - 14) * scale - 1, "y": box["height"] / 2})
     assert state(page, "step")["step"] == 39
     reset(page)
 
