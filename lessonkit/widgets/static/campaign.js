@@ -242,9 +242,11 @@ function overlayPlot(c, step, clipId, W = 400) {
   const H = 380, box = { left: 66, top: 30, width: W - 100, height: 270 };
   const ov = c.ov, pts = c.errA.map((e) => [e[2 * step], e[2 * step + 1]]);
   const eig = (P) => (P[0][0] + P[1][1]) / 2 + Math.hypot((P[0][0] - P[1][1]) / 2, P[0][1]);
-  let lim = K95 * Math.sqrt(Math.max(eig(ov.pred), c.M > 2 ? eig(ov.emp) : 0));
-  for (const [a, b] of pts) lim = Math.max(lim, Math.abs(a), Math.abs(b) * box.width / box.height);
-  lim *= 1.1;
+  // equal aspect: half-widths lim (east) and lim * height / width (north) must hold both ellipses and the cloud
+  const r = K95 * Math.sqrt(Math.max(eig(ov.pred), c.M > 2 ? eig(ov.emp) : 0));
+  let rx = r, ry = r;
+  for (const [a, b] of pts) { rx = Math.max(rx, Math.abs(a)); ry = Math.max(ry, Math.abs(b)); }
+  const lim = 1.1 * Math.max(rx, (ry * box.width) / box.height);
   const ppm = box.width / (2 * lim), ylim = box.height / 2 / ppm;
   const x = scaleLinear(-lim, lim, box.left, box.left + box.width), y = scaleLinear(-ylim, ylim, box.top + box.height, box.top);
   const col = ov.verdict === "overconfident" ? PALETTE.overconfident : ov.verdict === "underconfident" ? PALETTE.underconfident : PALETTE.honest;
