@@ -1,22 +1,22 @@
 """The campaign and trajectory X-ray widgets in a live JupyterLab: controls moved in the browser reach
-the kernel's traits, traits set in the kernel redraw the widgets, and the outputs the front end computes
-are readable from Python (``Campaign().paired_ci``, ``TrajectoryXray().ate``). The server fixture and the
-cell helpers are tests/widgets/test_jupyterlab.py's."""
+the kernel's traits, traits set in the kernel redraw the widgets, the outputs the front end computes are
+readable from Python (``Campaign().paired_ci``, ``TrajectoryXray().ate``), and the plots are drawn at the
+output area's measured width. The server is the session's (tests/widgets/conftest.py); the cell helpers
+are tests/widgets/test_jupyterlab.py's."""
 from __future__ import annotations
 
-import importlib.util
 import json
-import urllib.request
-from pathlib import Path
 
 import pytest
+from test_jupyterlab import _notebook, _run_cell, _run_first_cell, _wait_kernel_idle
 
 pytestmark = pytest.mark.browser
 
-_spec = importlib.util.spec_from_file_location("_jlab_helpers", Path(__file__).with_name("test_jupyterlab.py"))
-_jlab = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(_jlab)
-jupyterlab = _jlab.jupyterlab          # the module-scoped JupyterLab server (127.0.0.1, token)
+# every figure's SVG is as wide (in user units) as its container on screen
+FIGURES_AT_SCREEN_WIDTH = """(root) => [...root.querySelectorAll('.lk-figure')].map((f) => {
+  const svg = f.querySelector('svg');
+  return [Math.round(f.getBoundingClientRect().width), svg ? svg.viewBox.baseVal.width : -1];
+})"""
 
 CELLS = [
     "from lessonkit.widgets import Campaign, TrajectoryXray\ncw = Campaign()\ncw",
@@ -31,31 +31,27 @@ CELLS = [
 ]
 
 
-def _put_notebook(base, token, name, cells):
-    body = json.dumps({"type": "notebook", "format": "json", "content": _jlab._notebook(cells)}).encode()
-    req = urllib.request.Request(f"{base}/api/contents/{name}?token={token}", data=body, method="PUT",
-                                 headers={"Content-Type": "application/json"})
-    with urllib.request.urlopen(req, timeout=30) as r:
-        assert r.status in (200, 201)
-
-
 def test_campaign_and_xray_sync_both_ways(jupyterlab, browser, tmp_path):
     base, token = jupyterlab["base"], jupyterlab["token"]
-    _put_notebook(base, token, "ch05_06.ipynb", CELLS)
     context = browser.new_context(viewport={"width": 1280, "height": 1000})
     page = context.new_page()
     errors, foreign = [], []
     page.on("pageerror", lambda e: errors.append(str(e)))
     page.on("request", lambda r: r.url.startswith(("http:", "https:")) and not r.url.startswith(base) and foreign.append(r.url))
     try:
-        page.goto(f"{base}/lab/tree/ch05_06.ipynb?token={token}")
+        (jupyterlab["notebooks"] / "ch05_06.ipynb").write_text(json.dumps(_notebook(CELLS)))
+        page.goto(f"{base}/lab/workspaces/ch05_06/tree/ch05_06.ipynb?token={token}&reset")  # a fresh workspace
         page.wait_for_selector(".jp-Notebook .jp-CodeCell", timeout=60_000)
         page.wait_for_selector(".jp-Notebook-ExecutionIndicator[data-status=idle]", timeout=60_000)
-        _jlab._wait_kernel_idle(base, token, log=jupyterlab["log"])
-        camp = _jlab._run_cell(page, 0).locator(".lessonkit-widget[data-widget=campaign]")
-        camp.wait_for(timeout=25_000)
-        xray = _jlab._run_cell(page, 1).locator(".lessonkit-widget[data-widget=trajectory_xray]")
-        xray.wait_for(timeout=25_000)
+        _wait_kernel_idle(base, token, log=jupyterlab["log"])
+        camp = _run_first_cell(page).locator(".lessonkit-widget[data-widget=campaign]")
+        camp.locator("[data-stat=rmse]").wait_for(timeout=25_000)
+        xray = _run_cell(page, 1).locator(".lessonkit-widget[data-widget=trajectory_xray]")
+        xray.locator("[data-stat=ate]").wait_for(timeout=25_000)
+        page.wait_for_timeout(300)   # one animation frame for the ResizeObserver re-draw
+        for root in (camp, xray):
+            sizes = root.evaluate(FIGURES_AT_SCREEN_WIDTH)
+            assert sizes and all(abs(w - vb) <= 1 for w, vb in sizes), sizes
         # browser -> kernel
         camp.get_by_label("Runs M", exact=True).fill("50")
         camp.get_by_label("Paired seeds", exact=True).check()
@@ -63,17 +59,17 @@ def test_campaign_and_xray_sync_both_ways(jupyterlab, browser, tmp_path):
         xray.get_by_label("Estimate", exact=True).select_option("drift")
         xray.get_by_role("button", name="Align (Umeyama)").click()
         page.wait_for_timeout(800)
-        cell = _jlab._run_cell(page, 2)
+        cell = _run_cell(page, 2)
         cell.locator(".jp-OutputArea-output", has_text="FROM-BROWSER").wait_for(timeout=30_000)
         text = cell.locator(".jp-OutputArea-output").inner_text()
         assert "FROM-BROWSER 50 True True True drift se True True" in text, text
         # kernel -> browser: the widgets redraw and write their new outputs back
-        _jlab._run_cell(page, 3)
+        _run_cell(page, 3)
         page.wait_for_function(
             "() => document.querySelector('.lessonkit-widget[data-widget=campaign] .lk-verdict')?.dataset.verdict === 'overconfident'",
             timeout=30_000)
         xray.locator(".lk-note", has_text="straight path").wait_for(timeout=30_000)
-        cell = _jlab._run_cell(page, 4)
+        cell = _run_cell(page, 4)
         cell.locator(".jp-OutputArea-output", has_text="FROM-KERNEL").wait_for(timeout=30_000)
         assert "FROM-KERNEL overconfident True True 10.0" in cell.locator(".jp-OutputArea-output").inner_text()
         assert errors == [], errors

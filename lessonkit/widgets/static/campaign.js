@@ -5,7 +5,7 @@
 // Kalman filter's covariance recursion never looks at the data, so P_k and K_k are computed once and
 // every run only propagates its state (update with z_k, log, then predict: lessonkit.campaign's order).
 // Per run: position error e_k = truth_k - estimate_k; per-run MSE = mean over steps and both axes of e^2.
-import { PALETTE, makeRng, cholesky, matVec, matMul, transpose, matAdd, matSub, solve, cvModel, chi2Band, normPpf, svgOpen, axes, polyline, dots, ellipseFromCov, legend, rect, scaleLinear, niceTicks, text, fmt, makeRoot, h, uid, rangeControl, checkboxControl, buttonControl, setAndSave } from "./lessonkit_core.js";
+import { PALETTE, makeRng, cholesky, matVec, matMul, transpose, matAdd, matSub, solve, cvModel, chi2Band, normPpf, svgOpen, axes, polyline, dots, ellipseFromCov, legend, rect, scaleLinear, niceTicks, text, fmt, makeRoot, h, uid, figure, rangeControl, checkboxControl, buttonControl, setAndSave } from "./lessonkit_core.js";
 
 // the scenario (mirrors lessonkit/widgets/campaign.py SCENARIO; a Python test checks they agree)
 export const SCENARIO = { dt: 1.0, q: 0.1, r: 1.0, steps: 40, qB: 0.2, x0: [0, 0, 1, 1], p0: [4, 4, 1, 1] };
@@ -204,8 +204,9 @@ export function campaignCompute(noise1, noise2, { mismatch, step }, sc = SCENARI
 }
 
 // ---------------------------------------------------------------- drawing (each plot its own small SVG)
-// Each plot function takes the SVG's width W in user units (400 by default) and lays its box out from it.
-const FS = 13; // plot text size in SVG units (viewBoxes are 400 wide: >= 10 CSS px at a 390 px page)
+// Each plot function takes the SVG's width W (CSS px: core figure() draws at the measured width, one user
+// unit per pixel) and lays its box out from it.
+const FS = 13; // plot text size (px)
 
 function errorPlot(c, step, clipId, W = 400) {
   const H = 262, box = { left: 64, top: 30, width: W - 78, height: 172 };
@@ -308,9 +309,6 @@ function comparePlot(c, paired, W = 400) {
   return s + "</svg>";
 }
 
-// Replace a figure's markup only when it changed (the step and the toggle leave two plots as they are).
-function setIfChanged(el, html) { if (el.lkHtml !== html) { el.innerHTML = html; el.lkHtml = html; } }
-
 const VERDICT_TEXT = {
   overconfident: "the cloud spills outside the predicted ellipse: P too small (overconfident)",
   underconfident: "the predicted ellipse dwarfs the cloud: P too large (underconfident)",
@@ -328,14 +326,21 @@ function render({ model, el }) {
   const pairedC = checkboxControl(controls, { name: "paired", label: "Paired seeds", checked: model.get("paired") });
   const reset = buttonControl(controls, { name: "reset", label: "Reset" });
   const status = h("div", { class: "lk-readout", "aria-live": "polite" });
-  const row = h("div", { class: "lk-row" });
-  // two plots per row on a desktop page, one per row on a phone (each viewBox is 400 units wide)
-  const figs = ["lk-errors", "lk-overlay", "lk-ci", "lk-compare"].map((cls) => h("div", { class: `lk-figure ${cls}`, style: "flex: 1 1 380px" }));
-  row.append(...figs);
+  // two rows of two plots (side by side when a row is >= 560 px wide, stacked on a phone)
+  const rows = [h("div", { class: "lk-row" }), h("div", { class: "lk-row" })];
+  // each plot is drawn at its container's measured width (core figure()): two per row on a desktop
+  // page, stacked on a phone; a figure whose markup did not change is not re-parsed
+  let view = null; // { c, step, paired } of the last redraw, read by the figures' draw functions
+  const clipA = uid("lk-campaign-clip"), clipB = uid("lk-campaign-clip");
+  const plots = [
+    ["lk-errors", (W) => errorPlot(view.c, view.step, clipA, W)], ["lk-overlay", (W) => overlayPlot(view.c, view.step, clipB, W)],
+    ["lk-ci", (W) => ciPlot(view.c, W)], ["lk-compare", (W) => comparePlot(view.c, view.paired, W)],
+  ];
+  const figs = plots.map(([cls, draw], i) => figure(rows[i >> 1], { cls, draw: (W) => (view ? draw(W) : ""), fallbackWidth: 400 }));
   const note = h("div", { class: "lk-note" });
-  root.append(controls, status, row, note);
+  root.append(controls, status, ...rows, note);
 
-  const cache = {}, clipA = uid("lk-campaign-clip"), clipB = uid("lk-campaign-clip");
+  const cache = {};
   const noise1 = [], noise2 = [];
   let noiseSeed = null, batching = false;
   // every run the slider can reach is drawn and filtered once per seed (a few tens of ms, at the first
@@ -359,10 +364,8 @@ function render({ model, el }) {
     if (key === lastKey) { c = { ...last, ov: overlayAt(last.errA, last.Ppos, step) }; }
     else { c = campaignCompute(noise1.slice(0, M), noise2.slice(0, M), { mismatch, step }, sc, cache); last = c; lastKey = key; }
     const t1 = performance.now();
-    setIfChanged(figs[0], errorPlot(c, step, clipA));
-    setIfChanged(figs[1], overlayPlot(c, step, clipB));
-    setIfChanged(figs[2], ciPlot(c));
-    setIfChanged(figs[3], comparePlot(c, paired));
+    view = { c, step, paired };
+    for (const f of figs) f.update();
     const ov = c.ov, ci = c.ci, shown = paired ? c.pairedCI : c.unpairedCI;
     const excl = shown[0] > 0 || shown[1] < 0;
     status.innerHTML = `<span class="lk-verdict" data-verdict="${ov.verdict}">${ov.verdict.toUpperCase()}</span>` +
@@ -388,25 +391,26 @@ function render({ model, el }) {
   // the marker can also be dragged on the error plot (the slider stays the keyboard control)
   const ERR_BOX = { left: 64, right: 14 }; // errorPlot's horizontal margins, in viewBox units
   function stepAt(ev) {
-    const svg = figs[0].querySelector("svg");
+    const svg = figs[0].el.querySelector("svg");
     if (!svg) return null;
     const r = svg.getBoundingClientRect(), W = svg.viewBox.baseVal.width, u = ((ev.clientX - r.left) / r.width) * W;
     const f = (u - ERR_BOX.left) / (W - ERR_BOX.left - ERR_BOX.right);
     return Math.min(sc.steps - 1, Math.max(0, Math.round(f * (sc.steps - 1))));
   }
   let dragging = false;
-  figs[0].style.cursor = "ew-resize";
-  figs[0].style.touchAction = "pan-y";     // a sideways drag moves the marker, a vertical one scrolls
-  figs[0].addEventListener("pointerdown", (ev) => { const k = stepAt(ev); if (k === null) return; dragging = true; figs[0].setPointerCapture?.(ev.pointerId); if (k !== model.get("step")) batch({ step: k }); });
-  figs[0].addEventListener("pointermove", (ev) => { if (!dragging) return; const k = stepAt(ev); if (k !== null && k !== model.get("step")) batch({ step: k }); });
-  for (const type of ["pointerup", "pointercancel"]) figs[0].addEventListener(type, () => { dragging = false; });
+  const errEl = figs[0].el;
+  errEl.style.cursor = "ew-resize";
+  errEl.style.touchAction = "pan-y";     // a sideways drag moves the marker, a vertical one scrolls
+  errEl.addEventListener("pointerdown", (ev) => { const k = stepAt(ev); if (k === null) return; dragging = true; errEl.setPointerCapture?.(ev.pointerId); if (k !== model.get("step")) batch({ step: k }); });
+  errEl.addEventListener("pointermove", (ev) => { if (!dragging) return; const k = stepAt(ev); if (k !== null && k !== model.get("step")) batch({ step: k }); });
+  for (const type of ["pointerup", "pointercancel"]) errEl.addEventListener(type, () => { dragging = false; });
   mis.input.addEventListener("input", () => batch({ mismatch: mis.get() }));
   pairedC.input.addEventListener("change", () => batch({ paired: pairedC.get() }));
   reset.addEventListener("click", () => batch(model.get("defaults")));
   const keys = ["runs", "step", "mismatch", "paired", "seed"];
   for (const k of keys) model.on(`change:${k}`, redraw);
   redraw();
-  return () => { for (const k of keys) model.off(`change:${k}`, redraw); };
+  return () => { for (const k of keys) model.off(`change:${k}`, redraw); for (const f of figs) f.disconnect(); };
 }
 
 export default { render };

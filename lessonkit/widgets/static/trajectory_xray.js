@@ -5,7 +5,7 @@
 //         true pose, as odometry does), SE (best rotation + translation) or Sim (also scale);
 //   RPE = sqrt(mean_i |(est_{i+D} - est_i) - (gt_{i+D} - gt_i)|^2) (D frames, no alignment);
 //   drift = |est_N - gt_N| / (distance travelled) * 100 %.
-import { PALETTE, umeyama2d, svgOpen, axes, polyline, dots, legend, scaleLinear, niceTicks, text, fmt, makeRoot, h, uid, rangeControl, selectControl, buttonControl, setAndSave } from "./lessonkit_core.js";
+import { PALETTE, umeyama2d, svgOpen, axes, polyline, dots, legend, scaleLinear, niceTicks, text, fmt, makeRoot, h, uid, figure, rangeControl, selectControl, buttonControl, setAndSave } from "./lessonkit_core.js";
 
 // mirrors lessonkit/widgets/trajectory_xray.py (a Python test checks the constants agree)
 export const LOOP = { straight_x: 14.0, straight_y: 6.0, radius: 3.0, intervals: 60 };
@@ -193,18 +193,21 @@ function render({ model, el }) {
   const reset = buttonControl(controls, { name: "reset", label: "Reset" });
   const status = h("div", { class: "lk-readout", "aria-live": "polite" });
   const row = h("div", { class: "lk-row" });
-  // two columns on a desktop page (map | gauges over the errors along the run), one on a phone
-  const figs = ["lk-map", "lk-along", "lk-gauges"].map((cls) => h("div", { class: `lk-figure ${cls}` }));
-  const right = h("div", { class: "lk-figure lk-readings", style: "flex: 1 1 380px" }, [figs[2], figs[1]]);
-  figs[0].style.flex = "1 1 380px";
-  row.append(figs[0], right);
+  // two columns on a desktop page (map | gauges over the errors along the run), one on a phone; each
+  // plot drawn at its container's measured width (core figure())
+  let view = null; // { c, align, shown, frame } of the last drawing, read by the figures' draw functions
+  const clipId = uid("lk-xray-clip");
+  const mapFig = figure(row, { cls: "lk-map", fallbackWidth: 400, draw: (W) => (view ? mapPlot(view.c, view.shown, view.frame, clipId, view.align, W) : "") });
+  const right = h("div", { class: "lk-side lk-readings" });
+  row.append(right);
+  const gaugeFig = figure(right, { cls: "lk-gauges", fallbackWidth: 400, draw: (W) => (view ? gaugePlot(view.c, view.align, W) : "") });
+  const alongFig = figure(right, { cls: "lk-along", fallbackWidth: 400, draw: (W) => (view ? alongPlot(view.c, W) : "") });
   const note = h("div", { class: "lk-note" });
   root.append(controls, status, row, note);
 
-  const clipId = uid("lk-xray-clip");
   let c = null, shownT = null, anim = 0, batching = false;
   const identity = (est) => transformOf(ateDetails(est, est, "none"), est);
-  function drawMap(points, frame) { figs[0].innerHTML = mapPlot(c, points, frame, clipId, model.get("align")); }
+  function drawMap(points, frame) { view = { c, align: model.get("align"), shown: points, frame }; mapFig.update(); }
   function redraw({ animate = false } = {}) {
     if (batching) return;
     const t0 = performance.now();
@@ -228,8 +231,8 @@ function render({ model, el }) {
       anim = requestAnimationFrame(stepFrame);
     } else { drawMap(c.cur.aligned, frame); root.dataset.animating = "false"; }
     shownT = target;
-    figs[1].innerHTML = alongPlot(c);
-    figs[2].innerHTML = gaugePlot(c, p.align);
+    alongFig.update();
+    gaugeFig.update();
     const order = c.rpe > c.ate ? "RPE > ATE: local jitter that cancels globally" : "ATE > RPE: small steps that accumulate";
     status.innerHTML = `<span class="lk-stat lk-a">ATE <b data-stat="ate">${fmt(c.ate, 3)}</b> m (${ALIGN_LABEL[p.align]})</span>` +
       `<span class="lk-stat lk-b">RPE <b data-stat="rpe">${fmt(c.rpe, 3)}</b> m over ${c.delta === 1 ? "one step" : `${c.delta} steps`}</span>` +
@@ -264,7 +267,7 @@ function render({ model, el }) {
   model.on("change:align", onAlign);
   for (const k of OTHER) model.on(`change:${k}`, onOther);
   redraw();
-  return () => { if (anim) cancelAnimationFrame(anim); model.off("change:align", onAlign); for (const k of OTHER) model.off(`change:${k}`, onOther); };
+  return () => { if (anim) cancelAnimationFrame(anim); for (const f of [mapFig, gaugeFig, alongFig]) f.disconnect(); model.off("change:align", onAlign); for (const k of OTHER) model.off(`change:${k}`, onOther); };
 }
 
 export default { render };
