@@ -181,7 +181,7 @@ def test_lab_apply_preset_and_validation():
 
 @pytest.mark.parametrize("cls", WIDGETS)
 def test_fallback_is_a_png_with_alt_text(cls):
-    png = cls._render_fallback(cls().control_values())
+    png = cls._render_fallback(cls().fallback_controls())   # what fallback_html hands it
     assert png[:8] == b"\x89PNG\r\n\x1a\n"
     width, height = struct.unpack(">II", png[16:24])
     assert width >= 500 and height >= 250
@@ -259,3 +259,9 @@ def test_fallback_figure_is_rendered_once_per_setting():
     TheLie(sigma_b=0.07).fallback_html()  # a new instance (anywidget gives it a new class) hits the cache
     after = _cached_png.cache_info()
     assert after.hits == before.hits + 1 and after.misses == before.misses
+
+
+def test_nees_prober_fallback_draws_the_widgets_own_number_of_runs():
+    """Chapter 9's drill embeds a 100-run prober: its no-JavaScript figure must show 100 runs, not 50."""
+    assert NeesProber(runs=100).fallback_controls()["runs"] == 100
+    assert NeesProber(runs=100).fallback_html() != NeesProber(runs=50).fallback_html()
