@@ -73,10 +73,14 @@ class Campaign(LessonWidget):
             raise t.TraitError(f"step: expected an integer in [0, {self.steps - 1}], got {k}")
         return k
 
+    def fallback_controls(self):
+        """The controls plus the seed (the static figure draws its campaign from it)."""
+        return {**self.control_values(), "seed": self.seed}
+
     @classmethod
     def _render_fallback(cls, controls):
         return fallback_png(runs=max(int(controls["runs"]), 50), step=int(controls["step"]),
-                            mismatch=float(controls["mismatch"]))
+                            mismatch=float(controls["mismatch"]), seed=int(controls.get("seed", 5)))
 
 
 def python_scenario(mismatch=1.0):

@@ -93,6 +93,8 @@ def test_campaign_node_fixtures_are_up_to_date():
 
 
 def test_fallback_draws_the_lessonkit_campaign():
+    assert Campaign(seed=9).fallback_controls()["seed"] == 9      # the static figure follows the seed
+    assert Campaign._render_fallback(Campaign(seed=9).fallback_controls()) != Campaign._render_fallback(Campaign().fallback_controls())
     png = Campaign._render_fallback(Campaign().control_values())
     assert png[:8] == b"\x89PNG\r\n\x1a\n"
     assert "50-run" in Campaign.caption and "ellipse" in Campaign.alt
