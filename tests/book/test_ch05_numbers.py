@@ -182,3 +182,17 @@ def test_from_scratch_harness_agrees_with_lessonkit():
     # and the 90 % interval too
     (lo90, hi90), _ = ns["mse_rmse_ci"](sq, confidence=0.90)
     assert (lo90, hi90) == pytest.approx(lk.mse_confidence_interval(sq, 0.90)["mse_ci"], rel=1e-12)
+
+
+def test_every_figure_is_rendered(built_book):
+    """Each glued figure carries an image (a figure that fails to draw is glued as text only)."""
+    from book_paths import executed_notebook
+
+    figures = {}
+    for cell in executed_notebook(BOOK / f"{CH}.md").cells:
+        for o in cell.get("outputs", []):
+            meta = o.get("metadata", {}).get("scrapbook")
+            if meta and meta["name"].startswith("ch5_fig_"):
+                figures[meta["name"]] = [k for k in o.get("data", {}) if "image/" in k]
+    assert set(figures) == {"ch5_fig_band", "ch5_fig_overlay"}
+    assert all(figures.values()), f"figures without an image: {[k for k, v in figures.items() if not v]}"

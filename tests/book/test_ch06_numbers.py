@@ -195,3 +195,17 @@ def test_from_scratch_umeyama_matches_evo():
         np.testing.assert_allclose(R, r_evo, atol=1e-9)
         np.testing.assert_allclose(t, t_evo, atol=1e-9)
         assert s == pytest.approx(s_evo, rel=1e-9)
+
+
+def test_every_figure_is_rendered(built_book):
+    """Each glued figure carries an image (a figure that fails to draw is glued as text only)."""
+    from book_paths import executed_notebook
+
+    figures = {}
+    for cell in executed_notebook(BOOK / f"{CH}.md").cells:
+        for o in cell.get("outputs", []):
+            meta = o.get("metadata", {}).get("scrapbook")
+            if meta and meta["name"].startswith("ch6_fig_"):
+                figures[meta["name"]] = [k for k in o.get("data", {}) if "image/" in k]
+    assert set(figures) == {"ch6_fig_hook", "ch6_fig_align"}
+    assert all(figures.values()), f"figures without an image: {[k for k, v in figures.items() if not v]}"
