@@ -196,3 +196,12 @@ def test_every_figure_is_rendered(built_book):
                 figures[meta["name"]] = [k for k in o.get("data", {}) if "image/" in k]
     assert set(figures) == {"ch5_fig_band", "ch5_fig_overlay"}
     assert all(figures.values()), f"figures without an image: {[k for k, v in figures.items() if not v]}"
+
+
+def test_gaussian_spread_makes_the_bench_comparison_worse(g):
+    # with s = MSE (CV 1) the 50-run half-width is z * 0.25 / sqrt(50) and one run scatters by 0.25 m
+    assert g["ch5_w_half_gauss"] == pytest.approx(g["ch5_z"] * 0.25 / math.sqrt(50), rel=1e-12)
+    assert g["ch5_w_half_gauss"] > 2 * g["ch5_w_half"]
+    assert g["ch5_w_single_gauss"] == pytest.approx(0.25, abs=1e-12)
+    # check-yourself 1: the runs grow with the square of the shrink factor
+    assert g["ch5_q_shrink"] ** 2 * g["ch5_q_M0"] == pytest.approx(g["ch5_q_need"], rel=2e-3)
