@@ -209,3 +209,7 @@ def test_every_figure_is_rendered(built_book):
                 figures[meta["name"]] = [k for k in o.get("data", {}) if "image/" in k]
     assert set(figures) == {"ch6_fig_hook", "ch6_fig_align"}
     assert all(figures.values()), f"figures without an image: {[k for k, v in figures.items() if not v]}"
+
+
+def test_reflection_determinant_is_typeset_with_a_minus_sign(g):
+    assert g["ch6_ref_det_md"] == "−1"
