@@ -7,8 +7,6 @@ renders.
 """
 from __future__ import annotations
 
-import importlib
-import importlib.util
 from urllib.parse import urlsplit
 
 import pytest
@@ -19,8 +17,9 @@ pytestmark = pytest.mark.browser
 
 PAGES = ["index"] + [p.stem for p in CHAPTERS] + ["glossary", "bibliography", "genindex"]
 # data-widget name -> the chapter page that embeds it
-WIDGETS = {"the_lie": "00-the-lie", "anatomy": "01-error-metrics", "nees_prober": "02-nees",
-           "nis_monitor": "03-nis", "crlb_race": "04-crlb", "lab": "08-lab"}
+WIDGETS = {"the_lie": "00-the-lie", "anatomy": "01-error-metrics", "distribution": "01-error-metrics",
+           "nees_prober": "02-nees", "nis_monitor": "03-nis", "crlb_race": "04-crlb", "campaign": "05-monte-carlo",
+           "trajectory_xray": "06-ate-rpe", "honest_meter": "07-trial-statistics", "lab": "08-lab"}
 
 
 class Visit:
@@ -46,15 +45,6 @@ class Visit:
 
     def close(self):
         self.page.close()
-
-
-def _widget_available(widget_name):
-    """True when lessonkit.widgets has a class whose data-widget name is `widget_name`."""
-    if importlib.util.find_spec("lessonkit.widgets") is None:
-        return False
-    module = importlib.import_module("lessonkit.widgets")
-    return any(isinstance(o, type) and getattr(o, "widget_name", None) == widget_name
-               for o in vars(module).values())
 
 
 @pytest.mark.parametrize("name", PAGES)
@@ -93,11 +83,15 @@ def test_search_finds_nees(browser, site):
         v.close()
 
 
+def test_the_map_names_every_widget():
+    from lessonkit.widgets import WIDGET_NAMES
+
+    assert sorted(WIDGETS) == sorted(WIDGET_NAMES)
+
+
 @pytest.mark.parametrize("widget", sorted(WIDGETS))
 def test_widget_is_on_its_chapter(browser, site, widget):
     chapter = WIDGETS[widget]
-    if not _widget_available(widget):
-        pytest.skip(f"lessonkit.widgets has no {widget!r} widget yet")
     v = Visit(browser, site, f"{chapter}.html")
     try:
         root = v.page.locator(f'.lessonkit-widget[data-widget="{widget}"]')
