@@ -24,4 +24,6 @@ parts:
   - caption: Reference
     chapters:
       - file: glossary
+      - file: api
       - file: bibliography
+      - file: cheat-sheet
