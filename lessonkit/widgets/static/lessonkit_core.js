@@ -7,7 +7,7 @@
 //
 // Contents: palette, seeded RNG, small dense linear algebra (Cholesky, solve), linear Kalman
 // predict/update, regularized gamma + chi-square quantiles, normal quantile, Wilson interval, 2-D
-// Umeyama, percentiles, SVG string helpers and native labelled controls.
+// Umeyama, percentiles, SVG string helpers, responsive figures (`figure`) and native labelled controls.
 
 // ---------------------------------------------------------------- palette (mirrors lessonkit/palette.py)
 export const PALETTE = {
@@ -319,6 +319,24 @@ export function percentile(a, q) {
   const h = (n - 1) * (q / 100), lo = Math.floor(h), hi = Math.min(lo + 1, n - 1);
   return v[lo] + (h - lo) * (v[hi] - v[lo]);
 }
+// Box-plot numbers as lessonkit.metrics.five_number_summary: numpy's linear quartiles, Tukey's fences
+// q1 - 1.5 iqr and q3 + 1.5 iqr, whiskers at the most extreme points inside the fences, outliers
+// (sorted) strictly beyond them.
+export function fiveNumberSummary(values) {
+  const v = Array.from(values).sort((a, b) => a - b), n = v.length;
+  if (!n) throw new Error("fiveNumberSummary: values must be non-empty");
+  const q = (p) => { const hq = (n - 1) * p, lo = Math.floor(hq), hi = Math.min(lo + 1, n - 1); return v[lo] + (hq - lo) * (v[hi] - v[lo]); };
+  const q1 = q(0.25), median = q(0.5), q3 = q(0.75), iqr = q3 - q1;
+  const lowerFence = q1 - 1.5 * iqr, upperFence = q3 + 1.5 * iqr;
+  const inside = v.filter((x) => x >= lowerFence && x <= upperFence);
+  return { min: v[0], q1, median, q3, max: v[n - 1], iqr, lowerFence, upperFence, whiskerLow: inside[0], whiskerHigh: inside[inside.length - 1],
+    outliers: v.filter((x) => x < lowerFence || x > upperFence) };
+}
+// Empirical CDF as lessonkit.metrics.ecdf: sorted values x and F = k / N at the k-th.
+export function ecdf(values) {
+  const x = Array.from(values).sort((a, b) => a - b), n = x.length;
+  return { x, F: x.map((_, i) => (i + 1) / n) };
+}
 // Trailing moving average over `w` samples (shorter at the start).
 export function movingAverage(a, w) {
   const out = new Float64Array(a.length); let s = 0;
@@ -355,6 +373,11 @@ export function niceTicks(lo, hi, count = 5) {
 export function svgOpen(width, height, label) {
   return `<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 ${width} ${height}" width="100%" role="img" aria-label="${esc(label)}"><title>${esc(label)}</title>`;
 }
+// Opening tag of an overlay layer (see `figure`): same viewBox as its base, hidden from screen readers
+// (the base's label describes the figure).
+export function svgLayer(width, height) {
+  return `<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 ${width} ${height}" width="100%" aria-hidden="true">`;
+}
 export function text(x, y, s, { anchor = "start", size = 12, fill = PALETTE.ink, weight = "normal", cls = "", rotate = 0 } = {}) {
   const tr = rotate ? ` transform="rotate(${rotate} ${x.toFixed(1)} ${y.toFixed(1)})"` : "";
   return `<text x="${x.toFixed(1)}" y="${y.toFixed(1)}" text-anchor="${anchor}" font-size="${size}" fill="${fill}" font-weight="${weight}"${cls ? ` class="${cls}"` : ""}${tr}>${esc(s)}</text>`;
@@ -368,7 +391,7 @@ export function axes({ box, x, y, xTicks = [], yTicks = [], xLabel = "", yLabel 
   for (const t of xTicks) { const px = x(t).toFixed(1); s += `<line x1="${px}" x2="${px}" y1="${bottom}" y2="${bottom + 4}" stroke="${PALETTE.ink}"/>` + text(+px, bottom + 5 + size, xFmt(t), { anchor: "middle", size }); }
   for (const t of yTicks) { const py = y(t).toFixed(1); s += `<line x1="${left - 4}" x2="${left}" y1="${py}" y2="${py}" stroke="${PALETTE.ink}"/>` + text(left - 6, +py + size / 3, yFmt(t), { anchor: "end", size }); }
   if (xLabel) s += text(left + width / 2, bottom + 10 + 2 * size, xLabel, { anchor: "middle", size: size + 1 });
-  if (yLabel) s += text(left - 4 * size, top + height / 2, yLabel, { anchor: "middle", size: size + 1, rotate: -90 });
+  if (yLabel) s += text(Math.max(left - 4 * size, size + 3), top + height / 2, yLabel, { anchor: "middle", size: size + 1, rotate: -90 });
   return s + `</g>`;
 }
 export function polyline(points, { stroke = PALETTE.ink, width = 1.5, dash = "", opacity = 1, cls = "" } = {}) {
@@ -414,6 +437,84 @@ export function legendRow(x, y, items) {
     xx += 40 + 6.5 * label.length;
   }
   return s;
+}
+
+// How many ticks fit along an axis `px` CSS pixels long with about `spacing` pixels between labels.
+export function tickCount(px, spacing = 70, min = 2, max = 10) { return Math.max(min, Math.min(max, Math.floor(px / spacing))); }
+
+// ---------------------------------------------------------------- responsive figures
+// Every plot is its own <svg> inside its own <div class="lk-figure">, drawn in CSS pixels: the SVG's
+// viewBox is as wide as the container measured on screen, so one user unit is one CSS pixel, a
+// `size: 11` label is 11 px on a phone and on a desktop, and the drawing function lays the plot out for
+// the width it is given (fewer ticks, a taller-than-wide panel, a legend that wraps). Side-by-side plots
+// go in a `<div class="lk-row">`: side by side when the row is at least 560 px wide, stacked below that
+// (lessonkit.css). A ResizeObserver re-draws a
+// figure (on the next animation frame) when its width changes: window resizes, a JupyterLab cell that
+// was not attached yet, a scrollbar appearing.
+//
+//   const fig = figure(row, { cls: "lk-track", draw: (W) => svgOpen(W, 300, "label") + ... + "</svg>" });
+//   fig.update();           // call from the widget's redraw(); draw() reads the widget's current state
+//
+// `draw(W)` returns the SVG markup for width W (CSS px). Before the element has a width (not attached
+// yet) it is drawn at `fallbackWidth`. Keep text >= 11 user units (tests check >= 10 CSS px).
+// `draw(W)` may instead return layers, [base, overlay, ...]: full <svg> strings with the same viewBox,
+// stacked on top of each other; only a layer whose markup changed is re-parsed, so put what moves often
+// (a cursor, a marker, the one curve a slider drives) in an overlay over the static axes and data.
+export function figure(parent, { cls = "", draw, fallbackWidth = 640, label = "" }) {
+  const el = h("div", { class: `lk-figure ${cls}`.trim() });
+  if (label) el.dataset.figure = label;
+  parent.append(el);
+  let measured = 0, drawn = 0, pending = false;
+  const fig = {
+    el,
+    width() {
+      if (!measured) measured = Math.floor(el.clientWidth || 0);   // once; afterwards the observer updates it
+      return measured || fallbackWidth;
+    },
+    update() {
+      const w = fig.width(), out = draw(w);
+      drawn = w;
+      if (typeof out === "string") { if (el.lkLayers) { el.lkLayers = null; el.lkHtml = null; } setHtml(el, out); return; }
+      // layers [base, overlay, ...]: each a full <svg> with the same viewBox, stacked; a layer whose
+      // markup did not change is not touched (e.g. a moving cursor over a static plot)
+      if (!el.lkLayers || el.lkLayers.length !== out.length) {
+        el.lkLayers = out.map(() => h("div", { class: "lk-layer" }));
+        el.lkHtml = null;
+        el.replaceChildren(...el.lkLayers);
+        el.classList.add("lk-layered");
+      }
+      out.forEach((markup, i) => setHtml(el.lkLayers[i], markup));
+    },
+    disconnect() {},
+  };
+  if (typeof ResizeObserver !== "undefined") {
+    const ro = new ResizeObserver((entries) => {
+      const w = Math.floor(entries[entries.length - 1].contentRect.width);
+      if (!w) return;
+      measured = w;
+      if (w === drawn || pending) return;
+      pending = true;
+      requestAnimationFrame(() => { pending = false; if (measured !== drawn) fig.update(); });
+    });
+    ro.observe(el);
+    fig.disconnect = () => ro.disconnect();
+  }
+  return fig;
+}
+
+// Replace an element's markup only when it changed (re-parsing identical SVG/HTML is the costly part).
+export function setHtml(el, html) {
+  if (el.lkHtml === html) return false;
+  el.innerHTML = html; el.lkHtml = html;
+  return true;
+}
+
+// Legend as HTML (wraps on narrow screens, text at the widget's font size): items
+// [[colour, label, "line" | "dot" | "dash" | "box"], ...].
+export function legendHtml(items, cls = "") {
+  const key = { line: "lk-key-line", dot: "lk-key-dot", dash: "lk-key-dash", box: "lk-key-box" };
+  return `<div class="lk-legend${cls ? " " + cls : ""}">` + items.map(([col, label, kind = "line"]) =>
+    `<span class="lk-key"><i class="${key[kind] || key.line}" style="--lk-key:${col}"></i>${esc(label)}</span>`).join("") + `</div>`;
 }
 
 // ---------------------------------------------------------------- DOM: root and native controls
