@@ -196,9 +196,9 @@ def test_ch1_anatomies_and_time_outside(glue):
     assert g["ch1_an_reconv_outside"] > 30
     assert g["ch1_an_reconv_term_ratio"] > 10
     assert g["ch1_worst_step"] == 3.0
-    # dropping the failed run: the mean moves by about 121 %, the median by under 2 %
-    assert g["ch1_runs_mean_shift"] == pytest.approx(100 * (0.692 - 0.94 / 3) / (0.94 / 3), abs=1e-6)
-    assert g["ch1_runs_median_shift"] == pytest.approx(100 * 0.005 / 0.31, abs=1e-6)
+    # dropping the failed run lowers the mean by 55 % (0.692 -> 0.313) and the median by 1.6 %
+    assert g["ch1_runs_mean_shift"] == pytest.approx(100 * (0.692 - 0.94 / 3) / 0.692, abs=1e-6)
+    assert g["ch1_runs_median_shift"] == pytest.approx(100 * 0.005 / 0.315, abs=1e-6)
     assert g["ch1_runs_n_pass"] == 9.0
 
 
