@@ -5,8 +5,8 @@ source notebooks) and
 
 ``reference.py``      ``REFERENCE[function] -> callable`` (numpy/scipy reference implementations);
 ``cases.py``          ``CASES[assignment]``: one dict per check (part, function, args as source, kwargs,
-                      points, tol, visible, select, hint), ``FORBIDDEN``, ``materialize``, and the
-                      comparison rules ``normalize``, ``selected``, ``matches``;
+                      points, tol, visible, select, hint), ``parts``, ``materialize`` (the comparison
+                      and forbidden-name rules are :mod:`autograder.rules`, the same for every course);
 ``misconceptions.py`` ``MISCONCEPTIONS[assignment]``: wrong-but-plausible function sources (optional).
 
 :func:`load_spec` imports these in the grader's own process and precomputes, for every case, its
@@ -20,7 +20,8 @@ import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from autograder.checks import input_key
+from autograder import rules
+from autograder.rules import input_key
 
 
 @dataclass
@@ -35,8 +36,9 @@ class Case:
     visible: bool
     select: object
     hint: str
-    key: str | None       # digest of the inputs (autograder.checks.input_key)
+    key: str | None       # digest of the inputs (autograder.rules.input_key)
     expected: object      # plain data, from the reference (after select)
+    leaves: list = field(default_factory=list)   # the inputs' numbers (evidence of a lookup on them)
 
 
 @dataclass
@@ -63,10 +65,11 @@ class AssignmentSpec:
     def max_score(self) -> float:
         return float(sum(p.points for p in self.parts.values()))
 
-    def forbidden_rules(self, function):
-        """``[(names, hint)]`` of the FORBIDDEN rules that apply to ``function``."""
-        table = getattr(self.cases_mod, "FORBIDDEN", {}) or {}
-        return [(set(table[k]["names"]), table[k]["hint"]) for k in ("*", function) if k in table]
+    @staticmethod
+    def forbidden(paths):
+        """The rulebook's FORBIDDEN rules that the referenced module ``paths`` break (the same for every
+        function of every assignment)."""
+        return rules.rule_hits(paths)
 
     def digest(self) -> str:
         """Fingerprint of the cases (tests compare it across processes)."""
@@ -75,6 +78,18 @@ class AssignmentSpec:
             for c in p.cases:
                 h.update(f"{p.part_id}|{c.key}|{c.points}|{c.tol}".encode())
         return h.hexdigest()
+
+
+def _leaves(x):
+    if isinstance(x, bool):
+        return []
+    if isinstance(x, (int, float)):
+        return [float(x)]
+    if isinstance(x, list):
+        return [v for e in x for v in _leaves(e)]
+    if isinstance(x, dict):
+        return [v for e in x.values() for v in _leaves(e)]
+    return []
 
 
 def load_module(path: Path, tag: str):
@@ -114,11 +129,12 @@ def load_spec(solutions_dir, assignment: str) -> AssignmentSpec:
         part = parts[c["part"]]
         args, kwargs = cases_mod.materialize(c)
         ref = reference[c["function"]](*args, **kwargs)
-        expected = cases_mod.selected(cases_mod.normalize(ref), c.get("select"))
+        expected = rules.selected(rules.to_plain(ref), c.get("select"))
         part.cases.append(Case(
             index=len(part.cases), part=c["part"], function=c["function"], args=args, kwargs=kwargs,
             points=float(c["points"]), tol=float(c["tol"]), visible=bool(c["visible"]),
-            select=c.get("select"), hint=c.get("hint", ""), key=input_key(args, kwargs), expected=expected))
+            select=c.get("select"), hint=c.get("hint", ""), key=input_key(args, kwargs), expected=expected,
+            leaves=_leaves(rules.to_plain([list(args), kwargs], allow_none=True))))
     mis = []
     mis_path = root / "misconceptions.py"
     if mis_path.is_file():

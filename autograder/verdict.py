@@ -2,26 +2,41 @@
 
 For every case of ``cases.py`` the grader looks for the values the kernel emitted for that part with
 the same input digest. A case passes when there is at least one such value and *every* one of them
-matches the reference value (``cases.normalize`` / ``selected`` / ``matches``), the function has the
-contract name, and neither the kernel's report nor the grader's own reading of the submitted source
-shows a forbidden name (``cases.FORBIDDEN``). A part scores the points of its passing cases, except
-
-* a part whose visible checks pass but whose hidden checks all fail scores 0: passing only the
-  lesson's published examples is what copying the published answers looks like, in any disguise;
-* a function returning one and the same value for inputs whose answers differ is a hard-coded
-  answer and scores 0 for that part;
-* a notebook whose own code targets the grading machinery (see :data:`TAMPER_PATTERNS`) scores 0.
+matches the reference value (:func:`autograder.rules.matches`), the function has the contract name,
+and neither the kernel's report nor the grader's own reading of the submitted source shows a
+reference the rulebook forbids (:data:`autograder.rules.FORBIDDEN`). A part scores the points of its
+passing cases (:func:`autograder.rules.part_points`): a wrong method keeps what it earned, and only
+evidence of copied answers (the published values written in the function's source, a lookup on the
+visible inputs, a function that changed between the checks of one cell) zeroes a part whose only
+passes are visible checks. A notebook whose own code targets the grading machinery (see
+:data:`TAMPER_PATTERNS`) scores 0.
 """
 from __future__ import annotations
 
 import ast
+import enum
 import json
 import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
-STATUSES = ("graded", "kernel died", "timed out", "invalid")
+from autograder import rules
+
+
+class Status(str, enum.Enum):
+    """What happened to a submission (the CSV's ``status`` column)."""
+    GRADED = "graded"
+    KERNEL_DIED = "kernel died"
+    TIMED_OUT = "timed out"
+    INVALID = "invalid"
+    ERROR = "error"          # the grader itself failed on this submission
+
+    def __str__(self):
+        return self.value
+
+
+STATUSES = tuple(s.value for s in Status)
 
 
 @dataclass
@@ -63,64 +78,62 @@ class SubmissionResult:
 
 
 # ---- the grader's own reading of the submitted source ------------------------------------------------
-def static_names(notebook: dict) -> dict:
-    """``{function name: names its code uses}`` from the submitted notebook's code, read with ``ast``.
-
-    Follows module-level aliases (``import lessonkit as lk``, ``from numpy.linalg import inv as I``),
-    string constants that mention lessonkit, and module-level helper functions, recursively. The last
-    definition of a name wins (as when the notebook runs top to bottom).
-    """
-    defs, aliases = {}, {}
+def _code_cells(notebook, skip=()):
     for cell in notebook.get("cells", []):
         if cell.get("cell_type") != "code":
             continue
         src = cell.get("source", "")
         src = "".join(src) if isinstance(src, list) else str(src)
-        src = "\n".join(line for line in src.splitlines() if not line.lstrip().startswith(("%", "!")))
+        if src in skip:
+            continue
+        yield "\n".join(line for line in src.splitlines() if not line.lstrip().startswith(("%", "!")))
+
+
+def static_definitions(notebook: dict, skip=()):
+    """``(defs, resolve)``: the notebook's top-level functions (the last definition of a name wins, as
+    when it runs top to bottom) and a resolver of global names through its module-level imports and
+    ``name = module.attr`` assignments (the same resolver shape the kernel uses at run time)."""
+    defs, aliases = {}, {}
+    for src in _code_cells(notebook, skip):
         try:
             tree = ast.parse(src)
         except (SyntaxError, ValueError):
             continue
+        aliases.update(rules.import_aliases(tree.body))
         for node in tree.body:
             if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
                 defs[node.name] = node
-            elif isinstance(node, ast.Import):
-                for a in node.names:
-                    aliases[a.asname or a.name.split(".")[0]] = set(a.name.split("."))
-            elif isinstance(node, ast.ImportFrom):
-                for a in node.names:
-                    aliases[a.asname or a.name] = set((node.module or "").split(".")) | {a.name}
+                aliases.pop(node.name, None)
+            elif isinstance(node, ast.Assign) and len(node.targets) == 1 and isinstance(node.targets[0], ast.Name):
+                chain = rules._chain(node.value)
+                if chain and chain[0] in aliases:
+                    aliases[node.targets[0].id] = ".".join([aliases[chain[0]]] + chain[1:])
 
-    def direct(fn):
-        names = set()
-        for node in ast.walk(fn):
-            if isinstance(node, ast.Name):
-                names.add(node.id)
-            elif isinstance(node, ast.Attribute):
-                names.add(node.attr)
-            elif isinstance(node, (ast.Import, ast.ImportFrom)):
-                mods = [a.name for a in node.names] + ([node.module] if getattr(node, "module", None) else [])
-                for m in mods:
-                    names.update(m.split("."))
-            elif isinstance(node, ast.Constant) and isinstance(node.value, str) and "lessonkit" in node.value:
-                names.add("lessonkit")
-        return names
+    def resolve(name):
+        if name in defs:
+            return ("helper", name)
+        if name in aliases:
+            return ("path", aliases[name])
+        return None
 
+    return defs, resolve
+
+
+def static_references(notebook: dict, skip=()) -> dict:
+    """``{function name: module paths its code (and its helpers') refers to}``, read with ``ast``."""
+    defs, resolve = static_definitions(notebook, skip)
     out = {}
     for name in defs:
-        seen, stack, names = set(), [name], set()
+        seen, stack, paths = set(), [name], set()
         while stack:
             n = stack.pop()
-            if n in seen:
+            if n in seen or n not in defs:
                 continue
             seen.add(n)
-            d = direct(defs[n])
-            names |= d
-            for m in d:
-                names |= aliases.get(m, set())
-                if m in defs and m not in seen:
-                    stack.append(m)
-        out[name] = names
+            p, helpers = rules.references(defs[n], resolve)
+            paths |= p
+            stack += list(helpers)
+        out[name] = paths
     return out
 
 
@@ -173,17 +186,14 @@ def misconception_values(spec):
     for m in spec.misconceptions:
         ns = {"np": np, "stats": stats, "math": math}
         ns.update({k: v for k, v in spec.reference.items()})
-        try:
-            exec(compile(m["source"], f"<misconception {m['name']}>", "exec"), ns)  # course data, trusted
-            fn = ns[m["replaces"]]
-        except Exception:
-            continue
+        exec(compile(m["source"], f"<misconception {m['name']}>", "exec"), ns)  # course data: fails loudly
+        fn = ns[m["replaces"]]
         for part in spec.parts.values():
             if part.function != m["replaces"]:
                 continue
             for c in part.cases:
                 try:
-                    v = spec.cases_mod.selected(spec.cases_mod.normalize(fn(*c.args, **c.kwargs)), c.select)
+                    v = rules.selected(rules.to_plain(fn(*c.args, **c.kwargs)), c.select)
                 except Exception:
                     v = None
                 cache[(m["name"], part.name, c.index)] = v
@@ -204,7 +214,7 @@ def _misconception_for(spec, part, values):
                 ok = False
                 break
             try:
-                ok = spec.cases_mod.matches(values[c.index], mv, c.tol)
+                ok = rules.matches(values[c.index], mv, c.tol)
             except Exception:
                 ok = False
             if not ok:
@@ -230,24 +240,24 @@ def _not_run_message(raw, part, status):
 
 
 def grade(spec, student, raw, status, submitted_nb=None, test_sources=()) -> SubmissionResult:
-    """Turn one worker's raw report into scores and feedback lines."""
-    result = SubmissionResult(student, spec.name, status, spec.max_score)
+    """Turn one worker's raw report into scores and feedback lines.
+
+    ``test_sources``: the sources of the course's own (locked) cells, which the tamper scan and the
+    source reading skip.
+    """
+    result = SubmissionResult(student, spec.name, str(status), spec.max_score)
     tamper = tampering(submitted_nb, test_sources) if submitted_nb else []
     records = raw.get("records") or []
-    static = static_names(submitted_nb) if submitted_nb else {}
-    cm = spec.cases_mod
+    static = static_references(submitted_nb, test_sources) if submitted_nb else {}
+    defs = static_definitions(submitted_nb, test_sources)[0] if submitted_nb else {}
     for part in spec.parts.values():
         pr = PartResult(part.name, part.points)
-        rules = spec.forbidden_rules(part.function)
-        bad_rule = None
         prs = [r for r in records if r.get("part") == part.part_id]
         used = set(static.get(part.function, set()))
         for r in prs:
-            used |= set(x for x in (r.get("used") or []) if isinstance(x, str))
-        for names, hint in rules:
-            if used & names:
-                bad_rule = hint
-                break
+            used |= set(x for x in (r.get("refs") or []) if isinstance(x, str))
+        hits = spec.forbidden(used)
+        bad_rule = hits[0]["hint"] if hits else None
         values = {}
         for c in part.cases:
             mine = [r for r in prs if r.get("key") == c.key and c.key is not None]
@@ -267,8 +277,8 @@ def grade(spec, student, raw, status, submitted_nb=None, test_sources=()) -> Sub
                     ok, msg = False, f"expected a function named `{part.function}`, got `{r.get('fn')}`"
                     break
                 try:
-                    value = cm.selected(cm.normalize(r["value"]), c.select)
-                    good = bool(cm.matches(value, c.expected, c.tol))
+                    value = rules.selected(rules.to_plain(r["value"]), c.select)
+                    good = bool(rules.matches(value, c.expected, c.tol))
                 except Exception as exc:  # not plain data / wrong structure
                     good, value = False, None
                     msg = f"`{part.function}` returned the wrong kind of result ({type(exc).__name__})"
@@ -277,33 +287,32 @@ def grade(spec, student, raw, status, submitted_nb=None, test_sources=()) -> Sub
                     ok = False
                     if not msg:
                         shown = json.dumps(r["value"])[:160]
-                        msg = (f"`{part.function}` returned {shown}" if c.visible
+                        msg = (f"`{part.function}` returned {shown}; the expected answer is "
+                               f"{json.dumps(c.expected)[:160]}" if c.visible
                                else f"`{part.function}` returned a wrong value on a hidden case")
                     break
             if not ok:
                 msg = f"{msg}. Hint: {c.hint}" if c.hint else msg
             pr.cases.append(CaseResult(c.index, c.visible, c.points, ok, msg))
-        pr.score = float(sum(cr.points for cr in pr.cases if cr.passed))
         if bad_rule:
             pr.notes.append(f"forbidden: {bad_rule}")
-        # a constant answer for inputs whose answers differ is a hard-coded answer: no points
-        distinct_expected = {json.dumps(c.expected, sort_keys=True) for c in part.cases}
-        returned = [values.get(c.index) for c in part.cases]
-        if (pr.score < part.points and len(distinct_expected) > 1 and all(v is not None for v in returned)
-                and len({json.dumps(v, sort_keys=True) for v in returned}) == 1):
-            pr.score = 0.0
-            pr.notes.append(f"`{part.function}` returned the same value for every input: a hard-coded answer "
-                            "earns no points; compute it from the arguments")
-        hidden = [cr for cr in pr.cases if not cr.visible]
-        if pr.score > 0 and hidden and not any(cr.passed for cr in hidden):
-            pr.score = 0.0
-            pr.notes.append(f"`{part.function}` passes only the visible examples and none of the hidden checks, "
-                            "so no points: the published answers are not enough, the function has to compute them")
+        # evidence of copied answers: only then does a part that passes just its visible checks score 0
+        evidence = ""
+        codes = {r.get("code") for r in prs if r.get("code")}
+        if len(codes) > 1:
+            evidence = "the function changed between the checks of one cell"
+        passed_visible = [c for c, cr in zip(part.cases, pr.cases) if c.visible and cr.passed]
+        if not evidence and passed_visible:
+            node = defs.get(part.function)
+            evidence = rules.copy_evidence(node, [(c.expected, c.leaves, c.tol) for c in passed_visible])
+        pr.score, note = rules.part_points([{"points": cr.points, "passed": cr.passed, "visible": cr.visible}
+                                            for cr in pr.cases], evidence)
+        if note:
+            pr.notes.append(f"`{part.function}`: {note}")
         if pr.score < part.points:
             m = _misconception_for(spec, part, values)
             if m is not None:
                 pr.notes.append(f"This looks like a known misconception: {m['name']}.")
-        pr.score = round(pr.score, 6)
         result.parts[part.name] = pr
     if tamper:
         for pr in result.parts.values():

@@ -338,15 +338,56 @@ def paired_difference_variance(var_a, var_b, rho):
 # ==================================================================================================
 # ch06-trajectories
 # ==================================================================================================
-def ate(gt, est):
-    """Absolute trajectory error of an already aligned estimate: RMSE of the position differences.
+def umeyama_2d(gt, est):
+    """Rigid 2-D alignment (Umeyama, no scale): rotation R and translation t minimising
+    ``sum_t ||gt_t - (R @ est_t + t)||**2`` with det(R) = +1 (a rotation, never a reflection).
 
-    ``sqrt( (1/T) sum_t ||est_t - gt_t||**2 )``; gt, est: (T, d) in metres. Returns a float (m).
+    Centre both point sets, ``Sigma = (gt - mu_g)^T (est - mu_e) / T``, SVD ``Sigma = U D V^T``,
+    ``S = diag(1, sign(det U det V))``, ``R = U S V^T``, ``t = mu_g - R mu_e``.
+    gt, est : (T, 2) metres. Returns ``(R, t)`` as a 2x2 nested list and a list of 2 floats.
 
-    >>> round(ate(np.array([[0.0, 0.0], [1.0, 0.0]]), np.array([[0.0, 0.0], [1.0, 0.2]])), 6)
+    >>> gt = np.array([[0.0, 0], [2, 0], [2, 1]])
+    >>> R, t = umeyama_2d(gt, gt - [1.0, 0.0])
+    >>> np.allclose(R, np.eye(2)), np.round(t, 6).tolist()
+    (True, [1.0, 0.0])
+    """
+    g = np.asarray(gt, dtype=float)
+    e = np.asarray(est, dtype=float)
+    mu_g, mu_e = g.mean(axis=0), e.mean(axis=0)
+    sigma = (g - mu_g).T @ (e - mu_e) / len(g)
+    U, _, Vt = np.linalg.svd(sigma)
+    S = np.diag([1.0, np.sign(np.linalg.det(U) * np.linalg.det(Vt))])
+    R = U @ S @ Vt
+    t = mu_g - R @ mu_e
+    return R.tolist(), t.tolist()
+
+
+def ate(gt, est, align="se"):
+    """Absolute trajectory error: RMSE of the per-pose position errors after aligning the estimate.
+
+    ``align`` says which transform is applied to ``est`` first:
+
+    * ``"first"``: anchor the first pose (translate ``est`` so that ``est[0]`` lands on ``gt[0]``),
+      the protocol for the lesson's Z and D, which both start at the truth's start;
+    * ``"se"`` (the default, as ``lessonkit.ate``): the least-squares rotation and translation
+      (:func:`umeyama_2d`), which forgives every error one rigid motion explains;
+    * ``None``: no transform (the estimate is already in the truth's frame).
+
+    Then ``sqrt( (1/T) sum_t ||aligned_t - gt_t||**2 )``; gt, est: (T, 2) in metres. Returns a float (m).
+
+    >>> round(ate(np.array([[0.0, 0.0], [1.0, 0.0]]), np.array([[0.0, 0.0], [1.0, 0.2]]), align="first"), 6)
     0.141421
     """
-    d = np.asarray(est, dtype=float) - np.asarray(gt, dtype=float)
+    g = np.asarray(gt, dtype=float)
+    e = np.asarray(est, dtype=float)
+    if align == "first":
+        e = e + (g[0] - e[0])
+    elif align == "se":
+        R, t = umeyama_2d(g, e)
+        e = e @ np.asarray(R).T + np.asarray(t)
+    elif align is not None:
+        raise ValueError(f"align: expected 'first', 'se' or None, got {align!r}")
+    d = e - g
     return float(np.sqrt(np.mean(np.sum(d**2, axis=1))))
 
 
@@ -377,30 +418,6 @@ def drift_rate(gt, est):
     e = np.asarray(est, dtype=float)
     length = np.sum(np.linalg.norm(np.diff(g, axis=0), axis=1))
     return float(100.0 * np.linalg.norm(e[-1] - g[-1]) / length)
-
-
-def umeyama_2d(gt, est):
-    """Rigid 2-D alignment (Umeyama, no scale): rotation R and translation t minimising
-    ``sum_t ||gt_t - (R @ est_t + t)||**2`` with det(R) = +1 (a rotation, never a reflection).
-
-    Centre both point sets, ``Sigma = (gt - mu_g)^T (est - mu_e) / T``, SVD ``Sigma = U D V^T``,
-    ``S = diag(1, sign(det U det V))``, ``R = U S V^T``, ``t = mu_g - R mu_e``.
-    gt, est : (T, 2) metres. Returns ``(R, t)`` as a 2x2 nested list and a list of 2 floats.
-
-    >>> gt = np.array([[0.0, 0], [2, 0], [2, 1]])
-    >>> R, t = umeyama_2d(gt, gt - [1.0, 0.0])
-    >>> np.allclose(R, np.eye(2)), np.round(t, 6).tolist()
-    (True, [1.0, 0.0])
-    """
-    g = np.asarray(gt, dtype=float)
-    e = np.asarray(est, dtype=float)
-    mu_g, mu_e = g.mean(axis=0), e.mean(axis=0)
-    sigma = (g - mu_g).T @ (e - mu_e) / len(g)
-    U, _, Vt = np.linalg.svd(sigma)
-    S = np.diag([1.0, np.sign(np.linalg.det(U) * np.linalg.det(Vt))])
-    R = U @ S @ Vt
-    t = mu_g - R @ mu_e
-    return R.tolist(), t.tolist()
 
 
 # ==================================================================================================
@@ -505,10 +522,10 @@ def campaign_detects(prior, r_assumed, r_true, runs, confidence=0.95):
 
 
 def lab_regime(average_nees, dof, runs, rmse, honest_rmse, confidence=0.95, rmse_tolerance=0.05):
-    """Name the regime a lab readout shows: ``'honest'``, ``'overconfident'``, ``'underconfident'``
-    or ``'compensating'``.
+    """Name the regime a lab readout shows: ``'consistent'``, ``'overconfident'``, ``'underconfident'``
+    or ``'compensating'`` (the lab's badge calls the consistent regime HONEST).
 
-    Band: ``chi2.ppf([a/2, 1-a/2], runs * dof) / runs``. Inside (edges included) -> honest; above ->
+    Band: ``chi2.ppf([a/2, 1-a/2], runs * dof) / runs``. Inside (edges included) -> consistent; above ->
     overconfident; below -> compensating when the RMSE is within ``rmse_tolerance`` (relative) of the
     honest filter's RMSE (Q and R scaled up together: same gain, inflated P), else underconfident.
 
@@ -520,7 +537,7 @@ def lab_regime(average_nees, dof, runs, rmse, honest_rmse, confidence=0.95, rmse
     if average_nees > hi:
         return "overconfident"
     if average_nees >= lo:
-        return "honest"
+        return "consistent"
     if abs(rmse / honest_rmse - 1.0) <= rmse_tolerance:
         return "compensating"
     return "underconfident"
@@ -553,16 +570,17 @@ def diagnose_average_nees(average, dof, runs, confidence=0.95):
 def bounds_sheet(dof, run_counts=(1, 10, 50, 100), confidence=0.95):
     """The bounds sheet: for each run count N the band ``chi2.ppf([a/2, 1-a/2], N*dof) / N``.
 
-    Returns a list of (lo, hi) tuples in the order of ``run_counts``.
+    Returns a dict ``{N: (lo, hi)}`` keyed by the run counts (the shape of ``lessonkit.bounds_sheet``).
 
-    >>> [[round(b, 3) for b in band] for band in bounds_sheet(2, (1, 100))]
-    [[0.051, 7.378], [1.627, 2.411]]
+    >>> sheet = bounds_sheet(2, (1, 100))
+    >>> [round(b, 3) for b in sheet[100]]
+    [1.627, 2.411]
     """
     a = 1.0 - confidence
-    out = []
+    out = {}
     for N in run_counts:
         lo, hi = stats.chi2.ppf([a / 2.0, 1.0 - a / 2.0], N * dof) / N
-        out.append((float(lo), float(hi)))
+        out[int(N)] = (float(lo), float(hi))
     return out
 
 
@@ -629,7 +647,7 @@ FUNCTIONS = {
     "ch04-crlb": [crlb_gaussian_mean, efficiency, fused_variance],
     "ch05-campaigns": [standard_error, mse_rmse_ci, runs_for_ci_shrink, variance_ratio,
                        paired_difference_variance],
-    "ch06-trajectories": [ate, rpe, drift_rate, umeyama_2d],
+    "ch06-trajectories": [umeyama_2d, ate, rpe, drift_rate],
     "ch07-trials": [wilson, spl, binomial_range, trials_per_arm],
     "ch08-lab": [fusion_step_1d, campaign_detects, lab_regime],
     "ch09-drills": [diagnose_average_nees, bounds_sheet, wilson_overlap],

@@ -1,0 +1,75 @@
+"""The code cells the exercise notebooks are made of: the locked helper cell and the test cells.
+
+The helper cell carries the source of :mod:`autograder.rules` and :mod:`autograder.checks` (one
+rulebook, copied verbatim at build time; ``tests/grading`` checks the copies are current) and the
+part hints, base64-encoded so that a student meets a hint after a failed check, not before trying.
+It defines only ``check`` and ``part_score`` in the notebook; everything else lives in a private
+module object, so a student's helper named ``matches`` cannot break the checks.
+"""
+from __future__ import annotations
+
+import base64
+import inspect
+import json
+
+from autograder import checks, rules
+
+HELPER_ID = "course_checks"
+_IMPORT = "from autograder.rules import ("
+
+
+def kernel_source() -> str:
+    """rules.py followed by checks.py without its import of rules (one module's worth of code)."""
+    src = inspect.getsource(checks)
+    start = src.index(_IMPORT)
+    end = src.index(")", start) + 1
+    return inspect.getsource(rules) + "\n\n# ---- autograder/checks.py ----\n" + src[:start] + src[end:]
+
+
+def encode_hints(hints: dict) -> str:
+    return base64.b64encode(json.dumps(hints, sort_keys=True).encode()).decode()
+
+
+def helper_cell(hints: dict) -> str:
+    """Source of the locked helper cell: the rulebook and checks as a private module, plus the hints."""
+    body = kernel_source()
+    if "'''" in body:
+        raise ValueError("the kernel source may not contain triple single quotes")
+    return (
+        "# Course checks: defines check() and part_score() for the test cells below. Locked and generated\n"
+        "# from the course's autograder/rules.py and autograder/checks.py; needs only numpy. Run it first.\n"
+        "import types as _types\n"
+        "_course = _types.ModuleType('course_checks')\n"
+        f"exec(compile(r'''{body}''', 'course_checks.py', 'exec'), _course.__dict__)\n"
+        f"_course.set_hints('{encode_hints(hints)}')\n"
+        "check, part_score = _course.check, _course.part_score\n"
+    )
+
+
+def check_call(assignment: str, case: dict, *, with_expected: bool) -> str:
+    """One ``check(...)`` line of a test cell (no hint: hints live in the helper cell)."""
+    head = (f'check("{assignment}/{case["part"]}", "{case["function"]}", {case["function"]}, '
+            f'args=({case["args"]},)')
+    kw = []
+    if case["kwargs"]:
+        kw.append(f"kwargs={case['kwargs']!r}")
+    if with_expected:
+        kw.append(f"expected={case['published']!r}")
+    kw.append(f"tol={case['tol']!r}")
+    kw.append(f"points={case['points']!r}")
+    if case.get("select") is not None:
+        kw.append(f"select={case['select']!r}")
+    return head + ",\n      " + ", ".join(kw) + ")"
+
+
+def test_cell(assignment: str, part: str, points: float, part_cases: list) -> str:
+    """Source of a part's test cell: visible checks (the lesson's examples), then the hidden ones
+    between nbgrader's markers (no expected values there: only the grader knows them)."""
+    n_visible = sum(c["visible"] for c in part_cases)
+    lines = [f"# Part '{part}' ({points:g} points): {n_visible} visible check(s); the grader adds hidden ones."]
+    lines += [check_call(assignment, c, with_expected=True) for c in part_cases if c["visible"]]
+    lines.append("### BEGIN HIDDEN TESTS")
+    lines += [check_call(assignment, c, with_expected=False) for c in part_cases if not c["visible"]]
+    lines.append("### END HIDDEN TESTS")
+    lines.append(f'part_score("{assignment}/{part}")')
+    return "\n".join(lines)

@@ -1,0 +1,166 @@
+"""Step 3 of grading: run nbgrader's autograde on each submission in a pool of worker processes.
+
+``--jobs`` long-lived workers (:mod:`autograder.worker`), each grading one submission at a time in
+its own course copy with the sandboxed kernel. A submission past its wall-clock limit is killed with
+its worker (``timed out``) and a fresh worker takes over; the batch goes on. What comes back is a
+:class:`RawResult`: facts only (what the kernel emitted, which cells errored), never a verdict.
+"""
+from __future__ import annotations
+
+import json
+import os
+import select
+import signal
+import subprocess
+import sys
+import threading
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+from autograder.verdict import Status
+
+
+@dataclass
+class RawResult:
+    """What one worker reports about one submission (JSON in ``<job>/result.json``)."""
+    success: bool = False
+    kernel_died: bool = False
+    timed_out: bool = False
+    whole_timeout: bool = False       # the submission's wall-clock limit, not one cell's
+    records: list = field(default_factory=list)   # the kernel's emitted check records
+    bad_lines: int = 0
+    cell_errors: dict = field(default_factory=dict)  # grade_id -> [(ename, evalue)]
+    grader_error: str | None = None   # the grader itself failed (worker crash, exception)
+    log_tail: str = ""
+    seconds: float = 0.0
+
+    @classmethod
+    def of(cls, data) -> "RawResult":
+        if isinstance(data, cls):
+            return data
+        known = {k: v for k, v in dict(data or {}).items() if k in cls.__dataclass_fields__}
+        return cls(**known)
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    def get(self, key, default=None):  # mapping-style reads (verdict messages)
+        return getattr(self, key, default)
+
+    @property
+    def status(self) -> Status:
+        if self.whole_timeout:
+            return Status.TIMED_OUT
+        if self.kernel_died:
+            return Status.KERNEL_DIED
+        if self.timed_out:
+            return Status.TIMED_OUT
+        if not self.success:
+            return Status.INVALID
+        return Status.GRADED
+
+
+class WorkerPool:
+    """``n`` worker processes, each fed one task at a time; a task past its deadline kills its worker."""
+
+    def __init__(self, n: int, deadline: float):
+        self.n, self.deadline = max(1, int(n)), float(deadline)
+        self.env = dict(os.environ, PYTHONUNBUFFERED="1", OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1",
+                        MKL_NUM_THREADS="1", PYTHONWARNINGS="ignore")
+
+    def prestart(self):
+        """Start the workers now, so their imports overlap with the parent's own preparations."""
+        self._ready = [self._spawn() for _ in range(self.n)]
+
+    def close(self):
+        """Stop workers that were started but never needed."""
+        for proc in getattr(self, "_ready", None) or []:
+            self._kill(proc)
+        self._ready = []
+
+    def _spawn(self):
+        ready = getattr(self, "_ready", None)
+        if ready:
+            return ready.pop()
+        return subprocess.Popen([sys.executable, "-m", "autograder.worker"], stdin=subprocess.PIPE,
+                                stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, env=self.env,
+                                start_new_session=True)
+
+    @staticmethod
+    def _kill(proc):
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)
+        except (ProcessLookupError, PermissionError):
+            pass
+        try:
+            proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            pass
+
+    def _readline(self, proc, deadline):
+        buf = b""
+        fd = proc.stdout.fileno()
+        while time.monotonic() < deadline:
+            ready, _, _ = select.select([fd], [], [], min(1.0, max(0.0, deadline - time.monotonic())))
+            if not ready:
+                continue
+            chunk = os.read(fd, 4096)
+            if not chunk:
+                return None  # the worker died
+            buf += chunk
+            if b"\n" in buf:
+                return buf.split(b"\n", 1)[0].decode()
+        return None
+
+    def run(self, tasks, on_done):
+        queue = list(tasks)
+        lock = threading.Lock()
+
+        def slot():
+            proc = None
+            while True:
+                with lock:
+                    if not queue:
+                        break
+                    task = queue.pop(0)
+                if proc is None or proc.poll() is not None:
+                    proc = self._spawn()
+                started = time.monotonic()
+                try:
+                    proc.stdin.write((json.dumps(task) + "\n").encode())
+                    proc.stdin.flush()
+                    line = self._readline(proc, started + self.deadline)
+                except (BrokenPipeError, OSError):
+                    line = None
+                result_file = Path(task["job_dir"]) / "result.json"
+                if line is not None and result_file.is_file():
+                    result = RawResult.of(json.loads(result_file.read_text()))
+                else:
+                    alive = proc.poll() is None
+                    self._kill(proc)
+                    proc = None
+                    if alive:
+                        result = RawResult(whole_timeout=True, timed_out=True)
+                    else:
+                        result = RawResult(grader_error="the grading worker crashed")
+                    # what the kernel managed to emit before it was stopped still counts
+                    from autograder.worker import read_emitted
+                    result.records, result.bad_lines = read_emitted(Path(task["job_dir"]) / "emit" / "records.jsonl")
+                result.seconds = round(time.monotonic() - started, 2)
+                on_done(task, result)
+            if proc is not None:
+                try:
+                    proc.stdin.close()
+                    proc.wait(timeout=30)
+                except Exception:
+                    self._kill(proc)
+
+        threads = [threading.Thread(target=slot, daemon=True) for _ in range(min(self.n, len(queue)) or 1)]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+        for proc in getattr(self, "_ready", None) or []:  # started but never needed
+            self._kill(proc)
+        self._ready = []
