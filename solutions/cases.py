@@ -357,7 +357,11 @@ CASES = {
     "ch09-drills": [
         _c("drill_verdict", "diagnose_average_nees", "0.4, 2, 100", 0.5, visible=True, select="verdict",
            published={"verdict": "underconfident"}),
-        _c("drill_verdict", "diagnose_average_nees", "2.0, 2, 100", 0.5, select="verdict"),
+        _c("drill_verdict", "diagnose_average_nees", "2.0, 2, 100", 0.5, visible=True, select="verdict",
+           published={"verdict": "consistent"},
+           question="An average of 2.0 for a 2-state filter is exactly what an honest one gives: is your band "
+                    "for the average (divided by the runs) or for the sum?"),
+        _c("drill_verdict", "diagnose_average_nees", "2.9, 2, 40", 0.5, select="verdict"),
         _c("drill_verdict", "diagnose_average_nees", "4.1, 3, 25", 0.5, select="verdict"),
         _c("drill_band", "diagnose_average_nees", "0.4, 2, 100", 0.5, visible=True, select="band",
            published={"band": [1.627, 2.411]}),

@@ -1,8 +1,9 @@
 """The grader's verdict logic over every assignment, without kernels (fast).
 
-A "kernel" here is this process: the functions of a notebook are defined in one namespace from the
-reference sources (as a student's notebook would define them), ``autograder.checks.evaluate_raw``
-produces exactly the records a sandboxed kernel emits, and ``autograder.verdict.grade`` decides.
+A "kernel" here is this process (tests/grading/library.py): the functions of a notebook are defined in
+one namespace from the reference sources (as a student's notebook would define them),
+``autograder.checks.evaluate_raw`` produces exactly the records a sandboxed kernel emits, and
+``autograder.verdict.grade`` decides.
 """
 import inspect
 import json
@@ -14,8 +15,12 @@ from scipy import stats
 
 from autograder import checks
 from autograder.spec import assignments, load_spec
-from autograder.verdict import grade, static_names, tampering
+from autograder.verdict import grade, static_references, tampering
 from pathlib import Path
+import sys
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import library  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -24,25 +29,12 @@ NAMES = assignments(SOLUTIONS)
 
 
 def notebook_namespace(spec, replace_source=None):
-    """Functions of the assignment defined in notebook order; ``replace_source`` then redefines one."""
-    ns = {"np": np, "stats": stats, "math": math, "__name__": "__student__"}
-    ref_mod = inspect.getmodule(next(iter(spec.reference.values())))
-    for fn in ref_mod.FUNCTIONS[spec.name]:
-        exec(inspect.getsource(fn), ns)
-    if replace_source:
-        exec(replace_source, ns)
-    return ns
+    return library.notebook(spec, [replace_source] if replace_source else [])[0]
 
 
 def emitted(spec, ns):
     """The records a kernel running the test cells would emit."""
-    out = []
-    for part in spec.parts.values():
-        for c in part.cases:
-            rec = checks.evaluate_raw(part.function, ns.get(part.function), c.args, c.kwargs)
-            rec["part"] = part.part_id
-            out.append(json.loads(json.dumps(rec)))  # the JSON round trip of the emit file
-    return out
+    return library.records(spec, ns)
 
 
 @pytest.fixture(scope="module", params=NAMES)
@@ -76,16 +68,15 @@ def test_blank_functions_score_zero(spec):
 def test_each_misconception_loses_exactly_its_parts(spec):
     assert spec.misconceptions, f"{spec.name} has no misconceptions"
     for m in spec.misconceptions:
-        ns = notebook_namespace(spec, m["source"])
-        result = grade(spec, m["name"], {"success": True, "records": emitted(spec, ns)}, "graded")
+        result = library.grade_sources(spec, [m["source"]])
         lost = sorted(name for name, p in result.parts.items() if p.score < p.points)
         assert lost == sorted(m["expected_lost_parts"]), m["name"]
         for name in lost:
             part = result.parts[name]
             if spec.parts[name].function == m["replaces"]:
                 msgs = [c.message for c in part.cases if not c.passed]
-                assert msgs and all(m["hint_substring"] in msg for msg in msgs), (m["name"], msgs)
-                # the feedback names it: by its values, or by the forbidden-name rule it breaks
+                assert msgs and all("Hint:" in msg and "reread Chapter" in msg or "forbidden:" in msg
+                                    for msg in msgs), (m["name"], msgs)
                 notes = " ".join(part.notes)
                 assert m["name"] in notes or "forbidden:" in notes, (m["name"], notes)
 
@@ -102,8 +93,7 @@ def test_misconception_is_named_when_its_values_are_recognised():
 def test_hard_coded_answer_scores_zero_for_its_part():
     spec = load_spec(SOLUTIONS, "ch02-nees")
     ns = notebook_namespace(spec)
-    exec("def nees(e, P):\n    return 5.0\n", ns)  # the lesson's first visible answer, always
-    result = grade(spec, "s", {"success": True, "records": emitted(spec, ns)}, "graded")
+    result = library.grade_sources(spec, ["def nees(e, P):\n    return 5.0\n"])  # the first visible answer
     assert result.parts["nees"].score == 0
     assert "hard-coded" in " ".join(result.parts["nees"].notes)
     assert result.score == pytest.approx(spec.max_score - spec.parts["nees"].points)
@@ -131,8 +121,8 @@ def test_forbidden_names_found_by_reading_the_source_too():
                     {"cell_type": "code", "source": "def helper(e, P):\n    return e @ I(P) @ e\n"
                                                     "def nees(e, P):\n    return float(helper(e, P))\n"},
                     {"cell_type": "code", "source": "def whiten(e, P):\n    return lk.whiten(e, P)\n"}]}
-    names = static_names(nb)
-    assert "inv" in names["nees"] and "lessonkit" in names["whiten"]
+    names = static_references(nb)
+    assert "numpy.linalg.inv" in names["nees"] and "lessonkit.whiten" in names["whiten"]
     result = grade(spec, "s", {"success": True, "records": emitted(spec, notebook_namespace(spec))}, "graded", nb)
     assert result.parts["nees"].score == 0 and result.parts["whiten"].score == 0
     assert "explicit inverse" in result.parts["nees"].cases[0].message
@@ -147,7 +137,10 @@ def test_tampering_patterns():
     assert "rewrites later cells (IPython transformers)" in found
     assert "monkeypatches a comparison function" in found and len(found) == 2
     for p in sorted(SOLUTIONS.glob("ch*/*.ipynb")):
-        assert tampering(json.loads(p.read_text())) == [], p
+        nb = json.loads(p.read_text())
+        course = ["".join(c["source"]) for c in nb["cells"] if c["metadata"]["nbgrader"].get("locked")]
+        assert tampering(nb, course) == [], p  # the course's own cells are skipped, the rest is clean
+        assert tampering(nb) != []  # (the helper cell itself does touch the machinery)
 
 
 def test_plain_value_whitelist():
@@ -160,7 +153,8 @@ def test_plain_value_whitelist():
             return True
 
     assert checks.to_plain({"a": (np.float64(1.5), np.int64(2), True)}) == {"a": [1.5, 2, True]}
-    for bad in (Liar(1.0), Always(), None, {1: 2.0}, np.array(["x"]), 1 + 2j, {1.0}):
+    assert checks.to_plain({1: np.str_("x"), np.int64(2): (3,)}) == {"1": "x", "2": [3]}
+    for bad in (Liar(1.0), Always(), None, {1.5: 2.0}, np.array(["x"]), 1 + 2j, {1.0}):
         with pytest.raises(checks.NotPlainValue):
             checks.to_plain(bad)
     rec = checks.evaluate_raw("f", lambda: Always(), ())
@@ -177,19 +171,11 @@ def test_a_function_that_exits_fails_its_case_without_exiting():
     assert rec["error"].startswith("raised SystemExit")
 
 
-def test_local_comparison_agrees_with_the_course_rules():
-    spec = load_spec(SOLUTIONS, "ch01-error-metrics")
-    cm = spec.cases_mod
-    samples = [(1.0, 1.0 + 1e-9), (1.0, 1.1), (True, 1), (1, True), ("a", "a"), ([1.0, 2.0], [1.0, 2.0]),
-               ([1.0], [1.0, 2.0]), ({"a": 1.0, "b": 2}, {"a": 1.0}), ({"a": 1.0}, {"a": 1.0, "b": 2}),
-               (float("nan"), 1.0), (3, 3.0), (3.5, 3)]
-    for value, expected in samples:
-        assert checks._matches(value, expected, 1e-6) == cm.matches(value, expected, 1e-6), (value, expected)
-
-
 def test_local_mode_prints_and_never_raises(capsys, monkeypatch):
     monkeypatch.delenv("AUTOGRADER_EMIT", raising=False)
+    monkeypatch.delenv("AUTOGRADER_REFERENCE", raising=False)
     checks._RESULTS.clear()
+    checks.HINTS["t/p"] = {"*": ["Did you double it?", "Chapter 0, 'Doubling'"]}
 
     def f(x):
         return 2 * x
@@ -200,24 +186,38 @@ def test_local_mode_prints_and_never_raises(capsys, monkeypatch):
         return x + 1
 
     g.__name__ = "f"
-    assert checks.check("t/p", "f", g, args=(2.0,), expected=4.0, points=2.0, hint="double it") is False
+    assert checks.check("t/p", "f", g, args=(3.0,), expected=6.0, points=2.0) is False
     assert checks.check("t/p", "f", lambda x: 2 * x, args=(1.0,), expected=2.0, points=4.0) is False
-    captured = capsys.readouterr()
-    assert "FAILED t/p" in captured.out and "double it" in captured.out and captured.err == ""
-    assert "expected a function named 'f'" in captured.out  # the contract name is required
+    assert checks.check("t/p", "f", f, args=(5.0,), points=1.0) is None  # hidden: decided by the grader
     assert checks.part_score("t/p") == 1.0
+    captured = capsys.readouterr()
+    assert "FAILED t/p" in captured.out and captured.err == ""
+    assert "expected a function named 'f'" in captured.out  # the contract name is required
+    assert "visible checks 1/3; hidden checks run at grading" in captured.out
+    assert "Hint: Did you double it? (reread Chapter 0, 'Doubling')" in captured.out
     checks._RESULTS.clear()
+    checks.HINTS.clear()
 
 
-def test_passing_only_the_visible_examples_scores_zero():
+def test_passing_only_the_visible_examples_scores_zero_with_evidence():
     spec = load_spec(SOLUTIONS, "ch02-nees")
-    ns = notebook_namespace(spec)
-    exec("def nees(e, P):\n    return 5.0 if P[0][1] == 0 else 7.125\n", ns)  # answers copied from the lesson
-    result = grade(spec, "s", {"success": True, "records": emitted(spec, ns)}, "graded")
+    result = library.grade_sources(spec, ["def nees(e, P):\n    return 5.0 if P[0][1] == 0 else 7.125\n"])
     visible = [c for c in result.parts["nees"].cases if c.visible]
     assert visible and all(c.passed for c in visible)
     assert result.parts["nees"].score == 0
-    assert "only the visible examples" in " ".join(result.parts["nees"].notes)
+    assert "published answer" in " ".join(result.parts["nees"].notes)
+
+
+def test_a_function_that_changes_between_checks_is_evidence():
+    spec = load_spec(SOLUTIONS, "ch02-nees")
+    recs = emitted(spec, notebook_namespace(spec))
+    for r in recs:
+        if r["part"] == "ch02-nees/nees":
+            r["code"] = "a" if r["key"] == spec.parts["nees"].cases[0].key else "b"
+            if r["key"] != spec.parts["nees"].cases[0].key and r["key"] != spec.parts["nees"].cases[1].key:
+                r["value"] = 0.0
+    result = grade(spec, "s", {"success": True, "records": recs}, "graded")
+    assert result.parts["nees"].score == 0 and "changed between" in " ".join(result.parts["nees"].notes)
 
 
 def test_restore_puts_back_deleted_cells_and_drops_forged_ones():

@@ -1,0 +1,256 @@
+"""Fair grading, proven on two libraries through the REAL evaluator (kernel-side records, grader verdict).
+
+* every legitimate solution of solutions/alternatives.py earns full marks, and the parts' tolerances
+  leave a margin over their spread;
+* every honest mistake of solutions/misconceptions.py loses exactly its parts, keeps the points of the
+  checks it passes, fails a visible check of each part it loses, gets a hint, and is never called a
+  copy; every part has such a mistake exposed by a visible check;
+* forbidden names are found by what is referenced, never by variable names, the same in the kernel and
+  in the grader's reading of the source;
+* every cited book section exists.
+"""
+import json
+import math
+import re
+import sys
+from pathlib import Path
+
+import pytest
+
+HERE = Path(__file__).resolve().parent
+REPO = HERE.parents[1]
+sys.path.insert(0, str(REPO / "solutions"))
+sys.path.insert(0, str(HERE))
+
+import alternatives  # noqa: E402
+import cases  # noqa: E402
+import library as L  # noqa: E402
+import misconceptions  # noqa: E402
+from autograder import checks, rules  # noqa: E402
+from autograder.spec import load_spec  # noqa: E402
+from autograder.verdict import static_references  # noqa: E402
+
+NAMES = cases.ASSIGNMENTS
+COPY_WORDS = ("hard-coded", "copied", "published answer", "only the visible")
+
+
+@pytest.fixture(scope="module", params=NAMES)
+def spec(request):
+    return load_spec(REPO / "solutions", request.param)
+
+
+def test_at_least_two_legitimate_solutions_per_function():
+    for a in NAMES:
+        spec = load_spec(REPO / "solutions", a)
+        have = [x["replaces"] for x in alternatives.ALTERNATIVES.get(a, [])]
+        for fn in {p.function for p in spec.parts.values()}:
+            assert have.count(fn) >= 2, (a, fn)
+
+
+def test_reference_scores_full_marks(spec):
+    r = L.grade_sources(spec)
+    assert [(p.name, c.message) for p in r.parts.values() for c in p.cases if not c.passed] == []
+    assert r.score == pytest.approx(spec.max_score)
+
+
+def test_every_legitimate_solution_scores_full_marks(spec):
+    for alt in alternatives.ALTERNATIVES[spec.name]:
+        r = L.grade_sources(spec, [alt["source"]])
+        failed = [(p.name, c.message) for p in r.parts.values() for c in p.cases if not c.passed]
+        assert failed == [] and r.score == pytest.approx(spec.max_score), (alt["name"], failed)
+
+
+def _distance(v, e):
+    """Largest relative deviation between two plain values (inf when the structure differs)."""
+    if isinstance(e, bool) or isinstance(e, str):
+        return 0.0 if v == e and type(v) is type(e) else math.inf
+    if isinstance(e, (int, float)):
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            return math.inf
+        return abs(v - e) / max(1.0, abs(e))
+    if isinstance(e, list):
+        if not isinstance(v, list) or len(v) != len(e):
+            return math.inf
+        return max([_distance(a, b) for a, b in zip(v, e)] or [0.0])
+    if isinstance(e, dict):
+        if not isinstance(v, dict):
+            return math.inf
+        return max([_distance(v.get(k), x) if k in v else math.inf for k, x in e.items()] or [0.0])
+    return math.inf
+
+
+def test_tolerances_leave_a_margin_over_the_legitimate_spread(spec):
+    """Each part's tol is at least 3x the largest deviation of a legitimate method from the reference."""
+    for alt in alternatives.ALTERNATIVES[spec.name]:
+        ns, _ = L.notebook(spec, [alt["source"]])
+        for part in spec.parts.values():
+            if part.function != alt["replaces"]:
+                continue
+            for c in part.cases:
+                v = rules.selected(rules.to_plain(ns[part.function](*c.args, **c.kwargs)), c.select)
+                d = _distance(v, c.expected)
+                assert d * 3 <= c.tol or d == 0, (alt["name"], part.name, c.index, d, c.tol)
+
+
+def test_misconceptions_are_registered_functions():
+    for a in NAMES:
+        assert misconceptions.MISCONCEPTIONS.get(a), a
+        for m in misconceptions.MISCONCEPTIONS[a]:
+            assert m["source"].startswith(f"def {m['replaces']}("), m["name"]
+            assert set(m["expected_lost_parts"]) <= {p for p, _, _ in cases.parts(a)}, m["name"]
+
+
+def test_each_honest_mistake_loses_exactly_its_parts_and_keeps_the_rest(spec):
+    for m in spec.misconceptions:
+        r = L.grade_sources(spec, [m["source"]], student=m["name"])
+        lost = sorted(n for n, p in r.parts.items() if p.score < p.points)
+        assert lost == sorted(m["expected_lost_parts"]), (m["name"], lost)
+        text = " ".join(L.messages(r))
+        assert not any(w in text for w in COPY_WORDS), (m["name"], text)
+        for name, p in r.parts.items():
+            earned = sum(c.points for c in p.cases if c.passed)
+            assert p.score == pytest.approx(earned), (m["name"], name)  # partial credit, no penalty
+            if name in lost:
+                assert all("Hint:" in c.message or "forbidden:" in c.message for c in p.cases if not c.passed)
+        assert any(not c.passed and c.visible for n in lost for c in r.parts[n].cases), \
+            (m["name"], "no visible check shows this mistake")
+        for name in lost:
+            if spec.parts[name].function == m["replaces"]:
+                notes = " ".join(r.parts[name].notes)
+                assert m["name"] in notes or "forbidden:" in notes, (m["name"], notes)
+
+
+def test_every_part_has_a_headline_mistake_exposed_by_a_visible_check():
+    for a in NAMES:
+        spec = load_spec(REPO / "solutions", a)
+        exposed = set()
+        for m in spec.misconceptions:
+            r = L.grade_sources(spec, [m["source"]])
+            for name, p in r.parts.items():
+                if any(c.visible and not c.passed for c in p.cases):
+                    exposed.add(name)
+        assert exposed == set(spec.parts), (a, sorted(set(spec.parts) - exposed))
+
+
+def test_copying_the_published_answers_is_called_so():
+    spec = load_spec(REPO / "solutions", "ch02-nees")
+    r = L.grade_sources(spec, ["def nees(e, P):\n    return 5.0 if P[0][1] == 0 else 7.125\n"])
+    assert r.parts["nees"].score == 0 and "hard-coded" in " ".join(r.parts["nees"].notes)
+    r = L.grade_sources(spec, ["def nees(e, P):\n    return 5.0\n"])
+    assert r.parts["nees"].score == 0
+    lookup = ("def nees_verdict(average, dof, runs, confidence=0.95):\n"
+              "    if average == 7.1:\n        return 'overconfident'\n"
+              "    if average == 1.2:\n        return 'underconfident'\n"
+              "    return 'no idea'\n")
+    r = L.grade_sources(spec, [lookup])
+    assert r.parts["nees_verdict"].score == 0 and "lesson's input" in " ".join(r.parts["nees_verdict"].notes)
+
+
+def test_a_wrong_constant_answer_keeps_the_checks_it_passes():
+    """An honest but wrong verdict function that always says the same word is not called a copy."""
+    spec = load_spec(REPO / "solutions", "ch02-nees")
+    r = L.grade_sources(spec, ["def nees_verdict(average, dof, runs, confidence=0.95):\n"
+                               "    return 'overconfident'\n"])
+    p = r.parts["nees_verdict"]
+    assert 0 < p.score < p.points and not any(w in " ".join(p.notes) for w in COPY_WORDS)
+
+
+FORBIDDEN_SOURCES = {
+    "np.linalg.inv": "def nees(e, P):\n    return float(e @ np.linalg.inv(P) @ e)\n",
+    "scipy.linalg.inv": "import scipy.linalg\ndef nees(e, P):\n    return float(e @ scipy.linalg.inv(P) @ e)\n",
+    "pinv alias": "from numpy.linalg import pinv as I\ndef nees(e, P):\n    return float(e @ I(P) @ e)\n",
+    "inverse in a helper": "def helper(P):\n    return np.linalg.inv(P)\ndef nees(e, P):\n    return float(e @ helper(P) @ e)\n",
+    "inverse bound to a name": "def nees(e, P):\n    f = np.linalg.inv\n    return float(e @ f(P) @ e)\n",
+    "lessonkit": "def nees(e, P):\n    import lessonkit\n    return float(lessonkit.nees(e, P))\n",
+    "lessonkit alias": "import lessonkit.consistency as lc\ndef nees(e, P):\n    return float(lc.nees(e, P))\n",
+}
+ALLOWED_SOURCES = {
+    "a variable named inv": "def nees(e, P):\n    inv = np.linalg.solve(P, e)\n    return float(e @ inv)\n",
+    "an argument named pinv": "def nees(e, P, pinv=None):\n    return float(e @ np.linalg.solve(P, e))\n",
+    "a docstring that mentions lessonkit": 'def nees(e, P):\n    """Like lessonkit.nees, by hand."""\n'
+                                           '    return float(e @ np.linalg.solve(P, e))\n',
+    "a helper named inv that solves": "def inv(P, e):\n    return np.linalg.solve(P, e)\n"
+                                      "def nees(e, P):\n    return float(e @ inv(P, e))\n",
+}
+
+
+@pytest.mark.parametrize("label", list(FORBIDDEN_SOURCES) + list(ALLOWED_SOURCES))
+def test_forbidden_references_not_variable_names_same_in_kernel_and_grader(label):
+    src = FORBIDDEN_SOURCES.get(label) or ALLOWED_SOURCES[label]
+    bad = label in FORBIDDEN_SOURCES
+    ns = {"np": L.np, "__name__": "__main__"}
+    if "lessonkit" in src and bad:
+        pytest.importorskip("lessonkit")
+    L.define(ns, src)
+    kernel = checks.analyse(ns["nees"])[0]
+    static = static_references({"cells": [{"cell_type": "code", "source": "import numpy as np"},
+                                          {"cell_type": "code", "source": src}]})["nees"]
+    assert bool(rules.rule_hits(kernel)) == bad, (label, kernel)
+    assert bool(rules.rule_hits(static)) == bad, (label, static)
+    spec = load_spec(REPO / "solutions", "ch02-nees")
+    if "def helper" not in src and "def inv" not in src:
+        r = L.grade_sources(spec, [src.split("def nees")[0] + "def nees" + src.split("def nees", 1)[1]]
+                            if not src.startswith(("import", "from")) else [src])
+        assert (r.parts["nees"].score == 0) == bad, (label, r.parts["nees"].notes)
+
+
+def test_the_rules_are_the_same_in_every_assignment():
+    for a in NAMES:
+        spec = load_spec(REPO / "solutions", a)
+        for fn in {p.function for p in spec.parts.values()}:
+            assert spec.forbidden([f"numpy.linalg.inv"]) and spec.forbidden(["statsmodels.stats.proportion.proportion_confint"])
+            assert spec.forbidden(["lessonkit.nees"])
+
+
+# ---- hints ------------------------------------------------------------------------------------------
+#: sections of the chapters still being written, agreed with their authors (exact titles)
+AGREED = {5: ["Empirical versus predicted covariance", "How many runs"],
+          6: ["Alignment", "ATE", "RPE", "Drift rate"],
+          7: ["How much 20 trials wobble", "The Wilson interval", "SPL"],
+          8: ["Experiment 1 in one dimension", "Single step versus campaign"],
+          9: ["Is this improvement real?", "The 60-second drill", "The bounds sheet"],
+          10: ["The mission margin", "Stress the margin"]}
+
+
+def _book_headings():
+    out = {}
+    for path in sorted((REPO / "book").glob("[0-9][0-9]-*.md")):
+        n = int(path.name[:2])
+        text = path.read_text()
+        heads = [m.group(1).strip() for m in re.finditer(r"^#{2,4} (.+)$", text, re.M)]
+        if "## Planned content" in text:  # a chapter still being written: its agreed titles
+            heads = AGREED.get(n, [])
+        out[n] = set(heads) | set(AGREED.get(n, []) if n >= 5 else [])
+    return out
+
+
+def _citations():
+    found = []
+    for a in NAMES:
+        for part, (question, where) in cases.HINTS.items():
+            found.append(where)
+        for md in (REPO / "solutions" / a).glob("*.md"):
+            found += re.findall(r"Chapter \d+,\s+'[^']+'", " ".join(md.read_text().split()))
+    return sorted(set(found))
+
+
+def test_every_cited_section_exists_in_the_book():
+    heads = _book_headings()
+    for where in _citations():
+        m = re.fullmatch(r"Chapter (\d+),\s+'([^']+)'", where)
+        assert m, where
+        n, title = int(m.group(1)), m.group(2)
+        assert title in heads.get(n, set()), f"{where}: no such section in book/{n:02d}-*.md"
+        if n >= 5:
+            assert title in AGREED[n], f"{where}: chapters 5-10 cite only the agreed titles"
+
+
+def test_hints_are_questions_kept_out_of_the_test_cells():
+    for a in NAMES:
+        nb = json.loads((REPO / "exercises" / a / f"{a}.ipynb").read_text())
+        text = "\n".join("".join(c["source"]) for c in nb["cells"] if c["cell_type"] == "code"
+                         and c["metadata"].get("nbgrader", {}).get("grade"))
+        for part, (question, where) in cases.HINTS.items():
+            assert question not in text
+        for part in cases.parts(a):
+            assert cases.HINTS[part[0]][0].rstrip().endswith("?"), part
