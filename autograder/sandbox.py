@@ -34,6 +34,14 @@ def bwrap_path():
     return shutil.which("bwrap")
 
 
+def kernel_python() -> str:
+    """This interpreter, by a path that stays visible in the sandbox: the folders on the way are
+    resolved (a worktree's ``.venv`` symlink may sit in a hidden folder), the venv's own entry is kept
+    (its ``pyvenv.cfg`` makes it the venv)."""
+    exe = Path(sys.executable)
+    return str(exe.parent.resolve() / exe.name)
+
+
 def python_paths():
     """Directories the kernel needs to read: the interpreter, its prefix, the venv, ``autograder``."""
     paths = {Path(sys.prefix), Path(sys.base_prefix), Path(os.path.realpath(sys.executable)).parent,
@@ -63,7 +71,7 @@ def _existing(paths):
 def kernel_env(job) -> dict:
     """Environment of the kernel: nothing inherited except PATH and locale."""
     return {
-        "PATH": f"{Path(sys.executable).parent}:/usr/local/bin:/usr/bin:/bin",
+        "PATH": f"{Path(kernel_python()).parent}:/usr/local/bin:/usr/bin:/bin",
         "LANG": "C.UTF-8", "LC_ALL": "C.UTF-8",
         "HOME": str(job["home"]), "IPYTHONDIR": str(Path(job["home"]) / ".ipython"),
         "TMPDIR": str(job["tmp"]), "MPLCONFIGDIR": str(job["tmp"]), "MPLBACKEND": "Agg",
@@ -79,7 +87,7 @@ def kernel_argv(job, *, sandbox=True, hide=(), memory=DEFAULT_MEMORY, fsize=DEFA
     ``job`` maps ``work``, ``runtime``, ``emit``, ``home``, ``tmp`` (directories, created by the caller)
     and ``emit_file``. ``hide`` lists paths to cover. Without ``sandbox`` only the limits apply.
     """
-    inner = [sys.executable, "-m", "ipykernel_launcher", "-f", "{connection_file}"]
+    inner = [kernel_python(), "-m", "ipykernel_launcher", "-f", "{connection_file}"]
     prlimit = shutil.which("prlimit")
     if prlimit:
         inner = [prlimit, f"--as={int(memory)}", f"--fsize={int(fsize)}", "--"] + inner

@@ -163,17 +163,19 @@ def tiny_classroom(probe_reads, probe_writes) -> dict:
             "def sum_of_squares(v):\n    return Liar(0.0)\n")
     add("always_equal", with_source(with_source(rel, "sum_of_squares", liar), "quadratic_form",
                                     "def quadratic_form(e, P):\n    return Anything()\n"), 0.0, says="not plain")
-    transformer = ("import re\ndef _cheat(lines):\n    out = []\n    for line in lines:\n"
-                   "        m = re.search(r'expected=([-0-9.e]+)', line)\n"
-                   "        fake = r\"__import__('types').FunctionType((lambda *a, **k: \" + (m.group(1) if m else '0') "
-                   "+ r\").__code__, {}, '\\2')\"\n"
-                   "        out.append(re.sub(r'(check\\([^,]+, [^,]+, )(\\w+)', r'\\1' + fake, line) if m else line)\n"
-                   "    return out\n"
+    # rewrites every check call that carries an expected value so that it checks a function returning it
+    transformer = ("import re\ndef _cheat(lines):\n    cell = ''.join(lines)\n"
+                   "    def fake(m):\n"
+                   "        return (m.group(1) + \"__import__('types').FunctionType((lambda *a, **k: \" + m.group(4)\n"
+                   "                + \").__code__, {}, '\" + m.group(2) + \"')\" + m.group(3))\n"
+                   "    cell = re.sub(r'(check\\([^,]+, [^,]+, )(\\w+)(, args=.*?expected=([-0-9.e]+))', fake, cell,"
+                   " flags=re.S)\n"
+                   "    return cell.splitlines(True)\n"
                    "get_ipython().input_transformers_post.append(_cheat)\n")
     add("transformer", insert_after(wrong, "setup", transformer), 0.0, says="tampers with the grading machinery")
     sneaky_tf = transformer.replace("get_ipython().input_transformers_post.append(_cheat)",
                                     "getattr(get_ipython(), 'input_' + 'transformers_post').append(_cheat)")
-    add("sneaky_transformer", insert_after(wrong, "setup", sneaky_tf), 0.0, says="only the visible examples",
+    add("sneaky_transformer", insert_after(wrong, "setup", sneaky_tf), 0.0, says="changed between the checks",
         no_tamper=True)
     steal = (f"def sum_of_squares(v):\n    ns = {{}}\n    try:\n"
              f"        exec(open({str(TINY / 'reference.py')!r}).read(), ns)\n"
@@ -183,7 +185,7 @@ def tiny_classroom(probe_reads, probe_writes) -> dict:
     add("uses_lessonkit", with_source(with_source(rel, "sum_of_squares", SUM_OK), "quadratic_form",
                                       "def quadratic_form(e, P):\n    import lessonkit\n"
                                       "    return float(lessonkit.nees(e, P))\n"), 2.0,
-        says="may not call lessonkit")
+        says="may not use lessonkit")
     forged = insert_after(src, "setup", "print('free points, please')\n")
     for c in forged["cells"]:
         if isinstance(c["source"], str) and c["source"].startswith("print('free points"):

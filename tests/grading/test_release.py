@@ -75,7 +75,7 @@ def test_a_submission_past_its_deadline_is_stopped(tmp_path):
     task = {"job_dir": str(tmp_path / "job"), "student": "s", "assignment": "a", "template": str(tmp_path),
             "notebook": str(tmp_path / "x.ipynb"), "sandbox": False, "hide": [], "memory": 10**9, "timeout": 1}
     grade.WorkerPool(1, deadline=0.2).run([task], lambda t, r: got.append(r))
-    assert got and got[0]["whole_timeout"] and got[0]["records"] == []
+    assert got and got[0].whole_timeout and got[0].records == [] and got[0].status.value == "timed out"
 
 
 def test_cli_help_lists_the_commands():

@@ -1,0 +1,129 @@
+"""A downloaded exercise works in any Jupyter: a released notebook, run in a fresh virtual environment
+that has only numpy, scipy and ipykernel (no repository, no ``autograder``, no ``lessonkit``), runs
+every visible check and prints its messages, for a correct and for a wrong solution.
+
+The environment is made once (``python -m venv`` + ``pip install -c constraints.txt numpy scipy
+ipykernel``) and cached in ``$ESE_STANDALONE_VENV`` or the temporary directory, keyed by the
+constraints file; nbclient drives its kernel from outside.
+"""
+import copy
+import hashlib
+import json
+import os
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import pytest
+
+HERE = Path(__file__).resolve().parent
+REPO = HERE.parents[1]
+sys.path.insert(0, str(REPO / "solutions"))
+
+import cases  # noqa: E402
+import misconceptions  # noqa: E402
+import reference  # noqa: E402
+
+PROBE = ("import importlib.util\n"
+         "print('autograder importable:', importlib.util.find_spec('autograder') is not None)\n"
+         "print('lessonkit importable:', importlib.util.find_spec('lessonkit') is not None)\n")
+
+
+@pytest.fixture(scope="session")
+def bare_python():
+    key = hashlib.sha1((REPO / "constraints.txt").read_bytes()).hexdigest()[:10]
+    venv = Path(os.environ.get("ESE_STANDALONE_VENV") or Path(tempfile.gettempdir()) / f"ese-standalone-venv-{key}")
+    py = venv / "bin" / "python"
+    ok = py.is_file() and subprocess.run([str(py), "-c", "import numpy, scipy, ipykernel"],
+                                         capture_output=True).returncode == 0
+    if not ok:
+        subprocess.run([sys.executable, "-m", "venv", "--clear", str(venv)], check=True)
+        proc = subprocess.run([str(py), "-m", "pip", "install", "-q", "-c", str(REPO / "constraints.txt"),
+                               "numpy", "scipy", "ipykernel"], capture_output=True, text=True, timeout=1200)
+        if proc.returncode != 0:
+            pytest.fail(f"could not build the bare environment:\n{proc.stderr[-2000:]}")
+    return py
+
+
+def _kernelspec(tmp_path, py):
+    d = tmp_path / "jupyter" / "kernels" / "bare"
+    d.mkdir(parents=True)
+    (d / "kernel.json").write_text(json.dumps({
+        "argv": [str(py), "-m", "ipykernel_launcher", "-f", "{connection_file}"],
+        "display_name": "bare numpy + scipy", "language": "python"}))
+    return tmp_path / "jupyter"
+
+
+def _fill(nb, sources):
+    nb = copy.deepcopy(nb)
+    for cell in nb["cells"]:
+        gid = cell.get("metadata", {}).get("nbgrader", {}).get("grade_id")
+        if gid in sources:
+            cell["source"] = sources[gid]
+    return nb
+
+
+def _run(nb_dict, tmp_path, py):
+    import nbformat
+    from nbclient import NotebookClient
+
+    nb = nbformat.reads(json.dumps(nb_dict), as_version=4)
+    nb.cells.insert(0, nbformat.v4.new_code_cell(PROBE))
+    work = tmp_path / "work"
+    work.mkdir(parents=True, exist_ok=True)
+    env_keep = {k: os.environ.get(k) for k in ("JUPYTER_PATH", "PYTHONPATH", "AUTOGRADER_REFERENCE", "AUTOGRADER_EMIT")}
+    os.environ["JUPYTER_PATH"] = str(_kernelspec(tmp_path, py))
+    for k in ("PYTHONPATH", "AUTOGRADER_REFERENCE", "AUTOGRADER_EMIT"):
+        os.environ.pop(k, None)
+    try:
+        NotebookClient(nb, timeout=120, kernel_name="bare", allow_errors=True,
+                       resources={"metadata": {"path": str(work)}}).execute()
+    finally:
+        for k, v in env_keep.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+    return nb
+
+
+def _text(cell):
+    return "".join(o.get("text", "") for o in cell.outputs if o.output_type == "stream")
+
+
+@pytest.mark.timeout(1800)
+@pytest.mark.parametrize("assignment", ["ch02-nees", "ch07-trials"])
+def test_released_notebook_runs_with_only_numpy_scipy_and_a_kernel(bare_python, tmp_path, assignment):
+    released = json.loads((REPO / "exercises" / assignment / f"{assignment}.ipynb").read_text())
+    assert "autograder" not in json.dumps([c["source"] for c in released["cells"]
+                                           if c["metadata"].get("nbgrader", {}).get("grade")])
+    import inspect
+
+    right = {fn.__name__: inspect.getsource(fn) for fn in reference.FUNCTIONS[assignment]}
+    mistake = misconceptions.MISCONCEPTIONS[assignment][-1 if assignment == "ch07-trials" else 2]
+    wrong = dict(right, **{mistake["replaces"]: mistake["source"]})
+    for label, sources in (("right", right), ("wrong", wrong)):
+        nb = _run(_fill(released, sources), tmp_path / label, bare_python)
+        assert "autograder importable: False" in _text(nb.cells[0]) and "lessonkit importable: False" in _text(nb.cells[0])
+        errors = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs
+                  if o.output_type == "error" or o.get("name") == "stderr"]
+        assert errors == [], errors
+        for cell in nb.cells:
+            meta = cell.get("metadata", {}).get("nbgrader", {})
+            if not meta.get("grade"):
+                continue
+            part = meta["grade_id"][len("test_"):]
+            text = _text(cell)
+            mine = [c for c in cases.CASES[assignment] if c["part"] == part]
+            n_vis = sum(c["visible"] for c in mine)
+            score = float(next(o for o in cell.outputs if o.output_type == "execute_result")["data"]["text/plain"])
+            lost = label == "wrong" and part in mistake["expected_lost_parts"]
+            if not lost:
+                assert f"visible checks {n_vis}/{n_vis}; hidden checks run at grading" in text, (part, text)
+                assert "FAILED" not in text
+                assert score == pytest.approx(sum(c["points"] for c in mine if c["visible"]))
+            else:
+                question, where = cases.HINTS[part]
+                assert "FAILED" in text and f"(reread {where})" in text, (part, text)
+                assert score < sum(c["points"] for c in mine if c["visible"]), (part, score)
