@@ -293,6 +293,12 @@ def copy_evidence(fn, visible):
     """
     if fn is None or not visible:
         return ""
+    body = [n for n in getattr(fn, "body", []) if not (isinstance(n, ast.Expr) and isinstance(n.value, ast.Constant))]
+    const = body[0].value.value if len(body) == 1 and isinstance(body[0], ast.Return) \
+        and isinstance(body[0].value, ast.Constant) else None
+    if isinstance(const, (int, float)) and not isinstance(const, bool) and any(
+            isinstance(exp, (int, float)) and not isinstance(exp, bool) and const == exp for exp, _, _ in visible):
+        return f"it returns the published answer {const!r} whatever its arguments"
     lits = _literals(fn)
     answers = [v for exp, _, tol in visible for v in _numbers(exp)]
     telling = [v for v in answers if v not in _COMMON]

@@ -248,8 +248,9 @@ def grade(spec, student, raw, status, submitted_nb=None, test_sources=()) -> Sub
     result = SubmissionResult(student, spec.name, str(status), spec.max_score)
     tamper = tampering(submitted_nb, test_sources) if submitted_nb else []
     records = raw.get("records") or []
-    static = static_references(submitted_nb, test_sources) if submitted_nb else {}
-    defs = static_definitions(submitted_nb, test_sources)[0] if submitted_nb else {}
+    # the whole notebook is read (the locked setup cell's imports resolve the student's names)
+    static = static_references(submitted_nb) if submitted_nb else {}
+    defs = static_definitions(submitted_nb)[0] if submitted_nb else {}
     for part in spec.parts.values():
         pr = PartResult(part.name, part.points)
         prs = [r for r in records if r.get("part") == part.part_id]

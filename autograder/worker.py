@@ -21,7 +21,7 @@ MAX_EMIT_BYTES = 4 * 1024 ** 2
 
 
 def read_emitted(path: Path):
-    """Parse the kernel's emit file: a list of ``{"part", "name", "key", "fn", "used", "value"|"error"}``.
+    """Parse the kernel's emit file: a list of ``{"part", "name", "key", "fn", "refs", "code", "value"|"error"}``.
 
     Only the first ``MAX_EMIT_BYTES`` are read; malformed lines are counted, not trusted.
     """
@@ -39,7 +39,8 @@ def read_emitted(path: Path):
         if (type(rec) is dict and type(rec.get("part")) is str and type(rec.get("name")) is str
                 and (rec.get("key") is None or type(rec.get("key")) is str)
                 and ("value" in rec or type(rec.get("error")) is str)):
-            records.append({k: rec[k] for k in ("part", "name", "key", "fn", "used", "value", "error") if k in rec})
+            records.append({k: rec[k] for k in ("part", "name", "key", "fn", "refs", "code", "value", "error")
+                            if k in rec})
         else:
             bad += 1
     return records, bad

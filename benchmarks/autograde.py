@@ -5,7 +5,8 @@ misconception, round robin), grades them
 
 1. with plain nbgrader: a course folder with ``autograder/nbgrader_config.py``, ``nbgrader
    generate_assignment`` then one ``nbgrader autograde`` over all students (serial, the stock
-   python3 kernel, the verdict taken in-kernel by ``part_score``), and
+   python3 kernel, the verdict taken in-kernel by the notebook's own ``part_score``, the same rulebook,
+   with ``$AUTOGRADER_REFERENCE`` so the hidden checks are decided in the kernel too), and
 2. with our grader: ``--jobs 2``, sandboxed kernels, verdicts outside the kernel,
 
 prints submissions per minute for each and their ratio (target >= 1.8x on two cores), and checks that
@@ -64,7 +65,8 @@ def plain_nbgrader(assignment: str, subs: Path, work: Path) -> tuple[float, dict
     shutil.copy(REPO / "autograder" / "nbgrader_config.py", course / "nbgrader_config.py")
     shutil.copytree(subs, course / "submitted")
     env = dict(os.environ, PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}",
-               OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", PYTHONWARNINGS="ignore")
+               OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", PYTHONWARNINGS="ignore",
+               AUTOGRADER_REFERENCE=str(REPO / "solutions" / "reference.py"))
     nbg = [sys.executable, "-m", "nbgrader"]
     t0 = time.perf_counter()
     for cmd in (nbg + ["generate_assignment", assignment, "--force"], nbg + ["autograde", assignment, "--force"]):

@@ -28,10 +28,8 @@ from scipy import stats
 def rmse_per_axis(truth, est):
     """Root-mean-square error of each state component over time.
 
-    Formula: ``rmse_j = sqrt( (1/T) * sum_t (truth[t, j] - est[t, j])**2 )``.
-
-    truth, est : arrays of shape (T, n), same units per column (e.g. metres).
-    Returns a list of n floats (one RMSE per axis, same units).
+    truth, est : arrays of shape (T, n), same units per column (e.g. metres); the error is truth - est.
+    Returns n floats, one RMSE per axis (same units).
 
     >>> rmse_per_axis([[0, 0], [0, 0]], [[3, 0], [-3, 4]])
     [3.0, 2.8284271247461903]
@@ -41,12 +39,9 @@ def rmse_per_axis(truth, est):
 
 
 def rmse_combined(truth, est):
-    """Combined (position) RMSE: the root of the mean squared error *norm* over time.
+    """Combined (position) RMSE: one number for the whole error vector over time.
 
-    Formula: ``sqrt( (1/T) * sum_t ||truth[t] - est[t]||**2 )``, which equals
-    ``sqrt(sum_j rmse_j**2)`` (the Pythagorean sum of the per-axis RMSEs, not their mean).
-
-    truth, est : arrays of shape (T, n), all columns in the same unit. Returns a float.
+    truth, est : arrays of shape (T, n), all columns in the same unit. Returns a float (that unit).
 
     >>> rmse_combined([[0, 0], [0, 0]], [[3, 4], [0, 0]])
     3.5355339059327378
@@ -56,7 +51,7 @@ def rmse_combined(truth, est):
 
 
 def terminal_error(truth, est):
-    """Norm of the error at the last time step: ``||truth[-1] - est[-1]||``.
+    """Size of the error at the last time step (Euclidean norm).
 
     truth, est : arrays of shape (T, n). Returns a float (same unit as the columns).
 
@@ -87,10 +82,10 @@ def aggregate_runs(run_values, fail_threshold):
 
 
 def angle_error(truth, est):
-    """Heading error ``truth - est`` wrapped into ``[-pi, pi)`` (radians).
+    """Heading error ``truth - est`` in radians, wrapped into ``[-pi, pi)``.
 
-    Formula: ``((truth - est + pi) mod 2 pi) - pi``. truth, est: floats or arrays (radians),
-    broadcast together. Returns a float for scalars, else a list of floats.
+    truth, est : floats or arrays (radians), broadcast together. Returns a float for scalars, else a
+    list of floats (an array is fine too).
 
     >>> round(angle_error(np.deg2rad(1.0), np.deg2rad(359.0)), 6)   # 2 degrees, not -358
     0.034907
@@ -104,7 +99,7 @@ def angle_error(truth, est):
 # ch02-nees
 # ==================================================================================================
 def nees(e, P):
-    """Normalized Estimation Error Squared ``e^T P^-1 e``, computed with ``np.linalg.solve``.
+    """Normalized Estimation Error Squared ``e^T P^-1 e`` (without forming ``P^-1``).
 
     e : error vector, shape (n,) (truth minus estimate). P : claimed covariance, shape (n, n).
     Returns a float; for an honest filter it is chi-square distributed with n degrees of freedom.
@@ -117,9 +112,9 @@ def nees(e, P):
 
 
 def whiten(e, P):
-    """Whitened error ``u = L^-1 e`` with ``P = L L^T`` the lower Cholesky factor; ``u @ u`` is NEES.
+    """Whitened error ``u`` with ``u @ u`` equal to the NEES, using the lower Cholesky factor of P.
 
-    e : shape (n,), P : shape (n, n). Returns a list of n floats (dimensionless).
+    e : shape (n,), P : shape (n, n). Returns n floats (dimensionless).
 
     >>> whiten(np.array([0.3, -0.4]), np.diag([0.09, 0.04]))
     [1.0, -2.0]
@@ -132,13 +127,8 @@ def whiten(e, P):
 
 
 def nees_band(dof, runs, confidence=0.95):
-    """Two-sided band for the *average* NEES of ``runs`` independent runs of a ``dof``-state filter.
-
-    The sum of ``runs`` independent chi2(dof) values is chi2(runs * dof), so with a = 1 - confidence::
-
-        lo, hi = chi2.ppf([a/2, 1 - a/2], runs * dof) / runs
-
-    Returns a tuple (lo, hi) of floats.
+    """Two-sided ``confidence`` band for the *average* NEES of ``runs`` independent runs of a
+    ``dof``-state filter. Returns (lo, hi) floats.
 
     >>> [round(b, 4) for b in nees_band(2, 50)]
     [1.4844, 2.5912]
@@ -167,10 +157,9 @@ def nees_verdict(average, dof, runs, confidence=0.95):
 # ch03-nis
 # ==================================================================================================
 def nis(nu, S):
-    """Normalized Innovation Squared ``nu^T S^-1 nu`` (via ``np.linalg.solve``).
+    """Normalized Innovation Squared ``nu^T S^-1 nu`` (without forming ``S^-1``).
 
-    nu : innovation, shape (m,); S : innovation covariance ``H P H^T + R``, shape (m, m).
-    Returns a float; chi-square with m (measurement, not state) degrees of freedom when honest.
+    nu : innovation, shape (m,); S : innovation covariance, shape (m, m). Returns a float.
 
     >>> round(nis(np.array([1.2, -0.8]), np.array([[4.0, 1.0], [1.0, 2.0]])), 4)
     1.0514
@@ -180,13 +169,8 @@ def nis(nu, S):
 
 
 def nis_band(H, window=1, confidence=0.95):
-    """Band for the average NIS over ``window`` steps, for measurement matrix ``H`` of shape (m, n).
-
-    The degrees of freedom are m = H.shape[0], the *measurement* dimension::
-
-        lo, hi = chi2.ppf([a/2, 1 - a/2], window * m) / window,   a = 1 - confidence
-
-    Returns a tuple (lo, hi) of floats.
+    """Two-sided ``confidence`` band for the NIS averaged over ``window`` steps, for a filter with
+    measurement matrix ``H`` of shape (m, n). Returns (lo, hi) floats.
 
     >>> H = np.array([[1.0, 0, 0, 0], [0, 1.0, 0, 0]])   # 4-state CV model, 2-D position fixes
     >>> [round(b, 3) for b in nis_band(H, window=100)]
@@ -199,12 +183,10 @@ def nis_band(H, window=1, confidence=0.95):
 
 
 def gate_accepts(nu, S, probability=0.99):
-    """Validation gate: accept the measurement when its NIS is at most ``chi2.ppf(probability, m)``.
+    """Validation gate at ``probability``: does it accept the measurement with innovation ``nu``
+    (shape (m,)) and innovation covariance ``S`` (m, m)? Returns a bool.
 
-    nu : shape (m,), S : shape (m, m). Returns a bool. Note the statistic is the *squared*
-    Mahalanobis distance (filterpy's ``kf.mahalanobis`` is its square root).
-
-    >>> gate_accepts(np.array([2.0]), np.array([[0.25]]))     # NIS 16 > 6.63: rejected
+    >>> gate_accepts(np.array([2.0]), np.array([[0.25]]))     # NIS 16: rejected
     False
     """
     nu = np.asarray(nu, dtype=float)
@@ -213,14 +195,11 @@ def gate_accepts(nu, S, probability=0.99):
 
 
 def first_alarm(nis_values, m, window, confidence=0.95):
-    """First step at which the windowed-average NIS leaves its band, or -1 if it never does.
+    """First step at which the windowed-average NIS leaves its ``confidence`` band, or -1.
 
-    The window ending at step t (0-based, t >= window - 1) averages ``nis_values[t-window+1 : t+1]``;
-    its band is ``chi2.ppf([a/2, 1-a/2], window * m) / window``; an average strictly outside the band
-    is an alarm. Steps before the first full window never alarm.
-
-    nis_values : 1-D array of per-step NIS; m : measurement dimension; window : int.
-    Returns an int (the step index t of the first alarm) or -1.
+    The window ending at step t (0-based) averages the ``window`` values up to and including t; steps
+    before the first full window never alarm; an average strictly outside the band is an alarm.
+    nis_values : 1-D array of per-step NIS; m : measurement dimension; window : int. Returns an int.
 
     >>> first_alarm(np.r_[np.full(10, 2.0), np.full(10, 6.0)], m=2, window=5)
     12
@@ -237,10 +216,9 @@ def first_alarm(nis_values, m, window, confidence=0.95):
 # ch04-crlb
 # ==================================================================================================
 def crlb_gaussian_mean(n, sigma):
-    """Cramer-Rao lower bound on the variance of an unbiased estimate of a Gaussian mean.
-
-    Each sample carries Fisher information 1/sigma**2 and information adds over n independent
-    samples, so ``I = n / sigma**2`` and ``CRLB = 1 / I = sigma**2 / n`` (units of sigma squared).
+    """Cramer-Rao lower bound on the variance of an unbiased estimate of the mean of ``n``
+    independent Gaussian samples of standard deviation ``sigma``. Returns a float (units of sigma
+    squared).
 
     >>> crlb_gaussian_mean(25, 2.0)
     0.16
@@ -249,7 +227,8 @@ def crlb_gaussian_mean(n, sigma):
 
 
 def efficiency(crlb, variance):
-    """Efficiency of an estimator: ``CRLB / variance`` (1.0 = efficient, extracts all information).
+    """Efficiency of an estimator with variance ``variance`` against the bound ``crlb``
+    (1.0 = efficient, never more). Returns a float.
 
     >>> round(efficiency(0.16, 0.4), 6)   # mean of the first 10 of 25 samples
     0.4
@@ -258,11 +237,8 @@ def efficiency(crlb, variance):
 
 
 def fused_variance(noise_cov):
-    """Smallest variance for a common quantity seen by k receivers with joint noise covariance C.
-
-    With z = 1 a + v, v ~ N(0, C): Fisher information ``I = 1^T C^-1 1`` (computed with solve), so the
-    bound is ``1 / I``. Independent receivers (diagonal C) give ``1 / sum(1/sigma_i**2)``; correlated
-    noise adds much less information. noise_cov : shape (k, k). Returns a float (units squared).
+    """Smallest variance of an unbiased estimate of one quantity seen by k receivers whose
+    noises have joint covariance ``noise_cov`` (k, k). Returns a float (units squared).
 
     >>> fused_variance(np.diag([4.0, 4.0]))        # two independent sigma = 2 receivers
     2.0
@@ -276,7 +252,8 @@ def fused_variance(noise_cov):
 # ch05-campaigns
 # ==================================================================================================
 def standard_error(s, runs):
-    """Standard error of a campaign mean: ``s / sqrt(runs)`` (s = across-run standard deviation).
+    """Standard error of a campaign mean over ``runs`` runs whose across-run standard deviation
+    is ``s``. Returns a float (units of s).
 
     >>> round(standard_error(0.10, 50), 5)
     0.01414
@@ -285,11 +262,9 @@ def standard_error(s, runs):
 
 
 def mse_rmse_ci(mse, s, runs, confidence=0.95):
-    """Normal-approximation CI on the MSE, and the RMSE CI obtained by square-rooting its ends.
-
-    ``mse +/- z * s / sqrt(runs)`` with ``z = norm.ppf(1 - (1 - confidence)/2)`` (1.96 at 95 %);
-    the square root is monotone, so ``(sqrt(lo), sqrt(hi))`` is the RMSE interval.
-    mse, s in squared units (m^2). Returns ``((mse_lo, mse_hi), (rmse_lo, rmse_hi))``.
+    """Normal-approximation ``confidence`` interval on a campaign's MSE, and the RMSE interval
+    that follows from it. mse, s (across-run standard deviation of the squared errors) in m^2.
+    Returns ``((mse_lo, mse_hi), (rmse_lo, rmse_hi))``.
 
     >>> [[round(v, 4) for v in pair] for pair in mse_rmse_ci(0.25, 0.10, 50)]
     [[0.2223, 0.2777], [0.4715, 0.527]]
@@ -301,7 +276,8 @@ def mse_rmse_ci(mse, s, runs, confidence=0.95):
 
 
 def runs_for_ci_shrink(runs, factor):
-    """Runs needed to make a CI ``factor`` times narrower: width ~ 1/sqrt(M), so ``ceil(runs * factor**2)``.
+    """Smallest number of runs that makes a ``runs``-run interval ``factor`` times narrower.
+    Returns an int.
 
     >>> runs_for_ci_shrink(50, 2)
     200
@@ -310,10 +286,8 @@ def runs_for_ci_shrink(runs, factor):
 
 
 def variance_ratio(empirical_var, predicted_var):
-    """Empirical over predicted error variance on one axis, and the implied sigma factor.
-
-    Returns ``(ratio, sqrt(ratio))``; a ratio of 4 means the filter's sigma is 2x too small
-    (overconfident) on that axis.
+    """Empirical over predicted error variance on one axis, and the implied factor on sigma.
+    Returns ``(ratio, sigma factor)``.
 
     >>> variance_ratio(0.36, 0.09)
     (4.0, 2.0)
@@ -323,10 +297,9 @@ def variance_ratio(empirical_var, predicted_var):
 
 
 def paired_difference_variance(var_a, var_b, rho):
-    """Variance of a per-run difference A - B for independent versus paired (same-seed) campaigns.
-
-    Unpaired: ``var_a + var_b``; paired: ``var_a + var_b - 2 * rho * sqrt(var_a * var_b)``.
-    Returns ``(unpaired, paired)``.
+    """Variance of the per-run difference A - B for independent campaigns and for
+    paired (same-seed) ones whose per-run results have correlation ``rho``. Returns
+    ``(unpaired, paired)``.
 
     >>> [round(v, 6) for v in paired_difference_variance(0.01, 0.01, 0.9)]
     [0.02, 0.002]
@@ -339,12 +312,10 @@ def paired_difference_variance(var_a, var_b, rho):
 # ch06-trajectories
 # ==================================================================================================
 def umeyama_2d(gt, est):
-    """Rigid 2-D alignment (Umeyama, no scale): rotation R and translation t minimising
-    ``sum_t ||gt_t - (R @ est_t + t)||**2`` with det(R) = +1 (a rotation, never a reflection).
+    """Rigid 2-D alignment: the rotation R (det +1, never a reflection) and translation t that
+    minimise ``sum_t ||gt_t - (R @ est_t + t)||**2``.
 
-    Centre both point sets, ``Sigma = (gt - mu_g)^T (est - mu_e) / T``, SVD ``Sigma = U D V^T``,
-    ``S = diag(1, sign(det U det V))``, ``R = U S V^T``, ``t = mu_g - R mu_e``.
-    gt, est : (T, 2) metres. Returns ``(R, t)`` as a 2x2 nested list and a list of 2 floats.
+    gt, est : (T, 2) metres. Returns ``(R, t)``: a 2x2 nested list (or array) and 2 floats.
 
     >>> gt = np.array([[0.0, 0], [2, 0], [2, 1]])
     >>> R, t = umeyama_2d(gt, gt - [1.0, 0.0])
@@ -392,10 +363,8 @@ def ate(gt, est, align="se"):
 
 
 def rpe(gt, est, delta=1):
-    """Relative pose (translation) error over steps of ``delta`` frames; needs no alignment.
-
-    Increments ``de_t = est[t+delta] - est[t]`` and ``dg_t = gt[t+delta] - gt[t]``;
-    ``RPE = sqrt(mean_t ||de_t - dg_t||**2)``. gt, est: (T, d) metres. Returns a float (m).
+    """Relative pose (translation) error over steps of ``delta`` frames, in metres; needs no
+    alignment. gt, est : (T, d) metres. Returns a float.
 
     >>> rpe(np.array([[0.0, 0], [1, 0], [2, 0]]), np.array([[0.0, 0], [1, 0.1], [2, 0.2]]))
     0.1
@@ -408,8 +377,7 @@ def rpe(gt, est, delta=1):
 
 def drift_rate(gt, est):
     """Terminal error as a percentage of the distance travelled along the ground truth.
-
-    ``100 * ||est[-1] - gt[-1]|| / sum_t ||gt[t+1] - gt[t]||`` (path length, not start-to-end distance).
+    gt, est : (T, d) metres. Returns a float (percent).
 
     >>> drift_rate(np.array([[0.0, 0], [20, 0], [40, 0]]), np.array([[0.0, 0], [20, 0], [40, 0.4]]))
     1.0
@@ -424,14 +392,8 @@ def drift_rate(gt, est):
 # ch07-trials
 # ==================================================================================================
 def wilson(k, n, confidence=0.95):
-    """Wilson score interval for a success rate k/n.
-
-    With p = k/n and z = norm.ppf(1 - (1 - confidence)/2)::
-
-        centre = (p + z**2/(2n)) / (1 + z**2/n)
-        half   = z * sqrt(p(1-p)/n + z**2/(4 n**2)) / (1 + z**2/n)
-
-    Returns ``(centre - half, centre + half)``, always inside [0, 1].
+    """Wilson score interval at ``confidence`` for a success rate of ``k`` successes in ``n`` trials.
+    Returns (lo, hi), always inside [0, 1].
 
     >>> [round(b, 4) for b in wilson(17, 20)]
     [0.6396, 0.9476]
@@ -445,10 +407,8 @@ def wilson(k, n, confidence=0.95):
 
 
 def spl(episodes):
-    """Success weighted by Path Length over episodes ``[(success, shortest, actual), ...]``.
-
-    ``SPL = (1/N) sum_i success_i * shortest_i / max(shortest_i, actual_i)``; failures count 0 and
-    the average is over *all* N episodes. Returns a float in [0, 1].
+    """Success weighted by Path Length over ``episodes = [(success, shortest, actual), ...]``
+    (success 0 or 1, path lengths in metres). Returns a float in [0, 1].
 
     >>> round(spl([(1, 10, 12), (1, 8, 8), (0, 1, 1), (1, 5, 20), (0, 1, 1)]), 4)
     0.4167
@@ -458,9 +418,8 @@ def spl(episodes):
 
 
 def binomial_range(p, n, confidence=0.95):
-    """Central range of success *counts* a robot with true rate p produces in n trials.
-
-    ``(binom.ppf(a/2, n, p), binom.ppf(1 - a/2, n, p))`` with a = 1 - confidence; a tuple of ints.
+    """Central ``confidence`` range of the success *counts* a robot with true rate ``p``
+    produces in ``n`` trials. Returns (lo, hi) ints.
 
     >>> binomial_range(0.75, 20)
     (11, 18)
@@ -471,13 +430,9 @@ def binomial_range(p, n, confidence=0.95):
 
 
 def trials_per_arm(p1, p2, alpha=0.05, power=0.8):
-    """Trials per robot to detect true rates p1 vs p2 with a two-sided two-proportion z-test.
-
-    Pooled variance under H0, unpooled under H1 (no continuity correction), ``pbar = (p1 + p2)/2``::
-
-        n = ( z_{1-alpha/2} sqrt(2 pbar (1-pbar)) + z_{power} sqrt(p1(1-p1) + p2(1-p2)) )**2 / (p1-p2)**2
-
-    rounded up to an int.
+    """Trials per robot to detect true rates p1 vs p2 with a two-sided two-proportion z-test at
+    level ``alpha`` with ``power`` (pooled variance under the null hypothesis, separate variances
+    under the alternative, no continuity correction). Returns an int (rounded up).
 
     >>> trials_per_arm(0.85, 0.70)
     121
@@ -493,11 +448,10 @@ def trials_per_arm(p1, p2, alpha=0.05, power=0.8):
 # ch08-lab
 # ==================================================================================================
 def fusion_step_1d(prior, r_assumed, r_true):
-    """One scalar Kalman update that assumes measurement variance ``r_assumed`` (truth: ``r_true``).
-
-    ``K = prior / (prior + r_assumed)``, ``reported = (1 - K) prior``,
-    ``actual = (1 - K)**2 prior + K**2 r_true``, ``ratio = actual / reported`` (expected NEES, 1 DOF).
-    Returns a dict with float entries ``K``, ``reported``, ``actual``, ``ratio``.
+    """One scalar Kalman update with prior variance ``prior`` that assumes measurement variance
+    ``r_assumed`` while the sensor's is ``r_true``. Returns a dict of floats: ``K`` (gain),
+    ``reported`` (the variance the filter reports), ``actual`` (the variance of its real error) and
+    ``ratio`` = actual / reported (the expected NEES).
 
     >>> fusion_step_1d(1.0, 1.0, 4.0)
     {'K': 0.5, 'reported': 0.5, 'actual': 1.25, 'ratio': 2.5}
@@ -509,8 +463,8 @@ def fusion_step_1d(prior, r_assumed, r_true):
 
 
 def campaign_detects(prior, r_assumed, r_true, runs, confidence=0.95):
-    """Does a ``runs``-run campaign's *expected* average NEES (the ``ratio`` of the mismatched step)
-    fall outside the 1-DOF band ``chi2.ppf([a/2, 1-a/2], runs) / runs``? Returns a bool.
+    """Does a ``runs``-run campaign's *expected* average NEES (the ``ratio`` of the mismatched
+    step) fall outside its 1-DOF ``confidence`` band? Returns a bool.
 
     >>> campaign_detects(1.0, 1.0, 4.0, runs=1), campaign_detects(1.0, 1.0, 4.0, runs=50)
     (False, True)
@@ -522,12 +476,11 @@ def campaign_detects(prior, r_assumed, r_true, runs, confidence=0.95):
 
 
 def lab_regime(average_nees, dof, runs, rmse, honest_rmse, confidence=0.95, rmse_tolerance=0.05):
-    """Name the regime a lab readout shows: ``'consistent'``, ``'overconfident'``, ``'underconfident'``
-    or ``'compensating'`` (the lab's badge calls the consistent regime HONEST).
+    """Name the regime a lab readout shows: ``'consistent'``, ``'overconfident'``,
+    ``'underconfident'`` or ``'compensating'`` (the lab's badge calls the consistent regime HONEST).
 
-    Band: ``chi2.ppf([a/2, 1-a/2], runs * dof) / runs``. Inside (edges included) -> consistent; above ->
-    overconfident; below -> compensating when the RMSE is within ``rmse_tolerance`` (relative) of the
-    honest filter's RMSE (Q and R scaled up together: same gain, inflated P), else underconfident.
+    average_nees over ``runs`` runs of a ``dof``-state filter, its ``rmse`` and the honest filter's
+    ``honest_rmse``; two RMSEs within ``rmse_tolerance`` (relative) count as the same. Returns a str.
 
     >>> lab_regime(0.3, 1, 50, rmse=0.50, honest_rmse=0.50)
     'compensating'
@@ -547,13 +500,11 @@ def lab_regime(average_nees, dof, runs, rmse, honest_rmse, confidence=0.95, rmse
 # ch09-drills
 # ==================================================================================================
 def diagnose_average_nees(average, dof, runs, confidence=0.95):
-    """The 60-second drill: verdict, band, and how far off the claimed covariance is.
+    """The 60-second drill for an average NEES over ``runs`` runs of a ``dof``-state filter.
 
-    band = ``chi2.ppf([a/2, 1-a/2], runs * dof) / runs``; verdict ``'overconfident'`` above,
-    ``'underconfident'`` below, ``'consistent'`` inside (edges inside);
-    ``variance_factor = dof / average`` (how many times P exceeds the actual error variance) and
-    ``gate_width_factor = sqrt(variance_factor)`` (how many times too wide the gates are).
-    Returns a dict with keys ``verdict``, ``band`` (lo, hi), ``variance_factor``, ``gate_width_factor``.
+    Returns a dict: ``verdict`` (``'overconfident'`` / ``'underconfident'`` / ``'consistent'``, edges
+    inside), ``band`` (lo, hi) at ``confidence``, ``variance_factor`` (how many times P exceeds the
+    actual error variance) and ``gate_width_factor`` (how many times too wide the gates are).
 
     >>> d = diagnose_average_nees(0.4, 2, 100)
     >>> d["verdict"], [round(b, 3) for b in d["band"]], round(d["variance_factor"], 3)
@@ -568,7 +519,7 @@ def diagnose_average_nees(average, dof, runs, confidence=0.95):
 
 
 def bounds_sheet(dof, run_counts=(1, 10, 50, 100), confidence=0.95):
-    """The bounds sheet: for each run count N the band ``chi2.ppf([a/2, 1-a/2], N*dof) / N``.
+    """The bounds sheet: the average-NEES band of a ``dof``-state filter for each run count.
 
     Returns a dict ``{N: (lo, hi)}`` keyed by the run counts (the shape of ``lessonkit.bounds_sheet``).
 
@@ -585,8 +536,8 @@ def bounds_sheet(dof, run_counts=(1, 10, 50, 100), confidence=0.95):
 
 
 def wilson_overlap(k1, n1, k2, n2, confidence=0.95):
-    """Do the Wilson intervals of k1/n1 and k2/n2 overlap? (If they do, the claim "A beats B" is not
-    supported by these counts.) Returns a bool.
+    """Do the Wilson intervals of k1/n1 and k2/n2 at ``confidence`` overlap? (If they do, the
+    claim "A beats B" is not supported by these counts.) Returns a bool.
 
     >>> wilson_overlap(17, 20, 14, 20)
     True
@@ -609,10 +560,9 @@ def wilson_overlap(k1, n1, k2, n2, confidence=0.95):
 # ch10-mission-margin
 # ==================================================================================================
 def mission_pass_probability(drift_fraction, length, sd, radius):
-    """Chance a mission ends within ``radius`` of the goal when the terminal error is Gaussian with
-    mean ``drift_fraction * length`` and standard deviation ``sd``:
-    ``Phi((radius - drift_fraction * length) / sd)``. drift_fraction is a fraction (0.01 = 1 %);
-    length, sd, radius in metres. Returns a float.
+    """Chance a mission ends within ``radius`` of the goal when the terminal error is
+    Gaussian with mean ``drift_fraction * length`` and standard deviation ``sd``. drift_fraction is a
+    fraction (0.01 = 1 %); length, sd, radius in metres. Returns a float.
 
     >>> round(mission_pass_probability(0.01, 200, 0.5, 3), 4)
     0.9772
@@ -621,8 +571,8 @@ def mission_pass_probability(drift_fraction, length, sd, radius):
 
 
 def breakeven_drift(length, sd, radius, target=0.95):
-    """Drift fraction at which the pass probability equals ``target`` exactly:
-    ``(radius - norm.ppf(target) * sd) / length`` (a fraction; x100 for percent).
+    """Drift fraction at which the pass probability equals ``target`` exactly (a fraction;
+    x100 for percent).
 
     >>> round(breakeven_drift(200, 0.5, 3), 6)
     0.010888
@@ -631,8 +581,8 @@ def breakeven_drift(length, sd, radius, target=0.95):
 
 
 def drift_headroom(drift_fraction, length, sd, radius, target=0.95):
-    """How much the drift may grow, relative to today, before the spec fails:
-    ``breakeven_drift(length, sd, radius, target) / drift_fraction - 1`` (0.089 = 8.9 % more drift).
+    """How much the drift may grow, relative to today's ``drift_fraction``, before the spec
+    fails (0.089 = 8.9 % more drift). Returns a float.
 
     >>> round(drift_headroom(0.01, 200, 0.5, 3), 4)
     0.0888
