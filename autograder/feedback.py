@@ -37,7 +37,13 @@ def render(result) -> str:
     out.append("<table><tr><th>part</th><th>score</th></tr>")
     for name, p in result.parts.items():
         out.append(f"<tr><td>{e(name)}</td><td>{p.score:g} / {p.points:g}</td></tr>")
+    for gid, (pts, score) in getattr(result, "manual", {}).items():
+        shown = "pending (your instructor grades it)" if score is None else f"{score:g} / {pts:g}"
+        out.append(f"<tr><td>{e(gid)} (written answer)</td><td>{e(shown)}</td></tr>")
     out.append("</table>")
+    if getattr(result, "pending", 0):
+        out.append(f"<p class='note'>{result.pending:g} point(s) of written answers are pending: your "
+                   "instructor grades them by hand; this score does not include them yet.</p>")
     for name, p in result.parts.items():
         out.append(f"<h2>{e(name)}: {p.score:g} / {p.points:g}</h2>")
         for note in p.notes:

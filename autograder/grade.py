@@ -171,6 +171,11 @@ def _judge(subs, notebooks, raws, batch: Batch, timeout):
 def _record(results, batch: Batch, json_out):
     """Step 5: gradebook (serially, nbgrader's API), CSV, feedback pages, optional JSON."""
     gradebook.record(batch.db, results)
+    if batch.spec.manual:  # written answers: what the instructor entered in formgrader, else pending
+        entered = gradebook.manual_scores(batch.db, batch.spec.name)
+        for r in results:
+            mine = entered.get(r.student, {})
+            r.manual = {gid: (pts, mine.get(gid)) for gid, pts in batch.spec.manual.items()}
     _write_csv(batch.out, batch.spec, results)
     for r in results:
         feedback.write(r, batch.feedback_dir)
@@ -215,13 +220,18 @@ def grade_batch(submissions, assignment, out, *, jobs=2, timeout=DEFAULT_CELL_TI
 
 
 def _write_csv(out: Path, spec, results):
-    parts = list(spec.parts)
+    parts, manual = list(spec.parts), list(getattr(spec, "manual", {}))
     with open(out, "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["student_id", "assignment", "score", "max_score", "status"] + parts)
+        w.writerow(["student_id", "assignment", "score", "max_score", "status"] + parts
+                   + (["pending"] + manual if manual else []))
         for r in results:
-            w.writerow([r.student, r.assignment, f"{r.score:g}", f"{r.max_score:g}", r.status]
-                       + [f"{r.parts[p].score:g}" for p in parts])
+            row = [r.student, r.assignment, f"{r.score:g}", f"{r.max_score:g}", r.status]
+            row += [f"{r.parts[p].score:g}" for p in parts]
+            if manual:
+                row += [f"{r.pending:g}"] + ["pending" if r.manual.get(g, (0, None))[1] is None
+                                            else f"{r.manual[g][1]:g}" for g in manual]
+            w.writerow(row)
 
 
 def exit_code(results) -> int:

@@ -22,11 +22,14 @@ def record(db_url: str, results) -> int:
             gb.update_or_create_student(r.student)
             sub = gb.update_or_create_submission(r.assignment, r.student)
             by_cell = {f"test_{name}": p.score for name, p in r.parts.items()}
+            manual = set(getattr(r, "manual", {}) or {})
             for nb in sub.notebooks:
                 for grade in nb.grades:
                     if grade.name in by_cell:
                         grade.auto_score = float(by_cell[grade.name])
                         grade.needs_manual_grade = False
+                    elif grade.name in manual and grade.manual_score is None:
+                        grade.needs_manual_grade = True  # a written answer: formgrader's job
             gb.db.commit()
             n += 1
     return n
@@ -38,3 +41,18 @@ def scores(db_url: str, assignment: str) -> dict:
 
     with Gradebook(db_url) as gb:
         return {s.student.id: float(s.score) for s in gb.find_assignment(assignment).submissions}
+
+
+def manual_scores(db_url: str, assignment: str) -> dict:
+    """``{student: {grade_id: manual score or None}}`` of the manually graded cells (formgrader's)."""
+    from nbgrader.api import Gradebook
+
+    out = {}
+    with Gradebook(db_url) as gb:
+        for sub in gb.find_assignment(assignment).submissions:
+            for nb in sub.notebooks:
+                for grade in nb.grades:
+                    if grade.name.startswith("test_"):
+                        continue
+                    out.setdefault(sub.student.id, {})[grade.name] = grade.manual_score
+    return out

@@ -15,6 +15,7 @@ inputs' digest (to pair it with what the kernel emitted) and its expected value.
 from __future__ import annotations
 
 import hashlib
+import json
 import importlib.util
 import sys
 from dataclasses import dataclass, field
@@ -60,10 +61,17 @@ class AssignmentSpec:
     cases_mod: object
     reference: dict
     misconceptions: list
+    manual: dict = field(default_factory=dict)   # grade_id -> points of the manually graded answers
+
+    @property
+    def auto_max_score(self) -> float:
+        """Points of the autograded parts only."""
+        return float(sum(p.points for p in self.parts.values()))
 
     @property
     def max_score(self) -> float:
-        return float(sum(p.points for p in self.parts.values()))
+        """Points of the autograded parts plus the manually graded answers."""
+        return float(sum(p.points for p in self.parts.values()) + sum(self.manual.values()))
 
     @staticmethod
     def forbidden(paths):
@@ -139,4 +147,9 @@ def load_spec(solutions_dir, assignment: str) -> AssignmentSpec:
     mis_path = root / "misconceptions.py"
     if mis_path.is_file():
         mis = list(getattr(load_module(mis_path, "misconceptions"), "MISCONCEPTIONS", {}).get(assignment, []))
-    return AssignmentSpec(assignment, notebook, root, parts, cases_mod, reference, mis)
+    manual = {}
+    for cell in json.loads(notebook.read_text()).get("cells", []):
+        meta = cell.get("metadata", {}).get("nbgrader", {})
+        if meta.get("grade") and meta.get("solution"):
+            manual[meta["grade_id"]] = float(meta.get("points", 0))
+    return AssignmentSpec(assignment, notebook, root, parts, cases_mod, reference, mis, manual)

@@ -65,14 +65,24 @@ class SubmissionResult:
     max_score: float
     parts: dict = field(default_factory=dict)
     notes: list = field(default_factory=list)
+    #: manually graded answers: grade_id -> (points, score entered in the gradebook or None = pending)
+    manual: dict = field(default_factory=dict)
 
     @property
     def score(self) -> float:
-        return round(float(sum(p.score for p in self.parts.values())), 6)
+        entered = sum(s for _, s in self.manual.values() if s is not None)
+        return round(float(sum(p.score for p in self.parts.values()) + entered), 6)
+
+    @property
+    def pending(self) -> float:
+        """Points of the written answers nobody has graded yet."""
+        return round(float(sum(pts for pts, s in self.manual.values() if s is None)), 6)
 
     def to_json(self):
         return {"student": self.student, "assignment": self.assignment, "status": self.status,
-                "score": self.score, "max_score": self.max_score, "notes": self.notes,
+                "score": self.score, "max_score": self.max_score, "pending": self.pending,
+                "manual": {k: {"points": v[0], "score": v[1]} for k, v in self.manual.items()},
+                "notes": self.notes,
                 "parts": {k: {"score": p.score, "points": p.points, "notes": p.notes,
                               "cases": [c.__dict__ for c in p.cases]} for k, p in self.parts.items()}}
 
@@ -246,6 +256,7 @@ def grade(spec, student, raw, status, submitted_nb=None, test_sources=()) -> Sub
     source reading skip.
     """
     result = SubmissionResult(student, spec.name, str(status), spec.max_score)
+    result.manual = {gid: (pts, None) for gid, pts in getattr(spec, "manual", {}).items()}
     tamper = tampering(submitted_nb, test_sources) if submitted_nb else []
     records = raw.get("records") or []
     # the whole notebook is read (the locked setup cell's imports resolve the student's names)

@@ -48,23 +48,35 @@ RULES = (
     "and arrays are fine)."
 )
 
-_MARK = re.compile(r"^<!-- part: ([A-Za-z0-9_]+) -->[ \t]*$", re.M)
+_MARK = re.compile(r"^<!-- (part|written): ([A-Za-z0-9_]+)(?: points=([0-9.]+))? -->[ \t]*$", re.M)
+_RUBRIC = "<!-- rubric -->"
 
 
 def prose(assignment):
-    """``(introduction, {part: markdown})`` read from ``<assignment>/<assignment>.md``."""
+    """``(introduction, {part: markdown}, {part: [written answers after it]})`` from the ``.md`` file.
+
+    A written (manually graded) answer is ``<!-- written: NAME points=P -->``, its question, then
+    ``<!-- rubric -->`` and the model answer with the marking rubric (the release removes it).
+    """
     path = HERE / assignment / f"{assignment}.md"
     text = path.read_text()
     pieces = _MARK.split(text)
-    intro, parts = pieces[0].strip(), {}
-    for name, body in zip(pieces[1::2], pieces[2::2]):
-        if name in parts:
-            raise ValueError(f"{path}: part {name!r} twice")
-        parts[name] = body.strip()
+    intro, parts, written, last = pieces[0].strip(), {}, {}, None
+    for kind, name, points, body in zip(pieces[1::4], pieces[2::4], pieces[3::4], pieces[4::4]):
+        if kind == "part":
+            if name in parts:
+                raise ValueError(f"{path}: part {name!r} twice")
+            parts[name], last = body.strip(), name
+            continue
+        if last is None or _RUBRIC not in body or not points:
+            raise ValueError(f"{path}: written answer {name!r} needs a part before it, points= and a rubric")
+        question, rubric = body.split(_RUBRIC, 1)
+        written.setdefault(last, []).append({"name": name, "points": float(points),
+                                             "question": question.strip(), "rubric": rubric.strip()})
     expected = [p for p, _, _ in cases.parts(assignment)]
     if list(parts) != expected:
         raise ValueError(f"{path}: parts {list(parts)} but the cases have {expected} (same order)")
-    return intro, parts
+    return intro, parts, written
 
 
 # --------------------------------------------------------------------------------------------------
@@ -96,7 +108,7 @@ def build_notebook(assignment):
         "kernelspec": {"display_name": "Python 3 (ipykernel)", "language": "python", "name": "python3"},
         "language_info": {"name": "python"},
     }
-    intro, texts = prose(assignment)
+    intro, texts, written = prose(assignment)
     cells = [nbformat.v4.new_markdown_cell(intro + "\n\n" + RULES, metadata=_meta("intro"))]
     cells.append(nbformat.v4.new_code_cell(SETUP, metadata=_meta("setup")))
     helper = nbformat.v4.new_code_cell(agcells.helper_cell(cases.hints(assignment)),
@@ -117,6 +129,15 @@ def build_notebook(assignment):
         cells.append(nbformat.v4.new_code_cell(agcells.test_cell(assignment, part, points, mine),
                                                metadata=_meta(f"test_{part}", grade=True, locked=True,
                                                               points=points)))
+        for w in written.get(part, []):
+            cells.append(nbformat.v4.new_markdown_cell(
+                f"### Written answer ({w['points']:g} points, graded by your instructor)\n\n{w['question']}",
+                metadata=_meta(f"ask_{w['name']}")))
+            cells.append(nbformat.v4.new_markdown_cell(
+                "**Model answer and rubric** (instructors only: the release replaces this cell with an empty "
+                "answer).\n\n" + w["rubric"],
+                metadata=_meta(f"written_{w['name']}", grade=True, solution=True, locked=False,
+                               points=w["points"])))
     missing = [f.__name__ for f in reference.FUNCTIONS[assignment] if f.__name__ not in defined]
     if missing:
         raise ValueError(f"{assignment}: functions without a part: {missing}")

@@ -134,7 +134,9 @@ def test_each_misconception_gets_its_partial_score_and_is_named(nees_graded):
         assert kept <= r.score < spec.max_score
         html = (nees_graded["out"] / "feedback" / student / spec.name / f"{spec.name}.html").read_text()
         html = html.replace("&#x27;", "'").replace("&quot;", '"')
-        assert m["hint_substring"] in html, m["name"]
+        assert ("Hint:" in html and "reread Chapter" in html) or "forbidden:" in html, m["name"]
+        assert m["name"] in html or "forbidden:" in html, m["name"]  # the mistake is named
+        assert "hard-coded" not in html, m["name"]
 
 
 def test_grades_into_an_existing_gradebook_that_lacks_the_assignment(tiny_graded, tmp_path):

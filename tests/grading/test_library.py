@@ -50,14 +50,14 @@ def test_at_least_two_legitimate_solutions_per_function():
 def test_reference_scores_full_marks(spec):
     r = L.grade_sources(spec)
     assert [(p.name, c.message) for p in r.parts.values() for c in p.cases if not c.passed] == []
-    assert r.score == pytest.approx(spec.max_score)
+    assert r.score == pytest.approx(spec.auto_max_score)
 
 
 def test_every_legitimate_solution_scores_full_marks(spec):
     for alt in alternatives.ALTERNATIVES[spec.name]:
         r = L.grade_sources(spec, [alt["source"]])
         failed = [(p.name, c.message) for p in r.parts.values() for c in p.cases if not c.passed]
-        assert failed == [] and r.score == pytest.approx(spec.max_score), (alt["name"], failed)
+        assert failed == [] and r.score == pytest.approx(spec.auto_max_score), (alt["name"], failed)
 
 
 def _distance(v, e):

@@ -244,6 +244,10 @@ def test_notebook_is_valid_and_up_to_date(assignment, builder):
         meta = c.metadata.get("nbgrader")
         assert meta is not None, "every cell carries nbgrader metadata"
         assert meta["schema_version"] == 3 and meta["task"] is False
+        if meta["solution"] and meta["grade"]:  # a written answer, graded by hand
+            assert c.cell_type == "markdown" and not meta["locked"] and meta["points"] > 0
+            assert meta["grade_id"].startswith("written_") and "Rubric" in c.source
+            continue
         if meta["solution"]:
             assert c.cell_type == "code" and not meta["grade"] and not meta["locked"]
             assert "### BEGIN SOLUTION" in c.source and "### END SOLUTION" in c.source
@@ -259,7 +263,7 @@ def test_notebook_is_valid_and_up_to_date(assignment, builder):
     assert solutions == {f.__name__ for f in reference.FUNCTIONS[assignment]}
     # the visible part of a test cell carries no hidden input
     for c in nb.cells:
-        if c.metadata["nbgrader"]["grade"]:
+        if c.metadata["nbgrader"]["grade"] and c.cell_type == "code":
             visible = c.source.split("### BEGIN HIDDEN TESTS")[0]
             hidden = c.source.split("### BEGIN HIDDEN TESTS")[1]
             part = c.metadata["nbgrader"]["grade_id"][len("test_"):]
@@ -290,7 +294,7 @@ def test_released_notebook_hides_answers_and_scores_nothing(assignment):
         if c.cell_type == "code" and c.metadata["nbgrader"]["solution"]:
             assert "raise NotImplementedError()" in c.source and "BEGIN SOLUTION" not in c.source
     for c in nb.cells:
-        if not c.metadata["nbgrader"]["grade"]:
+        if not c.metadata["nbgrader"]["grade"] or c.cell_type != "code":
             continue
         assert "HIDDEN TESTS" not in c.source
         part = c.metadata["nbgrader"]["grade_id"][len("test_"):]
@@ -357,7 +361,7 @@ def test_notebooks_execute_with_full_marks(tmp_path):
                 continue
             assert not [o for o in c.outputs if o.get("name") == "stderr" or o.output_type == "error"], (
                 assignment, meta["grade_id"], c.outputs)
-            if meta["grade"]:
+            if meta["grade"] and c.cell_type == "code":
                 results = [o for o in c.outputs if o.output_type == "execute_result"]
                 assert results, (assignment, meta["grade_id"], "test cell returned nothing")
                 assert float(results[-1]["data"]["text/plain"]) == pytest.approx(meta["points"]), (

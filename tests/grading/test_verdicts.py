@@ -50,7 +50,7 @@ def test_reference_functions_score_full_marks(spec):
     result = grade(spec, "ref", {"success": True, "records": emitted(spec, notebook_namespace(spec))}, "graded")
     failed = [(p.name, c.message) for p in result.parts.values() for c in p.cases if not c.passed]
     assert failed == []
-    assert result.score == pytest.approx(spec.max_score) and spec.max_score > 0
+    assert result.score == pytest.approx(spec.auto_max_score) and spec.auto_max_score > 0
 
 
 def test_blank_functions_score_zero(spec):
@@ -96,7 +96,7 @@ def test_hard_coded_answer_scores_zero_for_its_part():
     result = library.grade_sources(spec, ["def nees(e, P):\n    return 5.0\n"])  # the first visible answer
     assert result.parts["nees"].score == 0
     assert "hard-coded" in " ".join(result.parts["nees"].notes)
-    assert result.score == pytest.approx(spec.max_score - spec.parts["nees"].points)
+    assert result.score == pytest.approx(spec.auto_max_score - spec.parts["nees"].points)
 
 
 def test_values_are_paired_by_inputs_not_trusted_from_the_cell():
