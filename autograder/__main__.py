@@ -1,6 +1,7 @@
 """``python -m autograder``: release the exercises, grade submissions.
 
     python -m autograder release [--solutions DIR] [--exercises DIR] [--check]
+    python -m autograder bundle OUT [--book book/_build/html]
     python -m autograder grade SUBMISSIONS --assignment NAME --out grades.csv
                                [--jobs N] [--timeout S] [--db URL] [--no-sandbox] ...
 """
@@ -21,6 +22,18 @@ def _release(args) -> int:
         return 1 if stale else 0
     for path in release.release(args.solutions, args.exercises):
         print(f"wrote {path}")
+    return 0
+
+
+def _bundle(args) -> int:
+    from autograder import release
+
+    try:
+        files = release.bundle(args.out, args.exercises, args.book)
+    except release.ReleaseError as exc:
+        print(f"autograder: {exc}", file=sys.stderr)
+        return 2
+    print(f"wrote the student bundle ({len(files)} items, no solutions) to {args.out}")
     return 0
 
 
@@ -55,6 +68,11 @@ def main(argv=None) -> int:
     r.add_argument("--exercises", type=Path, default=None, help="exercises folder (default: the repo's)")
     r.add_argument("--check", action="store_true", help="only report exercises that are out of date")
     r.set_defaults(func=_release)
+    b = sub.add_parser("bundle", help="write what students get: released notebooks (+ the built book), no solutions")
+    b.add_argument("out", type=Path, help="an empty or new folder")
+    b.add_argument("--exercises", type=Path, default=None, help="released notebooks (default: the repo's exercises/)")
+    b.add_argument("--book", type=Path, default=None, help="a built book to include (e.g. book/_build/html)")
+    b.set_defaults(func=_bundle)
     g = sub.add_parser("grade", help="grade a folder (nbgrader layout) or an LMS zip of submissions")
     g.add_argument("submissions", type=Path, help="SUBMISSIONS/<student>/<assignment>/<assignment>.ipynb or a zip")
     g.add_argument("--assignment", required=True, help="assignment name, e.g. ch02-nees")

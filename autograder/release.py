@@ -95,3 +95,35 @@ def stale(solutions_dir=None, exercises_dir=None, names=None) -> list[str]:
         if not path.is_file() or normalise(json.loads(path.read_text())) != normalise(nb):
             out.append(name)
     return out
+
+
+def bundle(dest, exercises_dir=None, book_html=None) -> list[Path]:
+    """Write the student bundle to ``dest``: the released notebooks (they carry their checks, so
+    nothing else is needed to run them), the built book when given, and a README. Never
+    ``solutions/``, the hidden cases or the grader. Returns the files written."""
+    exercises_dir = Path(exercises_dir or REPO / "exercises")
+    dest = Path(dest)
+    if dest.exists() and any(dest.iterdir()):
+        raise ReleaseError(f"bundle: {dest} exists and is not empty")
+    written = []
+    for nb in sorted(exercises_dir.glob("*/*.ipynb")):
+        text = nb.read_text()
+        if "BEGIN SOLUTION" in text or "BEGIN HIDDEN TESTS" in text or "Model answer and rubric" in text:
+            raise ReleaseError(f"bundle: {nb} still holds solutions or hidden tests; run the release first")
+        out = dest / "exercises" / nb.parent.name / nb.name
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(text)
+        written.append(out)
+    if book_html is not None and Path(book_html).is_dir():
+        shutil.copytree(book_html, dest / "book")
+        written.append(dest / "book")
+    readme = dest / "README.md"
+    readme.write_text(
+        "# Evaluating State Estimators: exercises\n\n"
+        "Open any notebook under `exercises/` in Jupyter (JupyterLab, VS Code, Colab, a hub). They need\n"
+        "only numpy and scipy. Run the cells from the top: the *course checks* cell defines the checks,\n"
+        "each test cell runs the lesson's worked examples and prints `visible checks k/n`; your\n"
+        "instructor's grader adds hidden checks on other inputs. Submit the notebook under its name.\n"
+        + ("\nThe book is in `book/index.html`.\n" if (dest / "book").exists() else ""))
+    written.append(readme)
+    return written

@@ -31,9 +31,11 @@ def test_release_strips_solutions_and_hidden_tests(fresh):
         src = json.loads((REPO / "solutions" / name / f"{name}.ipynb").read_text())
         assert "BEGIN HIDDEN TESTS" in json.dumps(src) and "BEGIN SOLUTION" in json.dumps(src)
         stubs = [c for c in nb["cells"] if c["metadata"].get("nbgrader", {}).get("solution")]
-        assert stubs and all("raise NotImplementedError()" in "".join(c["source"]) for c in stubs)
+        assert stubs and all("raise NotImplementedError()" in "".join(c["source"]) for c in stubs
+                             if c["cell_type"] == "code")
+        assert all("".join(c["source"]).strip() == "YOUR ANSWER HERE" for c in stubs if c["cell_type"] == "markdown")
         tests = [c for c in nb["cells"] if c["metadata"].get("nbgrader", {}).get("grade")]
-        assert tests and all(c["metadata"]["nbgrader"]["locked"] for c in tests)
+        assert tests and all(c["metadata"]["nbgrader"]["locked"] for c in tests if c["cell_type"] == "code")
 
 
 def test_normalise_sees_a_changed_cell(fresh):
@@ -82,3 +84,18 @@ def test_cli_help_lists_the_commands():
     out = subprocess.run([sys.executable, "-m", "autograder", "grade", "--help"], capture_output=True, text=True)
     for flag in ("--assignment", "--out", "--jobs", "--timeout", "--db", "--no-sandbox"):
         assert flag in out.stdout
+
+
+def test_student_bundle_has_the_notebooks_and_no_solutions(tmp_path):
+    from autograder.__main__ import main
+
+    out = tmp_path / "bundle"
+    assert main(["bundle", str(out)]) == 0
+    files = sorted(p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file())
+    names = sorted(p.name for p in (REPO / "exercises").iterdir() if p.is_dir())
+    assert files == sorted([f"exercises/{n}/{n}.ipynb" for n in names] + ["README.md"])
+    text = "\n".join((out / f).read_text() for f in files)
+    assert "BEGIN SOLUTION" not in text and "BEGIN HIDDEN" not in text and "Model answer" not in text
+    for case in ("np.array([1.0, 0.5, -0.2])",):  # a hidden input of ch02-nees
+        assert case not in text
+    assert main(["bundle", str(out)]) == 2  # never over an existing bundle
