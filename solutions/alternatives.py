@@ -301,6 +301,20 @@ def variance_ratio(empirical_var, predicted_var):  # noqa: F811
     return k**2, k
 
 
+@legit("ch05-campaigns", "einsum over runs and steps, numpy array")
+def campaign_variance_ratios(errors, P):
+    M, T, n = errors.shape
+    empirical = np.einsum("mtj,mtj->j", errors, errors) / (M * T)
+    return empirical / (np.einsum("tjj->j", P) / T)
+
+
+@legit("ch05-campaigns", "flatten runs and steps, empirical covariance matrix")
+def campaign_variance_ratios(errors, P):  # noqa: F811
+    flat = np.reshape(errors, (-1, errors.shape[-1]))
+    C = flat.T @ flat / len(flat)
+    return tuple(np.diag(C) / np.diag(np.mean(P, axis=0)))
+
+
 @legit("ch05-campaigns", "covariance named explicitly")
 def paired_difference_variance(var_a, var_b, rho):
     cov = rho * math.sqrt(var_a) * math.sqrt(var_b)

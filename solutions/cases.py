@@ -84,6 +84,9 @@ HINTS = {
                            "twice-narrower interval need?", _ch(5, "How many runs")),
     "variance_ratio": ("Which variance goes on top, and how does a variance ratio become a factor on sigma?",
                        _ch(5, "Empirical versus predicted covariance")),
+    "campaign_variance_ratios": ("Is each ratio a ratio of variances (squared errors over P's diagonal), "
+                                 "averaged over runs and steps, one per axis?",
+                                 _ch(5, "Empirical versus predicted covariance")),
     "paired_difference_variance": ("Var(A - B) = Var A + Var B - 2 Cov(A, B): what is Cov(A, B) in terms of "
                                    "rho and the two variances?", _ch(5, "How many runs")),
     # ch06
@@ -142,7 +145,7 @@ TOL = {
     "nis": 1e-4, "nis_band": 1e-3, "gate_accepts": 1e-6, "first_alarm": 1e-6,
     "crlb_gaussian_mean": 1e-9, "efficiency": 1e-9, "fused_independent": 1e-9, "fused_correlated": 1e-9,
     "standard_error": 1e-4, "mse_rmse_ci": 1e-4, "runs_for_ci_shrink": 1e-6, "variance_ratio": 1e-9,
-    "paired_difference_variance": 1e-9,
+    "paired_difference_variance": 1e-9, "campaign_variance_ratios": 1e-9,
     "umeyama_2d": 1e-5, "ate": 1e-4, "rpe": 1e-5, "drift_rate": 1e-6,
     "wilson": 1e-4, "spl": 1e-4, "binomial_range": 1e-6, "trials_per_arm": 1e-6,
     "mismatched_step": 1e-9, "honest_step": 1e-9, "campaign_detects": 1e-6, "lab_regime": 1e-6,
@@ -158,6 +161,15 @@ def _c(part, function, args, points, *, kwargs=None, visible=False, published=No
             "question": question, "hint": f"{question or HINTS[part][0]} (reread {HINTS[part][1]})"}
 
 
+# a 50-run, 20-step campaign on 2 axes: x errors with sigma 0.6 m, y with 0.3 m; the filter claims 0.3 m
+_CAMPAIGN = ("np.random.default_rng(5).normal(size=(50, 20, 2)) * [0.6, 0.3], "
+             "np.tile(0.09 * np.eye(2), (20, 1, 1))")
+# a predicted covariance that shrinks over time, 3 axes
+_CAMPAIGN_B = ("np.random.default_rng(8).normal(size=(30, 10, 3)) * [0.2, 0.5, 1.0], "
+               "np.diag([0.05, 0.2, 1.5]) * (1 + 1 / np.arange(1.0, 11.0))[:, None, None]")
+# correlated claimed covariance: only the diagonal enters the per-axis ratio
+_CAMPAIGN_C = ("np.random.default_rng(13).normal(size=(40, 5, 2)) * [1.0, 2.0], "
+               "np.tile(np.array([[1.0, 0.5], [0.5, 2.0]]), (5, 1, 1))")
 _FIVE = "np.array([[0.0, 0.0]] * 5), -np.array([[0.3, 0.1], [-0.4, 0.2], [0.5, -0.3], [0.2, 0.4], [-0.1, 0.0]])"
 _TEN = "np.array([0.30, 0.32, 0.28, 0.35, 0.31, 0.29, 0.33, 0.30, 0.34, 4.10]), 1.0"
 _GT = "np.array([[0.0, 0], [1, 0], [2, 0], [3, 0], [4, 0]])"
@@ -277,6 +289,10 @@ CASES = {
         _c("variance_ratio", "variance_ratio", "0.36, 0.09", 1.0, visible=True, published=[4.0, 2.0]),
         _c("variance_ratio", "variance_ratio", "0.05, 0.2", 0.5),
         _c("variance_ratio", "variance_ratio", "0.09, 0.09", 0.5),
+        _c("campaign_variance_ratios", "campaign_variance_ratios", _CAMPAIGN, 1.0, visible=True,
+           published=[3.934937058489701, 0.9418025843596944]),
+        _c("campaign_variance_ratios", "campaign_variance_ratios", _CAMPAIGN_B, 0.5),
+        _c("campaign_variance_ratios", "campaign_variance_ratios", _CAMPAIGN_C, 0.5),
         _c("paired_difference_variance", "paired_difference_variance", "0.01, 0.01, 0.9", 1.0, visible=True, published=[0.02, 0.002]),
         _c("paired_difference_variance", "paired_difference_variance", "0.04, 0.01, 0.5", 0.5),
         _c("paired_difference_variance", "paired_difference_variance", "0.02, 0.03, 0.0", 0.5),

@@ -202,6 +202,19 @@ def mse_rmse_ci(mse, s, runs, confidence=0.95):
     return (mse - half, mse + half), (r - math.sqrt(half), r + math.sqrt(half))
 
 
+@wrong("ch05-campaigns", "ratio of standard deviations, not of variances", loses=["campaign_variance_ratios"])
+def campaign_variance_ratios(errors, P):
+    e = np.asarray(errors, float)
+    rms = np.sqrt(np.mean(e**2, axis=(0, 1)))
+    return list(rms / np.sqrt(np.mean(np.diagonal(P, axis1=1, axis2=2), axis=0)))
+
+
+@wrong("ch05-campaigns", "one run's errors taken for the campaign's", loses=["campaign_variance_ratios"])
+def campaign_variance_ratios(errors, P):  # noqa: F811
+    e = np.asarray(errors, float)[0]
+    return list(np.mean(e**2, axis=0) / np.mean(np.diagonal(P, axis1=1, axis2=2), axis=0))
+
+
 @wrong("ch05-campaigns", "variance ratio upside down", loses=["variance_ratio"])
 def variance_ratio(empirical_var, predicted_var):
     r = predicted_var / empirical_var

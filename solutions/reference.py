@@ -296,6 +296,25 @@ def variance_ratio(empirical_var, predicted_var):
     return r, math.sqrt(r)
 
 
+def campaign_variance_ratios(errors, P):
+    """Empirical over predicted error variance, axis by axis, from a whole campaign's data.
+
+    errors : (M, T, n) array, truth minus estimate of M runs over T steps (the errors of an unbiased
+    filter have zero mean, so the empirical variance is the mean of the squared errors over runs and
+    steps). P : (T, n, n) the covariance the filter reported at each step (the same in every run).
+    Returns n floats: for each axis, the empirical variance over the mean predicted variance.
+
+    >>> e = np.array([[[0.6, 0.3]], [[-0.6, -0.3]]])          # 2 runs, 1 step, 2 axes
+    >>> campaign_variance_ratios(e, np.array([0.09 * np.eye(2)]))
+    [4.0, 1.0]
+    """
+    e = np.asarray(errors, dtype=float)
+    P = np.asarray(P, dtype=float)
+    empirical = np.mean(e**2, axis=(0, 1))
+    predicted = np.mean(np.diagonal(P, axis1=1, axis2=2), axis=0)
+    return [float(v) for v in empirical / predicted]
+
+
 def paired_difference_variance(var_a, var_b, rho):
     """Variance of the per-run difference A - B for independent campaigns and for
     paired (same-seed) ones whose per-run results have correlation ``rho``. Returns
@@ -596,7 +615,7 @@ FUNCTIONS = {
     "ch03-nis": [nis, nis_band, gate_accepts, first_alarm],
     "ch04-crlb": [crlb_gaussian_mean, efficiency, fused_variance],
     "ch05-campaigns": [standard_error, mse_rmse_ci, runs_for_ci_shrink, variance_ratio,
-                       paired_difference_variance],
+                       campaign_variance_ratios, paired_difference_variance],
     "ch06-trajectories": [umeyama_2d, ate, rpe, drift_rate],
     "ch07-trials": [wilson, spl, binomial_range, trials_per_arm],
     "ch08-lab": [fusion_step_1d, campaign_detects, lab_regime],
