@@ -168,8 +168,25 @@ def _judge(subs, notebooks, raws, batch: Batch, timeout):
     return results
 
 
+def _keep_for_formgrader(results, batch: Batch):
+    """Written answers are graded in nbgrader's formgrader, which reads ``<root>/source`` and
+    ``<root>/autograded``: put them beside the gradebook (the out folder is then the course root)."""
+    root = batch.out.parent
+    name = batch.spec.name
+    (root / "source" / name).mkdir(parents=True, exist_ok=True)
+    shutil.copy(batch.spec.notebook, root / "source" / name / f"{name}.ipynb")
+    for r in results:
+        done = batch.scratch / "jobs" / r.student / "course" / "autograded" / r.student / name
+        if done.is_dir():
+            dest = root / "autograded" / r.student / name
+            shutil.rmtree(dest, ignore_errors=True)
+            shutil.copytree(done, dest)
+
+
 def _record(results, batch: Batch, json_out):
     """Step 5: gradebook (serially, nbgrader's API), CSV, feedback pages, optional JSON."""
+    if batch.spec.manual:
+        _keep_for_formgrader(results, batch)
     gradebook.record(batch.db, results)
     if batch.spec.manual:  # written answers: what the instructor entered in formgrader, else pending
         entered = gradebook.manual_scores(batch.db, batch.spec.name)

@@ -60,6 +60,10 @@ def test_pending_points_then_a_manual_score_reaches_the_csv(tmp_path):
     assert float(row["score"]) == pytest.approx(auto) and float(row["max_score"]) == pytest.approx(spec.max_score)
     html = (tmp_path / "out" / "feedback" / "ana" / name / f"{name}.html").read_text()
     assert "pending" in html
+    # formgrader's course layout beside the gradebook: the source and the student's autograded notebook
+    kept = tmp_path / "out" / "autograded" / "ana" / name / f"{name}.ipynb"
+    assert "a 9 % drift regression fails it" in kept.read_text()
+    assert (tmp_path / "out" / "source" / name / f"{name}.ipynb").is_file()
     with Gradebook(db) as gb:  # what formgrader does when the instructor marks the answer
         grade = gb.find_grade(gid, name, name, "ana")
         assert grade.needs_manual_grade
