@@ -32,8 +32,9 @@ def to_plain(value, _budget=None, _depth=0, allow_none=False):
 
     Accepted: ``bool``, ``int``, ``float``, ``str`` (exact types, so a float subclass whose ``__eq__``
     lies is refused), numpy bool / integer / floating / ``str_`` scalars, real ``ndarray`` (0-d ones
-    become scalars), ``list`` and ``tuple`` including namedtuples (-> list), ``dict`` with ``str`` or
-    integer keys (-> str keys, so ``{1: x}`` and ``{"1": x}`` are the same result). Complex numbers,
+    become scalars), ``list`` and ``tuple`` including namedtuples (-> list), ``dict`` (OrderedDict,
+    defaultdict too) with ``str`` or integer keys (-> str keys, so ``{1: x}`` and ``{"1": x}`` are the
+    same result). Containers are read item by item, never compared, so their methods cannot lie. Complex numbers,
     None, sets and other objects raise :class:`NotPlainValue`.
 
     >>> to_plain((np.float64(1.5), np.array([[1, 2]]), {10: np.str_("ok")}))
@@ -62,10 +63,10 @@ def to_plain(value, _budget=None, _depth=0, allow_none=False):
         if budget[0] < 0:
             raise NotPlainValue(f"more than {MAX_ELEMENTS} numbers")
         return value.tolist()
-    if kind is list or kind is tuple or (isinstance(value, tuple) and hasattr(kind, "_fields")):
+    if isinstance(value, (list, tuple)):  # subclasses too (namedtuples): only the items are read
         items = tuple.__iter__(value) if isinstance(value, tuple) else list.__iter__(value)
         return [to_plain(v, budget, _depth + 1, allow_none) for v in items]
-    if kind is dict:
+    if isinstance(value, dict):  # OrderedDict, defaultdict: only the items are read
         out = {}
         for k, v in dict.items(value):
             if type(k) is str or type(k) is np.str_:

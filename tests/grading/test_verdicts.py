@@ -154,6 +154,11 @@ def test_plain_value_whitelist():
 
     assert checks.to_plain({"a": (np.float64(1.5), np.int64(2), True)}) == {"a": [1.5, 2, True]}
     assert checks.to_plain({1: np.str_("x"), np.int64(2): (3,)}) == {"1": "x", "2": [3]}
+    import collections
+
+    Pair = collections.namedtuple("Pair", "lo hi")
+    assert checks.to_plain(collections.OrderedDict(a=Pair(1.0, np.float32(2.0)))) == {"a": [1.0, 2.0]}
+    assert checks.to_plain(np.array(3.5)) == 3.5 and checks.to_plain(np.array(True)) is True
     for bad in (Liar(1.0), Always(), None, {1.5: 2.0}, np.array(["x"]), 1 + 2j, {1.0}):
         with pytest.raises(checks.NotPlainValue):
             checks.to_plain(bad)
