@@ -210,11 +210,12 @@ def as_points(x, name, *, min_points=1):
     return a
 
 
-ALIGNMENTS = (None, "se", "sim")
+ALIGNMENTS = (None, "first", "se", "sim")
 
 
 def check_alignment(align, name="align"):
-    """A trajectory alignment: None (as given), 'se' (rotation + translation) or 'sim' (+ scale)."""
+    """A trajectory alignment: None (as given), 'first' (anchored at the first pose), 'se' (least-squares
+    rotation + translation) or 'sim' (+ scale)."""
     if not (align is None or (isinstance(align, str) and align in ALIGNMENTS)):
-        raise ValueError(f"{name}: expected one of None, 'se', 'sim', got {align!r}")
+        raise ValueError(f"{name}: expected one of None, 'first', 'se', 'sim', got {align!r}")
     return align

@@ -193,11 +193,17 @@ def ate_details(gt, est, align="se"):
     (0.3, [0.3, 0.3, 0.3])
     """
     align = check_alignment(align)
-    g, e, _, _ = _pair_tracks(gt, est)
+    g, e, Rg, Re = _pair_tracks(gt, est)
     d = g.shape[1]
     if align is None:
         R, t, s = np.eye(d), np.zeros(d), 1.0
         aligned = e.copy()
+    elif align == "first":
+        # anchored: the transform that puts the first estimated pose on the first true pose (for points,
+        # a translation; for SE(3) poses, also the rotation), as evo's --align_origin
+        R = np.eye(d) if Rg is None else Rg[0] @ Re[0].T
+        t, s = g[0] - R @ e[0], 1.0
+        aligned = e @ R.T + t
     else:
         R, t, s = umeyama(g, e, with_scale=(align == "sim"))
         aligned = s * (e @ R.T) + t
@@ -212,11 +218,15 @@ def ate(gt, est, align="se"):
     ``ATE = sqrt( (1/N) sum_i || gt_i - (s R est_i + t) ||^2 )`` where (R, t, s) is
 
     * ``align=None``: the identity (the estimate is already in the ground truth's frame);
+    * ``align='first'``: anchored at the first pose (the transform that puts the first estimated pose on
+      the first true one; a translation for points), as evo's ``--align_origin``;
     * ``align='se'``: the least-squares rigid transform, :func:`umeyama` without scale;
     * ``align='sim'``: the least-squares similarity transform (rotation, translation and scale).
 
-    Alignment forgives any error that a single global transform explains, so
-    ``ATE(sim) <= ATE(se) <= ATE(None)`` always.
+    Least-squares alignment forgives any error that a single global transform explains, so
+    ``ATE(sim) <= ATE(se) <= ATE(None)`` and ``ATE(se) <= ATE('first')`` always. The protocol changes
+    the ranking: the lesson's zigzag Z and drift D (anchored: 0.179 m and 0.245 m) swap places under
+    ``'se'``, which rotates D's constant heading error away (about 0.007 m) and leaves Z at about 0.170 m.
 
     Parameters: gt, est (N, d) with d in {2, 3}, metres; with alignment N >= d. SE(3) poses (N, 4, 4)
     are accepted too (only their positions enter, as evo's ``APE(translation_part)``). Returns a float.
@@ -224,12 +234,15 @@ def ate(gt, est, align="se"):
 
     Examples
     --------
-    The lesson's zigzag, whose optimal alignment is the identity:
+    The lesson's zigzag Z and drift D, anchored at the first pose and fully aligned:
 
     >>> gt = np.array([[0., 0.], [1, 0], [2, 0], [3, 0], [4, 0]])
     >>> Z = np.array([[0., 0.], [1, .2], [2, -.2], [3, .2], [4, -.2]])
-    >>> round(ate(gt, Z, align=None), 5)
-    0.17889
+    >>> D = np.array([[0., 0.], [1, .1], [2, .2], [3, .3], [4, .4]])
+    >>> round(ate(gt, Z, align="first"), 5), round(ate(gt, D, align="first"), 5)
+    (0.17889, 0.24495)
+    >>> round(ate(gt, Z, align="se"), 3), round(ate(gt, D, align="se"), 4)
+    (0.17, 0.0071)
     """
     return ate_details(gt, est, align=align).rmse
 

@@ -520,3 +520,35 @@ def test_quaternion_checks_name_the_argument(tmp_path):
         poses_from_tum(p, [[0, 0, 0, 1.0]])
     with pytest.raises(ValueError, match=r"^quaternions: expected unit quaternions"):
         poses_from_tum(p, [[0, 0, 0, 1.0], [0.5, 0, 0, 0.5]])
+
+
+# ---------------------------------------------------------------- anchored (first-pose) alignment
+def test_first_pose_alignment_reproduces_the_lessons_anchored_numbers_and_the_protocol_flip():
+    from lessonkit import ate
+
+    gt = np.array([[0., 0.], [1, 0], [2, 0], [3, 0], [4, 0]])
+    Z = gt + [[0, 0], [0, .2], [0, -.2], [0, .2], [0, -.2]]
+    D = gt + [[0, 0], [0, .1], [0, .2], [0, .3], [0, .4]]
+    assert ate(gt, Z, align="first") == pytest.approx(0.178885, abs=1e-6)
+    assert ate(gt, D, align="first") == pytest.approx(0.244949, abs=1e-6)
+    assert ate(gt, D, align="se") < ate(gt, Z, align="se") < ate(gt, Z, align="first")   # the ranking flips
+    shifted = D + [5.0, -3.0]                      # a start offset is all that 'first' forgives, for points
+    assert ate(gt, shifted, align="first") == pytest.approx(ate(gt, D, align="first"), abs=1e-12)
+
+
+def test_first_pose_alignment_of_se3_poses_matches_evo_align_origin():
+    from evo.core.trajectory import PoseTrajectory3D
+    from evo.core import lie_algebra as lie
+    from lessonkit import ate
+
+    rng = np.random.default_rng(4)
+    n = 30
+    gt = np.array([lie.se3(lie.so3_exp(rng.normal(0, 0.3, 3)), rng.normal(0, 2, 3)) for _ in range(n)])
+    offset = lie.se3(lie.so3_exp([0.1, -0.2, 0.3]), [1.0, -2.0, 0.5])
+    est = np.array([offset @ p for p in gt])
+    est[:, :3, 3] += rng.normal(0, 0.05, (n, 3))
+    ref = PoseTrajectory3D(poses_se3=list(gt), timestamps=np.arange(n, dtype=float))
+    moved = PoseTrajectory3D(poses_se3=list(est), timestamps=np.arange(n, dtype=float))
+    moved.align_origin(ref)
+    evo_rmse = np.sqrt(np.mean(np.sum((moved.positions_xyz - ref.positions_xyz) ** 2, axis=1)))
+    assert ate(gt, est, align="first") == pytest.approx(evo_rmse, rel=1e-9)
