@@ -88,7 +88,7 @@ HINTS = {
                                  "averaged over runs and steps, one per axis?",
                                  _ch(5, "Empirical versus predicted covariance")),
     "paired_difference_variance": ("Var(A - B) = Var A + Var B - 2 Cov(A, B): what is Cov(A, B) in terms of "
-                                   "rho and the two variances?", _ch(5, "How many runs")),
+                                   "rho and the two variances?", _ch(5, "Pair the runs")),
     # ch06
     "umeyama_2d": ("Is your R a rotation (det +1) even when the best orthogonal fit would be a mirror?",
                    _ch(6, "Alignment")),
@@ -106,7 +106,7 @@ HINTS = {
     "binomial_range": ("The range is of success *counts* from the binomial distribution: which quantiles "
                        "bound the central 95 %?", _ch(7, "How much 20 trials wobble")),
     "trials_per_arm": ("Is the test two-sided (z at 1 - alpha/2), with the pooled variance under the null "
-                       "hypothesis?", _ch(7, "How much 20 trials wobble")),
+                       "hypothesis?", _ch(7, "How many trials")),
     # ch08
     "mismatched_step": ("Which R does the gain use, and which R produces the actual error?",
                         _ch(8, "Experiment 1 in one dimension")),
@@ -115,7 +115,7 @@ HINTS = {
     "campaign_detects": ("Which band does the expected NEES of an N-run average fall in: the single-step "
                          "band or the N-run band?", _ch(8, "Single step versus campaign")),
     "lab_regime": ("Below the band, does the RMSE tell compensating errors from an inflated R? And what is "
-                   "the verdict inside the band?", _ch(8, "Single step versus campaign")),
+                   "the verdict inside the band?", _ch(8, "Experiment 4: compensating errors")),
     # ch09
     "drill_verdict": ("Which band does a 100-run average belong in, and which side of it is underconfident?",
                       _ch(9, "The 60-second drill")),
