@@ -303,3 +303,14 @@ def test_ch4_ekf_is_consistent_but_inefficient(glue):
     assert g["ch4_ekf_late_over"] > 20                                   # outside the 10-20 % rule
     assert g["ch4_ekf_rule_verdict"].startswith("further from the floor")
     assert g["ch4_deployed_good_over"] == pytest.approx(100 * (math.sqrt(0.17 / 0.16) - 1))
+
+
+def test_ch4_filterpy_filters_through_the_harness_race_the_same_floor(glue):
+    g = glue["04-crlb"]
+    assert g["ch4_fp_runs"] == 200
+    assert g["ch4_fp_gap_sd"] < 3.0                       # the batched EKF and filterpy's EKF agree
+    for key in ("ch4_fp_ekf_ratio_late", "ch4_fp_ukf_ratio_late"):
+        assert 1.0 < g[key] < 1.6                          # above the floor, never through it
+    words = g["ch4_fp_ukf_md"]
+    close = abs(g["ch4_fp_ukf_ratio_late"] - g["ch4_fp_ekf_ratio_late"]) / g["ch4_fp_ekf_ratio_late"] < 0.05
+    assert ("buy little" in words) == close
