@@ -15,6 +15,7 @@ from lessonkit import metrics
 from lessonkit.widgets import Anatomy, registry
 from lessonkit.widgets._jsrng import JsRng
 from lessonkit.widgets.anatomy import REGIMES, scenario
+from stale_fixtures import assert_fixture_is_fresh
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -96,24 +97,4 @@ def test_fallback_is_a_png_for_every_regime(regime):
 
 
 def test_chapter1_fixtures_are_up_to_date():
-    spec = importlib.util.spec_from_file_location("make_chapter1_fixtures", ROOT / "tests/js/make_chapter1_fixtures.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    fresh = json.loads(json.dumps(mod.build()))
-    committed = json.loads((ROOT / "tests/js/chapter1_fixtures.json").read_text())
-
-    def same(a, b, path="chapter1"):
-        if isinstance(a, dict):
-            assert a.keys() == b.keys(), path
-            for k in a:
-                same(a[k], b[k], f"{path}.{k}")
-        elif isinstance(a, list):
-            assert len(a) == len(b), path
-            for i, (x, y) in enumerate(zip(a, b)):
-                same(x, y, f"{path}[{i}]")
-        elif isinstance(a, float):
-            assert a == pytest.approx(b, rel=1e-12, abs=1e-300), path
-        else:
-            assert a == b, path
-
-    same(fresh, committed)
+    assert_fixture_is_fresh('make_chapter1_fixtures.py', 'chapter1_fixtures.json')

@@ -15,6 +15,7 @@ from lessonkit import campaign as lc
 from lessonkit.widgets import Campaign
 from lessonkit.widgets._base import STATIC
 from lessonkit.widgets.campaign import SCENARIO, filters, per_run_mse, python_scenario
+from stale_fixtures import assert_fixture_is_fresh
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -63,28 +64,9 @@ def test_python_scenario_is_honest_at_mismatch_one_and_scales_the_world():
     assert per_run_mse(honest).shape == (60,)
 
 
-def _same(a, b, path="fixtures"):
-    if isinstance(a, dict):
-        assert a.keys() == b.keys(), path
-        for k in a:
-            _same(a[k], b[k], f"{path}.{k}")
-    elif isinstance(a, list):
-        assert len(a) == len(b), path
-        for i, (x, y) in enumerate(zip(a, b)):
-            _same(x, y, f"{path}[{i}]")
-    elif isinstance(a, float):
-        assert a == pytest.approx(b, rel=1e-12, abs=1e-300), path
-    else:
-        assert a == b, path
-
-
 def test_campaign_node_fixtures_are_up_to_date():
-    spec = importlib.util.spec_from_file_location("make_campaign_fixtures", ROOT / "tests/js/make_campaign_fixtures.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    fresh = json.loads(json.dumps(mod.build()))
+    assert_fixture_is_fresh("make_campaign_fixtures.py", "campaign_fixtures.json")
     committed = json.loads((ROOT / "tests/js/campaign_fixtures.json").read_text())
-    _same(fresh, committed)
     # the fixture exercises the three regimes of the overlay
     ratios = [np.mean(c["ratio"]) for c in committed["cases"]]
     lo, hi = committed["cases"][0]["ratio_band"]

@@ -14,6 +14,7 @@ import traitlets
 from lessonkit.widgets import TrajectoryXray
 from lessonkit.widgets._base import STATIC
 from lessonkit.widgets.trajectory_xray import LOOP, ground_truth, xray_metrics, xray_paths
+from stale_fixtures import assert_fixture_is_fresh
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -82,27 +83,8 @@ def test_worked_example_and_the_corrected_lesson():
 
 
 def test_trajectory_xray_node_fixtures_are_up_to_date():
-    spec = importlib.util.spec_from_file_location("make_xray_fixtures", ROOT / "tests/js/make_trajectory_xray_fixtures.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    fresh = json.loads(json.dumps(mod.build()))
+    assert_fixture_is_fresh('make_trajectory_xray_fixtures.py', 'trajectory_xray_fixtures.json')
     committed = json.loads((ROOT / "tests/js/trajectory_xray_fixtures.json").read_text())
-
-    def same(a, b, path="fixtures"):
-        if isinstance(a, dict):
-            assert a.keys() == b.keys(), path
-            for k in a:
-                same(a[k], b[k], f"{path}.{k}")
-        elif isinstance(a, list):
-            assert len(a) == len(b), path
-            for i, (x, y) in enumerate(zip(a, b)):
-                same(x, y, f"{path}[{i}]")
-        elif isinstance(a, float):
-            assert a == pytest.approx(b, rel=1e-12, abs=1e-12), path
-        else:
-            assert a == b, path
-
-    same(fresh, committed)
     # lessonkit and evo agree on the loop (the Node test compares the JS with both)
     for row in committed["evo"]:
         ref = xray_metrics("loop", row["mode"])

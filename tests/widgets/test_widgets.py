@@ -16,6 +16,7 @@ from lessonkit import palette
 from lessonkit import sim
 from lessonkit.widgets import LAB_PRESETS, WIDGET_NAMES, Lab, LessonWidget, NeesProber, TheLie, assemble_esm, registry, static_page
 from lessonkit.widgets._base import STATIC
+from stale_fixtures import assert_fixture_is_fresh
 
 ROOT = Path(__file__).resolve().parents[2]
 WIDGETS = [registry()[name] for name in WIDGET_NAMES]
@@ -214,28 +215,7 @@ def test_static_page_contains_every_widget():
 
 
 def test_node_fixtures_are_up_to_date():
-    spec = importlib.util.spec_from_file_location("make_fixtures", ROOT / "tests/js/make_fixtures.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    fresh = json.loads(json.dumps(mod.build()))
-    committed = json.loads((ROOT / "tests/js/fixtures.json").read_text())
-    assert fresh.keys() == committed.keys()
-
-    def same(a, b, path="fixtures"):
-        if isinstance(a, dict):
-            assert a.keys() == b.keys(), path
-            for k in a:
-                same(a[k], b[k], f"{path}.{k}")
-        elif isinstance(a, list):
-            assert len(a) == len(b), path
-            for i, (x, y) in enumerate(zip(a, b)):
-                same(x, y, f"{path}[{i}]")
-        elif isinstance(a, float):
-            assert a == pytest.approx(b, rel=1e-12, abs=1e-300), path
-        else:
-            assert a == b, path
-
-    same(fresh, committed)
+    assert_fixture_is_fresh('make_fixtures.py', 'fixtures.json')
 
 
 @pytest.mark.parametrize("cls", WIDGETS)
