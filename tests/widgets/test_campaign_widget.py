@@ -2,7 +2,6 @@
 reference it is tested against (fixture freshness), and the lessonkit-drawn fallback."""
 from __future__ import annotations
 
-import importlib.util
 import json
 import re
 from pathlib import Path

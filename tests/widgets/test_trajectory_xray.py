@@ -2,7 +2,6 @@
 (lessonkit.trajectory on the widget's paths, the lesson's worked example) and the fixtures' freshness."""
 from __future__ import annotations
 
-import importlib.util
 import json
 import re
 from pathlib import Path

@@ -2,7 +2,6 @@
 the static fallbacks, the JS palette, and the Node fixtures' freshness."""
 from __future__ import annotations
 
-import importlib.util
 import json
 import re
 import struct
