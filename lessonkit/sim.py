@@ -601,6 +601,17 @@ def run_filter(model, measurements, x0, P0, Q=None, R=None, gate=None):
 # --------------------------------------------------------------------------------------------------
 # Ready scenarios for lessonkit.run_filter_campaign (any filter)
 # --------------------------------------------------------------------------------------------------
+def _cv_truth(scenario, rng):
+    """One constant-velocity truth (steps, 4): ``x_0 ~ N(x0, P0)``, then ``x_{k+1} = F x_k + w_k``."""
+    L0, LQ = np.linalg.cholesky(scenario.P0), psd_factor(scenario.model.Q, "Q")
+    x = scenario.x0 + L0 @ rng.standard_normal(4)
+    truth = np.empty((scenario.steps, 4))
+    for k in range(scenario.steps):
+        truth[k] = x
+        x = scenario.model.F @ x + LQ @ rng.standard_normal(4)
+    return truth
+
+
 @dataclass(frozen=True)
 class CVScenario:
     """One run of the constant-velocity target with position measurements: ``scenario(rng) -> (truth, z)``.
@@ -618,14 +629,8 @@ class CVScenario:
     P0: np.ndarray
 
     def __call__(self, rng):
-        L0, LQ = np.linalg.cholesky(self.P0), psd_factor(self.model.Q, "Q")
-        LR = np.linalg.cholesky(self.model.R)
-        x = self.x0 + L0 @ rng.standard_normal(4)
-        truth = np.empty((self.steps, 4))
-        for k in range(self.steps):
-            truth[k] = x
-            x = self.model.F @ x + LQ @ rng.standard_normal(4)
-        z = truth @ self.model.H.T + rng.standard_normal((self.steps, 2)) @ LR.T
+        truth = _cv_truth(self, rng)
+        z = truth @ self.model.H.T + rng.standard_normal((self.steps, 2)) @ np.linalg.cholesky(self.model.R).T
         return truth, z
 
     def make_kalman_filter(self, q=None, r=None):
@@ -719,12 +724,7 @@ class RangeBearingScenario:
         return np.diag([self.sigma_range**2, self.sigma_bearing**2])
 
     def __call__(self, rng):
-        L0, LQ = np.linalg.cholesky(self.P0), psd_factor(self.model.Q, "Q")
-        x = self.x0 + L0 @ rng.standard_normal(4)
-        truth = np.empty((self.steps, 4))
-        for k in range(self.steps):
-            truth[k] = x
-            x = self.model.F @ x + LQ @ rng.standard_normal(4)
+        truth = _cv_truth(self, rng)
         z = np.array([range_bearing(t, self.sensor) for t in truth])
         z += rng.standard_normal((self.steps, 2)) * [self.sigma_range, self.sigma_bearing]
         return truth, z
