@@ -184,18 +184,18 @@ def test_from_scratch_harness_agrees_with_lessonkit():
     assert (lo90, hi90) == pytest.approx(lk.mse_confidence_interval(sq, 0.90)["mse_ci"], rel=1e-12)
 
 
-def test_every_figure_is_rendered(built_book):
-    """Each glued figure carries an image (a figure that fails to draw is glued as text only)."""
-    from book_paths import executed_notebook
-
-    figures = {}
-    for cell in executed_notebook(BOOK / f"{CH}.md").cells:
-        for o in cell.get("outputs", []):
-            meta = o.get("metadata", {}).get("scrapbook")
-            if meta and meta["name"].startswith("ch5_fig_"):
-                figures[meta["name"]] = [k for k in o.get("data", {}) if "image/" in k]
-    assert set(figures) == {"ch5_fig_band", "ch5_fig_overlay"}
-    assert all(figures.values()), f"figures without an image: {[k for k, v in figures.items() if not v]}"
+def test_campaign_your_own_filter_section(glue):
+    """The harness section: filterpy's EKF and UKF on the same draws, verdicts computed, and the harness
+    held to the batched filter. (Every figure's image is checked book-wide in test_glued_figures.py.)"""
+    g = glue[CH]
+    assert g["ch5_h_runs"] == 200 and g["ch5_h_same"] == 1.0
+    lo, hi = lk.chi2_band(4, runs=200)
+    assert (g["ch5_h_lo"], g["ch5_h_hi"]) == pytest.approx((lo, hi))
+    for key in ("ekf", "ukf"):
+        assert g[f"ch5_h_{key}_verdict"] == lk.consistency_verdict(g[f"ch5_h_{key}_nees"], dof=4, runs=200)
+        assert g[f"ch5_h_{key}_nis_verdict"] == lk.consistency_verdict(g[f"ch5_h_{key}_nis"], dof=2, runs=200)
+    assert g["ch5_h_ekf_early"] > g["ch5_h_ekf_nees"]          # the nonlinear start is where they differ
+    assert g["ch5_h_kf_diff"] < 1e-9
 
 
 def test_gaussian_spread_makes_the_bench_comparison_worse(g):
