@@ -1,0 +1,394 @@
+"""Association, alignment and the consistency / accuracy analysis behind ``lessonkit check``.
+
+Protocol (every choice below is written into the JSON summary and the report):
+
+1. **Association**: each pose of the shorter track is paired with the nearest stamp of the longer one
+   when ``|dt| <= t_max_diff`` (the same rule and tie-break as evo's ``--t_max_diff``); unpaired poses
+   are counted, never interpolated.
+2. **Alignment** of the estimate onto the truth: ``none``; ``first`` (the first estimated pose is moved
+   onto the first true pose, evo's ``--align_origin``); ``se`` / ``sim`` (Umeyama on the associated
+   positions, without / with scale). The estimate's covariance is rotated with it:
+   ``P' = J P J^T``, ``J = blockdiag(s R, R)`` (position block also scaled by ``s``).
+3. **Errors**: position ``e_p = p_true - p_est`` (world frame, metres); orientation
+   ``e_r = Log(R_true R_est^T)``, a rotation vector about the world axes (rad), the small-angle
+   counterpart of the ROS covariance's roll/pitch/yaw block. Planar data (z, roll and pitch zero in
+   both tracks) use x, y and yaw only.
+4. **NEES** per sample for position (3 DoF, 2 planar), orientation (3 DoF, heading 1 planar) and the
+   full pose (6, 3 planar), each ``e^T P^-1 e`` over its own block.
+5. **One run**: NEES samples of a filter are correlated in time, so the run average is judged against
+   ``chi2(n N_eff) / N_eff`` with ``N_eff = N / tau``, ``tau = 1 + 2 sum_k rho_k`` the integrated
+   autocorrelation time of the NEES series (Sokal's automatic window, ``k < 5 tau``). The windowed
+   averages use the same correction (``W_eff = W / tau``).
+6. **Campaign** (R runs of one scenario): the per-time average across runs against
+   ``chi2(R n) / R`` (runs are independent), and the grand average with ``N_eff`` summed over runs.
+7. **Coverage**: the fraction of samples inside the 95 % ellipsoid (``NEES <= chi2.ppf(0.95, n)``).
+8. **NIS** when the estimate logs innovations ``nu`` and ``S`` (no truth needed), same statistics.
+9. **No truth** (``against``): the difference ``d = p_a - p_b`` with covariance ``P_a + P_b``, which
+   assumes the two estimators' errors are independent (shared sensors make that covariance too large
+   and the verdict lean to underconfident).
+10. **Accuracy**: ATE (RMSE of aligned position errors), RPE (translation part, 1-frame increments in the
+    local frame, as evo's ``RPE(translation_part)`` with ``delta=1``) and drift (terminal error / path
+    length), all computed on the aligned estimate, the alignment stated.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import stats
+from scipy.spatial.transform import Rotation
+
+from ..consistency import chi2_band, nees as _nees
+from ..trajectory import umeyama
+from .readers import CheckError
+from .track import DIMS, Track
+
+__all__ = ["associate", "align", "alignment_transform", "is_planar", "errors", "nees_blocks",
+           "integrated_autocorrelation_time", "single_run_stats", "campaign_stats", "analyse_pair",
+           "analyse_against", "nis_stats", "accuracy", "VERDICTS"]
+
+VERDICTS = ("consistent", "overconfident", "underconfident")
+
+
+# ------------------------------------------------------------------------------------------------
+# 1. association
+# ------------------------------------------------------------------------------------------------
+def associate(t_a, t_b, t_max_diff=0.01):
+    """Indices ``(ia, ib)`` pairing stamps of ``t_a`` and ``t_b`` (both sorted, seconds).
+
+    The shorter list is matched into the longer one by nearest stamp, kept when ``|dt| <= t_max_diff``;
+    on a tie the earlier stamp wins. This is evo's ``matching_time_indices`` rule, vectorised.
+    """
+    if not (isinstance(t_max_diff, (int, float)) and math.isfinite(t_max_diff) and t_max_diff >= 0):
+        raise CheckError(f"--t-max-diff: expected a time >= 0 in seconds, got {t_max_diff!r}")
+    swap = len(t_b) < len(t_a)
+    s, l = (t_b, t_a) if swap else (t_a, t_b)
+    j = np.searchsorted(l, s, side="right")
+    j = np.minimum(j, len(l) - 1)
+    ub = l[j] - s
+    lb = np.where(j > 0, s - l[np.maximum(j - 1, 0)], np.inf)
+    inside = (s >= l[0] - t_max_diff) & (s <= l[-1] + t_max_diff)
+    pick_ub = (ub <= t_max_diff) & (ub < lb)
+    pick_lb = ~pick_ub & (lb <= t_max_diff) & (lb <= ub)
+    keep = inside & (pick_ub | pick_lb)
+    js = np.where(pick_ub, j, j - 1)[keep]
+    ks = np.flatnonzero(keep)
+    return (js, ks) if swap else (ks, js)
+
+
+# ------------------------------------------------------------------------------------------------
+# 2. alignment
+# ------------------------------------------------------------------------------------------------
+def is_planar(*tracks, tol=1e-9):
+    """True when z, roll and pitch are zero (within ``tol``) in every track: the data live in the plane."""
+    for tr in tracks:
+        if np.any(np.abs(tr.p[:, 2]) > tol):
+            return False
+        if tr.q is not None and np.any(np.abs(tr.q[:, :2]) > tol):
+            return False
+    return True
+
+
+def alignment_transform(truth, est, mode, planar=False):
+    """``(R (3, 3), t (3,), s)`` that maps the associated estimate onto the truth for ``mode``."""
+    if mode == "none":
+        return np.eye(3), np.zeros(3), 1.0
+    if mode == "first":
+        if truth.q is not None and est.q is not None:
+            R = (Rotation.from_quat(truth.q[0]) * Rotation.from_quat(est.q[0]).inv()).as_matrix()
+        else:
+            R = np.eye(3)
+        return R, truth.p[0] - R @ est.p[0], 1.0
+    if mode not in ("se", "sim"):
+        raise CheckError(f"--align: expected none, first, se or sim, got {mode!r}")
+    if len(truth) < 3:
+        raise CheckError(f"--align {mode}: needs at least 3 associated poses, got {len(truth)}")
+    d = 2 if planar else 3
+    try:
+        R2, t2, s = umeyama(truth.p[:, :d], est.p[:, :d], with_scale=(mode == "sim"))
+    except ValueError as exc:
+        raise CheckError(f"--align {mode}: {exc}") from None
+    R, t = np.eye(3), np.zeros(3)
+    R[:d, :d], t[:d] = R2, t2
+    return R, t, float(s)
+
+
+def align(est, R, t, s):
+    """The estimate moved by ``p -> s R p + t``, orientation ``R R_est`` and covariance ``J P J^T``."""
+    out = est.take(np.arange(len(est)))
+    out.p = s * est.p @ R.T + t
+    if est.q is not None:
+        out.q = (Rotation.from_matrix(R) * Rotation.from_quat(est.q)).as_quat()
+    if est.cov is not None:
+        J = np.zeros((6, 6))
+        J[:3, :3], J[3:, 3:] = s * R, R
+        out.cov = J @ est.cov @ J.T
+    return out
+
+
+# ------------------------------------------------------------------------------------------------
+# 3-4. errors and NEES
+# ------------------------------------------------------------------------------------------------
+def errors(truth, est):
+    """``(e_p (N, 3), e_r (N, 3) or None)``: position and world-frame rotation-vector errors."""
+    e_p = truth.p - est.p
+    e_r = None
+    if truth.q is not None and est.q is not None:
+        e_r = (Rotation.from_quat(truth.q) * Rotation.from_quat(est.q).inv()).as_rotvec()
+    return e_p, e_r
+
+
+def block_dims(planar):
+    """The dimension indices (ROS order) of the position, orientation and pose blocks."""
+    if planar:
+        return {"position": [0, 1], "orientation": [5], "pose": [0, 1, 5]}
+    return {"position": [0, 1, 2], "orientation": [3, 4, 5], "pose": [0, 1, 2, 3, 4, 5]}
+
+
+def nees_blocks(e_p, e_r, cov, covered, planar):
+    """``{block: (nees (N,), dof)}`` for every block whose errors and covariance are available."""
+    out = {}
+    if cov is None or covered is None:
+        return out
+    e = np.concatenate([e_p, e_r if e_r is not None else np.full_like(e_p, np.nan)], axis=1)
+    for name, dims in block_dims(planar).items():
+        if not all(covered[d] for d in dims):
+            continue
+        if e_r is None and any(d >= 3 for d in dims):
+            continue
+        idx = np.asarray(dims)
+        out[name] = (np.asarray(_nees(e[:, idx], cov[:, idx][:, :, idx]), dtype=float).reshape(-1), len(dims))
+    return out
+
+
+# ------------------------------------------------------------------------------------------------
+# 5-7. statistics
+# ------------------------------------------------------------------------------------------------
+def integrated_autocorrelation_time(x, c=5.0):
+    """``tau = 1 + 2 sum_{k=1}^{M} rho_k`` with Sokal's window: the smallest M with ``M >= c tau(M)``.
+
+    ``rho_k`` is the sample autocorrelation of ``x`` (FFT, biased estimator). Returns a float >= 1
+    (a negative sum is clipped: anti-correlated samples are not credited with extra information).
+    """
+    x = np.asarray(x, dtype=float)
+    n = x.size
+    if n < 4:
+        return 1.0
+    y = x - x.mean()
+    var = float(y @ y)
+    if var <= 0:
+        return 1.0
+    size = 1 << (2 * n - 1).bit_length()
+    f = np.fft.rfft(y, size)
+    acf = np.fft.irfft(f * np.conj(f), size)[:n] / var
+    taus = 1.0 + 2.0 * np.cumsum(acf[1:])
+    M = np.arange(1, n)
+    ok = M >= c * taus
+    m = int(np.argmax(ok)) if ok.any() else n - 2
+    return float(max(1.0, min(taus[m], n)))
+
+
+def _band(dof, n_eff, confidence):
+    return chi2_band(dof, runs=max(1, int(math.floor(n_eff))), confidence=confidence)
+
+
+def _verdict(mean, band):
+    if mean > band[1]:
+        return "overconfident"
+    if mean < band[0]:
+        return "underconfident"
+    return "consistent"
+
+
+def single_run_stats(q, dof, *, confidence=0.95, window=None):
+    """Statistics of one NEES/NIS series ``q`` (N,) with ``dof`` degrees of freedom (see module doc)."""
+    q = np.asarray(q, dtype=float)
+    N = q.size
+    tau = integrated_autocorrelation_time(q)
+    n_eff = max(1.0, N / tau)
+    mean = float(q.mean())
+    band = _band(dof, n_eff, confidence)
+    naive = chi2_band(dof, runs=N, confidence=confidence)
+    gate = float(stats.chi2.ppf(0.95, dof))
+    inside = float(np.mean(q <= gate))
+    # a Wilson interval on the coverage with the effective count
+    z = stats.norm.ppf(0.5 + confidence / 2)
+    ne = n_eff
+    centre = (inside + z * z / (2 * ne)) / (1 + z * z / ne)
+    half = z * math.sqrt(inside * (1 - inside) / ne + z * z / (4 * ne * ne)) / (1 + z * z / ne)
+    if window is None:
+        window = int(max(10, min(N // 40, 2000)))
+    window = int(max(1, min(window, N)))
+    nw = N // window
+    wmeans = q[: nw * window].reshape(nw, window).mean(axis=1) if nw else np.empty(0)
+    wband = _band(dof, max(1.0, window / tau), confidence)
+    return {
+        "dof": int(dof), "samples": int(N), "mean": mean, "median": float(np.median(q)),
+        "tau": tau, "n_eff": n_eff, "band": list(band), "band_if_independent": list(naive),
+        "verdict": _verdict(mean, band), "verdict_if_independent": _verdict(mean, naive),
+        "coverage95": inside, "coverage95_interval": [max(0.0, centre - half), min(1.0, centre + half)],
+        "window": window, "window_band": list(wband),
+        "windows_outside": int(np.count_nonzero((wmeans < wband[0]) | (wmeans > wband[1]))),
+        "windows": int(nw), "_window_means": wmeans,
+    }
+
+
+def campaign_stats(Q, dof, taus, *, confidence=0.95):
+    """Statistics of R runs' NEES ``Q`` (R, T) (aligned by sample index) with per-run ``taus`` (R,)."""
+    Q = np.asarray(Q, dtype=float)
+    R, T = Q.shape
+    per_time = Q.mean(axis=0)
+    band = chi2_band(dof, runs=R, confidence=confidence)
+    inside = (per_time >= band[0]) & (per_time <= band[1])
+    n_eff = float(np.sum(T / np.asarray(taus)))
+    grand = float(Q.mean())
+    gband = _band(dof, n_eff, confidence)
+    gate = float(stats.chi2.ppf(0.95, dof))
+    return {
+        "dof": int(dof), "runs": int(R), "steps": int(T), "band_per_time": list(band),
+        "fraction_inside_band": float(inside.mean()), "mean": grand, "n_eff": n_eff, "band": list(gband),
+        "verdict": _verdict(grand, gband), "coverage95": float(np.mean(Q <= gate)),
+        "_per_time": per_time,
+    }
+
+
+def nis_stats(track, *, confidence=0.95, window=None):
+    """NIS statistics of a track that logs innovations; None when it does not."""
+    if track.nu is None:
+        return None
+    has = np.all(np.isfinite(track.nu), axis=1)
+    if has.sum() < 2:
+        return None
+    q = np.asarray(_nees(track.nu[has], track.S[has]), dtype=float).reshape(-1)
+    st = single_run_stats(q, track.nu.shape[1], confidence=confidence, window=window)
+    st["rows_without_update"] = int(np.count_nonzero(~has))
+    st["_t"] = track.t[has]
+    st["_q"] = q
+    return st
+
+
+# ------------------------------------------------------------------------------------------------
+# 10. accuracy
+# ------------------------------------------------------------------------------------------------
+def _poses(p, q):
+    P = np.tile(np.eye(4), (len(p), 1, 1))
+    if q is not None:
+        P[:, :3, :3] = Rotation.from_quat(q).as_matrix()
+    P[:, :3, 3] = p
+    return P
+
+
+def accuracy(truth, est):
+    """ATE, RPE (1 frame, translation part, local frame) and drift of an aligned, associated estimate."""
+    err = np.linalg.norm(truth.p - est.p, axis=1)
+    ate = float(np.sqrt(np.mean(err**2)))
+    Pg, Pe = _poses(truth.p, truth.q), _poses(est.p, est.q)
+    if truth.q is not None and est.q is not None:
+        # inv(P_i) P_{i+1}, translation part: R_i^T (t_{i+1} - t_i)
+        lg = np.einsum("nba,nb->na", Pg[:-1, :3, :3], np.diff(truth.p, axis=0))
+        le = np.einsum("nba,nb->na", Pe[:-1, :3, :3], np.diff(est.p, axis=0))
+    else:
+        lg, le = np.diff(truth.p, axis=0), np.diff(est.p, axis=0)
+    rerr = np.linalg.norm(le - lg, axis=1)
+    rpe = float(np.sqrt(np.mean(rerr**2)))
+    length = float(np.sum(np.linalg.norm(np.diff(truth.p, axis=0), axis=1)))
+    drift = float(err[-1] / length * 100.0) if length > 0 else float("nan")
+    return {"ate_rmse_m": ate, "ate_max_m": float(err.max()), "rpe_rmse_m": rpe, "rpe_delta": "1 frame",
+            "drift_percent": drift, "path_length_m": length, "terminal_error_m": float(err[-1]),
+            "_ate_errors": err}
+
+
+# ------------------------------------------------------------------------------------------------
+# one estimate against truth, or against another estimate
+# ------------------------------------------------------------------------------------------------
+@dataclass
+class PairResult:
+    """Everything computed for one estimate against its truth (or a second estimate)."""
+
+    summary: dict
+    truth: Track
+    est: Track
+    e_p: np.ndarray
+    e_r: np.ndarray | None
+    nees: dict
+    planar: bool
+
+
+def _assoc(truth, est, t_max_diff, tname, ename):
+    it, ie = associate(truth.t, est.t, t_max_diff)
+    if it.size == 0:
+        raise CheckError(
+            f"no {ename} stamp lies within {t_max_diff} s of a {tname} stamp: {ename} covers "
+            f"[{est.t[0]:.3f}, {est.t[-1]:.3f}] s, {tname} [{truth.t[0]:.3f}, {truth.t[-1]:.3f}] s "
+            f"(different clocks? raise --t-max-diff or use --t-offset)")
+    if it.size < 2:
+        raise CheckError(f"only {it.size} {ename} pose lies within {t_max_diff} s of a {tname} stamp; need >= 2")
+    info = {"t_max_diff_s": t_max_diff, f"{ename}_poses": len(est), f"{tname}_poses": len(truth),
+            "pairs": int(it.size), f"{ename}_unpaired": int(len(est) - it.size),
+            "max_abs_dt_s": float(np.max(np.abs(truth.t[it] - est.t[ie])))}
+    return truth.take(it), est.take(ie), info
+
+
+def analyse_pair(truth, est, *, align_mode="se", t_max_diff=0.01, dims="auto", confidence=0.95, window=None):
+    """Associate, align, and compute the NEES / accuracy statistics of ``est`` against ``truth``."""
+    tr, es, assoc = _assoc(truth, est, t_max_diff, "truth", "estimate")
+    planar = is_planar(tr, es) if dims == "auto" else dims == "2d"
+    R, t, s = alignment_transform(tr, es, align_mode, planar)
+    al = align(es, R, t, s)
+    e_p, e_r = errors(tr, al)
+    blocks = nees_blocks(e_p, e_r, al.cov, al.covered, planar)
+    cons = {}
+    for name, (q, dof) in blocks.items():
+        cons[name] = single_run_stats(q, dof, confidence=confidence, window=window)
+    acc = accuracy(tr, al)
+    notes = []
+    if not al.has_cov:
+        notes.append("The estimate carries no covariance: only the accuracy part (ATE, RPE, drift) is reported; "
+                     "no consistency verdict is possible.")
+    elif e_r is None and al.covered[3:].any():
+        notes.append("Orientation covariance present but the truth has no orientation: orientation NEES skipped.")
+    missing = [b for b in block_dims(planar) if b not in blocks]
+    if al.has_cov and missing:
+        notes.append("Not assessed (no covariance or no orientation for these dimensions): " + ", ".join(missing) + ".")
+    summary = {
+        "association": assoc,
+        "alignment": {"mode": align_mode, "R": R.tolist(), "t_m": t.tolist(), "scale": s,
+                      "covariance": "rotated with the estimate: P' = J P J^T, J = blockdiag(s R, R)"},
+        "planar": planar,
+        "dims": {k: [DIMS[d] for d in v] for k, v in block_dims(planar).items()},
+        "accuracy": acc,
+        "consistency": cons,
+        "notes": notes,
+    }
+    return PairResult(summary=summary, truth=tr, est=al, e_p=e_p, e_r=e_r,
+                      nees={k: v for k, v in blocks.items()}, planar=planar)
+
+
+def analyse_against(a, b, *, t_max_diff=0.01, dims="auto", confidence=0.95, window=None):
+    """Consistency of the difference of two estimators (no truth): ``d = p_a - p_b``, ``P_a + P_b``."""
+    ta, tb, assoc = _assoc(b, a, t_max_diff, "other", "estimate")
+    if not (ta.has_cov and tb.has_cov):
+        raise CheckError("--against needs a covariance on both topics (the difference's covariance is P_a + P_b)")
+    planar = is_planar(ta, tb) if dims == "auto" else dims == "2d"
+    e_p, e_r = errors(ta, tb)  # ta is the *other* estimate in the truth slot: d = p_other - p_est
+    covered = ta.covered & tb.covered
+    blocks = nees_blocks(e_p, e_r, ta.cov + tb.cov, covered, planar)
+    cons = {name: single_run_stats(q, dof, confidence=confidence, window=window) for name, (q, dof) in blocks.items()}
+    if not cons:
+        raise CheckError("--against: the two topics share no covariance block (position / orientation)")
+    diff_rms = float(np.sqrt(np.mean(np.sum(e_p**2, axis=1))))
+    summary = {
+        "association": assoc,
+        "alignment": {"mode": "none", "note": "both estimates are taken to be in the same frame"},
+        "planar": planar,
+        "dims": {k: [DIMS[d] for d in v] for k, v in block_dims(planar).items()},
+        "difference": {"rms_position_difference_m": diff_rms,
+                       "assumption": "the two estimators' errors are independent, so Cov(p_a - p_b) = P_a + P_b; "
+                                     "shared sensors or a common prior correlate them and make this covariance too "
+                                     "large (the verdict then leans to underconfident)"},
+        "consistency": cons,
+        "notes": ["No truth: this tests whether the two estimators' disagreement is explained by their claimed "
+                  "covariances, not whether either is right."],
+    }
+    return PairResult(summary=summary, truth=ta, est=tb, e_p=e_p, e_r=e_r, nees=blocks, planar=planar)

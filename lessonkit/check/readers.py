@@ -1,0 +1,364 @@
+"""Readers: TUM files, CSV files with a documented header, ROS 1 bags and ROS 2 bags (SQLite3, MCAP).
+
+Every reader returns a :class:`~lessonkit.check.track.Track`; :func:`clean` then removes (and counts)
+rows with NaN, duplicate or out-of-order stamps, and :func:`check_covariances` rejects a covariance that
+is not symmetric or not positive definite, naming the message index and its time.
+
+CSV format (one header line, comma separated, ``#`` lines ignored; column names are case-insensitive)::
+
+    t, x, y[, z][, qx, qy, qz, qw | yaw][, cov_<a>_<b> ...][, nu_0 ... nu_<m-1>, S_<i>_<j> ...]
+
+* ``t`` (alias ``time``, ``timestamp``): seconds. ``x y z``: metres (``z`` missing means 0).
+* orientation: a unit quaternion ``qx qy qz qw``, or a planar heading ``yaw`` in radians, or nothing.
+* covariance: ``cov_<a>_<b>`` with ``a, b`` in ``x y z roll pitch yaw`` (either order, e.g.
+  ``cov_x_x``, ``cov_x_y``, ``cov_yaw_yaw``): the pose covariance in ROS order, rotational part about
+  the world axes (rad^2). A dimension whose ``cov_<a>_<a>`` is absent carries no covariance; an absent
+  off-diagonal entry is 0.
+* innovations (optional, for NIS): ``nu_0 ... nu_<m-1>`` and the upper triangle ``S_<i>_<j>`` (i <= j)
+  of the innovation covariance. A row whose ``nu`` is empty/NaN had no update.
+
+ROS messages read: ``nav_msgs/Odometry`` and ``geometry_msgs/PoseWithCovarianceStamped`` (pose and 6x6
+covariance), ``geometry_msgs/PoseStamped`` and ``geometry_msgs/TransformStamped`` (pose only), stamped
+by ``header.stamp``. A covariance whose 36 entries are all zero is treated as "not given", and so is a
+dimension whose variance is >= 1e5 in every message (the ROS convention for "unknown").
+"""
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from .track import DIMS, Track
+
+__all__ = ["CheckError", "read_track", "read_tum_track", "read_csv_track", "read_bag_track", "bag_topics",
+           "clean", "check_covariances", "is_bag"]
+
+POSE_COV_TYPES = ("nav_msgs/msg/Odometry", "geometry_msgs/msg/PoseWithCovarianceStamped")
+POSE_TYPES = POSE_COV_TYPES + ("geometry_msgs/msg/PoseStamped", "geometry_msgs/msg/TransformStamped")
+UNKNOWN_VARIANCE = 1e5
+
+
+class CheckError(ValueError):
+    """A user error (bad file, missing topic, bad data): the CLI prints its one-line message and exits 2."""
+
+
+# ------------------------------------------------------------------------------------------------
+# dispatch
+# ------------------------------------------------------------------------------------------------
+def is_bag(path):
+    """True for a ROS 1 ``.bag``, a ROS 2 ``.mcap``/``.db3`` file or a ROS 2 bag directory."""
+    p = Path(path)
+    if p.is_dir():
+        return (p / "metadata.yaml").exists()
+    return p.suffix in (".bag", ".mcap", ".db3")
+
+
+def read_track(path, topic=None, *, progress=False):
+    """Read one track from a TUM file, a CSV file, or (with ``topic``) a ROS bag."""
+    p = Path(path)
+    if not p.exists():
+        raise CheckError(f"{path}: no such file or directory")
+    if is_bag(p):
+        if not topic:
+            topics = bag_topics(p)
+            raise CheckError(f"{path} is a bag: name the topic to read (--est/--truth); topics present: "
+                             + _list_topics(topics))
+        return read_bag_track(p, topic, progress=progress)
+    if topic:
+        raise CheckError(f"{path}: a topic ({topic}) was given but the file is not a bag")
+    with open(p, encoding="utf-8") as fh:
+        first = ""
+        for line in fh:
+            if line.strip() and not line.startswith("#"):
+                first = line
+                break
+    if "," in first and any(c.isalpha() for c in first):
+        return read_csv_track(p)
+    return read_tum_track(p)
+
+
+# ------------------------------------------------------------------------------------------------
+# TUM
+# ------------------------------------------------------------------------------------------------
+def read_tum_track(path):
+    """A TUM file (``timestamp tx ty tz qx qy qz qw``): poses only, no covariance."""
+    try:
+        raw = np.loadtxt(path, comments="#", ndmin=2, dtype=float)
+    except ValueError as exc:
+        raise CheckError(f"{path}: not a TUM trajectory (timestamp tx ty tz qx qy qz qw per line): {exc}") from None
+    if raw.size == 0:
+        raise CheckError(f"{path}: holds no poses")
+    if raw.shape[1] != 8:
+        raise CheckError(f"{path}: expected 8 columns (timestamp tx ty tz qx qy qz qw), got {raw.shape[1]}")
+    return Track(t=raw[:, 0].copy(), p=raw[:, 1:4].copy(), q=raw[:, 4:8].copy(), source=str(path), kind="tum")
+
+
+# ------------------------------------------------------------------------------------------------
+# CSV
+# ------------------------------------------------------------------------------------------------
+_TIME_NAMES = ("t", "time", "timestamp", "stamp")
+
+
+def read_csv_track(path):
+    """A CSV file with the header documented in this module."""
+    with open(path, encoding="utf-8") as fh:
+        header = None
+        skip = 0
+        for line in fh:
+            skip += 1
+            if line.strip() and not line.lstrip().startswith("#"):
+                header = [c.strip().lower() for c in line.strip().split(",")]
+                break
+    if header is None:
+        raise CheckError(f"{path}: empty CSV (no header line)")
+    col = {name: i for i, name in enumerate(header)}
+    if len(col) != len(header):
+        raise CheckError(f"{path}: duplicate column names in the header")
+    tname = next((n for n in _TIME_NAMES if n in col), None)
+    if tname is None or "x" not in col or "y" not in col:
+        raise CheckError(f"{path}: the CSV header needs t (or time/timestamp), x and y; got {', '.join(header)}")
+    known = set(_TIME_NAMES) | {"x", "y", "z", "qx", "qy", "qz", "qw", "yaw"}
+    cov_cols = {}
+    nu_cols, s_cols = {}, {}
+    for name, i in col.items():
+        if name.startswith("cov_"):
+            parts = name[4:].split("_")
+            if len(parts) != 2 or parts[0] not in DIMS or parts[1] not in DIMS:
+                raise CheckError(f"{path}: column {name!r}: expected cov_<a>_<b> with a, b in {' '.join(DIMS)}")
+            a, b = DIMS.index(parts[0]), DIMS.index(parts[1])
+            key = (min(a, b), max(a, b))
+            if key in cov_cols:
+                raise CheckError(f"{path}: column {name!r} repeats covariance entry {DIMS[key[0]]}/{DIMS[key[1]]}")
+            cov_cols[key] = i
+        elif name.startswith("nu_") and name[3:].isdigit():
+            nu_cols[int(name[3:])] = i
+        elif name.startswith("s_") and len(name.split("_")) == 3:
+            _, a, b = name.split("_")
+            if not (a.isdigit() and b.isdigit()):
+                raise CheckError(f"{path}: column {name!r}: expected S_<i>_<j> with integer indices")
+            s_cols[(min(int(a), int(b)), max(int(a), int(b)))] = i
+        elif name not in known:
+            raise CheckError(f"{path}: unknown column {name!r} (see `lessonkit check --help-csv`)")
+    try:
+        raw = np.loadtxt(path, delimiter=",", comments="#", skiprows=skip, ndmin=2, dtype=float)
+    except ValueError as exc:
+        raise CheckError(f"{path}: a data row is not {len(header)} comma-separated numbers: {exc}") from None
+    if raw.size == 0:
+        raise CheckError(f"{path}: holds no rows after the header")
+    if raw.shape[1] != len(header):
+        raise CheckError(f"{path}: {raw.shape[1]} columns in the data but {len(header)} in the header")
+    N = raw.shape[0]
+    t = raw[:, col[tname]].copy()
+    p = np.zeros((N, 3))
+    p[:, 0], p[:, 1] = raw[:, col["x"]], raw[:, col["y"]]
+    if "z" in col:
+        p[:, 2] = raw[:, col["z"]]
+    q = None
+    if all(k in col for k in ("qx", "qy", "qz", "qw")):
+        q = raw[:, [col["qx"], col["qy"], col["qz"], col["qw"]]].copy()
+    elif "yaw" in col:
+        half = raw[:, col["yaw"]] / 2.0
+        q = np.column_stack([np.zeros(N), np.zeros(N), np.sin(half), np.cos(half)])
+    elif any(k in col for k in ("qx", "qy", "qz", "qw")):
+        raise CheckError(f"{path}: an orientation needs all four of qx, qy, qz, qw (or a yaw column)")
+    cov = covered = None
+    if cov_cols:
+        covered = np.zeros(6, dtype=bool)
+        for (a, b) in cov_cols:
+            if a == b:
+                covered[a] = True
+        for (a, b) in cov_cols:
+            if a != b and not (covered[a] and covered[b]):
+                raise CheckError(f"{path}: cov_{DIMS[a]}_{DIMS[b]} given without both variances "
+                                 f"cov_{DIMS[a]}_{DIMS[a]} and cov_{DIMS[b]}_{DIMS[b]}")
+        if q is None and covered[3:].any():
+            raise CheckError(f"{path}: orientation covariance given but no orientation (qx..qw or yaw)")
+        cov = np.zeros((N, 6, 6))
+        for (a, b), i in cov_cols.items():
+            cov[:, a, b] = cov[:, b, a] = raw[:, i]
+    nu = S = None
+    if nu_cols:
+        m = len(nu_cols)
+        if sorted(nu_cols) != list(range(m)):
+            raise CheckError(f"{path}: innovation columns must be nu_0 ... nu_{m - 1}")
+        need = {(i, j) for i in range(m) for j in range(i, m)}
+        if set(s_cols) != need:
+            raise CheckError(f"{path}: innovations nu_0..nu_{m - 1} need the upper triangle S_i_j (i <= j) of "
+                             f"their covariance; missing {sorted(need - set(s_cols))}")
+        nu = raw[:, [nu_cols[i] for i in range(m)]].copy()
+        S = np.zeros((N, m, m))
+        for (i, j), c in s_cols.items():
+            S[:, i, j] = S[:, j, i] = raw[:, c]
+    elif s_cols:
+        raise CheckError(f"{path}: S_i_j columns given without innovations nu_0 ...")
+    return Track(t=t, p=p, q=q, cov=cov, covered=covered, nu=nu, S=S, source=str(path), kind="csv")
+
+
+# ------------------------------------------------------------------------------------------------
+# ROS bags through rosbags
+# ------------------------------------------------------------------------------------------------
+def _reader(path):
+    from rosbags.highlevel import AnyReader
+    from rosbags.typesys import Stores, get_typestore
+
+    try:
+        reader = AnyReader([Path(path)], default_typestore=get_typestore(Stores.ROS2_HUMBLE))
+        reader.open()
+    except Exception as exc:  # rosbags raises several error types for unreadable bags
+        raise CheckError(f"{path}: cannot open as a ROS bag: {exc}") from None
+    return reader
+
+
+def _list_topics(topics):
+    if not topics:
+        return "(none)"
+    return ", ".join(f"{name} [{typ}]" for name, typ in sorted(topics.items()))
+
+
+def bag_topics(path):
+    """``{topic: msgtype}`` of a bag."""
+    reader = _reader(path)
+    try:
+        return {c.topic: c.msgtype for c in reader.connections}
+    finally:
+        reader.close()
+
+
+def read_bag_track(path, topic, *, progress=False):
+    """Read ``topic`` of a ROS 1 / ROS 2 (SQLite3 or MCAP) bag into a Track."""
+    reader = _reader(path)
+    try:
+        conns = [c for c in reader.connections if c.topic == topic]
+        if not conns:
+            raise CheckError(f"{path}: no topic {topic!r}; topics present: "
+                             + _list_topics({c.topic: c.msgtype for c in reader.connections}))
+        msgtype = conns[0].msgtype
+        if msgtype not in POSE_TYPES:
+            raise CheckError(f"{path}: topic {topic} has type {msgtype}; expected one of {', '.join(POSE_TYPES)}")
+        total = sum(c.msgcount for c in conns)
+        t = np.empty(total)
+        p = np.empty((total, 3))
+        q = np.empty((total, 4))
+        has_cov = msgtype in POSE_COV_TYPES
+        cov = np.empty((total, 36)) if has_cov else None
+        step = max(total // 20, 1)
+        show = progress and total >= 20000
+        k = 0
+        for conn, _, raw in reader.messages(connections=conns):
+            msg = reader.deserialize(raw, conn.msgtype)
+            st = msg.header.stamp
+            t[k] = st.sec + st.nanosec * 1e-9
+            if msgtype == "geometry_msgs/msg/TransformStamped":
+                pos, ori = msg.transform.translation, msg.transform.rotation
+            elif msgtype == "geometry_msgs/msg/PoseStamped":
+                pos, ori = msg.pose.position, msg.pose.orientation
+            else:
+                pos, ori = msg.pose.pose.position, msg.pose.pose.orientation
+                cov[k] = msg.pose.covariance
+            p[k] = (pos.x, pos.y, pos.z)
+            q[k] = (ori.x, ori.y, ori.z, ori.w)
+            k += 1
+            if show and k % step == 0:
+                print(f"\r  reading {topic}: {k}/{total} messages", end="", file=sys.stderr, flush=True)
+        if show:
+            print(f"\r  reading {topic}: {k}/{total} messages", file=sys.stderr, flush=True)
+    finally:
+        reader.close()
+    t, p, q = t[:k], p[:k], q[:k]
+    track = Track(t=t, p=p, q=q, source=f"{path}:{topic}", kind=msgtype.split("/")[-1])
+    if has_cov:
+        C = cov[:k].reshape(k, 6, 6)
+        if np.any(C != 0):
+            diag = np.diagonal(C, axis1=1, axis2=2)
+            covered = ~np.all((diag == 0) | (diag >= UNKNOWN_VARIANCE), axis=0)
+            track.cov, track.covered = C, covered
+    return track
+
+
+# ------------------------------------------------------------------------------------------------
+# cleaning and validation
+# ------------------------------------------------------------------------------------------------
+def clean(track, name):
+    """Drop and count rows that cannot be used; returns a new Track with ``exclusions`` filled in.
+
+    Counted exclusions: ``nan`` (a non-finite time, position, orientation or used covariance entry),
+    ``duplicate stamp`` (a stamp equal to an earlier one: the later row is dropped). Stamps that go
+    backwards are an error (the log is not in time order: sort it or fix the recorder), as is a track
+    left with fewer than 2 rows, or a quaternion that is not unit length (tolerance 1e-3; quaternions
+    are then renormalised).
+    """
+    tr = track
+    if len(tr) == 0:
+        raise CheckError(f"{name} ({tr.source}): holds no poses")
+    ok = np.isfinite(tr.t) & np.all(np.isfinite(tr.p), axis=1)
+    if tr.q is not None:
+        ok &= np.all(np.isfinite(tr.q), axis=1)
+    if tr.has_cov:
+        idx = np.flatnonzero(tr.covered)
+        ok &= np.all(np.isfinite(tr.cov[:, idx][:, :, idx]), axis=(1, 2))
+    excl = dict(tr.exclusions)
+    n_nan = int(np.count_nonzero(~ok))
+    if n_nan:
+        excl["nan"] = n_nan
+        tr = tr.take(ok)
+    if len(tr) and np.any(np.diff(tr.t) < 0):
+        i = int(np.flatnonzero(np.diff(tr.t) < 0)[0]) + 1
+        raise CheckError(f"{name} ({tr.source}): stamps go backwards at row {i} (t = {tr.t[i]:.9f} s after "
+                         f"{tr.t[i - 1]:.9f} s); sort the log by time first")
+    dup = np.concatenate([[False], np.diff(tr.t) == 0])
+    if dup.any():
+        excl["duplicate stamp"] = int(dup.sum())
+        tr = tr.take(~dup)
+    if len(tr) < 2:
+        raise CheckError(f"{name} ({tr.source}): fewer than 2 usable poses after removing NaN/duplicate rows")
+    if tr.q is not None:
+        norms = np.linalg.norm(tr.q, axis=1)
+        bad = np.flatnonzero(np.abs(norms - 1.0) > 1e-3)
+        if bad.size:
+            i = int(bad[0])
+            raise CheckError(f"{name} ({tr.source}): quaternion at row {i} (t = {tr.t[i]:.9f} s) has norm "
+                             f"{norms[i]:.6g}, expected 1")
+        tr.q = tr.q / norms[:, None]
+    tr.exclusions = excl
+    return tr
+
+
+def check_covariances(track, name):
+    """Raise CheckError naming the first message whose used covariance block is not symmetric or not
+    positive definite (message index in the cleaned track and its time)."""
+    if not track.has_cov:
+        return
+    idx = np.flatnonzero(track.covered)
+    C = track.cov[:, idx][:, :, idx]
+    asym = np.abs(C - np.swapaxes(C, 1, 2))
+    scale = np.maximum(np.abs(C), np.abs(np.swapaxes(C, 1, 2)))
+    bad = np.any(asym > 1e-12 + 1e-9 * scale, axis=(1, 2))
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise CheckError(f"{name} ({track.source}): covariance of message {i} (t = {track.t[i]:.9f} s) is not "
+                         f"symmetric (max |P - P^T| = {asym[i].max():.3g})")
+    # batched Cholesky: numpy raises for the whole batch, so find the offender with eigenvalues
+    try:
+        np.linalg.cholesky(C)
+    except np.linalg.LinAlgError:
+        w = np.linalg.eigvalsh(C)[:, 0]
+        i = int(np.flatnonzero(w <= 0)[0]) if np.any(w <= 0) else int(np.argmin(w))
+        dims = " ".join(DIMS[j] for j in idx)
+        raise CheckError(f"{name} ({track.source}): covariance of message {i} (t = {track.t[i]:.9f} s) is not "
+                         f"positive definite over ({dims}); smallest eigenvalue {w[i]:.3g}") from None
+    if track.S is not None:
+        has = np.all(np.isfinite(track.nu), axis=1)
+        Sv = track.S[has]
+        try:
+            np.linalg.cholesky(Sv)
+        except np.linalg.LinAlgError:
+            w = np.linalg.eigvalsh(Sv)[:, 0]
+            i = int(np.flatnonzero(has)[int(np.argmin(w))])
+            raise CheckError(f"{name} ({track.source}): innovation covariance S of row {i} (t = {track.t[i]:.9f} s) "
+                             f"is not positive definite; smallest eigenvalue {w.min():.3g}") from None
+
+
+def _source_name(path):
+    return os.fspath(path)
