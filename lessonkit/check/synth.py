@@ -30,14 +30,20 @@ def _yaw_quat(yaw):
     return np.column_stack([np.zeros_like(yaw), np.zeros_like(yaw), np.sin(yaw / 2), np.cos(yaw / 2)])
 
 
-def simulated_logs(honesty="honest", steps=600, dt=0.1, seed=0, t0=1000.0, innovations=True):
-    """``(truth, estimate)`` Tracks of one simulated planar run (see module doc)."""
+def simulated_logs(honesty="honest", steps=600, dt=0.1, seed=0, t0=1000.0, innovations=True, truth_seed=None):
+    """``(truth, estimate)`` Tracks of one simulated planar run (see module doc).
+
+    ``truth_seed`` (default: ``seed``) draws the true trajectory and the heading random walk; ``seed``
+    draws the sensors' noise, so two calls with one ``truth_seed`` and two ``seed`` values give two
+    estimators of the same truth with independent errors.
+    """
     if honesty not in HONESTY:
         raise ValueError(f"honesty: expected one of {HONESTY}, got {honesty!r}")
-    rng = np.random.default_rng(seed)
+    rng_truth = np.random.default_rng(seed if truth_seed is None else truth_seed)
+    rng = np.random.default_rng([seed, 7])
     model = constant_velocity(dt=dt, q=0.5, r=0.25)
     x0 = np.array([0.0, 1.5, 0.0, 0.5])
-    truth = simulate_truth(model, steps, rng, x0=x0)
+    truth = simulate_truth(model, steps, rng_truth, x0=x0)
     z = simulate_measurements(truth, model.H, model.R, rng)
     r_f = {"r_small": 0.1, "r_large": 10.0}.get(honesty, 1.0) * model.r
     P0 = np.diag([0.25, 0.1, 0.25, 0.1])
@@ -45,7 +51,7 @@ def simulated_logs(honesty="honest", steps=600, dt=0.1, seed=0, t0=1000.0, innov
     run = run_filter(model, z, x_init, P0, R=r_f * np.eye(2))
     # heading: random walk with a compass (scalar Kalman filter, honest)
     q_h, r_h = (0.02**2) * dt, 0.05**2
-    yaw = np.cumsum(np.sqrt(q_h) * rng.standard_normal(steps))
+    yaw = np.cumsum(np.sqrt(q_h) * rng_truth.standard_normal(steps))
     comp = yaw + np.sqrt(r_h) * rng.standard_normal(steps)
     yh, ph = np.empty(steps), np.empty(steps)
     m_, p_ = comp[0], r_h
@@ -119,7 +125,10 @@ def _message(typestore, kind, track, k, frame="map", child="base_link"):
     Header = ts["std_msgs/msg/Header"]
     Point, Quat = ts["geometry_msgs/msg/Point"], ts["geometry_msgs/msg/Quaternion"]
     Pose = ts["geometry_msgs/msg/Pose"]
-    header = Header(stamp=_stamp(typestore, track.t[k]), frame_id=frame)
+    if "seq" in Header.__dataclass_fields__:  # ROS 1 headers carry a sequence number
+        header = Header(seq=k, stamp=_stamp(typestore, track.t[k]), frame_id=frame)
+    else:
+        header = Header(stamp=_stamp(typestore, track.t[k]), frame_id=frame)
     q = track.q[k] if track.q is not None else (0.0, 0.0, 0.0, 1.0)
     pose = Pose(position=Point(x=float(track.p[k, 0]), y=float(track.p[k, 1]), z=float(track.p[k, 2])),
                 orientation=Quat(x=float(q[0]), y=float(q[1]), z=float(q[2]), w=float(q[3])))
@@ -161,7 +170,7 @@ def write_bag(path, topics, fmt="ros2"):
 
         store = get_typestore(Stores.ROS1_NOETIC)
         with Writer(path) as w:
-            conns = {n: w.add_connection(n, _TYPES[k].replace("/msg/", "/"), typestore=store) for n, (_, k) in topics.items()}
+            conns = {n: w.add_connection(n, _TYPES[k], typestore=store) for n, (_, k) in topics.items()}
             events = _events(topics)
             for _, name, k in events:
                 tr, kind = topics[name]
