@@ -17,8 +17,10 @@ Protocol (every choice below is written into the JSON summary and the report):
    full pose (6, 3 planar), each ``e^T P^-1 e`` over its own block.
 5. **One run**: NEES samples of a filter are correlated in time, so the run average is judged against
    ``chi2(n N_eff) / N_eff`` with ``N_eff = N / tau``, ``tau = 1 + 2 sum_k rho_k`` the integrated
-   autocorrelation time of the NEES series (Sokal's automatic window, ``k < 5 tau``). The windowed
-   averages use the same correction (``W_eff = W / tau``).
+   autocorrelation time of the NEES series (the larger of Sokal's windowed and Geyer's initial-positive-
+   sequence estimates). The windowed averages use the same correction (``W_eff = W / tau``). From one
+   short run tau is still underestimated somewhat: on 600-sample runs of the course's filter the
+   false-alarm rate was about 10 % instead of 5 %; a campaign (runs are independent) is the firm test.
 6. **Campaign** (R runs of one scenario): the per-time average across runs against
    ``chi2(R n) / R`` (runs are independent), and the grand average with ``N_eff`` summed over runs.
 7. **Coverage**: the fraction of samples inside the 95 % ellipsoid (``NEES <= chi2.ppf(0.95, n)``).
@@ -165,28 +167,41 @@ def nees_blocks(e_p, e_r, cov, covered, planar):
 # ------------------------------------------------------------------------------------------------
 # 5-7. statistics
 # ------------------------------------------------------------------------------------------------
-def integrated_autocorrelation_time(x, c=5.0):
-    """``tau = 1 + 2 sum_{k=1}^{M} rho_k`` with Sokal's window: the smallest M with ``M >= c tau(M)``.
+def _acf(x):
+    y = x - x.mean()
+    var = float(y @ y)
+    if var <= 0:
+        return None
+    size = 1 << (2 * x.size - 1).bit_length()
+    f = np.fft.rfft(y, size)
+    return np.fft.irfft(f * np.conj(f), size)[: x.size] / var
 
-    ``rho_k`` is the sample autocorrelation of ``x`` (FFT, biased estimator). Returns a float >= 1
-    (a negative sum is clipped: anti-correlated samples are not credited with extra information).
+
+def integrated_autocorrelation_time(x, c=5.0):
+    """``tau = 1 + 2 sum_k rho_k`` of a series, the larger of two standard estimates (so the band errs wide).
+
+    ``rho_k`` is the sample autocorrelation (FFT, biased estimator). Sokal's automatic window sums up
+    to the smallest lag M with ``M >= c tau(M)``; Geyer's initial positive sequence sums pairs
+    ``rho_2k + rho_2k+1`` while they stay positive (made monotone). From one short run both tend to
+    underestimate tau, so the maximum is returned (a float in [1, N]).
     """
     x = np.asarray(x, dtype=float)
     n = x.size
     if n < 4:
         return 1.0
-    y = x - x.mean()
-    var = float(y @ y)
-    if var <= 0:
+    acf = _acf(x)
+    if acf is None:
         return 1.0
-    size = 1 << (2 * n - 1).bit_length()
-    f = np.fft.rfft(y, size)
-    acf = np.fft.irfft(f * np.conj(f), size)[:n] / var
     taus = 1.0 + 2.0 * np.cumsum(acf[1:])
     M = np.arange(1, n)
     ok = M >= c * taus
-    m = int(np.argmax(ok)) if ok.any() else n - 2
-    return float(max(1.0, min(taus[m], n)))
+    sokal = taus[int(np.argmax(ok)) if ok.any() else n - 2]
+    m = (n - 1) // 2
+    G = acf[0:2 * m:2] + acf[1:2 * m + 1:2]
+    neg = np.flatnonzero(G <= 0)
+    G = np.minimum.accumulate(G[: neg[0] if neg.size else m])
+    geyer = -1.0 + 2.0 * float(G.sum())
+    return float(max(1.0, min(max(sokal, geyer), n)))
 
 
 def _band(dof, n_eff, confidence):

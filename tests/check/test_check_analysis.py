@@ -1,0 +1,202 @@
+"""Analysis: association and accuracy agree with evo; NEES blocks, time correlation and verdicts behave."""
+import copy
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from lessonkit.check import analysis as A
+from lessonkit.check.readers import CheckError, clean, read_track
+from lessonkit.check.synth import simulated_logs
+from lessonkit.check.track import Track
+
+evo = pytest.importorskip("evo")
+from evo.core import metrics, sync  # noqa: E402
+from evo.core.metrics import PoseRelation, Unit  # noqa: E402
+from evo.tools import file_interface  # noqa: E402
+
+
+# ---------------------------------------------------------------- association
+@pytest.mark.parametrize("seed", range(5))
+def test_association_matches_evo(seed):
+    rng = np.random.default_rng(seed)
+    a = np.sort(rng.uniform(0, 10, 300))
+    b = np.unique(np.round(np.sort(rng.uniform(-1, 11, 500)), 3))
+    for tmax in (0.0, 0.005, 0.01, 0.05):
+        ia, ib = A.associate(a, b, tmax)
+        # evo iterates over the shorter list (here a)
+        ea, eb = sync.matching_time_indices(a, b, tmax)
+        assert ia.tolist() == ea and ib.tolist() == eb
+
+
+def test_association_with_the_longer_list_first():
+    a = np.arange(0, 10, 0.01)
+    b = np.arange(0.003, 10, 0.1)
+    ia, ib = A.associate(a, b, 0.01)
+    eb, ea = sync.matching_time_indices(b, a, 0.01)
+    assert ia.tolist() == ea and ib.tolist() == eb and len(ib) == len(b)
+
+
+# ---------------------------------------------------------------- accuracy against evo on the same files
+def _evo_pair(gt_file, est_file, align, tmax=0.01):
+    ref = file_interface.read_tum_trajectory_file(str(gt_file))
+    est = file_interface.read_tum_trajectory_file(str(est_file))
+    ref, est = sync.associate_trajectories(ref, est, max_diff=tmax)
+    est = copy.deepcopy(est)
+    if align in ("se", "sim"):
+        est.align(ref, correct_scale=(align == "sim"))
+    elif align == "first":
+        est.align_origin(ref)
+    ape = metrics.APE(PoseRelation.translation_part)
+    ape.process_data((ref, est))
+    rpe = metrics.RPE(PoseRelation.translation_part, delta=1, delta_unit=Unit.frames, all_pairs=False)
+    rpe.process_data((ref, est))
+    return ape.get_statistic(metrics.StatisticsType.rmse), rpe.get_statistic(metrics.StatisticsType.rmse)
+
+
+@pytest.mark.parametrize("align", ["none", "first", "se", "sim"])
+def test_ate_and_rpe_agree_with_evo_on_the_same_files(tmp_path, align):
+    T, E = simulated_logs("r_small", seed=2)
+    # put the estimate in another frame (and scale) so that alignment has work to do
+    R = Rotation.from_euler("z", 0.7)
+    E.p = 1.3 * R.apply(E.p) + [4.0, -2.0, 0.0]
+    E.q = (R * Rotation.from_quat(E.q)).as_quat()
+    E.t = E.t + 0.004                     # stamps off by 4 ms: association has work to do too
+    from lessonkit.check.synth import write_tum
+    write_tum(tmp_path / "gt.tum", T)
+    write_tum(tmp_path / "est.tum", E)
+    truth = clean(read_track(tmp_path / "gt.tum"), "truth")
+    est = clean(read_track(tmp_path / "est.tum"), "estimate")
+    res = A.analyse_pair(truth, est, align_mode=align)
+    ate, rpe = _evo_pair(tmp_path / "gt.tum", tmp_path / "est.tum", align)
+    assert res.summary["accuracy"]["ate_rmse_m"] == pytest.approx(ate, abs=1e-6)
+    assert res.summary["accuracy"]["rpe_rmse_m"] == pytest.approx(rpe, abs=1e-6)
+    if align == "sim":
+        assert res.summary["alignment"]["scale"] == pytest.approx(1 / 1.3, rel=1e-3)
+
+
+# ---------------------------------------------------------------- covariance rotated with the estimate
+def test_nees_is_invariant_when_the_estimate_lives_in_a_rotated_frame():
+    T, E = simulated_logs("honest", seed=3)
+    base = A.analyse_pair(T, E, align_mode="se")
+    R = Rotation.from_euler("z", -1.1)
+    Rm = R.inv().as_matrix()
+    E2 = E.take(np.arange(len(E)))
+    E2.p = R.inv().apply(E.p) + [10.0, 3.0, 0.0]
+    E2.q = (R.inv() * Rotation.from_quat(E.q)).as_quat()
+    J = np.zeros((6, 6))
+    J[:3, :3] = J[3:, 3:] = Rm
+    E2.cov = J @ E.cov @ J.T           # the covariance expressed in the rotated frame
+    moved = A.analyse_pair(T, E2, align_mode="se")
+    for block in ("position", "orientation", "pose"):
+        np.testing.assert_allclose(moved.nees[block][0], base.nees[block][0], rtol=1e-6, atol=1e-9)
+
+
+def test_planar_blocks_have_the_right_dof():
+    T, E = simulated_logs("honest", seed=3)
+    res = A.analyse_pair(T, E)
+    assert res.planar
+    assert {b: d for b, (_, d) in res.nees.items()} == {"position": 2, "orientation": 1, "pose": 3}
+    forced = A.analyse_pair(T, E, dims="3d")
+    assert {b: d for b, (_, d) in forced.nees.items()} == {"position": 3, "orientation": 3, "pose": 6}
+
+
+def test_nees_block_equals_the_library_nees():
+    from lessonkit import nees
+    T, E = simulated_logs("honest", seed=4)
+    res = A.analyse_pair(T, E, align_mode="none")
+    e = T.p[:, :2] - E.p[:, :2]
+    np.testing.assert_allclose(res.nees["position"][0], nees(e, E.cov[:, :2, :2]), rtol=1e-12)
+
+
+# ---------------------------------------------------------------- time correlation
+@pytest.mark.parametrize("phi", [0.0, 0.5, 0.9])
+def test_integrated_autocorrelation_time_of_an_ar1(phi):
+    rng = np.random.default_rng(1)
+    n = 200_000
+    w = rng.standard_normal(n)
+    x = np.empty(n)
+    x[0] = w[0]
+    for k in range(1, n):
+        x[k] = phi * x[k - 1] + w[k]
+    assert A.integrated_autocorrelation_time(x) == pytest.approx((1 + phi) / (1 - phi), rel=0.08)
+
+
+def test_the_independent_sample_band_false_alarms_on_an_honest_filter_and_the_corrected_one_does_not():
+    """40 honest runs, position and heading: the band for independent samples rejects an honest filter
+    most of the time; the tau-corrected band near its nominal 5 % (measured about 10 % on such short runs,
+    as the module doc says)."""
+    verdicts, naive = [], []
+    for seed in range(40):
+        T, E = simulated_logs("honest", seed=100 + seed)
+        for block in ("position", "orientation"):
+            st = A.analyse_pair(T, E, align_mode="none").summary["consistency"][block]
+            verdicts.append(st["verdict"])
+            naive.append(st["verdict_if_independent"])
+    wrong = sum(v != "consistent" for v in verdicts) / len(verdicts)
+    wrong_naive = sum(v != "consistent" for v in naive) / len(naive)
+    assert wrong <= 0.15
+    assert wrong_naive >= 0.30
+
+
+# ---------------------------------------------------------------- verdicts of the four honesty cases
+EXPECTED = {
+    "honest": {"position": "consistent", "orientation": "consistent", "pose": "consistent", "nis": "consistent"},
+    "r_small": {"position": "overconfident", "orientation": "consistent", "pose": "overconfident", "nis": "overconfident"},
+    "r_large": {"position": "underconfident", "orientation": "consistent", "pose": "underconfident", "nis": "underconfident"},
+    "heading_bias": {"position": "consistent", "orientation": "overconfident", "pose": "overconfident", "nis": "consistent"},
+}
+
+
+@pytest.mark.parametrize("honesty", list(EXPECTED))
+def test_verdicts_of_runs_with_known_honesty(logs, honesty):
+    T, E = logs[honesty]
+    res = A.analyse_pair(T, E)
+    got = {b: st["verdict"] for b, st in res.summary["consistency"].items()}
+    got["nis"] = A.nis_stats(E)["verdict"]
+    assert got == EXPECTED[honesty]
+
+
+def test_coverage_of_an_honest_filter_is_near_95_percent(logs):
+    T, E = logs["honest"]
+    st = A.analyse_pair(T, E).summary["consistency"]["position"]
+    lo, hi = st["coverage95_interval"]
+    assert lo <= 0.95 <= hi
+
+
+def test_campaign_average_against_chi2_band():
+    rng_runs = [simulated_logs("honest", seed=s) for s in range(20)]
+    Q = np.stack([A.analyse_pair(T, E).nees["position"][0] for T, E in rng_runs])
+    st = A.campaign_stats(Q, 2, [5.0] * 20)
+    assert st["band_per_time"] == pytest.approx(list(__import__("lessonkit").chi2_band(2, runs=20)))
+    assert st["fraction_inside_band"] > 0.85 and st["verdict"] == "consistent"
+    over = np.stack([A.analyse_pair(T, E).nees["position"][0] for T, E in
+                     (simulated_logs("r_small", seed=s) for s in range(20))])
+    assert A.campaign_stats(over, 2, [5.0] * 20)["verdict"] == "overconfident"
+
+
+def test_against_two_independent_estimators():
+    a = simulated_logs("honest", seed=4, truth_seed=9)[1]
+    b = simulated_logs("honest", seed=5, truth_seed=9)[1]
+    res = A.analyse_against(a, b)
+    assert res.summary["consistency"]["position"]["verdict"] == "consistent"
+    assert "independent" in res.summary["difference"]["assumption"]
+    a2 = simulated_logs("r_small", seed=4, truth_seed=9)[1]
+    b2 = simulated_logs("r_small", seed=5, truth_seed=9)[1]
+    assert A.analyse_against(a2, b2).summary["consistency"]["position"]["verdict"] == "overconfident"
+
+
+def test_empty_overlap_is_an_error_that_gives_both_time_ranges():
+    T, E = simulated_logs("honest", seed=1)
+    E.t = E.t + 500.0
+    with pytest.raises(CheckError, match=r"no estimate stamp lies within 0.01 s.*\[1500.000, 1559.900\].*\[1000.000, 1059.900\]"):
+        A.analyse_pair(T, E)
+
+
+def test_unpaired_poses_are_counted():
+    T, E = simulated_logs("honest", seed=1)
+    keep = np.ones(len(T), bool)
+    keep[100:150] = False
+    res = A.analyse_pair(T.take(keep), E)
+    assert res.summary["association"]["estimate_unpaired"] == 50
+    assert res.summary["association"]["pairs"] == len(E) - 50

@@ -1,0 +1,138 @@
+"""Readers: every format gives back what was written; bad input is an error that says what and where."""
+import numpy as np
+import pytest
+
+from lessonkit.check.readers import CheckError, bag_topics, check_covariances, clean, read_track
+from lessonkit.check.synth import write_bag, write_csv
+from lessonkit.check.track import Track
+
+
+def _same(a, b, cov=True):
+    np.testing.assert_allclose(a.t, b.t, atol=1e-9)
+    np.testing.assert_allclose(a.p, b.p, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(np.abs(np.sum(a.q * b.q, axis=1)), 1.0, atol=1e-12)
+    if cov:
+        np.testing.assert_allclose(a.cov, b.cov, rtol=0, atol=1e-15)
+
+
+@pytest.mark.parametrize("name, topic, truth_topic", [
+    ("honest.bag", "/odometry/filtered", "/vicon/pose"),            # ROS 1, Odometry + PoseStamped
+    ("honest-db3", "/ekf/pose", "/gt"),                             # ROS 2 SQLite3, PoseWithCovarianceStamped + TransformStamped
+    ("honest-mcap/honest-mcap.mcap", "/odom", "/truth"),            # MCAP file, Odometry + Odometry
+])
+def test_bags_round_trip(logdir, logs, name, topic, truth_topic):
+    T, E = logs["honest"]
+    est = read_track(logdir / name, topic)
+    _same(est, E)
+    assert est.covered.all()
+    truth = read_track(logdir / name, truth_topic)
+    _same(truth, T, cov=False)
+
+
+def test_csv_round_trip_with_innovations(logdir, logs):
+    T, E = logs["honest"]
+    tr = read_track(logdir / "honest.csv")
+    _same(tr, E)
+    np.testing.assert_array_equal(np.isnan(tr.nu), np.isnan(E.nu))
+    np.testing.assert_allclose(tr.S, E.S, rtol=1e-15)
+
+
+def test_csv_with_some_covariance_entries_and_a_yaw_column(tmp_path):
+    f = tmp_path / "p.csv"
+    f.write_text("# planar, position covariance only\ntime,x,y,yaw,cov_x_x,cov_y_x,cov_y_y\n"
+                 "0.0,1,2,0.5,0.04,0.01,0.09\n0.1,1.1,2,0.5,0.04,0.0,0.09\n")
+    tr = read_track(f)
+    assert tr.covered.tolist() == [True, True, False, False, False, False]
+    assert tr.cov[0, 0, 1] == tr.cov[0, 1, 0] == 0.01
+    np.testing.assert_allclose(tr.q[0], [0, 0, np.sin(0.25), np.cos(0.25)])
+
+
+def test_tum_has_no_covariance(logdir):
+    tr = read_track(logdir / "honest-gt.tum")
+    assert tr.cov is None and not tr.has_cov and len(tr) == 600
+
+
+def test_missing_topic_lists_the_topics_present(logdir):
+    with pytest.raises(CheckError) as err:
+        read_track(logdir / "honest.bag", "/odom")
+    msg = str(err.value)
+    assert "no topic '/odom'" in msg
+    assert "/odometry/filtered [nav_msgs/msg/Odometry]" in msg and "/vicon/pose [geometry_msgs/msg/PoseStamped]" in msg
+    assert bag_topics(logdir / "honest-db3") == {"/ekf/pose": "geometry_msgs/msg/PoseWithCovarianceStamped",
+                                                 "/gt": "geometry_msgs/msg/TransformStamped"}
+
+
+def test_a_bag_without_a_topic_asks_for_one(logdir):
+    with pytest.raises(CheckError, match="name the topic.*/odom \\[nav_msgs/msg/Odometry\\]"):
+        read_track(logdir / "honest-mcap")
+
+
+def _with_cov(cov, n=5):
+    t = np.arange(n) * 0.1
+    C = np.tile(np.eye(6) * 0.01, (n, 1, 1))
+    C[3] = cov
+    return Track(t=t, p=np.zeros((n, 3)), q=np.tile([0, 0, 0, 1.0], (n, 1)), cov=C, covered=np.ones(6, bool), source="x")
+
+
+def test_non_symmetric_covariance_names_message_and_time(tmp_path, logs):
+    T, E = logs["honest"]
+    bad = E.take(np.arange(50))
+    bad.cov = bad.cov.copy()
+    bad.cov[17, 0, 1] += 0.5
+    write_bag(tmp_path / "b", {"/odom": (bad, "odometry")}, "mcap")
+    tr = clean(read_track(tmp_path / "b", "/odom"), "estimate")
+    with pytest.raises(CheckError, match=r"message 17 \(t = 1001\.700000000 s\) is not symmetric"):
+        check_covariances(tr, "estimate")
+
+
+def test_non_positive_definite_covariance_names_message_and_time():
+    C = np.eye(6) * 0.01
+    C[0, 1] = C[1, 0] = 0.02     # |rho| > 1
+    with pytest.raises(CheckError, match=r"message 3 \(t = 0\.300000000 s\) is not positive definite.*eigenvalue -0\.01"):
+        check_covariances(_with_cov(C), "estimate")
+
+
+def test_nan_and_duplicate_rows_are_counted_exclusions(tmp_path):
+    f = tmp_path / "e.csv"
+    f.write_text("t,x,y,cov_x_x,cov_y_y\n0,0,0,1,1\n0.1,nan,0,1,1\n0.2,0,0,1,1\n0.2,5,5,1,1\n0.3,0,0,nan,1\n0.4,0,0,1,1\n")
+    tr = clean(read_track(f), "estimate")
+    assert tr.exclusions == {"nan": 2, "duplicate stamp": 1}
+    assert tr.t.tolist() == [0, 0.2, 0.4]
+    assert tr.p[1].tolist() == [0, 0, 0]           # the first of the duplicates is kept
+
+
+def test_stamps_going_backwards_is_an_error(tmp_path):
+    f = tmp_path / "e.csv"
+    f.write_text("t,x,y\n0,0,0\n0.2,0,0\n0.1,0,0\n")
+    with pytest.raises(CheckError, match=r"stamps go backwards at row 2 \(t = 0\.100000000 s"):
+        clean(read_track(f), "estimate")
+
+
+@pytest.mark.parametrize("text, match", [
+    ("t,x,y,speed\n0,0,0,1\n", "unknown column 'speed'"),
+    ("t,x\n0,0\n", "needs t .*x and y"),
+    ("t,x,y,cov_x_y\n0,0,0,1\n", "cov_x_y given without both variances"),
+    ("t,x,y,qx,qy\n0,0,0,0,0\n", "all four of qx, qy, qz, qw"),
+    ("t,x,y,nu_0,nu_1,S_0_0\n0,0,0,1,1,1\n", "upper triangle S_i_j"),
+    ("t,x,y\n0,0\n", "comma-separated numbers|columns in the data"),
+    ("t,x,y,cov_x_q\n0,0,0,1\n", "cov_<a>_<b>"),
+])
+def test_bad_csv_headers_and_rows(tmp_path, text, match):
+    f = tmp_path / "bad.csv"
+    f.write_text(text)
+    with pytest.raises(CheckError, match=match):
+        read_track(f)
+
+
+def test_non_unit_quaternion_is_an_error(tmp_path):
+    f = tmp_path / "q.csv"
+    f.write_text("t,x,y,qx,qy,qz,qw\n0,0,0,0,0,0,1\n1,0,0,0,0,0,2\n")
+    with pytest.raises(CheckError, match="quaternion at row 1 .* norm 2"):
+        clean(read_track(f), "truth")
+
+
+def test_missing_file_and_a_topic_for_a_plain_file(tmp_path, logdir):
+    with pytest.raises(CheckError, match="no such file"):
+        read_track(tmp_path / "nope.csv")
+    with pytest.raises(CheckError, match="not a bag"):
+        read_track(logdir / "honest.csv", "/odom")
