@@ -22,7 +22,9 @@ Protocol (every choice below is written into the JSON summary and the report):
    short run tau is still underestimated somewhat: on 600-sample runs of the course's filter the
    false-alarm rate was about 10 % instead of 5 %; a campaign (runs are independent) is the firm test.
 6. **Campaign** (R runs of one scenario): the per-time average across runs against
-   ``chi2(R n) / R`` (runs are independent), and the grand average with ``N_eff`` summed over runs.
+   ``chi2(R n) / R`` (runs are independent), and the grand average against ``chi2(n N_eff) / N_eff``
+   with ``N_eff = R T / tau``, tau the larger of the runs' mean tau and the one implied by the spread
+   of the run means (``var = 2 n tau / T``, which independent runs measure without a model).
 7. **Coverage**: the fraction of samples inside the 95 % ellipsoid (``NEES <= chi2.ppf(0.95, n)``).
 8. **NIS** when the estimate logs innovations ``nu`` and ``S`` (no truth needed), same statistics.
 9. **No truth** (``against``): the difference ``d = p_a - p_b`` with covariance ``P_a + P_b``, which
@@ -256,7 +258,12 @@ def campaign_stats(Q, dof, taus, *, confidence=0.95):
     per_time = Q.mean(axis=0)
     band = chi2_band(dof, runs=R, confidence=confidence)
     inside = (per_time >= band[0]) & (per_time <= band[1])
-    n_eff = float(np.sum(T / np.asarray(taus)))
+    # runs are independent, so the spread of the run means measures the time correlation directly:
+    # var(run mean) = 2 n tau / T; the larger of that and the runs' own tau is used
+    tau_runs = float(np.mean(taus))
+    tau_between = float(np.var(Q.mean(axis=1), ddof=1) * T / (2.0 * dof)) if R > 1 else 1.0
+    tau = max(1.0, tau_runs, tau_between)
+    n_eff = float(R * T / tau)
     grand = float(Q.mean())
     gband = _band(dof, n_eff, confidence)
     gate = float(stats.chi2.ppf(0.95, dof))
@@ -264,6 +271,7 @@ def campaign_stats(Q, dof, taus, *, confidence=0.95):
         "dof": int(dof), "runs": int(R), "steps": int(T), "band_per_time": list(band),
         "fraction_inside_band": float(inside.mean()), "mean": grand, "n_eff": n_eff, "band": list(gband),
         "verdict": _verdict(grand, gband), "coverage95": float(np.mean(Q <= gate)),
+        "tau_within_runs": tau_runs, "tau_between_runs": tau_between,
         "_per_time": per_time,
     }
 
