@@ -85,7 +85,9 @@ def read_track(path, topic=None, *, progress=False):
 def read_tum_track(path):
     """A TUM file (``timestamp tx ty tz qx qy qz qw``): poses only, no covariance."""
     try:
-        raw = np.loadtxt(path, comments="#", ndmin=2, dtype=float)
+        raw = _fast_table(path, None, 8)
+        if raw is None:
+            raw = np.loadtxt(path, comments="#", ndmin=2, dtype=float)
     except ValueError as exc:
         raise CheckError(f"{path}: not a TUM trajectory (timestamp tx ty tz qx qy qz qw per line): {exc}") from None
     if raw.size == 0:
@@ -99,6 +101,35 @@ def read_tum_track(path):
 # CSV
 # ------------------------------------------------------------------------------------------------
 _TIME_NAMES = ("t", "time", "timestamp", "stamp")
+
+
+def _fast_table(path, skip, ncols):
+    """Parse a numeric table with numpy's C text parser; None when the text is not a clean
+    rows x ncols table (then the caller uses np.loadtxt, which names the offending line)."""
+    with open(path, "rb") as fh:
+        lines = fh.read().split(b"\n")
+    if skip:
+        lines = lines[skip:]
+    body = [ln for ln in lines if ln.strip() and not ln.lstrip().startswith(b"#")]
+    if not body:
+        return np.empty((0, ncols))
+    joined = b"\n".join(body)
+    if skip is not None:   # CSV: every row has exactly ncols - 1 commas and no empty field
+        if joined.count(b",") != len(body) * (ncols - 1) or b",," in joined or b",\n" in joined + b"\n":
+            return None
+    elif any(len(ln.split()) != ncols for ln in body):
+        return None
+    text = joined.replace(b",", b" ")
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        try:
+            vals = np.fromstring(text.decode("ascii", "replace"), dtype=float, sep=" ")
+        except (ValueError, DeprecationWarning):
+            return None
+    if vals.size != len(body) * ncols:
+        return None
+    return vals.reshape(len(body), ncols)
 
 
 def read_csv_track(path):
@@ -142,7 +173,9 @@ def read_csv_track(path):
         elif name not in known:
             raise CheckError(f"{path}: unknown column {name!r} (see `lessonkit check --help-csv`)")
     try:
-        raw = np.loadtxt(path, delimiter=",", comments="#", skiprows=skip, ndmin=2, dtype=float)
+        raw = _fast_table(path, skip, len(header))
+        if raw is None:
+            raw = np.loadtxt(path, delimiter=",", comments="#", skiprows=skip, ndmin=2, dtype=float)
     except ValueError as exc:
         raise CheckError(f"{path}: a data row is not {len(header)} comma-separated numbers: {exc}") from None
     if raw.size == 0:
@@ -238,43 +271,109 @@ def read_bag_track(path, topic, *, progress=False):
         if msgtype not in POSE_TYPES:
             raise CheckError(f"{path}: topic {topic} has type {msgtype}; expected one of {', '.join(POSE_TYPES)}")
         total = sum(c.msgcount for c in conns)
-        t = np.empty(total)
-        p = np.empty((total, 3))
-        q = np.empty((total, 4))
-        has_cov = msgtype in POSE_COV_TYPES
-        cov = np.empty((total, 36)) if has_cov else None
-        step = max(total // 20, 1)
         show = progress and total >= 20000
-        k = 0
-        for conn, _, raw in reader.messages(connections=conns):
-            msg = reader.deserialize(raw, conn.msgtype)
-            st = msg.header.stamp
-            t[k] = st.sec + st.nanosec * 1e-9
-            if msgtype == "geometry_msgs/msg/TransformStamped":
-                pos, ori = msg.transform.translation, msg.transform.rotation
-            elif msgtype == "geometry_msgs/msg/PoseStamped":
-                pos, ori = msg.pose.position, msg.pose.orientation
-            else:
-                pos, ori = msg.pose.pose.position, msg.pose.pose.orientation
-                cov[k] = msg.pose.covariance
-            p[k] = (pos.x, pos.y, pos.z)
-            q[k] = (ori.x, ori.y, ori.z, ori.w)
-            k += 1
+        step = max(total // 20, 1)
+        raws = []
+        for k, (conn, _, raw) in enumerate(reader.messages(connections=conns), 1):
+            raws.append(bytes(raw))
             if show and k % step == 0:
                 print(f"\r  reading {topic}: {k}/{total} messages", end="", file=sys.stderr, flush=True)
         if show:
-            print(f"\r  reading {topic}: {k}/{total} messages", file=sys.stderr, flush=True)
+            print(f"\r  reading {topic}: {len(raws)}/{total} messages", file=sys.stderr, flush=True)
+        has_cov = msgtype in POSE_COV_TYPES
+        ros2 = reader.is2
+        t, p, q, cov = _decode(raws, msgtype, ros2, lambda raw: reader.deserialize(raw, msgtype))
     finally:
         reader.close()
+    k = len(t)
     t, p, q = t[:k], p[:k], q[:k]
     track = Track(t=t, p=p, q=q, source=f"{path}:{topic}", kind=msgtype.split("/")[-1])
     if has_cov:
-        C = cov[:k].reshape(k, 6, 6)
+        C = cov.reshape(k, 6, 6)
         if np.any(C != 0):
             diag = np.diagonal(C, axis1=1, axis2=2)
             covered = ~np.all((diag == 0) | (diag >= UNKNOWN_VARIANCE), axis=0)
             track.cov, track.covered = C, covered
     return track
+
+
+def _fields(msg, msgtype):
+    """(t, position (3,), quaternion xyzw (4,), covariance (36,) or None) of one deserialised message."""
+    st = msg.header.stamp
+    if msgtype == "geometry_msgs/msg/TransformStamped":
+        pos, ori, cov = msg.transform.translation, msg.transform.rotation, None
+    elif msgtype == "geometry_msgs/msg/PoseStamped":
+        pos, ori, cov = msg.pose.position, msg.pose.orientation, None
+    else:
+        pos, ori, cov = msg.pose.pose.position, msg.pose.pose.orientation, np.asarray(msg.pose.covariance, float)
+    return st.sec + st.nanosec * 1e-9, (pos.x, pos.y, pos.z), (ori.x, ori.y, ori.z, ori.w), cov
+
+
+# strings after the header's frame_id, and doubles read after them, per message type
+_LAYOUT = {"nav_msgs/msg/Odometry": (1, 43), "geometry_msgs/msg/PoseWithCovarianceStamped": (0, 43),
+           "geometry_msgs/msg/PoseStamped": (0, 7), "geometry_msgs/msg/TransformStamped": (1, 7)}
+
+
+def _decode(raws, msgtype, ros2, deserialize):
+    """Decode raw messages into arrays, vectorised when the layout allows, checked against rosbags.
+
+    Both ROS 1 and ROS 2 (CDR, little endian) put the stamp's seconds at byte 4, nanoseconds at 8 and
+    the frame_id length at 12. Messages are grouped by (length, string lengths); each group is read with
+    ``np.frombuffer`` at fixed offsets, and its first and last messages are compared with rosbags'
+    deserialiser. Any mismatch or unexpected layout falls back to deserialising every message.
+    """
+    n = len(raws)
+    has_cov = msgtype in POSE_COV_TYPES
+    t, p, q = np.empty(n), np.empty((n, 3)), np.empty((n, 4))
+    cov = np.empty((n, 36)) if has_cov else None
+    extra, ndbl = _LAYOUT[msgtype]
+    lengths = np.fromiter((len(r) for r in raws), dtype=np.int64, count=n)
+    done = np.zeros(n, dtype=bool)
+    if n and (not ros2 or raws[0][:2] == b"\x00\x01"):
+        for L in np.unique(lengths):
+            idx = np.flatnonzero(lengths == L)
+            buf = np.frombuffer(b"".join(raws[i] for i in idx), dtype=np.uint8).reshape(len(idx), int(L))
+            off = _offsets(buf, extra, ros2)
+            if off is None or off + 8 * ndbl > L:
+                continue
+            sec = buf[:, 4:8].copy().view("<i4" if ros2 else "<u4")[:, 0].astype(float)
+            nsec = buf[:, 8:12].copy().view("<u4")[:, 0].astype(float)
+            dbl = buf[:, off:off + 8 * ndbl].copy().view("<f8")
+            tt, pp, qq = sec + nsec * 1e-9, dbl[:, :3], dbl[:, 3:7]
+            ok = True
+            for j in (0, len(idx) - 1):
+                ref = _fields(deserialize(raws[idx[j]]), msgtype)
+                ok &= (ref[0] == tt[j] and np.array_equal(ref[1], pp[j]) and np.array_equal(ref[2], qq[j])
+                       and (ref[3] is None or np.array_equal(ref[3], dbl[j, 7:43])))
+            if not ok:
+                continue
+            t[idx], p[idx], q[idx] = tt, pp, qq
+            if has_cov:
+                cov[idx] = dbl[:, 7:43]
+            done[idx] = True
+    for i in np.flatnonzero(~done):
+        t[i], p[i], q[i], c = _fields(deserialize(raws[i]), msgtype)
+        if has_cov:
+            cov[i] = c
+    return t, p, q, cov
+
+
+def _offsets(buf, extra, ros2):
+    """Byte offset of the first double after the header (and ``extra`` strings), or None when the
+    string lengths differ within the group."""
+    pos = 12
+    for _ in range(1 + extra):
+        if ros2:
+            pos += (-(pos - 4)) % 4
+        if pos + 4 > buf.shape[1]:
+            return None
+        lens = buf[:, pos:pos + 4].copy().view("<u4")[:, 0]
+        if np.any(lens != lens[0]):
+            return None
+        pos += 4 + int(lens[0])
+    if ros2:
+        pos += (-(pos - 4)) % 8
+    return pos
 
 
 # ------------------------------------------------------------------------------------------------

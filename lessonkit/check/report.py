@@ -67,7 +67,7 @@ def _svg(fig):
     import matplotlib.pyplot as plt
 
     buf = io.StringIO()
-    fig.savefig(buf, format="svg", bbox_inches="tight")
+    fig.savefig(buf, format="svg", bbox_inches="tight", dpi=110)
     plt.close(fig)
     text = buf.getvalue()
     return text[text.index("<svg"):]
@@ -137,7 +137,8 @@ def fig_lanes(lanes, t0, title_unit="NEES"):
     for ax, (name, t, q, st) in zip(axs[:, 0], lanes):
         colour = VERDICT_COLOURS[st["verdict"]]
         i = decimate(len(q))
-        ax.plot(t[i] - t0, q[i], ".", ms=1.6, color=palette.MEASUREMENT, alpha=0.5, label="per sample")
+        ax.plot(t[i] - t0, q[i], ".", ms=1.6, color=palette.MEASUREMENT, alpha=0.5, label="per sample",
+                rasterized=True)
         W = st["window"]
         wm = st["_window_means"]
         if len(wm):

@@ -136,3 +136,38 @@ def test_missing_file_and_a_topic_for_a_plain_file(tmp_path, logdir):
         read_track(tmp_path / "nope.csv")
     with pytest.raises(CheckError, match="not a bag"):
         read_track(logdir / "honest.csv", "/odom")
+
+
+@pytest.mark.parametrize("name, topic", [("honest.bag", "/odometry/filtered"), ("honest.bag", "/vicon/pose"),
+                                         ("honest-db3", "/ekf/pose"), ("honest-db3", "/gt"),
+                                         ("honest-mcap", "/odom")])
+def test_vectorised_decoding_equals_rosbags_deserialiser(logdir, name, topic):
+    from rosbags.highlevel import AnyReader
+    from lessonkit.check import readers as R
+
+    with AnyReader([logdir / name]) as reader:
+        conns = [c for c in reader.connections if c.topic == topic]
+        msgtype = conns[0].msgtype
+        raws = [bytes(r) for _, _, r in reader.messages(connections=conns)]
+        calls = []
+
+        def deser(raw):
+            calls.append(1)
+            return reader.deserialize(raw, msgtype)
+
+        t, p, q, cov = R._decode(raws, msgtype, reader.is2, deser)
+        assert len(calls) == 2                      # only the two spot checks: the fast path was taken
+        for i in (0, 7, len(raws) - 1):
+            ref = R._fields(reader.deserialize(raws[i], msgtype), msgtype)
+            assert ref[0] == t[i] and list(ref[1]) == p[i].tolist() and list(ref[2]) == q[i].tolist()
+            if cov is not None:
+                assert ref[3].tolist() == cov[i].tolist()
+
+        # a deserialiser that disagrees with the fixed offsets forces the message-by-message path
+        def shifted(raw):
+            msg = reader.deserialize(raw, msgtype)
+            msg.header.stamp.sec += 1
+            return msg
+
+        t2, *_ = R._decode(raws, msgtype, reader.is2, shifted)
+        np.testing.assert_allclose(t2, t + 1.0)
