@@ -163,6 +163,9 @@ def run_single(args):
                            "detail": f"mean {nis['mean']:.2f} vs [{nis['band'][0]:.2f}, {nis['band'][1]:.2f}], {nis['dof']} DoF"}
         summary["protocol"].append("NIS: logged innovations ν with their S, νᵀS⁻¹ν ~ χ²(m), rows without an update "
                                    "skipped; judged like NEES (τ-corrected band).")
+    if nis is None and est.nu is None:
+        summary["notes"].append("No innovations in the estimate's log (bags carry none; CSV nu_*/S_* columns do): "
+                                "NIS not computed.")
     if not verdicts:
         verdicts["consistency"] = {"verdict": "not assessed",
                                    "detail": "no covariance in the estimate" if not est.has_cov else "no truth"}
@@ -282,6 +285,9 @@ def run_campaign(args):
     for b, st in camp.items():
         verdicts[b] = {"verdict": st["verdict"], "mean": st["mean"], "dof": st["dof"],
                        "detail": f"{st['runs']} runs; per-time average inside its band {st['fraction_inside_band'] * 100:.0f} % of the time"}
+    if nis is None and est.nu is None:
+        summary["notes"].append("No innovations in the estimate's log (bags carry none; CSV nu_*/S_* columns do): "
+                                "NIS not computed.")
     if not verdicts:
         verdicts["consistency"] = {"verdict": "not assessed", "detail": "no covariance"}
     ates = np.array([r.summary["accuracy"]["ate_rmse_m"] for r in results.values()])

@@ -125,7 +125,7 @@ def fig_errors(res, colour, t0):
         ax.axhline(0, color=palette.TRUTH, lw=0.8)
         ax.set_ylabel(f"{name} ({unit})")
         _style(ax)
-    axs[0, 0].legend(frameon=False, fontsize=8, loc="upper right", ncol=2)
+    axs[0, 0].legend(frameon=False, fontsize=8, loc="lower left", bbox_to_anchor=(0, 1.0), ncol=3)
     axs[-1, 0].set_xlabel("time since start (s)")
     return _svg(fig)
 
@@ -146,12 +146,14 @@ def fig_lanes(lanes, t0, title_unit="NEES"):
             lo, hi = st["window_band"]
             ax.axhspan(lo, hi, color=palette.BAND, lw=0, label=f"band for a {W}-sample window (τ-corrected)")
             ax.step(tc, wm, where="mid", color=colour, lw=1.5, label=f"{W}-sample mean")
-        ax.axhline(st["dof"], color=palette.INK, lw=0.8, ls=":", label=f"expected mean = {st['dof']}")
-        top = max(st["dof"] * 4, float(np.quantile(q, 0.99)) * 1.1, (max(wm) * 1.1 if len(wm) else 0))
-        ax.set_ylim(0, top)
+        ax.axhline(st["dof"], color=palette.INK, lw=0.8, ls=":", label="expected mean = DoF")
+        top = max(st["dof"] * 4, float(np.quantile(q, 0.995)) * 1.5, (max(wm) * 1.5 if len(wm) else 0))
+        bottom = min(st["dof"] * 0.05, (min(wm) * 0.7 if len(wm) else 1.0), st["window_band"][0] * 0.7)
+        ax.set_yscale("log")   # over- and underconfidence both stay visible
+        ax.set_ylim(max(bottom, 1e-4), top)
         ax.set_ylabel(f"{name}\n{title_unit} ({st['dof']} DoF)")
         _style(ax)
-    axs[0, 0].legend(frameon=False, fontsize=7.5, loc="upper right", ncol=2)
+    axs[0, 0].legend(frameon=False, fontsize=7.5, loc="lower left", bbox_to_anchor=(0, 1.0), ncol=4)
     axs[-1, 0].set_xlabel("time since start (s)")
     return _svg(fig)
 
@@ -189,7 +191,7 @@ def fig_campaign(camp, dt):
         ax.axhline(st["dof"], color=palette.INK, lw=0.8, ls=":")
         ax.set_ylabel(f"{name}\nNEES ({st['dof']} DoF)")
         _style(ax)
-    axs[0, 0].legend(frameon=False, fontsize=7.5, loc="upper right")
+    axs[0, 0].legend(frameon=False, fontsize=7.5, loc="lower left", bbox_to_anchor=(0, 1.0), ncol=3)
     axs[-1, 0].set_xlabel("time since run start (s)")
     return _svg(fig)
 
