@@ -285,9 +285,6 @@ def run_campaign(args):
     for b, st in camp.items():
         verdicts[b] = {"verdict": st["verdict"], "mean": st["mean"], "dof": st["dof"],
                        "detail": f"{st['runs']} runs; per-time average inside its band {st['fraction_inside_band'] * 100:.0f} % of the time"}
-    if nis is None and est.nu is None:
-        summary["notes"].append("No innovations in the estimate's log (bags carry none; CSV nu_*/S_* columns do): "
-                                "NIS not computed.")
     if not verdicts:
         verdicts["consistency"] = {"verdict": "not assessed", "detail": "no covariance"}
     ates = np.array([r.summary["accuracy"]["ate_rmse_m"] for r in results.values()])
