@@ -162,7 +162,11 @@ def nees_blocks(e_p, e_r, cov, covered, planar):
         if e_r is None and any(d >= 3 for d in dims):
             continue
         idx = np.asarray(dims)
-        out[name] = (np.asarray(_nees(e[:, idx], cov[:, idx][:, :, idx]), dtype=float).reshape(-1), len(dims))
+        P = cov[:, idx][:, :, idx]
+        v = e[:, idx]
+        # the covariances were validated (symmetric, positive definite) by readers.check_covariances;
+        # e^T P^-1 e by a batched solve, as lessonkit.nees does (a test checks they agree)
+        out[name] = (np.einsum("ni,ni->n", v, np.linalg.solve(P, v[:, :, None])[:, :, 0]), len(dims))
     return out
 
 

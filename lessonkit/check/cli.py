@@ -21,7 +21,7 @@ import numpy as np
 from .. import __version__
 from . import analysis as A
 from . import report as Rp
-from .readers import CheckError, check_covariances, clean, is_bag, read_track
+from .readers import CheckError, check_covariances, clean, is_bag, read_bag_tracks, read_track
 
 __all__ = ["main", "run_check"]
 
@@ -102,31 +102,45 @@ def _verdicts(cons, prefix=""):
     return out
 
 
+def _prepare(tr, name):
+    tr = clean(tr, name)
+    check_covariances(tr, name)
+    return tr
+
+
 def _tracks_from(args):
-    """(truth, estimate, truth label) for a single-run check."""
+    """(truth or None, estimate, other estimate or None) for a single-run check; the topics of one bag
+    are read in a single pass."""
     src = Path(args.path)
-    est = _load(src, args.est if is_bag(src) else None, "estimate", args)
-    if args.truth is None:
-        return None, est
-    tpath = Path(args.truth)
-    if tpath.exists():
-        truth = _load(tpath, args.truth_topic if is_bag(tpath) else None, "truth", args)
-    elif is_bag(src):
-        truth = _load(src, args.truth, "truth", args)
-    else:
+    truth_is_file = args.truth is not None and Path(args.truth).exists()
+    if args.truth is not None and not truth_is_file and not is_bag(src):
         raise CheckError(f"--truth {args.truth}: no such file (a topic name is only valid when PATH is a bag)")
-    truth.t = truth.t + args.t_offset
-    return truth, est
+    if args.against and not is_bag(src):
+        raise CheckError("--against names a second topic of the same bag; PATH is not a bag")
+    if is_bag(src):
+        if not args.est:
+            read_track(src)   # raises, listing the topics present
+        topics = [args.est] + ([args.truth] if args.truth and not truth_is_file else []) + \
+                 ([args.against] if args.against else [])
+        got = read_bag_tracks(src, list(dict.fromkeys(topics)), progress=not args.quiet)
+        est = _prepare(got[args.est], "estimate")
+        truth = _prepare(got[args.truth], "truth") if args.truth and not truth_is_file else None
+        other = _prepare(got[args.against], "other estimate") if args.against else None
+    else:
+        est, truth, other = _load(src, None, "estimate", args), None, None
+    if truth_is_file:
+        tpath = Path(args.truth)
+        truth = _load(tpath, args.truth_topic if is_bag(tpath) else None, "truth", args)
+    if truth is not None:
+        truth.t = truth.t + args.t_offset
+    return truth, est, other
 
 
 def run_single(args):
-    truth, est = _tracks_from(args)
+    truth, est, other = _tracks_from(args)
     nis = A.nis_stats(est, confidence=args.confidence, window=args.window)
     t0 = est.t[0]
     if args.against:
-        if not is_bag(args.path):
-            raise CheckError("--against names a second topic of the same bag; PATH is not a bag")
-        other = _load(Path(args.path), args.against, "other estimate", args)
         res = A.analyse_against(est, other, t_max_diff=args.t_max_diff, dims=args.dims, confidence=args.confidence,
                                 window=args.window)
         mode = "against"

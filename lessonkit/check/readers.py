@@ -261,30 +261,44 @@ def bag_topics(path):
 
 def read_bag_track(path, topic, *, progress=False):
     """Read ``topic`` of a ROS 1 / ROS 2 (SQLite3 or MCAP) bag into a Track."""
+    return read_bag_tracks(path, [topic], progress=progress)[topic]
+
+
+def read_bag_tracks(path, topics, *, progress=False):
+    """Read several topics of one bag in a single pass: ``{topic: Track}``."""
     reader = _reader(path)
+    out = {}
     try:
-        conns = [c for c in reader.connections if c.topic == topic]
-        if not conns:
-            raise CheckError(f"{path}: no topic {topic!r}; topics present: "
-                             + _list_topics({c.topic: c.msgtype for c in reader.connections}))
-        msgtype = conns[0].msgtype
-        if msgtype not in POSE_TYPES:
-            raise CheckError(f"{path}: topic {topic} has type {msgtype}; expected one of {', '.join(POSE_TYPES)}")
+        present = {c.topic: c.msgtype for c in reader.connections}
+        for topic in topics:
+            if topic not in present:
+                raise CheckError(f"{path}: no topic {topic!r}; topics present: " + _list_topics(present))
+            if present[topic] not in POSE_TYPES:
+                raise CheckError(f"{path}: topic {topic} has type {present[topic]}; expected one of "
+                                 f"{', '.join(POSE_TYPES)}")
+        conns = [c for c in reader.connections if c.topic in topics]
         total = sum(c.msgcount for c in conns)
         show = progress and total >= 20000
         step = max(total // 20, 1)
-        raws = []
+        raws = {topic: [] for topic in topics}
         for k, (conn, _, raw) in enumerate(reader.messages(connections=conns), 1):
-            raws.append(bytes(raw))
+            raws[conn.topic].append(bytes(raw))
             if show and k % step == 0:
-                print(f"\r  reading {topic}: {k}/{total} messages", end="", file=sys.stderr, flush=True)
+                print(f"\r  reading {', '.join(topics)}: {k}/{total} messages", end="", file=sys.stderr, flush=True)
         if show:
-            print(f"\r  reading {topic}: {len(raws)}/{total} messages", file=sys.stderr, flush=True)
-        has_cov = msgtype in POSE_COV_TYPES
-        ros2 = reader.is2
-        t, p, q, cov = _decode(raws, msgtype, ros2, lambda raw: reader.deserialize(raw, msgtype))
+            print(f"\r  reading {', '.join(topics)}: {total}/{total} messages", file=sys.stderr, flush=True)
+        for topic in topics:
+            msgtype = present[topic]
+            t, p, q, cov = _decode(raws[topic], msgtype, reader.is2,
+                                   lambda raw, m=msgtype: reader.deserialize(raw, m))
+            out[topic] = _bag_track(path, topic, msgtype, t, p, q, cov)
     finally:
         reader.close()
+    return out
+
+
+def _bag_track(path, topic, msgtype, t, p, q, cov):
+    has_cov = msgtype in POSE_COV_TYPES
     k = len(t)
     t, p, q = t[:k], p[:k], q[:k]
     track = Track(t=t, p=p, q=q, source=f"{path}:{topic}", kind=msgtype.split("/")[-1])
@@ -430,10 +444,10 @@ def check_covariances(track, name):
     if not track.has_cov:
         return
     idx = np.flatnonzero(track.covered)
-    C = track.cov[:, idx][:, :, idx]
-    asym = np.abs(C - np.swapaxes(C, 1, 2))
-    scale = np.maximum(np.abs(C), np.abs(np.swapaxes(C, 1, 2)))
-    bad = np.any(asym > 1e-12 + 1e-9 * scale, axis=(1, 2))
+    C = track.cov if idx.size == 6 else track.cov[:, idx][:, :, idx]
+    Ct = np.swapaxes(C, 1, 2)
+    asym = np.abs(C - Ct)
+    bad = np.any(asym > 1e-12 + 1e-9 * np.maximum(np.abs(C), np.abs(Ct)), axis=(1, 2))
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
         raise CheckError(f"{name} ({track.source}): covariance of message {i} (t = {track.t[i]:.9f} s) is not "
