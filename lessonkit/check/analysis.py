@@ -24,7 +24,7 @@ Protocol (every choice below is written into the JSON summary and the report):
 6. **Campaign** (R runs of one scenario): the per-time average across runs against
    ``chi2(R n) / R`` (runs are independent), and the grand average against ``chi2(n N_eff) / N_eff``
    with ``N_eff = R T / tau``, tau the larger of the runs' mean tau and the one implied by the spread
-   of the run means (``var = 2 n tau / T``, which independent runs measure without a model).
+   of the run means (``var(run mean) = var(NEES) tau / T``, which independent runs measure without a model).
 7. **Coverage**: the fraction of samples inside the 95 % ellipsoid (``NEES <= chi2.ppf(0.95, n)``).
 8. **NIS** when the estimate logs innovations ``nu`` and ``S`` (no truth needed), same statistics.
 9. **No truth** (``against``): the difference ``d = p_a - p_b`` with covariance ``P_a + P_b``, which
@@ -263,9 +263,10 @@ def campaign_stats(Q, dof, taus, *, confidence=0.95):
     band = chi2_band(dof, runs=R, confidence=confidence)
     inside = (per_time >= band[0]) & (per_time <= band[1])
     # runs are independent, so the spread of the run means measures the time correlation directly:
-    # var(run mean) = 2 n tau / T; the larger of that and the runs' own tau is used
+    # var(run mean) = var(sample) tau / T; the larger of that and the runs' own tau is used
     tau_runs = float(np.mean(taus))
-    tau_between = float(np.var(Q.mean(axis=1), ddof=1) * T / (2.0 * dof)) if R > 1 else 1.0
+    var_q = float(np.var(Q))
+    tau_between = float(np.var(Q.mean(axis=1), ddof=1) * T / var_q) if R > 1 and var_q > 0 else 1.0
     tau = max(1.0, tau_runs, tau_between)
     n_eff = float(R * T / tau)
     grand = float(Q.mean())

@@ -85,7 +85,7 @@ def _protocol(args, res_summary, mode):
     out.append("Errors: position truth − estimate (world frame); orientation Log(R_true R_estᵀ) as a rotation "
                "vector about the world axes (the small-angle roll/pitch/yaw of the ROS covariance).")
     out.append("One run: the run-average NEES is judged against χ²(n·N_eff)/N_eff with N_eff = N/τ, τ the integrated "
-               "autocorrelation time of the NEES series (Sokal window), since a filter's errors are correlated in "
+               "autocorrelation time of the NEES series (the larger of Sokal's and Geyer's estimates), since a filter's errors are correlated in "
                f"time. Confidence {args.confidence}. The band for independent samples is shown for comparison only.")
     out.append("Coverage: share of samples with NEES ≤ χ²₀.₉₅(n) (95 % ellipsoid), Wilson interval on N_eff.")
     out.append("Accuracy: ATE = RMSE of aligned position errors; RPE = translation part of 1-frame relative poses in "
@@ -311,7 +311,8 @@ def run_campaign(args):
                "planar": first.planar, "dims": first.summary["dims"]}
     summary["protocol"] = _protocol(args, first.summary, "truth") + [
         f"Campaign: {len(results)} runs; at each time index the NEES averaged over runs is judged against "
-        "χ²(R·n)/R (runs are independent); the verdict uses the grand average with N_eff summed over runs."]
+        "χ²(R·n)/R (runs are independent); the verdict uses the grand average against χ²(n·N_eff)/N_eff, "
+        "N_eff = R·T/τ with τ the larger of the runs' own τ and the one implied by the spread of the run means."]
     figures = []
     if args.out:
         if camp:

@@ -189,6 +189,8 @@ def fig_campaign(camp, dt):
         ax.axhspan(lo, hi, color=palette.BAND, lw=0, label=f"χ²({st['runs']}·{st['dof']})/{st['runs']} 95 % band")
         ax.plot(k, pt, color=VERDICT_COLOURS[st["verdict"]], lw=1.1, label=f"average over {st['runs']} runs")
         ax.axhline(st["dof"], color=palette.INK, lw=0.8, ls=":")
+        ax.set_yscale("log")
+        ax.set_ylim(min(lo * 0.6, float(pt.min()) * 0.8), max(hi * 1.6, float(pt.max()) * 1.3))
         ax.set_ylabel(f"{name}\nNEES ({st['dof']} DoF)")
         _style(ax)
     axs[0, 0].legend(frameon=False, fontsize=7.5, loc="lower left", bbox_to_anchor=(0, 1.0), ncol=3)
