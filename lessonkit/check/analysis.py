@@ -341,6 +341,7 @@ class PairResult:
     e_r: np.ndarray | None
     nees: dict
     planar: bool
+    labels: tuple = ("truth", "estimate (aligned)", "error (truth − estimate)", "claimed ±2σ")
 
 
 def _assoc(truth, est, t_max_diff, tname, ename):
@@ -419,4 +420,7 @@ def analyse_against(a, b, *, t_max_diff=0.01, dims="auto", confidence=0.95, wind
         "notes": ["No truth: this tests whether the two estimators' disagreement is explained by their claimed "
                   "covariances, not whether either is right."],
     }
-    return PairResult(summary=summary, truth=ta, est=tb, e_p=e_p, e_r=e_r, nees=blocks, planar=planar)
+    shown = tb.take(np.arange(len(tb)))       # the estimate, carrying the difference's covariance for plots
+    shown.cov, shown.covered = ta.cov + tb.cov, covered
+    return PairResult(summary=summary, truth=ta, est=shown, e_p=e_p, e_r=e_r, nees=blocks, planar=planar,
+                      labels=("other estimate", "estimate", "difference (other − estimate)", "±2σ of P_est + P_other"))

@@ -88,8 +88,9 @@ def _protocol(args, res_summary, mode):
                "autocorrelation time of the NEES series (the larger of Sokal's and Geyer's estimates), since a filter's errors are correlated in "
                f"time. Confidence {args.confidence}. The band for independent samples is shown for comparison only.")
     out.append("Coverage: share of samples with NEES ≤ χ²₀.₉₅(n) (95 % ellipsoid), Wilson interval on N_eff.")
-    out.append("Accuracy: ATE = RMSE of aligned position errors; RPE = translation part of 1-frame relative poses in "
-               "the local frame (evo RPE translation_part, delta 1 frame); drift = terminal error / path length.")
+    if mode != "against":
+        out.append("Accuracy: ATE = RMSE of aligned position errors; RPE = translation part of 1-frame relative poses in "
+                   "the local frame (evo RPE translation_part, delta 1 frame); drift = terminal error / path length.")
     return out
 
 

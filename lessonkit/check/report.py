@@ -94,8 +94,8 @@ def _figure(*a, **k):
 def fig_trajectory(res, colour):
     fig, ax = _figure(figsize=(5.6, 4.4))
     i = decimate(len(res.truth))
-    ax.plot(res.truth.p[i, 0], res.truth.p[i, 1], color=palette.TRUTH, lw=1.8, label="truth")
-    ax.plot(res.est.p[i, 0], res.est.p[i, 1], color=colour, lw=1.2, ls="--", label="estimate (aligned)")
+    ax.plot(res.truth.p[i, 0], res.truth.p[i, 1], color=palette.TRUTH, lw=1.8, label=res.labels[0])
+    ax.plot(res.est.p[i, 0], res.est.p[i, 1], color=colour, lw=1.2, ls="--", label=res.labels[1])
     ax.plot(*res.truth.p[0, :2], "o", color=palette.TRUTH, ms=5)
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
@@ -120,8 +120,8 @@ def fig_errors(res, colour, t0):
         k = 180 / math.pi if unit == "deg" else 1.0
         if cov is not None and res.est.covered[d]:
             sig = 2 * np.sqrt(np.maximum(cov[i, d, d], 0)) * k
-            ax.fill_between(t, -sig, sig, color=palette.BAND, lw=0, label="claimed ±2σ")
-        ax.plot(t, e * k, color=colour, lw=0.9, label="error (truth − estimate)")
+            ax.fill_between(t, -sig, sig, color=palette.BAND, lw=0, label=res.labels[3])
+        ax.plot(t, e * k, color=colour, lw=0.9, label=res.labels[2])
         ax.axhline(0, color=palette.TRUTH, lw=0.8)
         ax.set_ylabel(f"{name} ({unit})")
         _style(ax)
