@@ -94,9 +94,10 @@ def _figure(*a, **k):
 def fig_trajectory(res, colour):
     fig, ax = _figure(figsize=(5.6, 4.4))
     i = decimate(len(res.truth))
-    ax.plot(res.truth.p[i, 0], res.truth.p[i, 1], color=palette.TRUTH, lw=1.8, label=res.labels[0])
+    ref = palette.TRUTH if res.labels[0] == "truth" else palette.MEASUREMENT   # teal is for truth only
+    ax.plot(res.truth.p[i, 0], res.truth.p[i, 1], color=ref, lw=1.8, label=res.labels[0])
     ax.plot(res.est.p[i, 0], res.est.p[i, 1], color=colour, lw=1.2, ls="--", label=res.labels[1])
-    ax.plot(*res.truth.p[0, :2], "o", color=palette.TRUTH, ms=5)
+    ax.plot(*res.truth.p[0, :2], "o", color=ref, ms=5)
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_aspect("equal", adjustable="datalim")
