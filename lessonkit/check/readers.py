@@ -38,6 +38,7 @@ __all__ = ["CheckError", "read_track", "read_tum_track", "read_csv_track", "read
 POSE_COV_TYPES = ("nav_msgs/msg/Odometry", "geometry_msgs/msg/PoseWithCovarianceStamped")
 POSE_TYPES = POSE_COV_TYPES + ("geometry_msgs/msg/PoseStamped", "geometry_msgs/msg/TransformStamped")
 UNKNOWN_VARIANCE = 1e5
+PROGRESS_MIN = 20000    # messages: a bag at least this long shows a progress line on stderr
 
 
 class CheckError(ValueError):
@@ -278,7 +279,7 @@ def read_bag_tracks(path, topics, *, progress=False):
                                  f"{', '.join(POSE_TYPES)}")
         conns = [c for c in reader.connections if c.topic in topics]
         total = sum(c.msgcount for c in conns)
-        show = progress and total >= 20000
+        show = progress and total >= PROGRESS_MIN
         step = max(total // 20, 1)
         raws = {topic: [] for topic in topics}
         for k, (conn, _, raw) in enumerate(reader.messages(connections=conns), 1):

@@ -143,3 +143,21 @@ def test_python_dash_m_lessonkit_runs_and_pyproject_declares_the_script(logdir, 
     meta = tomllib.loads((ROOT / "pyproject.toml").read_text())
     assert meta["project"]["scripts"]["lessonkit"] == "lessonkit.check.cli:main"
     assert "rosbags" in meta["project"]["dependencies"]
+
+
+def test_progress_on_long_bags_and_t_offset(logdir, tmp_path, capsys, monkeypatch):
+    from lessonkit.check import readers
+    monkeypatch.setattr(readers, "PROGRESS_MIN", 100)
+    js = tmp_path / "p.json"
+    rc, _, err = _run(["check", str(logdir / "honest.bag"), "--est", "/odometry/filtered", "--truth", "/vicon/pose",
+                       "--json", str(js)], capsys)
+    assert rc == 0 and "reading /odometry/filtered, /vicon/pose: 1200/1200 messages" in err
+    # a clock offset between truth and estimate: no pair without --t-offset, every pair with it
+    T, E = simulated_logs("honest", seed=1)
+    T.t = T.t - 2.55
+    write_csv(tmp_path / "e.csv", E)
+    write_tum(tmp_path / "g.tum", T)
+    assert _run(["check", str(tmp_path / "e.csv"), "--truth", str(tmp_path / "g.tum")], capsys)[0] == 2
+    rc, _, _ = _run(["check", str(tmp_path / "e.csv"), "--truth", str(tmp_path / "g.tum"), "--t-offset", "2.55",
+                     "--json", str(js)], capsys)
+    assert rc == 0 and json.loads(js.read_text())["association"]["pairs"] == 600
