@@ -25,6 +25,13 @@ from .readers import CheckError, check_covariances, clean, is_bag, read_bag_trac
 
 __all__ = ["main", "run_check"]
 
+_CSV_HELP = """CSV columns (one header line, comma separated, '#' lines ignored):
+  t (or time/timestamp) seconds; x, y[, z] metres;
+  orientation: qx, qy, qz, qw  or  yaw (rad)  (optional);
+  covariance: cov_<a>_<b>, a, b in x y z roll pitch yaw, e.g. cov_x_x, cov_x_y, cov_y_y, cov_yaw_yaw
+    (rotational part about the world axes, rad^2; a dimension without its variance is not assessed);
+  innovations (optional, for NIS): nu_0 .. nu_<m-1> and S_<i>_<j> for i <= j (nu = nan on a row: no update)."""
+
 FAIL_WORDS = ("overconfident", "underconfident", "inconsistent", "not-assessed")
 RUN_SUFFIXES = (".csv", ".tum", ".txt", ".bag", ".mcap", ".db3")
 
@@ -33,7 +40,8 @@ def _parser():
     p = argparse.ArgumentParser(prog="lessonkit", description="Tools of the course Evaluating State Estimators.")
     sub = p.add_subparsers(dest="command", required=True)
     c = sub.add_parser("check", help="consistency (NEES/NIS) and accuracy (ATE/RPE) report of an estimator's logs",
-                       description=__doc__.split("Usage::")[0].strip(), formatter_class=argparse.RawDescriptionHelpFormatter)
+                       description=__doc__.split("Usage::")[0].strip(), formatter_class=argparse.RawDescriptionHelpFormatter,
+                       epilog=_CSV_HELP)
     c.add_argument("path", help="a bag (.bag, .mcap, .db3 or ROS 2 bag directory), a CSV/TUM file, or a directory of runs")
     c.add_argument("--est", metavar="TOPIC", help="estimate topic (bags): nav_msgs/Odometry or PoseWithCovarianceStamped")
     g = c.add_mutually_exclusive_group()

@@ -15,7 +15,7 @@ CSV format (one header line, comma separated, ``#`` lines ignored; column names 
   the world axes (rad^2). A dimension whose ``cov_<a>_<a>`` is absent carries no covariance; an absent
   off-diagonal entry is 0.
 * innovations (optional, for NIS): ``nu_0 ... nu_<m-1>`` and the upper triangle ``S_<i>_<j>`` (i <= j)
-  of the innovation covariance. A row whose ``nu`` is empty/NaN had no update.
+  of the innovation covariance. A row whose ``nu`` is ``nan`` had no update (empty fields are not accepted).
 
 ROS messages read: ``nav_msgs/Odometry`` and ``geometry_msgs/PoseWithCovarianceStamped`` (pose and 6x6
 covariance), ``geometry_msgs/PoseStamped`` and ``geometry_msgs/TransformStamped`` (pose only), stamped
@@ -172,7 +172,7 @@ def read_csv_track(path):
                 raise CheckError(f"{path}: column {name!r}: expected S_<i>_<j> with integer indices")
             s_cols[(min(int(a), int(b)), max(int(a), int(b)))] = i
         elif name not in known:
-            raise CheckError(f"{path}: unknown column {name!r} (see `lessonkit check --help-csv`)")
+            raise CheckError(f"{path}: unknown column {name!r} (the CSV columns are listed by `lessonkit check --help`)")
     try:
         raw = _fast_table(path, skip, len(header))
         if raw is None:
