@@ -286,11 +286,14 @@ def nis_stats(track, *, confidence=0.95, window=None):
     if track.nu is None:
         return None
     has = np.all(np.isfinite(track.nu), axis=1)
+    bad_s = has & ~np.all(np.isfinite(track.S), axis=(1, 2))
+    has &= ~bad_s
     if has.sum() < 2:
         return None
     q = np.asarray(_nees(track.nu[has], track.S[has]), dtype=float).reshape(-1)
     st = single_run_stats(q, track.nu.shape[1], confidence=confidence, window=window)
-    st["rows_without_update"] = int(np.count_nonzero(~has))
+    st["rows_without_update"] = int(np.count_nonzero(~has) - np.count_nonzero(bad_s))
+    st["rows_excluded_nan_S"] = int(np.count_nonzero(bad_s))
     st["_t"] = track.t[has]
     st["_q"] = q
     return st

@@ -463,7 +463,7 @@ def check_covariances(track, name):
         raise CheckError(f"{name} ({track.source}): covariance of message {i} (t = {track.t[i]:.9f} s) is not "
                          f"positive definite over ({dims}); smallest eigenvalue {w[i]:.3g}") from None
     if track.S is not None:
-        has = np.all(np.isfinite(track.nu), axis=1)
+        has = np.all(np.isfinite(track.nu), axis=1) & np.all(np.isfinite(track.S), axis=(1, 2))
         Sv = track.S[has]
         try:
             np.linalg.cholesky(Sv)

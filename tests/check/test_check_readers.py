@@ -171,3 +171,17 @@ def test_vectorised_decoding_equals_rosbags_deserialiser(logdir, name, topic):
 
         t2, *_ = R._decode(raws, msgtype, reader.is2, shifted)
         np.testing.assert_allclose(t2, t + 1.0)
+
+
+def test_nis_rows_without_update_or_with_nan_s_are_counted(tmp_path):
+    from lessonkit.check.analysis import nis_stats
+    f = tmp_path / "n.csv"
+    rows = ["t,x,y,nu_0,S_0_0"] + [f"{k * 0.1},0,0,{(-1) ** k * 0.9},1" for k in range(40)]
+    rows[5] = "0.4,0,0,nan,1"
+    rows[9] = "0.8,0,0,0.5,nan"
+    f.write_text("\n".join(rows) + "\n")
+    tr = clean(read_track(f), "estimate")
+    check_covariances(tr, "estimate")
+    st = nis_stats(tr)
+    assert st["rows_without_update"] == 1 and st["rows_excluded_nan_S"] == 1 and st["samples"] == 38
+    assert st["mean"] == pytest.approx(0.81)
