@@ -200,3 +200,20 @@ def test_unpaired_poses_are_counted():
     res = A.analyse_pair(T.take(keep), E)
     assert res.summary["association"]["estimate_unpaired"] == 50
     assert res.summary["association"]["pairs"] == len(E) - 50
+
+
+def test_ate_agrees_with_evo_reading_the_same_bag(logdir):
+    from rosbags.rosbag2 import Reader
+
+    from lessonkit.check.readers import read_bag_tracks
+    bag = logdir / "r_small-mcap"
+    with Reader(bag) as reader:
+        ref = file_interface.read_bag_trajectory(reader, "/truth")
+        est = file_interface.read_bag_trajectory(reader, "/odom")
+    ref, est = sync.associate_trajectories(ref, est, max_diff=0.01)
+    est.align(ref, correct_scale=False)
+    ape = metrics.APE(PoseRelation.translation_part)
+    ape.process_data((ref, est))
+    got = read_bag_tracks(bag, ["/odom", "/truth"])
+    res = A.analyse_pair(clean(got["/truth"], "truth"), clean(got["/odom"], "estimate"), align_mode="se")
+    assert res.summary["accuracy"]["ate_rmse_m"] == pytest.approx(ape.get_statistic(metrics.StatisticsType.rmse), abs=1e-6)
