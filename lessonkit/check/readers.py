@@ -106,31 +106,48 @@ _TIME_NAMES = ("t", "time", "timestamp", "stamp")
 
 def _fast_table(path, skip, ncols):
     """Parse a numeric table with numpy's C text parser; None when the text is not a clean
-    rows x ncols table (then the caller uses np.loadtxt, which names the offending line)."""
-    with open(path, "rb") as fh:
-        lines = fh.read().split(b"\n")
-    if skip:
-        lines = lines[skip:]
-    body = [ln for ln in lines if ln.strip() and not ln.lstrip().startswith(b"#")]
-    if not body:
-        return np.empty((0, ncols))
-    joined = b"\n".join(body)
-    if skip is not None:   # CSV: every row has exactly ncols - 1 commas and no empty field
-        if joined.count(b",") != len(body) * (ncols - 1) or b",," in joined or b",\n" in joined + b"\n":
-            return None
-    elif any(len(ln.split()) != ncols for ln in body):
-        return None
-    text = joined.replace(b",", b" ")
+    rows x ncols table (then the caller uses np.loadtxt, which names the offending line).
+    ``skip`` lines are dropped first (the CSV header); ``skip=None`` means whitespace-separated (TUM)."""
     import warnings
+
+    try:   # pandas' C parser, when installed, is about 4x faster; strict: an empty field is an error
+        import pandas as pd
+
+        df = pd.read_csv(path, comment="#", header=None, skiprows=skip or 0, dtype=float, engine="c",
+                         sep="," if skip is not None else r"\s+", keep_default_na=False,
+                         na_values=["nan", "NaN", "NAN"], skip_blank_lines=True, float_precision="round_trip")
+        if df.shape[1] == ncols:
+            return df.to_numpy(dtype=float)
+    except ImportError:
+        pass
+    except Exception:  # noqa: BLE001 - any parser complaint: fall through to the stricter paths
+        pass
+    with open(path, "rb") as fh:
+        data = fh.read()
+    pos = 0
+    for _ in range(skip or 0):
+        pos = data.find(b"\n", pos) + 1
+        if pos == 0:
+            return np.empty((0, ncols))
+    body = data[pos:]
+    if b"#" in body:   # comments between the rows: drop them line by line
+        body = b"\n".join(ln for ln in body.split(b"\n") if not ln.lstrip().startswith(b"#"))
+    if not body.strip():
+        return np.empty((0, ncols))
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         try:
-            vals = np.fromstring(text.decode("ascii", "replace"), dtype=float, sep=" ")
+            vals = np.fromstring(body.replace(b",", b" ").decode("ascii", "replace"), dtype=float, sep=" ")
         except (ValueError, DeprecationWarning):
             return None
-    if vals.size != len(body) * ncols:
+    rows = sum(1 for ln in body.split(b"\n") if ln.strip()) if skip is None else None
+    if skip is not None:   # CSV: ncols - 1 commas per row, no empty field
+        if vals.size % ncols or body.count(b",") != (vals.size // ncols) * (ncols - 1) or b",," in body \
+                or b",\n" in body or body.rstrip().endswith(b","):
+            return None
+    elif vals.size != rows * ncols or any(len(ln.split()) != ncols for ln in body.split(b"\n") if ln.strip()):
         return None
-    return vals.reshape(len(body), ncols)
+    return vals.reshape(-1, ncols)
 
 
 def read_csv_track(path):

@@ -185,3 +185,12 @@ def test_nis_rows_without_update_or_with_nan_s_are_counted(tmp_path):
     st = nis_stats(tr)
     assert st["rows_without_update"] == 1 and st["rows_excluded_nan_S"] == 1 and st["samples"] == 38
     assert st["mean"] == pytest.approx(0.81)
+
+
+def test_fast_parsers_give_exactly_the_floats_numpy_parses(logdir):
+    csv = read_track(logdir / "r_large.csv")
+    raw = np.loadtxt(logdir / "r_large.csv", delimiter=",", skiprows=1)
+    assert np.array_equal(csv.t, raw[:, 0]) and np.array_equal(csv.p, raw[:, 1:4])
+    tum = read_track(logdir / "r_large-gt.tum")
+    raw = np.loadtxt(logdir / "r_large-gt.tum")
+    assert np.array_equal(tum.p, raw[:, 1:4]) and np.array_equal(tum.q, raw[:, 4:8])
