@@ -115,7 +115,7 @@ def _fast_table(path, skip, ncols):
 
         df = pd.read_csv(path, comment="#", header=None, skiprows=skip or 0, dtype=float, engine="c",
                          sep="," if skip is not None else r"\s+", keep_default_na=False,
-                         na_values=["nan", "NaN", "NAN"], skip_blank_lines=True, float_precision="round_trip")
+                         na_values=["nan", "NaN", "NAN"], skip_blank_lines=True)
         if df.shape[1] == ncols:
             return df.to_numpy(dtype=float)
     except ImportError:
