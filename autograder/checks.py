@@ -33,8 +33,8 @@ import sys
 import textwrap
 import types
 
-from autograder.rules import (NotPlainValue, copy_evidence, function_node, input_key, matches, part_points,
-                              references, rule_hits, selected, to_plain)
+from autograder.rules import (NotPlainValue, copy_evidence, function_node, input_key, matches, numeric_leaves,
+                              part_points, references, rule_hits, selected, to_plain)
 
 __all__ = ["check", "part_score", "evaluate_raw", "analyse", "NotPlainValue", "set_hints"]
 
@@ -202,18 +202,6 @@ def _local(name, rec, args, kwargs, expected, tol, select):
     return ok, ("" if ok else f"{name} returned {_fmt(value)}; the expected answer is {_fmt(wanted)}")
 
 
-def _leaves(x):
-    if isinstance(x, bool):
-        return []
-    if isinstance(x, (int, float)):
-        return [float(x)]
-    if isinstance(x, list):
-        return [v for e in x for v in _leaves(e)]
-    if isinstance(x, dict):
-        return [v for e in x.values() for v in _leaves(e)]
-    return []
-
-
 def check(part_id, name, func, args=(), kwargs=None, *, expected=None, tol=1e-6, points=1.0, select=None):
     """Evaluate one case of part ``part_id``: ``func(*args, **kwargs)`` (see the module docstring).
 
@@ -235,7 +223,7 @@ def check(part_id, name, func, args=(), kwargs=None, *, expected=None, tol=1e-6,
             return None
         ok, msg = _local(name, rec, args, kwargs, expected, tol, select)
         try:
-            leaves = _leaves(to_plain([list(args), kwargs], allow_none=True))
+            leaves = numeric_leaves(to_plain([list(args), kwargs], allow_none=True))
         except NotPlainValue:
             leaves = []
         try:

@@ -27,6 +27,19 @@ class NotPlainValue(TypeError):
     """A value that is not built from numbers, bools, strings, arrays, sequences and dicts."""
 
 
+def numeric_leaves(x):
+    """Every number (not bool) in a plain value, depth first: what the copy-evidence rule compares."""
+    if isinstance(x, bool):
+        return []
+    if isinstance(x, (int, float)):
+        return [float(x)]
+    if isinstance(x, list):
+        return [v for e in x for v in numeric_leaves(e)]
+    if isinstance(x, dict):
+        return [v for e in x.values() for v in numeric_leaves(e)]
+    return []
+
+
 def to_plain(value, _budget=None, _depth=0, allow_none=False):
     """Convert a result to plain JSON data, refusing anything that could fake equality.
 

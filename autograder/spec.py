@@ -88,18 +88,6 @@ class AssignmentSpec:
         return h.hexdigest()
 
 
-def _leaves(x):
-    if isinstance(x, bool):
-        return []
-    if isinstance(x, (int, float)):
-        return [float(x)]
-    if isinstance(x, list):
-        return [v for e in x for v in _leaves(e)]
-    if isinstance(x, dict):
-        return [v for e in x.values() for v in _leaves(e)]
-    return []
-
-
 def load_module(path: Path, tag: str):
     """Import the Python file ``path`` as a fresh module named ``_autograder_<tag>_<hash>``."""
     path = Path(path)
@@ -142,7 +130,7 @@ def load_spec(solutions_dir, assignment: str) -> AssignmentSpec:
             index=len(part.cases), part=c["part"], function=c["function"], args=args, kwargs=kwargs,
             points=float(c["points"]), tol=float(c["tol"]), visible=bool(c["visible"]),
             select=c.get("select"), hint=c.get("hint", ""), key=input_key(args, kwargs), expected=expected,
-            leaves=_leaves(rules.to_plain([list(args), kwargs], allow_none=True))))
+            leaves=rules.numeric_leaves(rules.to_plain([list(args), kwargs], allow_none=True))))
     mis = []
     mis_path = root / "misconceptions.py"
     if mis_path.is_file():
