@@ -203,24 +203,12 @@ def test_the_rules_are_the_same_in_every_assignment():
 
 
 # ---- hints ------------------------------------------------------------------------------------------
-#: sections of the chapters still being written, agreed with their authors (exact titles)
-AGREED = {5: ["Empirical versus predicted covariance", "How many runs"],
-          6: ["Alignment", "ATE", "RPE", "Drift rate"],
-          7: ["How much 20 trials wobble", "The Wilson interval", "SPL"],
-          8: ["Experiment 1 in one dimension", "Single step versus campaign"],
-          9: ["Is this improvement real?", "The 60-second drill", "The bounds sheet"],
-          10: ["The mission margin", "Stress the margin"]}
-
-
 def _book_headings():
     out = {}
     for path in sorted((REPO / "book").glob("[0-9][0-9]-*.md")):
         n = int(path.name[:2])
         text = path.read_text()
-        heads = [m.group(1).strip() for m in re.finditer(r"^#{2,4} (.+)$", text, re.M)]
-        if "## Planned content" in text:  # a chapter still being written: its agreed titles
-            heads = AGREED.get(n, [])
-        out[n] = set(heads) | set(AGREED.get(n, []) if n >= 5 else [])
+        out[n] = {m.group(1).strip() for m in re.finditer(r"^#{2,4} (.+)$", text, re.M)}
     return out
 
 
@@ -241,8 +229,6 @@ def test_every_cited_section_exists_in_the_book():
         assert m, where
         n, title = int(m.group(1)), m.group(2)
         assert title in heads.get(n, set()), f"{where}: no such section in book/{n:02d}-*.md"
-        if n >= 5:
-            assert title in AGREED[n], f"{where}: chapters 5-10 cite only the agreed titles"
 
 
 def test_hints_are_questions_kept_out_of_the_test_cells():
