@@ -141,13 +141,18 @@ def _draw(scenario, child):
     return truth, z
 
 
-def _chunk(payload, children, stream, confidence):
-    """Run every filter of ``payload`` on the runs seeded by ``children``; arrays or streamed sums."""
+def _chunk(payload, seed, start, stop, stream, confidence):
+    """Run every filter of ``payload`` on runs ``start..stop-1``; arrays or streamed sums.
+
+    Run r is seeded by ``SeedSequence(seed, spawn_key=(r,))``, which is exactly child r of
+    ``SeedSequence(seed).spawn(runs)``: built here, in the worker, so no list of a million seeds is held
+    or shipped anywhere."""
     import cloudpickle
 
     filters, scenario, update_kwargs = cloudpickle.loads(payload)
     runs = []
-    for child in children:
+    for r in range(start, stop):
+        child = np.random.SeedSequence(seed, spawn_key=(r,))
         truth, z = _draw(scenario, child)
         per_filter = {name: _one_run(mk, truth, z, update_kwargs.get(name)) for name, mk in filters.items()}
         runs.append((truth, z, per_filter))
@@ -318,10 +323,29 @@ def _progress(total, enabled):
     return tqdm(total=total, unit="chunk", desc="campaign", leave=False)
 
 
-def _execute(payload, chunks, stream, confidence, jobs, client, progress):
-    """Run the chunks; return their results in chunk order (whatever order they finished in)."""
+class _InOrder:
+    """Hands chunk results to ``fold(result)`` in chunk order, whatever order they arrive in (so streamed
+    sums are the same bits on any number of workers); holds only those that arrived early."""
+
+    def __init__(self, fold, bar):
+        self.fold, self.bar, self.next, self.early = fold, bar, 0, {}
+
+    def put(self, i, result):
+        self.early[i] = result
+        while self.next in self.early:
+            self.fold(self.early.pop(self.next))
+            self.next += 1
+        if self.bar is not None:
+            self.bar.update(1)
+
+
+def _execute(payload, seed, chunks, stream, confidence, jobs, client, progress, fold):
+    """Run the chunks (``(start, stop)`` run ranges) and fold their results in chunk order.
+
+    At most a few chunks per worker are in flight at once, so memory does not grow with the number of
+    runs (the streamed mode's promise) and a lost worker costs only its chunks."""
     bar = _progress(len(chunks), progress)
-    results = [None] * len(chunks)
+    order = _InOrder(fold, bar)
     try:
         if client is not None:
             from distributed import as_completed
@@ -329,35 +353,54 @@ def _execute(payload, chunks, stream, confidence, jobs, client, progress):
             cl, own = _connect(client)
             try:
                 data = cl.scatter(payload, broadcast=True)
-                futs = [cl.submit(_chunk, data, c, stream, confidence, pure=False) for c in chunks]
-                index = {f.key: i for i, f in enumerate(futs)}
-                for fut in as_completed(futs):
-                    results[index[fut.key]] = fut.result()
-                    if bar is not None:
-                        bar.update(1)
+                window = 4 * max(1, len(cl.scheduler_info().get("workers", {})))
+                todo = iter(enumerate(chunks))
+                keys, live = {}, as_completed()
+
+                def submit_task():
+                    item = next(todo, None)
+                    if item is not None:
+                        i, (a, b) = item
+                        fut = cl.submit(_chunk, data, seed, a, b, stream, confidence, pure=False)
+                        keys[fut.key] = i
+                        live.add(fut)
+
+                for _ in range(window):
+                    submit_task()
+                for fut in live:                                 # Dask reruns a chunk whose worker died
+                    order.put(keys.pop(fut.key), fut.result())
+                    submit_task()
             finally:
                 if own:
                     cl.close()
         elif jobs == 1:
-            for i, c in enumerate(chunks):
-                results[i] = _chunk(payload, c, stream, confidence)
-                if bar is not None:
-                    bar.update(1)
+            for i, (a, b) in enumerate(chunks):
+                order.put(i, _chunk(payload, seed, a, b, stream, confidence))
         else:
             import concurrent.futures as cf
             import multiprocessing as mp
 
             ctx = mp.get_context("fork" if "fork" in mp.get_all_start_methods() else "spawn")
             with cf.ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
-                futs = {pool.submit(_chunk, payload, c, stream, confidence): i for i, c in enumerate(chunks)}
-                for fut in cf.as_completed(futs):
-                    results[futs[fut]] = fut.result()
-                    if bar is not None:
-                        bar.update(1)
+                todo = iter(enumerate(chunks))
+                running = {}
+
+                def submit():
+                    item = next(todo, None)
+                    if item is not None:
+                        i, (a, b) = item
+                        running[pool.submit(_chunk, payload, seed, a, b, stream, confidence)] = i
+
+                for _ in range(4 * jobs):
+                    submit()
+                while running:
+                    done, _ = cf.wait(running, return_when=cf.FIRST_COMPLETED)
+                    for fut in done:
+                        order.put(running.pop(fut), fut.result())
+                        submit()
     finally:
         if bar is not None:
             bar.close()
-    return results
 
 
 def _campaign(filters, scenario, runs, seed, *, jobs, client, stream, update_kwargs, chunk_size,
@@ -379,31 +422,31 @@ def _campaign(filters, scenario, runs, seed, *, jobs, client, stream, update_kwa
     if chunk_size is None:
         chunk_size = max(1, min(256, math.ceil(runs / 64)))      # a function of runs only: same sums everywhere
     chunk_size = check_count(chunk_size, "chunk_size", minimum=1)
-    children = np.random.SeedSequence(seed).spawn(runs)
-    chunks = [children[i:i + chunk_size] for i in range(0, runs, chunk_size)]
+    chunks = [(a, min(runs, a + chunk_size)) for a in range(0, runs, chunk_size)]
     try:
         payload = cloudpickle.dumps((filters, scenario, update_kwargs))
     except Exception as exc:  # noqa: BLE001 - report what could not be shipped to the workers
         raise ValueError(f"make_filter/scenario: cannot be serialised for the workers ({exc})") from None
     # one run in this process first: a broken filter or scenario fails fast, with its own error
-    probe = _chunk(payload, chunks[0][:1], False, confidence)
+    probe = _chunk(payload, seed, 0, 1, False, confidence)
     n = next(iter(probe.values()))["truth"].shape[-1]
     if rmse_axes is not None:
         rmse_axes = tuple(int(a) for a in rmse_axes)
         if not rmse_axes or any(a < 0 or a >= n for a in rmse_axes):
             raise ValueError(f"rmse_axes: expected indices in [0, {n}), got {rmse_axes}")
-    results = _execute(payload, chunks, stream, confidence, jobs, client, progress)
     config = {"runs": runs, "seed": seed, "chunk_size": chunk_size, "harness": True}
-    out = {}
-    for name in filters:
-        if stream:
-            acc = None
-            for r in results:                                   # chunk order: deterministic sums
-                acc = _add(acc, r[name])
-            out[name] = _finish(acc, runs, n, confidence, rmse_axes, config)
-        else:
-            out[name] = _concat(results, name, config)
-    return out
+    if stream:
+        acc = {name: None for name in filters}
+
+        def fold(result):                                       # in chunk order: deterministic sums
+            for name in filters:
+                acc[name] = _add(acc[name], result[name])
+
+        _execute(payload, seed, chunks, stream, confidence, jobs, client, progress, fold)
+        return {name: _finish(acc[name], runs, n, confidence, rmse_axes, config) for name in filters}
+    results = []
+    _execute(payload, seed, chunks, stream, confidence, jobs, client, progress, results.append)
+    return {name: _concat(results, name, config) for name in filters}
 
 
 def run_filter_campaign(make_filter, scenario, runs, seed, *, jobs=1, client=None, stream=False,

@@ -226,3 +226,22 @@ def test_a_worker_killed_mid_campaign_costs_only_its_chunk(dask_cluster):
     assert time.monotonic() - t0 > 0.6, "the campaign finished before the worker was killed"
     np.testing.assert_array_equal(res.nees, ref.nees)             # every run is there, computed once more
     assert set(dask_cluster.run(os.getpid).values()) != set(pids.values())   # one worker really died
+
+
+def test_results_are_folded_in_chunk_order_whatever_order_they_arrive_in():
+    from lessonkit.harness import _InOrder
+
+    seen = []
+    order = _InOrder(seen.append, None)
+    for i in (2, 0, 3, 1, 4):
+        order.put(i, f"chunk {i}")
+    assert seen == [f"chunk {i}" for i in range(5)] and order.early == {}
+
+
+def test_run_r_is_child_r_of_the_campaign_seed():
+    """Seeds are built per run in the worker (no list of children is held) and equal SeedSequence.spawn's."""
+    res = run_filter_campaign(CV.make_kalman_filter, CV, runs=5, seed=9, progress=False)
+    child = np.random.SeedSequence(9).spawn(5)[3]
+    truth, z = CV(np.random.default_rng(child))
+    np.testing.assert_array_equal(res.truth[3], truth)
+    np.testing.assert_array_equal(res.measurements[3], z)
