@@ -5,18 +5,11 @@ output area's measured width. The server is the session's (tests/widgets/conftes
 are tests/widgets/test_jupyterlab.py's."""
 from __future__ import annotations
 
-import json
 
 import pytest
-from test_jupyterlab import _notebook, _run_cell, _run_first_cell, _wait_kernel_idle
+from test_jupyterlab import FIGURES_AT_SCREEN_WIDTH, _run_cell, _run_first_cell, open_notebook
 
 pytestmark = pytest.mark.browser
-
-# every figure's SVG is as wide (in user units) as its container on screen
-FIGURES_AT_SCREEN_WIDTH = """(root) => [...root.querySelectorAll('.lk-figure')].map((f) => {
-  const svg = f.querySelector('svg');
-  return [Math.round(f.getBoundingClientRect().width), svg ? svg.viewBox.baseVal.width : -1];
-})"""
 
 CELLS = [
     "from lessonkit.widgets import Campaign, TrajectoryXray\ncw = Campaign()\ncw",
@@ -32,18 +25,7 @@ CELLS = [
 
 
 def test_campaign_and_xray_sync_both_ways(jupyterlab, browser, tmp_path):
-    base, token = jupyterlab["base"], jupyterlab["token"]
-    context = browser.new_context(viewport={"width": 1280, "height": 1000})
-    page = context.new_page()
-    errors, foreign = [], []
-    page.on("pageerror", lambda e: errors.append(str(e)))
-    page.on("request", lambda r: r.url.startswith(("http:", "https:")) and not r.url.startswith(base) and foreign.append(r.url))
-    try:
-        (jupyterlab["notebooks"] / "ch05_06.ipynb").write_text(json.dumps(_notebook(CELLS)))
-        page.goto(f"{base}/lab/workspaces/ch05_06/tree/ch05_06.ipynb?token={token}&reset")  # a fresh workspace
-        page.wait_for_selector(".jp-Notebook .jp-CodeCell", timeout=60_000)
-        page.wait_for_selector(".jp-Notebook-ExecutionIndicator[data-status=idle]", timeout=60_000)
-        _wait_kernel_idle(base, token, log=jupyterlab["log"])
+    with open_notebook(jupyterlab, browser, tmp_path, "ch05_06", CELLS, width=1280) as (page, errors, foreign):
         camp = _run_first_cell(page).locator(".lessonkit-widget[data-widget=campaign]")
         camp.locator("[data-stat=rmse]").wait_for(timeout=25_000)
         xray = _run_cell(page, 1).locator(".lessonkit-widget[data-widget=trajectory_xray]")
@@ -74,8 +56,3 @@ def test_campaign_and_xray_sync_both_ways(jupyterlab, browser, tmp_path):
         assert "FROM-KERNEL overconfident True True 10.0" in cell.locator(".jp-OutputArea-output").inner_text()
         assert errors == [], errors
         assert foreign == [], foreign
-    except Exception:
-        page.screenshot(path=str(tmp_path / "jupyterlab_failure.png"))
-        raise
-    finally:
-        context.close()

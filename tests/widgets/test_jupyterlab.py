@@ -2,6 +2,7 @@
 browser, and check that traitlets sync both ways (front end -> kernel and kernel -> front end)."""
 from __future__ import annotations
 
+import contextlib
 import json
 import time
 import urllib.error
@@ -71,19 +72,40 @@ def _run_cell(page, index):
     return cell
 
 
-def test_lab_widget_renders_and_syncs_both_ways(jupyterlab, browser, tmp_path):
+# every figure's SVG is as wide (in user units) as its container on screen
+FIGURES_AT_SCREEN_WIDTH = """(root) => [...root.querySelectorAll('.lk-figure')].map((f) => {
+  const svg = f.querySelector('svg');
+  return [Math.round(f.getBoundingClientRect().width), svg ? svg.viewBox.baseVal.width : -1];
+})"""
+
+
+@contextlib.contextmanager
+def open_notebook(jupyterlab, browser, tmp_path, name, cells, width=1200):
+    """Write ``<name>.ipynb``, open it in a fresh JupyterLab workspace and wait for its kernel; yield
+    ``(page, errors, foreign)`` (page errors and requests to any other origin, collected throughout).
+    On a failure the page is screenshotted into ``tmp_path``; the browser context is always closed."""
     base, token = jupyterlab["base"], jupyterlab["token"]
-    (jupyterlab["notebooks"] / "lab.ipynb").write_text(json.dumps(_notebook(CELLS)))
-    context = browser.new_context(viewport={"width": 1200, "height": 1000})
+    (jupyterlab["notebooks"] / f"{name}.ipynb").write_text(json.dumps(_notebook(cells)))
+    context = browser.new_context(viewport={"width": width, "height": 1000})
     page = context.new_page()
     errors, foreign = [], []
     page.on("pageerror", lambda e: errors.append(str(e)))
     page.on("request", lambda r: r.url.startswith(("http:", "https:")) and not r.url.startswith(base) and foreign.append(r.url))
     try:
-        page.goto(f"{base}/lab/workspaces/lab/tree/lab.ipynb?token={token}&reset")  # a fresh workspace
+        page.goto(f"{base}/lab/workspaces/{name}/tree/{name}.ipynb?token={token}&reset")  # a fresh workspace
         page.wait_for_selector(".jp-Notebook .jp-CodeCell", timeout=60_000)
         page.wait_for_selector(".jp-Notebook-ExecutionIndicator[data-status=idle]", timeout=60_000)
         _wait_kernel_idle(base, token, log=jupyterlab["log"])
+        yield page, errors, foreign
+    except Exception:
+        page.screenshot(path=str(tmp_path / f"jupyterlab_{name}_failure.png"))  # kept by pytest's tmp_path
+        raise
+    finally:
+        context.close()
+
+
+def test_lab_widget_renders_and_syncs_both_ways(jupyterlab, browser, tmp_path):
+    with open_notebook(jupyterlab, browser, tmp_path, "lab", CELLS) as (page, errors, foreign):
         out = _run_first_cell(page)
         root = out.locator(".lessonkit-widget[data-widget=lab]")
         root.wait_for(timeout=25_000)
@@ -108,11 +130,6 @@ def test_lab_widget_renders_and_syncs_both_ways(jupyterlab, browser, tmp_path):
         root.screenshot(path=str(tmp_path / "jupyterlab_lab.png"))
         assert errors == [], errors
         assert foreign == [], foreign
-    except Exception:
-        page.screenshot(path=str(tmp_path / "jupyterlab_failure.png"))  # kept by pytest's tmp_path
-        raise
-    finally:
-        context.close()
 
 
 # ---------------------------------------------------------------- every widget, both directions
@@ -142,29 +159,17 @@ def test_every_widget_syncs_both_ways(jupyterlab, browser, tmp_path):
     """For each registered widget: it renders in JupyterLab; moving its probe control in the browser
     changes the control trait and the front end's outputs in the kernel; setting the trait back from
     the kernel moves the browser's control back."""
-    base, token = jupyterlab["base"], jupyterlab["token"]
     cells, names = _every_widget_cells()
-    nb = jupyterlab["notebooks"] / "every.ipynb"
-    nb.write_text(json.dumps(_notebook(cells)))
     from lessonkit.widgets import registry
 
-    context = browser.new_context(viewport={"width": 1200, "height": 1000})
-    page = context.new_page()
-    errors, foreign = [], []
-    page.on("pageerror", lambda e: errors.append(str(e)))
-    page.on("request", lambda r: r.url.startswith(("http:", "https:")) and not r.url.startswith(base) and foreign.append(r.url))
+    with open_notebook(jupyterlab, browser, tmp_path, "every", cells) as (page, errors, foreign):
 
-    def printed(index, marker):
-        cell = _run_cell(page, index)
-        out = cell.locator(".jp-OutputArea-output", has_text=marker)
-        out.wait_for(timeout=30_000)
-        return out.inner_text().strip()
+        def printed(index, marker):
+            cell = _run_cell(page, index)
+            out = cell.locator(".jp-OutputArea-output", has_text=marker)
+            out.wait_for(timeout=30_000)
+            return out.inner_text().strip()
 
-    try:
-        page.goto(f"{base}/lab/workspaces/every/tree/every.ipynb?token={token}&reset")  # a fresh workspace
-        page.wait_for_selector(".jp-Notebook .jp-CodeCell", timeout=60_000)
-        page.wait_for_selector(".jp-Notebook-ExecutionIndicator[data-status=idle]", timeout=60_000)
-        _wait_kernel_idle(base, token, log=jupyterlab["log"])
         _run_first_cell(page)
         for i, name in enumerate(names):
             show = 1 + 4 * i
@@ -185,8 +190,3 @@ def test_every_widget_syncs_both_ways(jupyterlab, browser, tmp_path):
         page.screenshot(path=str(tmp_path / "jupyterlab_every.png"), full_page=True)
         assert errors == [], errors
         assert foreign == [], foreign
-    except Exception:
-        page.screenshot(path=str(tmp_path / "jupyterlab_every_failure.png"))
-        raise
-    finally:
-        context.close()

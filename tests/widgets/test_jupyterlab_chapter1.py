@@ -3,10 +3,9 @@ browser is read from Python, a trait set from Python redraws the widget and its 
 the plots are drawn at the output area's measured width (the figure mechanism's ResizeObserver)."""
 from __future__ import annotations
 
-import json
 
 import pytest
-from test_jupyterlab import _notebook, _run_cell, _run_first_cell, _wait_kernel_idle
+from test_jupyterlab import FIGURES_AT_SCREEN_WIDTH, _run_cell, _run_first_cell, open_notebook
 
 from lessonkit.widgets.anatomy import Anatomy
 from lessonkit.widgets.distribution import LESSON_RUNS, distribution_reference
@@ -23,26 +22,9 @@ CELLS = [
     "round(ds.mean, 3), ds.failed_runs)",
 ]
 
-# every figure's SVG is as wide (in user units) as its container on screen
-FIGURES_AT_SCREEN_WIDTH = """(root) => [...root.querySelectorAll('.lk-figure')].map((f) => {
-  const svg = f.querySelector('svg');
-  return [Math.round(f.getBoundingClientRect().width), svg ? svg.viewBox.baseVal.width : -1];
-})"""
-
 
 def test_anatomy_and_distribution_sync_both_ways(jupyterlab, browser, tmp_path):
-    base, token = jupyterlab["base"], jupyterlab["token"]
-    context = browser.new_context(viewport={"width": 1200, "height": 1000})
-    page = context.new_page()
-    errors, foreign = [], []
-    page.on("pageerror", lambda e: errors.append(str(e)))
-    page.on("request", lambda r: r.url.startswith(("http:", "https:")) and not r.url.startswith(base) and foreign.append(r.url))
-    try:
-        (jupyterlab["notebooks"] / "ch1.ipynb").write_text(json.dumps(_notebook(CELLS)))
-        page.goto(f"{base}/lab/workspaces/ch1/tree/ch1.ipynb?token={token}&reset")  # a fresh workspace
-        page.wait_for_selector(".jp-Notebook .jp-CodeCell", timeout=60_000)
-        page.wait_for_selector(".jp-Notebook-ExecutionIndicator[data-status=idle]", timeout=60_000)
-        _wait_kernel_idle(base, token, log=jupyterlab["log"])
+    with open_notebook(jupyterlab, browser, tmp_path, "ch1", CELLS) as (page, errors, foreign):
         an = _run_first_cell(page).locator(".lessonkit-widget[data-widget=anatomy]")
         an.locator("[data-stat=rmse]").wait_for(timeout=25_000)
         ds = _run_cell(page, 1).locator(".lessonkit-widget[data-widget=distribution]")
@@ -74,8 +56,3 @@ def test_anatomy_and_distribution_sync_both_ways(jupyterlab, browser, tmp_path):
         assert ds.get_by_label("Worst run's RMSE (m)").input_value() == "8"
         assert errors == [], errors
         assert foreign == [], foreign
-    except Exception:
-        page.screenshot(path=str(tmp_path / "jupyterlab_failure.png"))
-        raise
-    finally:
-        context.close()
