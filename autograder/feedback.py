@@ -10,6 +10,8 @@ from __future__ import annotations
 import html
 from pathlib import Path
 
+from autograder import atomic
+
 from lessonkit.palette import ALARM, BAND, HONEST, INK, TRUTH
 
 _CSS = f"""
@@ -64,5 +66,5 @@ def write(result, feedback_dir) -> Path:
     """Write ``<feedback_dir>/<student>/<assignment>/<assignment>.html`` (nbgrader's layout)."""
     path = Path(feedback_dir) / result.student / result.assignment / f"{result.assignment}.html"
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(render(result), encoding="utf-8")
+    atomic.write_text(path, render(result))  # a full disk leaves the previous page, not half of one
     return path

@@ -20,7 +20,7 @@ import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
-from autograder import feedback, gradebook, sandbox
+from autograder import atomic, feedback, gradebook, sandbox
 from autograder.collect import (MAX_NOTEBOOK_BYTES, ZIP_REGEXP, Submission, collect_dir,  # noqa: F401
                                 collect_zip, restore_missing_cells, validate)
 from autograder.config import DEFAULT_CELL_TIMEOUT, ensure_tools_on_path
@@ -197,7 +197,7 @@ def _record(results, batch: Batch, json_out):
     for r in results:
         feedback.write(r, batch.feedback_dir)
     if json_out:
-        Path(json_out).write_text(json.dumps([r.to_json() for r in results], indent=1))
+        atomic.write_text(json_out, json.dumps([r.to_json() for r in results], indent=1))
 
 
 def grade_batch(submissions, assignment, out, *, jobs=2, timeout=DEFAULT_CELL_TIMEOUT, db=None,
@@ -238,7 +238,7 @@ def grade_batch(submissions, assignment, out, *, jobs=2, timeout=DEFAULT_CELL_TI
 
 def _write_csv(out: Path, spec, results):
     parts, manual = list(spec.parts), list(getattr(spec, "manual", {}))
-    with open(out, "w", newline="") as f:
+    with atomic.open_atomic(out, "w", newline="") as f:  # a failed write leaves the old CSV
         w = csv.writer(f)
         w.writerow(["student_id", "assignment", "score", "max_score", "status"] + parts
                    + (["pending"] + manual if manual else []))

@@ -17,6 +17,8 @@ import shutil
 import sys
 from pathlib import Path
 
+from autograder import atomic
+
 MAX_EMIT_BYTES = 4 * 1024 ** 2
 
 
@@ -134,9 +136,7 @@ def main():
             result = {"success": False, "grader_error": f"{type(exc).__name__}: {exc}", "records": [],
                       "cell_errors": {}, "kernel_died": False, "timed_out": False, "bad_lines": 0}
         job.mkdir(parents=True, exist_ok=True)
-        tmp = job / "result.json.part"
-        tmp.write_text(json.dumps(result))
-        tmp.replace(job / "result.json")
+        atomic.write_text(job / "result.json", json.dumps(result))
         proto.write(f"DONE {job}\n")
         proto.flush()
 
