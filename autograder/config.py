@@ -1,7 +1,33 @@
 """nbgrader settings shared by ``autograder/nbgrader_config.py`` (plain ``nbgrader`` CLI) and the grader."""
 from __future__ import annotations
 
+import os
+
 DEFAULT_CELL_TIMEOUT = 30  # seconds per cell; nbgrader interrupts the kernel, later cells still run
+
+
+def _env_int(name, default):
+    value = os.environ.get(name, "").strip()
+    if not value:
+        return default
+    try:
+        return int(value)
+    except ValueError:
+        raise ValueError(f"{name}: expected an integer, got {value!r}") from None
+
+
+#: bytes of writable space per submission: its work dir, $HOME and /tmp share one size-limited tmpfs
+#: inside the sandbox (a full one fails the student's writes with ENOSPC; the host disk is untouched).
+#: Override with the environment variable AUTOGRADER_DISK_QUOTA (bytes).
+DISK_QUOTA = _env_int("AUTOGRADER_DISK_QUOTA", 256 * 1024 ** 2)
+#: most processes + threads the student's kernel may run at once (RLIMIT_NPROC of its sandbox uid; the
+#: kernel itself uses about a dozen threads). Override with AUTOGRADER_NPROC.
+NPROC = _env_int("AUTOGRADER_NPROC", 64)
+#: the unprivileged uids (and equal gids) the sandboxed kernels run as: each grading worker claims one
+#: of SANDBOX_UID_COUNT uids from SANDBOX_UID_FIRST on (ones that /etc/passwd knows are skipped), so
+#: parallel submissions never share a process count. Override with AUTOGRADER_SANDBOX_UID_FIRST.
+SANDBOX_UID_FIRST = _env_int("AUTOGRADER_SANDBOX_UID_FIRST", 61000)
+SANDBOX_UID_COUNT = _env_int("AUTOGRADER_SANDBOX_UID_COUNT", 256)
 
 
 def apply(c, *, timeout: int = DEFAULT_CELL_TIMEOUT):

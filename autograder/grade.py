@@ -42,9 +42,7 @@ def check_sandbox():
         raise GradingError("bwrap (bubblewrap) is not installed, so student code cannot be sandboxed. "
                            "Install it (apt-get install bubblewrap) or pass --no-sandbox to run student "
                            "code unsandboxed (only for trusted submissions).")
-    probe = subprocess.run([bw, "--ro-bind", "/", "/", "--dev", "/dev", "--proc", "/proc", "--unshare-pid",
-                            "--unshare-net", "--die-with-parent", "--cap-drop", "ALL", "true"],
-                           capture_output=True, text=True, timeout=60)
+    probe = subprocess.run(sandbox.probe_argv(bw), capture_output=True, text=True, timeout=60)
     if probe.returncode != 0:
         raise GradingError(f"bwrap cannot create a sandbox on this machine ({probe.stderr.strip()[:200]}); "
                            "fix that or pass --no-sandbox (only for trusted submissions).")
@@ -162,6 +160,7 @@ def _judge(subs, notebooks, raws, batch: Batch, timeout):
                                    if raw.whole_timeout else
                                    f"A cell ran longer than {timeout} s and was interrupted")
                                + ": checks that did not finish score 0.")
+            r.notes.extend(raw.notes)  # the sandbox's limits the kernel ran into
         if sub.note:
             r.notes.append(sub.note)
         results.append(r)

@@ -32,6 +32,7 @@ class RawResult:
     bad_lines: int = 0
     cell_errors: dict = field(default_factory=dict)  # grade_id -> [(ename, evalue)]
     grader_error: str | None = None   # the grader itself failed (worker crash, exception)
+    notes: list = field(default_factory=list)  # sandbox limits the kernel ran into (disk quota, processes)
     log_tail: str = ""
     seconds: float = 0.0
 

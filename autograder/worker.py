@@ -66,6 +66,40 @@ def cell_errors(nb_path: Path):
     return out
 
 
+def output_texts(nb_path: Path):
+    """Every text an executed notebook's code cells printed (streams, errors and their tracebacks)."""
+    if not nb_path.is_file():
+        return []
+    try:
+        nb = json.loads(nb_path.read_text())
+    except (ValueError, OSError):
+        return []
+    out = []
+    for cell in nb.get("cells", []):
+        for o in cell.get("outputs", []) if cell.get("cell_type") == "code" else []:
+            for key in ("text", "ename", "evalue", "traceback"):
+                v = o.get(key)
+                out.append("".join(v) if isinstance(v, list) else str(v or ""))
+            data = o.get("data") or {}
+            v = data.get("text/plain", "")
+            out.append("".join(v) if isinstance(v, list) else str(v))
+    return [t for t in out if t]
+
+
+_UID = None  # (uid, lock) this worker's kernels run as, claimed once (see sandbox.claim_uid)
+
+
+def sandbox_uid():
+    global _UID
+    from autograder import sandbox
+
+    if os.geteuid() != 0:
+        return None
+    if _UID is None:
+        _UID = sandbox.claim_uid()
+    return _UID[0]
+
+
 def run_task(task: dict) -> dict:
     from nbgrader.apps import NbGraderAPI
     from traitlets.config import Config
@@ -91,8 +125,15 @@ def run_task(task: dict) -> dict:
     work.mkdir(parents=True, exist_ok=True)
     kjob = {"work": work, "runtime": dirs["runtime"], "emit": dirs["emit"], "home": dirs["home"],
             "tmp": dirs["tmp"], "emit_file": dirs["emit"] / "records.jsonl"}
+    uid = sandbox_uid() if task["sandbox"] else None
+    kjob["emit_file"].touch()
+    if uid is not None:  # the kernel may append to its emit file, and create nothing else on this disk
+        os.chown(kjob["emit_file"], uid, uid)
+        os.chmod(kjob["emit_file"], 0o600)
+    quota, nproc = task.get("disk_quota") or agconfig.DISK_QUOTA, task.get("nproc") or agconfig.NPROC
     kname = sandbox.write_kernelspec(dirs["jupyter"], kjob, sandbox=task["sandbox"],
-                                     hide=[Path(h) for h in task["hide"]], memory=task["memory"])
+                                     hide=[Path(h) for h in task["hide"]], memory=task["memory"],
+                                     **({"uid": uid, "quota": quota, "nproc": nproc} if task["sandbox"] else {}))
     os.environ["JUPYTER_PATH"] = str(dirs["jupyter"])
     os.environ["JUPYTER_RUNTIME_DIR"] = str(dirs["runtime"])
     os.environ["TMPDIR"] = str(dirs["runtime"])  # jupyter_client's temporary files, visible to the kernel
@@ -106,16 +147,24 @@ def run_task(task: dict) -> dict:
     c.KernelManager.ip = str(dirs["runtime"] / "kernel")
     c.KernelManager.connection_file = str(dirs["runtime"] / "kernel.json")
     api = NbGraderAPI(config=c)
-    res = api.autograde(assignment, student, force=True, create=True)
+    monitor = sandbox.UsageMonitor(uid) if uid is not None else None
+    if monitor is None:
+        res = api.autograde(assignment, student, force=True, create=True)
+    else:
+        with monitor:
+            res = api.autograde(assignment, student, force=True, create=True)
     text = (res.get("error") or "") + "\n" + (res.get("log") or "")
     records, bad = read_emitted(kjob["emit_file"])
     errors = cell_errors(work / f"{assignment}.ipynb")
     timed_out = ("CellTimeoutError" in text or "TimeoutError" in text
                  or any(e == "CellTimeoutError" for errs in errors.values() for e, _ in errs))
     died = "DeadKernelError" in text or "Kernel died" in text or "kernel died" in text
+    hit = (sandbox.limits_hit(output_texts(work / f"{assignment}.ipynb"), monitor, quota=quota, nproc=nproc)
+           if task["sandbox"] else {})
     return {"success": bool(res.get("success")), "kernel_died": died, "timed_out": timed_out,
             "records": records, "bad_lines": bad, "cell_errors": errors,
-            "log_tail": text[-4000:]}
+            "notes": sandbox.limit_notes(hit, quota=quota, nproc=nproc), "log_tail": text[-4000:],
+            "usage": {"peak_disk": monitor.peak_disk, "peak_tasks": monitor.peak_tasks} if monitor else {}}
 
 
 def main():
