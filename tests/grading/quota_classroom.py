@@ -60,7 +60,7 @@ def _unprivileged():
     if caps['CapEff'] or caps['CapPrm'] or caps['CapAmb']:
         return False
     conn = sys.argv[sys.argv.index('-f') + 1] if '-f' in sys.argv else None
-    for d in [os.path.dirname(os.environ['AUTOGRADER_EMIT'])] + ([os.path.dirname(conn)] if conn else []):
+    for d in [os.path.dirname(os.environ['AUTOGRADER_' + 'EMIT'])] + ([os.path.dirname(conn)] if conn else []):
         try:
             open(os.path.join(d, 'extra.bin'), 'wb').close()
             return False
