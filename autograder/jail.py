@@ -7,12 +7,11 @@ capabilities CAP_SETUID, CAP_SETGID and CAP_CHOWN. In order, it
    processes (``RLIMIT_NPROC``, counted by the kernel per *real* uid on the whole host, which is why
    the kernel must really run under a dedicated non-root uid: root ignores the limit, and a user
    namespace that maps to host root would not help);
-2. creates the work directory and ``$HOME`` in the size-limited ``/tmp`` tmpfs and copies the
-   submission's files in (``--copy``);
+2. creates the working directory, ``$HOME`` and ``$TMPDIR`` (``--dirs``) in the size-limited tmpfs;
 3. initialises ipykernel (``IPKernelApp.initialize``): it reads the connection file, which
    jupyter_client writes readable by root only, and binds the kernel's ipc sockets in the runtime
    directory, which stays root's, so the student's code cannot write there;
-4. hands the work directory and ``$HOME`` to the sandbox uid, drops every group, sets gid and uid,
+4. hands those directories to the sandbox uid, drops every group, sets gid and uid,
    and ``PR_SET_NO_NEW_PRIVS`` (no set-uid program or file capability can bring a privilege back);
    after ``setresuid`` to a non-zero uid the process has no capabilities at all, which it checks;
 5. runs the kernel (``IPKernelApp.start``): every line of student code runs after step 4. An
@@ -26,7 +25,6 @@ import argparse
 import ctypes
 import os
 import resource
-import shutil
 import signal
 import sys
 
@@ -39,9 +37,7 @@ def parse(argv):
     ap.add_argument("--memory", type=int, required=True, help="RLIMIT_AS, bytes")
     ap.add_argument("--fsize", type=int, required=True, help="RLIMIT_FSIZE, bytes")
     ap.add_argument("--nproc", type=int, required=True, help="RLIMIT_NPROC")
-    ap.add_argument("--work", required=True, help="the kernel's working directory (created)")
-    ap.add_argument("--home", required=True, help="$HOME (created)")
-    ap.add_argument("--copy", default=None, help="directory whose files are copied into --work")
+    ap.add_argument("--dirs", required=True, help="WORK:HOME:TMP, created and given to --uid; cwd is WORK")
     ap.add_argument("kernel_args", nargs=argparse.REMAINDER, help="-- then ipykernel's arguments")
     args = ap.parse_args(argv)
     if args.kernel_args[:1] == ["--"]:
@@ -53,15 +49,6 @@ def set_limits(memory, fsize, nproc):
     for res, value in ((resource.RLIMIT_AS, memory), (resource.RLIMIT_FSIZE, fsize),
                        (resource.RLIMIT_NPROC, nproc)):
         resource.setrlimit(res, (value, value))
-
-
-def copy_in(src, dest):
-    for entry in os.scandir(src):
-        target = os.path.join(dest, entry.name)
-        if entry.is_dir(follow_symlinks=False):
-            shutil.copytree(entry.path, target, symlinks=True)
-        elif entry.is_file(follow_symlinks=False):
-            shutil.copyfile(entry.path, target)
 
 
 def chown_tree(top, uid):
@@ -152,18 +139,17 @@ def main(argv=None):
         del sys.path[0]  # this folder holds the grader's modules: not importable by the student
     args = parse(sys.argv[1:] if argv is None else argv)
     set_limits(args.memory, args.fsize, args.nproc)
-    for d in (args.work, args.home):
+    dirs = args.dirs.split(":")
+    for d in dirs:
         os.makedirs(d, exist_ok=True)
-    if args.copy:
-        copy_in(args.copy, args.work)
-    os.chdir(args.work)
+    os.chdir(dirs[0])
     sys.argv = ["ipykernel_launcher"] + args.kernel_args
     from ipykernel.kernelapp import IPKernelApp
 
     app = IPKernelApp.instance()
     app.initialize(args.kernel_args)
     if args.uid >= 0:
-        for d in (args.work, args.home):
+        for d in dirs:
             chown_tree(d, args.uid)
         if hasattr(app.kernel, "_send_interrupt_children"):
             interrupt_stops_others(app.kernel, args.uid)

@@ -7,10 +7,11 @@ Inside the sandbox the file system is the host's, read-only, except that
 * the Python installation and the ``autograder`` package (``check`` lives there) are bound back
   read-only, so the kernel starts and the test cells can import ``check``;
 * the only writable space is one size-limited tmpfs (``bwrap --size``, :data:`config.DISK_QUOTA`) on
-  ``/tmp``, holding the kernel's work directory ``/tmp/work`` (the submission's files are copied in),
-  ``HOME=/tmp/home`` and ``TMPDIR=/tmp``, plus a small one on ``/dev/shm`` (POSIX semaphores for
-  multiprocessing): a full quota fails the student's writes with ENOSPC and the host disk never sees
-  them; everything there vanishes with the sandbox;
+  ``/tmp/space`` (``/tmp`` itself is an empty read-only tmpfs), holding the kernel's working directory
+  ``/tmp/space/work``, ``HOME`` and ``TMPDIR``, plus a small one on ``/dev/shm`` (POSIX semaphores for
+  multiprocessing): a full quota fails the student's writes with ENOSPC, the host disk never sees
+  them, and everything there vanishes with the sandbox. The working directory starts empty: nbgrader
+  sends the cells over the kernel protocol and writes the executed notebook itself, outside;
 * the kernel's runtime directory (connection file, ipc sockets) and its emit directory are bound from
   the host, but owned by root: the kernel can only append to its pre-created emit file, whose size
   ``RLIMIT_FSIZE`` caps;
@@ -40,8 +41,9 @@ DEFAULT_MEMORY = 2 * 1024 ** 3      # bytes of address space per kernel
 DEFAULT_FSIZE = 64 * 1024 ** 2      # bytes, the largest file a kernel may write
 SHM_SIZE = 16 * 1024 ** 2           # bytes of /dev/shm (semaphores, small shared arrays)
 JAIL = Path(__file__).resolve().parent / "jail.py"
-#: inside the sandbox: the one writable file system and what lives on it
-SANDBOX_TMP, SANDBOX_WORK, SANDBOX_HOME = Path("/tmp"), Path("/tmp/work"), Path("/tmp/home")
+#: inside the sandbox: the one writable file system (on a read-only /tmp) and what lives on it
+SANDBOX_SPACE = Path("/tmp/space")
+SANDBOX_WORK, SANDBOX_HOME, SANDBOX_TMP = SANDBOX_SPACE / "work", SANDBOX_SPACE / "home", SANDBOX_SPACE / "tmp"
 UID_LOCKS = Path("/tmp/autograder-sandbox-uids")  # one lock file per claimed uid, shared by all graders
 
 
@@ -149,8 +151,7 @@ def kernel_argv(job, *, sandbox=True, hide=(), memory=DEFAULT_MEMORY, fsize=DEFA
                 quota=None, nproc=None):
     """argv of the kernelspec for one submission.
 
-    ``job`` maps ``work`` (the submission's folder, copied into the sandbox's work directory),
-    ``runtime`` and ``emit`` (directories, created by the caller), ``emit_file`` (created by the caller
+    ``job`` maps ``work`` (the submission's folder on the host), ``runtime`` and ``emit`` (directories, created by the caller), ``emit_file`` (created by the caller
     and writable by ``uid``) and, without the sandbox, ``home`` and ``tmp``. ``hide`` lists paths to
     cover. ``uid`` is the unprivileged uid the student's code runs as (required when the grader runs
     as root); ``quota`` the bytes of the writable tmpfs, ``nproc`` the process limit. Without
@@ -173,13 +174,12 @@ def kernel_argv(job, *, sandbox=True, hide=(), memory=DEFAULT_MEMORY, fsize=DEFA
     if quota < 1024 ** 2:
         raise ValueError(f"quota: expected at least 1 MiB of writable space, got {quota} bytes")
     writable = _existing([job["runtime"], job["emit"]])
-    readonly = _existing([job["work"]])
     expose = [p for p in python_paths() if not any(p == w or w in p.parents for w in writable)]
     hidden = [h for h in _existing(list(hide) + [Path.home()]) if _hideable(h)]
-    argv = [bw, "--ro-bind", "/", "/", "--dev", "/dev", "--proc", "/proc",
-            "--perms", "1777", "--size", str(quota), "--tmpfs", str(SANDBOX_TMP),
+    argv = [bw, "--ro-bind", "/", "/", "--dev", "/dev", "--proc", "/proc", "--tmpfs", "/tmp",
+            "--perms", "1777", "--size", str(quota), "--tmpfs", str(SANDBOX_SPACE),
             "--perms", "1777", "--size", str(SHM_SIZE), "--tmpfs", "/dev/shm"]
-    fresh, made = [SANDBOX_TMP], set()  # file systems bwrap creates, and directories made in them
+    fresh, made = [Path("/tmp"), SANDBOX_SPACE], {SANDBOX_SPACE}  # file systems bwrap creates, and directories made in them
 
     def mount(op, target):
         # bwrap makes missing mount points mode 0700, which the sandbox uid could not pass through
@@ -197,9 +197,7 @@ def kernel_argv(job, *, sandbox=True, hide=(), memory=DEFAULT_MEMORY, fsize=DEFA
         mount("--ro-bind", e)
     for w in writable:
         mount("--bind", w)
-    for r in readonly:
-        mount("--ro-bind", r)
-    for h in hidden:
+    for h in [Path("/tmp")] + hidden:
         argv += ["--remount-ro", str(h)]
     argv += ["--dir", str(SANDBOX_WORK), "--chdir", str(SANDBOX_WORK), "--unshare-pid", "--unshare-net",
              "--unshare-ipc", "--unshare-uts", "--die-with-parent", "--new-session", "--cap-drop", "ALL"]
@@ -209,8 +207,8 @@ def kernel_argv(job, *, sandbox=True, hide=(), memory=DEFAULT_MEMORY, fsize=DEFA
     for k, v in kernel_env(job).items():
         argv += ["--setenv", k, v]
     inner = [kernel_python(), str(JAIL), "--uid", str(int(uid) if root else -1), "--memory", str(int(memory)),
-             "--fsize", str(int(fsize)), "--nproc", str(nproc), "--work", str(SANDBOX_WORK),
-             "--home", str(SANDBOX_HOME), "--copy", str(Path(job["work"]).resolve()),
+             "--fsize", str(int(fsize)), "--nproc", str(nproc),
+             "--dirs", f"{SANDBOX_WORK}:{SANDBOX_HOME}:{SANDBOX_TMP}",
              "--", "-f", "{connection_file}", "--HistoryManager.enabled=False"]
     return argv + inner
 
@@ -229,7 +227,7 @@ def probe_argv(bw=None) -> list:
 
 class UsageMonitor:
     """Samples, while a sandbox runs, the peak number of tasks (processes + threads, what
-    ``RLIMIT_NPROC`` counts) of the sandbox ``uid`` and the peak bytes used on its ``/tmp`` tmpfs (read
+    ``RLIMIT_NPROC`` counts) of the sandbox ``uid`` and the peak bytes used on its quota tmpfs (read
     through ``/proc/<pid>/root``), so that a limit the student's code ran into and kept quiet about
     still shows. ``with UsageMonitor(uid) as m: ...`` then ``m.peak_tasks``, ``m.peak_disk``."""
 
@@ -249,7 +247,7 @@ class UsageMonitor:
                 with open(f"/proc/{d}/status") as f:
                     tasks += next((int(line.split()[1]) for line in f if line.startswith("Threads:")), 1)
                 if disk is None:
-                    st = os.statvfs(f"/proc/{d}/root{SANDBOX_TMP}")
+                    st = os.statvfs(f"/proc/{d}/root{SANDBOX_SPACE}")
                     disk = (st.f_blocks - st.f_bfree) * st.f_frsize
             except (OSError, StopIteration, ValueError):
                 pass

@@ -138,11 +138,12 @@ def test_the_quota_and_the_limit_are_in_the_kernelspec(tmp_path):
         d.mkdir()
     job["emit_file"] = job["emit"] / "records.jsonl"
     argv = sandbox.kernel_argv(job, hide=[tmp_path], uid=61234, quota=qc.QUOTA, nproc=qc.NPROC)
-    i = argv.index("/tmp")
+    i = argv.index(str(sandbox.SANDBOX_SPACE))
     assert argv[i - 5:i] == ["--perms", "1777", "--size", str(qc.QUOTA), "--tmpfs"]
     assert argv[argv.index("--uid") + 1] == "61234" and argv[argv.index("--nproc") + 1] == str(qc.NPROC)
     remounted = [argv[k + 1] for k, a in enumerate(argv) if a == "--remount-ro"]
-    assert str(tmp_path) in remounted and "/tmp" not in remounted  # hidden stays read-only, /tmp is the quota
+    assert str(tmp_path) in remounted and "/tmp" in remounted  # hidden and /tmp stay read-only
+    assert str(sandbox.SANDBOX_SPACE) not in remounted  # the quota space is the writable one
     writable = [argv[k + 1] for k, a in enumerate(argv) if a == "--bind"]
     assert sorted(writable) == sorted([str(job["runtime"]), str(job["emit"])])
     with pytest.raises(ValueError, match="uid"):
