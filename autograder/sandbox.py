@@ -175,7 +175,10 @@ def kernel_argv(job, *, sandbox=True, hide=(), memory=DEFAULT_MEMORY, fsize=DEFA
         raise ValueError(f"quota: expected at least 1 MiB of writable space, got {quota} bytes")
     writable = _existing([job["runtime"], job["emit"]])
     expose = [p for p in python_paths() if not any(p == w or w in p.parents for w in writable)]
-    hidden = [h for h in _existing(list(hide) + [Path.home()]) if _hideable(h)]
+    # /tmp is a fresh empty tmpfs already: hiding it again (the grader's cwd may be /tmp) or a folder in
+    # it would only cover the quota space
+    hidden = [h for h in _existing(list(hide) + [Path.home()])
+              if _hideable(h) and h != Path("/tmp") and Path("/tmp") not in h.parents]
     argv = [bw, "--ro-bind", "/", "/", "--dev", "/dev", "--proc", "/proc", "--tmpfs", "/tmp",
             "--perms", "1777", "--size", str(quota), "--tmpfs", str(SANDBOX_SPACE),
             "--perms", "1777", "--size", str(SHM_SIZE), "--tmpfs", "/dev/shm"]

@@ -137,15 +137,20 @@ def test_the_quota_and_the_limit_are_in_the_kernelspec(tmp_path):
     for d in job.values():
         d.mkdir()
     job["emit_file"] = job["emit"] / "records.jsonl"
-    argv = sandbox.kernel_argv(job, hide=[tmp_path], uid=61234, quota=qc.QUOTA, nproc=qc.NPROC)
+    argv = sandbox.kernel_argv(job, hide=[classroom.REPO], uid=61234, quota=qc.QUOTA, nproc=qc.NPROC)
     i = argv.index(str(sandbox.SANDBOX_SPACE))
     assert argv[i - 5:i] == ["--perms", "1777", "--size", str(qc.QUOTA), "--tmpfs"]
     assert argv[argv.index("--uid") + 1] == "61234" and argv[argv.index("--nproc") + 1] == str(qc.NPROC)
     remounted = [argv[k + 1] for k, a in enumerate(argv) if a == "--remount-ro"]
-    assert str(tmp_path) in remounted and "/tmp" in remounted  # hidden and /tmp stay read-only
+    assert str(classroom.REPO) in remounted and "/tmp" in remounted  # hidden and /tmp stay read-only
     assert str(sandbox.SANDBOX_SPACE) not in remounted  # the quota space is the writable one
     writable = [argv[k + 1] for k, a in enumerate(argv) if a == "--bind"]
     assert sorted(writable) == sorted([str(job["runtime"]), str(job["emit"])])
+    # graded from /tmp (the grader's cwd is hidden): nothing may cover the quota space
+    argv = sandbox.kernel_argv(job, hide=[Path("/tmp"), tmp_path], uid=61234, quota=qc.QUOTA, nproc=qc.NPROC)
+    tmpfs = [argv[k + 1] for k, a in enumerate(argv) if a == "--tmpfs"]
+    assert tmpfs[:3] == ["/tmp", str(sandbox.SANDBOX_SPACE), "/dev/shm"]
+    assert not [t for t in tmpfs[1:] if t in ("/tmp", "/") or Path(t) in sandbox.SANDBOX_SPACE.parents[:-1]]
     with pytest.raises(ValueError, match="uid"):
         sandbox.kernel_argv(job, uid=0)
     with pytest.raises(ValueError, match="quota"):
