@@ -34,7 +34,7 @@ PR_SET_NO_NEW_PRIVS = 38
 def parse(argv):
     ap = argparse.ArgumentParser(prog="jail.py")
     ap.add_argument("--uid", type=int, required=True, help="uid (and gid) to run the kernel as; -1: keep")
-    ap.add_argument("--memory", type=int, required=True, help="RLIMIT_AS, bytes")
+    ap.add_argument("--as", dest="memory", type=int, required=True, help="RLIMIT_AS, bytes")
     ap.add_argument("--fsize", type=int, required=True, help="RLIMIT_FSIZE, bytes")
     ap.add_argument("--nproc", type=int, required=True, help="RLIMIT_NPROC")
     ap.add_argument("--dirs", required=True, help="WORK:HOME:TMP, created and given to --uid; cwd is WORK")

@@ -209,10 +209,9 @@ def kernel_argv(job, *, sandbox=True, hide=(), memory=DEFAULT_MEMORY, fsize=DEFA
     argv += ["--clearenv"]
     for k, v in kernel_env(job).items():
         argv += ["--setenv", k, v]
-    inner = [kernel_python(), str(JAIL), "--uid", str(int(uid) if root else -1), "--memory", str(int(memory)),
-             "--fsize", str(int(fsize)), "--nproc", str(nproc),
-             "--dirs", f"{SANDBOX_WORK}:{SANDBOX_HOME}:{SANDBOX_TMP}",
-             "--", "-f", "{connection_file}", "--HistoryManager.enabled=False"]
+    inner = [kernel_python(), str(JAIL), "--uid", str(int(uid) if root else -1), f"--as={int(memory)}",
+             f"--fsize={int(fsize)}", f"--nproc={nproc}", "--dirs", f"{SANDBOX_WORK}:{SANDBOX_HOME}:{SANDBOX_TMP}",
+             "--", "--HistoryManager.enabled=False", "-f", "{connection_file}"]
     return argv + inner
 
 

@@ -140,7 +140,7 @@ def test_the_quota_and_the_limit_are_in_the_kernelspec(tmp_path):
     argv = sandbox.kernel_argv(job, hide=[classroom.REPO], uid=61234, quota=qc.QUOTA, nproc=qc.NPROC)
     i = argv.index(str(sandbox.SANDBOX_SPACE))
     assert argv[i - 5:i] == ["--perms", "1777", "--size", str(qc.QUOTA), "--tmpfs"]
-    assert argv[argv.index("--uid") + 1] == "61234" and argv[argv.index("--nproc") + 1] == str(qc.NPROC)
+    assert argv[argv.index("--uid") + 1] == "61234" and f"--nproc={qc.NPROC}" in argv
     remounted = [argv[k + 1] for k, a in enumerate(argv) if a == "--remount-ro"]
     assert str(classroom.REPO) in remounted and "/tmp" in remounted  # hidden and /tmp stay read-only
     assert str(sandbox.SANDBOX_SPACE) not in remounted  # the quota space is the writable one

@@ -60,14 +60,14 @@ def test_kernel_argv_hides_and_limits(tmp_path):
     for d in job.values():
         d.mkdir()
     job["emit_file"] = job["emit"] / "records.jsonl"
-    argv = sandbox.kernel_argv(job, hide=[REPO, REPO / "solutions"], memory=10**9)
+    argv = sandbox.kernel_argv(job, hide=[REPO, REPO / "solutions"], memory=10**9, uid=61234)
     joined = " ".join(argv)
     assert argv[0].endswith("bwrap") and "--unshare-net" in argv and "--cap-drop" in argv
-    assert f"--tmpfs {REPO}" in joined and f"--bind {job['work']} {job['work']}" in joined
+    assert f"--tmpfs {REPO}" in joined and f"--bind {job['emit']} {job['emit']}" in joined
     assert "--as=1000000000" in joined and argv[-2:] == ["-f", "{connection_file}"]
     assert "--clearenv" in argv and f"AUTOGRADER_EMIT {job['emit_file']}" in joined
     # a hidden folder that holds the system (say, grading from /usr) is left alone, or nothing starts
-    argv = sandbox.kernel_argv(job, hide=[Path("/usr"), Path("/")])
+    argv = sandbox.kernel_argv(job, hide=[Path("/usr"), Path("/")], uid=61234)
     assert "--tmpfs /usr" not in " ".join(argv) and "--tmpfs / " not in " ".join(argv)
 
 
