@@ -114,19 +114,43 @@ def test_the_batch_ends_in_bounded_time(quota_graded):
     assert quota_graded["wall"] < BOUND_S
 
 
-def test_no_sandbox_process_outlives_the_batch(quota_graded):
-    from autograder import config
+def _orphans():
+    """Processes running as a sandbox uid that no grading worker holds (its lock is free): leaks.
+    (Other graders on this machine may be running kernels under the uids they hold.)"""
+    import fcntl
+
+    from autograder import config, sandbox
 
     uids = range(config.SANDBOX_UID_FIRST, config.SANDBOX_UID_FIRST + config.SANDBOX_UID_COUNT)
-    left = []
+    found = {}
     for d in os.listdir("/proc"):
         if d.isdigit():
             try:
-                if os.stat(f"/proc/{d}").st_uid in uids:
-                    left.append(d)
+                uid = os.stat(f"/proc/{d}").st_uid
             except OSError:
-                pass
-    assert left == []
+                continue
+            if uid in uids:
+                found.setdefault(uid, []).append(int(d))
+    orphans = []
+    for uid, pids in found.items():
+        lock = sandbox.UID_LOCKS / str(uid)
+        if not lock.exists():
+            orphans += pids
+            continue
+        with open(lock, "a") as f:
+            try:
+                fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except OSError:
+                continue  # a live worker holds this uid
+            orphans += pids
+    return orphans
+
+
+def test_no_sandbox_process_outlives_the_batch(quota_graded):
+    deadline = time.monotonic() + 10  # a killed sandbox takes a moment to go
+    while _orphans() and time.monotonic() < deadline:
+        time.sleep(0.5)
+    assert _orphans() == []
 
 
 def test_the_quota_and_the_limit_are_in_the_kernelspec(tmp_path):
@@ -175,15 +199,18 @@ def test_limit_notes_come_from_outputs_or_measurements():
 def test_each_worker_claims_its_own_uid():
     from autograder import sandbox
 
-    a, lock_a = sandbox.claim_uid(62000, 4)
-    b, lock_b = sandbox.claim_uid(62000, 4)
+    a, lock_a = sandbox.claim_uid(62000, 8)
+    b, lock_b = sandbox.claim_uid(62000, 8)
     try:
-        assert a != b and 62000 <= a < 62004 and 62000 <= b < 62004
+        assert a != b and 62000 <= a < 62008 and 62000 <= b < 62008
+        lock_a.close()  # a released uid is free again, a held one is not
+        c, lock_c = sandbox.claim_uid(a, 1)
+        lock_c.close()
+        assert c == a
+        with pytest.raises(RuntimeError, match="no free sandbox uid"):
+            sandbox.claim_uid(b, 1)
     finally:
         lock_a.close()
         lock_b.close()
-    c, lock_c = sandbox.claim_uid(62000, 4)  # a released uid is free again
-    lock_c.close()
-    assert c == a
     with pytest.raises(ValueError, match="first, count"):
         sandbox.claim_uid(0, 4)
