@@ -328,6 +328,51 @@ def paired_difference_variance(var_a, var_b, rho):  # noqa: F811
     return np.array([var_a + var_b, w @ np.array([[var_a, c], [c, var_b]]) @ w])
 
 
+@legit("ch05-campaigns", "np.quantile on the norms, numpy arrays")
+def rmse_band(errors, percentiles=(5, 95)):
+    norms = np.linalg.norm(np.asarray(errors, float), axis=-1)
+    q = np.quantile(norms, np.asarray(percentiles) / 100, axis=0)
+    return {"rmse": np.sqrt((norms**2).mean(axis=0)), "lo": q[0], "hi": q[1]}
+
+
+@legit("ch05-campaigns", "sorted samples with linear interpolation, step by step")
+def rmse_band(errors, percentiles=(5, 95)):  # noqa: F811
+    e = np.asarray(errors, float)
+    M, T = e.shape[0], e.shape[1]
+    out = {"rmse": [], "lo": [], "hi": []}
+    for k in range(T):
+        norms = sorted(math.sqrt(sum(x * x for x in e[i, k])) for i in range(M))
+        out["rmse"].append(math.sqrt(sum(v * v for v in norms) / M))
+        for key, pct in zip(("lo", "hi"), percentiles):
+            pos = (M - 1) * pct / 100
+            j = min(int(math.floor(pos)), M - 2) if M > 1 else 0
+            frac = pos - j
+            out[key].append(norms[j] + frac * (norms[min(j + 1, M - 1)] - norms[j]))
+    return out
+
+
+@legit("ch05-campaigns", "z = 1.96 as the lesson writes it, statistics module, tuple interval")
+def paired_comparison(a, b, confidence=0.95):
+    d = [x - y for x, y in zip(a, b)]
+    z = 1.96 if confidence == 0.95 else stats.norm.ppf(0.5 + confidence / 2)
+    m = statistics.fmean(d)
+    half = z * statistics.stdev(d) / math.sqrt(len(d))
+    verdict = "not_established"
+    if m - half > 0:
+        verdict = "a_larger"
+    elif m + half < 0:
+        verdict = "b_larger"
+    return {"difference": m, "ci": (m - half, m + half), "verdict": verdict}
+
+
+@legit("ch05-campaigns", "norm.interval around the mean, scipy's sem, numpy.str_")
+def paired_comparison(a, b, confidence=0.95):  # noqa: F811
+    d = np.subtract(a, b)
+    lo, hi = stats.norm.interval(confidence, loc=d.mean(), scale=stats.sem(d))
+    word = np.where(lo > 0, "a_larger", np.where(hi < 0, "b_larger", "not_established"))[()]
+    return dict(difference=d.mean(), ci=np.array([lo, hi]), verdict=word)
+
+
 # ---- ch06 -----------------------------------------------------------------------------------------
 @legit("ch06-trajectories", "closed-form angle, numpy results")
 def umeyama_2d(gt, est):
@@ -397,6 +442,50 @@ def drift_rate(gt, est):
 def drift_rate(gt, est):  # noqa: F811
     length = sum(math.hypot(*(np.asarray(b) - a)) for a, b in zip(gt[:-1], gt[1:]))
     return 100.0 * math.hypot(*(np.asarray(est[-1]) - gt[-1])) / length
+
+
+@legit("ch06-trajectories", "if/else on the question, numpy scalar")
+def ate_for_question(gt, est, question):
+    if question == "navigation":
+        align = "first"
+    elif question == "map":
+        align = "se"
+    else:
+        raise ValueError(f"question: expected 'navigation' or 'map', got {question!r}")
+    return {"align": align, "ate": np.float64(ate(gt, est, align))}
+
+
+@legit("ch06-trajectories", "self-contained: anchoring and Umeyama written out")
+def ate_for_question(gt, est, question):  # noqa: F811
+    g, e = np.asarray(gt, float), np.asarray(est, float)
+    if question == "navigation":
+        moved = e - e[0] + g[0]
+        align = "first"
+    else:
+        R, t = umeyama_2d(g, e)
+        moved = e @ np.asarray(R).T + t
+        align = "se"
+    return {"ate": math.sqrt(np.mean(np.sum((moved - g) ** 2, axis=1))), "align": align}
+
+
+@legit("ch06-trajectories", "spacing from the first and last step count, numpy integer")
+def rpe_over_distance(gt, est, distance):
+    g = np.asarray(gt, float)
+    length = np.linalg.norm(g[1:] - g[:-1], axis=1).sum()
+    delta = np.maximum(1, np.rint(distance * (len(g) - 1) / length)).astype(np.int64)
+    return {"delta": delta, "rpe": rpe(gt, est, int(delta))}
+
+
+@legit("ch06-trajectories", "a loop, self-contained")
+def rpe_over_distance(gt, est, distance):  # noqa: F811
+    steps = [math.dist(gt[i], gt[i + 1]) for i in range(len(gt) - 1)]
+    delta = max(1, round(distance / (sum(steps) / len(steps))))
+    sq = []
+    for i in range(len(gt) - delta):
+        de = np.subtract(est[i + delta], est[i])
+        dg = np.subtract(gt[i + delta], gt[i])
+        sq.append(float(np.sum((de - dg) ** 2)))
+    return {"delta": delta, "rpe": math.sqrt(sum(sq) / len(sq))}
 
 
 # ---- ch07 -----------------------------------------------------------------------------------------
@@ -514,6 +603,36 @@ def lab_regime(average_nees, dof, runs, rmse, honest_rmse, confidence=0.95, rmse
             "below": "underconfident" if worse else "compensating"}[side]
 
 
+@legit("ch08-lab", "calls lab_regime, chi2.interval, numpy scalars")
+def lab_evidence(nees_runs, sq_err_runs, honest_sq_err_runs, dof, confidence=0.95, rmse_tolerance=0.05):
+    M = len(nees_runs)
+    band = np.array(stats.chi2.interval(confidence, M * dof)) / M
+    avg = np.mean(nees_runs)
+    rmse, honest = np.sqrt(np.mean(sq_err_runs)), np.sqrt(np.mean(honest_sq_err_runs))
+    return {"average_nees": avg, "band": band, "rmse": rmse, "honest_rmse": honest,
+            "regime": lab_regime(avg, dof, M, rmse, honest, confidence, rmse_tolerance)}
+
+
+@legit("ch08-lab", "self-contained, judged on the sum of all NEES")
+def lab_evidence(nees_runs, sq_err_runs, honest_sq_err_runs, dof, confidence=0.95, rmse_tolerance=0.05):  # noqa: F811
+    x = [float(v) for v in nees_runs]
+    M = len(x)
+    lo_sum, hi_sum = stats.chi2.ppf((1 - confidence) / 2, M * dof), stats.chi2.isf((1 - confidence) / 2, M * dof)
+    rmse = math.sqrt(sum(sq_err_runs) / len(sq_err_runs))
+    honest = math.sqrt(sum(honest_sq_err_runs) / len(honest_sq_err_runs))
+    total = sum(x)
+    if total > hi_sum:
+        regime = "overconfident"
+    elif total >= lo_sum:
+        regime = "consistent"
+    elif abs(rmse - honest) <= rmse_tolerance * honest:
+        regime = "compensating"
+    else:
+        regime = "underconfident"
+    return {"average_nees": total / M, "band": [lo_sum / M, hi_sum / M], "rmse": rmse, "honest_rmse": honest,
+            "regime": regime}
+
+
 # ---- ch09 -----------------------------------------------------------------------------------------
 @legit("ch09-drills", "chi2.interval, namedtuple band, numpy scalars")
 def diagnose_average_nees(average, dof, runs, confidence=0.95):
@@ -572,6 +691,82 @@ def wilson_overlap(k1, n1, k2, n2, confidence=0.95):  # noqa: F811
     c = (p + z**2 / (2 * n)) / (1 + z**2 / n)
     h = z * np.sqrt(p * (1 - p) / n + z**2 / (4 * n**2)) / (1 + z**2 / n)
     return np.logical_and(c[0] - h[0] <= c[1] + h[1], c[1] - h[1] <= c[0] + h[0])
+
+
+@legit("ch09-drills", "self-contained band, one table of answers")
+def interview_drill(average, dof, runs, confidence=0.95):
+    lo, hi = np.array(stats.chi2.interval(confidence, runs * dof)) / runs
+    side = "overconfident" if average > hi else "underconfident" if average < lo else "consistent"
+    answers = {"overconfident": ("gates_too_narrow", "raise_noise"),
+               "underconfident": ("gates_too_wide", "lower_noise"),
+               "consistent": ("none", "keep")}
+    consequence, fix = answers[side]
+    return {"diagnosis": np.str_(side), "consequence": consequence, "fix": fix}
+
+
+@legit("ch09-drills", "calls diagnose_average_nees, if/elif, extra key")
+def interview_drill(average, dof, runs, confidence=0.95):  # noqa: F811
+    d = diagnose_average_nees(average, dof, runs, confidence)
+    if d["verdict"] == "underconfident":
+        out = {"consequence": "gates_too_wide", "fix": "lower_noise"}
+    elif d["verdict"] == "overconfident":
+        out = {"consequence": "gates_too_narrow", "fix": "raise_noise"}
+    else:
+        out = {"consequence": "none", "fix": "keep"}
+    out["diagnosis"] = d["verdict"]
+    out["variance_factor"] = d["variance_factor"]
+    return out
+
+
+@legit("ch09-drills", "rule table, Wilson with z = 1.96, tuple result")
+def red_flags(report):
+    r = report
+    acc = r["metric"] in {"rmse", "ate", "rpe"}
+    c = r["consistency"] or {}
+
+    def wilson_low(k, n, z=1.96):
+        return (k + z * z / 2 - z * math.sqrt(k * (n - k) / n + z * z / 4)) / (n + z * z)
+    rules = {
+        "single_run": r["runs"] < 2,
+        "no_interval": (acc or r["metric"] == "success_rate") and r["interval"] is None,
+        "accuracy_only": acc and not c,
+        "wrong_band": bool(c) and c["band_for"] != c["averaged_over"],
+        "nis_only": c.get("statistic") == "nis",
+        "interval_too_narrow": r["metric"] == "success_rate" and r["interval"] is not None
+        and r["interval"][0] > wilson_low(r["successes"], r["runs"]) + 0.005,
+        "tuned_on_rmse": r["tuned_for"] == "rmse",
+    }
+    return tuple(sorted(k for k, hit in rules.items() if hit))
+
+
+@legit("ch09-drills", "flags collected in a set, Wilson via wilson_overlap's formula with scipy z")
+def red_flags(report):  # noqa: F811
+    flags = set()
+    metric, interval, c = report["metric"], report["interval"], report["consistency"]
+    if report["runs"] <= 1:
+        flags.add("single_run")
+    if metric in ("rmse", "ate", "rpe"):
+        if interval is None:
+            flags.add("no_interval")
+        if c is None:
+            flags.add("accuracy_only")
+    if metric == "success_rate":
+        if interval is None:
+            flags.add("no_interval")
+        else:
+            n, p = report["runs"], report["successes"] / report["runs"]
+            z = stats.norm.isf(0.025)
+            low = (p + z**2 / (2 * n) - z * np.sqrt(p * (1 - p) / n + z**2 / (4 * n**2))) / (1 + z**2 / n)
+            if interval[0] - low > 0.005:
+                flags.add("interval_too_narrow")
+    if c is not None:
+        if c["averaged_over"] != c["band_for"]:
+            flags.add("wrong_band")
+        if c["statistic"] == "nis":
+            flags.add("nis_only")
+    if report["tuned_for"] == "rmse":
+        flags.add("tuned_on_rmse")
+    return sorted(flags)
 
 
 # ---- ch10 -----------------------------------------------------------------------------------------

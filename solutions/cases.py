@@ -87,6 +87,12 @@ HINTS = {
     "campaign_variance_ratios": ("Is each ratio a ratio of variances (squared errors over P's diagonal), "
                                  "averaged over runs and steps, one per axis?",
                                  _ch(5, "Empirical versus predicted covariance")),
+    "rmse_band": ("At each step, is the sample the error *norm* of each run (all components together), and are "
+                  "the percentiles taken across runs (axis 0), not across time?", _ch(5, "The two headline plots")),
+    "paired_interval": ("The data are the per-seed differences a_i - b_i: is your interval built from *their* spread, "
+                        "divided by the square root of the runs?", _ch(5, "Pair the runs")),
+    "paired_verdict": ("Does the interval of the paired difference exclude zero? Treating the two columns as "
+                       "independent campaigns adds their variances and throws the pairing away.", _ch(5, "Pair the runs")),
     "paired_difference_variance": ("Var(A - B) = Var A + Var B - 2 Cov(A, B): what is Cov(A, B) in terms of "
                                    "rho and the two variances?", _ch(5, "Pair the runs")),
     # ch06
@@ -94,8 +100,12 @@ HINTS = {
                    _ch(6, "Alignment")),
     "ate": ("Which transform does each `align` choice apply before the RMSE - and is it the RMS of the "
             "error norms, not their mean?", _ch(6, "ATE")),
+    "ate_for_question": ("Which question does each alignment answer? Full alignment forgives a constant heading "
+                         "error that a robot navigating on this estimate still suffers.", _ch(6, "What full alignment does")),
     "rpe": ("RPE compares motion over `delta` frames: do you difference the positions first, and do you "
             "honour delta?", _ch(6, "RPE")),
+    "rpe_over_distance": ("delta counts frames, not metres: how many frames apart are two poses that are "
+                          "`distance` metres apart along the truth?", _ch(6, "RPE")),
     "drift_rate": ("On a path that turns, what is the distance travelled: the straight line from start to "
                    "end, or the sum of the steps?", _ch(6, "Drift rate")),
     # ch07
@@ -116,6 +126,11 @@ HINTS = {
                          "band or the N-run band?", _ch(8, "Single step versus campaign")),
     "lab_regime": ("Below the band, does the RMSE tell compensating errors from an inflated R? And what is "
                    "the verdict inside the band?", _ch(8, "Experiment 4: compensating errors")),
+    "lab_evidence": ("Is the band for the average of M runs (M x dof degrees of freedom, divided by M), and is each "
+                     "RMSE the root of the mean squared error over all runs, not a mean of per-run roots?",
+                     _ch(8, "The four experiments, as campaigns")),
+    "lab_data_regime": ("Which band does a 50-run average belong in, and below it, does the RMSE match the honest "
+                        "filter's (compensating) or not (underconfident)?", _ch(8, "The four experiments, as campaigns")),
     # ch09
     "drill_verdict": ("Which band does a 100-run average belong in, and which side of it is underconfident?",
                       _ch(9, "The 60-second drill")),
@@ -123,6 +138,15 @@ HINTS = {
                    _ch(9, "The 60-second drill")),
     "drill_factors": ("An average of 0.4 for 2 DOF: is P too big by dof/average or by average/dof?",
                       _ch(9, "The 60-second drill")),
+    "interview_diagnosis": ("Is the average judged against the band of an N-run average, and which side of it is "
+                            "underconfident?", _ch(9, "The 60-second drill")),
+    "interview_consequence": ("A covariance that is too large makes S too large: are the gates then too narrow or too "
+                              "wide, and what gets through?", _ch(9, "The 60-second drill")),
+    "interview_fix": ("If the filter claims more noise than it has, which way does the assumed noise have to move, and "
+                      "what do you do when the average is inside the band?", _ch(9, "The 60-second drill")),
+    "red_flags": ("Go through the report key by key: how many runs, is there an interval, is there consistency "
+                  "evidence, was the band built for the samples averaged, and is a success-rate interval at least "
+                  "as wide as Wilson's?", _ch(9, "Red flags")),
     "bounds_sheet": ("One band per run count, keyed by the run count: is each band divided by its N?",
                      _ch(9, "The bounds sheet")),
     "wilson_overlap": ("Are you comparing Wilson intervals? What does a Wald interval say at 20/20?",
@@ -145,7 +169,10 @@ TOL = {
     "nis": 1e-4, "nis_band": 1e-3, "gate_accepts": 1e-6, "first_alarm": 1e-6,
     "crlb_gaussian_mean": 1e-9, "efficiency": 1e-9, "fused_independent": 1e-9, "fused_correlated": 1e-9,
     "standard_error": 1e-4, "mse_rmse_ci": 1e-4, "runs_for_ci_shrink": 1e-6, "variance_ratio": 1e-9,
-    "paired_difference_variance": 1e-9, "campaign_variance_ratios": 1e-9,
+    "paired_difference_variance": 1e-9, "campaign_variance_ratios": 1e-9, "rmse_band": 1e-6,
+    "paired_interval": 1e-4, "paired_verdict": 1e-6, "ate_for_question": 1e-4, "rpe_over_distance": 1e-5,
+    "lab_evidence": 1e-5, "lab_data_regime": 1e-6, "interview_diagnosis": 1e-6, "interview_consequence": 1e-6,
+    "interview_fix": 1e-6, "red_flags": 1e-6,
     "umeyama_2d": 1e-5, "ate": 1e-4, "rpe": 1e-5, "drift_rate": 1e-6,
     "wilson": 1e-4, "spl": 1e-4, "binomial_range": 1e-6, "trials_per_arm": 1e-6,
     "mismatched_step": 1e-9, "honest_step": 1e-9, "campaign_detects": 1e-6, "lab_regime": 1e-6,
@@ -175,12 +202,65 @@ _TEN = "np.array([0.30, 0.32, 0.28, 0.35, 0.31, 0.29, 0.33, 0.30, 0.34, 4.10]), 
 _GT = "np.array([[0.0, 0], [1, 0], [2, 0], [3, 0], [4, 0]])"
 _Z = "np.array([[0.0, 0], [1, 0.2], [2, -0.2], [3, 0.2], [4, -0.2]])"
 _D = "np.array([[0.0, 0], [1, 0.1], [2, 0.2], [3, 0.3], [4, 0.4]])"
+_HALF = ("np.c_[np.arange(0.0, 5.5, 0.5), np.zeros(11)], "
+         "np.c_[np.arange(0.0, 5.5, 0.5), 0.02 * np.arange(11.0) + 0.01 * (-1.0) ** np.arange(11)]")
 _LOOP_GT = "np.array([[0.0, 0], [4, 0], [4, 3], [0, 3], [0, 0.5]])"
 _LOOP_EST = "np.array([[0.0, 0], [4.1, 0], [4.2, 3.1], [0.1, 3.2], [0.3, 0.9]])"
 _SHAPE = "np.array([[0.0, 0], [3, 0], [3, 1], [1, 2], [-1, 0.5]])"
 # recorded NIS streams (m = 2) whose innovation variance jumps 2.5x at step 250; no false alarm before it
 _STREAM = "np.random.default_rng(2027).chisquare(2, 400) * np.r_[np.ones(250), np.full(150, 2.5)], 2, 100"
 _STREAM_SHORT = "np.random.default_rng(2033).chisquare(2, 400) * np.r_[np.ones(250), np.full(150, 2.5)], 2, 20"
+
+
+
+def _lit(values, digits=4):
+    """Python source of a 1-D numpy array literal (the data a check hands over, readable in the test cell)."""
+    return "np.array([" + ", ".join(f"{float(v):.{digits}g}" for v in values) + "])"
+
+
+def _paired(seed, mean_a, mean_b, shared, own, runs):
+    """Per-run RMSEs (m) of two filters on the same seeds: shared luck (lognormal) times each filter's level."""
+    z = np.random.default_rng(seed).normal(size=(3, runs))
+    xa, xb = np.exp(shared * z[0] + own * z[1]), np.exp(shared * z[0] + own * z[2])
+    return f"{_lit(np.round(mean_a * xa / xa.mean(), 3))}, {_lit(np.round(mean_b * xb / xb.mean(), 3))}"
+
+
+# "was 0.45 vs 0.50 real?": the old filter's per-run RMSE (mean 0.50 m) against the retuned one's (0.45 m)
+_HOOK = _paired(45, 0.50, 0.45, 0.3, 0.03, 50)
+_TIE = _paired(46, 0.53, 0.532, 0.3, 0.03, 50)
+_B_WORSE = _paired(47, 0.48, 0.51, 0.2, 0.05, 30)
+_SMALL = _paired(48, 0.58, 0.576, 0.3, 0.05, 20)
+_ERR = "np.random.default_rng(5).normal(size=(50, 6, 2)) * [0.6, 0.3]"
+
+
+def _lab(name, runs=None):
+    """The ch08 lab's data for one configuration (solutions/lab_data.json, written by _lab_data.py)."""
+    d = _LAB[name]
+    sl = slice(None, runs)
+    return (f"{_lit(d['nees_runs'][sl])}, {_lit(d['sq_err_runs'][sl])}, {_lit(d['honest_sq_err_runs'][sl])}, "
+            f"{d['dof']}")
+
+
+def _load_lab():
+    import json
+    from pathlib import Path
+
+    return json.loads((Path(__file__).resolve().parent / "lab_data.json").read_text())
+
+
+_LAB = _load_lab()
+_EVIDENCE = ["average_nees", "band", "rmse", "honest_rmse"]
+
+
+def _report(metric, value, interval, runs, successes=None, consistency=None, tuned_for=None):
+    return repr({"metric": metric, "value": value, "interval": interval, "runs": runs, "successes": successes,
+                 "consistency": consistency, "tuned_for": tuned_for})
+
+
+def _nees(average, dof, averaged_over, band_for, statistic="nees"):
+    return {"statistic": statistic, "average": average, "dof": dof, "averaged_over": averaged_over,
+            "band_for": band_for}
+
 
 CASES = {
     "ch01-error-metrics": [
@@ -293,9 +373,19 @@ CASES = {
            published=[3.934937058489701, 0.9418025843596944]),
         _c("campaign_variance_ratios", "campaign_variance_ratios", _CAMPAIGN_B, 0.5),
         _c("campaign_variance_ratios", "campaign_variance_ratios", _CAMPAIGN_C, 0.5),
+        _c('rmse_band', 'rmse_band', _ERR, 1.0, visible=True, published={'rmse': [0.71265773, 0.60906833, 0.63847961, 0.67062067, 0.58935974, 0.68081626], 'lo': [0.17399934, 0.13151651, 0.18030091, 0.12111896, 0.13200177, 0.10781197], 'hi': [1.1750161, 1.1632009, 1.0577475, 1.1920259, 0.93368826, 1.2289356]}),
+        _c('rmse_band', 'rmse_band', 'np.random.default_rng(8).normal(size=(30, 10, 3)) * [0.2, 0.5, 1.0]', 0.5),
+        _c('rmse_band', 'rmse_band', 'np.random.default_rng(9).standard_t(3, size=(40, 4, 2))', 0.5, kwargs={'percentiles': [10, 90]}),
         _c("paired_difference_variance", "paired_difference_variance", "0.01, 0.01, 0.9", 1.0, visible=True, published=[0.02, 0.002]),
         _c("paired_difference_variance", "paired_difference_variance", "0.04, 0.01, 0.5", 0.5),
         _c("paired_difference_variance", "paired_difference_variance", "0.02, 0.03, 0.0", 0.5),
+        _c('paired_interval', 'paired_comparison', _HOOK, 1.0, visible=True, published={'difference': 0.04988, 'ci': [0.041959631, 0.057800369]}, select=['difference', 'ci']),
+        _c('paired_interval', 'paired_comparison', _B_WORSE, 0.5, select=['difference', 'ci']),
+        _c('paired_interval', 'paired_comparison', _SMALL, 0.5, kwargs={'confidence': 0.9}, select=['difference', 'ci']),
+        _c('paired_verdict', 'paired_comparison', _HOOK, 0.5, visible=True, published={'verdict': 'a_larger'}, select='verdict', question='Unpaired, the two 50-run intervals overlap; paired, does the interval of the mean difference still contain 0?'),
+        _c('paired_verdict', 'paired_comparison', _TIE, 0.5, visible=True, published={'verdict': 'not_established'}, select='verdict'),
+        _c('paired_verdict', 'paired_comparison', _B_WORSE, 0.5, select='verdict'),
+        _c('paired_verdict', 'paired_comparison', _SMALL, 0.5, select='verdict'),
     ],
     "ch06-trajectories": [
         _c("umeyama_2d", "umeyama_2d", f"{_SHAPE}, ({_SHAPE} - [1.0, 2.0]) @ np.array([[0.0, -1.0], [1.0, 0.0]])",
@@ -315,12 +405,21 @@ CASES = {
         _c("ate", "ate", f"{_LOOP_GT}, {_LOOP_EST}", 0.5, kwargs={"align": "first"}),
         _c("ate", "ate", f"{_LOOP_GT}, {_LOOP_EST}", 0.5),
         _c("ate", "ate", f"{_LOOP_GT}, {_LOOP_EST} + [1.0, -0.5]", 0.5, kwargs={"align": None}),
+        _c('ate_for_question', 'ate_for_question', 'np.array([[0.0, 0], [1, 0], [2, 0], [3, 0], [4, 0]]), np.array([[0.0, 0], [1, 0.1], [2, 0.2], [3, 0.3], [4, 0.4]])', 0.5, kwargs={'question': 'navigation'}, visible=True, published={'align': 'first', 'ate': 0.24494897}),
+        _c('ate_for_question', 'ate_for_question', 'np.array([[0.0, 0], [1, 0], [2, 0], [3, 0], [4, 0]]), np.array([[0.0, 0], [1, 0.1], [2, 0.2], [3, 0.3], [4, 0.4]])', 0.5, kwargs={'question': 'map'}, visible=True, published={'align': 'se', 'ate': 0.007053478}, question="For the map question the shape is what counts: does your ATE use the least-squares alignment, which undoes D's heading error?"),
+        _c('ate_for_question', 'ate_for_question', 'np.array([[0.0, 0], [1, 0], [2, 0], [3, 0], [4, 0]]), np.array([[0.0, 0], [1, 0.2], [2, -0.2], [3, 0.2], [4, -0.2]])', 0.5, kwargs={'question': 'navigation'}, visible=True, published={'align': 'first', 'ate': 0.17888544}, question='Z navigates on its own estimate too: anchored at the first pose, and nothing else?'),
+        _c('ate_for_question', 'ate_for_question', 'np.array([[0.0, 0], [4, 0], [4, 3], [0, 3], [0, 0.5]]), np.array([[0.0, 0], [4.1, 0], [4.2, 3.1], [0.1, 3.2], [0.3, 0.9]])', 0.5, kwargs={'question': 'map'}),
+        _c('ate_for_question', 'ate_for_question', 'np.array([[0.0, 0], [4, 0], [4, 3], [0, 3], [0, 0.5]]), np.array([[0.0, 0], [4.1, 0], [4.2, 3.1], [0.1, 3.2], [0.3, 0.9]])', 0.5, kwargs={'question': 'navigation'}),
         _c("rpe", "rpe", f"{_GT}, {_Z}", 0.5, visible=True, published=0.36056),
         _c("rpe", "rpe", f"{_GT}, {_D}", 0.5, visible=True, published=0.1),
         _c("rpe", "rpe", f"{_GT}, {_D}", 0.5, kwargs={"delta": 2}, visible=True, published=0.2,
            question="Over delta = 2 frames each of D's increments is off by 0.2 m: does your RPE use delta?"),
         _c("rpe", "rpe", f"{_LOOP_GT}, {_LOOP_EST}", 0.5),
         _c("rpe", "rpe", f"{_LOOP_GT}, {_LOOP_EST}", 0.5, kwargs={"delta": 2}),
+        _c('rpe_over_distance', 'rpe_over_distance', 'np.array([[0.0, 0], [1, 0], [2, 0], [3, 0], [4, 0]]), np.array([[0.0, 0], [1, 0.1], [2, 0.2], [3, 0.3], [4, 0.4]]), 2.0', 0.5, visible=True, published={'delta': 2, 'rpe': 0.2}),
+        _c('rpe_over_distance', 'rpe_over_distance', _HALF + ', 2.0', 0.5, visible=True, published={'delta': 4, 'rpe': 0.08}, question='These poses are 0.5 m apart: how many frames cover 2 m?'),
+        _c('rpe_over_distance', 'rpe_over_distance', 'np.array([[0.0, 0], [1, 0], [2, 0], [3, 0], [4, 0]]), np.array([[0.0, 0], [1, 0.2], [2, -0.2], [3, 0.2], [4, -0.2]]), 1.0', 0.5),
+        _c('rpe_over_distance', 'rpe_over_distance', _HALF + ', 1.5', 0.5),
         _c("drift_rate", "drift_rate", f"{_GT}, {_D}", 0.5, visible=True, published=10.0),
         _c("drift_rate", "drift_rate", f"{_LOOP_GT}, {_LOOP_EST}", 0.5, visible=True, published=3.7037037,
            question="This path turns three times and ends next to its start: is the distance travelled the "
@@ -369,6 +468,21 @@ CASES = {
                     "errors, or an inflated R?"),
         _c("lab_regime", "lab_regime", "2.1, 2, 100", 0.5, kwargs={"rmse": 0.40, "honest_rmse": 0.40}),
         _c("lab_regime", "lab_regime", "1.2, 2, 100", 0.5, kwargs={"rmse": 0.41, "honest_rmse": 0.40}),
+        _c('lab_evidence', 'lab_evidence', _lab('e1'), 1.0, visible=True, published={'average_nees': 22.3544, 'band': [3.2545597, 4.8211579], 'rmse': 0.9334613, 'honest_rmse': 0.79842345}, select=['average_nees', 'band', 'rmse', 'honest_rmse']),
+        _c('lab_evidence', 'lab_evidence', _lab('honest'), 0.5, visible=True, published={'average_nees': 3.9056, 'band': [3.2545597, 4.8211579], 'rmse': 0.46836738, 'honest_rmse': 0.46836738}, select=['average_nees', 'band', 'rmse', 'honest_rmse']),
+        _c('lab_evidence', 'lab_evidence', _lab('e2_21'), 0.5, select=['average_nees', 'band', 'rmse', 'honest_rmse']),
+        _c('lab_evidence', 'lab_evidence', _lab('honest_21', 20), 0.5, select=['average_nees', 'band', 'rmse', 'honest_rmse']),
+        _c('lab_evidence', 'lab_evidence', _lab('e4_21', 30), 0.5, kwargs={'confidence': 0.99}, select=['average_nees', 'band', 'rmse', 'honest_rmse']),
+        _c('lab_data_regime', 'lab_evidence', _lab('e1'), 0.5, visible=True, published={'regime': 'overconfident'}, select='regime'),
+        _c('lab_data_regime', 'lab_evidence', _lab('honest'), 0.5, visible=True, published={'regime': 'consistent'}, select='regime'),
+        _c('lab_data_regime', 'lab_evidence', _lab('e4'), 0.5, visible=True, published={'regime': 'compensating'}, select='regime', question="Experiment 4 scales Q and R up together: below the band, is its RMSE worse than the honest filter's?"),
+        _c('lab_data_regime', 'lab_evidence', _lab('e2'), 0.5, visible=True, published={'regime': 'underconfident'}, select='regime', question="Experiment 2's average is below the 50-run band but inside the single-step one: which band belongs to a 50-run average?"),
+        _c('lab_data_regime', 'lab_evidence', _lab('e3'), 0.5, select='regime'),
+        _c('lab_data_regime', 'lab_evidence', _lab('honest_21'), 0.5, select='regime'),
+        _c('lab_data_regime', 'lab_evidence', _lab('e4_21'), 0.5, select='regime'),
+        _c('lab_data_regime', 'lab_evidence', _lab('e1_21'), 0.5, select='regime'),
+        _c('lab_data_regime', 'lab_evidence', _lab('r_only'), 0.5, select='regime'),
+        _c('lab_data_regime', 'lab_evidence', _lab('both_half'), 0.5, select='regime'),
     ],
     "ch09-drills": [
         _c("drill_verdict", "diagnose_average_nees", "0.4, 2, 100", 0.5, visible=True, select="verdict",
@@ -387,6 +501,27 @@ CASES = {
            select=["variance_factor", "gate_width_factor"],
            published={"variance_factor": 5.0, "gate_width_factor": 2.236}),
         _c("drill_factors", "diagnose_average_nees", "8.0, 2, 50", 0.5, select=["variance_factor", "gate_width_factor"]),
+        _c('interview_diagnosis', 'interview_drill', '0.4, 2, 100', 0.5, visible=True, published={'diagnosis': 'underconfident'}, select='diagnosis'),
+        _c('interview_diagnosis', 'interview_drill', '7.1, 2, 50', 0.5, visible=True, published={'diagnosis': 'overconfident'}, select='diagnosis'),
+        _c('interview_diagnosis', 'interview_drill', '2.9, 2, 40', 0.5, visible=True, published={'diagnosis': 'overconfident'}, select='diagnosis', question='2.9 is inside the single-run band [0.05, 7.38]; is it inside the band of a 40-run average?'),
+        _c('interview_diagnosis', 'interview_drill', '2.0, 2, 100', 0.5, visible=True, published={'diagnosis': 'consistent'}, select='diagnosis'),
+        _c('interview_diagnosis', 'interview_drill', '4.1, 3, 25', 0.5, select='diagnosis'),
+        _c('interview_diagnosis', 'interview_drill', '0.8, 1, 20', 0.5, select='diagnosis'),
+        _c('interview_diagnosis', 'interview_drill', '5.3, 4, 200', 0.5, select='diagnosis'),
+        _c('interview_consequence', 'interview_drill', '0.4, 2, 100', 0.5, visible=True, published={'consequence': 'gates_too_wide'}, select='consequence'),
+        _c('interview_consequence', 'interview_drill', '7.1, 2, 50', 0.5, visible=True, published={'consequence': 'gates_too_narrow'}, select='consequence'),
+        _c('interview_consequence', 'interview_drill', '2.9, 2, 40', 0.5, visible=True, published={'consequence': 'gates_too_narrow'}, select='consequence', question='2.9 is inside the single-run band [0.05, 7.38]; is it inside the band of a 40-run average?'),
+        _c('interview_consequence', 'interview_drill', '2.0, 2, 100', 0.5, visible=True, published={'consequence': 'none'}, select='consequence'),
+        _c('interview_consequence', 'interview_drill', '4.1, 3, 25', 0.5, select='consequence'),
+        _c('interview_consequence', 'interview_drill', '0.8, 1, 20', 0.5, select='consequence'),
+        _c('interview_consequence', 'interview_drill', '5.3, 4, 200', 0.5, select='consequence'),
+        _c('interview_fix', 'interview_drill', '0.4, 2, 100', 0.5, visible=True, published={'fix': 'lower_noise'}, select='fix'),
+        _c('interview_fix', 'interview_drill', '7.1, 2, 50', 0.5, visible=True, published={'fix': 'raise_noise'}, select='fix'),
+        _c('interview_fix', 'interview_drill', '2.9, 2, 40', 0.5, visible=True, published={'fix': 'raise_noise'}, select='fix', question='2.9 is inside the single-run band [0.05, 7.38]; is it inside the band of a 40-run average?'),
+        _c('interview_fix', 'interview_drill', '2.0, 2, 100', 0.5, visible=True, published={'fix': 'keep'}, select='fix'),
+        _c('interview_fix', 'interview_drill', '4.1, 3, 25', 0.5, select='fix'),
+        _c('interview_fix', 'interview_drill', '0.8, 1, 20', 0.5, select='fix'),
+        _c('interview_fix', 'interview_drill', '5.3, 4, 200', 0.5, select='fix'),
         _c("bounds_sheet", "bounds_sheet", "2, (1, 50, 100)", 1.0, visible=True,
            published={"1": [0.051, 7.378], "50": [1.484, 2.591], "100": [1.627, 2.411]}),
         _c("bounds_sheet", "bounds_sheet", "6", 0.5),
@@ -398,6 +533,17 @@ CASES = {
            question="20/20 against 15/20: a Wald interval at 20/20 is [1, 1] and misses 15/20's; do the Wilson "
                     "intervals overlap?"),
         _c("wilson_overlap", "wilson_overlap", "19, 20, 10, 20", 0.5, visible=True, published=False),
+        _c('red_flags', 'red_flags', _report('rmse', 0.45, None, 1), 0.5, visible=True, published=['accuracy_only', 'no_interval', 'single_run']),
+        _c('red_flags', 'red_flags', _report('nees', 2.3, None, 1, consistency=_nees(2.3, 2, 400, 1)), 0.5, visible=True, published=['single_run', 'wrong_band'], question='This NEES is an average over 400 steps judged against the band of one sample: which flag is that?'),
+        _c('red_flags', 'red_flags', _report('success_rate', 0.9, None, 10, successes=9), 0.5, visible=True, published=['no_interval']),
+        _c('red_flags', 'red_flags', _report('success_rate', 0.85, [0.694, 1.0], 20, successes=17), 0.5, visible=True, published=['interval_too_narrow'], question='That interval is the Wald one, clipped at 1: how low does the Wilson interval of 17/20 reach?'),
+        _c('red_flags', 'red_flags', _report('rmse', 0.47, [0.45, 0.49], 50, consistency=_nees(3.9, 4, 50, 50)), 0.5, visible=True, published=[], question='A sound report: 50 runs, an interval and a NEES average judged against its 50-run band. Does it deserve any flag?'),
+        _c('red_flags', 'red_flags', _report('rpe', 0.05, None, 12, consistency=_nees(4.4, 4, 100, 50)), 0.5, visible=True, published=['no_interval', 'wrong_band'],
+           question='A 100-run average judged against the 50-run band: is that the band of this average?'),
+        _c('red_flags', 'red_flags', _report('ate', 0.12, [0.1, 0.14], 30, consistency=_nees(2.1, 2, 30, 30, 'nis'), tuned_for='rmse'), 0.5),
+        _c('red_flags', 'red_flags', _report('success_rate', 1.0, [1.0, 1.0], 20, successes=20), 0.5),
+        _c('red_flags', 'red_flags', _report('success_rate', 0.85, [0.64, 0.948], 20, successes=17), 0.5),
+        _c('red_flags', 'red_flags', _report('nis', 2.05, None, 40, consistency=_nees(2.05, 2, 40, 40, 'nis')), 0.5),
     ],
     "ch10-mission-margin": [
         _c("mission_pass_probability", "mission_pass_probability", "0.01, 200, 0.5, 3", 0.5, visible=True,

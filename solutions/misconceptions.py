@@ -221,6 +221,44 @@ def variance_ratio(empirical_var, predicted_var):
     return r, math.sqrt(r)
 
 
+@wrong("ch05-campaigns", "RMSE of the components, not of the error norm", loses=["rmse_band"])
+def rmse_band(errors, percentiles=(5, 95)):
+    e = np.asarray(errors, float)
+    norms = np.sqrt(np.sum(e**2, axis=2))
+    lo, hi = np.percentile(norms, list(percentiles), axis=0)
+    rmse = np.sqrt(np.mean(e**2, axis=(0, 2)))
+    return {"rmse": list(rmse), "lo": list(lo), "hi": list(hi)}
+
+
+@wrong("ch05-campaigns", "band as the RMSE plus or minus two standard deviations", loses=["rmse_band"])
+def rmse_band(errors, percentiles=(5, 95)):  # noqa: F811
+    norms = np.linalg.norm(np.asarray(errors, float), axis=2)
+    rmse = np.sqrt(np.mean(norms**2, axis=0))
+    sd = np.std(norms, axis=0, ddof=1)
+    return {"rmse": list(rmse), "lo": list(rmse - 2 * sd), "hi": list(rmse + 2 * sd)}
+
+
+@wrong("ch05-campaigns", "paired runs compared as independent campaigns", loses=["paired_interval", "paired_verdict"])
+def paired_comparison(a, b, confidence=0.95):
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    z = stats.norm.ppf(0.5 + confidence / 2)
+    diff = float(a.mean() - b.mean())
+    half = z * math.sqrt((a.var(ddof=1) + b.var(ddof=1)) / a.size)
+    verdict = "a_larger" if diff - half > 0 else "b_larger" if diff + half < 0 else "not_established"
+    return {"difference": diff, "ci": (diff - half, diff + half), "verdict": verdict}
+
+
+@wrong("ch05-campaigns", "interval of one run's difference (no square root of the runs)",
+       loses=["paired_interval", "paired_verdict"])
+def paired_comparison(a, b, confidence=0.95):  # noqa: F811
+    d = np.asarray(a, float) - np.asarray(b, float)
+    z = stats.norm.ppf(0.5 + confidence / 2)
+    half = z * d.std(ddof=1)
+    m = float(d.mean())
+    verdict = "a_larger" if m - half > 0 else "b_larger" if m + half < 0 else "not_established"
+    return {"difference": m, "ci": (m - half, m + half), "verdict": verdict}
+
+
 # ---- ch06-trajectories ----------------------------------------------------------------------------
 @wrong("ch06-trajectories", "no determinant fix in Umeyama", loses=["umeyama_2d"])
 def umeyama_2d(gt, est):
@@ -265,6 +303,27 @@ def rpe(gt, est, delta=1):  # noqa: F811
 def drift_rate(gt, est):
     g, e = np.asarray(gt, float), np.asarray(est, float)
     return float(100 * np.linalg.norm(e[-1] - g[-1]) / np.linalg.norm(g[-1] - g[0]))
+
+
+@wrong("ch06-trajectories", "full alignment whatever the question", loses=["ate_for_question"])
+def ate_for_question(gt, est, question):
+    return {"align": "se", "ate": ate(gt, est, align="se")}
+
+
+@wrong("ch06-trajectories", "anchored at the first pose whatever the question", loses=["ate_for_question"])
+def ate_for_question(gt, est, question):  # noqa: F811
+    return {"align": "first", "ate": ate(gt, est, align="first")}
+
+
+@wrong("ch06-trajectories", "metres used as frames for delta", loses=["rpe_over_distance"])
+def rpe_over_distance(gt, est, distance):
+    delta = max(1, int(round(distance)))
+    return {"delta": delta, "rpe": rpe(gt, est, delta=delta)}
+
+
+@wrong("ch06-trajectories", "per-frame RPE whatever the distance", loses=["rpe_over_distance"])
+def rpe_over_distance(gt, est, distance):  # noqa: F811
+    return {"delta": 1, "rpe": rpe(gt, est, delta=1)}
 
 
 # ---- ch07-trials ----------------------------------------------------------------------------------
@@ -335,6 +394,33 @@ def campaign_detects(prior, r_assumed, r_true, runs, confidence=0.95):
     return bool(ratio < lo or ratio > hi)
 
 
+@wrong("ch08-lab", "campaign RMSE as the mean of the per-run RMSEs", loses=["lab_evidence"])
+def lab_evidence(nees_runs, sq_err_runs, honest_sq_err_runs, dof, confidence=0.95, rmse_tolerance=0.05):
+    x = np.asarray(nees_runs, float)
+    M = x.size
+    a = 1 - confidence
+    lo, hi = stats.chi2.ppf([a / 2, 1 - a / 2], M * dof) / M
+    rmse = float(np.mean(np.sqrt(sq_err_runs)))
+    honest = float(np.mean(np.sqrt(honest_sq_err_runs)))
+    return {"average_nees": float(x.mean()), "band": (float(lo), float(hi)), "rmse": rmse, "honest_rmse": honest,
+            "regime": lab_regime(float(x.mean()), dof, M, rmse, honest, confidence, rmse_tolerance)}
+
+
+@wrong("ch08-lab", "single-step band for the campaign average", loses=["lab_evidence", "lab_data_regime"])
+def lab_evidence(nees_runs, sq_err_runs, honest_sq_err_runs, dof, confidence=0.95, rmse_tolerance=0.05):  # noqa: F811
+    avg = float(np.mean(nees_runs))
+    a = 1 - confidence
+    lo, hi = stats.chi2.ppf([a / 2, 1 - a / 2], dof)
+    rmse, honest = math.sqrt(np.mean(sq_err_runs)), math.sqrt(np.mean(honest_sq_err_runs))
+    if avg > hi:
+        regime = "overconfident"
+    elif avg >= lo:
+        regime = "consistent"
+    else:
+        regime = "compensating" if abs(rmse / honest - 1) <= rmse_tolerance else "underconfident"
+    return {"average_nees": avg, "band": (float(lo), float(hi)), "rmse": rmse, "honest_rmse": honest, "regime": regime}
+
+
 # ---- ch09-drills ----------------------------------------------------------------------------------
 @wrong("ch09-drills", "variance factor upside down", loses=["drill_factors"])
 def diagnose_average_nees(average, dof, runs, confidence=0.95):
@@ -370,6 +456,88 @@ def wilson_overlap(k1, n1, k2, n2, confidence=0.95):
         return p - h, p + h
     (a, b), (c, d) = iv(k1, n1), iv(k2, n2)
     return bool(a <= d and c <= b)
+
+
+@wrong("ch09-drills", "single-run band for a campaign average",
+       loses=["interview_diagnosis", "interview_consequence", "interview_fix"])
+def interview_drill(average, dof, runs, confidence=0.95):
+    a = 1 - confidence
+    lo, hi = stats.chi2.ppf([a / 2, 1 - a / 2], dof)
+    verdict = "overconfident" if average > hi else "underconfident" if average < lo else "consistent"
+    return {"diagnosis": verdict,
+            "consequence": {"overconfident": "gates_too_narrow", "underconfident": "gates_too_wide"}.get(verdict, "none"),
+            "fix": {"overconfident": "raise_noise", "underconfident": "lower_noise"}.get(verdict, "keep")}
+
+
+@wrong("ch09-drills", "an inflated covariance taken to make the gates narrow", loses=["interview_consequence"])
+def interview_drill(average, dof, runs, confidence=0.95):  # noqa: F811
+    verdict = diagnose_average_nees(average, dof, runs, confidence)["verdict"]
+    consequence = {"overconfident": "gates_too_wide", "underconfident": "gates_too_narrow", "consistent": "none"}
+    fix = {"overconfident": "raise_noise", "underconfident": "lower_noise", "consistent": "keep"}
+    return {"diagnosis": verdict, "consequence": consequence[verdict], "fix": fix[verdict]}
+
+
+@wrong("ch09-drills", "a low NEES fixed by adding noise", loses=["interview_fix"])
+def interview_drill(average, dof, runs, confidence=0.95):  # noqa: F811
+    verdict = diagnose_average_nees(average, dof, runs, confidence)["verdict"]
+    consequence = {"overconfident": "gates_too_narrow", "underconfident": "gates_too_wide", "consistent": "none"}
+    fix = {"overconfident": "lower_noise", "underconfident": "raise_noise", "consistent": "keep"}
+    return {"diagnosis": verdict, "consequence": consequence[verdict], "fix": fix[verdict]}
+
+
+@wrong("ch09-drills", "reported interval checked against the Wald interval", loses=["red_flags"])
+def red_flags(report):
+    flags = []
+    accuracy = report["metric"] in ("rmse", "ate", "rpe")
+    rate = report["metric"] == "success_rate"
+    c = report["consistency"]
+    if report["runs"] < 2:
+        flags.append("single_run")
+    if (accuracy or rate) and report["interval"] is None:
+        flags.append("no_interval")
+    if accuracy and c is None:
+        flags.append("accuracy_only")
+    if c is not None:
+        if c["band_for"] != c["averaged_over"]:
+            flags.append("wrong_band")
+        if c["statistic"] == "nis":
+            flags.append("nis_only")
+    if rate and report["interval"] is not None:
+        p, n = report["successes"] / report["runs"], report["runs"]
+        wald_lo = max(0.0, p - 1.96 * math.sqrt(p * (1 - p) / n))
+        if report["interval"][0] > wald_lo + 0.005:
+            flags.append("interval_too_narrow")
+    if report["tuned_for"] == "rmse":
+        flags.append("tuned_on_rmse")
+    return sorted(flags)
+
+
+@wrong("ch09-drills", "only the single-sample band counted as the wrong band", loses=["red_flags"])
+def red_flags(report):  # noqa: F811
+    flags = []
+    accuracy = report["metric"] in ("rmse", "ate", "rpe")
+    rate = report["metric"] == "success_rate"
+    c = report["consistency"]
+    if report["runs"] < 2:
+        flags.append("single_run")
+    if (accuracy or rate) and report["interval"] is None:
+        flags.append("no_interval")
+    if accuracy and c is None:
+        flags.append("accuracy_only")
+    if c is not None:
+        if c["band_for"] == 1 and c["averaged_over"] > 1:
+            flags.append("wrong_band")
+        if c["statistic"] == "nis":
+            flags.append("nis_only")
+    if rate and report["interval"] is not None:
+        k, n = report["successes"], report["runs"]
+        z = 1.96
+        low = (k + z * z / 2 - z * math.sqrt(k * (n - k) / n + z * z / 4)) / (n + z * z)
+        if report["interval"][0] > low + 0.005:
+            flags.append("interval_too_narrow")
+    if report["tuned_for"] == "rmse":
+        flags.append("tuned_on_rmse")
+    return sorted(flags)
 
 
 # ---- ch10-mission-margin --------------------------------------------------------------------------

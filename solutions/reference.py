@@ -315,6 +315,26 @@ def campaign_variance_ratios(errors, P):
     return [float(v) for v in empirical / predicted]
 
 
+def rmse_band(errors, percentiles=(5, 95)):
+    """The RMSE-over-time band of a campaign, from its error array.
+
+    errors : (M, T, n) array, truth minus estimate of M runs over T steps, n components sharing one
+    unit (e.g. the two positions, in metres). At each step the error norm ``|e_ik|`` of every run i is
+    one sample. Returns a dict of three T-long lists (metres): ``rmse`` (the root of the mean over runs
+    of the squared norm), ``lo`` and ``hi`` (the ``percentiles[0]``-th and ``percentiles[1]``-th
+    percentiles of the norm across runs, numpy's default linear interpolation).
+
+    >>> e = np.array([[[3.0, 4.0]], [[0.0, 0.0]]])          # 2 runs, 1 step: norms 5 and 0
+    >>> rmse_band(e, (0, 100))
+    {'rmse': [3.5355339059327378], 'lo': [0.0], 'hi': [5.0]}
+    """
+    e = np.asarray(errors, dtype=float)
+    norms = np.sqrt(np.sum(e**2, axis=2))                    # (M, T)
+    lo, hi = np.percentile(norms, list(percentiles), axis=0)
+    rmse = np.sqrt(np.mean(norms**2, axis=0))
+    return {"rmse": [float(v) for v in rmse], "lo": [float(v) for v in lo], "hi": [float(v) for v in hi]}
+
+
 def paired_difference_variance(var_a, var_b, rho):
     """Variance of the per-run difference A - B for independent campaigns and for
     paired (same-seed) ones whose per-run results have correlation ``rho``. Returns
@@ -325,6 +345,29 @@ def paired_difference_variance(var_a, var_b, rho):
     """
     unpaired = float(var_a) + float(var_b)
     return unpaired, unpaired - 2.0 * rho * math.sqrt(var_a * var_b)
+
+
+def paired_comparison(a, b, confidence=0.95):
+    """Was the difference between two paired campaigns real?
+
+    a, b : the same metric per run (e.g. per-run RMSE in metres) for filters A and B on the same M
+    seeds (run i of A and run i of B met the same noise), M >= 2. The per-run differences
+    ``d_i = a_i - b_i`` are the data. Returns a dict: ``difference`` (their mean), ``ci`` (lo, hi),
+    the ``confidence`` interval of that mean (normal approximation, from the sample standard deviation
+    of the d_i), and ``verdict``: ``'a_larger'`` when the whole interval lies above 0, ``'b_larger'``
+    when it lies below 0, else ``'not_established'``.
+
+    >>> out = paired_comparison([0.50, 0.60, 0.70], [0.45, 0.56, 0.64])
+    >>> round(out["difference"], 4), out["verdict"]
+    (0.05, 'a_larger')
+    """
+    d = np.asarray(a, dtype=float) - np.asarray(b, dtype=float)
+    z = stats.norm.ppf(1.0 - (1.0 - confidence) / 2.0)
+    mean = float(np.mean(d))
+    half = float(z * np.std(d, ddof=1) / math.sqrt(d.size))
+    lo, hi = mean - half, mean + half
+    verdict = "a_larger" if lo > 0 else "b_larger" if hi < 0 else "not_established"
+    return {"difference": mean, "ci": (lo, hi), "verdict": verdict}
 
 
 # ==================================================================================================
@@ -381,6 +424,26 @@ def ate(gt, est, align="se"):
     return float(np.sqrt(np.mean(np.sum(d**2, axis=1))))
 
 
+def ate_for_question(gt, est, question):
+    """The ATE that answers ``question``, with the alignment the question calls for.
+
+    question : ``'navigation'``: how far is the robot from where it believes it is? (what a controller
+    navigating on this estimate inherits; the run starts at a known pose, so anchor the first pose and
+    apply nothing else) or ``'map'``: how good is the trajectory's shape? (what a map built from it
+    inherits; the least-squares rigid alignment of :func:`umeyama_2d` forgives one global rotation and
+    translation). gt, est : (T, 2) metres. Returns a dict: ``align`` (``'first'`` or ``'se'``, the
+    :func:`ate` option used) and ``ate`` (metres).
+
+    >>> out = ate_for_question(np.array([[0.0, 0], [1, 0]]), np.array([[0.0, 0], [1, 0.2]]), "navigation")
+    >>> out["align"], round(out["ate"], 6)
+    ('first', 0.141421)
+    """
+    choice = {"navigation": "first", "map": "se"}
+    if question not in choice:
+        raise ValueError(f"question: expected 'navigation' or 'map', got {question!r}")
+    return {"align": choice[question], "ate": ate(gt, est, align=choice[question])}
+
+
 def rpe(gt, est, delta=1):
     """Relative pose (translation) error over steps of ``delta`` frames, in metres; needs no
     alignment. gt, est : (T, d) metres. Returns a float.
@@ -405,6 +468,24 @@ def drift_rate(gt, est):
     e = np.asarray(est, dtype=float)
     length = np.sum(np.linalg.norm(np.diff(g, axis=0), axis=1))
     return float(100.0 * np.linalg.norm(e[-1] - g[-1]) / length)
+
+
+def rpe_over_distance(gt, est, distance):
+    """RPE over a stated travel distance (e.g. the 2 m a controller drives between corrections).
+
+    The poses are equally spaced along the ground truth: the spacing is the truth's path length over
+    its T - 1 steps, and the frame step is ``delta = round(distance / spacing)`` (at least 1). gt, est :
+    (T, d) metres; distance in metres. Returns a dict: ``delta`` (int, frames) and ``rpe`` (metres,
+    :func:`rpe` at that delta).
+
+    >>> gt = np.array([[0.0, 0], [0.5, 0], [1.0, 0], [1.5, 0]])
+    >>> rpe_over_distance(gt, gt + [[0, 0], [0, 0.05], [0, 0.1], [0, 0.15]], 1.0)
+    {'delta': 2, 'rpe': 0.1}
+    """
+    g = np.asarray(gt, dtype=float)
+    spacing = np.sum(np.linalg.norm(np.diff(g, axis=0), axis=1)) / (len(g) - 1)
+    delta = max(1, int(round(distance / spacing)))
+    return {"delta": delta, "rpe": rpe(gt, est, delta=delta)}
 
 
 # ==================================================================================================
@@ -515,6 +596,33 @@ def lab_regime(average_nees, dof, runs, rmse, honest_rmse, confidence=0.95, rmse
     return "underconfident"
 
 
+def lab_evidence(nees_runs, sq_err_runs, honest_sq_err_runs, dof, confidence=0.95, rmse_tolerance=0.05):
+    """Name the regime of one lab configuration from its campaign's data, and show the evidence.
+
+    nees_runs : (M,) each run's NEES averaged over its steps (after the transient), for a
+    ``dof``-state filter; sq_err_runs : (M,) each run's mean squared position error per axis (m^2);
+    honest_sq_err_runs : (M,) the same for the honestly tuned filter in the same world (same seeds).
+    Returns a dict: ``average_nees`` (over all runs), ``band`` (lo, hi) for an M-run average at
+    ``confidence``, ``rmse`` and ``honest_rmse`` (metres, over all runs and steps) and ``regime``
+    (the words of :func:`lab_regime`).
+
+    >>> out = lab_evidence([1.1, 0.9], [0.25, 0.25], [0.25, 0.25], 1)
+    >>> out["regime"], [round(b, 4) for b in out["band"]], out["rmse"]
+    ('consistent', [0.0253, 3.6889], 0.5)
+    """
+    x = np.asarray(nees_runs, dtype=float)
+    M = x.size
+    a = 1.0 - confidence
+    lo, hi = stats.chi2.ppf([a / 2.0, 1.0 - a / 2.0], M * dof) / M
+    average = float(np.mean(x))
+    rmse = math.sqrt(float(np.mean(sq_err_runs)))
+    honest_rmse = math.sqrt(float(np.mean(honest_sq_err_runs)))
+    regime = lab_regime(average, dof, M, rmse=rmse, honest_rmse=honest_rmse, confidence=confidence,
+                        rmse_tolerance=rmse_tolerance)
+    return {"average_nees": average, "band": (float(lo), float(hi)), "rmse": rmse, "honest_rmse": honest_rmse,
+            "regime": regime}
+
+
 # ==================================================================================================
 # ch09-drills
 # ==================================================================================================
@@ -535,6 +643,30 @@ def diagnose_average_nees(average, dof, runs, confidence=0.95):
     factor = dof / average
     return {"verdict": verdict, "band": (float(lo), float(hi)), "variance_factor": float(factor),
             "gate_width_factor": math.sqrt(factor)}
+
+
+def interview_drill(average, dof, runs, confidence=0.95):
+    """The interview answer to "our tracker's NEES, averaged over ``runs`` runs, is ``average``":
+    diagnosis, consequence and fix direction, each one word of a fixed vocabulary.
+
+    Returns a dict of three strings:
+
+    * ``diagnosis``: ``'overconfident'`` (above the ``runs``-run band of a ``dof``-state filter),
+      ``'underconfident'`` (below it) or ``'consistent'`` (inside, edges included);
+    * ``consequence``: ``'gates_too_narrow'`` (P and S too small: the gates reject good measurements
+      and every consumer trusts the estimate more than it should), ``'gates_too_wide'`` (P and S too
+      large: clutter and wrong associations get in, planners and fusion over-buffer) or ``'none'``;
+    * ``fix``: ``'raise_noise'`` (the assumed noise is too small: raise it), ``'lower_noise'`` (too
+      large: bring Q and R down together, then re-run the same campaign) or ``'keep'`` (inside the
+      band: sampling noise is no reason to retune).
+
+    >>> interview_drill(0.4, 2, 100)
+    {'diagnosis': 'underconfident', 'consequence': 'gates_too_wide', 'fix': 'lower_noise'}
+    """
+    verdict = diagnose_average_nees(average, dof, runs, confidence)["verdict"]
+    consequence = {"overconfident": "gates_too_narrow", "underconfident": "gates_too_wide", "consistent": "none"}
+    fix = {"overconfident": "raise_noise", "underconfident": "lower_noise", "consistent": "keep"}
+    return {"diagnosis": verdict, "consequence": consequence[verdict], "fix": fix[verdict]}
 
 
 def bounds_sheet(dof, run_counts=(1, 10, 50, 100), confidence=0.95):
@@ -573,6 +705,57 @@ def wilson_overlap(k1, n1, k2, n2, confidence=0.95):
     lo1, hi1 = interval(k1, n1)
     lo2, hi2 = interval(k2, n2)
     return bool(lo1 <= hi2 and lo2 <= hi1)
+
+
+def red_flags(report):
+    """The red flags a claimed evaluation shows, as a sorted list of words (empty for a sound report).
+
+    ``report`` is a dict with every key present:
+    ``metric`` (the headline: ``'rmse'``, ``'ate'``, ``'rpe'``, ``'nees'``, ``'nis'`` or
+    ``'success_rate'``), ``value``, ``interval`` ([lo, hi] quoted with it, or None), ``runs`` (the
+    independent runs or trials behind it), ``successes`` (for a success rate, else None),
+    ``consistency`` (None, or the consistency evidence ``{"statistic": "nees" or "nis", "average",
+    "dof", "averaged_over": how many samples the average has, "band_for": how many samples the band it
+    was judged against was built for}``) and ``tuned_for`` (``'rmse'`` when Q and R were tuned for
+    minimal RMSE, else None).
+
+    The flags: ``'single_run'`` (fewer than 2 runs); ``'no_interval'`` (an accuracy metric -
+    rmse, ate, rpe - or a success rate without an interval); ``'accuracy_only'`` (an accuracy metric
+    with no consistency evidence); ``'wrong_band'`` (an average judged against a band built for
+    another number of samples); ``'nis_only'`` (consistency argued from NIS alone);
+    ``'interval_too_narrow'`` (a success-rate interval whose lower end lies more than 0.005 above the
+    95 % Wilson interval's); ``'tuned_on_rmse'``.
+
+    >>> red_flags({"metric": "rmse", "value": 0.45, "interval": None, "runs": 1, "successes": None,
+    ...            "consistency": None, "tuned_for": None})
+    ['accuracy_only', 'no_interval', 'single_run']
+    """
+    flags = []
+    accuracy = report["metric"] in ("rmse", "ate", "rpe")
+    rate = report["metric"] == "success_rate"
+    if report["runs"] < 2:
+        flags.append("single_run")
+    if (accuracy or rate) and report["interval"] is None:
+        flags.append("no_interval")
+    c = report["consistency"]
+    if accuracy and c is None:
+        flags.append("accuracy_only")
+    if c is not None:
+        if c["band_for"] != c["averaged_over"]:
+            flags.append("wrong_band")
+        if c["statistic"] == "nis":
+            flags.append("nis_only")
+    if rate and report["interval"] is not None:
+        k, n = report["successes"], report["runs"]
+        z = stats.norm.ppf(0.975)
+        p = k / n
+        centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+        half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+        if report["interval"][0] > centre - half + 0.005:
+            flags.append("interval_too_narrow")
+    if report["tuned_for"] == "rmse":
+        flags.append("tuned_on_rmse")
+    return sorted(flags)
 
 
 # ==================================================================================================
@@ -615,11 +798,11 @@ FUNCTIONS = {
     "ch03-nis": [nis, nis_band, gate_accepts, first_alarm],
     "ch04-crlb": [crlb_gaussian_mean, efficiency, fused_variance],
     "ch05-campaigns": [standard_error, mse_rmse_ci, runs_for_ci_shrink, variance_ratio,
-                       campaign_variance_ratios, paired_difference_variance],
-    "ch06-trajectories": [umeyama_2d, ate, rpe, drift_rate],
+                       campaign_variance_ratios, rmse_band, paired_difference_variance, paired_comparison],
+    "ch06-trajectories": [umeyama_2d, ate, ate_for_question, rpe, rpe_over_distance, drift_rate],
     "ch07-trials": [wilson, spl, binomial_range, trials_per_arm],
-    "ch08-lab": [fusion_step_1d, campaign_detects, lab_regime],
-    "ch09-drills": [diagnose_average_nees, bounds_sheet, wilson_overlap],
+    "ch08-lab": [fusion_step_1d, campaign_detects, lab_regime, lab_evidence],
+    "ch09-drills": [diagnose_average_nees, interview_drill, bounds_sheet, wilson_overlap, red_flags],
     "ch10-mission-margin": [mission_pass_probability, breakeven_drift, drift_headroom],
 }
 
