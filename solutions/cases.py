@@ -91,8 +91,8 @@ HINTS = {
                   "the percentiles taken across runs (axis 0), not across time?", _ch(5, "The two headline plots")),
     "paired_interval": ("The data are the per-seed differences a_i - b_i: is your interval built from *their* spread, "
                         "divided by the square root of the runs?", _ch(5, "Pair the runs")),
-    "paired_verdict": ("Does the interval of the paired difference exclude zero? Treating the two columns as "
-                       "independent campaigns adds their variances and throws the pairing away.", _ch(5, "Pair the runs")),
+    "paired_verdict": ("Does the interval of the paired difference exclude zero, or did treating the two columns as "
+                       "independent campaigns add their variances and throw the pairing away?", _ch(5, "Pair the runs")),
     "paired_difference_variance": ("Var(A - B) = Var A + Var B - 2 Cov(A, B): what is Cov(A, B) in terms of "
                                    "rho and the two variances?", _ch(5, "Pair the runs")),
     # ch06
@@ -100,8 +100,8 @@ HINTS = {
                    _ch(6, "Alignment")),
     "ate": ("Which transform does each `align` choice apply before the RMSE - and is it the RMS of the "
             "error norms, not their mean?", _ch(6, "ATE")),
-    "ate_for_question": ("Which question does each alignment answer? Full alignment forgives a constant heading "
-                         "error that a robot navigating on this estimate still suffers.", _ch(6, "What full alignment does")),
+    "ate_for_question": ("Which question does each alignment answer, and does a robot navigating on this estimate "
+                         "still suffer the constant heading error that full alignment forgives?", _ch(6, "What full alignment does")),
     "rpe": ("RPE compares motion over `delta` frames: do you difference the positions first, and do you "
             "honour delta?", _ch(6, "RPE")),
     "rpe_over_distance": ("delta counts frames, not metres: how many frames apart are two poses that are "
@@ -230,6 +230,7 @@ _HOOK = _paired(45, 0.50, 0.45, 0.3, 0.03, 50)
 _TIE = _paired(46, 0.53, 0.532, 0.3, 0.03, 50)
 _B_WORSE = _paired(47, 0.48, 0.51, 0.2, 0.05, 30)
 _SMALL = _paired(48, 0.58, 0.576, 0.3, 0.05, 20)
+_WEAK = _paired(49, 0.55, 0.45, 0.05, 0.1, 50)   # little shared luck: pairing buys little
 _ERR = "np.random.default_rng(5).normal(size=(50, 6, 2)) * [0.6, 0.3]"
 
 
@@ -386,6 +387,7 @@ CASES = {
         _c('paired_verdict', 'paired_comparison', _TIE, 0.5, visible=True, published={'verdict': 'not_established'}, select='verdict'),
         _c('paired_verdict', 'paired_comparison', _B_WORSE, 0.5, select='verdict'),
         _c('paired_verdict', 'paired_comparison', _SMALL, 0.5, select='verdict'),
+        _c('paired_verdict', 'paired_comparison', _WEAK, 0.5, select='verdict'),
     ],
     "ch06-trajectories": [
         _c("umeyama_2d", "umeyama_2d", f"{_SHAPE}, ({_SHAPE} - [1.0, 2.0]) @ np.array([[0.0, -1.0], [1.0, 0.0]])",

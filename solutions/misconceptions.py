@@ -269,13 +269,14 @@ def umeyama_2d(gt, est):
     return R.tolist(), (mg - R @ me).tolist()
 
 
-@wrong("ch06-trajectories", "alignment ignored: the estimate is taken as already aligned", loses=["ate"])
+@wrong("ch06-trajectories", "alignment ignored: the estimate is taken as already aligned",
+       loses=["ate", "ate_for_question"])
 def ate(gt, est, align="se"):
     d = np.asarray(est, float) - np.asarray(gt, float)
     return float(np.sqrt(np.mean(np.sum(d**2, axis=1))))
 
 
-@wrong("ch06-trajectories", "ATE as the mean of the error norms", loses=["ate"])
+@wrong("ch06-trajectories", "ATE as the mean of the error norms", loses=["ate", "ate_for_question"])
 def ate(gt, est, align="se"):  # noqa: F811
     g, e = np.asarray(gt, float), np.asarray(est, float)
     if align == "first":
@@ -286,13 +287,13 @@ def ate(gt, est, align="se"):  # noqa: F811
     return float(np.mean(np.linalg.norm(e - g, axis=1)))
 
 
-@wrong("ch06-trajectories", "RPE on absolute positions", loses=["rpe"])
+@wrong("ch06-trajectories", "RPE on absolute positions", loses=["rpe", "rpe_over_distance"])
 def rpe(gt, est, delta=1):
     d = np.asarray(est, float)[delta:] - np.asarray(gt, float)[delta:]
     return float(np.sqrt(np.mean(np.sum(d**2, axis=1))))
 
 
-@wrong("ch06-trajectories", "RPE ignores delta", loses=["rpe"])
+@wrong("ch06-trajectories", "RPE ignores delta", loses=["rpe", "rpe_over_distance"])
 def rpe(gt, est, delta=1):  # noqa: F811
     g, e = np.asarray(gt, float), np.asarray(est, float)
     diff = np.diff(e, axis=0) - np.diff(g, axis=0)
@@ -379,7 +380,7 @@ def fusion_step_1d(prior, r_assumed, r_true):  # noqa: F811
     return {'K': K, 'reported': reported, 'actual': actual, 'ratio': actual / reported}
 
 
-@wrong("ch08-lab", "every low NEES called underconfident", loses=["lab_regime"])
+@wrong("ch08-lab", "every low NEES called underconfident", loses=["lab_regime", "lab_data_regime"])
 def lab_regime(average_nees, dof, runs, rmse, honest_rmse, confidence=0.95, rmse_tolerance=0.05):
     a = 1 - confidence
     lo, hi = stats.chi2.ppf([a / 2, 1 - a / 2], runs * dof) / runs
@@ -431,7 +432,8 @@ def diagnose_average_nees(average, dof, runs, confidence=0.95):
     return {'verdict': v, 'band': (lo, hi), 'variance_factor': f, 'gate_width_factor': math.sqrt(f)}
 
 
-@wrong("ch09-drills", "band not divided by runs", loses=["drill_verdict", "drill_band"])
+@wrong("ch09-drills", "band not divided by runs", loses=["drill_verdict", "drill_band", "interview_diagnosis",
+                                                     "interview_consequence", "interview_fix"])
 def diagnose_average_nees(average, dof, runs, confidence=0.95):  # noqa: F811
     a = 1 - confidence
     lo, hi = stats.chi2.ppf([a / 2, 1 - a / 2], runs * dof)

@@ -240,3 +240,16 @@ def test_hints_are_questions_kept_out_of_the_test_cells():
             assert question not in text
         for part in cases.parts(a):
             assert cases.HINTS[part[0]][0].rstrip().endswith("?"), part
+
+
+def test_the_lab_data_are_the_labs_campaigns():
+    """solutions/lab_data.json (the ch08-lab checks' data) is what lessonkit's campaigns of the lab's presets give."""
+    import json
+
+    import _lab_data
+
+    have = json.loads((REPO / "solutions" / "lab_data.json").read_text())
+    assert have == json.loads(json.dumps(_lab_data.generate()))
+    # the lesson's regimes, as Chapter 8's table names them
+    assert [have[k]["verdict"] for k in ("honest", "e1", "e2", "e3", "e4")] == \
+        ["consistent", "overconfident", "underconfident", "overconfident", "underconfident"]
