@@ -58,12 +58,12 @@ def grade(assignment, replacements=()):
 # --------------------------------------------------------------------------------------------------
 # the data itself
 # --------------------------------------------------------------------------------------------------
-def test_ten_assignments_with_three_to_six_parts():
+def test_ten_assignments_with_three_to_nine_parts():
     assert ASSIGNMENTS == EXPECTED_ASSIGNMENTS
     assert list(reference.FUNCTIONS) == EXPECTED_ASSIGNMENTS
     for a in ASSIGNMENTS:
         parts = cases.parts(a)
-        assert 3 <= len(parts) <= 6, a
+        assert 3 <= len(parts) <= 9, a
         for part, fn, pts in parts:
             assert pts > 0
             assert fn in {f.__name__ for f in reference.FUNCTIONS[a]}, (a, part, fn)
@@ -135,6 +135,18 @@ def test_reference_agrees_with_independent_libraries():
         assert reference.fusion_step_1d(1.0, 1.0, 4.0) == pytest.approx(lk.fusion_step_1d(1.0, 1.0, 4.0))
         assert math.isclose(reference.drift_rate(np.array([[0.0, 0], [4, 0], [4, 3]]), np.array([[0.0, 0], [4, 0], [4, 3.3]])),
                             lk.drift_rate(np.array([[0.0, 0], [4, 0], [4, 3]]), np.array([[0.0, 0], [4, 0], [4, 3.3]])))
+        # the campaign-data parts: the RMSE band and the paired comparison of Chapter 5
+        errs = np.random.default_rng(5).normal(size=(50, 6, 2)) * [0.6, 0.3]
+        band, mine = lk.rmse_band(errs, (5, 95)), reference.rmse_band(errs)
+        assert np.allclose(mine["rmse"], band.rmse) and np.allclose([mine["lo"], mine["hi"]], band.bands)
+        a, b = cases.materialize({"args": cases._HOOK, "kwargs": {}})[0]
+        pd_, mine = lk.paired_difference(a, b), reference.paired_comparison(a, b)
+        assert math.isclose(mine["difference"], pd_["mean_difference"]) and np.allclose(mine["ci"], pd_["ci"])
+        assert pd_["ci_unpaired"][0] < 0 < pd_["ci"][0]      # unpaired: not established; paired: real
+        # ch06: the navigation question's ATE is lessonkit's unaligned ATE of an estimate that starts at the truth
+        gt, d = cases.materialize({"args": f"{cases._GT}, {cases._D}", "kwargs": {}})[0]
+        assert math.isclose(reference.ate_for_question(gt, d, "navigation")["ate"], lk.ate(gt, d, None))
+        assert math.isclose(reference.ate_for_question(gt, d, "map")["ate"], lk.ate(gt, d, "se"), rel_tol=1e-6)
     except (AttributeError, ImportError) as exc:  # a lessonkit module not written yet
         pytest.skip(f"lessonkit not complete yet: {exc}")
 
