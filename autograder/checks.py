@@ -24,6 +24,7 @@ that file, and a line is only data: to pass, it must carry the correct value for
 """
 import ast
 import base64
+import copy
 import hashlib
 import importlib.util
 import inspect
@@ -136,7 +137,9 @@ def evaluate_raw(name, func, args=(), kwargs=None):
     except Exception:  # an exotic callable: the grader also reads the notebook's source
         rec["refs"], rec["code"] = [], ""
     try:
-        value = func(*args, **kwargs)
+        # its own copy of the inputs: a function that changes an input array in place cannot change the
+        # inputs (and so the digest) of the checks after it, e.g. a dataset the notebook's data cell holds
+        value = func(*copy.deepcopy(tuple(args)), **copy.deepcopy(kwargs))
     except KeyboardInterrupt:
         raise
     except BaseException as exc:  # noqa: BLE001 - SystemExit from a student function fails the case

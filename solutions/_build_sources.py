@@ -9,7 +9,7 @@ Inputs, all beside this file: the prose of each assignment in ``<assignment>/<as
 introduction, then one section per part after a ``<!-- part: NAME -->`` marker), the reference
 implementations in ``reference.py`` (each becomes a solution cell: signature and docstring stay, the
 body is wrapped in ``### BEGIN SOLUTION`` / ``### END SOLUTION``) and the checks and hints in
-``cases.py``. The locked helper cell and the test cells come from :mod:`autograder.cells` (the one
+``cases.py`` (and the assignment's dataset, ``cases.DATA_SOURCE``, as a locked cell). The locked helper cell and the test cells come from :mod:`autograder.cells` (the one
 rulebook, copied in so that a downloaded notebook runs anywhere). Output is deterministic, so a test
 can compare the committed notebooks with a fresh build. See REFERENCE.md for the contract.
 """
@@ -115,6 +115,10 @@ def build_notebook(assignment):
                                        metadata=_meta(agcells.HELPER_ID))
     helper.metadata["jupyter"] = {"source_hidden": True}
     cells.append(helper)
+    if assignment in cases.DATA_SOURCE:  # the data this assignment hands over (locked: the checks use it)
+        cells.append(nbformat.v4.new_code_cell(
+            "# The data of this assignment (locked; the checks below use these names). Look at it before you\n"
+            "# start: plot it, average it, compare it.\n" + cases.DATA_SOURCE[assignment], metadata=_meta("data")))
     defined = set()
     for k, (part, function, points) in enumerate(cases.parts(assignment), 1):
         text = texts[part]

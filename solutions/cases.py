@@ -225,9 +225,7 @@ def _paired(seed, mean_a, mean_b, shared, own, runs):
     return f"{_lit(np.round(mean_a * xa / xa.mean(), 3))}, {_lit(np.round(mean_b * xb / xb.mean(), 3))}"
 
 
-# "was 0.45 vs 0.50 real?": the old filter's per-run RMSE (mean 0.50 m) against the retuned one's (0.45 m)
-_HOOK = _paired(45, 0.50, 0.45, 0.3, 0.03, 50)
-_TIE = _paired(46, 0.53, 0.532, 0.3, 0.03, 50)
+# more pairs of per-run RMSEs for the hidden checks (the visible ones are in DATA_SOURCE below)
 _B_WORSE = _paired(47, 0.48, 0.51, 0.2, 0.05, 30)
 _SMALL = _paired(48, 0.58, 0.576, 0.3, 0.05, 20)
 _WEAK = _paired(49, 0.55, 0.45, 0.05, 0.1, 50)   # little shared luck: pairing buys little
@@ -251,6 +249,64 @@ def _load_lab():
 
 _LAB = _load_lab()
 _EVIDENCE = ["average_nees", "band", "rmse", "honest_rmse"]
+
+
+def _arr(values):
+    """Exact source of a 1-D array of floats (repr round-trips every value)."""
+    return "np.array([" + ", ".join(repr(float(v)) for v in values) + "])"
+
+
+def _lab_entry(name, note):
+    d = _LAB[name]
+    return (f"    # {note}\n    {name!r}: {{\n"
+            + "".join(f"        {key!r}: {_arr(d[key])},\n" for key in ("nees_runs", "sq_err_runs", "honest_sq_err_runs"))
+            + "    },\n")
+
+
+def _paired_arrays(seed, mean_a, mean_b, shared, own, runs):
+    z = np.random.default_rng(seed).normal(size=(3, runs))
+    xa, xb = np.exp(shared * z[0] + own * z[1]), np.exp(shared * z[0] + own * z[2])
+    return np.round(mean_a * xa / xa.mean(), 3), np.round(mean_b * xb / xb.mean(), 3)
+
+
+_OLD, _RETUNED = _paired_arrays(45, 0.50, 0.45, 0.3, 0.03, 50)
+_TIE_A, _TIE_B = _paired_arrays(46, 0.53, 0.532, 0.3, 0.03, 50)
+
+#: the data each assignment hands over, as the source of a locked cell that defines it (the notebook shows
+#: it; ``materialize`` evaluates the cases' arguments with these names in scope, so both see the same values)
+DATA_SOURCE = {
+    "ch05-campaigns": (
+        "# Per-run RMSE (m) of two pairs of filters, each pair on the same seeds (run i of both met the same noise).\n"
+        "PER_RUN_RMSE = {\n"
+        "    # the old tuning (mean 0.50 m) and the retune (mean 0.45 m): was the improvement real?\n"
+        f"    'old': {_arr(_OLD)},\n    'retuned': {_arr(_RETUNED)},\n"
+        "    # two filters whose means differ by a few millimetres\n"
+        f"    'filter_a': {_arr(_TIE_A)},\n    'filter_b': {_arr(_TIE_B)},\n"
+        "}\n"),
+    "ch08-lab": (
+        "# The lab's presets run as campaigns (Chapter 8's table: lessonkit.run_campaign, 50 runs of 400 steps of\n"
+        "# 0.1 s, seed 8, the first 5 s skipped). Per configuration, one value per run: 'nees_runs' the run's NEES\n"
+        "# averaged over its steps (4 states), 'sq_err_runs' its mean squared position error per axis (m^2),\n"
+        "# 'honest_sq_err_runs' the same for the honestly tuned filter on the same seeds.\n"
+        "LAB = {\n"
+        + _lab_entry("e1", "Experiment 1: R_true = 4, the filter assumes R_f = 0.4")
+        + _lab_entry("honest", "honest tuning: R_f = R_true = 1, Q_f = Q_true = 1")
+        + _lab_entry("e4", "Experiment 4: R_f and Q_f both 10 times the true 1")
+        + _lab_entry("e2", "Experiment 2: R_f = 10, R_true = 1")
+        + "}\n"),
+}
+
+
+def _data_namespace():
+    ns = {"np": np}
+    for src in DATA_SOURCE.values():
+        exec(src, ns)  # trusted course data
+    ns.pop("np")
+    ns.pop("__builtins__", None)
+    return ns
+
+
+_DATA = _data_namespace()
 
 
 def _report(metric, value, interval, runs, successes=None, consistency=None, tuned_for=None):
@@ -380,11 +436,11 @@ CASES = {
         _c("paired_difference_variance", "paired_difference_variance", "0.01, 0.01, 0.9", 1.0, visible=True, published=[0.02, 0.002]),
         _c("paired_difference_variance", "paired_difference_variance", "0.04, 0.01, 0.5", 0.5),
         _c("paired_difference_variance", "paired_difference_variance", "0.02, 0.03, 0.0", 0.5),
-        _c('paired_interval', 'paired_comparison', _HOOK, 1.0, visible=True, published={'difference': 0.04988, 'ci': [0.041959631, 0.057800369]}, select=['difference', 'ci']),
+        _c('paired_interval', 'paired_comparison', "PER_RUN_RMSE['old'], PER_RUN_RMSE['retuned']", 1.0, visible=True, published={'difference': 0.04988, 'ci': [0.041959631, 0.057800369]}, select=['difference', 'ci']),
         _c('paired_interval', 'paired_comparison', _B_WORSE, 0.5, select=['difference', 'ci']),
         _c('paired_interval', 'paired_comparison', _SMALL, 0.5, kwargs={'confidence': 0.9}, select=['difference', 'ci']),
-        _c('paired_verdict', 'paired_comparison', _HOOK, 0.5, visible=True, published={'verdict': 'a_larger'}, select='verdict', question='Unpaired, the two 50-run intervals overlap; paired, does the interval of the mean difference still contain 0?'),
-        _c('paired_verdict', 'paired_comparison', _TIE, 0.5, visible=True, published={'verdict': 'not_established'}, select='verdict'),
+        _c('paired_verdict', 'paired_comparison', "PER_RUN_RMSE['old'], PER_RUN_RMSE['retuned']", 0.5, visible=True, published={'verdict': 'a_larger'}, select='verdict', question='Unpaired, the two 50-run intervals overlap; paired, does the interval of the mean difference still contain 0?'),
+        _c('paired_verdict', 'paired_comparison', "PER_RUN_RMSE['filter_a'], PER_RUN_RMSE['filter_b']", 0.5, visible=True, published={'verdict': 'not_established'}, select='verdict'),
         _c('paired_verdict', 'paired_comparison', _B_WORSE, 0.5, select='verdict'),
         _c('paired_verdict', 'paired_comparison', _SMALL, 0.5, select='verdict'),
         _c('paired_verdict', 'paired_comparison', _WEAK, 0.5, select='verdict'),
@@ -470,15 +526,15 @@ CASES = {
                     "errors, or an inflated R?"),
         _c("lab_regime", "lab_regime", "2.1, 2, 100", 0.5, kwargs={"rmse": 0.40, "honest_rmse": 0.40}),
         _c("lab_regime", "lab_regime", "1.2, 2, 100", 0.5, kwargs={"rmse": 0.41, "honest_rmse": 0.40}),
-        _c('lab_evidence', 'lab_evidence', _lab('e1'), 1.0, visible=True, published={'average_nees': 22.3544, 'band': [3.2545597, 4.8211579], 'rmse': 0.9334613, 'honest_rmse': 0.79842345}, select=['average_nees', 'band', 'rmse', 'honest_rmse']),
-        _c('lab_evidence', 'lab_evidence', _lab('honest'), 0.5, visible=True, published={'average_nees': 3.9056, 'band': [3.2545597, 4.8211579], 'rmse': 0.46836738, 'honest_rmse': 0.46836738}, select=['average_nees', 'band', 'rmse', 'honest_rmse']),
+        _c('lab_evidence', 'lab_evidence', "LAB['e1']['nees_runs'], LAB['e1']['sq_err_runs'], LAB['e1']['honest_sq_err_runs'], 4", 1.0, visible=True, published={'average_nees': 22.3544, 'band': [3.2545597, 4.8211579], 'rmse': 0.9334613, 'honest_rmse': 0.79842345}, select=['average_nees', 'band', 'rmse', 'honest_rmse']),
+        _c('lab_evidence', 'lab_evidence', "LAB['honest']['nees_runs'], LAB['honest']['sq_err_runs'], LAB['honest']['honest_sq_err_runs'], 4", 0.5, visible=True, published={'average_nees': 3.9056, 'band': [3.2545597, 4.8211579], 'rmse': 0.46836738, 'honest_rmse': 0.46836738}, select=['average_nees', 'band', 'rmse', 'honest_rmse']),
         _c('lab_evidence', 'lab_evidence', _lab('e2_21'), 0.5, select=['average_nees', 'band', 'rmse', 'honest_rmse']),
         _c('lab_evidence', 'lab_evidence', _lab('honest_21', 20), 0.5, select=['average_nees', 'band', 'rmse', 'honest_rmse']),
         _c('lab_evidence', 'lab_evidence', _lab('e4_21', 30), 0.5, kwargs={'confidence': 0.99}, select=['average_nees', 'band', 'rmse', 'honest_rmse']),
-        _c('lab_data_regime', 'lab_evidence', _lab('e1'), 0.5, visible=True, published={'regime': 'overconfident'}, select='regime'),
-        _c('lab_data_regime', 'lab_evidence', _lab('honest'), 0.5, visible=True, published={'regime': 'consistent'}, select='regime'),
-        _c('lab_data_regime', 'lab_evidence', _lab('e4'), 0.5, visible=True, published={'regime': 'compensating'}, select='regime', question="Experiment 4 scales Q and R up together: below the band, is its RMSE worse than the honest filter's?"),
-        _c('lab_data_regime', 'lab_evidence', _lab('e2'), 0.5, visible=True, published={'regime': 'underconfident'}, select='regime', question="Experiment 2's average is below the 50-run band but inside the single-step one: which band belongs to a 50-run average?"),
+        _c('lab_data_regime', 'lab_evidence', "LAB['e1']['nees_runs'], LAB['e1']['sq_err_runs'], LAB['e1']['honest_sq_err_runs'], 4", 0.5, visible=True, published={'regime': 'overconfident'}, select='regime'),
+        _c('lab_data_regime', 'lab_evidence', "LAB['honest']['nees_runs'], LAB['honest']['sq_err_runs'], LAB['honest']['honest_sq_err_runs'], 4", 0.5, visible=True, published={'regime': 'consistent'}, select='regime'),
+        _c('lab_data_regime', 'lab_evidence', "LAB['e4']['nees_runs'], LAB['e4']['sq_err_runs'], LAB['e4']['honest_sq_err_runs'], 4", 0.5, visible=True, published={'regime': 'compensating'}, select='regime', question="Experiment 4 scales Q and R up together: below the band, is its RMSE worse than the honest filter's?"),
+        _c('lab_data_regime', 'lab_evidence', "LAB['e2']['nees_runs'], LAB['e2']['sq_err_runs'], LAB['e2']['honest_sq_err_runs'], 4", 0.5, visible=True, published={'regime': 'underconfident'}, select='regime', question="Experiment 2's average is below the 50-run band but inside the single-step one: which band belongs to a 50-run average?"),
         _c('lab_data_regime', 'lab_evidence', _lab('e3'), 0.5, select='regime'),
         _c('lab_data_regime', 'lab_evidence', _lab('honest_21'), 0.5, select='regime'),
         _c('lab_data_regime', 'lab_evidence', _lab('e4_21'), 0.5, select='regime'),
@@ -577,8 +633,9 @@ def parts(assignment):
 
 
 def materialize(case):
-    """``(args, kwargs)`` of a case as Python objects (args evaluated with only numpy in scope)."""
-    args = eval(f"({case['args']},)", {"__builtins__": {}, "np": np})  # trusted course data
+    """``(args, kwargs)`` of a case as Python objects (args evaluated with numpy and the assignments'
+    datasets, :data:`DATA_SOURCE`, in scope)."""
+    args = eval(f"({case['args']},)", {"__builtins__": {}, "np": np, **_DATA})  # trusted course data
     return args, dict(case["kwargs"])
 
 

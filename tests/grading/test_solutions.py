@@ -139,7 +139,7 @@ def test_reference_agrees_with_independent_libraries():
         errs = np.random.default_rng(5).normal(size=(50, 6, 2)) * [0.6, 0.3]
         band, mine = lk.rmse_band(errs, (5, 95)), reference.rmse_band(errs)
         assert np.allclose(mine["rmse"], band.rmse) and np.allclose([mine["lo"], mine["hi"]], band.bands)
-        a, b = cases.materialize({"args": cases._HOOK, "kwargs": {}})[0]
+        a, b = cases.materialize({"args": "PER_RUN_RMSE['old'], PER_RUN_RMSE['retuned']", "kwargs": {}})[0]
         pd_, mine = lk.paired_difference(a, b), reference.paired_comparison(a, b)
         assert math.isclose(mine["difference"], pd_["mean_difference"]) and np.allclose(mine["ci"], pd_["ci"])
         assert pd_["ci_unpaired"][0] < 0 < pd_["ci"][0]      # unpaired: not established; paired: real
