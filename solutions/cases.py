@@ -5,8 +5,9 @@
     part       part name; the part id is f"{assignment}/{part}" and the test cell's grade_id is
                f"test_{part}"
     function   contract name of the student's function (also the key in reference.REFERENCE)
-    args       Python source of the positional arguments (evaluated with only ``np`` = numpy in scope),
-               e.g. "np.array([0.3, -0.4]), np.diag([0.09, 0.04])"
+    args       Python source of the positional arguments (evaluated with ``np`` = numpy and the datasets of
+               ``DATA_SOURCE`` in scope), e.g. "np.array([0.3, -0.4]), np.diag([0.09, 0.04])" or
+               "PER_RUN_RMSE['old'], PER_RUN_RMSE['retuned']"
     kwargs     dict of plain-literal keyword arguments
     points     points of this check; a part's points are the sum over its checks
     tol        numbers match when math.isclose(value, expected, rel_tol=tol, abs_tol=tol); one per part,
