@@ -1,6 +1,7 @@
 """Atomic outputs: a write that fails half way (a full disk) leaves the previous file or gradebook intact."""
 import errno
 import os
+import shutil
 import stat
 import sys
 from pathlib import Path
@@ -161,3 +162,53 @@ def test_a_batch_that_fails_half_way_leaves_the_gradebook_as_it_was(gradebook_ur
     gradebook.record(gradebook_url, [_result("ada", 0.0, 0.0), _result("dan", 2.0, 3.0),
                                      _result("bob", 2.0, 3.0)])
     assert gradebook.scores(gradebook_url, classroom.NAME) == {"ada": 0.0, "bob": 5.0, "cy": 0.0, "dan": 5.0}
+
+
+#: bytes left free on the tiny disk before the batch: with nbgrader's per-row commits about 80 of the 201
+#: submissions would get in before the disk is full (tried), the whole batch needs about twice as much
+FULL_DISK_ROOM = 200_000
+_FULL_DISK = r'''
+import errno, os, shutil, subprocess, sys
+sys.path[:0] = [REPO, HERE]
+import classroom
+from autograder import gradebook
+from test_atomic import _result
+disk = os.path.join(WORK, "disk")
+os.makedirs(disk)
+# a private mount namespace (unshare -m): this tmpfs vanishes with this process
+subprocess.run(["mount", "-t", "tmpfs", "-o", "size=1m", "tmpfs", disk], check=True)
+db = os.path.join(disk, "gradebook.db")
+shutil.copy(SOURCE_DB, db)
+url = "sqlite:///" + db
+before = gradebook.scores(url, classroom.NAME)
+with open(os.path.join(disk, "filler"), "wb") as f:  # leave ROOM bytes: some rows fit, the batch does not
+    room = shutil.disk_usage(disk).free - ROOM
+    f.write(b"x" * room)
+batch = [_result(f"late{i:03d}", 2.0, 3.0) for i in range(200)] + [_result("ada", 0.0, 0.0)]
+try:
+    gradebook.record(url, batch)
+    print("RECORDED")
+except Exception as exc:
+    print("FAILED", type(exc).__name__, str(exc).splitlines()[0][:120])
+os.remove(os.path.join(disk, "filler"))
+after = gradebook.scores(url, classroom.NAME)
+import sqlite3
+print("INTEGRITY", sqlite3.connect(db).execute("pragma integrity_check").fetchone()[0])
+print("SAME" if after == before else f"CHANGED {len(after)} students, was {len(before)}")
+'''
+
+
+@pytest.mark.skipif(os.geteuid() != 0 or not shutil.which("unshare"), reason="needs root to mount a tiny tmpfs")
+def test_a_really_full_disk_leaves_the_gradebook_as_it_was(gradebook_url, tmp_path):
+    """The gradebook on a 1 MiB file system that fills up half way through a 201-submission batch."""
+    import subprocess
+
+    src = gradebook_url[len("sqlite:///"):]
+    script = (f"REPO, HERE, WORK, SOURCE_DB = {str(classroom.REPO)!r}, {str(HERE)!r}, {str(tmp_path)!r}, "
+              f"{src!r}\nROOM = {FULL_DISK_ROOM}\n" + _FULL_DISK)
+    proc = subprocess.run(["unshare", "--mount", "--propagation", "private", sys.executable, "-c", script],
+                          capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    lines = proc.stdout.splitlines()
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert any(line.startswith("FAILED") and "database or disk is full" in line for line in lines), proc.stdout
+    assert "INTEGRITY ok" in lines and "SAME" in lines, proc.stdout
