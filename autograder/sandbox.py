@@ -151,11 +151,12 @@ def kernel_argv(job, *, sandbox=True, hide=(), memory=DEFAULT_MEMORY, fsize=DEFA
                 quota=None, nproc=None):
     """argv of the kernelspec for one submission.
 
-    ``job`` maps ``work`` (the submission's folder on the host), ``runtime`` and ``emit`` (directories, created by the caller), ``emit_file`` (created by the caller
-    and writable by ``uid``) and, without the sandbox, ``home`` and ``tmp``. ``hide`` lists paths to
-    cover. ``uid`` is the unprivileged uid the student's code runs as (required when the grader runs
-    as root); ``quota`` the bytes of the writable tmpfs, ``nproc`` the process limit. Without
-    ``sandbox`` only the memory and file-size limits apply.
+    ``job`` maps ``work`` (the submission's folder on the host), ``runtime`` and ``emit`` (directories,
+    created by the caller), ``emit_file`` (created by the caller and writable by ``uid``) and, without
+    the sandbox, ``home`` and ``tmp``. ``hide`` lists paths to cover. ``uid`` is the unprivileged uid
+    the student's code runs as (required when the grader runs as root); ``quota`` the bytes of the
+    writable tmpfs, ``nproc`` the process limit. Without ``sandbox`` only the memory and file-size
+    limits apply.
     """
     quota = config.DISK_QUOTA if quota is None else int(quota)
     nproc = config.NPROC if nproc is None else int(nproc)
@@ -182,7 +183,7 @@ def kernel_argv(job, *, sandbox=True, hide=(), memory=DEFAULT_MEMORY, fsize=DEFA
     argv = [bw, "--ro-bind", "/", "/", "--dev", "/dev", "--proc", "/proc", "--tmpfs", "/tmp",
             "--perms", "1777", "--size", str(quota), "--tmpfs", str(SANDBOX_SPACE),
             "--perms", "1777", "--size", str(SHM_SIZE), "--tmpfs", "/dev/shm"]
-    fresh, made = [Path("/tmp"), SANDBOX_SPACE], {SANDBOX_SPACE}  # file systems bwrap creates, and directories made in them
+    fresh, made = [Path("/tmp"), SANDBOX_SPACE], {SANDBOX_SPACE}  # new file systems; directories made in them
 
     def mount(op, target):
         # bwrap makes missing mount points mode 0700, which the sandbox uid could not pass through
