@@ -17,10 +17,15 @@ Protocol (every choice below is written into the JSON summary and the report):
    full pose (6, 3 planar), each ``e^T P^-1 e`` over its own block.
 5. **One run**: NEES samples of a filter are correlated in time, so the run average is judged against
    ``chi2(n N_eff) / N_eff`` with ``N_eff = N / tau``, ``tau = 1 + 2 sum_k rho_k`` the integrated
-   autocorrelation time of the NEES series (the larger of Sokal's windowed and Geyer's initial-positive-
-   sequence estimates). The windowed averages use the same correction (``W_eff = W / tau``). From one
-   short run tau is still underestimated somewhat: on 600-sample runs of the course's filter the
-   false-alarm rate was about 10 % instead of 5 %; a campaign (runs are independent) is the firm test.
+   autocorrelation time of the NEES series. tau is not estimated from the NEES series itself (a squared,
+   heavy-tailed series whose sample autocorrelations are too noisy on a short run: that estimate flagged
+   7 to 14 % of honest runs) but from the whitened errors ``w = L^-1 e`` (``P = L L^T``): for Gaussian
+   errors Isserlis' theorem gives ``rho_k = ||Gamma_k||_F^2 / ||Gamma_0||_F^2`` with ``Gamma_k`` the
+   lag-k autocovariance of ``w``, and ``Gamma_k`` comes from a vector autoregression of ``w`` fitted by
+   Yule-Walker, its order chosen by BIC (:func:`nees_autocorrelation_time`). On honest 600-sample runs of
+   the course's filters the test then flags about 5 % (``tests/check`` measures it on fresh seeds). The
+   windowed averages use the same correction (``W_eff = W / tau``). Each block (position, orientation,
+   pose) is its own 5 % test, so a run's three verdicts together flag an honest filter more often.
 6. **Campaign** (R runs of one scenario): the per-time average across runs against
    ``chi2(R n) / R`` (runs are independent), and the grand average against ``chi2(n N_eff) / N_eff``
    with ``N_eff = R T / tau``, tau the larger of the runs' mean tau and the one implied by the spread
@@ -43,13 +48,13 @@ import numpy as np
 from scipy import stats
 from scipy.spatial.transform import Rotation
 
-from ..consistency import chi2_band, nees as _nees
+from ..consistency import chi2_band
 from ..trajectory import umeyama
 from .readers import CheckError
 from .track import DIMS, Track
 
-__all__ = ["associate", "align", "alignment_transform", "is_planar", "errors", "nees_blocks",
-           "integrated_autocorrelation_time", "single_run_stats", "campaign_stats", "analyse_pair",
+__all__ = ["associate", "align", "alignment_transform", "is_planar", "errors", "nees_blocks", "whiten",
+           "integrated_autocorrelation_time", "nees_autocorrelation_time", "single_run_stats", "campaign_stats", "analyse_pair",
            "analyse_against", "nis_stats", "accuracy", "VERDICTS"]
 
 VERDICTS = ("consistent", "overconfident", "underconfident")
@@ -150,8 +155,23 @@ def block_dims(planar):
     return {"position": [0, 1, 2], "orientation": [3, 4, 5], "pose": [0, 1, 2, 3, 4, 5]}
 
 
-def nees_blocks(e_p, e_r, cov, covered, planar):
-    """``{block: (nees (N,), dof)}`` for every block whose errors and covariance are available."""
+def whiten(v, P):
+    """``w = L^-1 v`` with ``P = L L^T`` (Cholesky), batched over rows: ``v`` (N, n), ``P`` (N, n, n).
+
+    ``w^T w = v^T P^-1 v`` is the NEES (or NIS); under an honest ``P`` the rows of ``w`` have identity
+    covariance, which is what :func:`nees_autocorrelation_time` models.
+    """
+    L = np.linalg.cholesky(P)
+    if v.shape[1] == 1:
+        return v / L[:, :, 0]
+    return np.linalg.solve(L, v[:, :, None])[:, :, 0]
+
+
+def nees_blocks(e_p, e_r, cov, covered, planar, *, white=None):
+    """``{block: (nees (N,), dof)}`` for every block whose errors and covariance are available.
+
+    When ``white`` is a dict it receives ``{block: w (N, dof)}``, the whitened errors (see :func:`whiten`).
+    """
     out = {}
     if cov is None or covered is None:
         return out
@@ -165,8 +185,11 @@ def nees_blocks(e_p, e_r, cov, covered, planar):
         P = cov[:, idx][:, :, idx]
         v = e[:, idx]
         # the covariances were validated (symmetric, positive definite) by readers.check_covariances;
-        # e^T P^-1 e by a batched solve, as lessonkit.nees does (a test checks they agree)
-        out[name] = (np.einsum("ni,ni->n", v, np.linalg.solve(P, v[:, :, None])[:, :, 0]), len(dims))
+        # e^T P^-1 e = |L^-1 e|^2 (a test checks it equals lessonkit.nees)
+        w = whiten(v, P)
+        out[name] = (np.einsum("ni,ni->n", w, w), len(dims))
+        if white is not None:
+            white[name] = w
     return out
 
 
@@ -210,6 +233,79 @@ def integrated_autocorrelation_time(x, c=5.0):
     return float(max(1.0, min(max(sokal, geyer), n)))
 
 
+def _autocov(y, maxlag):
+    """``Gamma_j = (1/N) sum_t y_t y_{t-j}^T`` for j = 0..maxlag (the biased estimator, whose block
+    Toeplitz matrix is positive definite, so the Yule-Walker fit below is stable)."""
+    N = y.shape[0]
+    return np.stack([y[j:].T @ y[:N - j] / N for j in range(maxlag + 1)])
+
+
+def _yule_walker(G, p):
+    """VAR(p) coefficients ``[A_1 .. A_p]`` (n, n p) and innovation covariance from ``G[0..p]``."""
+    n = G.shape[1]
+    if p == 0:
+        return np.zeros((n, 0)), G[0]
+    big = np.empty((n * p, n * p))            # block (i, k) = E[y_{t-i} y_{t-k}^T] = Gamma_{k-i}
+    for i in range(p):
+        for k in range(p):
+            big[i * n:(i + 1) * n, k * n:(k + 1) * n] = G[k - i] if k >= i else G[i - k].T
+    rhs = np.hstack([G[j] for j in range(1, p + 1)])
+    A = np.linalg.solve(big.T, rhs.T).T       # A big = [Gamma_1 .. Gamma_p]
+    sigma = G[0] - A @ rhs.T
+    return A, (sigma + sigma.T) / 2
+
+
+def nees_autocorrelation_time(w, pmax=None):
+    """Integrated autocorrelation time of the NEES series ``q_t = |w_t|^2`` of whitened errors ``w`` (N, n).
+
+    For Gaussian ``w`` (Isserlis' theorem) ``Cov(q_t, q_{t-k}) = 2 ||Gamma_k||_F^2``, so
+    ``tau = 1 + 2 sum_{k>=1} ||Gamma_k||_F^2 / ||Gamma_0||_F^2`` with ``Gamma_k`` the lag-k autocovariance
+    of ``w`` (mean removed, so a bias shows in the NEES mean and not as correlation). ``Gamma_k`` is the
+    sample value up to the order p of a vector autoregression fitted by Yule-Walker (p <= ``pmax``,
+    default ``min(10 log10 N, 40)``, chosen by BIC) and the model's recursion
+    ``Gamma_k = sum_i A_i Gamma_{k-i}`` beyond it. Linear statistics of ``w`` estimate the correlation far
+    more steadily than the sample autocorrelation of ``q``. Returns ``(tau, p)``, tau in [1, N].
+
+    Example: an AR(1) ``w`` with coefficient phi gives ``tau = (1 + phi^2) / (1 - phi^2)``.
+    """
+    w = np.asarray(w, dtype=float)
+    if w.ndim == 1:
+        w = w[:, None]
+    if w.ndim != 2 or w.shape[0] < 4:
+        return 1.0, 0
+    N, n = w.shape
+    y = w - w.mean(axis=0)
+    if pmax is None:
+        pmax = int(max(1, min(10 * math.log10(N), (N - 1) // (4 * n), 40)))
+    G = _autocov(y, pmax)
+    g0 = float(np.sum(G[0] ** 2))
+    if not np.all(np.isfinite(G)) or g0 <= 0:
+        return 1.0, 0
+    best, bic_best = 0, np.inf
+    for p in range(pmax + 1):
+        sign, logdet = np.linalg.slogdet(_yule_walker(G, p)[1])
+        if sign <= 0:
+            break
+        bic = logdet + math.log(N) * p * n * n / N
+        if bic < bic_best:
+            best, bic_best = p, bic
+    p = best
+    tau = 1.0 + 2.0 * sum(float(np.sum(G[j] ** 2)) for j in range(1, p + 1)) / g0
+    if p:
+        A, _ = _yule_walker(G, p)
+        Ai = [A[:, i * n:(i + 1) * n] for i in range(p)]
+        last = [G[j] for j in range(1, p + 1)]   # Gamma_{k-p} .. Gamma_{k-1}
+        for _ in range(p + 1, N):
+            g = sum(Ai[i] @ last[-1 - i] for i in range(p))
+            r = float(np.sum(g * g)) / g0
+            tau += 2.0 * r
+            last.append(g)
+            last.pop(0)
+            if r < 1e-10 or tau >= N:
+                break
+    return float(min(max(tau, 1.0), N)), int(p)
+
+
 def _band(dof, n_eff, confidence):
     return chi2_band(dof, runs=max(1, int(math.floor(n_eff))), confidence=confidence)
 
@@ -222,11 +318,20 @@ def _verdict(mean, band):
     return "consistent"
 
 
-def single_run_stats(q, dof, *, confidence=0.95, window=None):
-    """Statistics of one NEES/NIS series ``q`` (N,) with ``dof`` degrees of freedom (see module doc)."""
+def single_run_stats(q, dof, *, confidence=0.95, window=None, white=None):
+    """Statistics of one NEES/NIS series ``q`` (N,) with ``dof`` degrees of freedom (see module doc).
+
+    ``white`` (N, dof): the whitened errors behind ``q``; tau then comes from
+    :func:`nees_autocorrelation_time` (the calibrated estimate). Without them tau falls back on
+    :func:`integrated_autocorrelation_time` of ``q`` itself.
+    """
     q = np.asarray(q, dtype=float)
     N = q.size
-    tau = integrated_autocorrelation_time(q)
+    if white is not None:
+        tau, order = nees_autocorrelation_time(white)
+        tau_method = f"VAR({order}) of the whitened errors, Yule-Walker, BIC (Isserlis)"
+    else:
+        tau, tau_method = integrated_autocorrelation_time(q), "Sokal/Geyer on the NEES series"
     n_eff = max(1.0, N / tau)
     mean = float(q.mean())
     band = _band(dof, n_eff, confidence)
@@ -246,7 +351,7 @@ def single_run_stats(q, dof, *, confidence=0.95, window=None):
     wband = _band(dof, max(1.0, window / tau), confidence)
     return {
         "dof": int(dof), "samples": int(N), "mean": mean, "median": float(np.median(q)),
-        "tau": tau, "n_eff": n_eff, "band": list(band), "band_if_independent": list(naive),
+        "tau": tau, "tau_method": tau_method, "n_eff": n_eff, "band": list(band), "band_if_independent": list(naive),
         "verdict": _verdict(mean, band), "verdict_if_independent": _verdict(mean, naive),
         "coverage95": inside, "coverage95_interval": [max(0.0, centre - half), min(1.0, centre + half)],
         "window": window, "window_band": list(wband),
@@ -290,8 +395,9 @@ def nis_stats(track, *, confidence=0.95, window=None):
     has &= ~bad_s
     if has.sum() < 2:
         return None
-    q = np.asarray(_nees(track.nu[has], track.S[has]), dtype=float).reshape(-1)
-    st = single_run_stats(q, track.nu.shape[1], confidence=confidence, window=window)
+    w = whiten(track.nu[has], track.S[has])
+    q = np.einsum("ni,ni->n", w, w)
+    st = single_run_stats(q, track.nu.shape[1], confidence=confidence, window=window, white=w)
     st["rows_without_update"] = int(np.count_nonzero(~has) - np.count_nonzero(bad_s))
     st["rows_excluded_nan_S"] = int(np.count_nonzero(bad_s))
     st["_t"] = track.t[has]
@@ -369,10 +475,11 @@ def analyse_pair(truth, est, *, align_mode="se", t_max_diff=0.01, dims="auto", c
     R, t, s = alignment_transform(tr, es, align_mode, planar)
     al = align(es, R, t, s)
     e_p, e_r = errors(tr, al)
-    blocks = nees_blocks(e_p, e_r, al.cov, al.covered, planar)
+    white = {}
+    blocks = nees_blocks(e_p, e_r, al.cov, al.covered, planar, white=white)
     cons = {}
     for name, (q, dof) in blocks.items():
-        cons[name] = single_run_stats(q, dof, confidence=confidence, window=window)
+        cons[name] = single_run_stats(q, dof, confidence=confidence, window=window, white=white[name])
     acc = accuracy(tr, al)
     notes = []
     if not al.has_cov:
@@ -405,8 +512,10 @@ def analyse_against(a, b, *, t_max_diff=0.01, dims="auto", confidence=0.95, wind
     planar = is_planar(ta, tb) if dims == "auto" else dims == "2d"
     e_p, e_r = errors(ta, tb)  # ta is the *other* estimate in the truth slot: d = p_other - p_est
     covered = ta.covered & tb.covered
-    blocks = nees_blocks(e_p, e_r, ta.cov + tb.cov, covered, planar)
-    cons = {name: single_run_stats(q, dof, confidence=confidence, window=window) for name, (q, dof) in blocks.items()}
+    white = {}
+    blocks = nees_blocks(e_p, e_r, ta.cov + tb.cov, covered, planar, white=white)
+    cons = {name: single_run_stats(q, dof, confidence=confidence, window=window, white=white[name])
+            for name, (q, dof) in blocks.items()}
     if not cons:
         raise CheckError("--against: the two topics share no covariance block (position / orientation)")
     diff_rms = float(np.sqrt(np.mean(np.sum(e_p**2, axis=1))))

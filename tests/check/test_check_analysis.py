@@ -3,6 +3,7 @@ import copy
 
 import numpy as np
 import pytest
+from scipy import stats
 from scipy.spatial.transform import Rotation
 
 from lessonkit.check import analysis as A
@@ -122,21 +123,74 @@ def test_integrated_autocorrelation_time_of_an_ar1(phi):
     assert A.integrated_autocorrelation_time(x) == pytest.approx((1 + phi) / (1 - phi), rel=0.08)
 
 
-def test_the_independent_sample_band_false_alarms_on_an_honest_filter_and_the_corrected_one_does_not():
-    """40 honest runs, position and heading: the band for independent samples rejects an honest filter
-    most of the time; the tau-corrected band near its nominal 5 % (measured about 10 % on such short runs,
-    as the module doc says)."""
-    verdicts, naive = [], []
-    for seed in range(40):
-        T, E = simulated_logs("honest", seed=100 + seed)
-        for block in ("position", "orientation"):
-            st = A.analyse_pair(T, E, align_mode="none").summary["consistency"][block]
-            verdicts.append(st["verdict"])
-            naive.append(st["verdict_if_independent"])
-    wrong = sum(v != "consistent" for v in verdicts) / len(verdicts)
-    wrong_naive = sum(v != "consistent" for v in naive) / len(naive)
-    assert wrong <= 0.15
-    assert wrong_naive >= 0.30
+@pytest.mark.parametrize("phi", [0.0, 0.5, 0.9])
+def test_nees_autocorrelation_time_of_an_ar1_error(phi):
+    """w an AR(1) with coefficient phi: q = w^2 has rho_k = phi^(2k), so tau = (1 + phi^2) / (1 - phi^2)."""
+    rng = np.random.default_rng(2)
+    n = 100_000
+    e = rng.standard_normal(n) * np.sqrt(1 - phi**2)
+    w = np.empty(n)
+    w[0] = rng.standard_normal()
+    for k in range(1, n):
+        w[k] = phi * w[k - 1] + e[k]
+    tau, order = A.nees_autocorrelation_time(w)
+    assert tau == pytest.approx((1 + phi**2) / (1 - phi**2), rel=0.05)
+    assert order == (0 if phi == 0 else 1)
+    # the same answer, within the same tolerance, from the sample autocorrelation of q = w^2 (long series)
+    assert A.integrated_autocorrelation_time(w**2) == pytest.approx((1 + phi**2) / (1 - phi**2), rel=0.1)
+
+
+def test_nees_autocorrelation_time_of_a_two_dimensional_var1():
+    """w_t = Phi w_{t-1} + e_t: Gamma_k = Phi^k Gamma_0, tau = 1 + 2 sum ||Phi^k Gamma_0||_F^2 / ||Gamma_0||_F^2."""
+    from scipy.linalg import solve_discrete_lyapunov
+    Phi = np.array([[0.8, 0.15], [-0.1, 0.5]])
+    rng = np.random.default_rng(3)
+    n = 100_000
+    w = np.zeros((n, 2))
+    e = rng.standard_normal((n, 2))
+    for k in range(1, n):
+        w[k] = Phi @ w[k - 1] + e[k]
+    G0 = solve_discrete_lyapunov(Phi, np.eye(2))
+    expected = 1 + 2 * sum(np.sum((np.linalg.matrix_power(Phi, k) @ G0) ** 2) for k in range(1, 200)) / np.sum(G0**2)
+    assert A.nees_autocorrelation_time(w)[0] == pytest.approx(expected, rel=0.05)
+
+
+def _flags(honesty, seeds, blocks=("position", "orientation"), steps=600):
+    out = {b: [] for b in blocks}
+    for seed in seeds:
+        T, E = simulated_logs(honesty, seed=seed, steps=steps)
+        cons = A.analyse_pair(T, E, align_mode="none").summary["consistency"]
+        for b in blocks:
+            out[b].append(cons[b])
+    return out
+
+
+def test_the_single_run_verdict_flags_about_5_percent_of_honest_runs():
+    """200 honest 600-sample runs (seeds not used anywhere else), position and heading blocks: 400 verdicts of
+    a 95 % test. The count of runs flagged must lie in the central 99.9 % of Binomial(400, 0.05) (8 to 34);
+    the band for independent samples, on the same runs, rejects most of them."""
+    flags = _flags("honest", range(20_000, 20_200))
+    sts = [st for b in flags for st in flags[b]]
+    flagged = sum(st["verdict"] != "consistent" for st in sts)
+    lo, hi = stats.binom.ppf([0.0005, 0.9995], len(sts), 0.05)
+    assert lo <= flagged <= hi, f"{flagged} of {len(sts)} honest verdicts flagged (expected about {0.05 * len(sts):.0f})"
+    assert all("VAR(" in st["tau_method"] for st in sts)
+    naive = sum(st["verdict_if_independent"] != "consistent" for st in sts) / len(sts)
+    assert naive >= 0.3
+
+
+@pytest.mark.parametrize("honesty, block, verdict", [("r_small", "position", "overconfident"),
+                                                      ("r_large", "position", "underconfident"),
+                                                      ("heading_bias", "orientation", "overconfident")])
+def test_the_single_run_verdict_still_catches_dishonest_runs(honesty, block, verdict):
+    flags = _flags(honesty, range(20_500, 20_530), blocks=(block,))
+    got = [st["verdict"] for st in flags[block]]
+    assert got.count(verdict) == len(got)
+
+
+def test_nis_tau_uses_the_whitened_innovations(logs):
+    st = A.nis_stats(logs["honest"][1])
+    assert "VAR(" in st["tau_method"] and st["tau"] >= 1
 
 
 # ---------------------------------------------------------------- verdicts of the four honesty cases
