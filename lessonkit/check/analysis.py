@@ -162,9 +162,12 @@ def whiten(v, P):
     covariance, which is what :func:`nees_autocorrelation_time` models.
     """
     L = np.linalg.cholesky(P)
-    if v.shape[1] == 1:
-        return v / L[:, :, 0]
-    return np.linalg.solve(L, v[:, :, None])[:, :, 0]
+    n = v.shape[1]
+    w = np.empty_like(v, dtype=float)
+    for i in range(n):   # forward substitution, vectorised over the rows (n <= 6 here)
+        acc = v[:, i] - np.einsum("nj,nj->n", L[:, i, :i], w[:, :i]) if i else v[:, i]
+        w[:, i] = acc / L[:, i, i]
+    return w
 
 
 def nees_blocks(e_p, e_r, cov, covered, planar, *, white=None):
@@ -262,7 +265,7 @@ def nees_autocorrelation_time(w, pmax=None):
     ``tau = 1 + 2 sum_{k>=1} ||Gamma_k||_F^2 / ||Gamma_0||_F^2`` with ``Gamma_k`` the lag-k autocovariance
     of ``w`` (mean removed, so a bias shows in the NEES mean and not as correlation). ``Gamma_k`` is the
     sample value up to the order p of a vector autoregression fitted by Yule-Walker (p <= ``pmax``,
-    default ``min(10 log10 N, 40)``, chosen by BIC) and the model's recursion
+    default ``min(10 log10 N, 40, 96 / n)``, chosen by BIC) and the model's recursion
     ``Gamma_k = sum_i A_i Gamma_{k-i}`` beyond it. Linear statistics of ``w`` estimate the correlation far
     more steadily than the sample autocorrelation of ``q``. Returns ``(tau, p)``, tau in [1, N].
 
@@ -276,7 +279,7 @@ def nees_autocorrelation_time(w, pmax=None):
     N, n = w.shape
     y = w - w.mean(axis=0)
     if pmax is None:
-        pmax = int(max(1, min(10 * math.log10(N), (N - 1) // (4 * n), 40)))
+        pmax = int(max(1, min(10 * math.log10(N), (N - 1) // (4 * n), 40, 96 // n)))
     G = _autocov(y, pmax)
     g0 = float(np.sum(G[0] ** 2))
     if not np.all(np.isfinite(G)) or g0 <= 0:

@@ -298,21 +298,52 @@ def read_bag_tracks(path, topics, *, progress=False):
         total = sum(c.msgcount for c in conns)
         show = progress and total >= PROGRESS_MIN
         step = max(total // 20, 1)
+        fast = _mcap_fast(path, topics, conns)
         raws = {topic: [] for topic in topics}
-        for k, (conn, _, raw) in enumerate(reader.messages(connections=conns), 1):
-            raws[conn.topic].append(bytes(raw))
-            if show and k % step == 0:
-                print(f"\r  reading {', '.join(topics)}: {k}/{total} messages", end="", file=sys.stderr, flush=True)
+        if fast is None:
+            for k, (conn, _, raw) in enumerate(reader.messages(connections=conns), 1):
+                raws[conn.topic].append(bytes(raw))
+                if show and k % step == 0:
+                    print(f"\r  reading {', '.join(topics)}: {k}/{total} messages", end="", file=sys.stderr, flush=True)
         if show:
             print(f"\r  reading {', '.join(topics)}: {total}/{total} messages", file=sys.stderr, flush=True)
         for topic in topics:
             msgtype = present[topic]
-            t, p, q, cov = _decode(raws[topic], msgtype, reader.is2,
-                                   lambda raw, m=msgtype: reader.deserialize(raw, m))
+            n, groups = fast[topic] if fast is not None else (len(raws[topic]), _groups(raws[topic]))
+            t, p, q, cov = _decode_groups(groups, n, msgtype, reader.is2,
+                                          lambda raw, m=msgtype: reader.deserialize(raw, m))
             out[topic] = _bag_track(path, topic, msgtype, t, p, q, cov)
     finally:
         reader.close()
     return out
+
+
+def _mcap_files(path):
+    p = Path(path)
+    if p.is_file():
+        return [p] if p.suffix == ".mcap" else []
+    files = sorted(p.glob("*.mcap"))
+    return files if files and not list(p.glob("*.db3")) else []
+
+
+def _mcap_fast(path, topics, conns):
+    """Payload rows of ``topics`` straight from the MCAP file (:mod:`.mcap_raw`): ``{topic: (n, groups)}``,
+    or None when the bag is not a single MCAP file, uses a feature that reader does not handle, or the
+    message counts differ from rosbags'."""
+    from .mcap_raw import read_mcap_rows
+
+    files = _mcap_files(path)
+    if len(files) != 1:
+        return None
+    got = read_mcap_rows(files[0], topics)
+    if got is None:
+        return None
+    want = {}
+    for c in conns:
+        want[c.topic] = want.get(c.topic, 0) + c.msgcount
+    if any(got[t][0].size != want.get(t, 0) for t in topics):
+        return None
+    return {t: (got[t][0].size, got[t][1]) for t in topics}
 
 
 def _bag_track(path, topic, msgtype, t, p, q, cov):
@@ -346,47 +377,59 @@ _LAYOUT = {"nav_msgs/msg/Odometry": (1, 43), "geometry_msgs/msg/PoseWithCovarian
            "geometry_msgs/msg/PoseStamped": (0, 7), "geometry_msgs/msg/TransformStamped": (1, 7)}
 
 
+def _groups(raws):
+    """Raw messages grouped by length: ``[(indices (m,), rows uint8 (m, L)), ...]``."""
+    n = len(raws)
+    lengths = np.fromiter((len(r) for r in raws), dtype=np.int64, count=n)
+    out = []
+    for L in np.unique(lengths):
+        idx = np.flatnonzero(lengths == L)
+        out.append((idx, np.frombuffer(b"".join(raws[i] for i in idx), dtype=np.uint8).reshape(len(idx), int(L))))
+    return out
+
+
 def _decode(raws, msgtype, ros2, deserialize):
+    """Decode a list of raw messages (see :func:`_decode_groups`)."""
+    return _decode_groups(_groups(raws), len(raws), msgtype, ros2, deserialize)
+
+
+def _decode_groups(groups, n, msgtype, ros2, deserialize):
     """Decode raw messages into arrays, vectorised when the layout allows, checked against rosbags.
 
     Both ROS 1 and ROS 2 (CDR, little endian) put the stamp's seconds at byte 4, nanoseconds at 8 and
-    the frame_id length at 12. Messages are grouped by (length, string lengths); each group is read with
-    ``np.frombuffer`` at fixed offsets, and its first and last messages are compared with rosbags'
-    deserialiser. Any mismatch or unexpected layout falls back to deserialising every message.
+    the frame_id length at 12. ``groups`` holds the messages of one length each, as rows of bytes; each
+    group is read with numpy at fixed offsets, and its first and last messages are compared with
+    rosbags' deserialiser. Any mismatch or unexpected layout falls back to deserialising every message
+    of that group.
     """
-    n = len(raws)
     has_cov = msgtype in POSE_COV_TYPES
     t, p, q = np.empty(n), np.empty((n, 3)), np.empty((n, 4))
     cov = np.empty((n, 36)) if has_cov else None
     extra, ndbl = _LAYOUT[msgtype]
-    lengths = np.fromiter((len(r) for r in raws), dtype=np.int64, count=n)
-    done = np.zeros(n, dtype=bool)
-    if n and (not ros2 or raws[0][:2] == b"\x00\x01"):
-        for L in np.unique(lengths):
-            idx = np.flatnonzero(lengths == L)
-            buf = np.frombuffer(b"".join(raws[i] for i in idx), dtype=np.uint8).reshape(len(idx), int(L))
-            off = _offsets(buf, extra, ros2)
-            if off is None or off + 8 * ndbl > L:
-                continue
+    for idx, buf in groups:
+        L = buf.shape[1]
+        ok = (not ros2 or (L >= 2 and buf[0, 0] == 0 and buf[0, 1] == 1))
+        off = _offsets(buf, extra, ros2) if ok else None
+        if off is not None and off + 8 * ndbl <= L:
             sec = buf[:, 4:8].copy().view("<i4" if ros2 else "<u4")[:, 0].astype(float)
             nsec = buf[:, 8:12].copy().view("<u4")[:, 0].astype(float)
             dbl = buf[:, off:off + 8 * ndbl].copy().view("<f8")
             tt, pp, qq = sec + nsec * 1e-9, dbl[:, :3], dbl[:, 3:7]
-            ok = True
             for j in (0, len(idx) - 1):
-                ref = _fields(deserialize(raws[idx[j]]), msgtype)
-                ok &= (ref[0] == tt[j] and np.array_equal(ref[1], pp[j]) and np.array_equal(ref[2], qq[j])
-                       and (ref[3] is None or np.array_equal(ref[3], dbl[j, 7:43])))
-            if not ok:
-                continue
+                ref = _fields(deserialize(bytes(buf[j])), msgtype)
+                ok &= bool(ref[0] == tt[j] and np.array_equal(ref[1], pp[j]) and np.array_equal(ref[2], qq[j])
+                           and (ref[3] is None or np.array_equal(ref[3], dbl[j, 7:43])))
+        else:
+            ok = False
+        if ok:
             t[idx], p[idx], q[idx] = tt, pp, qq
             if has_cov:
                 cov[idx] = dbl[:, 7:43]
-            done[idx] = True
-    for i in np.flatnonzero(~done):
-        t[i], p[i], q[i], c = _fields(deserialize(raws[i]), msgtype)
-        if has_cov:
-            cov[i] = c
+            continue
+        for j, i in enumerate(idx):
+            t[i], p[i], q[i], c = _fields(deserialize(bytes(buf[j])), msgtype)
+            if has_cov:
+                cov[i] = c
     return t, p, q, cov
 
 

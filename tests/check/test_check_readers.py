@@ -194,3 +194,47 @@ def test_fast_parsers_give_exactly_the_floats_numpy_parses(logdir):
     tum = read_track(logdir / "r_large-gt.tum")
     raw = np.loadtxt(logdir / "r_large-gt.tum")
     assert np.array_equal(tum.p, raw[:, 1:4]) and np.array_equal(tum.q, raw[:, 4:8])
+
+
+@pytest.mark.parametrize("name", ["honest-mcap/honest-mcap.mcap", "r_small-mcap/r_small-mcap.mcap"])
+def test_mcap_rows_equal_rosbags_payloads_message_for_message(logdir, name):
+    """The numpy MCAP reader returns, for each topic, exactly the payload bytes (and log-time order)
+    rosbags' reader yields."""
+    from rosbags.highlevel import AnyReader
+
+    from lessonkit.check.mcap_raw import read_mcap_rows
+
+    got = read_mcap_rows(logdir / name, ["/odom", "/truth"])
+    assert got is not None
+    with AnyReader([logdir / name]) as reader:
+        for topic in ("/odom", "/truth"):
+            conns = [c for c in reader.connections if c.topic == topic]
+            ref = [(ts, bytes(raw)) for _, ts, raw in reader.messages(connections=conns)]
+            times, groups = got[topic]
+            rows = [None] * len(ref)
+            for pos, block in groups:
+                for k, i in enumerate(pos):
+                    rows[i] = block[k].tobytes()
+            assert times.tolist() == [ts for ts, _ in ref]
+            assert rows == [raw for _, raw in ref]
+
+
+def test_read_bag_takes_the_mcap_fast_path_and_falls_back_on_what_it_cannot_read(logdir, logs, monkeypatch, tmp_path):
+    from lessonkit.check import mcap_raw
+    from lessonkit.check import readers as R
+
+    calls = []
+    real = mcap_raw.read_mcap_rows
+    monkeypatch.setattr(mcap_raw, "read_mcap_rows", lambda *a: calls.append(1) or real(*a))
+    fast = R.read_bag_tracks(logdir / "honest-mcap", ["/odom", "/truth"])
+    assert calls == [1]
+    # not an MCAP file this reader handles (e.g. compressed chunks): None, and rosbags reads it
+    monkeypatch.setattr(mcap_raw, "read_mcap_rows", lambda *a: None)
+    slow = R.read_bag_tracks(logdir / "honest-mcap", ["/odom", "/truth"])
+    for topic in ("/odom", "/truth"):
+        np.testing.assert_array_equal(fast[topic].t, slow[topic].t)
+        np.testing.assert_array_equal(fast[topic].p, slow[topic].p)
+        np.testing.assert_array_equal(fast[topic].cov, slow[topic].cov)
+    bad = tmp_path / "x.mcap"
+    bad.write_bytes(b"\x89MCAP0\r\n" + b"\x06" + (10**9).to_bytes(8, "little"))
+    assert real(bad, ["/odom"]) is None
