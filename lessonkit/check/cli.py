@@ -49,6 +49,8 @@ def _parser():
     g.add_argument("--truth-dir", metavar="DIR", help="campaign: truth files named like the runs in PATH")
     g.add_argument("--against", metavar="TOPIC", help="no truth: compare with a second estimator's topic")
     c.add_argument("--truth-topic", metavar="TOPIC", help="topic to read when --truth / --truth-dir names bags")
+    c.add_argument("--truth-frame", metavar="FRAME",
+                   help="truth from a tf2_msgs/TFMessage topic (e.g. --truth /tf): the transforms of this child frame")
     c.add_argument("--align", choices=("none", "first", "se", "sim"), default="none",
                    help="alignment of the estimate onto the truth (default none: same frame)")
     c.add_argument("--t-max-diff", type=float, default=0.01, metavar="S",
@@ -71,8 +73,8 @@ def _log(args, msg):
         print(msg, file=sys.stderr, flush=True)
 
 
-def _load(path, topic, name, args):
-    tr = read_track(path, topic, progress=not args.quiet)
+def _load(path, topic, name, args, frame=None):
+    tr = read_track(path, topic, progress=not args.quiet, frame=frame)
     tr = clean(tr, name)
     check_covariances(tr, name)
     return tr
@@ -131,7 +133,8 @@ def _tracks_from(args):
             read_track(src)   # raises, listing the topics present
         topics = [args.est] + ([args.truth] if args.truth and not truth_is_file else []) + \
                  ([args.against] if args.against else [])
-        got = read_bag_tracks(src, list(dict.fromkeys(topics)), progress=not args.quiet)
+        frames = {args.truth: args.truth_frame} if args.truth_frame and args.truth and not truth_is_file else None
+        got = read_bag_tracks(src, list(dict.fromkeys(topics)), progress=not args.quiet, frames=frames)
         est = _prepare(got[args.est], "estimate")
         truth = _prepare(got[args.truth], "truth") if args.truth and not truth_is_file else None
         other = _prepare(got[args.against], "other estimate") if args.against else None
@@ -139,7 +142,8 @@ def _tracks_from(args):
         est, truth, other = _load(src, None, "estimate", args), None, None
     if truth_is_file:
         tpath = Path(args.truth)
-        truth = _load(tpath, args.truth_topic if is_bag(tpath) else None, "truth", args)
+        truth = _load(tpath, args.truth_topic if is_bag(tpath) else None, "truth", args,
+                      frame=args.truth_frame if is_bag(tpath) else None)
     if truth is not None:
         truth.t = truth.t + args.t_offset
     return truth, est, other
@@ -277,9 +281,10 @@ def run_campaign(args):
         est = _load(path, args.est if is_bag(path) else None, f"run {name} estimate", args)
         if args.truth_dir:
             tp = truths[name]
-            truth = _load(tp, args.truth_topic if is_bag(tp) else None, f"run {name} truth", args)
+            truth = _load(tp, args.truth_topic if is_bag(tp) else None, f"run {name} truth", args,
+                          frame=args.truth_frame if is_bag(tp) else None)
         elif args.truth and is_bag(path):
-            truth = _load(path, args.truth, f"run {name} truth", args)
+            truth = _load(path, args.truth, f"run {name} truth", args, frame=args.truth_frame)
         else:
             raise CheckError("a campaign needs --truth-dir DIR (or --truth TOPIC when the runs are bags)")
         truth.t = truth.t + args.t_offset

@@ -19,7 +19,9 @@ CSV format (one header line, comma separated, ``#`` lines ignored; column names 
 
 ROS messages read: ``nav_msgs/Odometry`` and ``geometry_msgs/PoseWithCovarianceStamped`` (pose and 6x6
 covariance), ``geometry_msgs/PoseStamped`` and ``geometry_msgs/TransformStamped`` (pose only), stamped
-by ``header.stamp``. A covariance whose 36 entries are all zero is treated as "not given", and so is a
+by ``header.stamp``, and ``tf2_msgs/TFMessage`` (``/tf``) as truth: the transforms whose
+``child_frame_id`` is the frame named by ``frame`` (``--truth-frame``; a leading ``/`` is ignored), each
+stamped by its own header. A covariance whose 36 entries are all zero is treated as "not given", and so is a
 dimension whose variance is >= 1e5 in every message (the ROS convention for "unknown").
 """
 from __future__ import annotations
@@ -36,7 +38,8 @@ __all__ = ["CheckError", "read_track", "read_tum_track", "read_csv_track", "read
            "clean", "check_covariances", "is_bag"]
 
 POSE_COV_TYPES = ("nav_msgs/msg/Odometry", "geometry_msgs/msg/PoseWithCovarianceStamped")
-POSE_TYPES = POSE_COV_TYPES + ("geometry_msgs/msg/PoseStamped", "geometry_msgs/msg/TransformStamped")
+TF_TYPE = "tf2_msgs/msg/TFMessage"
+POSE_TYPES = POSE_COV_TYPES + ("geometry_msgs/msg/PoseStamped", "geometry_msgs/msg/TransformStamped", TF_TYPE)
 UNKNOWN_VARIANCE = 1e5
 PROGRESS_MIN = 20000    # messages: a bag at least this long shows a progress line on stderr
 
@@ -56,8 +59,9 @@ def is_bag(path):
     return p.suffix in (".bag", ".mcap", ".db3")
 
 
-def read_track(path, topic=None, *, progress=False):
-    """Read one track from a TUM file, a CSV file, or (with ``topic``) a ROS bag."""
+def read_track(path, topic=None, *, progress=False, frame=None):
+    """Read one track from a TUM file, a CSV file, or (with ``topic``) a ROS bag (``frame``: the child
+    frame to take from a ``tf2_msgs/TFMessage`` topic)."""
     p = Path(path)
     if not p.exists():
         raise CheckError(f"{path}: no such file or directory")
@@ -66,7 +70,7 @@ def read_track(path, topic=None, *, progress=False):
             topics = bag_topics(p)
             raise CheckError(f"{path} is a bag: name the topic to read (--est/--truth); topics present: "
                              + _list_topics(topics))
-        return read_bag_track(p, topic, progress=progress)
+        return read_bag_track(p, topic, progress=progress, frame=frame)
     if topic:
         raise CheckError(f"{path}: a topic ({topic}) was given but the file is not a bag")
     with open(p, encoding="utf-8") as fh:
@@ -277,13 +281,17 @@ def bag_topics(path):
         reader.close()
 
 
-def read_bag_track(path, topic, *, progress=False):
+def read_bag_track(path, topic, *, progress=False, frame=None):
     """Read ``topic`` of a ROS 1 / ROS 2 (SQLite3 or MCAP) bag into a Track."""
-    return read_bag_tracks(path, [topic], progress=progress)[topic]
+    return read_bag_tracks(path, [topic], progress=progress, frames={topic: frame} if frame else None)[topic]
 
 
-def read_bag_tracks(path, topics, *, progress=False):
-    """Read several topics of one bag in a single pass: ``{topic: Track}``."""
+def read_bag_tracks(path, topics, *, progress=False, frames=None):
+    """Read several topics of one bag in a single pass: ``{topic: Track}``.
+
+    ``frames`` maps a ``tf2_msgs/TFMessage`` topic to the child frame to extract from it.
+    """
+    frames = frames or {}
     reader = _reader(path)
     out = {}
     try:
@@ -294,11 +302,17 @@ def read_bag_tracks(path, topics, *, progress=False):
             if present[topic] not in POSE_TYPES:
                 raise CheckError(f"{path}: topic {topic} has type {present[topic]}; expected one of "
                                  f"{', '.join(POSE_TYPES)}")
+            if present[topic] == TF_TYPE and not frames.get(topic):
+                raise CheckError(f"{path}: topic {topic} is a tf2_msgs/TFMessage: name the child frame that carries "
+                                 "the truth with --truth-frame FRAME")
+            if frames.get(topic) and present[topic] != TF_TYPE:
+                raise CheckError(f"{path}: --truth-frame applies to a tf2_msgs/TFMessage topic; {topic} is a "
+                                 f"{present[topic]}")
         conns = [c for c in reader.connections if c.topic in topics]
         total = sum(c.msgcount for c in conns)
         show = progress and total >= PROGRESS_MIN
         step = max(total // 20, 1)
-        fast = _mcap_fast(path, topics, conns)
+        fast = _mcap_fast(path, topics, conns) if not any(present[t] == TF_TYPE for t in topics) else None
         raws = {topic: [] for topic in topics}
         if fast is None:
             for k, (conn, _, raw) in enumerate(reader.messages(connections=conns), 1):
@@ -309,6 +323,10 @@ def read_bag_tracks(path, topics, *, progress=False):
             print(f"\r  reading {', '.join(topics)}: {total}/{total} messages", file=sys.stderr, flush=True)
         for topic in topics:
             msgtype = present[topic]
+            if msgtype == TF_TYPE:
+                out[topic] = _tf_track(path, topic, frames[topic], raws[topic],
+                                       lambda raw, m=msgtype: reader.deserialize(raw, m))
+                continue
             n, groups = fast[topic] if fast is not None else (len(raws[topic]), _groups(raws[topic]))
             t, p, q, cov = _decode_groups(groups, n, msgtype, reader.is2,
                                           lambda raw, m=msgtype: reader.deserialize(raw, m))
@@ -316,6 +334,27 @@ def read_bag_tracks(path, topics, *, progress=False):
     finally:
         reader.close()
     return out
+
+
+def _tf_track(path, topic, frame, raws, deserialize):
+    """The transforms of ``frame`` (child_frame_id) in a /tf topic, as a pose-only Track."""
+    want = frame.lstrip("/")
+    t, p, q, seen = [], [], [], {}
+    for raw in raws:
+        for tf in deserialize(raw).transforms:
+            child = tf.child_frame_id.lstrip("/")
+            if child != want:
+                seen.setdefault(child, tf.header.frame_id)
+                continue
+            st, tr, ro = tf.header.stamp, tf.transform.translation, tf.transform.rotation
+            t.append(st.sec + st.nanosec * 1e-9)
+            p.append((tr.x, tr.y, tr.z))
+            q.append((ro.x, ro.y, ro.z, ro.w))
+    if not t:
+        listed = ", ".join(f"{c} (parent {par})" for c, par in sorted(seen.items())) or "(none)"
+        raise CheckError(f"{path}: no transform with child frame {frame!r} on {topic}; child frames present: {listed}")
+    return Track(t=np.asarray(t, float), p=np.asarray(p, float), q=np.asarray(q, float),
+                 source=f"{path}:{topic}[{want}]", kind="TFMessage")
 
 
 def _mcap_files(path):

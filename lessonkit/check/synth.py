@@ -121,6 +121,8 @@ def _stamp(typestore, t):
 
 
 def _message(typestore, kind, track, k, frame="map", child="base_link"):
+    if kind == "tf":
+        child = TF_CHILD
     ts = typestore.types
     Header = ts["std_msgs/msg/Header"]
     Point, Quat = ts["geometry_msgs/msg/Point"], ts["geometry_msgs/msg/Quaternion"]
@@ -144,21 +146,36 @@ def _message(typestore, kind, track, k, frame="map", child="base_link"):
         return ts["geometry_msgs/msg/PoseWithCovarianceStamped"](header=header, pose=PWC(pose=pose, covariance=cov))
     if kind == "pose":
         return ts["geometry_msgs/msg/PoseStamped"](header=header, pose=pose)
+    if kind == "tf":   # a /tf message: the truth's transform plus an unrelated one (odom -> base_link)
+        V3, Tf, TS = ts["geometry_msgs/msg/Vector3"], ts["geometry_msgs/msg/Transform"], ts["geometry_msgs/msg/TransformStamped"]
+        gt = TS(header=header, child_frame_id=child,
+                transform=Tf(translation=V3(x=pose.position.x, y=pose.position.y, z=pose.position.z),
+                             rotation=pose.orientation))
+        if "seq" in Header.__dataclass_fields__:
+            oh = Header(seq=k, stamp=header.stamp, frame_id="odom")
+        else:
+            oh = Header(stamp=header.stamp, frame_id="odom")
+        other = TS(header=oh, child_frame_id="base_link", transform=Tf(
+            translation=V3(x=0.0, y=0.0, z=0.0), rotation=Quat(x=0.0, y=0.0, z=0.0, w=1.0)))
+        return ts["tf2_msgs/msg/TFMessage"](transforms=[other, gt])
     if kind == "transform":
         V3, Tf = ts["geometry_msgs/msg/Vector3"], ts["geometry_msgs/msg/Transform"]
         tf = Tf(translation=V3(x=pose.position.x, y=pose.position.y, z=pose.position.z), rotation=pose.orientation)
         return ts["geometry_msgs/msg/TransformStamped"](header=header, child_frame_id=child, transform=tf)
-    raise ValueError(f"kind: expected odometry, pose_cov, pose or transform, got {kind!r}")
+    raise ValueError(f"kind: expected odometry, pose_cov, pose, transform or tf, got {kind!r}")
 
 
 _TYPES = {"odometry": "nav_msgs/msg/Odometry", "pose_cov": "geometry_msgs/msg/PoseWithCovarianceStamped",
-          "pose": "geometry_msgs/msg/PoseStamped", "transform": "geometry_msgs/msg/TransformStamped"}
+          "pose": "geometry_msgs/msg/PoseStamped", "transform": "geometry_msgs/msg/TransformStamped",
+          "tf": "tf2_msgs/msg/TFMessage"}
+TF_CHILD = "base_link_gt"   # child frame of the truth's transform in a written /tf topic
 
 
 def write_bag(path, topics, fmt="ros2"):
     """Write ``topics`` = ``{name: (track, kind)}`` to a bag; ``fmt`` in ``ros1``, ``ros2`` (SQLite3), ``mcap``.
 
-    ``kind`` is ``odometry``, ``pose_cov``, ``pose`` or ``transform``. For ``ros2``/``mcap`` the path is
+    ``kind`` is ``odometry``, ``pose_cov``, ``pose``, ``transform`` or ``tf`` (a ``tf2_msgs/TFMessage``
+    holding the track as ``map -> base_link_gt`` beside an unrelated ``odom -> base_link``). For ``ros2``/``mcap`` the path is
     the bag directory rosbags creates (holding ``metadata.yaml`` and the ``.db3``/``.mcap`` file).
     Returns the path of the file or directory to hand to ``lessonkit check``.
     """
@@ -169,6 +186,10 @@ def write_bag(path, topics, fmt="ros2"):
         from rosbags.rosbag1 import Writer
 
         store = get_typestore(Stores.ROS1_NOETIC)
+        if "tf2_msgs/msg/TFMessage" not in store.types:   # not in rosbags' Noetic store: register it
+            from rosbags.typesys import get_types_from_msg
+
+            store.register(get_types_from_msg("geometry_msgs/TransformStamped[] transforms", "tf2_msgs/msg/TFMessage"))
         with Writer(path) as w:
             conns = {n: w.add_connection(n, _TYPES[k], typestore=store) for n, (_, k) in topics.items()}
             events = _events(topics)

@@ -161,3 +161,19 @@ def test_progress_on_long_bags_and_t_offset(logdir, tmp_path, capsys, monkeypatc
     rc, _, _ = _run(["check", str(tmp_path / "e.csv"), "--truth", str(tmp_path / "g.tum"), "--t-offset", "2.55",
                      "--json", str(js)], capsys)
     assert rc == 0 and json.loads(js.read_text())["association"]["pairs"] == 600
+
+
+def test_truth_from_tf_on_the_command_line(tmp_path, capsys):
+    from lessonkit.check.synth import TF_CHILD
+
+    T, E = simulated_logs("r_small", seed=21)
+    write_bag(tmp_path / "run.bag", {"/odometry/filtered": (E, "odometry"), "/tf": (T, "tf")}, "ros1")
+    js = tmp_path / "tf.json"
+    rc, _, _ = _run(["check", str(tmp_path / "run.bag"), "--est", "/odometry/filtered", "--truth", "/tf",
+                     "--truth-frame", TF_CHILD, "--json", str(js)], capsys)
+    assert rc == 0
+    s = json.loads(js.read_text())
+    assert s["verdicts"]["position"]["verdict"] == "overconfident" and s["association"]["pairs"] == len(T)
+    assert s["truth"]["source"].endswith(f"/tf[{TF_CHILD}]")
+    rc, _, err = _run(["check", str(tmp_path / "run.bag"), "--est", "/odometry/filtered", "--truth", "/tf"], capsys)
+    assert rc == 2 and "--truth-frame" in err

@@ -238,3 +238,23 @@ def test_read_bag_takes_the_mcap_fast_path_and_falls_back_on_what_it_cannot_read
     bad = tmp_path / "x.mcap"
     bad.write_bytes(b"\x89MCAP0\r\n" + b"\x06" + (10**9).to_bytes(8, "little"))
     assert real(bad, ["/odom"]) is None
+
+
+@pytest.mark.parametrize("fmt", ["ros1", "ros2", "mcap"])
+def test_truth_from_tf_by_child_frame(tmp_path, logs, fmt):
+    """/tf (tf2_msgs/TFMessage, written with rosbags) holding the truth as map -> base_link_gt beside an
+    unrelated odom -> base_link: --truth-frame picks the truth's transforms."""
+    from lessonkit.check.synth import TF_CHILD
+
+    T, E = logs["honest"]
+    name = tmp_path / ("tf.bag" if fmt == "ros1" else "tf")
+    write_bag(name, {"/odom": (E, "odometry"), "/tf": (T, "tf")}, fmt)
+    truth = read_track(name, "/tf", frame=TF_CHILD)
+    _same(truth, T, cov=False)
+    assert read_track(name, "/tf", frame="/" + TF_CHILD).t.size == len(T)
+    with pytest.raises(CheckError, match=r"no transform with child frame 'gps'.*base_link \(parent odom\), base_link_gt \(parent map\)"):
+        read_track(name, "/tf", frame="gps")
+    with pytest.raises(CheckError, match="name the child frame.*--truth-frame"):
+        read_track(name, "/tf")
+    with pytest.raises(CheckError, match="--truth-frame applies to a tf2_msgs/TFMessage topic"):
+        read_track(name, "/odom", frame="x")
