@@ -2,9 +2,13 @@
 
 Protocol (every choice below is written into the JSON summary and the report):
 
-1. **Association**: each pose of the shorter track is paired with the nearest stamp of the longer one
-   when ``|dt| <= t_max_diff`` (the same rule and tie-break as evo's ``--t_max_diff``); unpaired poses
-   are counted, never interpolated.
+1. **Association**: by default each pose of the shorter track is paired with the nearest stamp of the
+   longer one when ``|dt| <= t_max_diff`` (the same rule and tie-break as evo's ``--t_max_diff``);
+   unpaired poses are counted. With ``interpolate=True`` (``--interpolate``) the truth is instead
+   evaluated at every estimate stamp that lies between two truth stamps each within ``t_max_diff`` of
+   it (so the bracketing gap is at most ``2 t_max_diff``): position linearly, orientation by slerp
+   (scipy's ``Slerp``); an estimate stamp equal to a truth stamp takes that pose. The position error of
+   linear interpolation is at most ``a h^2 / 8`` for a path with acceleration ``a`` and gap ``h``.
 2. **Alignment** of the estimate onto the truth: ``none``; ``first`` (the first estimated pose is moved
    onto the first true pose, evo's ``--align_origin``); ``se`` / ``sim`` (Umeyama on the associated
    positions, without / with scale). The estimate's covariance is rotated with it:
@@ -53,7 +57,7 @@ from ..trajectory import umeyama
 from .readers import CheckError
 from .track import DIMS, Track
 
-__all__ = ["associate", "align", "alignment_transform", "is_planar", "errors", "nees_blocks", "whiten",
+__all__ = ["associate", "interpolate_truth", "align", "alignment_transform", "is_planar", "errors", "nees_blocks", "whiten",
            "integrated_autocorrelation_time", "nees_autocorrelation_time", "single_run_stats", "campaign_stats", "analyse_pair",
            "analyse_against", "nis_stats", "accuracy", "VERDICTS"]
 
@@ -84,6 +88,36 @@ def associate(t_a, t_b, t_max_diff=0.01):
     js = np.where(pick_ub, j, j - 1)[keep]
     ks = np.flatnonzero(keep)
     return (js, ks) if swap else (ks, js)
+
+
+def interpolate_truth(truth, t, t_max_diff=0.01):
+    """``(keep, poses)``: the truth evaluated at the stamps ``t[keep]`` (a Track with ``t[keep]``).
+
+    A stamp is kept when it lies in ``[t_i, t_{i+1}]`` of two consecutive truth stamps that are both
+    within ``t_max_diff`` of it (an exact match needs only itself). Position: linear interpolation;
+    orientation (when the truth has one): spherical linear interpolation (``scipy...Slerp``).
+    """
+    from scipy.spatial.transform import Slerp
+
+    if not (isinstance(t_max_diff, (int, float)) and math.isfinite(t_max_diff) and t_max_diff >= 0):
+        raise CheckError(f"--t-max-diff: expected a time >= 0 in seconds, got {t_max_diff!r}")
+    tt = truth.t
+    t = np.asarray(t, dtype=float)
+    j = np.searchsorted(tt, t, side="right")           # tt[j-1] <= t < tt[j]
+    exact = (j > 0) & (tt[np.maximum(j - 1, 0)] == t)
+    inner = (j > 0) & (j < tt.size)
+    lo = tt[np.clip(j - 1, 0, tt.size - 1)]
+    hi = tt[np.clip(j, 0, tt.size - 1)]
+    keep = exact | (inner & (t - lo <= t_max_diff) & (hi - t <= t_max_diff))
+    tk = t[keep]
+    p = np.column_stack([np.interp(tk, tt, truth.p[:, d]) for d in range(3)])
+    q = None
+    if truth.q is not None:
+        q = Slerp(tt, Rotation.from_quat(truth.q))(np.clip(tk, tt[0], tt[-1])).as_quat()
+        ex = exact[keep]
+        q[ex] = truth.q[j[keep][ex] - 1]               # exact stamps: the logged quaternion itself
+    out = Track(t=tk.copy(), p=p, q=q, source=truth.source, kind=truth.kind, exclusions=dict(truth.exclusions))
+    return keep, out
 
 
 # ------------------------------------------------------------------------------------------------
@@ -456,8 +490,13 @@ class PairResult:
     labels: tuple = ("truth", "estimate (aligned)", "error (truth − estimate)", "claimed ±2σ")
 
 
-def _assoc(truth, est, t_max_diff, tname, ename):
-    it, ie = associate(truth.t, est.t, t_max_diff)
+def _assoc(truth, est, t_max_diff, tname, ename, interpolate=False):
+    if interpolate:
+        keep, tr = interpolate_truth(truth, est.t, t_max_diff)
+        ie = np.flatnonzero(keep)
+        it = ie    # for the messages below: the count of pairs
+    else:
+        it, ie = associate(truth.t, est.t, t_max_diff)
     if it.size == 0:
         raise CheckError(
             f"no {ename} stamp lies within {t_max_diff} s of a {tname} stamp: {ename} covers "
@@ -465,15 +504,22 @@ def _assoc(truth, est, t_max_diff, tname, ename):
             f"(different clocks? raise --t-max-diff or use --t-offset)")
     if it.size < 2:
         raise CheckError(f"only {it.size} {ename} pose lies within {t_max_diff} s of a {tname} stamp; need >= 2")
-    info = {"t_max_diff_s": t_max_diff, f"{ename}_poses": len(est), f"{tname}_poses": len(truth),
-            "pairs": int(it.size), f"{ename}_unpaired": int(len(est) - it.size),
-            "max_abs_dt_s": float(np.max(np.abs(truth.t[it] - est.t[ie])))}
+    info = {"method": "interpolated (linear position, slerp orientation)" if interpolate else "nearest stamp",
+            "t_max_diff_s": t_max_diff, f"{ename}_poses": len(est), f"{tname}_poses": len(truth),
+            "pairs": int(it.size), f"{ename}_unpaired": int(len(est) - it.size)}
+    if interpolate:
+        j = np.searchsorted(truth.t, est.t[ie], side="right")
+        gap = truth.t[np.minimum(j, len(truth) - 1)] - truth.t[j - 1]
+        info["max_truth_gap_s"] = float(np.max(np.where(truth.t[j - 1] == est.t[ie], 0.0, gap)))
+        return tr, est.take(ie), info
+    info["max_abs_dt_s"] = float(np.max(np.abs(truth.t[it] - est.t[ie])))
     return truth.take(it), est.take(ie), info
 
 
-def analyse_pair(truth, est, *, align_mode="se", t_max_diff=0.01, dims="auto", confidence=0.95, window=None):
-    """Associate, align, and compute the NEES / accuracy statistics of ``est`` against ``truth``."""
-    tr, es, assoc = _assoc(truth, est, t_max_diff, "truth", "estimate")
+def analyse_pair(truth, est, *, align_mode="se", t_max_diff=0.01, dims="auto", confidence=0.95, window=None,
+                 interpolate=False):
+    """Associate (or interpolate the truth), align, and compute the NEES / accuracy statistics of ``est``."""
+    tr, es, assoc = _assoc(truth, est, t_max_diff, "truth", "estimate", interpolate)
     planar = is_planar(tr, es) if dims == "auto" else dims == "2d"
     R, t, s = alignment_transform(tr, es, align_mode, planar)
     al = align(es, R, t, s)

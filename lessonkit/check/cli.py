@@ -55,6 +55,9 @@ def _parser():
                    help="alignment of the estimate onto the truth (default none: same frame)")
     c.add_argument("--t-max-diff", type=float, default=0.01, metavar="S",
                    help="max |dt| for associating stamps, seconds (default 0.01, as evo)")
+    c.add_argument("--interpolate", action="store_true",
+                   help="evaluate the truth at the estimate's stamps (linear position, slerp orientation) between "
+                        "truth stamps each within --t-max-diff, instead of pairing nearest stamps")
     c.add_argument("--t-offset", type=float, default=0.0, metavar="S", help="added to the truth stamps, seconds")
     c.add_argument("--dims", choices=("auto", "2d", "3d"), default="auto",
                    help="planar (x, y, yaw) or 3-D; auto: planar when z, roll and pitch are zero in both")
@@ -81,8 +84,13 @@ def _load(path, topic, name, args, frame=None):
 
 
 def _protocol(args, res_summary, mode):
-    out = [f"Association: nearest stamp within {args.t_max_diff} s (evo's --t_max_diff rule); "
-           f"truth stamps offset by {args.t_offset} s; unpaired poses counted, not interpolated."]
+    if getattr(args, "interpolate", False) and mode != "against":
+        out = [f"Association: the truth interpolated at each estimate stamp (linear position, slerp orientation) "
+               f"between two truth stamps each within {args.t_max_diff} s of it; truth stamps offset by "
+               f"{args.t_offset} s; estimate poses without such a bracket counted as unpaired."]
+    else:
+        out = [f"Association: nearest stamp within {args.t_max_diff} s (evo's --t_max_diff rule); "
+               f"truth stamps offset by {args.t_offset} s; unpaired poses counted, not interpolated."]
     if mode == "against":
         out.append("No truth: d = p_other − p_est with covariance P_est + P_other, assuming independent errors.")
     else:
@@ -161,7 +169,7 @@ def run_single(args):
         res, mode = None, "nis"
     else:
         res = A.analyse_pair(truth, est, align_mode=args.align, t_max_diff=args.t_max_diff, dims=args.dims,
-                             confidence=args.confidence, window=args.window)
+                             confidence=args.confidence, window=args.window, interpolate=args.interpolate)
         mode = "truth"
     summary = {"tool": "lessonkit check", "version": __version__, "mode": mode,
                "inputs": {"path": str(args.path), "est": args.est, "truth": args.truth, "against": args.against},
@@ -289,7 +297,7 @@ def run_campaign(args):
             raise CheckError("a campaign needs --truth-dir DIR (or --truth TOPIC when the runs are bags)")
         truth.t = truth.t + args.t_offset
         res = A.analyse_pair(truth, est, align_mode=args.align, t_max_diff=args.t_max_diff, dims=args.dims,
-                             confidence=args.confidence, window=args.window)
+                             confidence=args.confidence, window=args.window, interpolate=args.interpolate)
         results[name] = res
         per_run[name] = {"accuracy": {k2: v for k2, v in res.summary["accuracy"].items()},
                          "consistency": {b: {"mean": st["mean"], "verdict": st["verdict"], "tau": st["tau"]}

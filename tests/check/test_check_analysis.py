@@ -271,3 +271,50 @@ def test_ate_agrees_with_evo_reading_the_same_bag(logdir):
     got = read_bag_tracks(bag, ["/odom", "/truth"])
     res = A.analyse_pair(clean(got["/truth"], "truth"), clean(got["/odom"], "estimate"), align_mode="se")
     assert res.summary["accuracy"]["ate_rmse_m"] == pytest.approx(ape.get_statistic(metrics.StatisticsType.rmse), abs=1e-6)
+
+
+# ---------------------------------------------------------------- interpolation of the truth
+def _circle(t, r=5.0, w=0.8):
+    """A known trajectory: a circle of radius r at angular rate w, heading along the tangent."""
+    p = np.column_stack([r * np.cos(w * t), r * np.sin(w * t), 0.1 * t])
+    q = Rotation.from_euler("z", (w * t + np.pi / 2)[:, None]).as_quat()
+    return p, q
+
+
+def test_interpolated_truth_matches_a_known_trajectory_within_the_linear_bound():
+    r, w, h = 5.0, 0.8, 0.02                       # truth at 50 Hz
+    tt = np.arange(0, 20, h)
+    p, q = _circle(tt, r, w)
+    truth = Track(t=tt, p=p, q=q)
+    te = np.arange(0.007, 20, 0.033)               # estimate stamps between the truth's
+    keep, got = A.interpolate_truth(truth, te, t_max_diff=0.02)
+    assert keep[:-1].all()                          # every stamp inside the truth's span is bracketed
+    p_true, q_true = _circle(te[keep], r, w)
+    bound = r * w**2 * h**2 / 8                     # |error| of linear interpolation <= a h^2 / 8
+    assert np.max(np.linalg.norm(got.p - p_true, axis=1)) <= bound * 1.0001
+    assert np.max(np.linalg.norm(got.p - p_true, axis=1)) > bound / 4   # not trivially zero
+    ang = (Rotation.from_quat(got.q) * Rotation.from_quat(q_true).inv()).magnitude()
+    assert np.max(ang) < 1e-9                        # slerp is exact for a constant-rate rotation
+    # nearest-stamp association on the same data errs by up to w r h / 2 in position
+    it, ie = A.associate(tt, te, 0.02)
+    assert np.max(np.linalg.norm(p[it] - _circle(te[ie], r, w)[0], axis=1)) > 10 * bound
+
+
+def test_interpolation_needs_both_neighbours_within_t_max_diff():
+    tt = np.array([0.0, 0.1, 0.2, 0.5, 0.6])
+    truth = Track(t=tt, p=np.column_stack([tt, 0 * tt, 0 * tt]), q=np.tile([0, 0, 0, 1.0], (5, 1)))
+    te = np.array([-0.01, 0.05, 0.1, 0.3, 0.55, 0.61])
+    keep, got = A.interpolate_truth(truth, te, t_max_diff=0.06)
+    assert keep.tolist() == [False, True, True, False, True, False]   # 0.3: the gap 0.2-0.5 is too wide
+    np.testing.assert_allclose(got.p[:, 0], [0.05, 0.1, 0.55])
+
+
+def test_analyse_pair_with_interpolation_reports_the_method_and_gap():
+    T, E = simulated_logs("honest", seed=6)
+    E.t = E.t + 0.03                                # estimate stamps between truth stamps (10 Hz truth)
+    near = A.analyse_pair(T, E, align_mode="none", t_max_diff=0.05)
+    interp = A.analyse_pair(T, E, align_mode="none", t_max_diff=0.075, interpolate=True)
+    assert interp.summary["association"]["method"].startswith("interpolated")
+    assert interp.summary["association"]["max_truth_gap_s"] == pytest.approx(0.1)
+    assert interp.summary["association"]["pairs"] == len(E) - 1          # the last stamp is past the truth
+    assert near.summary["association"]["method"] == "nearest stamp"

@@ -177,3 +177,16 @@ def test_truth_from_tf_on_the_command_line(tmp_path, capsys):
     assert s["truth"]["source"].endswith(f"/tf[{TF_CHILD}]")
     rc, _, err = _run(["check", str(tmp_path / "run.bag"), "--est", "/odometry/filtered", "--truth", "/tf"], capsys)
     assert rc == 2 and "--truth-frame" in err
+
+
+def test_interpolate_flag(tmp_path, capsys):
+    T, E = simulated_logs("honest", seed=8)
+    E.t = E.t + 0.04
+    write_csv(tmp_path / "e.csv", E)
+    write_tum(tmp_path / "g.tum", T)
+    js = tmp_path / "i.json"
+    rc, _, _ = _run(["check", str(tmp_path / "e.csv"), "--truth", str(tmp_path / "g.tum"), "--interpolate",
+                     "--t-max-diff", "0.065", "--json", str(js)], capsys)
+    s = json.loads(js.read_text())
+    assert rc == 0 and s["association"]["method"].startswith("interpolated") and s["association"]["pairs"] == 599
+    assert any("interpolated at each estimate stamp" in p for p in s["protocol"])
