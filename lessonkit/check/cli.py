@@ -21,7 +21,7 @@ import numpy as np
 from .. import __version__
 from . import analysis as A
 from . import report as Rp
-from .readers import CheckError, check_covariances, clean, is_bag, read_bag_tracks, read_track
+from .readers import CheckError, check_covariances, clean, is_bag, read_bag_tracks, read_csv_track, read_track
 
 __all__ = ["main", "run_check"]
 
@@ -30,7 +30,8 @@ _CSV_HELP = """CSV columns (one header line, comma separated, '#' lines ignored)
   orientation: qx, qy, qz, qw  or  yaw (rad)  (optional);
   covariance: cov_<a>_<b>, a, b in x y z roll pitch yaw, e.g. cov_x_x, cov_x_y, cov_y_y, cov_yaw_yaw
     (rotational part about the world axes, rad^2; a dimension without its variance is not assessed);
-  innovations (optional, for NIS): nu_0 .. nu_<m-1> and S_<i>_<j> for i <= j (nu = nan on a row: no update)."""
+  innovations (optional, for NIS): nu_0 .. nu_<m-1> and S_<i>_<j> for i <= j (nu = nan on a row: no update).
+A bag carries no innovations (no ROS message has them): pass them as a CSV of t, nu_*, S_*_* with --innovations."""
 
 FAIL_WORDS = ("overconfident", "underconfident", "inconsistent", "not-assessed")
 RUN_SUFFIXES = (".csv", ".tum", ".txt", ".bag", ".mcap", ".db3")
@@ -55,6 +56,9 @@ def _parser():
                    help="alignment of the estimate onto the truth (default none: same frame)")
     c.add_argument("--t-max-diff", type=float, default=0.01, metavar="S",
                    help="max |dt| for associating stamps, seconds (default 0.01, as evo)")
+    c.add_argument("--innovations", metavar="FILE.csv",
+                   help="NIS from a CSV of innovations (t, nu_0.., S_i_j..) logged beside a bag or file; "
+                        "ROS messages carry no innovations, so bags get NIS only this way")
     c.add_argument("--interpolate", action="store_true",
                    help="evaluate the truth at the estimate's stamps (linear position, slerp orientation) between "
                         "truth stamps each within --t-max-diff, instead of pairing nearest stamps")
@@ -69,6 +73,12 @@ def _parser():
                    help="exit 1 when a verdict is one of: " + ", ".join(FAIL_WORDS))
     c.add_argument("--quiet", action="store_true", help="no progress or summary on the terminal")
     return p
+
+
+def _existing(path, flag):
+    if not Path(path).is_file():
+        raise CheckError(f"{flag} {path}: no such file")
+    return path
 
 
 def _log(args, msg):
@@ -102,9 +112,11 @@ def _protocol(args, res_summary, mode):
                + "; ".join(f"{k} = ({' '.join(v)}), {len(v)} DoF" for k, v in dims.items()) + ".")
     out.append("Errors: position truth − estimate (world frame); orientation Log(R_true R_estᵀ) as a rotation "
                "vector about the world axes (the small-angle roll/pitch/yaw of the ROS covariance).")
-    out.append("One run: the run-average NEES is judged against χ²(n·N_eff)/N_eff with N_eff = N/τ, τ the integrated "
-               "autocorrelation time of the NEES series (the larger of Sokal's and Geyer's estimates), since a filter's errors are correlated in "
-               f"time. Confidence {args.confidence}. The band for independent samples is shown for comparison only.")
+    out.append("One run: the run-average NEES is judged against χ²(n·N_eff)/N_eff with N_eff = N/τ, since a filter's "
+               "errors are correlated in time. τ = 1 + 2 Σ ρ_k is the NEES series' integrated autocorrelation time, "
+               "ρ_k = ‖Γ_k‖²/‖Γ_0‖² (Isserlis) from a vector autoregression of the whitened errors L⁻¹e (Yule-Walker, "
+               "order by BIC). Each block is a separate test at confidence "
+               f"{args.confidence}. The band for independent samples is shown for comparison only.")
     out.append("Coverage: share of samples with NEES ≤ χ²₀.₉₅(n) (95 % ellipsoid), Wilson interval on N_eff.")
     if mode != "against":
         out.append("Accuracy: ATE = RMSE of aligned position errors; RPE = translation part of 1-frame relative poses in "
@@ -159,7 +171,13 @@ def _tracks_from(args):
 
 def run_single(args):
     truth, est, other = _tracks_from(args)
-    nis = A.nis_stats(est, confidence=args.confidence, window=args.window)
+    innov = est
+    if args.innovations:
+        if est.nu is not None:
+            raise CheckError("--innovations: the estimate's CSV already logs innovations (nu_* columns); give one source")
+        innov = clean(read_csv_track(_existing(args.innovations, "--innovations"), innovations_only=True), "innovations")
+        check_covariances(innov, "innovations")
+    nis = A.nis_stats(innov, confidence=args.confidence, window=args.window)
     t0 = est.t[0]
     if args.against:
         res = A.analyse_against(est, other, t_max_diff=args.t_max_diff, dims=args.dims, confidence=args.confidence,
@@ -196,11 +214,14 @@ def run_single(args):
         summary["nis"] = nis
         verdicts["NIS"] = {"verdict": nis["verdict"], "mean": nis["mean"], "dof": nis["dof"],
                            "detail": f"mean {nis['mean']:.2f} vs [{nis['band'][0]:.2f}, {nis['band'][1]:.2f}], {nis['dof']} DoF"}
-        summary["protocol"].append("NIS: logged innovations ν with their S, νᵀS⁻¹ν ~ χ²(m), rows without an update "
+        summary["protocol"].append("NIS: logged innovations ν with their S (from the estimate's CSV or --innovations; "
+                                   "ROS messages carry none), νᵀS⁻¹ν ~ χ²(m), rows without an update "
                                    "skipped; judged like NEES (τ-corrected band).")
-    if nis is None and est.nu is None:
-        summary["notes"].append("No innovations in the estimate's log (bags carry none; CSV nu_*/S_* columns do): "
-                                "NIS not computed.")
+    if nis is None and innov.nu is None:
+        summary["notes"].append("No innovations logged: NIS not computed. ROS pose messages carry none; give them as "
+                                "nu_*/S_*_* columns of the estimate's CSV or as a separate CSV with --innovations.")
+    if args.innovations:
+        summary["inputs"]["innovations"] = args.innovations
     if not verdicts:
         verdicts["consistency"] = {"verdict": "not assessed",
                                    "detail": "no covariance in the estimate" if not est.has_cov else "no truth"}

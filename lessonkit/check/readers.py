@@ -154,8 +154,12 @@ def _fast_table(path, skip, ncols):
     return vals.reshape(-1, ncols)
 
 
-def read_csv_track(path):
-    """A CSV file with the header documented in this module."""
+def read_csv_track(path, *, innovations_only=False):
+    """A CSV file with the header documented in this module.
+
+    ``innovations_only``: a CSV of innovations alone (``t, nu_0 .., S_i_j ..``, no pose columns), the
+    ``--innovations`` file that carries NIS beside a bag (ROS has no standard message for innovations).
+    """
     with open(path, encoding="utf-8") as fh:
         header = None
         skip = 0
@@ -170,7 +174,14 @@ def read_csv_track(path):
     if len(col) != len(header):
         raise CheckError(f"{path}: duplicate column names in the header")
     tname = next((n for n in _TIME_NAMES if n in col), None)
-    if tname is None or "x" not in col or "y" not in col:
+    if innovations_only:
+        if tname is None or not any(n.startswith("nu_") for n in col):
+            raise CheckError(f"{path}: an innovations CSV needs t (or time/timestamp), nu_0 .. and S_i_j columns; "
+                             f"got {', '.join(header)}")
+        extra = [n for n in col if n != tname and not n.startswith(("nu_", "s_"))]
+        if extra:
+            raise CheckError(f"{path}: an innovations CSV holds only t, nu_* and S_*_* columns; got {', '.join(extra)}")
+    elif tname is None or "x" not in col or "y" not in col:
         raise CheckError(f"{path}: the CSV header needs t (or time/timestamp), x and y; got {', '.join(header)}")
     known = set(_TIME_NAMES) | {"x", "y", "z", "qx", "qy", "qz", "qw", "yaw"}
     cov_cols = {}
@@ -207,7 +218,8 @@ def read_csv_track(path):
     N = raw.shape[0]
     t = raw[:, col[tname]].copy()
     p = np.zeros((N, 3))
-    p[:, 0], p[:, 1] = raw[:, col["x"]], raw[:, col["y"]]
+    if not innovations_only:
+        p[:, 0], p[:, 1] = raw[:, col["x"]], raw[:, col["y"]]
     if "z" in col:
         p[:, 2] = raw[:, col["z"]]
     q = None
@@ -248,6 +260,8 @@ def read_csv_track(path):
             S[:, i, j] = S[:, j, i] = raw[:, c]
     elif s_cols:
         raise CheckError(f"{path}: S_i_j columns given without innovations nu_0 ...")
+    if innovations_only:
+        return Track(t=t, p=p, nu=nu, S=S, source=str(path), kind="innovations csv")
     return Track(t=t, p=p, q=q, cov=cov, covered=covered, nu=nu, S=S, source=str(path), kind="csv")
 
 
@@ -541,6 +555,7 @@ def clean(track, name):
 def check_covariances(track, name):
     """Raise CheckError naming the first message whose used covariance block is not symmetric or not
     positive definite (message index in the cleaned track and its time)."""
+    _check_innovation_covariances(track, name)
     if not track.has_cov:
         return
     idx = np.flatnonzero(track.covered)
@@ -561,16 +576,19 @@ def check_covariances(track, name):
         dims = " ".join(DIMS[j] for j in idx)
         raise CheckError(f"{name} ({track.source}): covariance of message {i} (t = {track.t[i]:.9f} s) is not "
                          f"positive definite over ({dims}); smallest eigenvalue {w[i]:.3g}") from None
-    if track.S is not None:
-        has = np.all(np.isfinite(track.nu), axis=1) & np.all(np.isfinite(track.S), axis=(1, 2))
-        Sv = track.S[has]
-        try:
-            np.linalg.cholesky(Sv)
-        except np.linalg.LinAlgError:
-            w = np.linalg.eigvalsh(Sv)[:, 0]
-            i = int(np.flatnonzero(has)[int(np.argmin(w))])
-            raise CheckError(f"{name} ({track.source}): innovation covariance S of row {i} (t = {track.t[i]:.9f} s) "
-                             f"is not positive definite; smallest eigenvalue {w.min():.3g}") from None
+def _check_innovation_covariances(track, name):
+    """Raise CheckError naming the first row whose innovation covariance S is not positive definite."""
+    if track.S is None:
+        return
+    has = np.all(np.isfinite(track.nu), axis=1) & np.all(np.isfinite(track.S), axis=(1, 2))
+    Sv = track.S[has]
+    try:
+        np.linalg.cholesky(Sv)
+    except np.linalg.LinAlgError:
+        w = np.linalg.eigvalsh(Sv)[:, 0]
+        i = int(np.flatnonzero(has)[int(np.argmin(w))])
+        raise CheckError(f"{name} ({track.source}): innovation covariance S of row {i} (t = {track.t[i]:.9f} s) "
+                         f"is not positive definite; smallest eigenvalue {w.min():.3g}") from None
 
 
 def _source_name(path):

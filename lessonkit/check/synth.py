@@ -8,7 +8,7 @@ estimate)`` tracks. ``honesty`` picks what the filter believes:
 * ``'r_small'``: R 10x too small (overconfident); ``'r_large'``: R 10x too large (underconfident);
 * ``'heading_bias'``: honest, but the reported heading carries a constant bias of 4 heading sigmas.
 
-Writers: :func:`write_csv`, :func:`write_tum` (poses only) and :func:`write_bag` (ROS 1 ``.bag``, ROS 2
+Writers: :func:`write_csv`, :func:`write_tum` (poses only), :func:`write_innovations_csv` and :func:`write_bag` (ROS 1 ``.bag``, ROS 2
 SQLite3 or MCAP through rosbags' writers and typestores).
 """
 from __future__ import annotations
@@ -20,7 +20,7 @@ import numpy as np
 from ..sim import constant_velocity, run_filter, simulate_measurements, simulate_truth
 from .track import DIMS, Track
 
-__all__ = ["simulated_logs", "write_csv", "write_tum", "write_bag", "HONESTY"]
+__all__ = ["simulated_logs", "write_csv", "write_tum", "write_bag", "write_innovations_csv", "HONESTY"]
 
 HONESTY = ("honest", "r_small", "r_large", "heading_bias")
 PLANAR_VAR = 1e-6   # variance written for the unused z / roll / pitch dimensions
@@ -111,6 +111,14 @@ def write_csv(path, track, *, planar_cov=True, innovations=True):
             for j in range(i, m):
                 cols.append(f"S_{i}_{j}")
                 data.append(track.S[:, i, j])
+    np.savetxt(path, np.column_stack(data), delimiter=",", fmt="%.17g", header=",".join(cols), comments="")
+
+
+def write_innovations_csv(path, track):
+    """CSV of the track's innovations alone (``t, nu_0 .., S_i_j ..``), the ``--innovations`` file."""
+    m = track.nu.shape[1]
+    cols = ["t"] + [f"nu_{i}" for i in range(m)] + [f"S_{i}_{j}" for i in range(m) for j in range(i, m)]
+    data = [track.t] + [track.nu[:, i] for i in range(m)] + [track.S[:, i, j] for i in range(m) for j in range(i, m)]
     np.savetxt(path, np.column_stack(data), delimiter=",", fmt="%.17g", header=",".join(cols), comments="")
 
 

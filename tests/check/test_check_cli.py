@@ -190,3 +190,28 @@ def test_interpolate_flag(tmp_path, capsys):
     s = json.loads(js.read_text())
     assert rc == 0 and s["association"]["method"].startswith("interpolated") and s["association"]["pairs"] == 599
     assert any("interpolated at each estimate stamp" in p for p in s["protocol"])
+
+
+def test_nis_from_an_innovations_csv_beside_a_bag(logdir, tmp_path, capsys):
+    """ROS messages carry no innovations: a bag gets NIS from --innovations FILE.csv, and says so without one."""
+    from lessonkit.check.synth import write_innovations_csv
+
+    js = tmp_path / "n.json"
+    rc, _, _ = _run(["check", str(logdir / "r_small.bag"), "--est", "/odometry/filtered", "--truth", "/vicon/pose",
+                     "--json", str(js)], capsys)
+    s = json.loads(js.read_text())
+    assert "NIS" not in s["verdicts"] and any("--innovations" in n for n in s["notes"])
+    for honesty, verdict in (("r_small", "overconfident"), ("honest", "consistent")):
+        T, E = simulated_logs(honesty, seed=11)
+        write_innovations_csv(tmp_path / f"{honesty}-innov.csv", E)
+        rc, _, _ = _run(["check", str(logdir / f"{honesty}.bag"), "--est", "/odometry/filtered", "--truth", "/vicon/pose",
+                         "--innovations", str(tmp_path / f"{honesty}-innov.csv"), "--json", str(js)], capsys)
+        s = json.loads(js.read_text())
+        assert rc == 0 and s["verdicts"]["NIS"]["verdict"] == verdict and s["nis"]["dof"] == 2
+    rc, _, err = _run(["check", str(logdir / "honest.csv"), "--truth", str(logdir / "honest-gt.tum"),
+                       "--innovations", str(tmp_path / "honest-innov.csv")], capsys)
+    assert rc == 2 and "already logs innovations" in err
+    (tmp_path / "bad.csv").write_text("t,x,nu_0,S_0_0\n0,1,1,1\n")
+    rc, _, err = _run(["check", str(logdir / "honest.bag"), "--est", "/odometry/filtered", "--truth", "/vicon/pose",
+                       "--innovations", str(tmp_path / "bad.csv")], capsys)
+    assert rc == 2 and "holds only t, nu_* and S_*_* columns" in err
