@@ -21,6 +21,7 @@ parts:
     chapters:
       - file: 09-interview-drills
       - file: 10-where-next
+      - file: check-your-filter
   - caption: Reference
     chapters:
       - file: glossary

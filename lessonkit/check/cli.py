@@ -269,9 +269,15 @@ def _figures_single(res, nis, est, summary, colour, t0, mode):
     return tables + figs
 
 
+_ASSOC_LABELS = {"method": "association", "t_max_diff_s": "time tolerance (s)", "estimate_poses": "estimate poses",
+                 "truth_poses": "truth poses", "other_poses": "other estimate's poses", "pairs": "pairs used",
+                 "estimate_unpaired": "estimate poses unpaired", "max_abs_dt_s": "largest |Δt| of a pair (s)",
+                 "max_truth_gap_s": "largest truth gap bridged (s)"}
+
+
 def _assoc_rows(summary):
     a = summary.get("association", {})
-    rows = {k.replace("_", " "): v for k, v in a.items()}
+    rows = {_ASSOC_LABELS.get(k, k.replace("_", " ")): v for k, v in a.items()}
     for who in ("estimate", "truth"):
         for reason, n in summary.get(who, {}).get("exclusions", {}).items():
             rows[f"{who} rows excluded ({reason})"] = n
@@ -363,16 +369,16 @@ def run_campaign(args):
                            f"<td class=num>[{st['band'][0]:.3f}, {st['band'][1]:.3f}]</td><td><b>{st['verdict']}</b></td>"
                            f"<td class=num>{st['fraction_inside_band'] * 100:.1f} %</td>"
                            f"<td class=num>{st['coverage95'] * 100:.1f} %</td></tr>" for b, st in camp.items())
-            figures.append(("Campaign consistency", "<table><tr><th>block</th><th>DoF</th><th>grand mean NEES</th>"
+            figures.append(("Campaign consistency", "<div class=scroll><table><tr><th>block</th><th>DoF</th><th>grand mean NEES</th>"
                             "<th>band (N<sub>eff</sub>)</th><th>verdict</th><th>per-time average inside χ²(R n)/R</th>"
-                            f"<th>95 % coverage</th></tr>{rows}</table>"))
+                            f"<th>95 % coverage</th></tr>{rows}</table></div>"))
             dt = float(np.median(np.diff(first.truth.t)))
             figures.append(("Per-time NEES averaged over runs", f"<div class=fig>{Rp.fig_campaign(camp, dt)}</div>"))
         rrows = "".join(f"<tr><td>{html_escape(n)}</td><td class=num>{v['accuracy']['ate_rmse_m']:.4f}</td>"
                         + "".join(f"<td>{v['consistency'].get(b, {}).get('verdict', '–')}</td>" for b in camp)
                         + "</tr>" for n, v in per_run.items())
-        figures.append(("Runs", "<table><tr><th>run</th><th>ATE (m)</th>" + "".join(f"<th>{b} (this run)</th>" for b in camp)
-                        + f"</tr>{rrows}</table>"))
+        figures.append(("Runs", "<div class=scroll><table><tr><th>run</th><th>ATE (m)</th>" + "".join(f"<th>{b} (this run)</th>" for b in camp)
+                        + f"</tr>{rrows}</table></div>"))
         figures.append(("First run: trajectory", f"<div class=fig>{Rp.fig_trajectory(first, Rp.palette.HONEST)}</div>"))
     return summary, figures
 

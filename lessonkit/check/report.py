@@ -170,8 +170,8 @@ def fig_coverage(cons):
         ax.plot([lo * 100, hi * 100], [k, k], color=palette.INK, lw=1.2, zorder=3)
         ax.text(min(st["coverage95"] * 100 + 1, 101), k + 0.32, f"{st['coverage95'] * 100:.1f} %", fontsize=8,
                 color=palette.INK)
-    ax.axvline(95, color=palette.TRUTH, lw=1.2, ls="--")
-    ax.text(95, len(names) - 0.35, " 95 % expected", color=palette.TRUTH, fontsize=8)
+    ax.axvline(95, color=palette.TRUTH, lw=1.2, ls="--", label="95 % expected")
+    ax.legend(frameon=False, fontsize=8, loc="lower left", bbox_to_anchor=(0, 1.0))
     ax.set_yticks(range(len(names)), names)
     ax.set_xlim(0, 105)
     ax.set_ylim(-0.6, len(names) - 0.2)
@@ -207,7 +207,8 @@ body{{font-family:system-ui,-apple-system,"Segoe UI",Roboto,sans-serif;color:{pa
 margin:24px auto;padding:0 18px;line-height:1.45}}
 h1{{font-size:1.5em;margin-bottom:.2em}} h2{{font-size:1.15em;margin-top:1.8em;border-bottom:1px solid #e1e4e8;
 padding-bottom:.2em}}
-.sub{{color:#5b6470;margin-top:0}}
+.sub{{color:#5b6470;margin-top:0;overflow-wrap:anywhere}}
+.scroll{{overflow-x:auto;max-width:100%}}
 .badges{{display:flex;flex-wrap:wrap;gap:10px;margin:14px 0}}
 .badge{{border-radius:8px;padding:8px 14px;color:#fff;min-width:140px}}
 .badge b{{display:block;font-size:1.05em}} .badge span{{font-size:.85em;opacity:.95}}
@@ -236,7 +237,7 @@ def _fmt(v, nd=3):
 def _stats_table(cons, kind="NEES"):
     rows = ["<tr><th>block</th><th>DoF</th><th>samples</th><th>mean " + kind + "</th><th>τ (samples)</th>"
             "<th>N<sub>eff</sub></th><th>95 % band (τ-corrected)</th><th>verdict</th>"
-            "<th>band if samples were independent</th><th>95 % coverage</th></tr>"]
+            "<th>band for independent samples</th><th>95 % coverage</th></tr>"]
     for name, st in cons.items():
         rows.append(
             f"<tr><td>{html.escape(name)}</td><td class=num>{st['dof']}</td><td class=num>{st['samples']}</td>"
@@ -246,13 +247,13 @@ def _stats_table(cons, kind="NEES"):
             f"{st['verdict_if_independent']}</td>"
             f"<td class=num>{st['coverage95'] * 100:.1f} % [{st['coverage95_interval'][0] * 100:.1f}, "
             f"{st['coverage95_interval'][1] * 100:.1f}]</td></tr>")
-    return "<table>" + "".join(rows) + "</table>"
+    return "<div class=scroll><table>" + "".join(rows) + "</table></div>"
 
 
 def _kv_table(d):
     rows = "".join(f"<tr><th>{html.escape(str(k))}</th><td class=num>{_fmt(v)}</td></tr>" for k, v in d.items()
                    if not str(k).startswith("_"))
-    return f"<table>{rows}</table>"
+    return f"<div class=scroll><table>{rows}</table></div>"
 
 
 def html_report(summary, figures):

@@ -1,0 +1,73 @@
+"""The appendix "Check your own filter": its numbers come from `lessonkit check` run on bags generated at
+build time, its verdicts are the ones the simulated honesty implies, and the report it embeds is served
+by the site itself."""
+import re
+
+import pytest
+
+from book_paths import BOOK, HTML, glued_values
+from test_prose_numbers import DECIMAL, prose
+
+PAGE = BOOK / "check-your-filter.md"
+
+
+@pytest.fixture(scope="module")
+def g(built_book):
+    return glued_values(PAGE)
+
+
+def test_no_typed_in_decimals_and_every_glue_is_glued(g):
+    text = PAGE.read_text()
+    assert not DECIMAL.findall(prose(text))
+    referenced = set(re.findall(r"\{glue:(?:text|md|figure|any)\}`([A-Za-z0-9_]+)", text))
+    assert referenced and referenced <= set(g), sorted(referenced - set(g))
+
+
+def test_verdicts_follow_the_simulated_honesty(g):
+    assert g["chk_h_pos_verdict"].strip() == "consistent"
+    assert g["chk_h_ori_verdict"].strip() == "consistent"
+    assert g["chk_o_pos_verdict"].strip() == "overconfident"     # R ten times too small
+    assert g["chk_o_ori_verdict"].strip() == "consistent"        # the heading filter is untouched
+    # the band for independent samples would reject the honest run: the reason for the correction
+    assert g["chk_h_pos_naive_verdict"].strip() == "overconfident"
+    assert not g["chk_h_pos_naive_lo"] <= g["chk_h_pos_mean"] <= g["chk_h_pos_naive_hi"]
+    assert g["chk_planar"].strip() == "planar" and g["chk_h_pos_dof"] == 2 and g["chk_h_ori_dof"] == 1
+
+
+def test_numbers_agree_with_each_other_and_with_a_fresh_computation(g):
+    from lessonkit.check import analysis as A
+    from lessonkit.check.synth import simulated_logs
+
+    for key, honesty in (("h", "honest"), ("o", "r_small")):
+        T, E = simulated_logs(honesty, steps=int(g["chk_steps"]), seed=11)
+        st = A.analyse_pair(T, E, align_mode="none").summary["consistency"]["position"]
+        assert g[f"chk_{key}_pos_mean"] == pytest.approx(st["mean"], rel=1e-9)
+        assert g[f"chk_{key}_pos_tau"] == pytest.approx(st["tau"], rel=1e-9)
+    assert g["chk_h_pos_lo"] <= g["chk_h_pos_mean"] <= g["chk_h_pos_hi"]
+    assert g["chk_o_pos_mean"] > g["chk_o_pos_hi"]
+    assert g["chk_h_pos_neff"] == pytest.approx(g["chk_steps"] / g["chk_h_pos_tau"], rel=1e-9)
+    assert g["chk_q1_ratio"] == pytest.approx(1 / g["chk_h_pos_tau"], rel=1e-9)
+    # the honest filter covers about 95 %; the overconfident one far less
+    assert 85 < g["chk_h_pos_cov_pct"] <= 100 and g["chk_o_pos_cov_pct"] < 50
+    # accuracy barely moves while the claim collapses
+    assert 1 <= g["chk_ate_ratio"] < 1.5 and g["chk_o_pos_ratio"] > 5
+    # the corrected band is wider by about sqrt(tau)
+    assert g["chk_q2_width_ratio"] == pytest.approx(g["chk_q2_sqrt_tau"], rel=0.15)
+
+
+def test_false_alarm_rates_on_the_page(g):
+    """About 5 % for the corrected band (within its Wilson interval), far more for the naive one."""
+    assert g["chk_fa_tests"] == 2 * g["chk_fa_runs"]
+    assert g["chk_fa_lo_pct"] <= 5 <= g["chk_fa_hi_pct"]
+    assert g["chk_fa_naive_pct"] > 4 * max(g["chk_fa_pct"], 5)
+
+
+def test_the_report_is_served_by_the_site_and_the_screenshot_is_committed(built_book):
+    html = (HTML / "check-your-filter.html").read_text()
+    assert '<iframe src="check/report-overconfident.html"' in html
+    for name, verdict in (("honest", "consistent"), ("overconfident", "overconfident")):
+        report = (HTML / "check" / f"report-{name}.html").read_text()
+        assert f'data-verdict="{verdict}"' in report and "<svg" in report
+        assert not re.search(r'(src|href)\s*=\s*["\']?(https?:)?//', report)
+    assert (BOOK / "images" / "check-report.png").stat().st_size > 50_000
+    assert 'src="_images/check-report.png"' in html
