@@ -28,9 +28,16 @@ def test_verdicts_follow_the_simulated_honesty(g):
     assert g["chk_h_ori_verdict"].strip() == "consistent"
     assert g["chk_o_pos_verdict"].strip() == "overconfident"     # R ten times too small
     assert g["chk_o_ori_verdict"].strip() == "consistent"        # the heading filter is untouched
-    # the band for independent samples would reject the honest run: the reason for the correction
-    assert g["chk_h_pos_naive_verdict"].strip() == "overconfident"
-    assert not g["chk_h_pos_naive_lo"] <= g["chk_h_pos_mean"] <= g["chk_h_pos_naive_hi"]
+    # the band for independent samples rejects the honest heading (tau is largest there): the reason for
+    # the correction; it is narrower than the corrected band in both blocks
+    assert g["chk_h_ori_naive_verdict"].strip() == "overconfident"
+    assert not g["chk_h_ori_naive_lo"] <= g["chk_h_ori_mean"] <= g["chk_h_ori_naive_hi"]
+    assert g["chk_h_ori_lo"] <= g["chk_h_ori_mean"] <= g["chk_h_ori_hi"]
+    m, lo, hi = g["chk_h_pos_mean"], g["chk_h_pos_naive_lo"], g["chk_h_pos_naive_hi"]
+    expected = "overconfident" if m > hi else "underconfident" if m < lo else "consistent"
+    assert g["chk_h_pos_naive_verdict"].strip() == expected
+    for b in ("pos", "ori"):
+        assert g[f"chk_h_{b}_naive_hi"] - g[f"chk_h_{b}_naive_lo"] < g[f"chk_h_{b}_hi"] - g[f"chk_h_{b}_lo"]
     assert g["chk_planar"].strip() == "planar" and g["chk_h_pos_dof"] == 2 and g["chk_h_ori_dof"] == 1
 
 
@@ -71,3 +78,21 @@ def test_the_report_is_served_by_the_site_and_the_screenshot_is_committed(built_
         assert not re.search(r'(src|href)\s*=\s*["\']?(https?:)?//', report)
     assert (BOOK / "images" / "check-report.png").stat().st_size > 50_000
     assert 'src="_images/check-report.png"' in html
+
+
+def test_the_embedded_report_renders_in_chromium(browser, site):
+    """The iframe loads the report from the same origin and shows its verdict badges; nothing is fetched
+    from another origin and the console stays clean."""
+    page = browser.new_page(viewport={"width": 1280, "height": 900})
+    problems = []
+    page.on("request", lambda r: problems.append(r.url) if not r.url.startswith((site, "data:", "blob:", "about:")) else None)
+    page.on("pageerror", lambda e: problems.append(str(e)))
+    page.goto(f"{site}/check-your-filter.html", wait_until="networkidle")
+    frame = page.frame_locator("iframe.lk-check-report")
+    badges = frame.locator(".badge")
+    badges.first.wait_for(timeout=10_000)
+    verdicts = [badges.nth(i).get_attribute("data-verdict") for i in range(badges.count())]
+    assert verdicts == ["overconfident", "consistent", "overconfident"]
+    assert frame.locator("svg").count() >= 4
+    assert not problems, problems
+    page.close()
