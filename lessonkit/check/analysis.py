@@ -159,7 +159,11 @@ def alignment_transform(truth, est, mode, planar=False):
 
 def align(est, R, t, s):
     """The estimate moved by ``p -> s R p + t``, orientation ``R R_est`` and covariance ``J P J^T``."""
-    out = est.take(np.arange(len(est)))
+    from dataclasses import replace
+
+    out = replace(est, exclusions=dict(est.exclusions))   # new arrays below; the others are shared, not copied
+    if s == 1.0 and np.array_equal(R, np.eye(3)) and not np.any(t):
+        return out
     out.p = s * est.p @ R.T + t
     if est.q is not None:
         out.q = (Rotation.from_matrix(R) * Rotation.from_quat(est.q)).as_quat()
@@ -187,6 +191,18 @@ def block_dims(planar):
     if planar:
         return {"position": [0, 1], "orientation": [5], "pose": [0, 1, 5]}
     return {"position": [0, 1, 2], "orientation": [3, 4, 5], "pose": [0, 1, 2, 3, 4, 5]}
+
+
+def _contiguous(dims):
+    return list(dims) == list(range(dims[0], dims[-1] + 1))
+
+
+def _block(C, dims):
+    """``C[:, dims][:, :, dims]`` of a stack of matrices, a view when ``dims`` is a range."""
+    if _contiguous(dims):
+        return C[:, dims[0]:dims[-1] + 1, dims[0]:dims[-1] + 1]
+    idx = np.asarray(dims)
+    return C[:, idx[:, None], idx]
 
 
 def whiten(v, P):
@@ -218,9 +234,7 @@ def nees_blocks(e_p, e_r, cov, covered, planar, *, white=None):
             continue
         if e_r is None and any(d >= 3 for d in dims):
             continue
-        idx = np.asarray(dims)
-        P = cov[:, idx][:, :, idx]
-        v = e[:, idx]
+        P, v = _block(cov, dims), e[:, dims[0]:dims[-1] + 1] if _contiguous(dims) else e[:, dims]
         # the covariances were validated (symmetric, positive definite) by readers.check_covariances;
         # e^T P^-1 e = |L^-1 e|^2 (a test checks it equals lessonkit.nees)
         w = whiten(v, P)
@@ -513,7 +527,9 @@ def _assoc(truth, est, t_max_diff, tname, ename, interpolate=False):
         info["max_truth_gap_s"] = float(np.max(np.where(truth.t[j - 1] == est.t[ie], 0.0, gap)))
         return tr, est.take(ie), info
     info["max_abs_dt_s"] = float(np.max(np.abs(truth.t[it] - est.t[ie])))
-    return truth.take(it), est.take(ie), info
+    every = lambda idx, tr: idx.size == len(tr) and idx[0] == 0 and idx[-1] == len(tr) - 1  # noqa: E731
+    # all poses paired in order: no copy needed
+    return (truth if every(it, truth) else truth.take(it)), (est if every(ie, est) else est.take(ie)), info
 
 
 def analyse_pair(truth, est, *, align_mode="se", t_max_diff=0.01, dims="auto", confidence=0.95, window=None,

@@ -524,7 +524,8 @@ def clean(track, name):
         ok &= np.all(np.isfinite(tr.q), axis=1)
     if tr.has_cov:
         idx = np.flatnonzero(tr.covered)
-        ok &= np.all(np.isfinite(tr.cov[:, idx][:, :, idx]), axis=(1, 2))
+        C = tr.cov if idx.size == 6 else tr.cov[:, idx[:, None], idx]
+        ok &= np.isfinite(C.reshape(len(C), -1).sum(axis=1))   # a NaN or inf anywhere makes the sum non-finite
     excl = dict(tr.exclusions)
     n_nan = int(np.count_nonzero(~ok))
     if n_nan:
@@ -559,10 +560,11 @@ def check_covariances(track, name):
     if not track.has_cov:
         return
     idx = np.flatnonzero(track.covered)
-    C = track.cov if idx.size == 6 else track.cov[:, idx][:, :, idx]
-    Ct = np.swapaxes(C, 1, 2)
-    asym = np.abs(C - Ct)
-    bad = np.any(asym > 1e-12 + 1e-9 * np.maximum(np.abs(C), np.abs(Ct)), axis=(1, 2))
+    C = track.cov if idx.size == 6 else track.cov[:, idx[:, None], idx]
+    iu, ju = np.triu_indices(idx.size, 1)
+    up, lo = C[:, iu, ju], C[:, ju, iu]          # the pairs P_ab, P_ba (a < b)
+    asym = np.abs(up - lo)
+    bad = np.any(asym > 1e-12 + 1e-9 * np.maximum(np.abs(up), np.abs(lo)), axis=1)
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
         raise CheckError(f"{name} ({track.source}): covariance of message {i} (t = {track.t[i]:.9f} s) is not "
