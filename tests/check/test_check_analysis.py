@@ -155,25 +155,33 @@ def test_nees_autocorrelation_time_of_a_two_dimensional_var1():
     assert A.nees_autocorrelation_time(w)[0] == pytest.approx(expected, rel=0.05)
 
 
-def _flags(honesty, seeds, blocks=("position", "orientation"), steps=600):
+def _flags(honesty, seeds, blocks=("position", "orientation"), steps=600, nis=None):
     out = {b: [] for b in blocks}
     for seed in seeds:
         T, E = simulated_logs(honesty, seed=seed, steps=steps)
         cons = A.analyse_pair(T, E, align_mode="none").summary["consistency"]
         for b in blocks:
             out[b].append(cons[b])
+        if nis is not None:
+            nis.append(A.nis_stats(E))
     return out
 
 
 def test_the_single_run_verdict_flags_about_5_percent_of_honest_runs():
     """200 honest 600-sample runs (seeds not used anywhere else), position and heading blocks: 400 verdicts of
-    a 95 % test. The count of runs flagged must lie in the central 99.9 % of Binomial(400, 0.05) (8 to 34);
-    the band for independent samples, on the same runs, rejects most of them."""
-    flags = _flags("honest", range(20_000, 20_200))
+    a 95 % test. The count flagged must lie in the central 99.9 % of Binomial(400, 0.05) (8 to 34), and
+    the runs' 200 NIS verdicts in that of Binomial(200, 0.05); the band for independent samples, on the
+    same runs, rejects a large share of the NEES verdicts."""
+    nis = []
+    flags = _flags("honest", range(20_000, 20_200), nis=nis)
     sts = [st for b in flags for st in flags[b]]
     flagged = sum(st["verdict"] != "consistent" for st in sts)
     lo, hi = stats.binom.ppf([0.0005, 0.9995], len(sts), 0.05)
     assert lo <= flagged <= hi, f"{flagged} of {len(sts)} honest verdicts flagged (expected about {0.05 * len(sts):.0f})"
+    # NIS of the same runs (innovations of an optimal filter are white: tau near 1)
+    nis_flagged = sum(st["verdict"] != "consistent" for st in nis)
+    lo_n, hi_n = stats.binom.ppf([0.0005, 0.9995], len(nis), 0.05)
+    assert lo_n <= nis_flagged <= hi_n, f"{nis_flagged} of {len(nis)} honest NIS verdicts flagged"
     assert all("VAR(" in st["tau_method"] for st in sts)
     naive = sum(st["verdict_if_independent"] != "consistent" for st in sts) / len(sts)
     assert naive >= 0.3
