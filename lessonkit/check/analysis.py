@@ -22,12 +22,13 @@ Protocol (every choice below is written into the JSON summary and the report):
 5. **One run**: NEES samples of a filter are correlated in time, so the run average is judged against
    ``chi2(n N_eff) / N_eff`` with ``N_eff = N / tau``, ``tau = 1 + 2 sum_k rho_k`` the integrated
    autocorrelation time of the NEES series. tau is not estimated from the NEES series itself (a squared,
-   heavy-tailed series whose sample autocorrelations are too noisy on a short run: that estimate flagged
-   7 to 14 % of honest runs) but from the whitened errors ``w = L^-1 e`` (``P = L L^T``): for Gaussian
-   errors Isserlis' theorem gives ``rho_k = ||Gamma_k||_F^2 / ||Gamma_0||_F^2`` with ``Gamma_k`` the
+   heavy-tailed series whose sample autocorrelations are too noisy on a short run: with Sokal's and
+   Geyer's estimates it flagged 7.2 % of 1,200 honest 600-sample verdicts, more on some seed sets) but
+   from the whitened errors ``w = L^-1 e`` (``P = L L^T``): for Gaussian errors Isserlis' theorem gives ``rho_k = ||Gamma_k||_F^2 / ||Gamma_0||_F^2`` with ``Gamma_k`` the
    lag-k autocovariance of ``w``, and ``Gamma_k`` comes from a vector autoregression of ``w`` fitted by
    Yule-Walker, its order chosen by BIC (:func:`nees_autocorrelation_time`). On honest 600-sample runs of
-   the course's filters the test then flags about 5 % (``tests/check`` measures it on fresh seeds). The
+   the course's filters the test then flagged 3.8 to 6.2 % on three sets of fresh seeds (400 to 600
+   verdicts each; ``tests/check`` asserts a Binomial(400, 0.05) tolerance on one of them). The
    windowed averages use the same correction (``W_eff = W / tau``). Each block (position, orientation,
    pose) is its own 5 % test, so a run's three verdicts together flag an honest filter more often.
 6. **Campaign** (R runs of one scenario): the per-time average across runs against
@@ -35,7 +36,9 @@ Protocol (every choice below is written into the JSON summary and the report):
    with ``N_eff = R T / tau``, tau the larger of the runs' mean tau and the one implied by the spread
    of the run means (``var(run mean) = var(NEES) tau / T``, which independent runs measure without a model).
 7. **Coverage**: the fraction of samples inside the 95 % ellipsoid (``NEES <= chi2.ppf(0.95, n)``).
-8. **NIS** when the estimate logs innovations ``nu`` and ``S`` (no truth needed), same statistics.
+8. **NIS** when innovations ``nu`` and their ``S`` are logged (no truth needed), same statistics, tau
+   from the whitened innovations. Only CSV carries them (the estimate's ``nu_*``/``S_*_*`` columns, or a
+   separate ``--innovations`` file beside a bag): no ROS pose message has a field for them.
 9. **No truth** (``against``): the difference ``d = p_a - p_b`` with covariance ``P_a + P_b``, which
    assumes the two estimators' errors are independent (shared sensors make that covariance too large
    and the verdict lean to underconfident).
