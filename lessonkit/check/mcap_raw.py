@@ -5,8 +5,9 @@ rosbags' MCAP reader builds a ``BytesIO`` and a named tuple per message and merg
 heap, which costs about 10 us a message (most of a one-hour 100 Hz log's read time). Here the file is
 memory-mapped, only the top-level records are walked (chunks, their MessageIndex records, and the
 summary's Channel records), and each chunk's messages are gathered with numpy at the offsets its
-MessageIndex lists. Chunks must be uncompressed (rosbags' default); a compressed chunk, a missing index
-or anything unexpected returns None and the caller reads the bag with rosbags. Record layout (MCAP specification, all little endian): ``opcode u8, length u64, body``;
+MessageIndex lists. Chunks may be uncompressed (rosbags' default) or compressed with ``zstd`` (rosbag2's
+MCAP default; decompressed with the same zstd module rosbags uses) or ``lz4``; another compression, a
+missing index or anything unexpected returns None and the caller reads the bag with rosbags. Record layout (MCAP specification, all little endian): ``opcode u8, length u64, body``;
 Channel (0x04) ``id u16, schema_id u16, topic str``; Message (0x05) ``channel_id u16, sequence u32,
 log_time u64, publish_time u64, data``; Chunk (0x06) ``start u64, end u64, uncompressed_size u64,
 uncompressed_crc u32, compression str, records (u64 length + bytes)``; strings are ``u32`` length + UTF-8.
@@ -38,6 +39,28 @@ class _Unsupported(Exception):
     pass
 
 
+def _decompress(data, compression, size):
+    """The chunk's records as bytes, or None for a compression this reader does not know."""
+    try:
+        if compression == "zstd":
+            import sys
+
+            if sys.version_info >= (3, 14):
+                from compression import zstd
+            else:
+                from backports import zstd
+            out = zstd.decompress(data)
+        elif compression == "lz4":
+            import lz4.frame
+
+            out = lz4.frame.decompress(data)
+        else:
+            return None
+    except ImportError:
+        return None
+    return out if len(out) == size else None
+
+
 def _gather(buf, starts, L):
     """``buf[starts[i]:starts[i] + L]`` as rows (m, L), a strided copy when the starts are evenly spaced
     (messages of fixed size interleaved in a fixed pattern: the usual case), else a fancy-index gather."""
@@ -51,8 +74,8 @@ def _gather(buf, starts, L):
 
 
 def _top_level(mm):
-    """Top-level records: ``(chunks [(records_offset, records_len, compression, {channel: index_offset})],
-    channels {id: topic})``."""
+    """Top-level records: ``(chunks [(records_offset, records_len, compression, {channel: index_offset},
+    uncompressed_size)], channels {id: topic})``."""
     chunks, chan = [], {}
     pos, end = 8, len(mm) - 8
     while pos + 9 <= end:
@@ -66,7 +89,8 @@ def _top_level(mm):
             compression = bytes(mm[body + 32:body + 32 + n]).decode("utf-8")
             p = body + 32 + n
             rlen, = struct.unpack_from("<Q", mm, p)
-            chunks.append((p + 8, rlen, compression, {}))
+            usize, = struct.unpack_from("<Q", mm, body + 16)
+            chunks.append((p + 8, rlen, compression, {}, usize))
         elif op == 0x07:
             if not chunks:
                 raise _Unsupported
@@ -114,15 +138,20 @@ def _read(mm, topics):
         data = np.frombuffer(mm, dtype=np.uint8)
         acc = {t: ([], []) for t in topics}     # times, (global index, L, rows) per topic
         count = dict.fromkeys(topics, 0)
-        for start, rlen, compression, index in chunks:
+        for start, rlen, compression, index, usize in chunks:
             hits = [c for c in index if c in want]
             if not hits:
                 continue
-            if compression != "":
-                return None
             if start + rlen > data.size:
                 return None
-            recs = data[start:start + rlen]
+            if compression == "":
+                recs = data[start:start + rlen]
+            else:
+                raw = _decompress(mm[start:start + rlen], compression, usize)
+                if raw is None:
+                    return None
+                recs = np.frombuffer(raw, dtype=np.uint8)
+                rlen = usize
             for cid in hits:
                 topic = want[cid]
                 ipos = index[cid]

@@ -179,12 +179,13 @@ _TYPES = {"odometry": "nav_msgs/msg/Odometry", "pose_cov": "geometry_msgs/msg/Po
 TF_CHILD = "base_link_gt"   # child frame of the truth's transform in a written /tf topic
 
 
-def write_bag(path, topics, fmt="ros2"):
+def write_bag(path, topics, fmt="ros2", *, compress=False):
     """Write ``topics`` = ``{name: (track, kind)}`` to a bag; ``fmt`` in ``ros1``, ``ros2`` (SQLite3), ``mcap``.
 
     ``kind`` is ``odometry``, ``pose_cov``, ``pose``, ``transform`` or ``tf`` (a ``tf2_msgs/TFMessage``
     holding the track as ``map -> base_link_gt`` beside an unrelated ``odom -> base_link``). For ``ros2``/``mcap`` the path is
     the bag directory rosbags creates (holding ``metadata.yaml`` and the ``.db3``/``.mcap`` file).
+    ``compress``: ROS 2 storage compression (zstd chunks in MCAP, as ``ros2 bag record`` writes by default).
     Returns the path of the file or directory to hand to ``lessonkit check``.
     """
     from rosbags.typesys import Stores, get_typestore
@@ -210,7 +211,12 @@ def write_bag(path, topics, fmt="ros2"):
 
     store = get_typestore(Stores.ROS2_HUMBLE)
     plugin = {"ros2": StoragePlugin.SQLITE3, "mcap": StoragePlugin.MCAP}[fmt]
-    with Writer(path, version=9, storage_plugin=plugin) as w:
+    w = Writer(path, version=9, storage_plugin=plugin)
+    if compress:
+        from rosbags.rosbag2 import CompressionFormat, CompressionMode
+
+        w.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
+    with w:
         conns = {n: w.add_connection(n, _TYPES[k], typestore=store) for n, (_, k) in topics.items()}
         for _, name, k in _events(topics):
             tr, kind = topics[name]

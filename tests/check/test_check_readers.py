@@ -196,14 +196,27 @@ def test_fast_parsers_give_exactly_the_floats_numpy_parses(logdir):
     assert np.array_equal(tum.p, raw[:, 1:4]) and np.array_equal(tum.q, raw[:, 4:8])
 
 
-@pytest.mark.parametrize("name", ["honest-mcap/honest-mcap.mcap", "r_small-mcap/r_small-mcap.mcap"])
-def test_mcap_rows_equal_rosbags_payloads_message_for_message(logdir, name):
+@pytest.fixture(scope="module")
+def zstd_mcap(tmp_path_factory, logs):
+    """An MCAP bag with zstd-compressed chunks (what ``ros2 bag record`` writes by default)."""
+    T, E = logs["r_small"]
+    d = tmp_path_factory.mktemp("zstd") / "z"
+    write_bag(d, {"/odom": (E, "odometry"), "/truth": (T, "pose")}, "mcap", compress=True)
+    f = d / "z.mcap"
+    assert b"zstd" in f.read_bytes()[:4096]
+    return f
+
+
+@pytest.mark.parametrize("name", ["honest-mcap/honest-mcap.mcap", "r_small-mcap/r_small-mcap.mcap", "zstd"])
+def test_mcap_rows_equal_rosbags_payloads_message_for_message(logdir, zstd_mcap, name):
     """The numpy MCAP reader returns, for each topic, exactly the payload bytes (and log-time order)
-    rosbags' reader yields."""
+    rosbags' reader yields, from uncompressed and from zstd-compressed chunks."""
     from rosbags.highlevel import AnyReader
 
     from lessonkit.check.mcap_raw import read_mcap_rows
 
+    if name == "zstd":
+        name = zstd_mcap
     got = read_mcap_rows(logdir / name, ["/odom", "/truth"])
     assert got is not None
     with AnyReader([logdir / name]) as reader:
