@@ -271,3 +271,48 @@ def test_truth_from_tf_by_child_frame(tmp_path, logs, fmt):
         read_track(name, "/tf")
     with pytest.raises(CheckError, match="--truth-frame applies to a tf2_msgs/TFMessage topic"):
         read_track(name, "/odom", frame="x")
+
+
+def _lz4_copy(src, dst):
+    """Rewrite an uncompressed MCAP file with lz4-compressed chunks (rosbags writes zstd only). The
+    MessageIndex offsets count from the uncompressed records, so they stay valid; the summary's
+    ChunkIndex offsets go stale, which this reader does not use."""
+    import struct
+
+    import lz4.frame
+
+    data = src.read_bytes()
+    out, pos = [data[:8]], 8
+    while pos + 9 <= len(data):
+        op, length = struct.unpack_from("<BQ", data, pos)
+        body = data[pos + 9:pos + 9 + length]
+        if op == 0x06:
+            start, end, usize, crc = struct.unpack_from("<QQQI", body, 0)
+            n, = struct.unpack_from("<I", body, 28)
+            assert body[32:32 + n] == b""
+            rlen, = struct.unpack_from("<Q", body, 32 + n)
+            comp = lz4.frame.compress(body[40 + n:40 + n + rlen])
+            body = struct.pack("<QQQI", start, end, usize, crc) + struct.pack("<I", 3) + b"lz4" \
+                + struct.pack("<Q", len(comp)) + comp
+        out.append(struct.pack("<BQ", op, len(body)) + body)
+        pos += 9 + length
+        if op == 0x02:
+            break
+    out.append(data[pos:])
+    dst.write_bytes(b"".join(out))
+
+
+def test_mcap_rows_from_lz4_chunks_equal_the_uncompressed_ones(logdir, tmp_path):
+    from lessonkit.check.mcap_raw import read_mcap_rows
+
+    src = logdir / "honest-mcap" / "honest-mcap.mcap"
+    _lz4_copy(src, tmp_path / "lz4.mcap")
+    assert b"lz4" in (tmp_path / "lz4.mcap").read_bytes()[:4096]
+    a = read_mcap_rows(src, ["/odom", "/truth"])
+    b = read_mcap_rows(tmp_path / "lz4.mcap", ["/odom", "/truth"])
+    assert b is not None
+    for topic in ("/odom", "/truth"):
+        assert a[topic][0].tolist() == b[topic][0].tolist()
+        rows_a = {int(i): r.tobytes() for pos, blk in a[topic][1] for i, r in zip(pos, blk)}
+        rows_b = {int(i): r.tobytes() for pos, blk in b[topic][1] for i, r in zip(pos, blk)}
+        assert rows_a == rows_b and len(rows_a) == 600
