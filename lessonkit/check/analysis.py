@@ -2,9 +2,13 @@
 
 Protocol (every choice below is written into the JSON summary and the report):
 
-1. **Association**: each pose of the shorter track is paired with the nearest stamp of the longer one
-   when ``|dt| <= t_max_diff`` (the same rule and tie-break as evo's ``--t_max_diff``); unpaired poses
-   are counted, never interpolated.
+1. **Association**: by default each pose of the shorter track is paired with the nearest stamp of the
+   longer one when ``|dt| <= t_max_diff`` (the same rule and tie-break as evo's ``--t_max_diff``);
+   unpaired poses are counted. With ``interpolate=True`` (``--interpolate``) the truth is instead
+   evaluated at every estimate stamp that lies between two truth stamps each within ``t_max_diff`` of
+   it (so the bracketing gap is at most ``2 t_max_diff``): position linearly, orientation by slerp
+   (scipy's ``Slerp``); an estimate stamp equal to a truth stamp takes that pose. The position error of
+   linear interpolation is at most ``a h^2 / 8`` for a path with acceleration ``a`` and gap ``h``.
 2. **Alignment** of the estimate onto the truth: ``none``; ``first`` (the first estimated pose is moved
    onto the first true pose, evo's ``--align_origin``); ``se`` / ``sim`` (Umeyama on the associated
    positions, without / with scale). The estimate's covariance is rotated with it:
@@ -17,16 +21,24 @@ Protocol (every choice below is written into the JSON summary and the report):
    full pose (6, 3 planar), each ``e^T P^-1 e`` over its own block.
 5. **One run**: NEES samples of a filter are correlated in time, so the run average is judged against
    ``chi2(n N_eff) / N_eff`` with ``N_eff = N / tau``, ``tau = 1 + 2 sum_k rho_k`` the integrated
-   autocorrelation time of the NEES series (the larger of Sokal's windowed and Geyer's initial-positive-
-   sequence estimates). The windowed averages use the same correction (``W_eff = W / tau``). From one
-   short run tau is still underestimated somewhat: on 600-sample runs of the course's filter the
-   false-alarm rate was about 10 % instead of 5 %; a campaign (runs are independent) is the firm test.
+   autocorrelation time of the NEES series. tau is not estimated from the NEES series itself (a squared,
+   heavy-tailed series whose sample autocorrelations are too noisy on a short run: with Sokal's and
+   Geyer's estimates it flagged 7.2 % of 1,200 honest 600-sample verdicts, more on some seed sets) but
+   from the whitened errors ``w = L^-1 e`` (``P = L L^T``): for Gaussian errors Isserlis' theorem
+   gives ``rho_k = ||Gamma_k||_F^2 / ||Gamma_0||_F^2`` with ``Gamma_k`` the lag-k autocovariance of ``w``, and ``Gamma_k`` comes from a vector autoregression of ``w`` fitted by
+   Yule-Walker, its order chosen by BIC (:func:`nees_autocorrelation_time`). On honest 600-sample runs of
+   the course's filters the test then flagged 3.8 to 6.2 % on three sets of fresh seeds (400 to 600
+   verdicts each; ``tests/check`` asserts a Binomial(400, 0.05) tolerance on one of them). The
+   windowed averages use the same correction (``W_eff = W / tau``). Each block (position, orientation,
+   pose) is its own 5 % test, so a run's three verdicts together flag an honest filter more often.
 6. **Campaign** (R runs of one scenario): the per-time average across runs against
    ``chi2(R n) / R`` (runs are independent), and the grand average against ``chi2(n N_eff) / N_eff``
    with ``N_eff = R T / tau``, tau the larger of the runs' mean tau and the one implied by the spread
    of the run means (``var(run mean) = var(NEES) tau / T``, which independent runs measure without a model).
 7. **Coverage**: the fraction of samples inside the 95 % ellipsoid (``NEES <= chi2.ppf(0.95, n)``).
-8. **NIS** when the estimate logs innovations ``nu`` and ``S`` (no truth needed), same statistics.
+8. **NIS** when innovations ``nu`` and their ``S`` are logged (no truth needed), same statistics, tau
+   from the whitened innovations. Only CSV carries them (the estimate's ``nu_*``/``S_*_*`` columns, or a
+   separate ``--innovations`` file beside a bag): no ROS pose message has a field for them.
 9. **No truth** (``against``): the difference ``d = p_a - p_b`` with covariance ``P_a + P_b``, which
    assumes the two estimators' errors are independent (shared sensors make that covariance too large
    and the verdict lean to underconfident).
@@ -43,13 +55,13 @@ import numpy as np
 from scipy import stats
 from scipy.spatial.transform import Rotation
 
-from ..consistency import chi2_band, nees as _nees
+from ..consistency import chi2_band
 from ..trajectory import umeyama
 from .readers import CheckError
 from .track import DIMS, Track
 
-__all__ = ["associate", "align", "alignment_transform", "is_planar", "errors", "nees_blocks",
-           "integrated_autocorrelation_time", "single_run_stats", "campaign_stats", "analyse_pair",
+__all__ = ["associate", "interpolate_truth", "align", "alignment_transform", "is_planar", "errors", "nees_blocks", "whiten",
+           "integrated_autocorrelation_time", "nees_autocorrelation_time", "single_run_stats", "campaign_stats", "analyse_pair",
            "analyse_against", "nis_stats", "accuracy", "VERDICTS"]
 
 VERDICTS = ("consistent", "overconfident", "underconfident")
@@ -79,6 +91,36 @@ def associate(t_a, t_b, t_max_diff=0.01):
     js = np.where(pick_ub, j, j - 1)[keep]
     ks = np.flatnonzero(keep)
     return (js, ks) if swap else (ks, js)
+
+
+def interpolate_truth(truth, t, t_max_diff=0.01):
+    """``(keep, poses)``: the truth evaluated at the stamps ``t[keep]`` (a Track with ``t[keep]``).
+
+    A stamp is kept when it lies in ``[t_i, t_{i+1}]`` of two consecutive truth stamps that are both
+    within ``t_max_diff`` of it (an exact match needs only itself). Position: linear interpolation;
+    orientation (when the truth has one): spherical linear interpolation (``scipy...Slerp``).
+    """
+    from scipy.spatial.transform import Slerp
+
+    if not (isinstance(t_max_diff, (int, float)) and math.isfinite(t_max_diff) and t_max_diff >= 0):
+        raise CheckError(f"--t-max-diff: expected a time >= 0 in seconds, got {t_max_diff!r}")
+    tt = truth.t
+    t = np.asarray(t, dtype=float)
+    j = np.searchsorted(tt, t, side="right")           # tt[j-1] <= t < tt[j]
+    exact = (j > 0) & (tt[np.maximum(j - 1, 0)] == t)
+    inner = (j > 0) & (j < tt.size)
+    lo = tt[np.clip(j - 1, 0, tt.size - 1)]
+    hi = tt[np.clip(j, 0, tt.size - 1)]
+    keep = exact | (inner & (t - lo <= t_max_diff) & (hi - t <= t_max_diff))
+    tk = t[keep]
+    p = np.column_stack([np.interp(tk, tt, truth.p[:, d]) for d in range(3)])
+    q = None
+    if truth.q is not None:
+        q = Slerp(tt, Rotation.from_quat(truth.q))(np.clip(tk, tt[0], tt[-1])).as_quat()
+        ex = exact[keep]
+        q[ex] = truth.q[j[keep][ex] - 1]               # exact stamps: the logged quaternion itself
+    out = Track(t=tk.copy(), p=p, q=q, source=truth.source, kind=truth.kind, exclusions=dict(truth.exclusions))
+    return keep, out
 
 
 # ------------------------------------------------------------------------------------------------
@@ -120,7 +162,11 @@ def alignment_transform(truth, est, mode, planar=False):
 
 def align(est, R, t, s):
     """The estimate moved by ``p -> s R p + t``, orientation ``R R_est`` and covariance ``J P J^T``."""
-    out = est.take(np.arange(len(est)))
+    from dataclasses import replace
+
+    out = replace(est, exclusions=dict(est.exclusions))   # new arrays below; the others are shared, not copied
+    if s == 1.0 and np.array_equal(R, np.eye(3)) and not np.any(t):
+        return out
     out.p = s * est.p @ R.T + t
     if est.q is not None:
         out.q = (Rotation.from_matrix(R) * Rotation.from_quat(est.q)).as_quat()
@@ -150,8 +196,38 @@ def block_dims(planar):
     return {"position": [0, 1, 2], "orientation": [3, 4, 5], "pose": [0, 1, 2, 3, 4, 5]}
 
 
-def nees_blocks(e_p, e_r, cov, covered, planar):
-    """``{block: (nees (N,), dof)}`` for every block whose errors and covariance are available."""
+def _contiguous(dims):
+    return list(dims) == list(range(dims[0], dims[-1] + 1))
+
+
+def _block(C, dims):
+    """``C[:, dims][:, :, dims]`` of a stack of matrices, a view when ``dims`` is a range."""
+    if _contiguous(dims):
+        return C[:, dims[0]:dims[-1] + 1, dims[0]:dims[-1] + 1]
+    idx = np.asarray(dims)
+    return C[:, idx[:, None], idx]
+
+
+def whiten(v, P):
+    """``w = L^-1 v`` with ``P = L L^T`` (Cholesky), batched over rows: ``v`` (N, n), ``P`` (N, n, n).
+
+    ``w^T w = v^T P^-1 v`` is the NEES (or NIS); under an honest ``P`` the rows of ``w`` have identity
+    covariance, which is what :func:`nees_autocorrelation_time` models.
+    """
+    L = np.linalg.cholesky(P)
+    n = v.shape[1]
+    w = np.empty_like(v, dtype=float)
+    for i in range(n):   # forward substitution, vectorised over the rows (n <= 6 here)
+        acc = v[:, i] - np.einsum("nj,nj->n", L[:, i, :i], w[:, :i]) if i else v[:, i]
+        w[:, i] = acc / L[:, i, i]
+    return w
+
+
+def nees_blocks(e_p, e_r, cov, covered, planar, *, white=None):
+    """``{block: (nees (N,), dof)}`` for every block whose errors and covariance are available.
+
+    When ``white`` is a dict it receives ``{block: w (N, dof)}``, the whitened errors (see :func:`whiten`).
+    """
     out = {}
     if cov is None or covered is None:
         return out
@@ -161,12 +237,13 @@ def nees_blocks(e_p, e_r, cov, covered, planar):
             continue
         if e_r is None and any(d >= 3 for d in dims):
             continue
-        idx = np.asarray(dims)
-        P = cov[:, idx][:, :, idx]
-        v = e[:, idx]
+        P, v = _block(cov, dims), e[:, dims[0]:dims[-1] + 1] if _contiguous(dims) else e[:, dims]
         # the covariances were validated (symmetric, positive definite) by readers.check_covariances;
-        # e^T P^-1 e by a batched solve, as lessonkit.nees does (a test checks they agree)
-        out[name] = (np.einsum("ni,ni->n", v, np.linalg.solve(P, v[:, :, None])[:, :, 0]), len(dims))
+        # e^T P^-1 e = |L^-1 e|^2 (a test checks it equals lessonkit.nees)
+        w = whiten(v, P)
+        out[name] = (np.einsum("ni,ni->n", w, w), len(dims))
+        if white is not None:
+            white[name] = w
     return out
 
 
@@ -210,6 +287,79 @@ def integrated_autocorrelation_time(x, c=5.0):
     return float(max(1.0, min(max(sokal, geyer), n)))
 
 
+def _autocov(y, maxlag):
+    """``Gamma_j = (1/N) sum_t y_t y_{t-j}^T`` for j = 0..maxlag (the biased estimator, whose block
+    Toeplitz matrix is positive definite, so the Yule-Walker fit below is stable)."""
+    N = y.shape[0]
+    return np.stack([y[j:].T @ y[:N - j] / N for j in range(maxlag + 1)])
+
+
+def _yule_walker(G, p):
+    """VAR(p) coefficients ``[A_1 .. A_p]`` (n, n p) and innovation covariance from ``G[0..p]``."""
+    n = G.shape[1]
+    if p == 0:
+        return np.zeros((n, 0)), G[0]
+    big = np.empty((n * p, n * p))            # block (i, k) = E[y_{t-i} y_{t-k}^T] = Gamma_{k-i}
+    for i in range(p):
+        for k in range(p):
+            big[i * n:(i + 1) * n, k * n:(k + 1) * n] = G[k - i] if k >= i else G[i - k].T
+    rhs = np.hstack([G[j] for j in range(1, p + 1)])
+    A = np.linalg.solve(big.T, rhs.T).T       # A big = [Gamma_1 .. Gamma_p]
+    sigma = G[0] - A @ rhs.T
+    return A, (sigma + sigma.T) / 2
+
+
+def nees_autocorrelation_time(w, pmax=None):
+    """Integrated autocorrelation time of the NEES series ``q_t = |w_t|^2`` of whitened errors ``w`` (N, n).
+
+    For Gaussian ``w`` (Isserlis' theorem) ``Cov(q_t, q_{t-k}) = 2 ||Gamma_k||_F^2``, so
+    ``tau = 1 + 2 sum_{k>=1} ||Gamma_k||_F^2 / ||Gamma_0||_F^2`` with ``Gamma_k`` the lag-k autocovariance
+    of ``w`` (mean removed, so a bias shows in the NEES mean and not as correlation). ``Gamma_k`` is the
+    sample value up to the order p of a vector autoregression fitted by Yule-Walker (p <= ``pmax``,
+    default ``min(10 log10 N, 40, 96 / n)``, chosen by BIC) and the model's recursion
+    ``Gamma_k = sum_i A_i Gamma_{k-i}`` beyond it. Linear statistics of ``w`` estimate the correlation far
+    more steadily than the sample autocorrelation of ``q``. Returns ``(tau, p)``, tau in [1, N].
+
+    Example: an AR(1) ``w`` with coefficient phi gives ``tau = (1 + phi^2) / (1 - phi^2)``.
+    """
+    w = np.asarray(w, dtype=float)
+    if w.ndim == 1:
+        w = w[:, None]
+    if w.ndim != 2 or w.shape[0] < 4:
+        return 1.0, 0
+    N, n = w.shape
+    y = w - w.mean(axis=0)
+    if pmax is None:
+        pmax = int(max(1, min(10 * math.log10(N), (N - 1) // (4 * n), 40, 96 // n)))
+    G = _autocov(y, pmax)
+    g0 = float(np.sum(G[0] ** 2))
+    if not np.all(np.isfinite(G)) or g0 <= 0:
+        return 1.0, 0
+    best, bic_best = 0, np.inf
+    for p in range(pmax + 1):
+        sign, logdet = np.linalg.slogdet(_yule_walker(G, p)[1])
+        if sign <= 0:
+            break
+        bic = logdet + math.log(N) * p * n * n / N
+        if bic < bic_best:
+            best, bic_best = p, bic
+    p = best
+    tau = 1.0 + 2.0 * sum(float(np.sum(G[j] ** 2)) for j in range(1, p + 1)) / g0
+    if p:
+        A, _ = _yule_walker(G, p)
+        Ai = [A[:, i * n:(i + 1) * n] for i in range(p)]
+        last = [G[j] for j in range(1, p + 1)]   # Gamma_{k-p} .. Gamma_{k-1}
+        for _ in range(p + 1, N):
+            g = sum(Ai[i] @ last[-1 - i] for i in range(p))
+            r = float(np.sum(g * g)) / g0
+            tau += 2.0 * r
+            last.append(g)
+            last.pop(0)
+            if r < 1e-10 or tau >= N:
+                break
+    return float(min(max(tau, 1.0), N)), int(p)
+
+
 def _band(dof, n_eff, confidence):
     return chi2_band(dof, runs=max(1, int(math.floor(n_eff))), confidence=confidence)
 
@@ -222,11 +372,20 @@ def _verdict(mean, band):
     return "consistent"
 
 
-def single_run_stats(q, dof, *, confidence=0.95, window=None):
-    """Statistics of one NEES/NIS series ``q`` (N,) with ``dof`` degrees of freedom (see module doc)."""
+def single_run_stats(q, dof, *, confidence=0.95, window=None, white=None):
+    """Statistics of one NEES/NIS series ``q`` (N,) with ``dof`` degrees of freedom (see module doc).
+
+    ``white`` (N, dof): the whitened errors behind ``q``; tau then comes from
+    :func:`nees_autocorrelation_time` (the calibrated estimate). Without them tau falls back on
+    :func:`integrated_autocorrelation_time` of ``q`` itself.
+    """
     q = np.asarray(q, dtype=float)
     N = q.size
-    tau = integrated_autocorrelation_time(q)
+    if white is not None:
+        tau, order = nees_autocorrelation_time(white)
+        tau_method = f"VAR({order}) of the whitened errors, Yule-Walker, BIC (Isserlis)"
+    else:
+        tau, tau_method = integrated_autocorrelation_time(q), "Sokal/Geyer on the NEES series"
     n_eff = max(1.0, N / tau)
     mean = float(q.mean())
     band = _band(dof, n_eff, confidence)
@@ -246,7 +405,7 @@ def single_run_stats(q, dof, *, confidence=0.95, window=None):
     wband = _band(dof, max(1.0, window / tau), confidence)
     return {
         "dof": int(dof), "samples": int(N), "mean": mean, "median": float(np.median(q)),
-        "tau": tau, "n_eff": n_eff, "band": list(band), "band_if_independent": list(naive),
+        "tau": tau, "tau_method": tau_method, "n_eff": n_eff, "band": list(band), "band_if_independent": list(naive),
         "verdict": _verdict(mean, band), "verdict_if_independent": _verdict(mean, naive),
         "coverage95": inside, "coverage95_interval": [max(0.0, centre - half), min(1.0, centre + half)],
         "window": window, "window_band": list(wband),
@@ -290,8 +449,9 @@ def nis_stats(track, *, confidence=0.95, window=None):
     has &= ~bad_s
     if has.sum() < 2:
         return None
-    q = np.asarray(_nees(track.nu[has], track.S[has]), dtype=float).reshape(-1)
-    st = single_run_stats(q, track.nu.shape[1], confidence=confidence, window=window)
+    w = whiten(track.nu[has], track.S[has])
+    q = np.einsum("ni,ni->n", w, w)
+    st = single_run_stats(q, track.nu.shape[1], confidence=confidence, window=window, white=w)
     st["rows_without_update"] = int(np.count_nonzero(~has) - np.count_nonzero(bad_s))
     st["rows_excluded_nan_S"] = int(np.count_nonzero(bad_s))
     st["_t"] = track.t[has]
@@ -347,8 +507,13 @@ class PairResult:
     labels: tuple = ("truth", "estimate (aligned)", "error (truth − estimate)", "claimed ±2σ")
 
 
-def _assoc(truth, est, t_max_diff, tname, ename):
-    it, ie = associate(truth.t, est.t, t_max_diff)
+def _assoc(truth, est, t_max_diff, tname, ename, interpolate=False):
+    if interpolate:
+        keep, tr = interpolate_truth(truth, est.t, t_max_diff)
+        ie = np.flatnonzero(keep)
+        it = ie    # for the messages below: the count of pairs
+    else:
+        it, ie = associate(truth.t, est.t, t_max_diff)
     if it.size == 0:
         raise CheckError(
             f"no {ename} stamp lies within {t_max_diff} s of a {tname} stamp: {ename} covers "
@@ -356,23 +521,33 @@ def _assoc(truth, est, t_max_diff, tname, ename):
             f"(different clocks? raise --t-max-diff or use --t-offset)")
     if it.size < 2:
         raise CheckError(f"only {it.size} {ename} pose lies within {t_max_diff} s of a {tname} stamp; need >= 2")
-    info = {"t_max_diff_s": t_max_diff, f"{ename}_poses": len(est), f"{tname}_poses": len(truth),
-            "pairs": int(it.size), f"{ename}_unpaired": int(len(est) - it.size),
-            "max_abs_dt_s": float(np.max(np.abs(truth.t[it] - est.t[ie])))}
-    return truth.take(it), est.take(ie), info
+    info = {"method": "interpolated (linear position, slerp orientation)" if interpolate else "nearest stamp",
+            "t_max_diff_s": t_max_diff, f"{ename}_poses": len(est), f"{tname}_poses": len(truth),
+            "pairs": int(it.size), f"{ename}_unpaired": int(len(est) - it.size)}
+    if interpolate:
+        j = np.searchsorted(truth.t, est.t[ie], side="right")
+        gap = truth.t[np.minimum(j, len(truth) - 1)] - truth.t[j - 1]
+        info["max_truth_gap_s"] = float(np.max(np.where(truth.t[j - 1] == est.t[ie], 0.0, gap)))
+        return tr, est.take(ie), info
+    info["max_abs_dt_s"] = float(np.max(np.abs(truth.t[it] - est.t[ie])))
+    every = lambda idx, tr: idx.size == len(tr) and idx[0] == 0 and idx[-1] == len(tr) - 1  # noqa: E731
+    # all poses paired in order: no copy needed
+    return (truth if every(it, truth) else truth.take(it)), (est if every(ie, est) else est.take(ie)), info
 
 
-def analyse_pair(truth, est, *, align_mode="se", t_max_diff=0.01, dims="auto", confidence=0.95, window=None):
-    """Associate, align, and compute the NEES / accuracy statistics of ``est`` against ``truth``."""
-    tr, es, assoc = _assoc(truth, est, t_max_diff, "truth", "estimate")
+def analyse_pair(truth, est, *, align_mode="se", t_max_diff=0.01, dims="auto", confidence=0.95, window=None,
+                 interpolate=False):
+    """Associate (or interpolate the truth), align, and compute the NEES / accuracy statistics of ``est``."""
+    tr, es, assoc = _assoc(truth, est, t_max_diff, "truth", "estimate", interpolate)
     planar = is_planar(tr, es) if dims == "auto" else dims == "2d"
     R, t, s = alignment_transform(tr, es, align_mode, planar)
     al = align(es, R, t, s)
     e_p, e_r = errors(tr, al)
-    blocks = nees_blocks(e_p, e_r, al.cov, al.covered, planar)
+    white = {}
+    blocks = nees_blocks(e_p, e_r, al.cov, al.covered, planar, white=white)
     cons = {}
     for name, (q, dof) in blocks.items():
-        cons[name] = single_run_stats(q, dof, confidence=confidence, window=window)
+        cons[name] = single_run_stats(q, dof, confidence=confidence, window=window, white=white[name])
     acc = accuracy(tr, al)
     notes = []
     if not al.has_cov:
@@ -405,8 +580,10 @@ def analyse_against(a, b, *, t_max_diff=0.01, dims="auto", confidence=0.95, wind
     planar = is_planar(ta, tb) if dims == "auto" else dims == "2d"
     e_p, e_r = errors(ta, tb)  # ta is the *other* estimate in the truth slot: d = p_other - p_est
     covered = ta.covered & tb.covered
-    blocks = nees_blocks(e_p, e_r, ta.cov + tb.cov, covered, planar)
-    cons = {name: single_run_stats(q, dof, confidence=confidence, window=window) for name, (q, dof) in blocks.items()}
+    white = {}
+    blocks = nees_blocks(e_p, e_r, ta.cov + tb.cov, covered, planar, white=white)
+    cons = {name: single_run_stats(q, dof, confidence=confidence, window=window, white=white[name])
+            for name, (q, dof) in blocks.items()}
     if not cons:
         raise CheckError("--against: the two topics share no covariance block (position / orientation)")
     diff_rms = float(np.sqrt(np.mean(np.sum(e_p**2, axis=1))))

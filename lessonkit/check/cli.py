@@ -21,7 +21,7 @@ import numpy as np
 from .. import __version__
 from . import analysis as A
 from . import report as Rp
-from .readers import CheckError, check_covariances, clean, is_bag, read_bag_tracks, read_track
+from .readers import CheckError, check_covariances, clean, is_bag, read_bag_tracks, read_csv_track, read_track
 
 __all__ = ["main", "run_check"]
 
@@ -30,7 +30,8 @@ _CSV_HELP = """CSV columns (one header line, comma separated, '#' lines ignored)
   orientation: qx, qy, qz, qw  or  yaw (rad)  (optional);
   covariance: cov_<a>_<b>, a, b in x y z roll pitch yaw, e.g. cov_x_x, cov_x_y, cov_y_y, cov_yaw_yaw
     (rotational part about the world axes, rad^2; a dimension without its variance is not assessed);
-  innovations (optional, for NIS): nu_0 .. nu_<m-1> and S_<i>_<j> for i <= j (nu = nan on a row: no update)."""
+  innovations (optional, for NIS): nu_0 .. nu_<m-1> and S_<i>_<j> for i <= j (nu = nan on a row: no update).
+A bag carries no innovations (no ROS message has them): pass them as a CSV of t, nu_*, S_*_* with --innovations."""
 
 FAIL_WORDS = ("overconfident", "underconfident", "inconsistent", "not-assessed")
 RUN_SUFFIXES = (".csv", ".tum", ".txt", ".bag", ".mcap", ".db3")
@@ -49,10 +50,18 @@ def _parser():
     g.add_argument("--truth-dir", metavar="DIR", help="campaign: truth files named like the runs in PATH")
     g.add_argument("--against", metavar="TOPIC", help="no truth: compare with a second estimator's topic")
     c.add_argument("--truth-topic", metavar="TOPIC", help="topic to read when --truth / --truth-dir names bags")
+    c.add_argument("--truth-frame", metavar="FRAME",
+                   help="truth from a tf2_msgs/TFMessage topic (e.g. --truth /tf): the transforms of this child frame")
     c.add_argument("--align", choices=("none", "first", "se", "sim"), default="none",
                    help="alignment of the estimate onto the truth (default none: same frame)")
     c.add_argument("--t-max-diff", type=float, default=0.01, metavar="S",
                    help="max |dt| for associating stamps, seconds (default 0.01, as evo)")
+    c.add_argument("--innovations", metavar="FILE.csv",
+                   help="NIS from a CSV of innovations (t, nu_0.., S_i_j..) logged beside a bag or file; "
+                        "ROS messages carry no innovations, so bags get NIS only this way")
+    c.add_argument("--interpolate", action="store_true",
+                   help="evaluate the truth at the estimate's stamps (linear position, slerp orientation) between "
+                        "truth stamps each within --t-max-diff, instead of pairing nearest stamps")
     c.add_argument("--t-offset", type=float, default=0.0, metavar="S", help="added to the truth stamps, seconds")
     c.add_argument("--dims", choices=("auto", "2d", "3d"), default="auto",
                    help="planar (x, y, yaw) or 3-D; auto: planar when z, roll and pitch are zero in both")
@@ -66,21 +75,32 @@ def _parser():
     return p
 
 
+def _existing(path, flag):
+    if not Path(path).is_file():
+        raise CheckError(f"{flag} {path}: no such file")
+    return path
+
+
 def _log(args, msg):
     if not args.quiet:
         print(msg, file=sys.stderr, flush=True)
 
 
-def _load(path, topic, name, args):
-    tr = read_track(path, topic, progress=not args.quiet)
+def _load(path, topic, name, args, frame=None):
+    tr = read_track(path, topic, progress=not args.quiet, frame=frame)
     tr = clean(tr, name)
     check_covariances(tr, name)
     return tr
 
 
 def _protocol(args, res_summary, mode):
-    out = [f"Association: nearest stamp within {args.t_max_diff} s (evo's --t_max_diff rule); "
-           f"truth stamps offset by {args.t_offset} s; unpaired poses counted, not interpolated."]
+    if getattr(args, "interpolate", False) and mode != "against":
+        out = [f"Association: the truth interpolated at each estimate stamp (linear position, slerp orientation) "
+               f"between two truth stamps each within {args.t_max_diff} s of it; truth stamps offset by "
+               f"{args.t_offset} s; estimate poses without such a bracket counted as unpaired."]
+    else:
+        out = [f"Association: nearest stamp within {args.t_max_diff} s (evo's --t_max_diff rule); "
+               f"truth stamps offset by {args.t_offset} s; unpaired poses counted, not interpolated."]
     if mode == "against":
         out.append("No truth: d = p_other − p_est with covariance P_est + P_other, assuming independent errors.")
     else:
@@ -92,9 +112,11 @@ def _protocol(args, res_summary, mode):
                + "; ".join(f"{k} = ({' '.join(v)}), {len(v)} DoF" for k, v in dims.items()) + ".")
     out.append("Errors: position truth − estimate (world frame); orientation Log(R_true R_estᵀ) as a rotation "
                "vector about the world axes (the small-angle roll/pitch/yaw of the ROS covariance).")
-    out.append("One run: the run-average NEES is judged against χ²(n·N_eff)/N_eff with N_eff = N/τ, τ the integrated "
-               "autocorrelation time of the NEES series (the larger of Sokal's and Geyer's estimates), since a filter's errors are correlated in "
-               f"time. Confidence {args.confidence}. The band for independent samples is shown for comparison only.")
+    out.append("One run: the run-average NEES is judged against χ²(n·N_eff)/N_eff with N_eff = N/τ, since a filter's "
+               "errors are correlated in time. τ = 1 + 2 Σ ρ_k is the NEES series' integrated autocorrelation time, "
+               "ρ_k = ‖Γ_k‖²/‖Γ_0‖² (Isserlis) from a vector autoregression of the whitened errors L⁻¹e (Yule-Walker, "
+               "order by BIC). Each block is a separate test at confidence "
+               f"{args.confidence}. The band for independent samples is shown for comparison only.")
     out.append("Coverage: share of samples with NEES ≤ χ²₀.₉₅(n) (95 % ellipsoid), Wilson interval on N_eff.")
     if mode != "against":
         out.append("Accuracy: ATE = RMSE of aligned position errors; RPE = translation part of 1-frame relative poses in "
@@ -131,7 +153,8 @@ def _tracks_from(args):
             read_track(src)   # raises, listing the topics present
         topics = [args.est] + ([args.truth] if args.truth and not truth_is_file else []) + \
                  ([args.against] if args.against else [])
-        got = read_bag_tracks(src, list(dict.fromkeys(topics)), progress=not args.quiet)
+        frames = {args.truth: args.truth_frame} if args.truth_frame and args.truth and not truth_is_file else None
+        got = read_bag_tracks(src, list(dict.fromkeys(topics)), progress=not args.quiet, frames=frames)
         est = _prepare(got[args.est], "estimate")
         truth = _prepare(got[args.truth], "truth") if args.truth and not truth_is_file else None
         other = _prepare(got[args.against], "other estimate") if args.against else None
@@ -139,7 +162,8 @@ def _tracks_from(args):
         est, truth, other = _load(src, None, "estimate", args), None, None
     if truth_is_file:
         tpath = Path(args.truth)
-        truth = _load(tpath, args.truth_topic if is_bag(tpath) else None, "truth", args)
+        truth = _load(tpath, args.truth_topic if is_bag(tpath) else None, "truth", args,
+                      frame=args.truth_frame if is_bag(tpath) else None)
     if truth is not None:
         truth.t = truth.t + args.t_offset
     return truth, est, other
@@ -147,7 +171,13 @@ def _tracks_from(args):
 
 def run_single(args):
     truth, est, other = _tracks_from(args)
-    nis = A.nis_stats(est, confidence=args.confidence, window=args.window)
+    innov = est
+    if args.innovations:
+        if est.nu is not None:
+            raise CheckError("--innovations: the estimate's CSV already logs innovations (nu_* columns); give one source")
+        innov = clean(read_csv_track(_existing(args.innovations, "--innovations"), innovations_only=True), "innovations")
+        check_covariances(innov, "innovations")
+    nis = A.nis_stats(innov, confidence=args.confidence, window=args.window)
     t0 = est.t[0]
     if args.against:
         res = A.analyse_against(est, other, t_max_diff=args.t_max_diff, dims=args.dims, confidence=args.confidence,
@@ -157,7 +187,7 @@ def run_single(args):
         res, mode = None, "nis"
     else:
         res = A.analyse_pair(truth, est, align_mode=args.align, t_max_diff=args.t_max_diff, dims=args.dims,
-                             confidence=args.confidence, window=args.window)
+                             confidence=args.confidence, window=args.window, interpolate=args.interpolate)
         mode = "truth"
     summary = {"tool": "lessonkit check", "version": __version__, "mode": mode,
                "inputs": {"path": str(args.path), "est": args.est, "truth": args.truth, "against": args.against},
@@ -184,11 +214,14 @@ def run_single(args):
         summary["nis"] = nis
         verdicts["NIS"] = {"verdict": nis["verdict"], "mean": nis["mean"], "dof": nis["dof"],
                            "detail": f"mean {nis['mean']:.2f} vs [{nis['band'][0]:.2f}, {nis['band'][1]:.2f}], {nis['dof']} DoF"}
-        summary["protocol"].append("NIS: logged innovations ν with their S, νᵀS⁻¹ν ~ χ²(m), rows without an update "
+        summary["protocol"].append("NIS: logged innovations ν with their S (from the estimate's CSV or --innovations; "
+                                   "ROS messages carry none), νᵀS⁻¹ν ~ χ²(m), rows without an update "
                                    "skipped; judged like NEES (τ-corrected band).")
-    if nis is None and est.nu is None:
-        summary["notes"].append("No innovations in the estimate's log (bags carry none; CSV nu_*/S_* columns do): "
-                                "NIS not computed.")
+    if nis is None and innov.nu is None:
+        summary["notes"].append("No innovations logged: NIS not computed. ROS pose messages carry none; give them as "
+                                "nu_*/S_*_* columns of the estimate's CSV or as a separate CSV with --innovations.")
+    if args.innovations:
+        summary["inputs"]["innovations"] = args.innovations
     if not verdicts:
         verdicts["consistency"] = {"verdict": "not assessed",
                                    "detail": "no covariance in the estimate" if not est.has_cov else "no truth"}
@@ -236,9 +269,15 @@ def _figures_single(res, nis, est, summary, colour, t0, mode):
     return tables + figs
 
 
+_ASSOC_LABELS = {"method": "association", "t_max_diff_s": "time tolerance (s)", "estimate_poses": "estimate poses",
+                 "truth_poses": "truth poses", "other_poses": "other estimate's poses", "pairs": "pairs used",
+                 "estimate_unpaired": "estimate poses unpaired", "max_abs_dt_s": "largest |Δt| of a pair (s)",
+                 "max_truth_gap_s": "largest truth gap bridged (s)"}
+
+
 def _assoc_rows(summary):
     a = summary.get("association", {})
-    rows = {k.replace("_", " "): v for k, v in a.items()}
+    rows = {_ASSOC_LABELS.get(k, k.replace("_", " ")): v for k, v in a.items()}
     for who in ("estimate", "truth"):
         for reason, n in summary.get(who, {}).get("exclusions", {}).items():
             rows[f"{who} rows excluded ({reason})"] = n
@@ -277,14 +316,15 @@ def run_campaign(args):
         est = _load(path, args.est if is_bag(path) else None, f"run {name} estimate", args)
         if args.truth_dir:
             tp = truths[name]
-            truth = _load(tp, args.truth_topic if is_bag(tp) else None, f"run {name} truth", args)
+            truth = _load(tp, args.truth_topic if is_bag(tp) else None, f"run {name} truth", args,
+                          frame=args.truth_frame if is_bag(tp) else None)
         elif args.truth and is_bag(path):
-            truth = _load(path, args.truth, f"run {name} truth", args)
+            truth = _load(path, args.truth, f"run {name} truth", args, frame=args.truth_frame)
         else:
             raise CheckError("a campaign needs --truth-dir DIR (or --truth TOPIC when the runs are bags)")
         truth.t = truth.t + args.t_offset
         res = A.analyse_pair(truth, est, align_mode=args.align, t_max_diff=args.t_max_diff, dims=args.dims,
-                             confidence=args.confidence, window=args.window)
+                             confidence=args.confidence, window=args.window, interpolate=args.interpolate)
         results[name] = res
         per_run[name] = {"accuracy": {k2: v for k2, v in res.summary["accuracy"].items()},
                          "consistency": {b: {"mean": st["mean"], "verdict": st["verdict"], "tau": st["tau"]}
@@ -329,16 +369,16 @@ def run_campaign(args):
                            f"<td class=num>[{st['band'][0]:.3f}, {st['band'][1]:.3f}]</td><td><b>{st['verdict']}</b></td>"
                            f"<td class=num>{st['fraction_inside_band'] * 100:.1f} %</td>"
                            f"<td class=num>{st['coverage95'] * 100:.1f} %</td></tr>" for b, st in camp.items())
-            figures.append(("Campaign consistency", "<table><tr><th>block</th><th>DoF</th><th>grand mean NEES</th>"
+            figures.append(("Campaign consistency", "<div class=scroll><table><tr><th>block</th><th>DoF</th><th>grand mean NEES</th>"
                             "<th>band (N<sub>eff</sub>)</th><th>verdict</th><th>per-time average inside χ²(R n)/R</th>"
-                            f"<th>95 % coverage</th></tr>{rows}</table>"))
+                            f"<th>95 % coverage</th></tr>{rows}</table></div>"))
             dt = float(np.median(np.diff(first.truth.t)))
             figures.append(("Per-time NEES averaged over runs", f"<div class=fig>{Rp.fig_campaign(camp, dt)}</div>"))
         rrows = "".join(f"<tr><td>{html_escape(n)}</td><td class=num>{v['accuracy']['ate_rmse_m']:.4f}</td>"
                         + "".join(f"<td>{v['consistency'].get(b, {}).get('verdict', '–')}</td>" for b in camp)
                         + "</tr>" for n, v in per_run.items())
-        figures.append(("Runs", "<table><tr><th>run</th><th>ATE (m)</th>" + "".join(f"<th>{b} (this run)</th>" for b in camp)
-                        + f"</tr>{rrows}</table>"))
+        figures.append(("Runs", "<div class=scroll><table><tr><th>run</th><th>ATE (m)</th>" + "".join(f"<th>{b} (this run)</th>" for b in camp)
+                        + f"</tr>{rrows}</table></div>"))
         figures.append(("First run: trajectory", f"<div class=fig>{Rp.fig_trajectory(first, Rp.palette.HONEST)}</div>"))
     return summary, figures
 

@@ -19,7 +19,9 @@ CSV format (one header line, comma separated, ``#`` lines ignored; column names 
 
 ROS messages read: ``nav_msgs/Odometry`` and ``geometry_msgs/PoseWithCovarianceStamped`` (pose and 6x6
 covariance), ``geometry_msgs/PoseStamped`` and ``geometry_msgs/TransformStamped`` (pose only), stamped
-by ``header.stamp``. A covariance whose 36 entries are all zero is treated as "not given", and so is a
+by ``header.stamp``, and ``tf2_msgs/TFMessage`` (``/tf``) as truth: the transforms whose
+``child_frame_id`` is the frame named by ``frame`` (``--truth-frame``; a leading ``/`` is ignored), each
+stamped by its own header. A covariance whose 36 entries are all zero is treated as "not given", and so is a
 dimension whose variance is >= 1e5 in every message (the ROS convention for "unknown").
 """
 from __future__ import annotations
@@ -36,7 +38,8 @@ __all__ = ["CheckError", "read_track", "read_tum_track", "read_csv_track", "read
            "clean", "check_covariances", "is_bag"]
 
 POSE_COV_TYPES = ("nav_msgs/msg/Odometry", "geometry_msgs/msg/PoseWithCovarianceStamped")
-POSE_TYPES = POSE_COV_TYPES + ("geometry_msgs/msg/PoseStamped", "geometry_msgs/msg/TransformStamped")
+TF_TYPE = "tf2_msgs/msg/TFMessage"
+POSE_TYPES = POSE_COV_TYPES + ("geometry_msgs/msg/PoseStamped", "geometry_msgs/msg/TransformStamped", TF_TYPE)
 UNKNOWN_VARIANCE = 1e5
 PROGRESS_MIN = 20000    # messages: a bag at least this long shows a progress line on stderr
 
@@ -56,8 +59,9 @@ def is_bag(path):
     return p.suffix in (".bag", ".mcap", ".db3")
 
 
-def read_track(path, topic=None, *, progress=False):
-    """Read one track from a TUM file, a CSV file, or (with ``topic``) a ROS bag."""
+def read_track(path, topic=None, *, progress=False, frame=None):
+    """Read one track from a TUM file, a CSV file, or (with ``topic``) a ROS bag (``frame``: the child
+    frame to take from a ``tf2_msgs/TFMessage`` topic)."""
     p = Path(path)
     if not p.exists():
         raise CheckError(f"{path}: no such file or directory")
@@ -66,7 +70,7 @@ def read_track(path, topic=None, *, progress=False):
             topics = bag_topics(p)
             raise CheckError(f"{path} is a bag: name the topic to read (--est/--truth); topics present: "
                              + _list_topics(topics))
-        return read_bag_track(p, topic, progress=progress)
+        return read_bag_track(p, topic, progress=progress, frame=frame)
     if topic:
         raise CheckError(f"{path}: a topic ({topic}) was given but the file is not a bag")
     with open(p, encoding="utf-8") as fh:
@@ -150,8 +154,12 @@ def _fast_table(path, skip, ncols):
     return vals.reshape(-1, ncols)
 
 
-def read_csv_track(path):
-    """A CSV file with the header documented in this module."""
+def read_csv_track(path, *, innovations_only=False):
+    """A CSV file with the header documented in this module.
+
+    ``innovations_only``: a CSV of innovations alone (``t, nu_0 .., S_i_j ..``, no pose columns), the
+    ``--innovations`` file that carries NIS beside a bag (ROS has no standard message for innovations).
+    """
     with open(path, encoding="utf-8") as fh:
         header = None
         skip = 0
@@ -166,7 +174,14 @@ def read_csv_track(path):
     if len(col) != len(header):
         raise CheckError(f"{path}: duplicate column names in the header")
     tname = next((n for n in _TIME_NAMES if n in col), None)
-    if tname is None or "x" not in col or "y" not in col:
+    if innovations_only:
+        if tname is None or not any(n.startswith("nu_") for n in col):
+            raise CheckError(f"{path}: an innovations CSV needs t (or time/timestamp), nu_0 .. and S_i_j columns; "
+                             f"got {', '.join(header)}")
+        extra = [n for n in col if n != tname and not n.startswith(("nu_", "s_"))]
+        if extra:
+            raise CheckError(f"{path}: an innovations CSV holds only t, nu_* and S_*_* columns; got {', '.join(extra)}")
+    elif tname is None or "x" not in col or "y" not in col:
         raise CheckError(f"{path}: the CSV header needs t (or time/timestamp), x and y; got {', '.join(header)}")
     known = set(_TIME_NAMES) | {"x", "y", "z", "qx", "qy", "qz", "qw", "yaw"}
     cov_cols = {}
@@ -203,7 +218,8 @@ def read_csv_track(path):
     N = raw.shape[0]
     t = raw[:, col[tname]].copy()
     p = np.zeros((N, 3))
-    p[:, 0], p[:, 1] = raw[:, col["x"]], raw[:, col["y"]]
+    if not innovations_only:
+        p[:, 0], p[:, 1] = raw[:, col["x"]], raw[:, col["y"]]
     if "z" in col:
         p[:, 2] = raw[:, col["z"]]
     q = None
@@ -244,6 +260,8 @@ def read_csv_track(path):
             S[:, i, j] = S[:, j, i] = raw[:, c]
     elif s_cols:
         raise CheckError(f"{path}: S_i_j columns given without innovations nu_0 ...")
+    if innovations_only:
+        return Track(t=t, p=p, nu=nu, S=S, source=str(path), kind="innovations csv")
     return Track(t=t, p=p, q=q, cov=cov, covered=covered, nu=nu, S=S, source=str(path), kind="csv")
 
 
@@ -277,13 +295,17 @@ def bag_topics(path):
         reader.close()
 
 
-def read_bag_track(path, topic, *, progress=False):
+def read_bag_track(path, topic, *, progress=False, frame=None):
     """Read ``topic`` of a ROS 1 / ROS 2 (SQLite3 or MCAP) bag into a Track."""
-    return read_bag_tracks(path, [topic], progress=progress)[topic]
+    return read_bag_tracks(path, [topic], progress=progress, frames={topic: frame} if frame else None)[topic]
 
 
-def read_bag_tracks(path, topics, *, progress=False):
-    """Read several topics of one bag in a single pass: ``{topic: Track}``."""
+def read_bag_tracks(path, topics, *, progress=False, frames=None):
+    """Read several topics of one bag in a single pass: ``{topic: Track}``.
+
+    ``frames`` maps a ``tf2_msgs/TFMessage`` topic to the child frame to extract from it.
+    """
+    frames = frames or {}
     reader = _reader(path)
     out = {}
     try:
@@ -294,25 +316,87 @@ def read_bag_tracks(path, topics, *, progress=False):
             if present[topic] not in POSE_TYPES:
                 raise CheckError(f"{path}: topic {topic} has type {present[topic]}; expected one of "
                                  f"{', '.join(POSE_TYPES)}")
+            if present[topic] == TF_TYPE and not frames.get(topic):
+                raise CheckError(f"{path}: topic {topic} is a tf2_msgs/TFMessage: name the child frame that carries "
+                                 "the truth with --truth-frame FRAME")
+            if frames.get(topic) and present[topic] != TF_TYPE:
+                raise CheckError(f"{path}: --truth-frame applies to a tf2_msgs/TFMessage topic; {topic} is a "
+                                 f"{present[topic]}")
         conns = [c for c in reader.connections if c.topic in topics]
         total = sum(c.msgcount for c in conns)
         show = progress and total >= PROGRESS_MIN
         step = max(total // 20, 1)
+        fast = _mcap_fast(path, topics, conns) if not any(present[t] == TF_TYPE for t in topics) else None
         raws = {topic: [] for topic in topics}
-        for k, (conn, _, raw) in enumerate(reader.messages(connections=conns), 1):
-            raws[conn.topic].append(bytes(raw))
-            if show and k % step == 0:
-                print(f"\r  reading {', '.join(topics)}: {k}/{total} messages", end="", file=sys.stderr, flush=True)
+        if fast is None:
+            for k, (conn, _, raw) in enumerate(reader.messages(connections=conns), 1):
+                raws[conn.topic].append(bytes(raw))
+                if show and k % step == 0:
+                    print(f"\r  reading {', '.join(topics)}: {k}/{total} messages", end="", file=sys.stderr, flush=True)
         if show:
             print(f"\r  reading {', '.join(topics)}: {total}/{total} messages", file=sys.stderr, flush=True)
         for topic in topics:
             msgtype = present[topic]
-            t, p, q, cov = _decode(raws[topic], msgtype, reader.is2,
-                                   lambda raw, m=msgtype: reader.deserialize(raw, m))
+            if msgtype == TF_TYPE:
+                out[topic] = _tf_track(path, topic, frames[topic], raws[topic],
+                                       lambda raw, m=msgtype: reader.deserialize(raw, m))
+                continue
+            n, groups = fast[topic] if fast is not None else (len(raws[topic]), _groups(raws[topic]))
+            t, p, q, cov = _decode_groups(groups, n, msgtype, reader.is2,
+                                          lambda raw, m=msgtype: reader.deserialize(raw, m))
             out[topic] = _bag_track(path, topic, msgtype, t, p, q, cov)
     finally:
         reader.close()
     return out
+
+
+def _tf_track(path, topic, frame, raws, deserialize):
+    """The transforms of ``frame`` (child_frame_id) in a /tf topic, as a pose-only Track."""
+    want = frame.lstrip("/")
+    t, p, q, seen = [], [], [], {}
+    for raw in raws:
+        for tf in deserialize(raw).transforms:
+            child = tf.child_frame_id.lstrip("/")
+            if child != want:
+                seen.setdefault(child, tf.header.frame_id)
+                continue
+            st, tr, ro = tf.header.stamp, tf.transform.translation, tf.transform.rotation
+            t.append(st.sec + st.nanosec * 1e-9)
+            p.append((tr.x, tr.y, tr.z))
+            q.append((ro.x, ro.y, ro.z, ro.w))
+    if not t:
+        listed = ", ".join(f"{c} (parent {par})" for c, par in sorted(seen.items())) or "(none)"
+        raise CheckError(f"{path}: no transform with child frame {frame!r} on {topic}; child frames present: {listed}")
+    return Track(t=np.asarray(t, float), p=np.asarray(p, float), q=np.asarray(q, float),
+                 source=f"{path}:{topic}[{want}]", kind="TFMessage")
+
+
+def _mcap_files(path):
+    p = Path(path)
+    if p.is_file():
+        return [p] if p.suffix == ".mcap" else []
+    files = sorted(p.glob("*.mcap"))
+    return files if files and not list(p.glob("*.db3")) else []
+
+
+def _mcap_fast(path, topics, conns):
+    """Payload rows of ``topics`` straight from the MCAP file (:mod:`.mcap_raw`): ``{topic: (n, groups)}``,
+    or None when the bag is not a single MCAP file, uses a feature that reader does not handle, or the
+    message counts differ from rosbags'."""
+    from .mcap_raw import read_mcap_rows
+
+    files = _mcap_files(path)
+    if len(files) != 1:
+        return None
+    got = read_mcap_rows(files[0], topics)
+    if got is None:
+        return None
+    want = {}
+    for c in conns:
+        want[c.topic] = want.get(c.topic, 0) + c.msgcount
+    if any(got[t][0].size != want.get(t, 0) for t in topics):
+        return None
+    return {t: (got[t][0].size, got[t][1]) for t in topics}
 
 
 def _bag_track(path, topic, msgtype, t, p, q, cov):
@@ -346,47 +430,59 @@ _LAYOUT = {"nav_msgs/msg/Odometry": (1, 43), "geometry_msgs/msg/PoseWithCovarian
            "geometry_msgs/msg/PoseStamped": (0, 7), "geometry_msgs/msg/TransformStamped": (1, 7)}
 
 
+def _groups(raws):
+    """Raw messages grouped by length: ``[(indices (m,), rows uint8 (m, L)), ...]``."""
+    n = len(raws)
+    lengths = np.fromiter((len(r) for r in raws), dtype=np.int64, count=n)
+    out = []
+    for L in np.unique(lengths):
+        idx = np.flatnonzero(lengths == L)
+        out.append((idx, np.frombuffer(b"".join(raws[i] for i in idx), dtype=np.uint8).reshape(len(idx), int(L))))
+    return out
+
+
 def _decode(raws, msgtype, ros2, deserialize):
+    """Decode a list of raw messages (see :func:`_decode_groups`)."""
+    return _decode_groups(_groups(raws), len(raws), msgtype, ros2, deserialize)
+
+
+def _decode_groups(groups, n, msgtype, ros2, deserialize):
     """Decode raw messages into arrays, vectorised when the layout allows, checked against rosbags.
 
     Both ROS 1 and ROS 2 (CDR, little endian) put the stamp's seconds at byte 4, nanoseconds at 8 and
-    the frame_id length at 12. Messages are grouped by (length, string lengths); each group is read with
-    ``np.frombuffer`` at fixed offsets, and its first and last messages are compared with rosbags'
-    deserialiser. Any mismatch or unexpected layout falls back to deserialising every message.
+    the frame_id length at 12. ``groups`` holds the messages of one length each, as rows of bytes; each
+    group is read with numpy at fixed offsets, and its first and last messages are compared with
+    rosbags' deserialiser. Any mismatch or unexpected layout falls back to deserialising every message
+    of that group.
     """
-    n = len(raws)
     has_cov = msgtype in POSE_COV_TYPES
     t, p, q = np.empty(n), np.empty((n, 3)), np.empty((n, 4))
     cov = np.empty((n, 36)) if has_cov else None
     extra, ndbl = _LAYOUT[msgtype]
-    lengths = np.fromiter((len(r) for r in raws), dtype=np.int64, count=n)
-    done = np.zeros(n, dtype=bool)
-    if n and (not ros2 or raws[0][:2] == b"\x00\x01"):
-        for L in np.unique(lengths):
-            idx = np.flatnonzero(lengths == L)
-            buf = np.frombuffer(b"".join(raws[i] for i in idx), dtype=np.uint8).reshape(len(idx), int(L))
-            off = _offsets(buf, extra, ros2)
-            if off is None or off + 8 * ndbl > L:
-                continue
+    for idx, buf in groups:
+        L = buf.shape[1]
+        ok = (not ros2 or (L >= 2 and buf[0, 0] == 0 and buf[0, 1] == 1))
+        off = _offsets(buf, extra, ros2) if ok else None
+        if off is not None and off + 8 * ndbl <= L:
             sec = buf[:, 4:8].copy().view("<i4" if ros2 else "<u4")[:, 0].astype(float)
             nsec = buf[:, 8:12].copy().view("<u4")[:, 0].astype(float)
             dbl = buf[:, off:off + 8 * ndbl].copy().view("<f8")
             tt, pp, qq = sec + nsec * 1e-9, dbl[:, :3], dbl[:, 3:7]
-            ok = True
             for j in (0, len(idx) - 1):
-                ref = _fields(deserialize(raws[idx[j]]), msgtype)
-                ok &= (ref[0] == tt[j] and np.array_equal(ref[1], pp[j]) and np.array_equal(ref[2], qq[j])
-                       and (ref[3] is None or np.array_equal(ref[3], dbl[j, 7:43])))
-            if not ok:
-                continue
+                ref = _fields(deserialize(bytes(buf[j])), msgtype)
+                ok &= bool(ref[0] == tt[j] and np.array_equal(ref[1], pp[j]) and np.array_equal(ref[2], qq[j])
+                           and (ref[3] is None or np.array_equal(ref[3], dbl[j, 7:43])))
+        else:
+            ok = False
+        if ok:
             t[idx], p[idx], q[idx] = tt, pp, qq
             if has_cov:
                 cov[idx] = dbl[:, 7:43]
-            done[idx] = True
-    for i in np.flatnonzero(~done):
-        t[i], p[i], q[i], c = _fields(deserialize(raws[i]), msgtype)
-        if has_cov:
-            cov[i] = c
+            continue
+        for j, i in enumerate(idx):
+            t[i], p[i], q[i], c = _fields(deserialize(bytes(buf[j])), msgtype)
+            if has_cov:
+                cov[i] = c
     return t, p, q, cov
 
 
@@ -428,7 +524,8 @@ def clean(track, name):
         ok &= np.all(np.isfinite(tr.q), axis=1)
     if tr.has_cov:
         idx = np.flatnonzero(tr.covered)
-        ok &= np.all(np.isfinite(tr.cov[:, idx][:, :, idx]), axis=(1, 2))
+        C = tr.cov if idx.size == 6 else tr.cov[:, idx[:, None], idx]
+        ok &= np.isfinite(C.reshape(len(C), -1).sum(axis=1))   # a NaN or inf anywhere makes the sum non-finite
     excl = dict(tr.exclusions)
     n_nan = int(np.count_nonzero(~ok))
     if n_nan:
@@ -459,13 +556,15 @@ def clean(track, name):
 def check_covariances(track, name):
     """Raise CheckError naming the first message whose used covariance block is not symmetric or not
     positive definite (message index in the cleaned track and its time)."""
+    _check_innovation_covariances(track, name)
     if not track.has_cov:
         return
     idx = np.flatnonzero(track.covered)
-    C = track.cov if idx.size == 6 else track.cov[:, idx][:, :, idx]
-    Ct = np.swapaxes(C, 1, 2)
-    asym = np.abs(C - Ct)
-    bad = np.any(asym > 1e-12 + 1e-9 * np.maximum(np.abs(C), np.abs(Ct)), axis=(1, 2))
+    C = track.cov if idx.size == 6 else track.cov[:, idx[:, None], idx]
+    iu, ju = np.triu_indices(idx.size, 1)
+    up, lo = C[:, iu, ju], C[:, ju, iu]          # the pairs P_ab, P_ba (a < b)
+    asym = np.abs(up - lo)
+    bad = np.any(asym > 1e-12 + 1e-9 * np.maximum(np.abs(up), np.abs(lo)), axis=1)
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
         raise CheckError(f"{name} ({track.source}): covariance of message {i} (t = {track.t[i]:.9f} s) is not "
@@ -479,16 +578,19 @@ def check_covariances(track, name):
         dims = " ".join(DIMS[j] for j in idx)
         raise CheckError(f"{name} ({track.source}): covariance of message {i} (t = {track.t[i]:.9f} s) is not "
                          f"positive definite over ({dims}); smallest eigenvalue {w[i]:.3g}") from None
-    if track.S is not None:
-        has = np.all(np.isfinite(track.nu), axis=1) & np.all(np.isfinite(track.S), axis=(1, 2))
-        Sv = track.S[has]
-        try:
-            np.linalg.cholesky(Sv)
-        except np.linalg.LinAlgError:
-            w = np.linalg.eigvalsh(Sv)[:, 0]
-            i = int(np.flatnonzero(has)[int(np.argmin(w))])
-            raise CheckError(f"{name} ({track.source}): innovation covariance S of row {i} (t = {track.t[i]:.9f} s) "
-                             f"is not positive definite; smallest eigenvalue {w.min():.3g}") from None
+def _check_innovation_covariances(track, name):
+    """Raise CheckError naming the first row whose innovation covariance S is not positive definite."""
+    if track.S is None:
+        return
+    has = np.all(np.isfinite(track.nu), axis=1) & np.all(np.isfinite(track.S), axis=(1, 2))
+    Sv = track.S[has]
+    try:
+        np.linalg.cholesky(Sv)
+    except np.linalg.LinAlgError:
+        w = np.linalg.eigvalsh(Sv)[:, 0]
+        i = int(np.flatnonzero(has)[int(np.argmin(w))])
+        raise CheckError(f"{name} ({track.source}): innovation covariance S of row {i} (t = {track.t[i]:.9f} s) "
+                         f"is not positive definite; smallest eigenvalue {w.min():.3g}") from None
 
 
 def _source_name(path):
