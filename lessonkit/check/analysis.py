@@ -30,7 +30,9 @@ Protocol (every choice below is written into the JSON summary and the report):
    the course's filters the test then flagged 3.8 to 6.2 % on three sets of fresh seeds (400 to 600
    verdicts each; ``tests/check`` asserts a Binomial(400, 0.05) tolerance on one of them). The
    windowed averages use the same correction (``W_eff = W / tau``). Each block (position, orientation,
-   pose) is its own 5 % test, so a run's three verdicts together flag an honest filter more often.
+   pose, NIS) is its own 5 % test, so the blocks together flag an honest filter more often (about 10 % of
+   honest runs get at least one flag); the *run verdict*, which ``--fail-on`` uses, combines them with
+   Holm's correction (:func:`run_verdict`), which keeps an honest log's chance of failing it at 5 %.
 6. **Campaign** (R runs of one scenario): the per-time average across runs against
    ``chi2(R n) / R`` (runs are independent), and the grand average against ``chi2(n N_eff) / N_eff``
    with ``N_eff = R T / tau``, tau the larger of the runs' mean tau and the one implied by the spread
@@ -62,7 +64,7 @@ from .track import DIMS, Track
 
 __all__ = ["associate", "interpolate_truth", "align", "alignment_transform", "is_planar", "errors", "nees_blocks", "whiten",
            "integrated_autocorrelation_time", "nees_autocorrelation_time", "single_run_stats", "campaign_stats", "analyse_pair",
-           "analyse_against", "nis_stats", "accuracy", "VERDICTS"]
+           "analyse_against", "nis_stats", "accuracy", "run_verdict", "VERDICTS"]
 
 VERDICTS = ("consistent", "overconfident", "underconfident")
 
@@ -364,6 +366,46 @@ def _band(dof, n_eff, confidence):
     return chi2_band(dof, runs=max(1, int(math.floor(n_eff))), confidence=confidence)
 
 
+def _p_value(mean, dof, n_eff):
+    """Two-sided p-value of a mean of ``floor(n_eff)`` chi2(``dof``) samples: the test whose 1 - a
+    acceptance region is exactly :func:`_band` (``p < a`` if and only if the mean is outside it)."""
+    runs = max(1, int(math.floor(n_eff)))
+    x = mean * runs
+    p = 2.0 * min(float(stats.chi2.cdf(x, dof * runs)), float(stats.chi2.sf(x, dof * runs)))
+    return min(1.0, p)
+
+
+def run_verdict(verdicts, confidence=0.95):
+    """One verdict for the whole log from the per-block tests, with Holm's step-down correction.
+
+    ``verdicts`` maps a block name to a dict with ``verdict`` and ``p_value`` (blocks without a
+    p-value, e.g. "not assessed", are left out). Each block alone is a ``confidence`` test, so an honest
+    filter with k blocks collects at least one flag far more often than ``1 - confidence``; Holm's
+    method (``statsmodels.stats.multitest.multipletests``, valid whatever the dependence between the
+    blocks, e.g. position and full pose) keeps the chance that an honest log fails the run verdict at
+    most ``1 - confidence``. Returns ``{"verdict", "tests", "rejected", "method", "adjusted_p"}``:
+    ``verdict`` is ``'consistent'``, the common direction of the rejected blocks, or ``'inconsistent'``
+    when they disagree (one over-, one underconfident).
+    """
+    from statsmodels.stats.multitest import multipletests
+    names = [n for n, v in verdicts.items() if v.get("p_value") is not None]
+    if not names:
+        return {"verdict": "not assessed", "tests": 0, "rejected": [], "method": "none", "adjusted_p": {}}
+    alpha = 1.0 - float(confidence)
+    reject, adjusted, _, _ = multipletests([verdicts[n]["p_value"] for n in names], alpha=alpha, method="holm")
+    rejected = [n for n, r in zip(names, reject) if r]
+    directions = {verdicts[n]["verdict"] for n in rejected}
+    if not rejected:
+        word = "consistent"
+    elif len(directions) == 1:
+        word = directions.pop()
+    else:
+        word = "inconsistent"
+    return {"verdict": word, "tests": len(names), "rejected": rejected,
+            "method": f"Holm across {len(names)} test(s) at {confidence:g}",
+            "adjusted_p": {n: float(a) for n, a in zip(names, adjusted)}}
+
+
 def _verdict(mean, band):
     if mean > band[1]:
         return "overconfident"
@@ -406,7 +448,8 @@ def single_run_stats(q, dof, *, confidence=0.95, window=None, white=None):
     return {
         "dof": int(dof), "samples": int(N), "mean": mean, "median": float(np.median(q)),
         "tau": tau, "tau_method": tau_method, "n_eff": n_eff, "band": list(band), "band_if_independent": list(naive),
-        "verdict": _verdict(mean, band), "verdict_if_independent": _verdict(mean, naive),
+        "verdict": _verdict(mean, band), "p_value": _p_value(mean, dof, n_eff),
+        "verdict_if_independent": _verdict(mean, naive),
         "coverage95": inside, "coverage95_interval": [max(0.0, centre - half), min(1.0, centre + half)],
         "window": window, "window_band": list(wband),
         "windows_outside": int(np.count_nonzero((wmeans < wband[0]) | (wmeans > wband[1]))),
@@ -434,7 +477,8 @@ def campaign_stats(Q, dof, taus, *, confidence=0.95):
     return {
         "dof": int(dof), "runs": int(R), "steps": int(T), "band_per_time": list(band),
         "fraction_inside_band": float(inside.mean()), "mean": grand, "n_eff": n_eff, "band": list(gband),
-        "verdict": _verdict(grand, gband), "coverage95": float(np.mean(Q <= gate)),
+        "verdict": _verdict(grand, gband), "p_value": _p_value(grand, dof, n_eff),
+        "coverage95": float(np.mean(Q <= gate)),
         "tau_within_runs": tau_runs, "tau_between_runs": tau_between,
         "_per_time": per_time,
     }

@@ -7,7 +7,9 @@ Usage::
                     [--window N] [--out report.html] [--json summary.json]
                     [--fail-on VERDICT[,VERDICT]] [--quiet]
 
-Exit status: 0 done (no verdict in ``--fail-on``), 1 a verdict listed in ``--fail-on`` was reached,
+Exit status: 0 done (no verdict in ``--fail-on``), 1 a verdict listed in ``--fail-on`` was reached by
+the *run verdict* (the blocks' tests combined with Holm's correction, so an honest log fails a 95 %
+gate about 5 % of the time, not once per block),
 2 a user error (bad file, missing topic, bad data: one line on stderr, no traceback).
 """
 from __future__ import annotations
@@ -70,7 +72,7 @@ def _parser():
     c.add_argument("--out", metavar="report.html", help="write the self-contained HTML report")
     c.add_argument("--json", metavar="summary.json", help="write the JSON summary")
     c.add_argument("--fail-on", metavar="VERDICT[,VERDICT]", default="",
-                   help="exit 1 when a verdict is one of: " + ", ".join(FAIL_WORDS))
+                   help="exit 1 when the run verdict (blocks combined by Holm) is one of: " + ", ".join(FAIL_WORDS))
     c.add_argument("--quiet", action="store_true", help="no progress or summary on the terminal")
     return p
 
@@ -128,7 +130,7 @@ def _verdicts(cons, prefix=""):
     out = {}
     for name, st in cons.items():
         m, band = st["mean"], st["band"]
-        out[prefix + name] = {"verdict": st["verdict"], "mean": m, "dof": st["dof"],
+        out[prefix + name] = {"verdict": st["verdict"], "mean": m, "dof": st["dof"], "p_value": st["p_value"],
                               "detail": f"mean {m:.2f} vs [{band[0]:.2f}, {band[1]:.2f}], {st['dof']} DoF"}
     return out
 
@@ -212,7 +214,7 @@ def run_single(args):
         colour = Rp.palette.HONEST
     if nis is not None:
         summary["nis"] = nis
-        verdicts["NIS"] = {"verdict": nis["verdict"], "mean": nis["mean"], "dof": nis["dof"],
+        verdicts["NIS"] = {"verdict": nis["verdict"], "mean": nis["mean"], "dof": nis["dof"], "p_value": nis["p_value"],
                            "detail": f"mean {nis['mean']:.2f} vs [{nis['band'][0]:.2f}, {nis['band'][1]:.2f}], {nis['dof']} DoF"}
         summary["protocol"].append("NIS: logged innovations ν with their S (from the estimate's CSV or --innovations; "
                                    "ROS messages carry none), νᵀS⁻¹ν ~ χ²(m), rows without an update "
@@ -346,7 +348,7 @@ def run_campaign(args):
     first = next(iter(results.values()))
     verdicts = {}
     for b, st in camp.items():
-        verdicts[b] = {"verdict": st["verdict"], "mean": st["mean"], "dof": st["dof"],
+        verdicts[b] = {"verdict": st["verdict"], "mean": st["mean"], "dof": st["dof"], "p_value": st["p_value"],
                        "detail": f"{st['runs']} runs; per-time average inside its band {st['fraction_inside_band'] * 100:.0f} % of the time"}
     if not verdicts:
         verdicts["consistency"] = {"verdict": "not assessed", "detail": "no covariance"}
@@ -417,6 +419,9 @@ def _fail_set(text):
 
 def _terminal(summary):
     lines = []
+    rv = summary.get("run_verdict")
+    if rv is not None:
+        lines.append(f"  {'run verdict':<26} {rv['verdict']:<15} {rv['method']}")
     for name, v in summary["verdicts"].items():
         lines.append(f"  {name:<26} {v['verdict']:<15} {v.get('detail', '')}")
     acc = summary.get("accuracy_table")
@@ -431,7 +436,13 @@ def main(argv=None):
     try:
         fail = _fail_set(args.fail_on)
         summary, figures = run_check(args)
-        got = {v["verdict"].replace(" ", "-") for v in summary["verdicts"].values()}
+        rv = A.run_verdict(summary["verdicts"], args.confidence)
+        summary["run_verdict"] = rv
+        got = {summary["verdicts"][n]["verdict"] for n in rv["rejected"]}
+        if got:
+            got.add("inconsistent")
+        if rv["verdict"] == "not assessed":
+            got.add("not-assessed")
         hit = sorted(got & fail)
         summary["fail_on"] = {"verdicts": sorted(fail), "hit": hit}
         if args.json:

@@ -17,7 +17,8 @@ from .. import palette
 __all__ = ["VERDICT_COLOURS", "json_summary", "html_report", "decimate"]
 
 VERDICT_COLOURS = {"consistent": palette.HONEST, "overconfident": palette.OVERCONFIDENT,
-                   "underconfident": palette.UNDERCONFIDENT, "not assessed": palette.MEASUREMENT}
+                   "underconfident": palette.UNDERCONFIDENT, "inconsistent": palette.OVERCONFIDENT,
+                   "not assessed": palette.MEASUREMENT}
 MAX_DRAW = 4000
 MEANING = {
     "overconfident": "the errors are larger than the claimed covariance allows (P too small): the filter "
@@ -26,6 +27,8 @@ MEANING = {
                       "sources it is under-weighted.",
     "consistent": "the average NEES lies inside its band once time correlation is accounted for: no evidence "
                   "against the claimed covariance at this confidence.",
+    "inconsistent": "some blocks claim too much certainty and others too little (e.g. position P too "
+                    "small, heading P too large): the covariance is wrong in shape, not just in scale.",
     "not assessed": "no covariance (or no truth) to test: only accuracy is reported.",
 }
 
@@ -263,10 +266,15 @@ def html_report(summary, figures):
              f"<meta name=viewport content='width=device-width,initial-scale=1'><style>{CSS}</style></head><body>"]
     parts.append(f"<h1>{html.escape(title)}</h1><p class=sub>{html.escape(summary.get('subtitle', ''))}</p>")
     badges = []
+    rv = summary.get("run_verdict")
+    if rv is not None and rv["tests"] > 1:
+        flagged = ", ".join(rv["rejected"]) or "no block"
+        badges.append(_badge("run verdict", rv["verdict"], f"{rv['method']}; rejected: {flagged}"))
     for label, v in summary.get("verdicts", {}).items():
         badges.append(_badge(label, v["verdict"], v.get("detail", "")))
     parts.append('<div class="badges">' + "".join(badges) + "</div>")
     seen = [v["verdict"] for v in summary.get("verdicts", {}).values()]
+    seen += [rv["verdict"]] if rv is not None else []
     meaning = [f"<li><b>{w}</b>: {MEANING[w]}</li>" for w in MEANING if w in seen]
     if meaning:
         parts.append("<ul class=proto>" + "".join(meaning) + "</ul>")

@@ -4,6 +4,7 @@ by the site itself."""
 import re
 
 import pytest
+from scipy import stats
 
 from book_paths import BOOK, HTML, glued_values
 from test_prose_numbers import DECIMAL, prose
@@ -67,6 +68,10 @@ def test_false_alarm_rates_on_the_page(g):
     assert g["chk_fa_tests"] == 2 * g["chk_fa_runs"]
     assert g["chk_fa_lo_pct"] <= 5 <= g["chk_fa_hi_pct"]
     assert g["chk_fa_naive_pct"] > 4 * max(g["chk_fa_pct"], 5)
+    # the run verdict (Holm across the blocks) keeps an honest log's chance of failing the gate at 5 %,
+    # which a gate on any single block's flag does not
+    assert g["chk_fa_run_pct"] <= 100 * stats.binom.ppf(0.9995, g["chk_fa_runs"], 0.05) / g["chk_fa_runs"]
+    assert g["chk_fa_any_pct"] > g["chk_fa_run_pct"]
 
 
 def test_the_report_is_served_by_the_site_and_the_screenshot_is_committed(built_book):
@@ -92,7 +97,9 @@ def test_the_embedded_report_renders_in_chromium(browser, site):
     badges = frame.locator(".badge")
     badges.first.wait_for(timeout=10_000)
     verdicts = [badges.nth(i).get_attribute("data-verdict") for i in range(badges.count())]
-    assert verdicts == ["overconfident", "consistent", "overconfident"]
+    # the run verdict (Holm across the blocks) first, then position, heading, pose
+    assert verdicts == ["overconfident", "overconfident", "consistent", "overconfident"]
+    assert badges.first.inner_text().lower().startswith("run verdict")
     assert frame.locator("svg").count() >= 4
     assert not problems, problems
     page.close()

@@ -155,16 +155,43 @@ def test_nees_autocorrelation_time_of_a_two_dimensional_var1():
     assert A.nees_autocorrelation_time(w)[0] == pytest.approx(expected, rel=0.05)
 
 
-def _flags(honesty, seeds, blocks=("position", "orientation"), steps=600, nis=None):
+def _flags(honesty, seeds, blocks=("position", "orientation"), steps=600, nis=None, runs=None):
     out = {b: [] for b in blocks}
     for seed in seeds:
         T, E = simulated_logs(honesty, seed=seed, steps=steps)
         cons = A.analyse_pair(T, E, align_mode="none").summary["consistency"]
         for b in blocks:
             out[b].append(cons[b])
+        st_nis = A.nis_stats(E)
         if nis is not None:
-            nis.append(A.nis_stats(E))
+            nis.append(st_nis)
+        if runs is not None:  # every block of the run, as the command line judges it
+            runs.append(A.run_verdict({**cons, "NIS": st_nis}))
     return out
+
+
+def test_the_p_value_and_the_band_give_the_same_verdict():
+    rng = np.random.default_rng(7)
+    for _ in range(300):
+        dof, n_eff = int(rng.integers(1, 7)), float(rng.uniform(1, 400))
+        band = A._band(dof, n_eff, 0.95)
+        mean = float(rng.uniform(0.3 * band[0], 1.5 * band[1]))
+        outside = A._verdict(mean, band) != "consistent"
+        assert (A._p_value(mean, dof, n_eff) < 0.05) == outside, (dof, n_eff, mean, band)
+
+
+def test_run_verdict_holm():
+    v = {"position": {"verdict": "overconfident", "p_value": 0.03},
+         "orientation": {"verdict": "consistent", "p_value": 0.6},
+         "pose": {"verdict": "consistent", "p_value": 0.2}}
+    rv = A.run_verdict(v)          # 0.03 * 3 > 0.05: one marginal block is not enough against three tests
+    assert rv["verdict"] == "consistent" and rv["tests"] == 3 and rv["rejected"] == []
+    v["position"]["p_value"] = 0.001
+    assert A.run_verdict(v)["verdict"] == "overconfident"
+    v["orientation"] = {"verdict": "underconfident", "p_value": 0.004}
+    rv = A.run_verdict(v)
+    assert rv["verdict"] == "inconsistent" and set(rv["rejected"]) == {"position", "orientation"}
+    assert A.run_verdict({"consistency": {"verdict": "not assessed"}})["verdict"] == "not assessed"
 
 
 def test_the_single_run_verdict_flags_about_5_percent_of_honest_runs():
@@ -172,8 +199,16 @@ def test_the_single_run_verdict_flags_about_5_percent_of_honest_runs():
     a 95 % test. The count flagged must lie in the central 99.9 % of Binomial(400, 0.05) (8 to 34), and
     the runs' 200 NIS verdicts in that of Binomial(200, 0.05); the band for independent samples, on the
     same runs, rejects a large share of the NEES verdicts."""
-    nis = []
-    flags = _flags("honest", range(20_000, 20_200), nis=nis)
+    nis, runs = [], []
+    flags = _flags("honest", range(20_000, 20_200), blocks=("position", "orientation", "pose"), nis=nis, runs=runs)
+    # the run verdict (Holm across position, orientation, pose and NIS) fails an honest log at most 5 %
+    # of the time; any single block's flag, uncorrected, does so far more often
+    run_flagged = sum(rv["verdict"] != "consistent" for rv in runs)
+    any_flag = sum(any(flags[b][i]["verdict"] != "consistent" for b in flags) or nis[i]["verdict"] != "consistent"
+                   for i in range(len(runs)))
+    assert run_flagged <= stats.binom.ppf(0.9995, len(runs), 0.05), f"{run_flagged} of {len(runs)} honest runs failed"
+    assert any_flag > run_flagged
+    flags.pop("pose")
     sts = [st for b in flags for st in flags[b]]
     flagged = sum(st["verdict"] != "consistent" for st in sts)
     lo, hi = stats.binom.ppf([0.0005, 0.9995], len(sts), 0.05)
@@ -191,9 +226,11 @@ def test_the_single_run_verdict_flags_about_5_percent_of_honest_runs():
                                                       ("r_large", "position", "underconfident"),
                                                       ("heading_bias", "orientation", "overconfident")])
 def test_the_single_run_verdict_still_catches_dishonest_runs(honesty, block, verdict):
-    flags = _flags(honesty, range(20_500, 20_530), blocks=(block,))
+    runs = []
+    flags = _flags(honesty, range(20_500, 20_530), blocks=(block,), runs=runs)
     got = [st["verdict"] for st in flags[block]]
     assert got.count(verdict) == len(got)
+    assert all(rv["verdict"] in (verdict, "inconsistent") and block in rv["rejected"] for rv in runs)
 
 
 def test_nis_tau_uses_the_whitened_innovations(logs):
