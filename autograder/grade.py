@@ -20,7 +20,7 @@ import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
-from autograder import feedback, gradebook, sandbox
+from autograder import feedback, gradebook, report, sandbox
 from autograder.collect import (MAX_NOTEBOOK_BYTES, ZIP_REGEXP, Submission, collect_dir,  # noqa: F401
                                 collect_zip, restore_missing_cells, validate)
 from autograder.config import DEFAULT_CELL_TIMEOUT, ensure_tools_on_path
@@ -147,6 +147,7 @@ def _judge(subs, notebooks, raws, batch: Batch, timeout):
             raw = RawResult.of(raws.get(sub.student) or RawResult(grader_error="no result"))
             status = raw.status
             r = decide(batch.spec, sub.student, raw, status, notebooks.get(sub.student), batch.course_cells)
+            r.seconds = raw.seconds if sub.student in raws else None
             if raw.grader_error:
                 r.status = str(Status.ERROR)
                 r.notes.insert(0, f"The grader failed on this submission ({raw.grader_error}); "
@@ -196,6 +197,7 @@ def _record(results, batch: Batch, json_out):
     _write_csv(batch.out, batch.spec, results)
     for r in results:
         feedback.write(r, batch.feedback_dir)
+    report.write(batch.spec, results, batch.out.parent)   # report.html, misconceptions.csv
     if json_out:
         Path(json_out).write_text(json.dumps([r.to_json() for r in results], indent=1))
 

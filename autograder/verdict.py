@@ -55,6 +55,10 @@ class PartResult:
     score: float = 0.0
     cases: list = field(default_factory=list)
     notes: list = field(default_factory=list)
+    #: machine-readable (the class report counts them): the known misconception whose values the
+    #: student's function reproduced (its name in ``misconceptions.py``), the FORBIDDEN rule ids it broke
+    misconception: str | None = None
+    forbidden: list = field(default_factory=list)
 
 
 @dataclass
@@ -67,6 +71,7 @@ class SubmissionResult:
     notes: list = field(default_factory=list)
     #: manually graded answers: grade_id -> (points, score entered in the gradebook or None = pending)
     manual: dict = field(default_factory=dict)
+    seconds: float | None = None     # wall clock of this submission's grading run (None: not run)
 
     @property
     def score(self) -> float:
@@ -82,8 +87,9 @@ class SubmissionResult:
         return {"student": self.student, "assignment": self.assignment, "status": self.status,
                 "score": self.score, "max_score": self.max_score, "pending": self.pending,
                 "manual": {k: {"points": v[0], "score": v[1]} for k, v in self.manual.items()},
-                "notes": self.notes,
+                "notes": self.notes, "seconds": self.seconds,
                 "parts": {k: {"score": p.score, "points": p.points, "notes": p.notes,
+                              "misconception": p.misconception, "forbidden": list(p.forbidden),
                               "cases": [c.__dict__ for c in p.cases]} for k, p in self.parts.items()}}
 
 
@@ -211,9 +217,23 @@ def misconception_values(spec):
     return cache
 
 
-def _misconception_for(spec, part, values):
-    """Name of the misconception whose output equals the student's on every case of ``part``."""
+def _misconception_rules(spec, m):
+    """Ids of the FORBIDDEN rules the misconception's own source breaks (e.g. an explicit inverse)."""
+    cache = spec.__dict__.setdefault("_mis_rules", {})
+    if m["name"] not in cache:
+        refs = static_references({"cells": [{"cell_type": "code", "source": m["source"]}]})
+        cache[m["name"]] = {h["id"] for h in spec.forbidden(refs.get(m["replaces"], set()))}
+    return cache[m["name"]]
+
+
+def _misconception_for(spec, part, values, forbidden_ids=()):
+    """The known misconception whose output equals the student's on every case of ``part``.
+
+    When several do (one function, two mistakes with the same values on this part), the one that
+    breaks the same FORBIDDEN rules as the student's code is preferred.
+    """
     table = misconception_values(spec)
+    found = []
     for m in spec.misconceptions:
         if m["replaces"] != part.function:
             continue
@@ -230,8 +250,12 @@ def _misconception_for(spec, part, values):
             if not ok:
                 break
         if ok:
-            return m
-    return None
+            found.append(m)
+    if not found:
+        return None
+    want = set(forbidden_ids)
+    same = [m for m in found if _misconception_rules(spec, m) == want]
+    return (same or found)[0]
 
 
 # ---- the verdict ------------------------------------------------------------------------------------
@@ -273,7 +297,12 @@ def grade(spec, student, raw, status, submitted_nb=None, test_sources=()) -> Sub
         values = {}
         for c in part.cases:
             mine = [r for r in prs if r.get("key") == c.key and c.key is not None]
-            if bad_rule:
+            if bad_rule:  # the values still tell which misconception it is (e.g. an explicit inverse)
+                try:
+                    values.setdefault(c.index, rules.selected(rules.to_plain(
+                        next(r["value"] for r in mine if "value" in r)), c.select))
+                except Exception:
+                    pass
                 pr.cases.append(CaseResult(c.index, c.visible, c.points, False, f"forbidden: {bad_rule}"))
                 continue
             if not mine:
@@ -308,6 +337,7 @@ def grade(spec, student, raw, status, submitted_nb=None, test_sources=()) -> Sub
             pr.cases.append(CaseResult(c.index, c.visible, c.points, ok, msg))
         if bad_rule:
             pr.notes.append(f"forbidden: {bad_rule}")
+            pr.forbidden = [h["id"] for h in hits]
         # evidence of copied answers: only then does a part that passes just its visible checks score 0
         evidence = ""
         codes = {r.get("code") for r in prs if r.get("code")}
@@ -322,8 +352,9 @@ def grade(spec, student, raw, status, submitted_nb=None, test_sources=()) -> Sub
         if note:
             pr.notes.append(f"`{part.function}`: {note}")
         if pr.score < part.points:
-            m = _misconception_for(spec, part, values)
+            m = _misconception_for(spec, part, values, pr.forbidden)
             if m is not None:
+                pr.misconception = m["name"]
                 pr.notes.append(f"This looks like a known misconception: {m['name']}.")
         result.parts[part.name] = pr
     if tamper:

@@ -52,21 +52,20 @@ def tiny_graded(tmp_path_factory):
 
 @pytest.fixture(scope="session")
 def nees_graded(tmp_path_factory):
-    """A real assignment (ch02-nees): the reference, the blank release and one submission per misconception."""
+    """A realistic class of a real assignment (ch02-nees, tests/grading/nees_class.py): 40 submissions,
+    the reference, alternatives, blanks, every misconception alone and some in pairs, an endless loop,
+    a dead kernel and a broken file; graded once, with the sandbox on, and read by several test files."""
+    import nees_class
+
     from autograder.grade import grade_batch
     from autograder.spec import load_spec
 
-    name = "ch02-nees"
+    name = nees_class.NAME
     spec = load_spec(REPO / "solutions", name)
-    src = classroom.load(REPO / "solutions" / name / f"{name}.ipynb")
-    rel = classroom.load(REPO / "exercises" / name / f"{name}.ipynb")
-    room = {"reference": {"nb": src, "filename": f"{name}.ipynb"},
-            "blank": {"nb": rel, "filename": f"{name}.ipynb"}}
-    for i, m in enumerate(spec.misconceptions):
-        room[f"mis{i}"] = {"nb": classroom.with_source(src, m["replaces"], m["source"]),
-                           "filename": f"{name}.ipynb", "misconception": m}
+    room = nees_class.build(spec)
     root = tmp_path_factory.mktemp("nees-classroom")
     classroom.write_classroom(room, root / "submissions", name)
-    results = grade_batch(root / "submissions", name, root / "out" / "grades.csv", jobs=2, timeout=30,
-                          progress=False)
-    return {"spec": spec, "room": room, "results": {r.student: r for r in results}, "out": root / "out"}
+    results = grade_batch(root / "submissions", name, root / "out" / "grades.csv", jobs=2, timeout=10,
+                          json_out=root / "out" / "results.json", progress=False)
+    return {"spec": spec, "room": room, "results": {r.student: r for r in results}, "out": root / "out",
+            "subs": root / "submissions"}
