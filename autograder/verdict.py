@@ -221,7 +221,8 @@ def _misconception_rules(spec, m):
     """Ids of the FORBIDDEN rules the misconception's own source breaks (e.g. an explicit inverse)."""
     cache = spec.__dict__.setdefault("_mis_rules", {})
     if m["name"] not in cache:
-        refs = static_references({"cells": [{"cell_type": "code", "source": m["source"]}]})
+        head = "import math\nimport numpy as np\nfrom scipy import stats\n"   # the namespace it runs in
+        refs = static_references({"cells": [{"cell_type": "code", "source": head + m["source"]}]})
         cache[m["name"]] = {h["id"] for h in spec.forbidden(refs.get(m["replaces"], set()))}
     return cache[m["name"]]
 
