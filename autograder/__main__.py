@@ -3,7 +3,10 @@
     python -m autograder release [--solutions DIR] [--exercises DIR] [--check]
     python -m autograder bundle OUT [--book book/_build/html]
     python -m autograder grade SUBMISSIONS --assignment NAME --out grades.csv
-                               [--jobs N] [--timeout S] [--db URL] [--no-sandbox] ...
+                               [--jobs N] [--timeout S] [--db URL] [--no-sandbox]
+                               [--lms canvas|moodle] [--cluster tcp://HOST:8786] ...
+
+Besides grades.csv, grade writes report.html and misconceptions.csv (the class report) beside it.
 """
 from __future__ import annotations
 
@@ -44,7 +47,9 @@ def _grade(args) -> int:
         results = grade_batch(args.submissions, args.assignment, args.out, jobs=args.jobs, timeout=args.timeout,
                               db=args.db, use_sandbox=not args.no_sandbox, solutions=args.solutions,
                               feedback_dir=args.feedback, json_out=args.json, progress=not args.no_progress,
-                              submission_timeout=args.submission_timeout, zip_regexp=args.zip_regexp)
+                              submission_timeout=args.submission_timeout, zip_regexp=args.zip_regexp,
+                              lms=args.lms, lms_out=args.lms_out, lms_assignment_id=args.lms_assignment_id,
+                              cluster=args.cluster)
     except GradingError as exc:
         print(f"autograder: {exc}", file=sys.stderr)
         return 2
@@ -53,6 +58,11 @@ def _grade(args) -> int:
         counts[r.status] = counts.get(r.status, 0) + 1
     print(f"graded {len(results)} submission(s) of {args.assignment}: "
           + ", ".join(f"{n} {s}" for s, n in sorted(counts.items())) + f"; grades in {args.out}")
+    out_dir = Path(args.out).resolve().parent
+    print(f"class report: {out_dir / 'report.html'} (and {out_dir / 'misconceptions.csv'})")
+    if args.lms:
+        from autograder.lms import default_path
+        print(f"{args.lms} import file: {args.lms_out or default_path(args.lms, out_dir)}")
     return exit_code(results)
 
 
@@ -86,8 +96,16 @@ def main(argv=None) -> int:
     g.add_argument("--solutions", type=Path, default=None, help="solutions folder (default: the repo's)")
     g.add_argument("--feedback", type=Path, default=None, help="feedback folder (default <out dir>/feedback)")
     g.add_argument("--json", type=Path, default=None, help="also write the full results as JSON")
-    g.add_argument("--zip-regexp", default=ZIP_REGEXP, help="nbgrader ZipCollect-style file name pattern")
+    g.add_argument("--zip-regexp", default=ZIP_REGEXP,
+                   help="file name pattern of an LMS zip (default: nbgrader ZipCollect names, then Canvas's and Moodle's)")
     g.add_argument("--no-progress", action="store_true", help="no progress bar")
+    g.add_argument("--lms", choices=("canvas", "moodle"), default=None,
+                   help="also write the grades in this LMS's import format (default file <out dir>/<lms>-grades.csv)")
+    g.add_argument("--lms-out", type=Path, default=None, help="where to write the LMS import file")
+    g.add_argument("--lms-assignment-id", type=int, default=None,
+                   help="Canvas: the assignment's numeric id (in its URL), so the import updates that assignment")
+    g.add_argument("--cluster", default=None, metavar="ADDRESS",
+                   help="grade on a dask.distributed scheduler's workers, e.g. tcp://scheduler-host:8786")
     g.set_defaults(func=_grade)
     args = ap.parse_args(argv)
     return args.func(args)

@@ -19,6 +19,13 @@ from pathlib import Path
 MAX_NOTEBOOK_BYTES = 20 * 1024 ** 2
 #: nbgrader's documented ZipCollect example, widened to file names with dashes and dots
 ZIP_REGEXP = r".*_(?P<student_id>\w+)_attempt_(?P<timestamp>[0-9\-]+)_(?P<file_id>[\w\-.]+)"
+#: Canvas "Download Submissions": ``<sortable name>[_late]_<user id>_<submission id>_<file name>``
+CANVAS_ZIP_REGEXP = r"(?P<name>[^_/]+)(?:_late|_LATE)?_(?P<student_id>\d+)_(?P<submission_id>\d+)_(?P<file_id>[^/]+)"
+#: Moodle "Download all submissions": ``<Full name>_<participant id>_assignsubmission_file_[/]<file name>``
+MOODLE_ZIP_REGEXP = (r"(?:.*/)?(?P<name>[^/]+?)_(?P<student_id>\d+)_assignsubmission_file_/?"
+                     r"(?P<file_id>[^/]+)")
+#: tried in this order when ``--zip-regexp`` is left at its default
+KNOWN_ZIP_REGEXPS = {"nbgrader": ZIP_REGEXP, "canvas": CANVAS_ZIP_REGEXP, "moodle": MOODLE_ZIP_REGEXP}
 _SAFE_ID = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.@\-]{0,99}$")
 
 
@@ -28,6 +35,7 @@ class Submission:
     path: Path | None
     problem: str | None = None   # set: the submission is invalid, and this says why
     note: str | None = None      # set: graded, with this remark (e.g. renamed notebook)
+    lms: dict | None = None      # from an LMS zip: the file name's groups (name, student_id, ...) and "lms"
 
 
 def collect_dir(root: Path, assignment: str) -> list:
@@ -57,6 +65,22 @@ def collect_dir(root: Path, assignment: str) -> list:
     return subs
 
 
+def match_zip_name(filename: str, regexp: str = ZIP_REGEXP):
+    """``(lms, groups)`` for a file name in an LMS zip, or None.
+
+    ``regexp`` is tried on the base name, then on the whole path (Moodle puts the id in a folder
+    name); left at the default, the Canvas and Moodle patterns are tried too, and ``lms`` says which
+    matched ("custom" for a user's own pattern)."""
+    base = os.path.basename(filename)
+    patterns = KNOWN_ZIP_REGEXPS.items() if regexp == ZIP_REGEXP else [("custom", regexp)]
+    for lms, pattern in patterns:
+        for name in (base, filename):
+            m = re.fullmatch(pattern, name) or (re.match(pattern, name) if lms in ("nbgrader", "custom") else None)
+            if m and m.groupdict().get("student_id") and _SAFE_ID.match(m.group("student_id")):
+                return lms, m.groupdict()
+    return None
+
+
 def collect_zip(zpath: Path, assignment: str, dest: Path, regexp: str = ZIP_REGEXP) -> list:
     """Extract the notebooks of an LMS zip (latest attempt per student) into ``dest``."""
     latest = {}
@@ -65,21 +89,22 @@ def collect_zip(zpath: Path, assignment: str, dest: Path, regexp: str = ZIP_REGE
             base = os.path.basename(info.filename)
             if info.is_dir() or not base.endswith(".ipynb"):
                 continue
-            m = re.match(regexp, base)
-            if not m or not _SAFE_ID.match(m.group("student_id")):
+            found = match_zip_name(info.filename, regexp)
+            if found is None:
                 print(f"autograder: skipping {info.filename!r} in the zip: its name does not match "
-                      f"--zip-regexp {regexp!r}", file=sys.stderr)
+                      f"--zip-regexp {regexp!r}" + (" (nor Canvas's or Moodle's names)" if regexp == ZIP_REGEXP else ""),
+                      file=sys.stderr)
                 continue
-            gd = m.groupdict()
+            gd = dict(found[1], lms=found[0])
             key = gd["student_id"]
             stamp = gd.get("timestamp") or ""
             if key not in latest or stamp > latest[key][0]:
-                latest[key] = (stamp, info, gd.get("file_id", base))
+                latest[key] = (stamp, info, gd.get("file_id") or base, gd)
         subs = []
         for student in sorted(latest):
-            stamp, info, file_id = latest[student]
+            stamp, info, file_id, gd = latest[student]
             if info.file_size > MAX_NOTEBOOK_BYTES:
-                subs.append(Submission(student, None, problem="notebook larger than 20 MB"))
+                subs.append(Submission(student, None, problem="notebook larger than 20 MB", lms=gd))
                 continue
             out = dest / student / assignment / f"{assignment}.ipynb"
             out.parent.mkdir(parents=True, exist_ok=True)
@@ -88,7 +113,7 @@ def collect_zip(zpath: Path, assignment: str, dest: Path, regexp: str = ZIP_REGE
             stem = file_id[:-6] if file_id.endswith(".ipynb") else file_id
             note = None if stem == assignment else (f"your notebook was named {file_id!r}; it was graded as "
                                                     f"{assignment}.ipynb")
-            subs.append(Submission(student, out, note=note))
+            subs.append(Submission(student, out, note=note, lms=gd))
     return subs
 
 

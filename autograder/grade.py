@@ -20,7 +20,7 @@ import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
-from autograder import feedback, gradebook, report, sandbox
+from autograder import feedback, gradebook, lms as lms_export, report, sandbox
 from autograder.collect import (MAX_NOTEBOOK_BYTES, ZIP_REGEXP, Submission, collect_dir,  # noqa: F401
                                 collect_zip, restore_missing_cells, validate)
 from autograder.config import DEFAULT_CELL_TIMEOUT, ensure_tools_on_path
@@ -114,7 +114,8 @@ def _run(pool, subs, notebooks, batch: Batch, *, hide, use_sandbox, memory, time
               "assignment": batch.spec.name, "template": str(batch.template),
               "notebook": str(batch.scratch / "inputs" / f"{sub.student}.ipynb"),
               "sandbox": bool(use_sandbox), "hide": [str(h) for h in hide], "memory": int(memory),
-              "timeout": int(timeout)} for sub in subs if sub.student in notebooks]
+              "timeout": int(timeout), "keep_autograded": bool(batch.spec.manual)}
+             for sub in subs if sub.student in notebooks]
     raws, lock = {}, threading.Lock()
     bar = None
     if progress:
@@ -184,8 +185,10 @@ def _keep_for_formgrader(results, batch: Batch):
             shutil.copytree(done, dest)
 
 
-def _record(results, batch: Batch, json_out):
-    """Step 5: gradebook (serially, nbgrader's API), CSV, feedback pages, optional JSON."""
+def _record(results, batch: Batch, json_out, lms=None):
+    """Step 5: gradebook (serially, nbgrader's API), CSV, feedback pages, class report, LMS file, JSON.
+
+    ``lms``: None or ``{"kind", "path", "assignment_id", "info": {student: zip name groups}}``."""
     if batch.spec.manual:
         _keep_for_formgrader(results, batch)
     gradebook.record(batch.db, results)
@@ -198,40 +201,72 @@ def _record(results, batch: Batch, json_out):
     for r in results:
         feedback.write(r, batch.feedback_dir)
     report.write(batch.spec, results, batch.out.parent)   # report.html, misconceptions.csv
+    if lms:
+        lms_export.write(lms["kind"], lms["path"], results, batch.spec.max_score, title=batch.spec.name,
+                         assignment_id=lms.get("assignment_id"), lms_info=lms.get("info"))
     if json_out:
         Path(json_out).write_text(json.dumps([r.to_json() for r in results], indent=1))
 
 
 def grade_batch(submissions, assignment, out, *, jobs=2, timeout=DEFAULT_CELL_TIMEOUT, db=None,
                 use_sandbox=True, solutions=None, feedback_dir=None, json_out=None, progress=True,
-                submission_timeout=None, zip_regexp=ZIP_REGEXP, memory=sandbox.DEFAULT_MEMORY, log=None):
+                submission_timeout=None, zip_regexp=ZIP_REGEXP, memory=sandbox.DEFAULT_MEMORY, log=None,
+                lms=None, lms_out=None, lms_assignment_id=None, cluster=None, cluster_options=None):
     """Grade every submission of ``assignment``; returns the list of SubmissionResult.
 
     Writes the CSV ``out``, feedback HTML under ``feedback_dir`` (default ``<out dir>/feedback``),
-    the gradebook at ``db`` (default ``sqlite:///<out dir>/gradebook.db``) and, if asked, a JSON dump.
+    the gradebook at ``db`` (default ``sqlite:///<out dir>/gradebook.db``), the class report
+    ``<out dir>/report.html`` with ``misconceptions.csv`` and, if asked, a JSON dump and the LMS
+    import file (``lms`` = "canvas" or "moodle", at ``lms_out``, default ``<out dir>/<lms>-grades.csv``).
+    With ``cluster`` (a dask.distributed scheduler address) the submissions are graded on its
+    workers (:mod:`autograder.cluster`) instead of the local pool; everything else is the same
+    (``cluster_options``: ``connect_timeout``, ``workers_timeout`` seconds).
     """
+    if lms is not None:
+        lms_export.check_ids(lms, [])
+        if lms_assignment_id is not None:
+            lms_export.canvas_header("x", lms_assignment_id)
     log = log or (lambda msg: print(msg, file=sys.stderr))
     ensure_tools_on_path()
-    if use_sandbox:
+    if use_sandbox and not cluster:  # on a cluster, every worker checks its own sandbox
         check_sandbox()
-    else:
+    elif not use_sandbox:
         log("WARNING: --no-sandbox: student code runs with this user's rights and sees its files")
     submissions, out = Path(submissions).resolve(), Path(out).resolve()
     solutions = Path(solutions or REPO / "solutions").resolve()
     feedback_dir = Path(feedback_dir or out.parent / "feedback").resolve()
     db = db or f"sqlite:///{out.parent / 'gradebook.db'}"
     scratch = Path(tempfile.mkdtemp(prefix="autograder-batch-"))
-    pool = WorkerPool(jobs, submission_timeout or max(120, 10 * timeout))
-    pool.prestart()  # the workers' imports overlap the preparation
+    deadline = submission_timeout or max(120, 10 * timeout)
+    if cluster:
+        from autograder.cluster import ClusterError, ClusterRunner
+
+        pool = ClusterRunner(cluster, deadline, use_sandbox=use_sandbox, log=log, **(cluster_options or {}))
+        try:
+            pool.prestart()  # connect, wait for a worker, check the workers' sandboxes
+        except ClusterError as exc:
+            shutil.rmtree(scratch, ignore_errors=True)
+            raise GradingError(str(exc)) from None
+    else:
+        pool = WorkerPool(jobs, deadline)
+        pool.prestart()  # the workers' imports overlap the preparation
     try:
         batch = _prepare(assignment, solutions, out, feedback_dir, db, scratch)
         subs, notebooks = _collect(submissions, assignment, batch, zip_regexp)                    # 1
+        lms_job = None
+        if lms is not None:
+            try:
+                lms_export.check_ids(lms, [s.student for s in subs])
+            except ValueError as exc:
+                raise GradingError(str(exc)) from None
+            lms_job = {"kind": lms, "path": Path(lms_out or lms_export.default_path(lms, out.parent)).resolve(),
+                       "assignment_id": lms_assignment_id, "info": {s.student: s.lms or {} for s in subs}}
         hide = [REPO, solutions, scratch, submissions if submissions.is_dir() else submissions.parent,
                 out.parent, feedback_dir, Path.cwd()] + ([batch.db_file.parent] if batch.db_file else [])
         raws = _run(pool, subs, notebooks, batch, hide=hide, use_sandbox=use_sandbox, memory=memory,
                     timeout=timeout, progress=progress)                                            # 2, 3
         results = _judge(subs, notebooks, raws, batch, timeout)                                    # 4
-        _record(results, batch, json_out)                                                          # 5
+        _record(results, batch, json_out, lms_job)                                                 # 5
         return results
     finally:
         pool.close()

@@ -61,11 +61,22 @@ class RawResult:
         return Status.GRADED
 
 
+def _die_with_parent():
+    """In the child before exec: SIGKILL when the parent thread's process dies (Linux prctl)."""
+    try:
+        import ctypes
+
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+    except Exception:
+        pass
+
+
 class WorkerPool:
     """``n`` worker processes, each fed one task at a time; a task past its deadline kills its worker."""
 
-    def __init__(self, n: int, deadline: float):
+    def __init__(self, n: int, deadline: float, *, die_with_parent: bool = False):
         self.n, self.deadline = max(1, int(n)), float(deadline)
+        self.die_with_parent = bool(die_with_parent)   # a Dask worker's graders die with it (Linux)
         self.env = dict(os.environ, PYTHONUNBUFFERED="1", OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1",
                         MKL_NUM_THREADS="1", PYTHONWARNINGS="ignore")
 
@@ -85,7 +96,7 @@ class WorkerPool:
             return ready.pop()
         return subprocess.Popen([sys.executable, "-m", "autograder.worker"], stdin=subprocess.PIPE,
                                 stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, env=self.env,
-                                start_new_session=True)
+                                start_new_session=True, preexec_fn=_die_with_parent if self.die_with_parent else None)
 
     @staticmethod
     def _kill(proc):
@@ -113,6 +124,35 @@ class WorkerPool:
                 return buf.split(b"\n", 1)[0].decode()
         return None
 
+    def grade(self, proc, task):
+        """Grade one ``task`` on the worker process ``proc`` (started if None or dead), within the
+        deadline; returns ``(proc or None if it had to be killed, RawResult)``."""
+        if proc is None or proc.poll() is not None:
+            proc = self._spawn()
+        started = time.monotonic()
+        try:
+            proc.stdin.write((json.dumps(task) + "\n").encode())
+            proc.stdin.flush()
+            line = self._readline(proc, started + self.deadline)
+        except (BrokenPipeError, OSError):
+            line = None
+        result_file = Path(task["job_dir"]) / "result.json"
+        if line is not None and result_file.is_file():
+            result = RawResult.of(json.loads(result_file.read_text()))
+        else:
+            alive = proc.poll() is None
+            self._kill(proc)
+            proc = None
+            if alive:
+                result = RawResult(whole_timeout=True, timed_out=True)
+            else:
+                result = RawResult(grader_error="the grading worker crashed")
+            # what the kernel managed to emit before it was stopped still counts
+            from autograder.worker import read_emitted
+            result.records, result.bad_lines = read_emitted(Path(task["job_dir"]) / "emit" / "records.jsonl")
+        result.seconds = round(time.monotonic() - started, 2)
+        return proc, result
+
     def run(self, tasks, on_done):
         queue = list(tasks)
         lock = threading.Lock()
@@ -124,30 +164,7 @@ class WorkerPool:
                     if not queue:
                         break
                     task = queue.pop(0)
-                if proc is None or proc.poll() is not None:
-                    proc = self._spawn()
-                started = time.monotonic()
-                try:
-                    proc.stdin.write((json.dumps(task) + "\n").encode())
-                    proc.stdin.flush()
-                    line = self._readline(proc, started + self.deadline)
-                except (BrokenPipeError, OSError):
-                    line = None
-                result_file = Path(task["job_dir"]) / "result.json"
-                if line is not None and result_file.is_file():
-                    result = RawResult.of(json.loads(result_file.read_text()))
-                else:
-                    alive = proc.poll() is None
-                    self._kill(proc)
-                    proc = None
-                    if alive:
-                        result = RawResult(whole_timeout=True, timed_out=True)
-                    else:
-                        result = RawResult(grader_error="the grading worker crashed")
-                    # what the kernel managed to emit before it was stopped still counts
-                    from autograder.worker import read_emitted
-                    result.records, result.bad_lines = read_emitted(Path(task["job_dir"]) / "emit" / "records.jsonl")
-                result.seconds = round(time.monotonic() - started, 2)
+                proc, result = self.grade(proc, task)
                 on_done(task, result)
             if proc is not None:
                 try:

@@ -1,0 +1,321 @@
+"""Step 2 on a Dask cluster (``grade --cluster ADDRESS``): each Dask task grades one submission.
+
+The client (``grade_batch``) does everything else exactly as with the local pool: collect and check,
+judge, gradebook, CSV, feedback, report, LMS file. Only the run moves:
+
+* **What travels.** The course template (nbgrader's ``source/`` with the hidden tests and the
+  template gradebook, a few hundred kB) is packed once and scattered to the workers as a Dask future,
+  each task carries its submission's notebook bytes; ``solutions/`` (reference, cases) never leaves
+  the client, since verdicts are decided there. Workers need the same environment as the client (the
+  course installed, ``bwrap``), no shared file system.
+* **On the worker** the task unpacks the template once per worker process (cached by its digest),
+  writes the notebook into a fresh job folder and hands it to a long-lived grading process of that
+  worker thread (:class:`autograder.pool.WorkerPool`: nbgrader's autograde, the bubblewrap sandbox,
+  the per-submission deadline, a fresh process after a kill), then returns the :class:`RawResult` as
+  a dict: facts, never a verdict. The job folder is removed.
+* **A worker that dies mid-submission** (crash, OOM killer, a lost node) does not lose it: the
+  scheduler runs the task again on another worker. The scheduler counts such deaths per task and
+  gives up after ``distributed.scheduler.allowed-failures`` + 1 of them (set it to 1: graded again
+  once; Dask's default is 3); the client then records the submission as ``error`` ("the grading
+  worker died ..."), so a submission that kills every worker it lands on costs a bounded number of
+  worker restarts and the batch goes on. The client keeps at most one task per worker thread in
+  flight, so only the submission that was running counts a death, never one merely queued there.
+* **Failures of the cluster itself** are clear errors: an address that does not answer within
+  ``connect_timeout`` seconds, a scheduler without workers for ``workers_timeout`` seconds, a worker
+  whose sandbox does not work (:func:`worker_check`).
+"""
+from __future__ import annotations
+
+import hashlib
+import io
+import os
+import re
+import shutil
+import socket
+import tarfile
+import tempfile
+import threading
+import time
+import uuid
+from pathlib import Path
+
+from autograder.pool import RawResult, WorkerPool
+
+CONNECT_TIMEOUT = 10.0
+WORKERS_TIMEOUT = 300.0
+_ADDRESS = re.compile(r"^(?:(tcp|tls|ws|wss|inproc|ucx)://)?[^\s/:]+(?::\d{1,5})?$")
+
+
+class ClusterError(RuntimeError):
+    """The cluster cannot be used (bad address, no scheduler, no workers, broken worker sandbox)."""
+
+
+# ---- worker side ------------------------------------------------------------------------------------
+_LOCAL = threading.local()
+_READY: list = []            # grading processes started ahead by worker_check, taken by the first tasks
+_COURSES: dict = {}
+_COURSES_LOCK = threading.Lock()
+
+
+def _worker_root() -> Path:
+    root = Path(tempfile.gettempdir()) / f"autograder-dask-{os.getpid()}"
+    root.mkdir(parents=True, exist_ok=True)
+    return root
+
+
+def _course(blob: bytes) -> Path:
+    """The template unpacked on this worker (once per worker process and template)."""
+    digest = hashlib.sha256(blob).hexdigest()[:16]
+    with _COURSES_LOCK:
+        path = _COURSES.get(digest)
+        if path is not None and path.is_dir():
+            return path
+        path = _worker_root() / "courses" / digest
+        shutil.rmtree(path, ignore_errors=True)
+        path.mkdir(parents=True)
+        with tarfile.open(fileobj=io.BytesIO(blob), mode="r:gz") as tf:
+            tf.extractall(path, filter="data")
+        _COURSES[digest] = path
+        return path
+
+
+def grade_on_worker(task: dict, course_blob: bytes, notebook: bytes, deadline: float) -> dict:
+    """The Dask task: grade one submission here; returns ``{"raw": RawResult dict, "files": {...},
+    "worker": host}`` (``files``: the autograded folder, only when ``task["keep_autograded"]``)."""
+    import autograder
+
+    course = _course(course_blob)
+    root = _worker_root()
+    job = root / "jobs" / f"{task['student']}-{uuid.uuid4().hex[:8]}"
+    job.mkdir(parents=True)
+    try:
+        (job / "input.ipynb").write_bytes(notebook)
+        repo = Path(autograder.__file__).resolve().parents[1]
+        hide = list(task["hide"]) + [str(root), os.getcwd()] + ([str(repo)] if (repo / "solutions").is_dir() else [])
+        local = dict(task, job_dir=str(job / "job"), template=str(course), notebook=str(job / "input.ipynb"),
+                     hide=hide)
+        pool = getattr(_LOCAL, "pool", None)
+        if pool is None or pool.deadline != float(deadline):
+            pool = _LOCAL.pool = WorkerPool(1, deadline, die_with_parent=True)
+            _LOCAL.proc = None
+        proc = getattr(_LOCAL, "proc", None)
+        if proc is None:
+            with _COURSES_LOCK:
+                proc = _READY.pop() if _READY else None
+        _LOCAL.proc, raw = pool.grade(proc, local)
+        files = {}
+        if task.get("keep_autograded"):
+            done = Path(local["job_dir"]) / "course" / "autograded" / task["student"] / task["assignment"]
+            for f in sorted(done.rglob("*")) if done.is_dir() else []:
+                if f.is_file() and f.stat().st_size < 50 * 2**20:
+                    files[str(f.relative_to(done))] = f.read_bytes()
+        return {"raw": raw.to_dict(), "files": files, "worker": socket.gethostname()}
+    finally:
+        shutil.rmtree(job, ignore_errors=True)
+
+
+def worker_check(use_sandbox: bool, deadline: float | None = None) -> dict:
+    """Run on every worker before a batch: ``{"error": None | why this worker cannot grade, "code": digest
+    of the grading code (a worker with another version of the course is reported)}``. With
+    ``deadline``, one grading process per worker thread is started now, so that its imports overlap
+    the client's preparation (as the local pool's ``prestart``)."""
+    from autograder import config
+
+    error = None
+    try:
+        config.ensure_tools_on_path()
+        if use_sandbox:
+            from autograder.grade import check_sandbox
+
+            check_sandbox()
+    except Exception as exc:  # GradingError and anything else: reported to the client
+        error = f"{type(exc).__name__}: {exc}"
+    if error is None and deadline is not None:
+        try:
+            from distributed import get_worker
+
+            threads = int(get_worker().state.nthreads)
+        except Exception:
+            threads = 1
+        with _COURSES_LOCK:
+            alive = [p for p in _READY if p.poll() is None]
+            _READY[:] = alive
+            spawner = WorkerPool(1, deadline, die_with_parent=True)
+            _READY.extend(spawner._spawn() for _ in range(max(0, threads - len(alive))))
+    return {"error": error, "code": code_digest()}
+
+
+def code_digest() -> str:
+    """Digest of the grading code that runs on a worker (the kernel side travels in the notebook)."""
+    here = Path(__file__).resolve().parent
+    h = hashlib.sha256()
+    for name in ("worker.py", "sandbox.py", "config.py", "pool.py", "cluster.py"):
+        f = here / name
+        h.update(f.read_bytes() if f.is_file() else b"")
+    return h.hexdigest()[:12]
+
+
+# ---- client side ------------------------------------------------------------------------------------
+def check_address(address: str) -> str:
+    """The scheduler address, checked for shape (``tcp://host:port``, ``host:port``, ``tls://...``)."""
+    address = str(address or "").strip()
+    if not _ADDRESS.match(address):
+        raise ClusterError(f"--cluster: {address!r} is not a Dask scheduler address (expected e.g. "
+                           "tcp://scheduler-host:8786)")
+    return address
+
+
+def pack_course(template: Path) -> bytes:
+    """The parts of a course template a worker needs (``source/``, ``gradebook.db``), as tar.gz bytes."""
+    buf = io.BytesIO()
+    with tarfile.open(fileobj=buf, mode="w:gz", compresslevel=3) as tf:
+        tf.add(template / "source", arcname="source")
+        tf.add(template / "gradebook.db", arcname="gradebook.db")
+    return buf.getvalue()
+
+
+class ClusterRunner:
+    """The local pool's interface (``prestart``, ``run(tasks, on_done)``, ``close``) over a Dask cluster."""
+
+    def __init__(self, address: str, deadline: float, *, use_sandbox: bool = True,
+                 connect_timeout: float = CONNECT_TIMEOUT, workers_timeout: float = WORKERS_TIMEOUT, log=None):
+        self.address = check_address(address)
+        self.deadline = float(deadline)
+        self.use_sandbox = bool(use_sandbox)
+        self.connect_timeout, self.workers_timeout = float(connect_timeout), float(workers_timeout)
+        self.log = log or (lambda msg: None)
+        self.client = None
+        self.allowed_failures = None
+
+    def prestart(self):
+        """Connect, wait for a worker, check every worker's sandbox (errors come before any grading)."""
+        import logging
+
+        from distributed import Client
+
+        logging.getLogger("distributed.client").setLevel(logging.CRITICAL)  # our own messages instead
+        try:
+            self.client = Client(self.address, timeout=self.connect_timeout, set_as_default=False)
+        except (OSError, TimeoutError) as exc:
+            raise ClusterError(f"--cluster: no Dask scheduler answered at {self.address} within "
+                               f"{self.connect_timeout:g} s ({type(exc).__name__}). Is `dask scheduler` running "
+                               "there, and is the port reachable from this machine?") from None
+        try:
+            self.client.wait_for_workers(1, timeout=self.workers_timeout)
+        except (TimeoutError, OSError):
+            self.close()
+            raise ClusterError(f"--cluster: the scheduler at {self.address} has no workers after "
+                               f"{self.workers_timeout:g} s; start some with `dask worker {self.address}`") from None
+        checks = self.client.run(worker_check, self.use_sandbox, self.deadline)
+        bad = {w: c["error"] for w, c in checks.items() if c.get("error")}
+        if bad:
+            self.close()
+            raise ClusterError("--cluster: these workers cannot grade: " + "; ".join(
+                f"{w}: {e}" for w, e in sorted(bad.items())))
+        mine = code_digest()
+        other = sorted(w for w, c in checks.items() if c.get("code") != mine)
+        if other:
+            self.log(f"WARNING: --cluster: {len(other)} worker(s) run other grading code than this client "
+                     f"({', '.join(other[:3])}): install the same version of the course on every machine")
+        try:
+            self.allowed_failures = self.client.run_on_scheduler(_allowed_failures)
+        except Exception:
+            self.allowed_failures = None
+        if self.allowed_failures not in (None, 1):
+            self.log(f"note: this scheduler regrades a submission whose worker died up to {self.allowed_failures} "
+                     "times (distributed.scheduler.allowed-failures); 1 is recommended")
+        self.log(f"grading on the Dask cluster at {self.address}: {len(checks)} worker(s), "
+                 f"{sum(self.client.nthreads().values())} thread(s)")
+
+    def close(self):
+        if self.client is not None:
+            try:
+                self.client.close(timeout=10)
+            except Exception:
+                pass
+            self.client = None
+
+    def _slots(self) -> int:
+        try:
+            return max(1, sum(self.client.nthreads().values()))
+        except Exception:
+            return 1
+
+    def run(self, tasks, on_done):
+        import queue as queues
+
+        from distributed.scheduler import KilledWorker
+
+        if self.client is None:
+            self.prestart()
+        tasks = list(tasks)
+        blobs = {}
+        queue = list(tasks)
+        flying = {}
+        finished = queues.Queue()   # futures put here by their done-callbacks
+        no_workers_since = None
+        while queue or flying:
+            while queue and len(flying) < self._slots():
+                task = queue.pop(0)
+                tpl = Path(task["template"])
+                if tpl not in blobs:
+                    blobs[tpl] = self.client.scatter(pack_course(tpl), hash=True)
+                remote = {k: v for k, v in task.items() if k not in ("job_dir", "template", "notebook")}
+                remote["keep_autograded"] = bool(task.get("keep_autograded"))
+                fut = self.client.submit(grade_on_worker, remote, blobs[tpl], Path(task["notebook"]).read_bytes(),
+                                         self.deadline, pure=False,
+                                         key=f"grade-{task['assignment']}-{task['student']}-{uuid.uuid4().hex[:6]}")
+                flying[fut] = (task, time.monotonic())
+                fut.add_done_callback(finished.put)
+            done = []
+            try:
+                done.append(finished.get(timeout=5))
+                while True:
+                    done.append(finished.get_nowait())
+            except queues.Empty:
+                pass
+            for fut in done:
+                if fut not in flying:
+                    continue
+                task, started = flying.pop(fut)
+                on_done(task, self._result(fut, task, started, KilledWorker))
+            if not done:
+                if self.client.nthreads():
+                    no_workers_since = None
+                elif no_workers_since is None:
+                    no_workers_since = time.monotonic()
+                elif time.monotonic() - no_workers_since > self.workers_timeout:
+                    for fut, (task, started) in list(flying.items()) + [(None, (t, None)) for t in queue]:
+                        if fut is not None:
+                            fut.cancel()
+                        on_done(task, RawResult(grader_error=f"no Dask worker left at {self.address}"))
+                    flying.clear()
+                    queue.clear()
+
+    def _result(self, fut, task, started, killed_type) -> RawResult:
+        if fut.status == "finished":
+            out = fut.result()
+            raw = RawResult.of(out["raw"])
+            if out.get("files"):
+                dest = Path(task["job_dir"]) / "course" / "autograded" / task["student"] / task["assignment"]
+                for rel, data in out["files"].items():
+                    target = (dest / rel).resolve()
+                    if dest.resolve() in target.parents:
+                        target.parent.mkdir(parents=True, exist_ok=True)
+                        target.write_bytes(data)
+            return raw
+        try:
+            exc = fut.exception()
+        except Exception as e:  # cancelled and the like
+            exc = e
+        if isinstance(exc, killed_type):
+            tries = (self.allowed_failures + 1) if isinstance(self.allowed_failures, int) else "several"
+            return RawResult(grader_error=f"the grading worker died each time this submission ran ({tries} "
+                                          "times on the Dask cluster); it was not graded",
+                             seconds=round(time.monotonic() - started, 2))
+        return RawResult(grader_error=f"{type(exc).__name__}: {str(exc)[:300]}",
+                         seconds=round(time.monotonic() - started, 2))
+
+
+def _allowed_failures(dask_scheduler=None):
+    return getattr(dask_scheduler, "allowed_failures", None)
