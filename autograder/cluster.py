@@ -4,9 +4,9 @@ The client (``grade_batch``) does everything else exactly as with the local pool
 judge, gradebook, CSV, feedback, report, LMS file. Only the run moves:
 
 * **What travels.** The course template (nbgrader's ``source/`` with the hidden tests and the
-  template gradebook, a few hundred kB) is packed once and scattered to the workers as a Dask future,
-  each task carries its submission's notebook bytes; ``solutions/`` (reference, cases) never leaves
-  the client, since verdicts are decided there. Workers need the same environment as the client (the
+  template gradebook, some tens of kB compressed) is packed once and goes with every task, with the
+  submission's notebook bytes (not scattered: a worker that dies cannot take the only copy along);
+  ``solutions/`` (reference, cases) never leaves the client, since verdicts are decided there. Workers need the same environment as the client (the
   course installed, ``bwrap``), no shared file system.
 * **On the worker** the task unpacks the template once per worker process (cached by its digest),
   writes the notebook into a fresh job folder and hands it to a long-lived grading process of that
@@ -18,8 +18,10 @@ judge, gradebook, CSV, feedback, report, LMS file. Only the run moves:
   gives up after ``distributed.scheduler.allowed-failures`` + 1 of them (set it to 1: graded again
   once; Dask's default is 3); the client then records the submission as ``error`` ("the grading
   worker died ..."), so a submission that kills every worker it lands on costs a bounded number of
-  worker restarts and the batch goes on. The client keeps at most one task per worker thread in
-  flight, so only the submission that was running counts a death, never one merely queued there.
+  worker restarts and the batch goes on. The client keeps a few tasks per worker thread in flight
+  (:data:`WINDOW`), as one task group, so that the scheduler queues them; with
+  ``worker-saturation`` 1.0 it then sends a worker only as many as it has threads, and only the
+  submission that was running counts a death, never one merely waiting there.
 * **Failures of the cluster itself** are clear errors: an address that does not answer within
   ``connect_timeout`` seconds, a scheduler without workers for ``workers_timeout`` seconds, a worker
   whose sandbox does not work (:func:`worker_check`).
@@ -42,6 +44,12 @@ from pathlib import Path
 from autograder.pool import RawResult, WorkerPool
 
 CONNECT_TIMEOUT = 10.0
+#: tasks in flight per worker thread: enough for the scheduler to queue them (one group of more than
+#: twice the threads is "root-ish"), few enough that the notebooks do not pile up in its memory
+WINDOW = 4
+#: the scheduler settings under which a worker's death costs exactly one regrade of the submission that
+#: was running there (and none of a submission merely waiting for that worker)
+RECOMMENDED = {"allowed_failures": 1, "worker_saturation": 1.0}
 WORKERS_TIMEOUT = 300.0
 _ADDRESS = re.compile(r"^(?:(tcp|tls|ws|wss|inproc|ucx)://)?[^\s/:]+(?::\d{1,5})?$")
 
@@ -218,12 +226,15 @@ class ClusterRunner:
             self.log(f"WARNING: --cluster: {len(other)} worker(s) run other grading code than this client "
                      f"({', '.join(other[:3])}): install the same version of the course on every machine")
         try:
-            self.allowed_failures = self.client.run_on_scheduler(_allowed_failures)
+            settings = self.client.run_on_scheduler(_scheduler_settings)
         except Exception:
-            self.allowed_failures = None
-        if self.allowed_failures not in (None, 1):
-            self.log(f"note: this scheduler regrades a submission whose worker died up to {self.allowed_failures} "
-                     "times (distributed.scheduler.allowed-failures); 1 is recommended")
+            settings = {}
+        self.allowed_failures = settings.get("allowed_failures")
+        off = {k: v for k, v in settings.items() if v != RECOMMENDED[k]}
+        if off:
+            self.log("note: the scheduler has " + ", ".join(f"{k.replace('_', '-')}={v}" for k, v in off.items())
+                     + "; with allowed-failures=1 and worker-saturation=1.0 a worker's death costs exactly one "
+                     "regrade of the submission it was running (see autograder/README.md, 'On a Dask cluster')")
         self.log(f"grading on the Dask cluster at {self.address}: {len(checks)} worker(s), "
                  f"{sum(self.client.nthreads().values())} thread(s)")
 
@@ -249,22 +260,23 @@ class ClusterRunner:
         if self.client is None:
             self.prestart()
         tasks = list(tasks)
+        token = uuid.uuid4().hex[:8]
         blobs = {}
         queue = list(tasks)
         flying = {}
         finished = queues.Queue()   # futures put here by their done-callbacks
         no_workers_since = None
         while queue or flying:
-            while queue and len(flying) < self._slots():
+            while queue and len(flying) < WINDOW * self._slots() + 1:
                 task = queue.pop(0)
                 tpl = Path(task["template"])
-                if tpl not in blobs:
-                    blobs[tpl] = self.client.scatter(pack_course(tpl), hash=True)
+                if tpl not in blobs:  # in every task, not scattered: a dead worker cannot take it along
+                    blobs[tpl] = pack_course(tpl)
                 remote = {k: v for k, v in task.items() if k not in ("job_dir", "template", "notebook")}
                 remote["keep_autograded"] = bool(task.get("keep_autograded"))
                 fut = self.client.submit(grade_on_worker, remote, blobs[tpl], Path(task["notebook"]).read_bytes(),
                                          self.deadline, pure=False,
-                                         key=f"grade-{task['assignment']}-{task['student']}-{uuid.uuid4().hex[:6]}")
+                                         key=(f"grade-{task['assignment']}", f"{task['student']}-{token}"))
                 flying[fut] = (task, time.monotonic())
                 fut.add_done_callback(finished.put)
             done = []
@@ -317,5 +329,7 @@ class ClusterRunner:
                          seconds=round(time.monotonic() - started, 2))
 
 
-def _allowed_failures(dask_scheduler=None):
-    return getattr(dask_scheduler, "allowed_failures", None)
+def _scheduler_settings(dask_scheduler=None):
+    """The scheduler's own values of the settings in :data:`RECOMMENDED`."""
+    return {"allowed_failures": getattr(dask_scheduler, "allowed_failures", None),
+            "worker_saturation": getattr(dask_scheduler, "WORKER_SATURATION", None)}

@@ -241,8 +241,8 @@ def grade_batch(submissions, assignment, out, *, jobs=2, timeout=DEFAULT_CELL_TI
     if cluster:
         from autograder.cluster import ClusterError, ClusterRunner
 
-        pool = ClusterRunner(cluster, deadline, use_sandbox=use_sandbox, log=log, **(cluster_options or {}))
         try:
+            pool = ClusterRunner(cluster, deadline, use_sandbox=use_sandbox, log=log, **(cluster_options or {}))
             pool.prestart()  # connect, wait for a worker, check the workers' sandboxes
         except ClusterError as exc:
             shutil.rmtree(scratch, ignore_errors=True)
