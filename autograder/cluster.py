@@ -6,8 +6,9 @@ judge, gradebook, CSV, feedback, report, LMS file. Only the run moves:
 * **What travels.** The course template (nbgrader's ``source/`` with the hidden tests and the
   template gradebook, some tens of kB compressed) is packed once and goes with every task, with the
   submission's notebook bytes (not scattered: a worker that dies cannot take the only copy along);
-  ``solutions/`` (reference, cases) never leaves the client, since verdicts are decided there. Workers need the same environment as the client (the
-  course installed, ``bwrap``), no shared file system.
+  ``solutions/`` (reference, cases) never leaves the client, since verdicts are decided there.
+  Workers need the same environment as the client (the course installed, ``bwrap``), no shared
+  file system.
 * **On the worker** the task unpacks the template once per worker process (cached by its digest),
   writes the notebook into a fresh job folder and hands it to a long-lived grading process of that
   worker thread (:class:`autograder.pool.WorkerPool`: nbgrader's autograde, the bubblewrap sandbox,
