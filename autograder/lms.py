@@ -23,6 +23,8 @@ from __future__ import annotations
 import csv
 from pathlib import Path
 
+from autograder import atomic
+
 LMS_KINDS = ("canvas", "moodle")
 CANVAS_COLUMNS = ["Student", "ID", "SIS User ID", "SIS Login ID", "Section"]
 MOODLE_COLUMNS = ["Identifier", "Full name", "Grade", "Maximum Grade"]
@@ -53,7 +55,7 @@ def write_canvas(path, results, max_score, *, title, assignment_id=None, lms_inf
     file name's groups (``name``, ``student_id``, ...)."""
     lms_info = lms_info or {}
     path = Path(path)
-    with open(path, "w", newline="", encoding="utf-8") as f:
+    with atomic.open_atomic(path, "w", newline="") as f:  # a failed write leaves the old file
         w = csv.writer(f)
         w.writerow(canvas_header(title, assignment_id))
         w.writerow(["    Points Possible", "", "", "", "", f"{max_score:g}"])
@@ -70,7 +72,7 @@ def write_moodle(path, results, max_score, *, lms_info=None) -> Path:
     lms_info = lms_info or {}
     path = Path(path)
     check_ids("moodle", [r.student for r in results])
-    with open(path, "w", newline="", encoding="utf-8") as f:
+    with atomic.open_atomic(path, "w", newline="") as f:  # a failed write leaves the old file
         w = csv.writer(f)
         w.writerow(MOODLE_COLUMNS)
         for r in results:

@@ -21,6 +21,7 @@ import statistics
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from autograder import atomic
 from lessonkit.palette import ALARM, BAND, HONEST, INK, OVERCONFIDENT, TRUTH
 
 PROBLEM_STATUSES = ("timed out", "kernel died", "invalid", "error")
@@ -129,7 +130,7 @@ def write_misconceptions_csv(path, spec, results) -> Path:
     names = [m.name for m in summary.misconceptions]
     rules = sorted(summary.forbidden)
     path = Path(path)
-    with open(path, "w", newline="", encoding="utf-8") as f:
+    with atomic.open_atomic(path, "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["student_id", "status", "score"] + names + [f"forbidden:{r}" for r in rules])
         for r in results:
@@ -362,5 +363,5 @@ def write(spec, results, out_dir) -> tuple[Path, Path]:
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     page = out_dir / "report.html"
-    page.write_text(render(spec, results), encoding="utf-8")
+    atomic.write_text(page, render(spec, results))
     return page, write_misconceptions_csv(out_dir / "misconceptions.csv", spec, results)
