@@ -79,6 +79,8 @@ class ClassSummary:
 
 def summarise(spec, results) -> ClassSummary:
     """Everything the report shows, as data (the tests read it, the HTML and the CSV render it)."""
+    from autograder.rules import FORBIDDEN
+    from autograder.verdict import _misconception_rules
     results = list(results)
     statuses = {}
     for r in results:
@@ -104,6 +106,11 @@ def summarise(spec, results) -> ClassSummary:
         own = [p for p in spec.parts.values() if p.function == m["replaces"]]
         lost = [p.name for p in own if p.name in m.get("expected_lost_parts", [])] or [p.name for p in own]
         question, where = hint_of(spec, lost[0]) if lost else ("", "")
+        broken = sorted(_misconception_rules(spec, m))
+        if broken:  # what these students were told is the rule's hint, not the part's question
+            told = next(r["hint"] for r in FORBIDDEN if r["id"] == broken[0])
+            question, _, reread = told.partition(" - reread ")
+            where = reread or where
         row = MisconceptionRow(m["name"], lost, question, where)
         row.students = [r.student for r in results
                         if any(p.misconception == m["name"] for p in r.parts.values())]

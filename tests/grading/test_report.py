@@ -86,6 +86,10 @@ def test_misconception_counts_match_the_class(graded):
     page = graded["html"]
     for m in graded["summary"].misconceptions:   # each row: the count, the name, the hint, the section
         question, where = report.hint_of(graded["spec"], m.parts[0])
+        if m.name == "explicit inverse":         # the students were told the FORBIDDEN rule's hint
+            from autograder.rules import FORBIDDEN
+            question, where = next(r["hint"] for r in FORBIDDEN if r["id"] == "inverse").split(" - reread ")
+            assert (m.question, m.where) == (question, where)
         row = re.search(r"<tr><td class='num'><span class='count'>(\d+)</span>[^\n]*?<strong>"
                         + re.escape(m.name.replace("'", "&#x27;")) + r"</strong>.*?</tr>", page)
         assert row, m.name
