@@ -74,8 +74,9 @@ def test_same_files_as_the_local_pool(cluster_graded, tiny_graded):
         assert (cluster_graded["out"] / rel).read_text() == (tiny_graded["out"] / rel).read_text(), student
     from autograder.gradebook import scores
 
+    # (tiny_graded's own gradebook is regraded by a test of test_classroom.py: compare with its CSV)
     assert scores(f"sqlite:///{cluster_graded['out'] / 'gradebook.db'}", classroom.NAME) == \
-        scores(tiny_graded["db"], classroom.NAME)
+        {s: float(r["score"]) for s, r in tiny_graded["rows"].items()}
     assert (cluster_graded["out"] / "report.html").is_file()
 
 
