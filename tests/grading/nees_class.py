@@ -12,7 +12,6 @@ status, "misconception": the one misconception (only for the single-misconceptio
 from __future__ import annotations
 
 import sys
-from pathlib import Path
 
 import classroom
 
