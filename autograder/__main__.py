@@ -105,7 +105,8 @@ def main(argv=None) -> int:
     g.add_argument("--lms-assignment-id", type=int, default=None,
                    help="Canvas: the assignment's numeric id (in its URL), so the import updates that assignment")
     g.add_argument("--cluster", default=None, metavar="ADDRESS",
-                   help="grade on a dask.distributed scheduler's workers, e.g. tcp://scheduler-host:8786")
+                   help="grade on a dask.distributed scheduler's workers, e.g. tcp://scheduler-host:8786 "
+                        "(--jobs is then ignored: the workers' threads set the parallelism)")
     g.set_defaults(func=_grade)
     args = ap.parse_args(argv)
     return args.func(args)

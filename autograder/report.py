@@ -73,6 +73,7 @@ class ClassSummary:
     misconceptions: list
     forbidden: dict          # rule id -> students
     problems: list           # (student, status, first note)
+    integrity: list          # (student, what: tampering or the parts zeroed for copied answers)
     slowest: list            # (student, seconds, status)
     pending: int             # submissions with written answers still to grade
 
@@ -123,10 +124,19 @@ def summarise(spec, results) -> ClassSummary:
                     forbidden[rule].append(r.student)
     problems = [(r.student, r.status, r.notes[0] if r.notes else "") for r in results
                 if r.status in PROBLEM_STATUSES]
+    integrity = []
+    for r in results:
+        what = []
+        if getattr(r, "tampering", None):
+            what.append("tampers with the grading machinery: " + "; ".join(r.tampering))
+        what += [f"{name}: hard-coded answers ({p.copied})" for name, p in r.parts.items() if getattr(p, "copied", "")]
+        if what:
+            integrity.append((r.student, what))
     timed = [(r.student, float(r.seconds), r.status) for r in results if getattr(r, "seconds", None) is not None]
     slowest = sorted(timed, key=lambda t: (-t[1], t[0]))[:SLOWEST]
     return ClassSummary(spec.name, spec.max_score, len(results), [r.score for r in results], statuses, parts,
-                        mis, forbidden, problems, slowest, sum(1 for r in results if getattr(r, "pending", 0)))
+                        mis, forbidden, problems, integrity, slowest,
+                        sum(1 for r in results if getattr(r, "pending", 0)))
 
 
 # ---- the misconception matrix -------------------------------------------------------------------------
@@ -175,7 +185,7 @@ details summary{{cursor:pointer;color:{INK}}} details{{margin-top:.2rem}}
 code,.id{{font-family:ui-monospace,"DejaVu Sans Mono",monospace;font-size:.86rem}}
 .status{{display:inline-block;padding:0 .4rem;border-radius:.25rem;background:{BAND};white-space:nowrap}}
 .status.bad{{background:{ALARM};color:#fff}}
-svg{{max-width:100%;height:auto;display:block}}
+svg{{width:100%;max-width:46rem;height:auto;display:block}}
 @media (max-width:36rem){{main{{padding:.8rem .6rem 2rem}} h1{{font-size:1.25rem}} td,th{{padding:.3rem .35rem}}
   .hide-narrow{{display:none}} svg text.minor{{display:none}}
   table.stack thead{{display:none}} table.stack tr{{display:block;border-bottom:2px solid {BAND};padding:.4rem 0}}
@@ -346,6 +356,16 @@ def render(spec, results, *, title=None) -> str:
         out.append("</tbody></table></div>")
     else:
         out.append("<p>None: every submission ran to the end.</p>")
+
+    if s.integrity:
+        out.append("<h2 id='integrity'>Tampering and copied answers</h2>")
+        out.append("<p class='muted'>Zeroed by the grader on evidence (the feedback tells the student why); "
+                   "worth a conversation.</p>")
+        out.append("<div class='scroll'><table class='stack'><thead><tr><th>student</th><th>evidence</th>"
+                   "</tr></thead><tbody>")
+        for student, what in s.integrity:
+            out.append(f"<tr><td class='id'>{e(student)}</td><td>{'<br>'.join(e(w) for w in what)}</td></tr>")
+        out.append("</tbody></table></div>")
 
     out.append("<h2 id='slowest'>Slowest submissions</h2>")
     if s.slowest:

@@ -59,6 +59,7 @@ class PartResult:
     #: student's function reproduced (its name in ``misconceptions.py``), the FORBIDDEN rule ids it broke
     misconception: str | None = None
     forbidden: list = field(default_factory=list)
+    copied: str = ""          # evidence of copied answers that zeroed the part ("" = none)
 
 
 @dataclass
@@ -72,6 +73,7 @@ class SubmissionResult:
     #: manually graded answers: grade_id -> (points, score entered in the gradebook or None = pending)
     manual: dict = field(default_factory=dict)
     seconds: float | None = None     # wall clock of this submission's grading run (None: not run)
+    tampering: list = field(default_factory=list)   # what the tamper scan found (every part then scores 0)
 
     @property
     def score(self) -> float:
@@ -87,9 +89,10 @@ class SubmissionResult:
         return {"student": self.student, "assignment": self.assignment, "status": self.status,
                 "score": self.score, "max_score": self.max_score, "pending": self.pending,
                 "manual": {k: {"points": v[0], "score": v[1]} for k, v in self.manual.items()},
-                "notes": self.notes, "seconds": self.seconds,
+                "notes": self.notes, "seconds": self.seconds, "tampering": list(self.tampering),
                 "parts": {k: {"score": p.score, "points": p.points, "notes": p.notes,
                               "misconception": p.misconception, "forbidden": list(p.forbidden),
+                              "copied": p.copied,
                               "cases": [c.__dict__ for c in p.cases]} for k, p in self.parts.items()}}
 
 
@@ -352,6 +355,7 @@ def grade(spec, student, raw, status, submitted_nb=None, test_sources=()) -> Sub
                                             for cr in pr.cases], evidence)
         if note:
             pr.notes.append(f"`{part.function}`: {note}")
+            pr.copied = evidence
         if pr.score < part.points:
             m = _misconception_for(spec, part, values, pr.forbidden)
             if m is not None:
@@ -359,6 +363,7 @@ def grade(spec, student, raw, status, submitted_nb=None, test_sources=()) -> Sub
                 pr.notes.append(f"This looks like a known misconception: {m['name']}.")
         result.parts[part.name] = pr
     if tamper:
+        result.tampering = list(tamper)
         for pr in result.parts.values():
             pr.score = 0.0
         result.notes.insert(0, "No points: the notebook tampers with the grading machinery ("

@@ -204,3 +204,23 @@ def test_report_in_chromium(graded, browser, width, tmp_path):
         page.close()
     finally:
         server.shutdown()
+
+
+def test_tampering_and_copied_answers_are_listed(tiny_graded):
+    """The hostile classroom's report names the students zeroed on evidence, from the verdicts' own fields."""
+    import classroom
+
+    spec = load_spec(classroom.TINY, classroom.NAME)
+    results = list(tiny_graded["results"].values())
+    s = report.summarise(spec, results)
+    listed = dict(s.integrity)
+    want = {r.student for r in results
+            if (r.notes and r.notes[0].startswith("No points: the notebook tampers"))
+            or any("hard-coded answers earn no points" in n for p in r.parts.values() for n in p.notes)}
+    assert set(listed) == want and {"monkeypatch", "transformer", "hardcode", "sneaky_transformer"} <= want
+    assert "IPython transformers" in " ".join(listed["transformer"])
+    assert "the function changed between the checks of one cell" in " ".join(listed["sneaky_transformer"])
+    page = (tiny_graded["out"] / "report.html").read_text(encoding="utf-8")
+    assert "<h2 id='integrity'>Tampering and copied answers</h2>" in page
+    for student in want:
+        assert f"<td class='id'>{student}</td>" in page
