@@ -181,3 +181,19 @@ def test_a_malformed_address_is_refused_at_once(tmp_path):
                            "--cluster", "tcp://127.0.0.1:8786/extra path"], capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2
     assert "is not a Dask scheduler address (expected e.g. tcp://scheduler-host:8786)" in proc.stderr
+
+
+def test_written_answers_come_back_for_formgrader(cluster, tmp_path):
+    """An assignment with a written answer: the autograded notebook the worker made is put beside the
+    gradebook as with the local pool (formgrader reads it there), and the answer is pending."""
+    from autograder.grade import grade_batch
+
+    name, gid = "ch10-mission-margin", "written_release_finding"
+    src = classroom.load(classroom.REPO / "solutions" / name / f"{name}.ipynb")
+    answered = classroom.with_source(src, gid, "It passes with 97.7 %, but a 9 % drift regression fails it.")
+    classroom.write_classroom({"ana": {"nb": answered, "filename": f"{name}.ipynb"}}, tmp_path / "subs", name)
+    (r,) = grade_batch(tmp_path / "subs", name, tmp_path / "out" / "grades.csv", progress=False,
+                       cluster=cluster.scheduler_address, log=lambda m: None)
+    assert r.status == "graded" and r.pending > 0 and r.score == pytest.approx(r.max_score - r.pending)
+    kept = tmp_path / "out" / "autograded" / "ana" / name / f"{name}.ipynb"
+    assert "a 9 % drift regression fails it" in kept.read_text()
