@@ -194,3 +194,125 @@ def test_fast_parsers_give_exactly_the_floats_numpy_parses(logdir):
     tum = read_track(logdir / "r_large-gt.tum")
     raw = np.loadtxt(logdir / "r_large-gt.tum")
     assert np.array_equal(tum.p, raw[:, 1:4]) and np.array_equal(tum.q, raw[:, 4:8])
+
+
+@pytest.fixture(scope="module")
+def zstd_mcap(tmp_path_factory, logs):
+    """An MCAP bag with zstd-compressed chunks (what ``ros2 bag record`` writes by default)."""
+    T, E = logs["r_small"]
+    d = tmp_path_factory.mktemp("zstd") / "z"
+    write_bag(d, {"/odom": (E, "odometry"), "/truth": (T, "pose")}, "mcap", compress=True)
+    f = d / "z.mcap"
+    assert b"zstd" in f.read_bytes()[:4096]
+    return f
+
+
+@pytest.mark.parametrize("name", ["honest-mcap/honest-mcap.mcap", "r_small-mcap/r_small-mcap.mcap", "zstd"])
+def test_mcap_rows_equal_rosbags_payloads_message_for_message(logdir, zstd_mcap, name):
+    """The numpy MCAP reader returns, for each topic, exactly the payload bytes (and log-time order)
+    rosbags' reader yields, from uncompressed and from zstd-compressed chunks."""
+    from rosbags.highlevel import AnyReader
+
+    from lessonkit.check.mcap_raw import read_mcap_rows
+
+    if name == "zstd":
+        name = zstd_mcap
+    got = read_mcap_rows(logdir / name, ["/odom", "/truth"])
+    assert got is not None
+    with AnyReader([logdir / name]) as reader:
+        for topic in ("/odom", "/truth"):
+            conns = [c for c in reader.connections if c.topic == topic]
+            ref = [(ts, bytes(raw)) for _, ts, raw in reader.messages(connections=conns)]
+            times, groups = got[topic]
+            rows = [None] * len(ref)
+            for pos, block in groups:
+                for k, i in enumerate(pos):
+                    rows[i] = block[k].tobytes()
+            assert times.tolist() == [ts for ts, _ in ref]
+            assert rows == [raw for _, raw in ref]
+
+
+def test_read_bag_takes_the_mcap_fast_path_and_falls_back_on_what_it_cannot_read(logdir, logs, monkeypatch, tmp_path):
+    from lessonkit.check import mcap_raw
+    from lessonkit.check import readers as R
+
+    calls = []
+    real = mcap_raw.read_mcap_rows
+    monkeypatch.setattr(mcap_raw, "read_mcap_rows", lambda *a: calls.append(1) or real(*a))
+    fast = R.read_bag_tracks(logdir / "honest-mcap", ["/odom", "/truth"])
+    assert calls == [1]
+    # not an MCAP file this reader handles (e.g. compressed chunks): None, and rosbags reads it
+    monkeypatch.setattr(mcap_raw, "read_mcap_rows", lambda *a: None)
+    slow = R.read_bag_tracks(logdir / "honest-mcap", ["/odom", "/truth"])
+    for topic in ("/odom", "/truth"):
+        np.testing.assert_array_equal(fast[topic].t, slow[topic].t)
+        np.testing.assert_array_equal(fast[topic].p, slow[topic].p)
+        np.testing.assert_array_equal(fast[topic].cov, slow[topic].cov)
+    bad = tmp_path / "x.mcap"
+    bad.write_bytes(b"\x89MCAP0\r\n" + b"\x06" + (10**9).to_bytes(8, "little"))
+    assert real(bad, ["/odom"]) is None
+
+
+@pytest.mark.parametrize("fmt", ["ros1", "ros2", "mcap"])
+def test_truth_from_tf_by_child_frame(tmp_path, logs, fmt):
+    """/tf (tf2_msgs/TFMessage, written with rosbags) holding the truth as map -> base_link_gt beside an
+    unrelated odom -> base_link: --truth-frame picks the truth's transforms."""
+    from lessonkit.check.synth import TF_CHILD
+
+    T, E = logs["honest"]
+    name = tmp_path / ("tf.bag" if fmt == "ros1" else "tf")
+    write_bag(name, {"/odom": (E, "odometry"), "/tf": (T, "tf")}, fmt)
+    truth = read_track(name, "/tf", frame=TF_CHILD)
+    _same(truth, T, cov=False)
+    assert read_track(name, "/tf", frame="/" + TF_CHILD).t.size == len(T)
+    with pytest.raises(CheckError, match=r"no transform with child frame 'gps'.*base_link \(parent odom\), base_link_gt \(parent map\)"):
+        read_track(name, "/tf", frame="gps")
+    with pytest.raises(CheckError, match="name the child frame.*--truth-frame"):
+        read_track(name, "/tf")
+    with pytest.raises(CheckError, match="--truth-frame applies to a tf2_msgs/TFMessage topic"):
+        read_track(name, "/odom", frame="x")
+
+
+def _lz4_copy(src, dst):
+    """Rewrite an uncompressed MCAP file with lz4-compressed chunks (rosbags writes zstd only). The
+    MessageIndex offsets count from the uncompressed records, so they stay valid; the summary's
+    ChunkIndex offsets go stale, which this reader does not use."""
+    import struct
+
+    import lz4.frame
+
+    data = src.read_bytes()
+    out, pos = [data[:8]], 8
+    while pos + 9 <= len(data):
+        op, length = struct.unpack_from("<BQ", data, pos)
+        body = data[pos + 9:pos + 9 + length]
+        if op == 0x06:
+            start, end, usize, crc = struct.unpack_from("<QQQI", body, 0)
+            n, = struct.unpack_from("<I", body, 28)
+            assert body[32:32 + n] == b""
+            rlen, = struct.unpack_from("<Q", body, 32 + n)
+            comp = lz4.frame.compress(body[40 + n:40 + n + rlen])
+            body = struct.pack("<QQQI", start, end, usize, crc) + struct.pack("<I", 3) + b"lz4" \
+                + struct.pack("<Q", len(comp)) + comp
+        out.append(struct.pack("<BQ", op, len(body)) + body)
+        pos += 9 + length
+        if op == 0x02:
+            break
+    out.append(data[pos:])
+    dst.write_bytes(b"".join(out))
+
+
+def test_mcap_rows_from_lz4_chunks_equal_the_uncompressed_ones(logdir, tmp_path):
+    from lessonkit.check.mcap_raw import read_mcap_rows
+
+    src = logdir / "honest-mcap" / "honest-mcap.mcap"
+    _lz4_copy(src, tmp_path / "lz4.mcap")
+    assert b"lz4" in (tmp_path / "lz4.mcap").read_bytes()[:4096]
+    a = read_mcap_rows(src, ["/odom", "/truth"])
+    b = read_mcap_rows(tmp_path / "lz4.mcap", ["/odom", "/truth"])
+    assert b is not None
+    for topic in ("/odom", "/truth"):
+        assert a[topic][0].tolist() == b[topic][0].tolist()
+        rows_a = {int(i): r.tobytes() for pos, blk in a[topic][1] for i, r in zip(pos, blk)}
+        rows_b = {int(i): r.tobytes() for pos, blk in b[topic][1] for i, r in zip(pos, blk)}
+        assert rows_a == rows_b and len(rows_a) == 600
