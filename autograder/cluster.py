@@ -29,6 +29,7 @@ judge, gradebook, CSV, feedback, report, LMS file. Only the run moves:
 """
 from __future__ import annotations
 
+import atexit
 import hashlib
 import io
 import os
@@ -67,7 +68,19 @@ _COURSES_LOCK = threading.Lock()
 
 
 def _worker_root() -> Path:
-    root = Path(tempfile.gettempdir()) / f"autograder-dask-{os.getpid()}"
+    """This worker's scratch folder: inside the Dask worker's own ``local_directory`` (which Dask
+    removes when the worker closes), else a temporary folder removed when the process exits."""
+    try:
+        from distributed import get_worker
+        base = Path(get_worker().local_directory)
+    except (ImportError, ValueError, AttributeError):
+        base = None
+    if base is not None:
+        root = base / "autograder"
+    else:
+        root = Path(tempfile.gettempdir()) / f"autograder-dask-{os.getpid()}"
+        if not root.exists():
+            atexit.register(shutil.rmtree, root, ignore_errors=True)
     root.mkdir(parents=True, exist_ok=True)
     return root
 
