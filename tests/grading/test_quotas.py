@@ -166,7 +166,9 @@ def test_the_quota_and_the_limit_are_in_the_kernelspec(tmp_path):
     assert argv[i - 5:i] == ["--perms", "1777", "--size", str(qc.QUOTA), "--tmpfs"]
     assert argv[argv.index("--uid") + 1] == "61234" and f"--nproc={qc.NPROC}" in argv
     remounted = [argv[k + 1] for k, a in enumerate(argv) if a == "--remount-ro"]
-    assert str(classroom.REPO) in remounted and "/tmp" in remounted  # hidden and /tmp stay read-only
+    # hidden and /tmp stay read-only (a repository cloned under /tmp is hidden by /tmp's own tmpfs)
+    under_tmp = Path("/tmp") in Path(classroom.REPO).resolve().parents
+    assert (str(classroom.REPO) in remounted) != under_tmp and "/tmp" in remounted
     assert str(sandbox.SANDBOX_SPACE) not in remounted  # the quota space is the writable one
     writable = [argv[k + 1] for k, a in enumerate(argv) if a == "--bind"]
     assert sorted(writable) == sorted([str(job["runtime"]), str(job["emit"])])

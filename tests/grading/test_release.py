@@ -63,7 +63,10 @@ def test_kernel_argv_hides_and_limits(tmp_path):
     argv = sandbox.kernel_argv(job, hide=[REPO, REPO / "solutions"], memory=10**9, uid=61234)
     joined = " ".join(argv)
     assert argv[0].endswith("bwrap") and "--unshare-net" in argv and "--cap-drop" in argv
-    assert f"--tmpfs {REPO}" in joined and f"--bind {job['emit']} {job['emit']}" in joined
+    # the repository is covered by its own tmpfs, or (a clone under /tmp, as CI's may be) by /tmp's
+    under_tmp = Path("/tmp") in REPO.resolve().parents
+    assert (f"--tmpfs {REPO}" in joined) != under_tmp and "--tmpfs /tmp " in joined
+    assert f"--bind {job['emit']} {job['emit']}" in joined
     assert "--as=1000000000" in joined and argv[-2:] == ["-f", "{connection_file}"]
     assert "--clearenv" in argv and f"AUTOGRADER_EMIT {job['emit_file']}" in joined
     # a hidden folder that holds the system (say, grading from /usr) is left alone, or nothing starts
