@@ -4,6 +4,7 @@
     python -m autograder bundle OUT [--book book/_build/html]
     python -m autograder grade SUBMISSIONS --assignment NAME --out grades.csv
                                [--jobs N] [--timeout S] [--db URL] [--no-sandbox]
+                               [--disk-quota MIB] [--nproc N]
                                [--lms canvas|moodle] [--cluster tcp://HOST:8786] ...
 
 Besides grades.csv, grade writes report.html and misconceptions.csv (the class report) beside it.
@@ -49,7 +50,8 @@ def _grade(args) -> int:
                               feedback_dir=args.feedback, json_out=args.json, progress=not args.no_progress,
                               submission_timeout=args.submission_timeout, zip_regexp=args.zip_regexp,
                               lms=args.lms, lms_out=args.lms_out, lms_assignment_id=args.lms_assignment_id,
-                              cluster=args.cluster)
+                              cluster=args.cluster, nproc=args.nproc,
+                              disk_quota=None if args.disk_quota is None else args.disk_quota * 1024 ** 2)
     except GradingError as exc:
         print(f"autograder: {exc}", file=sys.stderr)
         return 2
@@ -67,7 +69,7 @@ def _grade(args) -> int:
 
 
 def main(argv=None) -> int:
-    from autograder.config import DEFAULT_CELL_TIMEOUT
+    from autograder.config import DEFAULT_CELL_TIMEOUT, DISK_QUOTA, NPROC
     from autograder.grade import ZIP_REGEXP
 
     ap = argparse.ArgumentParser(prog="python -m autograder", description=__doc__,
@@ -93,6 +95,11 @@ def main(argv=None) -> int:
                    help="wall-clock seconds per submission (default max(120, 10 x --timeout))")
     g.add_argument("--db", default=None, help="gradebook SQLAlchemy URL (default sqlite:///<out dir>/gradebook.db)")
     g.add_argument("--no-sandbox", action="store_true", help="run kernels without bubblewrap (trusted code only)")
+    g.add_argument("--disk-quota", type=int, default=None, metavar="MIB",
+                   help="writable space per submission in MiB, a RAM-backed tmpfs (default "
+                        f"{DISK_QUOTA // 1024 ** 2}, or $AUTOGRADER_DISK_QUOTA in bytes)")
+    g.add_argument("--nproc", type=int, default=None, metavar="N",
+                   help=f"processes + threads per student kernel (default {NPROC}, or $AUTOGRADER_NPROC)")
     g.add_argument("--solutions", type=Path, default=None, help="solutions folder (default: the repo's)")
     g.add_argument("--feedback", type=Path, default=None, help="feedback folder (default <out dir>/feedback)")
     g.add_argument("--json", type=Path, default=None, help="also write the full results as JSON")

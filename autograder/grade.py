@@ -106,13 +106,15 @@ def _collect(submissions: Path, assignment, batch: Batch, zip_regexp):
     return subs, notebooks
 
 
-def _run(pool, subs, notebooks, batch: Batch, *, hide, use_sandbox, memory, timeout, progress):
+def _run(pool, subs, notebooks, batch: Batch, *, hide, use_sandbox, memory, timeout, progress,
+         disk_quota=None, nproc=None):
     """Step 2 (and 3, inside the kernels): one nbgrader autograde per valid submission."""
     tasks = [{"job_dir": str(batch.scratch / "jobs" / sub.student), "student": sub.student,
               "assignment": batch.spec.name, "template": str(batch.template),
               "notebook": str(batch.scratch / "inputs" / f"{sub.student}.ipynb"),
               "sandbox": bool(use_sandbox), "hide": [str(h) for h in hide], "memory": int(memory),
-              "timeout": int(timeout), "keep_autograded": bool(batch.spec.manual)}
+              "timeout": int(timeout), "keep_autograded": bool(batch.spec.manual),
+              "disk_quota": disk_quota, "nproc": nproc}
              for sub in subs if sub.student in notebooks]
     raws, lock = {}, threading.Lock()
     bar = None
@@ -210,7 +212,8 @@ def _record(results, batch: Batch, json_out, lms=None):
 def grade_batch(submissions, assignment, out, *, jobs=2, timeout=DEFAULT_CELL_TIMEOUT, db=None,
                 use_sandbox=True, solutions=None, feedback_dir=None, json_out=None, progress=True,
                 submission_timeout=None, zip_regexp=ZIP_REGEXP, memory=sandbox.DEFAULT_MEMORY, log=None,
-                lms=None, lms_out=None, lms_assignment_id=None, cluster=None, cluster_options=None):
+                lms=None, lms_out=None, lms_assignment_id=None, cluster=None, cluster_options=None,
+                disk_quota=None, nproc=None):
     """Grade every submission of ``assignment``; returns the list of SubmissionResult.
 
     Writes the CSV ``out``, feedback HTML under ``feedback_dir`` (default ``<out dir>/feedback``),
@@ -219,8 +222,16 @@ def grade_batch(submissions, assignment, out, *, jobs=2, timeout=DEFAULT_CELL_TI
     import file (``lms`` = "canvas" or "moodle", at ``lms_out``, default ``<out dir>/<lms>-grades.csv``).
     With ``cluster`` (a dask.distributed scheduler address) the submissions are graded on its
     workers (:mod:`autograder.cluster`) instead of the local pool; everything else is the same
-    (``cluster_options``: ``connect_timeout``, ``workers_timeout`` seconds).
+    (``cluster_options``: ``connect_timeout``, ``workers_timeout`` seconds). ``disk_quota`` (bytes of
+    writable space per submission) and ``nproc`` (processes + threads per kernel) override
+    :data:`autograder.config.DISK_QUOTA` / :data:`~autograder.config.NPROC` for this batch.
     """
+    if disk_quota is not None and (isinstance(disk_quota, bool) or not isinstance(disk_quota, int)
+                                   or disk_quota < 16 * 1024 ** 2):
+        raise GradingError(f"disk_quota: expected a whole number of bytes, at least 16 MiB, got {disk_quota!r}")
+    if nproc is not None and (isinstance(nproc, bool) or not isinstance(nproc, int) or nproc < 16):
+        raise GradingError(f"nproc: expected a whole number of processes, at least 16 (the kernel itself "
+                           f"runs about a dozen threads), got {nproc!r}")
     if lms is not None:
         lms_export.check_ids(lms, [])
         if lms_assignment_id is not None:
@@ -263,7 +274,7 @@ def grade_batch(submissions, assignment, out, *, jobs=2, timeout=DEFAULT_CELL_TI
         hide = [REPO, solutions, scratch, submissions if submissions.is_dir() else submissions.parent,
                 out.parent, feedback_dir, Path.cwd()] + ([batch.db_file.parent] if batch.db_file else [])
         raws = _run(pool, subs, notebooks, batch, hide=hide, use_sandbox=use_sandbox, memory=memory,
-                    timeout=timeout, progress=progress)                                            # 2, 3
+                    timeout=timeout, progress=progress, disk_quota=disk_quota, nproc=nproc)        # 2, 3
         results = _judge(subs, notebooks, raws, batch, timeout)                                    # 4
         _record(results, batch, json_out, lms_job)                                                 # 5
         return results

@@ -38,7 +38,7 @@ def with_source(nb, grade_id, source):
 def insert_after(nb, grade_id, source, cell_type="code"):
     nb = copy.deepcopy(nb)
     i = next(i for i, c in enumerate(nb["cells"]) if gid(c) == grade_id)
-    cell = {"cell_type": cell_type, "metadata": {}, "source": source, "id": f"student-{i}"}
+    cell = {"cell_type": cell_type, "metadata": {}, "source": source, "id": f"student-{i}-{len(nb['cells'])}"}
     if cell_type == "code":
         cell.update(outputs=[], execution_count=None)
     nb["cells"].insert(i + 1, cell)

@@ -65,12 +65,11 @@ def quota_graded(tmp_path_factory):
     out = root / "out"
     with pytest.MonkeyPatch.context() as mp:
         mp.setenv("AUTOGRADER_DISK_QUOTA", str(qc.QUOTA))
-        mp.setenv("AUTOGRADER_NPROC", str(qc.NPROC))
         with FreeDisk(tempfile.gettempdir()) as disk:
             started = time.monotonic()
             results = grade_batch(root / "submissions", classroom.NAME, out / "grades.csv", jobs=2,
                                   timeout=CELL_TIMEOUT, solutions=classroom.TINY, json_out=out / "results.json",
-                                  progress=False)
+                                  progress=False, nproc=qc.NPROC)  # the quota by environment, the limit by argument
             wall = time.monotonic() - started
     with open(out / "grades.csv", newline="") as f:
         rows = {r["student_id"]: r for r in csv.DictReader(f)}
@@ -216,3 +215,28 @@ def test_each_worker_claims_its_own_uid():
         lock_b.close()
     with pytest.raises(ValueError, match="first, count"):
         sandbox.claim_uid(0, 4)
+
+
+def test_bad_limits_are_refused_before_grading(tmp_path):
+    from autograder.grade import GradingError, grade_batch
+
+    for kw, word in (({"disk_quota": 1000}, "disk_quota"), ({"disk_quota": 2.5e8}, "disk_quota"),
+                     ({"nproc": 3}, "nproc"), ({"nproc": True}, "nproc")):
+        with pytest.raises(GradingError, match=word):
+            grade_batch(tmp_path / "none", classroom.NAME, tmp_path / "grades.csv", solutions=classroom.TINY,
+                        progress=False, **kw)
+    assert not (tmp_path / "grades.csv").exists()
+
+
+def test_the_command_line_passes_the_limits(monkeypatch, tmp_path):
+    from autograder import __main__ as cli
+
+    seen = {}
+
+    def fake(*args, **kw):
+        seen.update(kw)
+        return []
+    monkeypatch.setattr("autograder.grade.grade_batch", fake)
+    cli.main(["grade", str(tmp_path), "--assignment", classroom.NAME, "--out", str(tmp_path / "g.csv"),
+              "--disk-quota", "64", "--nproc", "40"])
+    assert seen["disk_quota"] == 64 * 1024 ** 2 and seen["nproc"] == 40
