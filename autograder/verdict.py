@@ -18,6 +18,7 @@ import enum
 import json
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -262,6 +263,68 @@ def _misconception_for(spec, part, values, forbidden_ids=()):
     return (same or found)[0]
 
 
+def _propagated_values(spec, m, part):
+    """``{case index: value}`` of the REFERENCE ``part`` function when the function ``m`` replaces is
+    misconception ``m``'s (reference.py run afresh with ``m``'s source on top), or None on failure."""
+    cache = spec.__dict__.setdefault("_propagated", {})
+    key = (m["name"], part.name)
+    if key not in cache:
+        out = None
+        try:
+            path = Path(spec.solutions_dir) / "reference.py"
+            ns = {"__name__": "reference_with_" + m["replaces"]}
+            exec(compile(path.read_text(), str(path), "exec"), ns)
+            exec(compile(m["source"], f"<misconception {m['name']}>", "exec"), ns)
+            fn = ns[part.function]
+            out = {}
+            for c in part.cases:
+                try:
+                    out[c.index] = rules.selected(rules.to_plain(fn(*c.args, **c.kwargs)), c.select)
+                except Exception:
+                    out[c.index] = None
+        except Exception:
+            out = None
+        cache[key] = out
+    return cache[key]
+
+
+def _attribute_upstream(spec, parts, values_by_part):
+    """Put a part's loss down to a misconception already named on the part whose function it calls.
+
+    A misconception's ``expected_lost_parts`` lists the later parts that lose with it (their function
+    calls the wrong one). When the student's values on such a part are exactly what the reference
+    would return on top of that mistake, one mistake upstream explains them, even where they also
+    coincide with a look-alike mistake of the part's own (a boolean part easily does): the student is
+    told where to look, not that they made a second mistake. Values that match only the part's own
+    misconception (both mistakes made) keep it.
+    """
+    by_name = {m["name"]: m for m in spec.misconceptions}
+    for pname, pr in parts.items():
+        part = spec.parts[pname]
+        values = values_by_part.get(pname, {})
+        if pr.score >= pr.points or pr.forbidden or pr.copied or not values:
+            continue
+        for qname, qr in parts.items():
+            m = by_name.get(qr.misconception) if qname != pname else None
+            if (m is None or m["replaces"] != spec.parts[qname].function            # named on its home part
+                    or m["replaces"] == part.function or pname not in m.get("expected_lost_parts", ())):
+                continue
+            prop = _propagated_values(spec, m, part)
+            try:
+                same = prop is not None and all(
+                    c.index in values and prop.get(c.index) is not None
+                    and rules.matches(values[c.index], prop[c.index], c.tol) for c in part.cases)
+            except Exception:
+                same = False
+            if not same:
+                continue
+            if pr.misconception != m["name"]:
+                pr.misconception = m["name"]
+                pr.notes = [n for n in pr.notes if not n.startswith("This looks like a known misconception")]
+                pr.notes.append(f"This follows from the mistake found in part '{qname}': {m['name']}.")
+            break
+
+
 # ---- the verdict ------------------------------------------------------------------------------------
 def _not_run_message(raw, part, status):
     if status == "kernel died":
@@ -290,6 +353,7 @@ def grade(spec, student, raw, status, submitted_nb=None, test_sources=()) -> Sub
     # the whole notebook is read (the locked setup cell's imports resolve the student's names)
     static = static_references(submitted_nb) if submitted_nb else {}
     defs = static_definitions(submitted_nb)[0] if submitted_nb else {}
+    values_by_part = {}
     for part in spec.parts.values():
         pr = PartResult(part.name, part.points)
         prs = [r for r in records if r.get("part") == part.part_id]
@@ -362,6 +426,8 @@ def grade(spec, student, raw, status, submitted_nb=None, test_sources=()) -> Sub
                 pr.misconception = m["name"]
                 pr.notes.append(f"This looks like a known misconception: {m['name']}.")
         result.parts[part.name] = pr
+        values_by_part[part.name] = values
+    _attribute_upstream(spec, result.parts, values_by_part)
     if tamper:
         result.tampering = list(tamper)
         for pr in result.parts.values():

@@ -118,6 +118,10 @@ def test_each_honest_mistake_loses_exactly_its_parts_and_keeps_the_rest(spec):
             if spec.parts[name].function == m["replaces"]:
                 notes = " ".join(r.parts[name].notes)
                 assert m["name"] in notes or "forbidden:" in notes, (m["name"], notes)
+        # one mistake is named as one mistake: a later part that loses with it is put down to it, never to
+        # a look-alike of its own (ch08's campaign_detects after a wrong fusion_step_1d used to be)
+        named = {p.misconception for p in r.parts.values() if p.misconception}
+        assert named <= {m["name"]}, (m["name"], named)
 
 
 def test_every_part_has_a_headline_mistake_exposed_by_a_visible_check():
