@@ -211,14 +211,21 @@ def misconception_values(spec):
         for part in spec.parts.values():
             if part.function != m["replaces"]:
                 continue
-            for c in part.cases:
-                try:
-                    v = rules.selected(rules.to_plain(fn(*c.args, **c.kwargs)), c.select)
-                except Exception:
-                    v = None
-                cache[(m["name"], part.name, c.index)] = v
+            for index, v in _case_values(fn, part).items():
+                cache[(m["name"], part.name, index)] = v
     spec._mis_cache = cache
     return cache
+
+
+def _case_values(fn, part) -> dict:
+    """``{case index: plain, selected value or None (it raised)}`` of ``fn`` on ``part``'s cases."""
+    out = {}
+    for c in part.cases:
+        try:
+            out[c.index] = rules.selected(rules.to_plain(fn(*c.args, **c.kwargs)), c.select)
+        except Exception:
+            out[c.index] = None
+    return out
 
 
 def _misconception_rules(spec, m):
@@ -265,27 +272,24 @@ def _misconception_for(spec, part, values, forbidden_ids=()):
 
 def _propagated_values(spec, m, part):
     """``{case index: value}`` of the REFERENCE ``part`` function when the function ``m`` replaces is
-    misconception ``m``'s (reference.py run afresh with ``m``'s source on top), or None on failure."""
-    cache = spec.__dict__.setdefault("_propagated", {})
-    key = (m["name"], part.name)
-    if key not in cache:
-        out = None
+    misconception ``m``'s (reference.py run afresh, once per misconception, with ``m``'s source on
+    top), or None when that namespace cannot be built."""
+    spaces = spec.__dict__.setdefault("_propagated", {})
+    if m["name"] not in spaces:
         try:
             path = Path(spec.solutions_dir) / "reference.py"
             ns = {"__name__": "reference_with_" + m["replaces"]}
             exec(compile(path.read_text(), str(path), "exec"), ns)
             exec(compile(m["source"], f"<misconception {m['name']}>", "exec"), ns)
-            fn = ns[part.function]
-            out = {}
-            for c in part.cases:
-                try:
-                    out[c.index] = rules.selected(rules.to_plain(fn(*c.args, **c.kwargs)), c.select)
-                except Exception:
-                    out[c.index] = None
         except Exception:
-            out = None
-        cache[key] = out
-    return cache[key]
+            ns = None
+        spaces[m["name"]] = ns
+    values = spec.__dict__.setdefault("_propagated_values", {})
+    key = (m["name"], part.name)
+    if key not in values:
+        ns = spaces[m["name"]]
+        values[key] = None if ns is None or part.function not in ns else _case_values(ns[part.function], part)
+    return values[key]
 
 
 def _attribute_upstream(spec, parts, values_by_part):

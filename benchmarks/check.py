@@ -76,12 +76,11 @@ def best(fn, repeat):
     return cpu, out
 
 
-def evo_ape_tum(gt, est):
+def _evo_ape(ref, e):
+    """evo's APE (translation part, RMSE) after its association (0.01 s) and SE(3) alignment, timed
+    with the readers by the callers."""
     from evo.core import metrics, sync
-    from evo.tools import file_interface
 
-    ref = file_interface.read_tum_trajectory_file(str(gt))
-    e = file_interface.read_tum_trajectory_file(str(est))
     ref, e = sync.associate_trajectories(ref, e, max_diff=0.01)
     e = copy.deepcopy(e)
     e.align(ref, correct_scale=False)
@@ -90,8 +89,15 @@ def evo_ape_tum(gt, est):
     return ape.get_statistic(metrics.StatisticsType.rmse)
 
 
+def evo_ape_tum(gt, est):
+    from evo.tools import file_interface
+
+    ref = file_interface.read_tum_trajectory_file(str(gt))
+    e = file_interface.read_tum_trajectory_file(str(est))
+    return _evo_ape(ref, e)
+
+
 def evo_ape_bag(bag):
-    from evo.core import metrics, sync
     from evo.tools import file_interface
     from rosbags.highlevel import AnyReader  # noqa: F401
     from rosbags.rosbag2 import Reader
@@ -99,12 +105,7 @@ def evo_ape_bag(bag):
     with Reader(bag) as reader:
         ref = file_interface.read_bag_trajectory(reader, "/truth")
         e = file_interface.read_bag_trajectory(reader, "/odom")
-    ref, e = sync.associate_trajectories(ref, e, max_diff=0.01)
-    e = copy.deepcopy(e)
-    e.align(ref, correct_scale=False)
-    ape = metrics.APE(metrics.PoseRelation.translation_part)
-    ape.process_data((ref, e))
-    return ape.get_statistic(metrics.StatisticsType.rmse)
+    return _evo_ape(ref, e)
 
 
 def run_check(argv):

@@ -362,14 +362,19 @@ def nees_autocorrelation_time(w, pmax=None):
     return float(min(max(tau, 1.0), N)), int(p)
 
 
+def _runs(n_eff):
+    """The whole number of independent samples a band (and its p-value) is built for."""
+    return max(1, int(math.floor(n_eff)))
+
+
 def _band(dof, n_eff, confidence):
-    return chi2_band(dof, runs=max(1, int(math.floor(n_eff))), confidence=confidence)
+    return chi2_band(dof, runs=_runs(n_eff), confidence=confidence)
 
 
 def _p_value(mean, dof, n_eff):
     """Two-sided p-value of a mean of ``floor(n_eff)`` chi2(``dof``) samples: the test whose 1 - a
     acceptance region is exactly :func:`_band` (``p < a`` if and only if the mean is outside it)."""
-    runs = max(1, int(math.floor(n_eff)))
+    runs = _runs(n_eff)
     x = mean * runs
     p = 2.0 * min(float(stats.chi2.cdf(x, dof * runs)), float(stats.chi2.sf(x, dof * runs)))
     return min(1.0, p)
