@@ -35,6 +35,7 @@ __all__ = [
     "nis",
     "nees_2x2_adjugate",
     "chi2_band",
+    "time_average_band",
     "bounds_sheet",
     "validation_gate",
     "consistency_verdict",
@@ -181,6 +182,37 @@ def chi2_band(dof, runs=1, confidence=0.95):
     c = check_probability(confidence, "confidence")
     a = 1.0 - c
     lo, hi = stats.chi2.ppf([a / 2.0, 1.0 - a / 2.0], N * k) / N
+    return float(lo), float(hi)
+
+
+def time_average_band(dof, runs, steps, tau=1.0, confidence=0.95):
+    """Band for the time average, over ``steps`` steps, of ``runs``-run averaged chi2(dof) statistics.
+
+    A campaign verdict often averages the per-step M-run average over T steps. That average has far
+    less spread than one step's M-run average: it pools ``runs * steps`` chi2(dof) values, correlated
+    in time within a run. With ``tau`` the integrated autocorrelation time of the per-run series
+    (1 for white statistics), the pool counts as ``N_eff = runs * steps / tau`` independent values:
+
+    ``(lo, hi) = chi2.ppf([a/2, 1 - a/2], N_eff * dof) / N_eff``, ``a = 1 - confidence``.
+
+    ``chi2_band(dof, runs)`` (one step's band) is much wider: judging a time average against it is
+    conservative (a value outside it is decisive, but a small bias inside it goes unnoticed).
+
+    Examples
+    --------
+    >>> [round(b, 3) for b in time_average_band(2, runs=50, steps=350)]
+    [1.97, 2.03]
+    """
+    k = check_count(dof, "dof", minimum=1)
+    M = check_count(runs, "runs", minimum=1)
+    T = check_count(steps, "steps", minimum=1)
+    t = check_positive(tau, "tau")
+    if t < 1.0 or t > T:
+        raise ValueError(f"tau: expected an integrated autocorrelation time in [1, steps={T}], got {t!r}")
+    c = check_probability(confidence, "confidence")
+    a = 1.0 - c
+    n_eff = M * T / t
+    lo, hi = stats.chi2.ppf([a / 2.0, 1.0 - a / 2.0], n_eff * k) / n_eff
     return float(lo), float(hi)
 
 

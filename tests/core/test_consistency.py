@@ -502,3 +502,21 @@ def test_asymmetric_or_indefinite_covariance_is_rejected(n, delta, seed):
     indefinite = P - (lam_max + delta) * np.outer(v, v)  # pushes one direction negative
     with pytest.raises(ValueError, match="^S: expected a positive definite"):
         nis(np.ones(n), indefinite)
+
+
+def test_time_average_band_pools_runs_and_steps():
+    """Chapter 8's white NIS, 50 runs x 350 steps: the time average's band is [1.970, 2.030], far
+    narrower than one step's 50-run band [1.48, 2.59]; tau = T reduces it to one step's band."""
+    from lessonkit.consistency import time_average_band
+    lo, hi = time_average_band(2, runs=50, steps=350)
+    assert (round(lo, 3), round(hi, 3)) == (1.970, 2.030)
+    np.testing.assert_allclose(time_average_band(2, runs=50, steps=350, tau=350), chi2_band(2, runs=50))
+    # a Monte Carlo check of the white case: 2000 campaigns' time averages
+    rng = np.random.default_rng(3)
+    avgs = rng.chisquare(2, size=(2000, 50 * 350)).mean(axis=1)
+    inside = np.mean((avgs >= lo) & (avgs <= hi))
+    assert 0.93 < inside < 0.97
+    with pytest.raises(ValueError, match="tau"):
+        time_average_band(2, 50, 350, tau=0.5)
+    with pytest.raises(ValueError, match="steps"):
+        time_average_band(2, 50, 0)
