@@ -8,7 +8,7 @@ HOST    ?= 127.0.0.1
 PORT    ?= 8000
 LABPORT ?= 8888
 
-.PHONY: setup test test-py test-js book serve lab bench grade release clean
+.PHONY: setup test test-py test-js test-fast lint lint-py lint-js book serve lab bench grade release clean
 
 setup: $(STAMP)
 
@@ -18,15 +18,36 @@ $(STAMP): pyproject.toml constraints.txt
 	$(PYTHON) -m pip install --quiet -c constraints.txt -e '.[book,dev]'
 	touch $(STAMP)
 
+# The whole suite (what CI runs); the three slowest tests are printed at the end.
 test: setup
 	$(MAKE) test-js
 	$(MAKE) test-py
 
 test-py: setup
-	$(PYTHON) -m pytest -q
+	$(PYTHON) -m pytest -q --durations=3
 
 test-js:
 	node --test tests/js/
+
+# The fast tier: the unit tests (no browser, no sandboxed grading, no notebook kernels, no book build;
+# the tiers are assigned in tests/conftest.py) and the Node tests of the widgets' maths.
+test-fast: setup
+	node --test tests/js/
+	$(PYTHON) -m pytest -q -m unit --durations=3
+
+# Linters: ruff over the Python (configured in pyproject.toml), and every noqa must give its reason
+# after its codes (`# noqa: E402 - why`); lint-js lints the widgets' JavaScript.
+lint: lint-py lint-js
+
+lint-py: setup
+	$(BIN)/ruff check .
+	@if git grep -nE '#[[:space:]]*noqa(:[[:space:]]*[A-Z]+[0-9]+([[:space:]]*,[[:space:]]*[A-Z]+[0-9]+)*)?[[:space:]]*$$' -- '*.py'; then \
+	  echo "lint-py: the noqa comments above give no reason (write: # noqa: CODE - why)"; exit 1; fi
+
+# Placeholder until the widgets branch (issue 21 item 4, JS half) defines the JavaScript linter here:
+# it fails so that `make lint` cannot pass without it.
+lint-js:
+	@echo "lint-js: provided by the widgets branch (the JS linter over lessonkit/widgets/static); not merged yet"; exit 1
 
 book: setup
 	$(PYTHON) book/build.py

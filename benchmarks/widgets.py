@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import functools
 import http.server
+import importlib.util
 import json
 import shutil
 import socketserver
@@ -31,8 +32,10 @@ from lessonkit.widgets import WIDGET_NAMES, registry, static_page  # noqa: E402
 BUDGET_MS = 16.0      # median input-to-redraw
 P90_BUDGET_MS = 33.0  # 90th percentile
 MOVES = 50
-CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-                 "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+# the Chromium path and flags are the test suite's (tests/browser.py), loaded by file path
+_spec = importlib.util.spec_from_file_location("lessonkit_test_browser", ROOT / "tests" / "browser.py")
+_browser = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(_browser)
 # widget -> (label of its heaviest control, slider values in the slider's own units): each widget's probe
 CASES = {name: (registry()[name].probe[0], list(registry()[name].probe[1])[:MOVES]) for name in WIDGET_NAMES}
 # the state each widget is benchmarked in (its heaviest drawing), where it differs from the defaults
@@ -75,7 +78,7 @@ def browser_times():
         threading.Thread(target=srv.serve_forever, daemon=True).start()
         try:
             with sync_playwright() as p:
-                browser = p.chromium.launch(executable_path="/usr/bin/chromium", args=CHROMIUM_ARGS)
+                browser = _browser.launch(p)
                 page = browser.new_page(viewport={"width": 1000, "height": 900})
                 page.goto(f"http://127.0.0.1:{srv.server_address[1]}/index.html")
                 for name in WIDGET_NAMES:

@@ -1,9 +1,38 @@
-"""Suite-wide settings: headless matplotlib, reproducible hypothesis runs on a shared, noisy machine."""
+"""Suite-wide settings and the test tiers.
+
+Headless matplotlib; reproducible hypothesis runs on a shared, noisy machine; the one Chromium of
+tests/browser.py; and every collected test put in a tier by what it uses (``make test-fast`` runs
+``-m unit``, ``make test`` runs everything):
+
+- ``browser``: a real Chromium (the ``browser`` fixture, the widget pages, JupyterLab);
+- ``book``: the built site (the ``built_book`` fixture, which runs book/build.py);
+- ``grading``: a grading batch or an executed notebook (a ``*_graded`` batch fixture, ``grade_batch``,
+  ``python -m autograder grade``, a Jupyter kernel through nbclient, a Dask cluster), found in the test's
+  source and the sources of every fixture it uses;
+- ``calibration``: statistical claims checked with many repetitions (marked in the test files);
+- ``slow``: unit tests too slow for the fast tier (SLOW below, by node id, measured);
+- ``unit``: everything else: lessonkit, lessonkit check, the grader's rules and verdicts, the widgets'
+  Python side, in this process.
+
+The marks are kept honest at run time: a ``unit`` test that starts a sandbox (bwrap), a grading worker,
+a Jupyter kernel or server, the book build or Playwright's browser driver fails with a message that
+names the tier it belongs to.
+"""
+from __future__ import annotations
+
+import functools
+import inspect
 import os
+import re
+import subprocess
+
+import pytest
 
 os.environ.setdefault("MPLBACKEND", "Agg")
 
-from hypothesis import HealthCheck, settings  # noqa: E402
+from hypothesis import HealthCheck, settings
+
+pytest_plugins = ["browser"]   # tests/browser.py: the one Chromium, static servers, widget pages
 
 # No per-example deadline: the machine is shared, and speed is measured by benchmarks/, not tests.
 # derandomize keeps CI runs reproducible; the example budget keeps the suite fast.
@@ -15,3 +44,98 @@ settings.register_profile(
     suppress_health_check=[HealthCheck.too_slow],
 )
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "course"))
+
+TIERS = ("browser", "book", "grading", "calibration", "slow")
+
+BROWSER_FIXTURES = {"browser", "widget_page", "jupyterlab"}
+BOOK_FIXTURES = {"built_book"}
+# what in a test's (or one of its fixtures') source grades a batch or runs a notebook's kernel
+GRADING_SOURCE = re.compile(
+    r"\bgrade_batch\(|\"autograder\", \"grade\"|\bNotebookClient\b|\bnbclient\b|\bexecute_notebook\b"
+    r"|\bLocalCluster\(|\bKernelManager\b|\[\"unshare\"")
+GRADING_FIXTURE_NAME = re.compile(r"_graded$")
+
+# Unit tests that take more than ~2 s of CPU each on a quiet machine (measured with --durations): their
+# claims are checked in `make test`, and `make test-fast` stays well under a minute without them.
+SLOW = {
+}
+
+
+@functools.lru_cache(maxsize=None)
+def _grades(obj) -> bool:
+    """Whether the source of ``obj`` (a test or fixture function) grades or runs a kernel."""
+    try:
+        return bool(GRADING_SOURCE.search(inspect.getsource(obj)))
+    except (OSError, TypeError):
+        return False
+
+
+def _fixture_functions(item):
+    info = getattr(item, "_fixtureinfo", None)
+    if info is None:
+        return
+    for name in info.names_closure:
+        for fixturedef in info.name2fixturedefs.get(name, ()):
+            yield name, fixturedef.func
+
+
+def tier_of(item) -> set[str]:
+    """The tiers ``item`` belongs to (empty: unit)."""
+    names = set(getattr(item, "fixturenames", ()))
+    tiers = {m.name for m in item.iter_markers() if m.name in TIERS}
+    if names & BROWSER_FIXTURES:
+        tiers.add("browser")
+    if names & BOOK_FIXTURES:
+        tiers.add("book")
+    if _grades(getattr(item, "function", None)):
+        tiers.add("grading")
+    for name, func in _fixture_functions(item):
+        if GRADING_FIXTURE_NAME.search(name) or _grades(func):
+            tiers.add("grading")
+    if any(item.nodeid == s or item.nodeid.startswith(s + "[") for s in SLOW):
+        tiers.add("slow")
+    return tiers
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        tiers = tier_of(item)
+        for t in sorted(tiers):
+            item.add_marker(t)
+        if not tiers:
+            item.add_marker("unit")
+
+
+# ---- the unit tier stays in this process -------------------------------------------------------------
+def _refusal(args) -> str | None:
+    argv = [str(a) for a in args] if isinstance(args, (list, tuple)) else str(args).split()
+    text = " ".join(argv)
+    base = [os.path.basename(a) for a in argv]
+    if "bwrap" in base or "unshare" in base[:1]:
+        return "a sandbox (bwrap / unshare): mark it grading"
+    if "autograder.worker" in argv or re.search(r"-m autograder grade\b", text):
+        return "a grading batch: mark it grading"
+    if "ipykernel_launcher" in text or re.search(r"\bjupyter(-lab)?\b.*\blab\b", text):
+        return "a Jupyter kernel or server: mark it grading (notebooks) or browser (JupyterLab)"
+    if any(a.endswith(os.path.join("book", "build.py")) for a in argv):
+        return "the book build: use the built_book fixture (tier book)"
+    if "run-driver" in argv or "chromium" in base:
+        return "a browser: use the browser fixture (tier browser)"
+    return None
+
+
+@pytest.fixture(autouse=True)
+def _unit_stays_in_process(request, monkeypatch):
+    if request.node.get_closest_marker("unit") is None:
+        yield
+        return
+    real_init = subprocess.Popen.__init__
+
+    def guarded(self, args, *a, **kw):
+        why = _refusal(args)
+        if why:
+            raise RuntimeError(f"{request.node.nodeid} is in the unit tier but starts {why} (tests/conftest.py)")
+        real_init(self, args, *a, **kw)
+
+    monkeypatch.setattr(subprocess.Popen, "__init__", guarded)
+    yield

@@ -6,17 +6,14 @@ either reuses an up-to-date site in a few seconds or rebuilds what is stale.
 """
 from __future__ import annotations
 
-import functools
-import http.server
-import shutil
 import subprocess
 import sys
-import threading
 from pathlib import Path
 
 import pytest
 
 from book_paths import BOOK, HTML, ROOT, WRITTEN, glued_values
+from browser import serving
 
 
 @pytest.fixture(scope="session")
@@ -34,34 +31,8 @@ def glue(built_book) -> dict:
     return {p.stem: glued_values(p) for p in WRITTEN}
 
 
-CHROMIUM = "/usr/bin/chromium"
-CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-                 "--disable-background-networking", "--disable-component-update", "--disable-sync"]
-
-
-class _Quiet(http.server.SimpleHTTPRequestHandler):
-    def log_message(self, *args):
-        pass
-
-
-@pytest.fixture(scope="module")
+@pytest.fixture(scope="session")
 def site(built_book):
-    if not shutil.which(CHROMIUM):
-        pytest.skip("Debian chromium is not installed")
-    pytest.importorskip("playwright.sync_api", reason="PyPI playwright is not installed")
-    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), functools.partial(_Quiet, directory=str(built_book)))
-    thread = threading.Thread(target=server.serve_forever, daemon=True)
-    thread.start()
-    yield f"http://127.0.0.1:{server.server_address[1]}"
-    server.shutdown()
-    server.server_close()
-
-
-@pytest.fixture(scope="module")
-def browser(site):
-    from playwright.sync_api import sync_playwright
-
-    with sync_playwright() as p:
-        b = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
-        yield b
-        b.close()
+    """The built site served on 127.0.0.1 (the browser is tests/browser.py's one session Chromium)."""
+    with serving(built_book) as base:
+        yield base

@@ -11,19 +11,9 @@ pytestmark = pytest.mark.browser
 
 
 @pytest.fixture(scope="module", params=[390, 1280], ids=["390px", "1280px"])
-def page(request, browser, serve_dir, tmp_path_factory):
-    site = tmp_path_factory.mktemp("anatomy_site")
-    (site / "index.html").write_text(static_page([Anatomy()]), encoding="utf-8")
-    pg = browser.new_page(viewport={"width": request.param, "height": 900})
-    errors = []
-    pg.on("console", lambda m: m.type in ("error", "warning") and errors.append(m.text))
-    pg.on("pageerror", lambda e: errors.append(str(e)))
-    pg.goto(f"{serve_dir(site)}/index.html")
-    pg.wait_for_selector(".lessonkit-widget[data-widget=anatomy] [data-stat=rmse]")
-    pg.lessonkit_errors = errors
-    yield pg
-    assert errors == []
-    pg.close()
+def page(request, widget_page):
+    with widget_page([Anatomy()], ".lessonkit-widget[data-widget=anatomy] [data-stat=rmse]", width=request.param) as pg:
+        yield pg
 
 
 def stat(w, name):

@@ -7,25 +7,15 @@ import math
 
 import pytest
 
-from lessonkit.widgets import Campaign, static_page
+from lessonkit.widgets import Campaign
 
 pytestmark = pytest.mark.browser
 
 
 @pytest.fixture(scope="module")
-def page(browser, serve_dir, tmp_path_factory):
-    site = tmp_path_factory.mktemp("campaign_site")
-    (site / "index.html").write_text(static_page([Campaign()]), encoding="utf-8")
-    pg = browser.new_page(viewport={"width": 1100, "height": 900})
-    errors = []
-    pg.on("console", lambda m: m.type in ("error", "warning") and errors.append(m.text))
-    pg.on("pageerror", lambda e: errors.append(str(e)))
-    pg.goto(f"{serve_dir(site)}/index.html")
-    pg.wait_for_selector(".lessonkit-widget[data-widget=campaign] .lk-verdict")
-    pg.lessonkit_errors = errors
-    yield pg
-    assert errors == []
-    pg.close()
+def page(widget_page):
+    with widget_page([Campaign()], ".lessonkit-widget[data-widget=campaign] .lk-verdict", width=1100) as pg:
+        yield pg
 
 
 def root(page):

@@ -7,25 +7,17 @@ import math
 import pytest
 
 from lessonkit.information import crlb_gaussian_mean, fisher_information_gaussian_mean, median_variance_gaussian
-from lessonkit.widgets import CrlbRace, static_page
+from lessonkit.widgets import CrlbRace
 
 pytestmark = pytest.mark.browser
 MC_TOL = 4 * math.sqrt(2 / 4000)   # 4 standard errors of a variance from 4000 simulated data sets
 
 
 @pytest.fixture(scope="module")
-def page(browser, serve_dir, tmp_path_factory):
-    site = tmp_path_factory.mktemp("crlb_race_site")
-    (site / "index.html").write_text(static_page([CrlbRace()]), encoding="utf-8")
-    pg = browser.new_page(viewport={"width": 1100, "height": 900})
-    errors = []
-    pg.on("pageerror", lambda e: errors.append(str(e)))
-    pg.on("console", lambda m: m.type == "error" and errors.append(m.text))
-    pg.goto(f"{serve_dir(site)}/index.html")
-    pg.wait_for_selector(".lessonkit-widget[data-widget=crlb_race] [data-stat=crlb]")
-    yield pg
-    assert errors == []
-    pg.close()
+def page(widget_page):
+    with widget_page([CrlbRace()], ".lessonkit-widget[data-widget=crlb_race] [data-stat=crlb]",
+                     width=1100, console=("error",)) as pg:
+        yield pg
 
 
 def root(page):

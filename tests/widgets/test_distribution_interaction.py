@@ -5,25 +5,17 @@ from __future__ import annotations
 
 import pytest
 
-from lessonkit.widgets import Distribution, static_page
+from lessonkit.widgets import Distribution
 from lessonkit.widgets.distribution import LESSON_RUNS, distribution_reference
 
 pytestmark = pytest.mark.browser
 
 
 @pytest.fixture(scope="module", params=[390, 1280], ids=["390px", "1280px"])
-def page(request, browser, serve_dir, tmp_path_factory):
-    site = tmp_path_factory.mktemp("distribution_site")
-    (site / "index.html").write_text(static_page([Distribution()]), encoding="utf-8")
-    pg = browser.new_page(viewport={"width": request.param, "height": 900})
-    errors = []
-    pg.on("console", lambda m: m.type in ("error", "warning") and errors.append(m.text))
-    pg.on("pageerror", lambda e: errors.append(str(e)))
-    pg.goto(f"{serve_dir(site)}/index.html")
-    pg.wait_for_selector(".lessonkit-widget[data-widget=distribution] [data-stat=mean]")
-    yield pg
-    assert errors == []
-    pg.close()
+def page(request, widget_page):
+    with widget_page([Distribution()], ".lessonkit-widget[data-widget=distribution] [data-stat=mean]",
+                     width=request.param) as pg:
+        yield pg
 
 
 def stat(w, name):

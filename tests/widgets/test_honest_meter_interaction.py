@@ -8,25 +8,17 @@ import time
 import pytest
 
 from lessonkit.trials import wilson_interval
-from lessonkit.widgets import HonestMeter, static_page
+from lessonkit.widgets import HonestMeter
 
 pytestmark = pytest.mark.browser
 HOST = "document.querySelector('[data-lessonkit-static=honest_meter] .lessonkit-host').lessonkitModel"
 
 
 @pytest.fixture(scope="module")
-def page(browser, serve_dir, tmp_path_factory):
-    site = tmp_path_factory.mktemp("honest_meter_site")
-    (site / "index.html").write_text(static_page([HonestMeter()]), encoding="utf-8")
-    pg = browser.new_page(viewport={"width": 1100, "height": 900})
-    errors = []
-    pg.on("pageerror", lambda e: errors.append(str(e)))
-    pg.on("console", lambda m: m.type == "error" and errors.append(m.text))
-    pg.goto(f"{serve_dir(site)}/index.html")
-    pg.wait_for_selector(".lessonkit-widget[data-widget=honest_meter] [data-stat=interval_a]")
-    yield pg
-    assert errors == []
-    pg.close()
+def page(widget_page):
+    with widget_page([HonestMeter()], ".lessonkit-widget[data-widget=honest_meter] [data-stat=interval_a]",
+                     width=1100, console=("error",)) as pg:
+        yield pg
 
 
 def root(page):

@@ -7,25 +7,16 @@ import numpy as np
 import pytest
 
 from lessonkit.consistency import NISMonitor
-from lessonkit.widgets import NisMonitor, static_page
+from lessonkit.widgets import NisMonitor
 
 pytestmark = pytest.mark.browser
 
 
 @pytest.fixture(scope="module")
-def page(browser, serve_dir, tmp_path_factory):
-    site = tmp_path_factory.mktemp("nis_monitor_site")
-    (site / "index.html").write_text(static_page([NisMonitor()]), encoding="utf-8")
-    pg = browser.new_page(viewport={"width": 1100, "height": 900})
-    errors = []
-    pg.on("pageerror", lambda e: errors.append(str(e)))
-    pg.on("console", lambda m: m.type == "error" and errors.append(m.text))
-    pg.goto(f"{serve_dir(site)}/index.html")
-    pg.wait_for_selector(".lessonkit-widget[data-widget=nis_monitor] [data-lamp=alarm]")
-    pg.lk_errors = errors
-    yield pg
-    assert errors == []
-    pg.close()
+def page(widget_page):
+    with widget_page([NisMonitor()], ".lessonkit-widget[data-widget=nis_monitor] [data-lamp=alarm]",
+                     width=1100, console=("error",)) as pg:
+        yield pg
 
 
 def root(page):

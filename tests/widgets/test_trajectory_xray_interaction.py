@@ -5,25 +5,17 @@ from __future__ import annotations
 
 import pytest
 
-from lessonkit.widgets import TrajectoryXray, static_page
+from lessonkit.widgets import TrajectoryXray
 from lessonkit.widgets.trajectory_xray import xray_metrics
 
 pytestmark = pytest.mark.browser
 
 
 @pytest.fixture(scope="module")
-def page(browser, serve_dir, tmp_path_factory):
-    site = tmp_path_factory.mktemp("xray_site")
-    (site / "index.html").write_text(static_page([TrajectoryXray()]), encoding="utf-8")
-    pg = browser.new_page(viewport={"width": 1100, "height": 900})
-    errors = []
-    pg.on("console", lambda m: m.type in ("error", "warning") and errors.append(m.text))
-    pg.on("pageerror", lambda e: errors.append(str(e)))
-    pg.goto(f"{serve_dir(site)}/index.html")
-    pg.wait_for_selector(".lessonkit-widget[data-widget=trajectory_xray] .lk-gauge-ate")
-    yield pg
-    assert errors == []
-    pg.close()
+def page(widget_page):
+    with widget_page([TrajectoryXray()], ".lessonkit-widget[data-widget=trajectory_xray] .lk-gauge-ate",
+                     width=1100) as pg:
+        yield pg
 
 
 def root(page):

@@ -12,20 +12,9 @@ pytestmark = pytest.mark.browser
 
 
 @pytest.fixture(scope="module")
-def page(browser, serve_dir, tmp_path_factory):
-    site = tmp_path_factory.mktemp("static_site")
-    (site / "index.html").write_text(static_page([TheLie(), NeesProber(), Lab()]), encoding="utf-8")
-    base = serve_dir(site)
-    pg = browser.new_page(viewport={"width": 1000, "height": 900})
-    log = {"errors": [], "requests": []}
-    pg.on("console", lambda m: m.type in ("error", "warning") and log["errors"].append(f"{m.type}: {m.text}"))
-    pg.on("pageerror", lambda e: log["errors"].append(f"pageerror: {e}"))
-    pg.on("request", lambda r: log["requests"].append(r.url))
-    pg.goto(f"{base}/index.html")
-    pg.wait_for_selector(".lessonkit-widget[data-widget=lab] .lk-badge")
-    pg.lessonkit_log, pg.lessonkit_base = log, base
-    yield pg
-    pg.close()
+def page(widget_page):
+    with widget_page([TheLie(), NeesProber(), Lab()], ".lessonkit-widget[data-widget=lab] .lk-badge", width=1000) as pg:
+        yield pg
 
 
 def widget(page, name):
@@ -122,12 +111,12 @@ def test_in_page_model_receives_the_front_end_outputs(page):
 
 def test_no_console_errors_and_only_same_origin_requests(page, tmp_path):
     page.screenshot(path=str(tmp_path / "static_widgets.png"), full_page=True)
-    log = page.lessonkit_log
-    assert log["errors"] == []
+    requests = page.lessonkit_requests
+    assert page.lessonkit_errors == []
     origin = urlsplit(page.lessonkit_base).netloc
-    foreign = [u for u in log["requests"] if urlsplit(u).scheme in ("http", "https") and urlsplit(u).netloc != origin]
+    foreign = [u for u in requests if urlsplit(u).scheme in ("http", "https") and urlsplit(u).netloc != origin]
     assert foreign == [], foreign
-    assert any(u.endswith("/index.html") for u in log["requests"])  # the log really recorded requests
+    assert any(u.endswith("/index.html") for u in requests)  # the log really recorded requests
 
 
 def test_two_copies_on_one_page_are_independent(browser, serve_dir, tmp_path):
