@@ -7,10 +7,11 @@ tests/browser.py; and every collected test put in a tier by what it uses (``make
 - ``browser``: a real Chromium (the ``browser`` fixture, the widget pages, JupyterLab);
 - ``book``: the built site (the ``built_book`` fixture, which runs book/build.py);
 - ``grading``: a grading batch or an executed notebook (a ``*_graded`` batch fixture, ``grade_batch``,
-  ``python -m autograder grade``, a Jupyter kernel through nbclient, a Dask cluster), found in the test's
-  source and the sources of every fixture it uses;
+  ``python -m autograder grade``, a Jupyter kernel through nbclient), found in the test's source and the
+  sources of every fixture it uses;
 - ``calibration``: statistical claims checked with many repetitions (marked in the test files);
-- ``slow``: unit tests too slow for the fast tier (SLOW below, by node id, measured);
+- ``slow``: tests too slow for the fast tier: a Dask ``LocalCluster`` of worker processes, and SLOW below
+  (by node id, measured);
 - ``unit``: everything else: lessonkit, lessonkit check, the grader's rules and verdicts, the widgets'
   Python side, in this process.
 
@@ -52,7 +53,9 @@ BOOK_FIXTURES = {"built_book"}
 # what in a test's (or one of its fixtures') source grades a batch or runs a notebook's kernel
 GRADING_SOURCE = re.compile(
     r"\bgrade_batch\(|\"autograder\", \"grade\"|\bNotebookClient\b|\bnbclient\b|\bexecute_notebook\b"
-    r"|\bLocalCluster\(|\bKernelManager\b|\[\"unshare\"")
+    r"|\bKernelManager\b|\[\"unshare\"")
+# a Dask cluster of worker processes (lessonkit's campaigns on a cluster): a few seconds to start, so slow
+CLUSTER_SOURCE = re.compile(r"\bLocalCluster\(")
 GRADING_FIXTURE_NAME = re.compile(r"_graded$")
 
 # Unit tests that take more than ~2 s of CPU each on a quiet machine (measured with --durations): their
@@ -62,12 +65,13 @@ SLOW = {
 
 
 @functools.lru_cache(maxsize=None)
-def _grades(obj) -> bool:
-    """Whether the source of ``obj`` (a test or fixture function) grades or runs a kernel."""
+def _source_tiers(obj) -> frozenset:
+    """The tiers the source of ``obj`` (a test or fixture function) puts it in."""
     try:
-        return bool(GRADING_SOURCE.search(inspect.getsource(obj)))
+        src = inspect.getsource(obj)
     except (OSError, TypeError):
-        return False
+        return frozenset()
+    return frozenset(t for t, rx in (("grading", GRADING_SOURCE), ("slow", CLUSTER_SOURCE)) if rx.search(src))
 
 
 def _fixture_functions(item):
@@ -87,11 +91,11 @@ def tier_of(item) -> set[str]:
         tiers.add("browser")
     if names & BOOK_FIXTURES:
         tiers.add("book")
-    if _grades(getattr(item, "function", None)):
-        tiers.add("grading")
+    tiers |= _source_tiers(getattr(item, "function", None))
     for name, func in _fixture_functions(item):
-        if GRADING_FIXTURE_NAME.search(name) or _grades(func):
+        if GRADING_FIXTURE_NAME.search(name):
             tiers.add("grading")
+        tiers |= _source_tiers(func)
     if any(item.nodeid == s or item.nodeid.startswith(s + "[") for s in SLOW):
         tiers.add("slow")
     return tiers

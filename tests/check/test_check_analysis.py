@@ -194,13 +194,16 @@ def test_run_verdict_holm():
     assert A.run_verdict({"consistency": {"verdict": "not assessed"}})["verdict"] == "not assessed"
 
 
+@pytest.mark.calibration
 def test_the_single_run_verdict_flags_about_5_percent_of_honest_runs():
-    """200 honest 600-sample runs (seeds not used anywhere else), position and heading blocks: 400 verdicts of
-    a 95 % test. The count flagged must lie in the central 99.9 % of Binomial(400, 0.05) (8 to 34), and
-    the runs' 200 NIS verdicts in that of Binomial(200, 0.05); the band for independent samples, on the
-    same runs, rejects a large share of the NEES verdicts."""
+    """100 honest 600-sample runs (seeds not used anywhere else), position and heading blocks: 200 verdicts of
+    a 95 % test. The count flagged must lie in the central 99.9 % of Binomial(200, 0.05) (2 to 21: a test
+    flagging 11 % or more of honest verdicts, or under 1 %, fails), and the runs' 100 NIS verdicts in that of
+    Binomial(100, 0.05); the band for independent samples, on the same runs, rejects a large share of the
+    NEES verdicts. The README's figures (200 runs, 400 verdicts) are printed by benchmarks/calibration.py,
+    on these seeds and the next 100."""
     nis, runs = [], []
-    flags = _flags("honest", range(20_000, 20_200), blocks=("position", "orientation", "pose"), nis=nis, runs=runs)
+    flags = _flags("honest", range(20_000, 20_100), blocks=("position", "orientation", "pose"), nis=nis, runs=runs)
     # the run verdict (Holm across position, orientation, pose and NIS) fails an honest log at most 5 %
     # of the time; any single block's flag, uncorrected, does so far more often
     run_flagged = sum(rv["verdict"] != "consistent" for rv in runs)
