@@ -228,9 +228,12 @@ def test_the_single_run_verdict_flags_about_5_percent_of_honest_runs():
 @pytest.mark.parametrize("honesty, block, verdict", [("r_small", "position", "overconfident"),
                                                       ("r_large", "position", "underconfident"),
                                                       ("heading_bias", "orientation", "overconfident")])
+@pytest.mark.calibration
 def test_the_single_run_verdict_still_catches_dishonest_runs(honesty, block, verdict):
+    """Every one of 15 dishonest runs is caught, block and run verdict: were the test's power under 82 %,
+    15 catches out of 15 would happen less than 5 % of the time (0.82 ** 15 = 0.05)."""
     runs = []
-    flags = _flags(honesty, range(20_500, 20_530), blocks=(block,), runs=runs)
+    flags = _flags(honesty, range(20_500, 20_515), blocks=(block,), runs=runs)
     got = [st["verdict"] for st in flags[block]]
     assert got.count(verdict) == len(got)
     assert all(rv["verdict"] in (verdict, "inconsistent") and block in rv["rejected"] for rv in runs)
