@@ -46,30 +46,30 @@ def helper_cell(hints: dict) -> str:
     )
 
 
-def check_call(assignment: str, case: dict, *, with_expected: bool) -> str:
+def check_call(part, case, *, with_expected: bool) -> str:
     """One ``check(...)`` line of a test cell (no hint: hints live in the helper cell)."""
-    head = (f'check("{assignment}/{case["part"]}", "{case["function"]}", {case["function"]}, '
-            f'args=({case["args"]},)')
+    head = f'check("{part.part_id}", "{part.function}", {part.function}, args=({case.args},)'
     kw = []
-    if case["kwargs"]:
-        kw.append(f"kwargs={case['kwargs']!r}")
+    if case.kwargs:
+        kw.append(f"kwargs={case.kwargs!r}")
     if with_expected:
-        kw.append(f"expected={case['published']!r}")
-    kw.append(f"tol={case['tol']!r}")
-    kw.append(f"points={case['points']!r}")
-    if case.get("select") is not None:
-        kw.append(f"select={case['select']!r}")
+        kw.append(f"expected={case.published!r}")
+    kw.append(f"tol={case.tol!r}")
+    kw.append(f"points={case.points!r}")
+    if case.select is not None:
+        kw.append(f"select={case.select!r}")
     return head + ",\n      " + ", ".join(kw) + ")"
 
 
-def test_cell(assignment: str, part: str, points: float, part_cases: list) -> str:
-    """Source of a part's test cell: visible checks (the lesson's examples), then the hidden ones
-    between nbgrader's markers (no expected values there: only the grader knows them)."""
-    n_visible = sum(c["visible"] for c in part_cases)
-    lines = [f"# Part '{part}' ({points:g} points): {n_visible} visible check(s); the grader adds hidden ones."]
-    lines += [check_call(assignment, c, with_expected=True) for c in part_cases if c["visible"]]
+def test_cell(part) -> str:
+    """Source of a part's test cell (a loaded :class:`autograder.authoring.Part`): visible checks (the
+    lesson's examples), then the hidden ones between nbgrader's markers (no expected values there: only
+    the grader knows them)."""
+    n_visible = sum(c.visible for c in part.cases)
+    lines = [f"# Part '{part.name}' ({part.points:g} points): {n_visible} visible check(s); the grader adds hidden ones."]
+    lines += [check_call(part, c, with_expected=True) for c in part.cases if c.visible]
     lines.append("### BEGIN HIDDEN TESTS")
-    lines += [check_call(assignment, c, with_expected=False) for c in part_cases if not c["visible"]]
+    lines += [check_call(part, c, with_expected=False) for c in part.cases if not c.visible]
     lines.append("### END HIDDEN TESTS")
-    lines.append(f'part_score("{assignment}/{part}")')
+    lines.append(f'part_score("{part.part_id}")')
     return "\n".join(lines)

@@ -4,7 +4,7 @@ how a part's checks add up. One module, used by every side:
 * the student's kernel: every exercise notebook carries this file's source in its locked helper cell
   (generated, see :mod:`autograder.cells`), so the checks run with only numpy in any Jupyter;
 * the grader's own process (:mod:`autograder.verdict`), which decides every verdict outside the kernel;
-* ``solutions/cases.py`` and the tests.
+* the solutions' loader (:mod:`autograder.spec`) and the tests.
 
 Standard library + numpy only, and no import of the rest of ``autograder`` (it must run on its own).
 """
@@ -277,18 +277,6 @@ def function_node(source, name=None):
 _COMMON = {0.0, 1.0, 2.0, 3.0, 4.0, 0.5, 10.0, 100.0, -1.0, 0.25, 0.95, 0.05, 0.975, 0.99, 0.01}
 
 
-def _numbers(x):
-    if isinstance(x, bool):
-        return []
-    if isinstance(x, (int, float)):
-        return [float(x)]
-    if isinstance(x, list):
-        return [v for e in x for v in _numbers(e)]
-    if isinstance(x, dict):
-        return [v for e in x.values() for v in _numbers(e)]
-    return []
-
-
 def _literals(fn):
     out = []
     for node in ast.walk(fn):
@@ -314,7 +302,7 @@ def copy_evidence(fn, visible):
             isinstance(exp, (int, float)) and not isinstance(exp, bool) and const == exp for exp, _, _ in visible):
         return f"it returns the published answer {const!r} whatever its arguments"
     lits = _literals(fn)
-    answers = [v for exp, _, tol in visible for v in _numbers(exp)]
+    answers = [v for exp, _, tol in visible for v in numeric_leaves(exp)]
     telling = [v for v in answers if v not in _COMMON]
     tols = max(t for _, _, t in visible)
     if telling and all(any(math.isclose(v, lit, rel_tol=max(tols, 1e-9), abs_tol=1e-12) for lit in lits)

@@ -1,6 +1,6 @@
 """Verdicts, decided in the grader's process from data: what the kernel emitted vs. the reference.
 
-For every case of ``cases.py`` the grader looks for the values the kernel emitted for that part with
+For every case of the assignment's ``cases.py`` the grader looks for the values the kernel emitted for that part with
 the same input digest. A case passes when there is at least one such value and *every* one of them
 matches the reference value (:func:`autograder.rules.matches`), the function has the contract name,
 and neither the kernel's report nor the grader's own reading of the submitted source shows a
@@ -16,13 +16,10 @@ from __future__ import annotations
 import ast
 import enum
 import json
-import math
 from dataclasses import dataclass, field
-from pathlib import Path
-
-import numpy as np
 
 from autograder import rules
+from autograder.authoring import SETUP, run_cells
 
 
 class Status(str, enum.Enum):
@@ -57,7 +54,7 @@ class PartResult:
     cases: list = field(default_factory=list)
     notes: list = field(default_factory=list)
     #: machine-readable (the class report counts them): the known misconception whose values the
-    #: student's function reproduced (its name in ``misconceptions.py``), the FORBIDDEN rule ids it broke
+    #: student's function reproduced (its name in the assignment's ``mistakes.py``), the FORBIDDEN rule ids it broke
     misconception: str | None = None
     forbidden: list = field(default_factory=list)
     copied: str = ""          # evidence of copied answers that zeroed the part ("" = none)
@@ -195,26 +192,31 @@ def tampering(notebook: dict, test_sources=()) -> list:
 
 
 # ---- misconceptions, evaluated in the grader's process ---------------------------------------------
-def misconception_values(spec):
-    """``{(misconception name, part, case index): plain value or None}`` for the replaced function."""
-    import scipy.stats as stats
+def mistake_namespace(spec, m):
+    """The namespace of a notebook holding the reference solution with mistake ``m`` in place of the
+    function it replaces (:func:`autograder.authoring.run_cells`: the setup cell, the reference
+    functions in notebook order, then ``m``'s source), built once per mistake. Later functions that call
+    the replaced one see the mistake, as in a notebook run top to bottom."""
+    spaces = spec.cache.setdefault("mistake_ns", {})
+    if m.name not in spaces:
+        spaces[m.name] = run_cells(spec.reference_sources() + [m.source])  # course data: fails loudly
+    return spaces[m.name]
 
-    cache = getattr(spec, "_mis_cache", None)
-    if cache is not None:
-        return cache
-    cache = {}
-    for m in spec.misconceptions:
-        ns = {"np": np, "stats": stats, "math": math}
-        ns.update({k: v for k, v in spec.reference.items()})
-        exec(compile(m["source"], f"<misconception {m['name']}>", "exec"), ns)  # course data: fails loudly
-        fn = ns[m["replaces"]]
-        for part in spec.parts.values():
-            if part.function != m["replaces"]:
-                continue
-            for index, v in _case_values(fn, part).items():
-                cache[(m["name"], part.name, index)] = v
-    spec._mis_cache = cache
-    return cache
+
+def _values_of(spec, m, part):
+    """``{case index: value or None}`` of ``part``'s function in ``m``'s namespace (cached)."""
+    table = spec.cache.setdefault("mistake_values", {})
+    key = (m.name, part.name)
+    if key not in table:
+        table[key] = _case_values(mistake_namespace(spec, m)[part.function], part)
+    return table[key]
+
+
+def misconception_values(spec):
+    """``{(mistake name, part, case index): plain value or None}`` of each mistake on the parts of the
+    function it replaces."""
+    return {(m.name, part.name, index): v for m in spec.mistakes for part in spec.parts.values()
+            if part.function == m.replaces for index, v in _values_of(spec, m, part).items()}
 
 
 def _case_values(fn, part) -> dict:
@@ -222,47 +224,39 @@ def _case_values(fn, part) -> dict:
     out = {}
     for c in part.cases:
         try:
-            out[c.index] = rules.selected(rules.to_plain(fn(*c.args, **c.kwargs)), c.select)
+            out[c.index] = rules.selected(rules.to_plain(fn(*c.inputs, **c.kwargs)), c.select)
         except Exception:
             out[c.index] = None
     return out
 
 
 def _misconception_rules(spec, m):
-    """Ids of the FORBIDDEN rules the misconception's own source breaks (e.g. an explicit inverse)."""
-    cache = spec.__dict__.setdefault("_mis_rules", {})
-    if m["name"] not in cache:
-        head = "import math\nimport numpy as np\nfrom scipy import stats\n"   # the namespace it runs in
-        refs = static_references({"cells": [{"cell_type": "code", "source": head + m["source"]}]})
-        cache[m["name"]] = {h["id"] for h in spec.forbidden(refs.get(m["replaces"], set()))}
-    return cache[m["name"]]
+    """Ids of the FORBIDDEN rules the mistake's own source breaks (e.g. an explicit inverse)."""
+    cache = spec.cache.setdefault("mistake_rules", {})
+    if m.name not in cache:
+        refs = static_references({"cells": [{"cell_type": "code", "source": SETUP},
+                                            {"cell_type": "code", "source": m.source}]})
+        cache[m.name] = {h["id"] for h in spec.forbidden(refs.get(m.replaces, set()))}
+    return cache[m.name]
+
+
+def _same_values(values, theirs, part) -> bool:
+    """The student's values equal ``theirs`` on every case of ``part`` (within the part's tolerance)."""
+    try:
+        return all(c.index in values and theirs.get(c.index) is not None
+                   and rules.matches(values[c.index], theirs[c.index], c.tol) for c in part.cases)
+    except Exception:
+        return False
 
 
 def _misconception_for(spec, part, values, forbidden_ids=()):
-    """The known misconception whose output equals the student's on every case of ``part``.
+    """The known mistake whose output equals the student's on every case of ``part``.
 
     When several do (one function, two mistakes with the same values on this part), the one that
     breaks the same FORBIDDEN rules as the student's code is preferred.
     """
-    table = misconception_values(spec)
-    found = []
-    for m in spec.misconceptions:
-        if m["replaces"] != part.function:
-            continue
-        ok = True
-        for c in part.cases:
-            mv = table.get((m["name"], part.name, c.index))
-            if mv is None or c.index not in values:
-                ok = False
-                break
-            try:
-                ok = rules.matches(values[c.index], mv, c.tol)
-            except Exception:
-                ok = False
-            if not ok:
-                break
-        if ok:
-            found.append(m)
+    found = [m for m in spec.mistakes if m.replaces == part.function
+             and _same_values(values, _values_of(spec, m, part), part)]
     if not found:
         return None
     want = set(forbidden_ids)
@@ -270,39 +264,16 @@ def _misconception_for(spec, part, values, forbidden_ids=()):
     return (same or found)[0]
 
 
-def _propagated_values(spec, m, part):
-    """``{case index: value}`` of the REFERENCE ``part`` function when the function ``m`` replaces is
-    misconception ``m``'s (reference.py run afresh, once per misconception, with ``m``'s source on
-    top), or None when that namespace cannot be built."""
-    spaces = spec.__dict__.setdefault("_propagated", {})
-    if m["name"] not in spaces:
-        try:
-            path = Path(spec.solutions_dir) / "reference.py"
-            ns = {"__name__": "reference_with_" + m["replaces"]}
-            exec(compile(path.read_text(), str(path), "exec"), ns)
-            exec(compile(m["source"], f"<misconception {m['name']}>", "exec"), ns)
-        except Exception:
-            ns = None
-        spaces[m["name"]] = ns
-    values = spec.__dict__.setdefault("_propagated_values", {})
-    key = (m["name"], part.name)
-    if key not in values:
-        ns = spaces[m["name"]]
-        values[key] = None if ns is None or part.function not in ns else _case_values(ns[part.function], part)
-    return values[key]
-
-
 def _attribute_upstream(spec, parts, values_by_part):
-    """Put a part's loss down to a misconception already named on the part whose function it calls.
+    """Put a part's loss down to a mistake already named on the part whose function it calls.
 
-    A misconception's ``expected_lost_parts`` lists the later parts that lose with it (their function
-    calls the wrong one). When the student's values on such a part are exactly what the reference
-    would return on top of that mistake, one mistake upstream explains them, even where they also
-    coincide with a look-alike mistake of the part's own (a boolean part easily does): the student is
-    told where to look, not that they made a second mistake. Values that match only the part's own
-    misconception (both mistakes made) keep it.
+    A mistake's ``loses`` lists the later parts that lose with it (their function calls the wrong one).
+    When the student's values on such a part are exactly what the reference would return on top of
+    that mistake, one mistake upstream explains them, even where they also coincide with a look-alike
+    mistake of the part's own (a boolean part easily does): the student is told where to look, not that
+    they made a second mistake. Values that match only the part's own mistake (both made) keep it.
     """
-    by_name = {m["name"]: m for m in spec.misconceptions}
+    by_name = {m.name: m for m in spec.mistakes}
     for pname, pr in parts.items():
         part = spec.parts[pname]
         values = values_by_part.get(pname, {})
@@ -310,22 +281,15 @@ def _attribute_upstream(spec, parts, values_by_part):
             continue
         for qname, qr in parts.items():
             m = by_name.get(qr.misconception) if qname != pname else None
-            if (m is None or m["replaces"] != spec.parts[qname].function            # named on its home part
-                    or m["replaces"] == part.function or pname not in m.get("expected_lost_parts", ())):
+            if (m is None or m.replaces != spec.parts[qname].function            # named on its home part
+                    or m.replaces == part.function or pname not in m.loses):
                 continue
-            prop = _propagated_values(spec, m, part)
-            try:
-                same = prop is not None and all(
-                    c.index in values and prop.get(c.index) is not None
-                    and rules.matches(values[c.index], prop[c.index], c.tol) for c in part.cases)
-            except Exception:
-                same = False
-            if not same:
+            if not _same_values(values, _values_of(spec, m, part), part):
                 continue
-            if pr.misconception != m["name"]:
-                pr.misconception = m["name"]
+            if pr.misconception != m.name:
+                pr.misconception = m.name
                 pr.notes = [n for n in pr.notes if not n.startswith("This looks like a known misconception")]
-                pr.notes.append(f"This follows from the mistake found in part '{qname}': {m['name']}.")
+                pr.notes.append(f"This follows from the mistake found in part '{qname}': {m.name}.")
             break
 
 
@@ -427,8 +391,8 @@ def grade(spec, student, raw, status, submitted_nb=None, test_sources=()) -> Sub
         if pr.score < part.points:
             m = _misconception_for(spec, part, values, pr.forbidden)
             if m is not None:
-                pr.misconception = m["name"]
-                pr.notes.append(f"This looks like a known misconception: {m['name']}.")
+                pr.misconception = m.name
+                pr.notes.append(f"This looks like a known misconception: {m.name}.")
         result.parts[part.name] = pr
         values_by_part[part.name] = values
     _attribute_upstream(spec, result.parts, values_by_part)

@@ -1,4 +1,4 @@
-# Table of contents: four parts as in the course plan, then the reference pages.
+# Table of contents: generated from course.toml (python -m autograder.course toc); do not edit.
 format: jb-book
 root: index
 parts:

@@ -1,10 +1,12 @@
 """A small local Sphinx extension for the course book.
 
-``{exercise-link} ch02`` renders a box pointing the reader at the chapter's nbgrader exercise,
-``exercises/ch02-*/ch02-*.ipynb`` in the repository. When the notebook exists at build time it is also
-offered as a download from the page (Sphinx copies it into ``_downloads/``); when it does not exist yet
-the box says so plainly instead of linking to nothing. The page depends on the ``exercises/`` folder,
-so adding an exercise makes Sphinx re-read the chapter on the next build.
+``{exercise-link} ch02`` renders a box pointing the reader at the chapter's nbgrader exercise: the
+assignment the course manifest (``course.toml``, :mod:`autograder.course`) gives chapter 2, released as
+``exercises/<assignment>/<assignment>.ipynb``. The directive's chapter must be the one the manifest
+gives this page. When the notebook exists at build time it is also offered as a download from the page
+(Sphinx copies it into ``_downloads/``); when it does not exist yet the box says so plainly instead of
+linking to nothing. The page depends on the manifest and the notebook, so a new assignment makes
+Sphinx re-read the chapter on the next build.
 
 In MyST markdown::
 
@@ -21,6 +23,8 @@ from docutils import nodes
 from sphinx import addnodes
 from sphinx.util.docutils import SphinxDirective
 
+from autograder import course as _course
+
 _CHAPTER = re.compile(r"^ch\d\d$")
 
 
@@ -33,11 +37,19 @@ class ExerciseLink(SphinxDirective):
         if not _CHAPTER.match(chapter):
             raise self.error(f"exercise-link: expected a chapter id like 'ch02', got {chapter!r}")
         srcdir = Path(self.env.srcdir)
-        exercises = srcdir.parent / "exercises"
-        # Re-read this page when the exercises folder changes (a new assignment appears).
-        self.env.note_dependency(str(exercises))
-        found = sorted(exercises.glob(f"{chapter}-*/{chapter}-*.ipynb")) if exercises.is_dir() else []
-        found = [p for p in found if p.stem == p.parent.name]
+        manifest = srcdir.parent / "course.toml"
+        self.env.note_dependency(str(manifest))
+        try:
+            chap = _course.load(manifest).chapter(int(chapter[2:]))
+        except ValueError as exc:
+            raise self.error(f"exercise-link: {exc}")
+        if chap.page != self.env.docname:
+            raise self.error(f"exercise-link: course.toml gives {chapter} the page {chap.page!r}, "
+                             f"not {self.env.docname!r}")
+        if not chap.assignment:
+            raise self.error(f"exercise-link: course.toml gives {chapter} no assignment")
+        nb = srcdir.parent / "exercises" / chap.assignment / f"{chap.assignment}.ipynb"
+        found = [nb] if nb.is_file() else []
 
         box = nodes.admonition(classes=["tip", "exercise-link"])
         box += nodes.title(text="Exercise")
@@ -61,7 +73,7 @@ class ExerciseLink(SphinxDirective):
                                "ones use other inputs.")
         else:
             para += nodes.Text("The autograded exercise for this chapter will live in ")
-            para += nodes.literal(text=f"exercises/{chapter}-*/{chapter}-*.ipynb")
+            para += nodes.literal(text=f"exercises/{chap.assignment}/{chap.assignment}.ipynb")
             para += nodes.Text("; it is not part of this build yet.")
         box += para
         return [box]

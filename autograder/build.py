@@ -1,17 +1,18 @@
-"""Write the ten nbgrader source notebooks ``solutions/<assignment>/<assignment>.ipynb``.
+"""Write the nbgrader source notebooks ``solutions/<assignment>/<assignment>.ipynb``.
 
-Run from the repository root::
+``python -m autograder release`` runs this first; on its own::
 
-    .venv/bin/python solutions/_build_sources.py          # (re)write all ten
-    .venv/bin/python solutions/_build_sources.py ch02-nees
+    .venv/bin/python -m autograder.build               # (re)write every assignment's source notebook
+    .venv/bin/python -m autograder.build ch02-nees
 
-Inputs, all beside this file: the prose of each assignment in ``<assignment>/<assignment>.md`` (its
-introduction, then one section per part after a ``<!-- part: NAME -->`` marker), the reference
-implementations in ``reference.py`` (each becomes a solution cell: signature and docstring stay, the
-body is wrapped in ``### BEGIN SOLUTION`` / ``### END SOLUTION``) and the checks and hints in
-``cases.py`` (and the assignment's dataset, ``cases.DATA_SOURCE``, as a locked cell). The locked helper cell and the test cells come from :mod:`autograder.cells` (the one
-rulebook, copied in so that a downloaded notebook runs anywhere). Output is deterministic, so a test
-can compare the committed notebooks with a fresh build. See REFERENCE.md for the contract.
+Inputs, all in the assignment's folder: the prose in ``<assignment>.md`` (its introduction, then one
+section per part after a ``<!-- part: NAME -->`` marker, and written answers after
+``<!-- written: NAME points=P -->``), the reference implementation in ``reference.py`` (each function
+becomes a solution cell: signature and docstring stay, the body is wrapped in ``### BEGIN SOLUTION`` /
+``### END SOLUTION``) and the checks in ``cases.py`` (and its ``DATA``, as a locked cell). The setup
+cell is :data:`autograder.authoring.SETUP`; the locked helper cell and the test cells come from
+:mod:`autograder.cells` (the one rulebook, copied in so that a downloaded notebook runs anywhere).
+Output is deterministic, so a test can compare the committed notebooks with a fresh build.
 """
 from __future__ import annotations
 
@@ -24,17 +25,9 @@ from pathlib import Path
 
 import nbformat
 
-HERE = Path(__file__).resolve().parent
-if str(HERE) not in sys.path:
-    sys.path.insert(0, str(HERE))
-if str(HERE.parent) not in sys.path:
-    sys.path.insert(0, str(HERE.parent))
-
-import cases  # noqa: E402
-import reference  # noqa: E402
-from autograder import cells as agcells  # noqa: E402
-
-SETUP = "import math\n\nimport numpy as np\nfrom scipy import stats"
+from autograder import cells as agcells
+from autograder.authoring import SETUP
+from autograder.spec import SOLUTIONS, assignments, load_spec
 
 RULES = (
     "**How this works.** Fill in each function between the lines the notebook marks; keep its name and "
@@ -52,31 +45,30 @@ _MARK = re.compile(r"^<!-- (part|written): ([A-Za-z0-9_]+)(?: points=([0-9.]+))?
 _RUBRIC = "<!-- rubric -->"
 
 
-def prose(assignment):
-    """``(introduction, {part: markdown}, {part: [written answers after it]})`` from the ``.md`` file.
+def prose(folder, expected):
+    """``(introduction, {part: markdown}, {part: [written answers after it]})`` from the ``.md`` file;
+    its parts must be ``expected`` (the part names of ``cases.py``, same order).
 
     A written (manually graded) answer is ``<!-- written: NAME points=P -->``, its question, then
     ``<!-- rubric -->`` and the model answer with the marking rubric (the release removes it).
     """
-    path = HERE / assignment / f"{assignment}.md"
-    text = path.read_text()
-    pieces = _MARK.split(text)
-    intro, parts, written, last = pieces[0].strip(), {}, {}, None
+    path = Path(folder) / f"{Path(folder).name}.md"
+    pieces = _MARK.split(path.read_text())
+    intro, texts, written, last = pieces[0].strip(), {}, {}, None
     for kind, name, points, body in zip(pieces[1::4], pieces[2::4], pieces[3::4], pieces[4::4]):
         if kind == "part":
-            if name in parts:
+            if name in texts:
                 raise ValueError(f"{path}: part {name!r} twice")
-            parts[name], last = body.strip(), name
+            texts[name], last = body.strip(), name
             continue
         if last is None or _RUBRIC not in body or not points:
             raise ValueError(f"{path}: written answer {name!r} needs a part before it, points= and a rubric")
         question, rubric = body.split(_RUBRIC, 1)
         written.setdefault(last, []).append({"name": name, "points": float(points),
                                              "question": question.strip(), "rubric": rubric.strip()})
-    expected = [p for p, _, _ in cases.parts(assignment)]
-    if list(parts) != expected:
-        raise ValueError(f"{path}: parts {list(parts)} but the cases have {expected} (same order)")
-    return intro, parts, written
+    if list(texts) != list(expected):
+        raise ValueError(f"{path}: parts {list(texts)} but the cases have {list(expected)} (same order)")
+    return intro, texts, written
 
 
 # --------------------------------------------------------------------------------------------------
@@ -102,38 +94,37 @@ def solution_source(fn):
     return "\n".join(out)
 
 
-def build_notebook(assignment):
+def build_notebook(assignment, solutions_dir=None):
+    """The source notebook of ``assignment`` (an ``nbformat`` node), from its folder."""
+    spec = load_spec(solutions_dir, assignment, need_notebook=False)
     nb = nbformat.v4.new_notebook()
     nb.metadata = {
         "kernelspec": {"display_name": "Python 3 (ipykernel)", "language": "python", "name": "python3"},
         "language_info": {"name": "python"},
     }
-    intro, texts, written = prose(assignment)
+    intro, texts, written = prose(spec.folder, spec.parts)
     cells = [nbformat.v4.new_markdown_cell(intro + "\n\n" + RULES, metadata=_meta("intro"))]
     cells.append(nbformat.v4.new_code_cell(SETUP, metadata=_meta("setup")))
-    helper = nbformat.v4.new_code_cell(agcells.helper_cell(cases.hints(assignment)),
-                                       metadata=_meta(agcells.HELPER_ID))
+    helper = nbformat.v4.new_code_cell(agcells.helper_cell(spec.hints()), metadata=_meta(agcells.HELPER_ID))
     helper.metadata["jupyter"] = {"source_hidden": True}
     cells.append(helper)
-    if assignment in cases.DATA_SOURCE:  # the data this assignment hands over (locked: the checks use it)
+    if spec.data:  # the data this assignment hands over (locked: the checks use it)
         cells.append(nbformat.v4.new_code_cell(
             "# The data of this assignment (locked; the checks below use these names). Look at it before you\n"
-            "# start: plot it, average it, compare it.\n" + cases.DATA_SOURCE[assignment], metadata=_meta("data")))
+            "# start: plot it, average it, compare it.\n" + spec.data, metadata=_meta("data")))
     defined = set()
-    for k, (part, function, points) in enumerate(cases.parts(assignment), 1):
-        text = texts[part]
+    for k, part in enumerate(spec.parts.values(), 1):
+        text = texts[part.name]
         if text.startswith("## "):
             text = f"## Part {k} - " + text[3:]
-        cells.append(nbformat.v4.new_markdown_cell(text, metadata=_meta(f"explain_{part}")))
-        if function not in defined:
-            defined.add(function)
-            cells.append(nbformat.v4.new_code_cell(solution_source(reference.REFERENCE[function]),
-                                                   metadata=_meta(function, solution=True, locked=False)))
-        mine = [c for c in cases.CASES[assignment] if c["part"] == part]
-        cells.append(nbformat.v4.new_code_cell(agcells.test_cell(assignment, part, points, mine),
-                                               metadata=_meta(f"test_{part}", grade=True, locked=True,
-                                                              points=points)))
-        for w in written.get(part, []):
+        cells.append(nbformat.v4.new_markdown_cell(text, metadata=_meta(f"explain_{part.name}")))
+        if part.function not in defined:
+            defined.add(part.function)
+            cells.append(nbformat.v4.new_code_cell(solution_source(spec.reference[part.function]),
+                                                   metadata=_meta(part.function, solution=True, locked=False)))
+        cells.append(nbformat.v4.new_code_cell(agcells.test_cell(part), metadata=_meta(
+            part.grade_id, grade=True, locked=True, points=part.points)))
+        for w in written.get(part.name, []):
             cells.append(nbformat.v4.new_markdown_cell(
                 f"### Written answer ({w['points']:g} points, graded by your instructor)\n\n{w['question']}",
                 metadata=_meta(f"ask_{w['name']}")))
@@ -142,7 +133,7 @@ def build_notebook(assignment):
                 "answer).\n\n" + w["rubric"],
                 metadata=_meta(f"written_{w['name']}", grade=True, solution=True, locked=False,
                                points=w["points"])))
-    missing = [f.__name__ for f in reference.FUNCTIONS[assignment] if f.__name__ not in defined]
+    missing = [f for f in spec.functions if f not in defined]
     if missing:
         raise ValueError(f"{assignment}: functions without a part: {missing}")
     # stable cell ids (nbformat 4.5) so rebuilding gives identical files
@@ -152,19 +143,32 @@ def build_notebook(assignment):
     return nb
 
 
-def write(assignment):
-    path = HERE / assignment / f"{assignment}.ipynb"
-    path.parent.mkdir(parents=True, exist_ok=True)
-    nb = build_notebook(assignment)
+def write(assignment, solutions_dir=None) -> Path:
+    """Write (or rewrite) ``<solutions_dir>/<assignment>/<assignment>.ipynb``; returns its path."""
+    path = Path(solutions_dir or SOLUTIONS) / assignment / f"{assignment}.ipynb"
+    nb = build_notebook(assignment, solutions_dir)
     nbformat.validate(nb)
-    path.write_text(nbformat.writes(nb))
+    text = nbformat.writes(nb)
+    if not path.is_file() or path.read_text() != text:
+        path.write_text(text)
     return path
 
 
+def stale(solutions_dir=None, names=None) -> list:
+    """Assignments whose committed source notebook differs from a fresh build (or is missing)."""
+    root = Path(solutions_dir or SOLUTIONS)
+    out = []
+    for name in names or assignments(root):
+        path = root / name / f"{name}.ipynb"
+        if not path.is_file() or path.read_text() != nbformat.writes(build_notebook(name, root)):
+            out.append(name)
+    return out
+
+
 def main(argv=None):
-    names = (argv if argv is not None else sys.argv[1:]) or cases.ASSIGNMENTS
+    names = (argv if argv is not None else sys.argv[1:]) or assignments()
     for name in names:
-        print(write(name).relative_to(HERE.parent))
+        print(write(name))
 
 
 if __name__ == "__main__":

@@ -1,0 +1,96 @@
+"""Honest mistakes of ch05-campaigns: plausible wrong attempts, as real functions (one per mistake).
+
+``@wrong(name, loses=[parts])``: ``name`` says the mistake; ``loses`` lists exactly the parts that lose
+points, including later parts whose function calls the replaced one (as in a notebook). The
+function's name is the contract function it replaces, and its source is what a student would write
+in that solution cell; it runs in the notebook's namespace (the setup imports below and the
+assignment's earlier functions), and is never called from here.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy import stats
+
+from autograder.authoring import wrong
+
+
+@wrong("standard error divided by the runs, not their square root", loses=["standard_error"])
+def standard_error(s, runs):
+    return s / runs
+
+
+@wrong("runs scale linearly with CI shrink", loses=["runs_for_ci_shrink"])
+def runs_for_ci_shrink(runs, factor):
+    return int(math.ceil(runs * factor))
+
+
+@wrong("forgot the factor 2 of the covariance term", loses=["paired_difference_variance"])
+def paired_difference_variance(var_a, var_b, rho):
+    return var_a + var_b, var_a + var_b - rho * math.sqrt(var_a * var_b)
+
+
+@wrong("RMSE CI from the square root of the half-width", loses=["mse_rmse_ci"])
+def mse_rmse_ci(mse, s, runs, confidence=0.95):
+    z = stats.norm.ppf(1 - (1 - confidence) / 2)
+    half = z * s / math.sqrt(runs)
+    r = math.sqrt(mse)
+    return (mse - half, mse + half), (r - math.sqrt(half), r + math.sqrt(half))
+
+
+@wrong("ratio of standard deviations, not of variances", loses=["campaign_variance_ratios"])
+def campaign_variance_ratios(errors, P):
+    e = np.asarray(errors, float)
+    rms = np.sqrt(np.mean(e**2, axis=(0, 1)))
+    return list(rms / np.sqrt(np.mean(np.diagonal(P, axis1=1, axis2=2), axis=0)))
+
+
+@wrong("one run's errors taken for the campaign's", loses=["campaign_variance_ratios"])
+def campaign_variance_ratios(errors, P):  # noqa: F811
+    e = np.asarray(errors, float)[0]
+    return list(np.mean(e**2, axis=0) / np.mean(np.diagonal(P, axis1=1, axis2=2), axis=0))
+
+
+@wrong("variance ratio upside down", loses=["variance_ratio"])
+def variance_ratio(empirical_var, predicted_var):
+    r = predicted_var / empirical_var
+    return r, math.sqrt(r)
+
+
+@wrong("RMSE of the components, not of the error norm", loses=["rmse_band"])
+def rmse_band(errors, percentiles=(5, 95)):
+    e = np.asarray(errors, float)
+    norms = np.sqrt(np.sum(e**2, axis=2))
+    lo, hi = np.percentile(norms, list(percentiles), axis=0)
+    rmse = np.sqrt(np.mean(e**2, axis=(0, 2)))
+    return {"rmse": list(rmse), "lo": list(lo), "hi": list(hi)}
+
+
+@wrong("band as the RMSE plus or minus two standard deviations", loses=["rmse_band"])
+def rmse_band(errors, percentiles=(5, 95)):  # noqa: F811
+    norms = np.linalg.norm(np.asarray(errors, float), axis=2)
+    rmse = np.sqrt(np.mean(norms**2, axis=0))
+    sd = np.std(norms, axis=0, ddof=1)
+    return {"rmse": list(rmse), "lo": list(rmse - 2 * sd), "hi": list(rmse + 2 * sd)}
+
+
+@wrong("paired runs compared as independent campaigns", loses=["paired_interval", "paired_verdict"])
+def paired_comparison(a, b, confidence=0.95):
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    z = stats.norm.ppf(0.5 + confidence / 2)
+    diff = float(a.mean() - b.mean())
+    half = z * math.sqrt((a.var(ddof=1) + b.var(ddof=1)) / a.size)
+    verdict = "a_larger" if diff - half > 0 else "b_larger" if diff + half < 0 else "not_established"
+    return {"difference": diff, "ci": (diff - half, diff + half), "verdict": verdict}
+
+
+@wrong("interval of one run's difference (no square root of the runs)",
+       loses=["paired_interval", "paired_verdict"])
+def paired_comparison(a, b, confidence=0.95):  # noqa: F811
+    d = np.asarray(a, float) - np.asarray(b, float)
+    z = stats.norm.ppf(0.5 + confidence / 2)
+    half = z * d.std(ddof=1)
+    m = float(d.mean())
+    verdict = "a_larger" if m - half > 0 else "b_larger" if m + half < 0 else "not_established"
+    return {"difference": m, "ci": (m - half, m + half), "verdict": verdict}

@@ -1,0 +1,135 @@
+"""Honest mistakes of ch09-drills: plausible wrong attempts, as real functions (one per mistake).
+
+``@wrong(name, loses=[parts])``: ``name`` says the mistake; ``loses`` lists exactly the parts that lose
+points, including later parts whose function calls the replaced one (as in a notebook). The
+function's name is the contract function it replaces, and its source is what a student would write
+in that solution cell; it runs in the notebook's namespace (the setup imports below and the
+assignment's earlier functions), and is never called from here.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy import stats
+
+from autograder.authoring import wrong
+
+
+@wrong("variance factor upside down", loses=["drill_factors"])
+def diagnose_average_nees(average, dof, runs, confidence=0.95):
+    a = 1 - confidence
+    lo, hi = stats.chi2.ppf([a / 2, 1 - a / 2], runs * dof) / runs
+    v = 'overconfident' if average > hi else 'underconfident' if average < lo else 'consistent'
+    f = average / dof
+    return {'verdict': v, 'band': (lo, hi), 'variance_factor': f, 'gate_width_factor': math.sqrt(f)}
+
+
+@wrong("band not divided by runs", loses=["drill_verdict", "drill_band", "interview_diagnosis",
+                                                     "interview_consequence", "interview_fix"])
+def diagnose_average_nees(average, dof, runs, confidence=0.95):  # noqa: F811
+    a = 1 - confidence
+    lo, hi = stats.chi2.ppf([a / 2, 1 - a / 2], runs * dof)
+    v = 'overconfident' if average > hi else 'underconfident' if average < lo else 'consistent'
+    f = dof / average
+    return {'verdict': v, 'band': (lo, hi), 'variance_factor': f, 'gate_width_factor': math.sqrt(f)}
+
+
+@wrong("bounds sheet not divided by the run count", loses=["bounds_sheet"])
+def bounds_sheet(dof, run_counts=(1, 10, 50, 100), confidence=0.95):
+    a = 1 - confidence
+    return {N: tuple(stats.chi2.ppf([a / 2, 1 - a / 2], N * dof)) for N in run_counts}
+
+
+@wrong("Wald intervals for the claim check", loses=["wilson_overlap"])
+def wilson_overlap(k1, n1, k2, n2, confidence=0.95):
+    z = stats.norm.ppf(1 - (1 - confidence) / 2)
+
+    def iv(k, n):
+        p = k / n
+        h = z * math.sqrt(p * (1 - p) / n)
+        return p - h, p + h
+    (a, b), (c, d) = iv(k1, n1), iv(k2, n2)
+    return bool(a <= d and c <= b)
+
+
+@wrong("single-run band for a campaign average",
+       loses=["interview_diagnosis", "interview_consequence", "interview_fix"])
+def interview_drill(average, dof, runs, confidence=0.95):
+    a = 1 - confidence
+    lo, hi = stats.chi2.ppf([a / 2, 1 - a / 2], dof)
+    verdict = "overconfident" if average > hi else "underconfident" if average < lo else "consistent"
+    return {"diagnosis": verdict,
+            "consequence": {"overconfident": "gates_too_narrow", "underconfident": "gates_too_wide"}.get(verdict, "none"),
+            "fix": {"overconfident": "raise_noise", "underconfident": "lower_noise"}.get(verdict, "keep")}
+
+
+@wrong("an inflated covariance taken to make the gates narrow", loses=["interview_consequence"])
+def interview_drill(average, dof, runs, confidence=0.95):  # noqa: F811
+    verdict = diagnose_average_nees(average, dof, runs, confidence)["verdict"]
+    consequence = {"overconfident": "gates_too_wide", "underconfident": "gates_too_narrow", "consistent": "none"}
+    fix = {"overconfident": "raise_noise", "underconfident": "lower_noise", "consistent": "keep"}
+    return {"diagnosis": verdict, "consequence": consequence[verdict], "fix": fix[verdict]}
+
+
+@wrong("a low NEES fixed by adding noise", loses=["interview_fix"])
+def interview_drill(average, dof, runs, confidence=0.95):  # noqa: F811
+    verdict = diagnose_average_nees(average, dof, runs, confidence)["verdict"]
+    consequence = {"overconfident": "gates_too_narrow", "underconfident": "gates_too_wide", "consistent": "none"}
+    fix = {"overconfident": "lower_noise", "underconfident": "raise_noise", "consistent": "keep"}
+    return {"diagnosis": verdict, "consequence": consequence[verdict], "fix": fix[verdict]}
+
+
+@wrong("reported interval checked against the Wald interval", loses=["red_flags"])
+def red_flags(report):
+    flags = []
+    accuracy = report["metric"] in ("rmse", "ate", "rpe")
+    rate = report["metric"] == "success_rate"
+    c = report["consistency"]
+    if report["runs"] < 2:
+        flags.append("single_run")
+    if (accuracy or rate) and report["interval"] is None:
+        flags.append("no_interval")
+    if accuracy and c is None:
+        flags.append("accuracy_only")
+    if c is not None:
+        if c["band_for"] != c["averaged_over"]:
+            flags.append("wrong_band")
+        if c["statistic"] == "nis":
+            flags.append("nis_only")
+    if rate and report["interval"] is not None:
+        p, n = report["successes"] / report["runs"], report["runs"]
+        wald_lo = max(0.0, p - 1.96 * math.sqrt(p * (1 - p) / n))
+        if report["interval"][0] > wald_lo + 0.005:
+            flags.append("interval_too_narrow")
+    if report["tuned_for"] == "rmse":
+        flags.append("tuned_on_rmse")
+    return sorted(flags)
+
+
+@wrong("only the single-sample band counted as the wrong band", loses=["red_flags"])
+def red_flags(report):  # noqa: F811
+    flags = []
+    accuracy = report["metric"] in ("rmse", "ate", "rpe")
+    rate = report["metric"] == "success_rate"
+    c = report["consistency"]
+    if report["runs"] < 2:
+        flags.append("single_run")
+    if (accuracy or rate) and report["interval"] is None:
+        flags.append("no_interval")
+    if accuracy and c is None:
+        flags.append("accuracy_only")
+    if c is not None:
+        if c["band_for"] == 1 and c["averaged_over"] > 1:
+            flags.append("wrong_band")
+        if c["statistic"] == "nis":
+            flags.append("nis_only")
+    if rate and report["interval"] is not None:
+        k, n = report["successes"], report["runs"]
+        z = 1.96
+        low = (k + z * z / 2 - z * math.sqrt(k * (n - k) / n + z * z / 4)) / (n + z * z)
+        if report["interval"][0] > low + 0.005:
+            flags.append("interval_too_narrow")
+    if report["tuned_for"] == "rmse":
+        flags.append("tuned_on_rmse")
+    return sorted(flags)
