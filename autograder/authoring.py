@@ -218,10 +218,12 @@ _cells = itertools.count()
 
 def run_cells(sources, ns=None) -> dict:
     """Run :data:`SETUP` and then ``sources`` (cell sources) in one namespace, as a notebook run top to
-    bottom does, and return it. Each source is registered in ``linecache`` (as IPython does for cells),
-    so ``inspect.getsource`` reads the functions back. Course code: an error propagates."""
-    ns = {"__name__": "__main__"} if ns is None else ns
-    for src in [SETUP, *sources]:
+    bottom does, and return it; given an existing namespace ``ns``, run ``sources`` in it as more cells.
+    Each source is registered in ``linecache`` (as IPython does for cells), so ``inspect.getsource``
+    reads the functions back. Course code: an error propagates."""
+    if ns is None:
+        ns, sources = {"__name__": "__main__"}, [SETUP, *sources]
+    for src in sources:
         name = f"<cell-{next(_cells)}>"
         linecache.cache[name] = (len(src), None, src.splitlines(True), name)
         exec(compile(src, name, "exec"), ns)

@@ -108,9 +108,10 @@ def module_name(solutions_dir, assignment: str, file: str) -> str:
 
 def solution_module(solutions_dir, assignment: str, file: str, *, required=True):
     """Import ``<solutions_dir>/<assignment>/<file>.py`` under :func:`module_name` (once; again when the
-    file changed). ``file`` is one of :data:`FILES`; None when it is missing and not ``required``."""
-    if file not in FILES:
-        raise ValueError(f"file: expected one of {FILES}, got {file!r}")
+    file changed). ``file`` is one of :data:`FILES` or another module of the folder (a data generator);
+    None when it is missing and not ``required``."""
+    if not str(file).isidentifier():
+        raise ValueError(f"file: expected a module name such as {FILES[0]!r}, got {file!r}")
     path = (Path(solutions_dir) / assignment / f"{file}.py").resolve()
     if not path.is_file():
         if required:

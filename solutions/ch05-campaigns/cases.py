@@ -57,41 +57,41 @@ _CAMPAIGN_B = ("np.random.default_rng(8).normal(size=(30, 10, 3)) * [0.2, 0.5, 1
 _CAMPAIGN_C = ("np.random.default_rng(13).normal(size=(40, 5, 2)) * [1.0, 2.0], "
                "np.tile(np.array([[1.0, 0.5], [0.5, 2.0]]), (5, 1, 1))")
 
-def _paired(seed, mean_a, mean_b, shared, own, runs):
-    """Per-run RMSEs (m) of two filters on the same seeds: shared luck (lognormal) times each filter's level."""
-    z = np.random.default_rng(seed).normal(size=(3, runs))
-    xa, xb = np.exp(shared * z[0] + own * z[1]), np.exp(shared * z[0] + own * z[2])
-    return f"{rounded_array(np.round(mean_a * xa / xa.mean(), 3))}, {rounded_array(np.round(mean_b * xb / xb.mean(), 3))}"
-
-
-# more pairs of per-run RMSEs for the hidden checks (the visible ones are in DATA_SOURCE below)
-_B_WORSE = _paired(47, 0.48, 0.51, 0.2, 0.05, 30)
-_SMALL = _paired(48, 0.58, 0.576, 0.3, 0.05, 20)
-_WEAK = _paired(49, 0.55, 0.45, 0.05, 0.1, 50)   # little shared luck: pairing buys little
-_ERR = "np.random.default_rng(5).normal(size=(50, 6, 2)) * [0.6, 0.3]"
 
 def _paired_arrays(seed, mean_a, mean_b, shared, own, runs):
+    """Per-run RMSEs (m) of two filters on the same seeds: shared luck (lognormal) times each filter's level."""
     z = np.random.default_rng(seed).normal(size=(3, runs))
     xa, xb = np.exp(shared * z[0] + own * z[1]), np.exp(shared * z[0] + own * z[2])
     return np.round(mean_a * xa / xa.mean(), 3), np.round(mean_b * xb / xb.mean(), 3)
 
 
+def _paired(*args):
+    """The source of a pair of per-run RMSE arrays (:func:`_paired_arrays`), as check arguments."""
+    a, b = _paired_arrays(*args)
+    return f"{rounded_array(a)}, {rounded_array(b)}"
+
+
+# more pairs of per-run RMSEs for the hidden checks (the visible ones are in DATA below)
+_B_WORSE = _paired(47, 0.48, 0.51, 0.2, 0.05, 30)
+_SMALL = _paired(48, 0.58, 0.576, 0.3, 0.05, 20)
+_WEAK = _paired(49, 0.55, 0.45, 0.05, 0.1, 50)   # little shared luck: pairing buys little
+_ERR = "np.random.default_rng(5).normal(size=(50, 6, 2)) * [0.6, 0.3]"
+
+
 _OLD, _RETUNED = _paired_arrays(45, 0.50, 0.45, 0.3, 0.03, 50)
 _TIE_A, _TIE_B = _paired_arrays(46, 0.53, 0.532, 0.3, 0.03, 50)
-
-#: the data each assignment hands over, as the source of a locked cell that defines it (the notebook shows
 
 
 #: the data this assignment hands over, as the source of a locked cell that defines it (the notebook
 #: shows it; the checks' arguments are evaluated with these names in scope, so both see the same values)
 DATA = (
-        "# Per-run RMSE (m) of two pairs of filters, each pair on the same seeds (run i of both met the same noise).\n"
-        "PER_RUN_RMSE = {\n"
-        "    # the old tuning (mean 0.50 m) and the retune (mean 0.45 m): was the improvement real?\n"
-        f"    'old': {exact_array(_OLD)},\n    'retuned': {exact_array(_RETUNED)},\n"
-        "    # two filters whose means differ by a few millimetres\n"
-        f"    'filter_a': {exact_array(_TIE_A)},\n    'filter_b': {exact_array(_TIE_B)},\n"
-        "}\n"
+    "# Per-run RMSE (m) of two pairs of filters, each pair on the same seeds (run i of both met the same noise).\n"
+    "PER_RUN_RMSE = {\n"
+    "    # the old tuning (mean 0.50 m) and the retune (mean 0.45 m): was the improvement real?\n"
+    f"    'old': {exact_array(_OLD)},\n    'retuned': {exact_array(_RETUNED)},\n"
+    "    # two filters whose means differ by a few millimetres\n"
+    f"    'filter_a': {exact_array(_TIE_A)},\n    'filter_b': {exact_array(_TIE_B)},\n"
+    "}\n"
 )
 
 CASES = [

@@ -6,7 +6,10 @@ reference); hidden ones use other inputs. See :mod:`autograder.authoring` for th
 """
 from __future__ import annotations
 
-from autograder.authoring import Case, Part, chapter, rounded_array, exact_array
+import json
+from pathlib import Path
+
+from autograder.authoring import Case, Part, chapter, exact_array, rounded_array
 
 PARTS = [
     Part('mismatched_step', 'fusion_step_1d', tol=1e-09,
@@ -33,23 +36,17 @@ PARTS = [
          where=chapter(8, 'The four experiments, as campaigns')),
 ]
 
+#: the lab's campaigns: lab_data.json beside this file, written by make_lab_data.py (tested to be current)
+_LAB = json.loads((Path(__file__).resolve().parent / "lab_data.json").read_text())
+
+
 def _lab(name, runs=None):
-    """The ch08 lab's data for one configuration (solutions/lab_data.json, written by _lab_data.py)."""
+    """The source of one configuration's arguments to lab_evidence (its first ``runs`` runs)."""
     d = _LAB[name]
     sl = slice(None, runs)
-    return (f"{rounded_array(d['nees_runs'][sl])}, {rounded_array(d['sq_err_runs'][sl])}, {rounded_array(d['honest_sq_err_runs'][sl])}, "
-            f"{d['dof']}")
+    return (f"{rounded_array(d['nees_runs'][sl])}, {rounded_array(d['sq_err_runs'][sl])}, "
+            f"{rounded_array(d['honest_sq_err_runs'][sl])}, {d['dof']}")
 
-
-def _load_lab():
-    import json
-    from pathlib import Path
-
-    return json.loads((Path(__file__).resolve().parent / "lab_data.json").read_text())
-
-
-_LAB = _load_lab()
-_EVIDENCE = ["average_nees", "band", "rmse", "honest_rmse"]
 
 def _lab_entry(name, note):
     d = _LAB[name]
@@ -58,20 +55,19 @@ def _lab_entry(name, note):
             + "    },\n")
 
 
-
 #: the data this assignment hands over, as the source of a locked cell that defines it (the notebook
 #: shows it; the checks' arguments are evaluated with these names in scope, so both see the same values)
 DATA = (
-        "# The lab's presets run as campaigns (Chapter 8's table: lessonkit.run_campaign, 50 runs of 400 steps of\n"
-        "# 0.1 s, seed 8, the first 5 s skipped). Per configuration, one value per run: 'nees_runs' the run's NEES\n"
-        "# averaged over its steps (4 states), 'sq_err_runs' its mean squared position error per axis (m^2),\n"
-        "# 'honest_sq_err_runs' the same for the honestly tuned filter on the same seeds.\n"
-        "LAB = {\n"
-        + _lab_entry("e1", "Experiment 1: R_true = 4, the filter assumes R_f = 0.4")
-        + _lab_entry("honest", "honest tuning: R_f = R_true = 1, Q_f = Q_true = 1")
-        + _lab_entry("e4", "Experiment 4: R_f and Q_f both 10 times the true 1")
-        + _lab_entry("e2", "Experiment 2: R_f = 10, R_true = 1")
-        + "}\n"
+    "# The lab's presets run as campaigns (Chapter 8's table: lessonkit.run_campaign, 50 runs of 400 steps of\n"
+    "# 0.1 s, seed 8, the first 5 s skipped). Per configuration, one value per run: 'nees_runs' the run's NEES\n"
+    "# averaged over its steps (4 states), 'sq_err_runs' its mean squared position error per axis (m^2),\n"
+    "# 'honest_sq_err_runs' the same for the honestly tuned filter on the same seeds.\n"
+    "LAB = {\n"
+    + _lab_entry("e1", "Experiment 1: R_true = 4, the filter assumes R_f = 0.4")
+    + _lab_entry("honest", "honest tuning: R_f = R_true = 1, Q_f = Q_true = 1")
+    + _lab_entry("e4", "Experiment 4: R_f and Q_f both 10 times the true 1")
+    + _lab_entry("e2", "Experiment 2: R_f = 10, R_true = 1")
+    + "}\n"
 )
 
 CASES = [

@@ -1,8 +1,9 @@
-"""Write ``solutions/lab_data.json``: the Chapter 8 lab's configurations run as campaigns (ch08-lab data).
+"""Write ``lab_data.json`` beside this file: the Chapter 8 lab's configurations run as campaigns (the
+ch08-lab checks' data, read by ``cases.py``).
 
 Run from the repository root (needs lessonkit; the grader and the notebooks only read the JSON)::
 
-    .venv/bin/python solutions/_lab_data.py
+    .venv/bin/python solutions/ch08-lab/make_lab_data.py
 
 Each configuration is a preset of the lab widget (``lessonkit.widgets.LAB_PRESETS``), or a tuning row
 of Chapter 8's workflow table, run exactly as the chapter's table runs it: ``lessonkit.paired_campaigns``
@@ -15,7 +16,6 @@ the file is current.
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
@@ -65,6 +65,4 @@ def main():
 
 
 if __name__ == "__main__":
-    if str(HERE.parent) not in sys.path:
-        sys.path.insert(0, str(HERE.parent))
     main()

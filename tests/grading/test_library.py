@@ -1,8 +1,8 @@
 """Fair grading, proven on two libraries through the REAL evaluator (kernel-side records, grader verdict).
 
-* every legitimate solution of solutions/alternatives.py earns full marks, and the parts' tolerances
-  leave a margin over their spread;
-* every honest mistake of solutions/misconceptions.py loses exactly its parts, keeps the points of the
+* every legitimate solution (solutions/<assignment>/alternatives.py) earns full marks, and the parts'
+  tolerances leave a margin over their spread;
+* every honest mistake (solutions/<assignment>/mistakes.py) loses exactly its parts, keeps the points of the
   checks it passes, fails a visible check of each part it loses, gets a hint, and is never called a
   copy; every part has such a mistake exposed by a visible check;
 * forbidden names are found by what is referenced, never by variable names, the same in the kernel and
@@ -12,25 +12,18 @@
 import json
 import math
 import re
-import sys
 from pathlib import Path
 
 import pytest
 
+import library as L
+from autograder import checks, course, rules
+from autograder.spec import load_spec, solution_module
+from autograder.verdict import static_references
+
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
-sys.path.insert(0, str(REPO / "solutions"))
-sys.path.insert(0, str(HERE))
-
-import alternatives  # noqa: E402
-import cases  # noqa: E402
-import library as L  # noqa: E402
-import misconceptions  # noqa: E402
-from autograder import checks, rules  # noqa: E402
-from autograder.spec import load_spec  # noqa: E402
-from autograder.verdict import static_references  # noqa: E402
-
-NAMES = cases.ASSIGNMENTS
+NAMES = course.load().assignments()
 COPY_WORDS = ("hard-coded", "copied", "published answer", "only the visible")
 
 
@@ -42,7 +35,7 @@ def spec(request):
 def test_at_least_two_legitimate_solutions_per_function():
     for a in NAMES:
         spec = load_spec(REPO / "solutions", a)
-        have = [x["replaces"] for x in alternatives.ALTERNATIVES.get(a, [])]
+        have = [x.replaces for x in spec.alternatives]
         for fn in {p.function for p in spec.parts.values()}:
             assert have.count(fn) >= 2, (a, fn)
 
@@ -54,10 +47,10 @@ def test_reference_scores_full_marks(spec):
 
 
 def test_every_legitimate_solution_scores_full_marks(spec):
-    for alt in alternatives.ALTERNATIVES[spec.name]:
-        r = L.grade_sources(spec, [alt["source"]])
+    for alt in spec.alternatives:
+        r = L.grade_sources(spec, [alt.source])
         failed = [(p.name, c.message) for p in r.parts.values() for c in p.cases if not c.passed]
-        assert failed == [] and r.score == pytest.approx(spec.auto_max_score), (alt["name"], failed)
+        assert failed == [] and r.score == pytest.approx(spec.auto_max_score), (alt.name, failed)
 
 
 def _distance(v, e):
@@ -81,55 +74,56 @@ def _distance(v, e):
 
 def test_tolerances_leave_a_margin_over_the_legitimate_spread(spec):
     """Each part's tol is at least 3x the largest deviation of a legitimate method from the reference."""
-    for alt in alternatives.ALTERNATIVES[spec.name]:
-        ns, _ = L.notebook(spec, [alt["source"]])
+    for alt in spec.alternatives:
+        ns, _ = L.notebook(spec, [alt.source])
         for part in spec.parts.values():
-            if part.function != alt["replaces"]:
+            if part.function != alt.replaces:
                 continue
             for c in part.cases:
-                v = rules.selected(rules.to_plain(ns[part.function](*c.args, **c.kwargs)), c.select)
+                v = rules.selected(rules.to_plain(ns[part.function](*c.inputs, **c.kwargs)), c.select)
                 d = _distance(v, c.expected)
-                assert d * 3 <= c.tol or d == 0, (alt["name"], part.name, c.index, d, c.tol)
+                assert d * 3 <= c.tol or d == 0, (alt.name, part.name, c.index, d, c.tol)
 
 
-def test_misconceptions_are_registered_functions():
+def test_mistakes_are_registered_functions():
     for a in NAMES:
-        assert misconceptions.MISCONCEPTIONS.get(a), a
-        for m in misconceptions.MISCONCEPTIONS[a]:
-            assert m["source"].startswith(f"def {m['replaces']}("), m["name"]
-            assert set(m["expected_lost_parts"]) <= {p for p, _, _ in cases.parts(a)}, m["name"]
+        spec = load_spec(REPO / "solutions", a)
+        assert spec.mistakes, a
+        for m in spec.mistakes:
+            assert m.source.startswith(f"def {m.replaces}("), m.name
+            assert set(m.loses) <= set(spec.parts), m.name
 
 
 def test_each_honest_mistake_loses_exactly_its_parts_and_keeps_the_rest(spec):
-    for m in spec.misconceptions:
-        r = L.grade_sources(spec, [m["source"]], student=m["name"])
+    for m in spec.mistakes:
+        r = L.grade_sources(spec, [m.source], student=m.name)
         lost = sorted(n for n, p in r.parts.items() if p.score < p.points)
-        assert lost == sorted(m["expected_lost_parts"]), (m["name"], lost)
+        assert lost == sorted(m.loses), (m.name, lost)
         text = " ".join(L.messages(r))
-        assert not any(w in text for w in COPY_WORDS), (m["name"], text)
+        assert not any(w in text for w in COPY_WORDS), (m.name, text)
         for name, p in r.parts.items():
             earned = sum(c.points for c in p.cases if c.passed)
-            assert p.score == pytest.approx(earned), (m["name"], name)  # partial credit, no penalty
+            assert p.score == pytest.approx(earned), (m.name, name)  # partial credit, no penalty
             if name in lost:
                 assert all("Hint:" in c.message or "forbidden:" in c.message for c in p.cases if not c.passed)
         assert any(not c.passed and c.visible for n in lost for c in r.parts[n].cases), \
-            (m["name"], "no visible check shows this mistake")
+            (m.name, "no visible check shows this mistake")
         for name in lost:
-            if spec.parts[name].function == m["replaces"]:
+            if spec.parts[name].function == m.replaces:
                 notes = " ".join(r.parts[name].notes)
-                assert m["name"] in notes or "forbidden:" in notes, (m["name"], notes)
+                assert m.name in notes or "forbidden:" in notes, (m.name, notes)
         # one mistake is named as one mistake: a later part that loses with it is put down to it, never to
         # a look-alike of its own (ch08's campaign_detects after a wrong fusion_step_1d used to be)
         named = {p.misconception for p in r.parts.values() if p.misconception}
-        assert named <= {m["name"]}, (m["name"], named)
+        assert named <= {m.name}, (m.name, named)
 
 
 def test_every_part_has_a_headline_mistake_exposed_by_a_visible_check():
     for a in NAMES:
         spec = load_spec(REPO / "solutions", a)
         exposed = set()
-        for m in spec.misconceptions:
-            r = L.grade_sources(spec, [m["source"]])
+        for m in spec.mistakes:
+            r = L.grade_sources(spec, [m.source])
             for name, p in r.parts.items():
                 if any(c.visible and not c.passed for c in p.cases):
                     exposed.add(name)
@@ -219,8 +213,7 @@ def _book_headings():
 def _citations():
     found = []
     for a in NAMES:
-        for part, (question, where) in cases.HINTS.items():
-            found.append(where)
+        found += [p.where for p in load_spec(REPO / "solutions", a).parts.values()]
         for md in (REPO / "solutions" / a).glob("*.md"):
             found += re.findall(r"Chapter \d+,\s+'[^']+'", " ".join(md.read_text().split()))
     return sorted(set(found))
@@ -240,20 +233,17 @@ def test_hints_are_questions_kept_out_of_the_test_cells():
         nb = json.loads((REPO / "exercises" / a / f"{a}.ipynb").read_text())
         text = "\n".join("".join(c["source"]) for c in nb["cells"] if c["cell_type"] == "code"
                          and c["metadata"].get("nbgrader", {}).get("grade"))
-        for part, (question, where) in cases.HINTS.items():
-            assert question not in text
-        for part in cases.parts(a):
-            assert cases.HINTS[part[0]][0].rstrip().endswith("?"), part
+        for part in load_spec(REPO / "solutions", a).parts.values():
+            assert part.question not in text and part.question.rstrip().endswith("?"), part.name
+            assert not [c.question for c in part.cases if c.question and c.question in text], part.name
 
 
 def test_the_lab_data_are_the_labs_campaigns():
-    """solutions/lab_data.json (the ch08-lab checks' data) is what lessonkit's campaigns of the lab's presets give."""
-    import json
-
-    import _lab_data
-
-    have = json.loads((REPO / "solutions" / "lab_data.json").read_text())
-    assert have == json.loads(json.dumps(_lab_data.generate()))
+    """solutions/ch08-lab/lab_data.json (the ch08-lab checks' data) is what lessonkit's campaigns of the
+    lab's presets give (solutions/ch08-lab/make_lab_data.py)."""
+    make = solution_module(REPO / "solutions", "ch08-lab", "make_lab_data")
+    have = json.loads((REPO / "solutions" / "ch08-lab" / "lab_data.json").read_text())
+    assert have == json.loads(json.dumps(make.generate()))
     # the lesson's regimes, as Chapter 8's table names them
     assert [have[k]["verdict"] for k in ("honest", "e1", "e2", "e3", "e4")] == \
         ["consistent", "overconfident", "underconfident", "overconfident", "underconfident"]
