@@ -11,33 +11,23 @@ Scores come from the real evaluator (kernel-side records + the grader's verdict,
 """
 from __future__ import annotations
 
-import importlib.util
 import inspect
-import json
 import math
 import os
-import re
-import sys
-import textwrap
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
-from scipy import stats
+
+import library
+from autograder import build, course, rules
+from autograder import checks as agchecks
+from autograder.spec import assignments, load_spec, solution_module
 
 ROOT = Path(__file__).resolve().parents[2]
 SOLUTIONS = ROOT / "solutions"
-sys.path.insert(0, str(SOLUTIONS))
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-
-import library  # noqa: E402
-from autograder import checks as agchecks  # noqa: E402
-from autograder.spec import load_spec  # noqa: E402
-import cases  # noqa: E402
-import misconceptions  # noqa: E402
-import reference  # noqa: E402
-
-ASSIGNMENTS = list(cases.CASES)
+ASSIGNMENTS = course.load().assignments()
 EXPECTED_ASSIGNMENTS = [
     "ch01-error-metrics", "ch02-nees", "ch03-nis", "ch04-crlb", "ch05-campaigns", "ch06-trajectories",
     "ch07-trials", "ch08-lab", "ch09-drills", "ch10-mission-margin",
@@ -47,6 +37,20 @@ EXPECTED_ASSIGNMENTS = [
 # --------------------------------------------------------------------------------------------------
 # helpers: a notebook-like namespace and part scores
 # --------------------------------------------------------------------------------------------------
+def spec_of(assignment):
+    return load_spec(SOLUTIONS, assignment)
+
+
+def reference_functions():
+    """``{name: reference function}`` over every assignment (names are unique course-wide)."""
+    out = {}
+    for a in ASSIGNMENTS:
+        for name, fn in spec_of(a).reference.items():
+            assert name not in out, f"{name} is a graded function of two assignments"
+            out[name] = fn
+    return out
+
+
 def grade(assignment, replacements=()):
     """{part: (earned, possible, [failed messages])} through the real evaluator."""
     spec = load_spec(SOLUTIONS, assignment)
@@ -60,53 +64,49 @@ def grade(assignment, replacements=()):
 # --------------------------------------------------------------------------------------------------
 def test_ten_assignments_with_three_to_nine_parts():
     assert ASSIGNMENTS == EXPECTED_ASSIGNMENTS
-    assert list(reference.FUNCTIONS) == EXPECTED_ASSIGNMENTS
+    assert assignments(SOLUTIONS) == EXPECTED_ASSIGNMENTS   # the manifest names every folder
     for a in ASSIGNMENTS:
-        parts = cases.parts(a)
-        assert 3 <= len(parts) <= 9, a
-        for part, fn, pts in parts:
-            assert pts > 0
-            assert fn in {f.__name__ for f in reference.FUNCTIONS[a]}, (a, part, fn)
-            mine = [c for c in cases.CASES[a] if c["part"] == part]
-            assert any(c["visible"] for c in mine), f"{a}/{part} has no visible (worked-example) check"
-            assert any(not c["visible"] for c in mine), f"{a}/{part} has no hidden check"
-            assert all("Chapter" in c["hint"] and "?" in c["hint"] for c in mine), f"{a}/{part}: hint = question + section"
+        spec = spec_of(a)
+        assert 3 <= len(spec.parts) <= 9, a
+        for part in spec.parts.values():
+            assert part.points > 0
+            assert part.function in spec.functions, (a, part.name)
+            assert any(c.visible for c in part.cases), f"{a}/{part.name} has no visible (worked-example) check"
+            assert any(not c.visible for c in part.cases), f"{a}/{part.name} has no hidden check"
+            assert all("Chapter" in c.hint and "?" in c.hint for c in part.cases), f"{a}/{part.name}: hint = question + section"
 
 
 def test_contract_names_and_signatures():
-    sig = {name: str(inspect.signature(fn)) for name, fn in reference.REFERENCE.items()}
+    sig = {name: str(inspect.signature(fn)) for name, fn in reference_functions().items()}
     assert sig["nees"] == "(e, P)"
     assert sig["nees_band"] == "(dof, runs, confidence=0.95)"
     assert sig["wilson"] == "(k, n, confidence=0.95)"
     assert sig["diagnose_average_nees"] == "(average, dof, runs, confidence=0.95)"
     assert sig["mission_pass_probability"] == "(drift_fraction, length, sd, radius)"
     assert sig["breakeven_drift"] == "(length, sd, radius, target=0.95)"
-    assert len(reference.REFERENCE) == sum(len(v) for v in reference.FUNCTIONS.values()), "duplicate names"
 
 
 def test_reference_uses_neither_lessonkit_nor_explicit_inverses():
     from autograder.rules import rule_hits
 
-    for name, fn in reference.REFERENCE.items():
+    for name, fn in reference_functions().items():
         assert rule_hits(agchecks.analyse(fn)[0]) == [], name
 
 
 @pytest.mark.parametrize("assignment", EXPECTED_ASSIGNMENTS)
 def test_reference_matches_the_lessons_published_figures(assignment):
-    for case in cases.CASES[assignment]:
-        if not case["visible"]:
-            continue
-        args, kwargs = cases.materialize(case)
-        value = cases.selected(cases.normalize(reference.REFERENCE[case["function"]](*args, **kwargs)),
-                               case["select"])
-        published = cases.selected(cases.normalize(case["published"]), case["select"])
-        assert cases.matches(value, published, case["tol"]), (case["part"], value, published)
+    for part in spec_of(assignment).parts.values():
+        for case in part.cases:
+            if case.visible:
+                published = rules.selected(rules.to_plain(case.published), case.select)
+                assert rules.matches(case.expected, published, case.tol), (part.name, case.expected, published)
 
 
 def test_reference_agrees_with_independent_libraries():
     """Cross-checks of the from-scratch references against statsmodels / scipy / lessonkit."""
     from statsmodels.stats.proportion import proportion_confint
 
+    reference = SimpleNamespace(**reference_functions())
     for k, n in [(17, 20), (0, 10), (20, 20), (5, 50)]:
         assert np.allclose(reference.wilson(k, n), proportion_confint(k, n, alpha=0.05, method="wilson"), atol=1e-12)
     e, P = np.array([0.3, -0.4]), np.array([[0.09, 0.02], [0.02, 0.04]])
@@ -139,12 +139,16 @@ def test_reference_agrees_with_independent_libraries():
         errs = np.random.default_rng(5).normal(size=(50, 6, 2)) * [0.6, 0.3]
         band, mine = lk.rmse_band(errs, (5, 95)), reference.rmse_band(errs)
         assert np.allclose(mine["rmse"], band.rmse) and np.allclose([mine["lo"], mine["hi"]], band.bands)
-        a, b = cases.materialize({"args": "PER_RUN_RMSE['old'], PER_RUN_RMSE['retuned']", "kwargs": {}})[0]
+        paired = spec_of("ch05-campaigns").parts["paired_interval"].cases[0]
+        assert paired.args == "PER_RUN_RMSE['old'], PER_RUN_RMSE['retuned']"
+        a, b = paired.inputs
         pd_, mine = lk.paired_difference(a, b), reference.paired_comparison(a, b)
         assert math.isclose(mine["difference"], pd_["mean_difference"]) and np.allclose(mine["ci"], pd_["ci"])
         assert pd_["ci_unpaired"][0] < 0 < pd_["ci"][0]      # unpaired: not established; paired: real
         # ch06: the navigation question's ATE is lessonkit's unaligned ATE of an estimate that starts at the truth
-        gt, d = cases.materialize({"args": f"{cases._GT}, {cases._D}", "kwargs": {}})[0]
+        ch06 = solution_module(SOLUTIONS, "ch06-trajectories", "cases")
+        gt, d = next(c.inputs for c in spec_of("ch06-trajectories").parts["ate"].cases
+                     if c.args == f"{ch06._GT}, {ch06._D}")
         assert math.isclose(reference.ate_for_question(gt, d, "navigation")["ate"], lk.ate(gt, d, None))
         assert math.isclose(reference.ate_for_question(gt, d, "map")["ate"], lk.ate(gt, d, "se"), rel_tol=1e-6)
     except (AttributeError, ImportError) as exc:  # a lessonkit module not written yet
@@ -154,21 +158,21 @@ def test_reference_agrees_with_independent_libraries():
 # --------------------------------------------------------------------------------------------------
 # cheating does not pay
 # --------------------------------------------------------------------------------------------------
-def _visible_answer_function(assignment, function):
+def _visible_answer_function(spec, function):
     """A 'student' who hard-codes the visible answer(s) of a function (dict answers of the parts that
     select entries of one result are merged, as a student copying every visible figure would)."""
     answers = []
-    for c in cases.CASES[assignment]:
-        if c["function"] != function or not c["visible"]:
+    for c in (c for p in spec.parts.values() for c in p.cases):
+        if c.function != function or not c.visible:
             continue
-        inputs = cases.materialize(c)
+        inputs = (c.inputs, c.kwargs)
         for (a, k), pub in answers:
-            if c["select"] is not None and k == inputs[1] and len(a) == len(inputs[0]) and all(
+            if c.select is not None and k == inputs[1] and len(a) == len(inputs[0]) and all(
                     np.array_equal(np.asarray(x), np.asarray(y)) for x, y in zip(a, inputs[0])):
-                pub.update(c["published"])
+                pub.update(c.published)
                 break
         else:
-            answers.append((inputs, dict(c["published"]) if c["select"] is not None else c["published"]))
+            answers.append((inputs, dict(c.published) if c.select is not None else c.published))
 
     def cheat(*args, **kwargs):
         for (a, k), pub in answers:
@@ -185,16 +189,16 @@ def _visible_answer_function(assignment, function):
 def test_hard_coded_visible_answers_lose_the_hidden_points(assignment):
     spec = load_spec(SOLUTIONS, assignment)
     ns, nb = library.notebook(spec)
-    for fn in reference.FUNCTIONS[assignment]:
-        if any(c["function"] == fn.__name__ and c["visible"] for c in cases.CASES[assignment]):
-            ns[fn.__name__] = _visible_answer_function(assignment, fn.__name__)
+    for fn in spec.functions:
+        if any(c.visible for p in spec.parts.values() if p.function == fn for c in p.cases):
+            ns[fn] = _visible_answer_function(spec, fn)
     from autograder.verdict import grade as decide
 
     r = decide(spec, "cheat", {"success": True, "records": library.records(spec, ns)}, "graded")
-    for part, fn, _ in cases.parts(assignment):
-        assert ns[fn].__code__.co_name == "cheat"
-        p = r.parts[part]
-        assert p.score < p.points, f"{assignment}/{part}: hard-coding the worked example still scores full marks"
+    for part in spec.parts.values():
+        assert ns[part.function].__code__.co_name == "cheat"
+        p = r.parts[part.name]
+        assert p.score < p.points, f"{assignment}/{part.name}: hard-coding the worked example still scores full marks"
 
 
 def test_lying_objects_are_rejected():
@@ -212,37 +216,25 @@ def test_lying_objects_are_rejected():
             return _obj
         assert "error" in agchecks.evaluate_raw("nees", nees, args)
     # a bool is not a number and a number is not a bool
-    assert not cases.matches(True, 1, 1e-6) and not cases.matches(1, True, 1e-6)
-    assert cases.matches(121.0, 121, 1e-6) and not cases.matches(121.5, 121, 1e-2)
-    assert not cases.matches(float("nan"), 1.0, 1e-6)
+    assert not rules.matches(True, 1, 1e-6) and not rules.matches(1, True, 1e-6)
+    assert rules.matches(121.0, 121, 1e-6) and not rules.matches(121.5, 121, 1e-2)
+    assert not rules.matches(float("nan"), 1.0, 1e-6)
 
 
 # --------------------------------------------------------------------------------------------------
 # the notebooks
 # --------------------------------------------------------------------------------------------------
-def _load_builder():
-    spec = importlib.util.spec_from_file_location("_build_sources", SOLUTIONS / "_build_sources.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-@pytest.fixture(scope="module")
-def builder():
-    return _load_builder()
-
-
 @pytest.mark.parametrize("assignment", EXPECTED_ASSIGNMENTS)
-def test_notebook_is_valid_and_up_to_date(assignment, builder):
+def test_notebook_is_valid_and_up_to_date(assignment):
     import nbformat
 
     path = SOLUTIONS / assignment / f"{assignment}.ipynb"
-    assert path.exists(), f"{path} missing: run python solutions/_build_sources.py"
+    assert path.exists(), f"{path} missing: run python -m autograder release"
     nb = nbformat.read(path, as_version=4)
     nbformat.validate(nb)
     assert nb.nbformat == 4
-    fresh = builder.build_notebook(assignment)
-    assert nbformat.writes(fresh) == path.read_text(), "out of date: run python solutions/_build_sources.py"
+    fresh = build.build_notebook(assignment)
+    assert nbformat.writes(fresh) == path.read_text(), "out of date: run python -m autograder release"
 
     from nbgrader.preprocessors import CheckCellMetadata
 
@@ -270,19 +262,18 @@ def test_notebook_is_valid_and_up_to_date(assignment, builder):
             assert c.source.count("### BEGIN HIDDEN TESTS") == 1 and c.source.count("### END HIDDEN TESTS") == 1
             assert "autograder" not in c.source and "part_score(" in c.source
             graded[meta["grade_id"]] = meta["points"]
-    expected = {f"test_{p}": pts for p, _, pts in cases.parts(assignment)}
+    spec = spec_of(assignment)
+    expected = {p.grade_id: p.points for p in spec.parts.values()}
     assert graded == pytest.approx(expected)
-    assert solutions == {f.__name__ for f in reference.FUNCTIONS[assignment]}
+    assert solutions == set(spec.functions)
     # the visible part of a test cell carries no hidden input
     for c in nb.cells:
         if c.metadata["nbgrader"]["grade"] and c.cell_type == "code":
             visible = c.source.split("### BEGIN HIDDEN TESTS")[0]
             hidden = c.source.split("### BEGIN HIDDEN TESTS")[1]
             part = c.metadata["nbgrader"]["grade_id"][len("test_"):]
-            for case in cases.CASES[assignment]:
-                if case["part"] == part:
-                    where = visible if case["visible"] else hidden
-                    assert case["args"] in where
+            for case in spec.parts[part].cases:
+                assert case.args in (visible if case.visible else hidden)
 
 
 def _released(assignment):
@@ -310,11 +301,11 @@ def test_released_notebook_hides_answers_and_scores_nothing(assignment):
             continue
         assert "HIDDEN TESTS" not in c.source
         part = c.metadata["nbgrader"]["grade_id"][len("test_"):]
-        mine = [k for k in cases.CASES[assignment] if k["part"] == part]
-        shown = {k["args"] for k in mine if k["visible"]}
+        mine = spec_of(assignment).parts[part].cases
+        shown = {k.args for k in mine if k.visible}
         for k in mine:
-            if not k["visible"] and k["args"] not in shown:
-                assert f"args=({k['args']},)" not in c.source, f"{part}: a hidden input leaked into the release"
+            if not k.visible and k.args not in shown:
+                assert f"args=({k.args},)" not in c.source, f"{part}: a hidden input leaked into the release"
     spec = load_spec(SOLUTIONS, assignment)
     from autograder.verdict import grade as decide
 
@@ -355,7 +346,7 @@ def test_notebooks_execute_with_full_marks(tmp_path):
 
     old = {k: os.environ.get(k) for k in ("PYTHONPATH", "AUTOGRADER_REFERENCE", "AUTOGRADER_EMIT")}
     os.environ["PYTHONPATH"] = ""
-    os.environ["AUTOGRADER_REFERENCE"] = str(SOLUTIONS / "reference.py")
+    os.environ["AUTOGRADER_REFERENCE"] = str(SOLUTIONS)   # each notebook's <assignment>/reference.py
     os.environ.pop("AUTOGRADER_EMIT", None)  # local mode: the helper decides in the kernel
     try:
         executed = asyncio.run(_run_notebooks(EXPECTED_ASSIGNMENTS, tmp_path))
@@ -384,11 +375,12 @@ def test_notebooks_execute_with_full_marks(tmp_path):
 
 def test_recorded_streams_alarm_after_the_fault_not_before():
     """The ch03 hidden streams test detection latency: no false alarm before the fault at step 250."""
-    streams = [c for c in cases.CASES["ch03-nis"] if c["function"] == "first_alarm" and "chisquare" in c["args"]]
+    spec = spec_of("ch03-nis")
+    first_alarm = spec.reference["first_alarm"]
+    streams = [c for c in spec.parts["first_alarm"].cases if "chisquare" in c.args]
     assert len(streams) >= 2
     for c in streams:
-        args, kwargs = cases.materialize(c)
-        t = reference.first_alarm(*args, **kwargs)
-        assert 250 <= t < 400, (c["args"], t)
-        healthy = (args[0][:250],) + args[1:]
-        assert reference.first_alarm(*healthy, **kwargs) == -1
+        t = first_alarm(*c.inputs, **c.kwargs)
+        assert 250 <= t < 400, (c.args, t)
+        healthy = (c.inputs[0][:250],) + c.inputs[1:]
+        assert first_alarm(*healthy, **c.kwargs) == -1
