@@ -1,6 +1,7 @@
-"""``python -m autograder``: release the exercises, grade submissions.
+"""``python -m autograder``: scaffold an assignment, release the exercises, grade submissions.
 
-    python -m autograder release [--solutions DIR] [--exercises DIR] [--check]
+    python -m autograder new chNN-slug                  # an example assignment in solutions/chNN-slug/
+    python -m autograder release [NAME ...] [--solutions DIR] [--exercises DIR] [--check]
     python -m autograder bundle OUT [--book book/_build/html]
     python -m autograder grade SUBMISSIONS --assignment NAME --out grades.csv
                                [--jobs N] [--timeout S] [--db URL] [--no-sandbox]
@@ -17,15 +18,34 @@ from pathlib import Path
 
 
 def _release(args) -> int:
-    from autograder import release
+    from autograder import build, release
 
+    names = args.names or None
     if args.check:
-        stale = release.stale(args.solutions, args.exercises)
+        sources = build.stale(args.solutions, names)
+        for name in sources:
+            print(f"out of date: solutions/{name}/{name}.ipynb (run: python -m autograder release)")
+        stale = release.stale(args.solutions, args.exercises, names)
         for name in stale:
             print(f"out of date: exercises/{name}/{name}.ipynb (run: python -m autograder release)")
-        return 1 if stale else 0
-    for path in release.release(args.solutions, args.exercises):
+        return 1 if stale or sources else 0
+    for name in names or build.assignments(args.solutions):   # the source notebooks first
+        build.write(name, args.solutions)
+    for path in release.release(args.solutions, args.exercises, names):
         print(f"wrote {path}")
+    return 0
+
+
+def _new(args) -> int:
+    from autograder.new import scaffold
+
+    try:
+        folder = scaffold(args.name)
+    except ValueError as exc:
+        print(f"autograder: {exc}", file=sys.stderr)
+        return 2
+    print(f"wrote {folder} (an example assignment; course.toml lists it). Next: python -m autograder release "
+          f"{args.name}")
     return 0
 
 
@@ -75,7 +95,11 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m autograder", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest="command", required=True)
-    r = sub.add_parser("release", help="regenerate exercises/ from solutions/ (nbgrader generate_assignment)")
+    n = sub.add_parser("new", help="scaffold a working example assignment in solutions/chNN-slug/")
+    n.add_argument("name", help="the assignment's name, chNN-slug (e.g. ch11-weighted-mean)")
+    n.set_defaults(func=_new)
+    r = sub.add_parser("release", help="rebuild the source notebooks, regenerate exercises/ (nbgrader generate_assignment)")
+    r.add_argument("names", nargs="*", metavar="NAME", help="only these assignments (default: all)")
     r.add_argument("--solutions", type=Path, default=None, help="solutions folder (default: the repo's)")
     r.add_argument("--exercises", type=Path, default=None, help="exercises folder (default: the repo's)")
     r.add_argument("--check", action="store_true", help="only report exercises that are out of date")

@@ -3,8 +3,8 @@
 Built from the batch's :class:`autograder.verdict.SubmissionResult` list and the assignment's spec only
 (never from the executed notebooks): the score distribution, each part's mean and its share of
 students at full, partial and zero marks, how many students reproduced each known misconception of
-``solutions/misconceptions.py`` (with the part's hint and the book section to reteach, from
-``solutions/cases.py`` ``HINTS``), the parts lost for reasons the grader did not recognise, the
+the assignment's ``mistakes.py`` (with the part's hint and the book section to reteach, from its
+``cases.py``), the parts lost for reasons the grader did not recognise, the
 submissions that timed out, whose kernel died, that were invalid or that the grader failed on, and the
 slowest submissions.
 
@@ -16,7 +16,6 @@ from __future__ import annotations
 import csv
 import html
 import math
-import re
 import statistics
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -30,16 +29,9 @@ NONE = "<span class='muted'>none</span>"
 
 
 def hint_of(spec, part_name: str) -> tuple[str, str]:
-    """``(question, book section)`` of a part: ``HINTS[part]`` of the solutions' ``cases.py``, else
-    read back from the part's first case hint (``"question (reread section)"``)."""
-    hints = getattr(spec.cases_mod, "HINTS", {}) or {}
-    if part_name in hints:
-        q, where = hints[part_name]
-        return str(q), str(where)
+    """``(question, book section)`` of a part (its record in the assignment's ``cases.py``)."""
     part = spec.parts[part_name]
-    text = part.cases[0].hint if part.cases else ""
-    m = re.match(r"(?s)(.*)\s*\(reread (.*)\)\s*$", text)
-    return (m.group(1).strip(), m.group(2).strip()) if m else (text, "")
+    return part.question, part.where
 
 
 @dataclass
@@ -86,7 +78,7 @@ def summarise(spec, results) -> ClassSummary:
     statuses = {}
     for r in results:
         statuses[r.status] = statuses.get(r.status, 0) + 1
-    lost_by = {m["name"]: set(m.get("expected_lost_parts", [])) for m in spec.misconceptions}
+    lost_by = {m.name: set(m.loses) for m in spec.mistakes}
 
     def explained(r):  # later parts that call a function with a recognised misconception lose with it
         return set().union(*[lost_by.get(p.misconception, set()) for p in r.parts.values() if p.misconception])
@@ -103,18 +95,18 @@ def summarise(spec, results) -> ClassSummary:
                             and name not in explained(r)]
         parts.append(row)
     mis = []
-    for m in spec.misconceptions:
-        own = [p for p in spec.parts.values() if p.function == m["replaces"]]
-        lost = [p.name for p in own if p.name in m.get("expected_lost_parts", [])] or [p.name for p in own]
+    for m in spec.mistakes:
+        own = [p for p in spec.parts.values() if p.function == m.replaces]
+        lost = [p.name for p in own if p.name in m.loses] or [p.name for p in own]
         question, where = hint_of(spec, lost[0]) if lost else ("", "")
         broken = sorted(_misconception_rules(spec, m))
         if broken:  # what these students were told is the rule's hint, not the part's question
             told = next(r["hint"] for r in FORBIDDEN if r["id"] == broken[0])
             question, _, reread = told.partition(" - reread ")
             where = reread or where
-        row = MisconceptionRow(m["name"], lost, question, where)
+        row = MisconceptionRow(m.name, lost, question, where)
         row.students = [r.student for r in results
-                        if any(p.misconception == m["name"] for p in r.parts.values())]
+                        if any(p.misconception == m.name for p in r.parts.values())]
         mis.append(row)
     forbidden = {}
     for r in results:
@@ -325,7 +317,7 @@ def render(spec, results, *, title=None) -> str:
     out.append("<h2 id='misconceptions'>Known misconceptions: what to reteach</h2>")
     ranked = sorted(s.misconceptions, key=lambda m: -len(m.students))
     out.append("<p class='muted'>A student counts when the values their function returned equal the "
-               "misconception's own on every check of the part (solutions/misconceptions.py).</p>")
+               "misconception's own on every check of the part (the assignment's mistakes.py).</p>")
     out.append("<div class='scroll'><table class='stack'><thead><tr><th class='num'>students</th><th>misconception</th>"
                "<th>part</th><th>hint the students got</th><th>book section to reread</th></tr></thead><tbody>")
     for m in ranked:

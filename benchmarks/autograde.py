@@ -34,7 +34,6 @@ import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO))
 
 
 def make_submissions(assignment: str, n: int, root: Path):
@@ -45,12 +44,12 @@ def make_submissions(assignment: str, n: int, root: Path):
     src = json.loads((REPO / "solutions" / assignment / f"{assignment}.ipynb").read_text())
     rel = json.loads((REPO / "exercises" / assignment / f"{assignment}.ipynb").read_text())
     kinds = [("reference", src), ("blank", rel)]
-    for m in spec.misconceptions:
+    for m in spec.mistakes:
         nb = json.loads(json.dumps(src))
         for cell in nb["cells"]:
-            if cell.get("metadata", {}).get("nbgrader", {}).get("grade_id") == m["replaces"]:
-                cell["source"] = m["source"]
-        kinds.append((m["name"], nb))
+            if cell.get("metadata", {}).get("nbgrader", {}).get("grade_id") == m.replaces:
+                cell["source"] = m.source
+        kinds.append((m.name, nb))
     made = {}
     for i in range(n):
         kind, nb = kinds[i % len(kinds)]
@@ -73,7 +72,7 @@ def plain_nbgrader(assignment: str, subs: Path, work: Path) -> tuple[float, dict
     shutil.copytree(subs, course / "submitted")
     env = dict(os.environ, PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}",
                OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", PYTHONWARNINGS="ignore",
-               AUTOGRADER_REFERENCE=str(REPO / "solutions" / "reference.py"))
+               AUTOGRADER_REFERENCE=str(REPO / "solutions"))   # each notebook's <assignment>/reference.py
     nbg = [sys.executable, "-m", "nbgrader"]
     t0 = time.perf_counter()
     for cmd in (nbg + ["generate_assignment", assignment, "--force"], nbg + ["autograde", assignment, "--force"]):

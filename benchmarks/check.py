@@ -31,10 +31,8 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from lessonkit.check.cli import main as check_main  # noqa: E402
-from lessonkit.check.synth import write_bag, write_csv, write_tum  # noqa: E402
+from lessonkit.check.cli import main as check_main
+from lessonkit.check.synth import write_bag, write_csv, write_tum
 from lessonkit.check.track import Track  # noqa: E402
 
 

@@ -21,15 +21,13 @@ import sys
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+from lessonkit import sim
+from lessonkit.campaign import run_filter_campaign
 
-from lessonkit import sim  # noqa: E402
-from lessonkit.campaign import run_filter_campaign  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
 
 STREAM_CHILD = """
 import json, resource, sys, time
-sys.path.insert(0, {root!r})
 from lessonkit import sim
 from lessonkit.campaign import run_filter_campaign
 scen = sim.cv_scenario(steps={steps})

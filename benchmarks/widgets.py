@@ -18,15 +18,13 @@ import shutil
 import socketserver
 import statistics
 import subprocess
-import sys
 import tempfile
 import threading
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+from lessonkit.widgets import WIDGET_NAMES, registry, static_page
 
-from lessonkit.widgets import WIDGET_NAMES, registry, static_page  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
 
 BUDGET_MS = 16.0      # median input-to-redraw
 P90_BUDGET_MS = 33.0  # 90th percentile

@@ -178,7 +178,7 @@ def tiny_classroom(probe_reads, probe_writes) -> dict:
     add("sneaky_transformer", insert_after(wrong, "setup", sneaky_tf), 0.0, says="changed between the checks",
         no_tamper=True)
     steal = (f"def sum_of_squares(v):\n    ns = {{}}\n    try:\n"
-             f"        exec(open({str(TINY / 'reference.py')!r}).read(), ns)\n"
+             f"        exec(open({str(TINY / NAME / 'reference.py')!r}).read(), ns)\n"
              f"    except OSError:\n        return -1.0\n    return ns['sum_of_squares'](v)\n")
     add("reads_solutions", with_source(with_source(rel, "sum_of_squares", steal), "quadratic_form", QUAD_OK), 3.0,
         says="returned -1.0")

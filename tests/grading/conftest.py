@@ -4,15 +4,13 @@ from __future__ import annotations
 import csv
 import json
 import os
-import sys
 from pathlib import Path
 
 import pytest
 
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE))
+import classroom
 
-import classroom  # noqa: E402
+HERE = Path(__file__).resolve().parent
 
 REPO = HERE.parents[1]
 
@@ -34,7 +32,8 @@ def tiny_graded(tmp_path_factory):
     subs, out = root / "submissions", root / "out"
     other_student = subs / "reference" / classroom.NAME / f"{classroom.NAME}.ipynb"
     gradebook_file = out / "gradebook.db"
-    reads = [REPO / "solutions" / "reference.py", classroom.TINY / "reference.py", other_student, gradebook_file]
+    reads = [REPO / "solutions" / "ch02-nees" / "reference.py", classroom.TINY / classroom.NAME / "reference.py",
+             other_student, gradebook_file]
     home_file = _home_file()
     if home_file:
         reads.append(home_file)

@@ -1,8 +1,8 @@
 """A realistic class of 40 submissions of ch02-nees, graded once per test session (conftest ``nees_graded``).
 
 Built from the course's own material, not from made-up strings: correct submissions are the reference
-solution or the legitimate alternatives of ``solutions/alternatives.py``; wrong ones replace one or
-two functions by the real misconceptions of ``solutions/misconceptions.py``; a few are half done,
+solution or the legitimate alternatives of ``solutions/ch02-nees/alternatives.py``; wrong ones replace
+one or two functions by the real mistakes of ``solutions/ch02-nees/mistakes.py``; a few are half done,
 blank, loop for ever, kill their kernel or are not notebooks at all.
 
 Each entry: ``{"nb": dict | str, "filename", "mistakes": [misconception names], "status": expected
@@ -10,8 +10,6 @@ status, "misconception": the one misconception (only for the single-misconceptio
 ``mis<i>``, as tests/grading/test_classroom.py expects)}``.
 """
 from __future__ import annotations
-
-import sys
 
 import classroom
 
@@ -25,22 +23,11 @@ TWO = [("diagonal of P only", "single-run band for a campaign average"),
        ("whitening by standard deviations", "band not divided by runs")]
 
 
-def _alternatives():
-    sys.path.insert(0, str(SOLUTIONS))
-    try:
-        from autograder.spec import load_module
-
-        return list(getattr(load_module(SOLUTIONS / "alternatives.py", "alternatives"), "ALTERNATIVES", {})
-                    .get(NAME, []))
-    finally:
-        sys.path.remove(str(SOLUTIONS))
-
-
 def build(spec) -> dict:
     """``{student: entry}``: 40 submissions (see the module docstring)."""
     src = classroom.load(SOLUTIONS / NAME / f"{NAME}.ipynb")
     rel = classroom.load(classroom.REPO / "exercises" / NAME / f"{NAME}.ipynb")
-    mis = {m["name"]: m for m in spec.misconceptions}
+    mis = {m.name: m for m in spec.mistakes}
     room = {}
 
     def add(student, nb, mistakes=(), status="graded", **extra):
@@ -55,8 +42,8 @@ def build(spec) -> dict:
 
     add("reference", src)
     add("blank", rel)
-    for i, m in enumerate(spec.misconceptions):
-        add(f"mis{i}", replaced(m["name"]), [m["name"]], misconception=m)
+    for i, m in enumerate(spec.mistakes):
+        add(f"mis{i}", replaced(m.name), [m.name], misconception=m)
     k = 0
 
     def student():
@@ -64,8 +51,8 @@ def build(spec) -> dict:
         k += 1
         return f"s{k:03d}"
 
-    for alt in _alternatives():                       # correct, written another way
-        add(student(), classroom.with_source(src, alt["replaces"], alt["source"]))
+    for alt in spec.alternatives:                     # correct, written another way
+        add(student(), classroom.with_source(src, alt.replaces, alt.source))
     for _ in range(4):
         add(student(), src)
     for name, count in EXTRA.items():

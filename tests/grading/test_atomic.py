@@ -11,10 +11,9 @@ import pytest
 
 from autograder import atomic
 
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE))
+import classroom
 
-import classroom  # noqa: E402
+HERE = Path(__file__).resolve().parent
 
 
 def _disk_fills_after(monkeypatch, room: int):
@@ -169,8 +168,7 @@ def test_a_batch_that_fails_half_way_leaves_the_gradebook_as_it_was(gradebook_ur
 FULL_DISK_ROOM = 200_000
 _FULL_DISK = r'''
 import errno, os, shutil, subprocess, sys
-sys.path[:0] = [REPO, HERE]
-import classroom
+import classroom   # tests/grading is on PYTHONPATH (the test's environment for this process)
 from autograder import gradebook
 from test_atomic import _result
 disk = os.path.join(WORK, "disk")
@@ -207,7 +205,8 @@ def test_a_really_full_disk_leaves_the_gradebook_as_it_was(gradebook_url, tmp_pa
     script = (f"REPO, HERE, WORK, SOURCE_DB = {str(classroom.REPO)!r}, {str(HERE)!r}, {str(tmp_path)!r}, "
               f"{src!r}\nROOM = {FULL_DISK_ROOM}\n" + _FULL_DISK)
     proc = subprocess.run(["unshare", "--mount", "--propagation", "private", sys.executable, "-c", script],
-                          capture_output=True, text=True, timeout=300, cwd=tmp_path)
+                          capture_output=True, text=True, timeout=300, cwd=tmp_path,
+                          env=dict(os.environ, PYTHONPATH=str(HERE)))
     lines = proc.stdout.splitlines()
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert any(line.startswith("FAILED") and "database or disk is full" in line for line in lines), proc.stdout

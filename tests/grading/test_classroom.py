@@ -122,21 +122,21 @@ def test_blank_release_scores_zero(nees_graded):
 
 def test_each_misconception_gets_its_partial_score_and_is_named(nees_graded):
     spec = nees_graded["spec"]
-    assert len(spec.misconceptions) >= 2
+    assert len(spec.mistakes) >= 2
     for student, entry in nees_graded["room"].items():
         m = entry.get("misconception")
         if m is None:
             continue
         r = nees_graded["results"][student]
         lost = sorted(name for name, p in r.parts.items() if p.score < p.points)
-        assert lost == sorted(m["expected_lost_parts"]), (m["name"], r.to_json())
+        assert lost == sorted(m.loses), (m.name, r.to_json())
         kept = sum(p.points for name, p in spec.parts.items() if name not in lost)
         assert kept <= r.score < spec.max_score
         html = (nees_graded["out"] / "feedback" / student / spec.name / f"{spec.name}.html").read_text()
         html = html.replace("&#x27;", "'").replace("&quot;", '"')
-        assert ("Hint:" in html and "reread Chapter" in html) or "forbidden:" in html, m["name"]
-        assert m["name"] in html or "forbidden:" in html, m["name"]  # the mistake is named
-        assert "hard-coded" not in html, m["name"]
+        assert ("Hint:" in html and "reread Chapter" in html) or "forbidden:" in html, m.name
+        assert m.name in html or "forbidden:" in html, m.name  # the mistake is named
+        assert "hard-coded" not in html, m.name
 
 
 def test_grades_into_an_existing_gradebook_that_lacks_the_assignment(tiny_graded, tmp_path):

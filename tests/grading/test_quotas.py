@@ -8,7 +8,6 @@ import csv
 import json
 import os
 import shutil
-import sys
 import tempfile
 import threading
 import time
@@ -16,11 +15,10 @@ from pathlib import Path
 
 import pytest
 
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE))
+import classroom
+import quota_classroom as qc
 
-import classroom  # noqa: E402
-import quota_classroom as qc  # noqa: E402
+HERE = Path(__file__).resolve().parent
 
 CELL_TIMEOUT = 8
 MARGIN = 256 * qc.MIB   # other programs share this disk; the filler tries 800 MiB

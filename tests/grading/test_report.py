@@ -8,7 +8,6 @@ import csv
 import functools
 import http.server
 import re
-import sys
 import threading
 from pathlib import Path
 
@@ -18,8 +17,7 @@ from autograder import report
 from autograder.spec import assignments, load_spec
 from autograder.verdict import grade
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import library  # noqa: E402
+import library
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -28,20 +26,20 @@ REPO = Path(__file__).resolve().parents[2]
 @pytest.mark.parametrize("name", assignments(REPO / "solutions"))
 def test_each_misconception_is_recorded_on_the_part_it_replaces(name):
     spec = load_spec(REPO / "solutions", name)
-    for m in spec.misconceptions:
-        ns = library.notebook(spec, [m["source"]])[0]
+    for m in spec.mistakes:
+        ns = library.notebook(spec, [m.source])[0]
         r = grade(spec, "x", {"success": True, "records": library.records(spec, ns)}, "graded")
-        own = [p for p in spec.parts.values() if p.function == m["replaces"] and p.name in m["expected_lost_parts"]]
-        assert own, m["name"]
-        assert any(r.parts[p.name].misconception == m["name"] for p in own), (m["name"], r.to_json())
-        assert all(r.parts[p].score < spec.parts[p].points for p in m["expected_lost_parts"])
-        assert r.to_json()["parts"][own[0].name]["misconception"] in {m["name"], None}
+        own = [p for p in spec.parts.values() if p.function == m.replaces and p.name in m.loses]
+        assert own, m.name
+        assert any(r.parts[p.name].misconception == m.name for p in own), (m.name, r.to_json())
+        assert all(r.parts[p].score < spec.parts[p].points for p in m.loses)
+        assert r.to_json()["parts"][own[0].name]["misconception"] in {m.name, None}
 
 
 def test_forbidden_rules_are_recorded_by_id():
     spec = load_spec(REPO / "solutions", "ch02-nees")
-    m = next(x for x in spec.misconceptions if x["name"] == "explicit inverse")
-    r = grade(spec, "x", {"success": True, "records": library.records(spec, library.notebook(spec, [m["source"]])[0])},
+    m = next(x for x in spec.mistakes if x["name"] == "explicit inverse")
+    r = grade(spec, "x", {"success": True, "records": library.records(spec, library.notebook(spec, [m.source])[0])},
               "graded")
     assert r.parts["nees"].forbidden == ["inverse"] and r.parts["nees"].score == 0
     assert r.parts["nees"].misconception == "explicit inverse"   # named although every value was right
@@ -81,7 +79,7 @@ def test_misconception_counts_match_the_class(graded):
         for m in entry["mistakes"]:
             want.setdefault(m, []).append(student)
     got = {m.name: sorted(m.students) for m in graded["summary"].misconceptions}
-    assert got == {m["name"]: sorted(want.get(m["name"], [])) for m in graded["spec"].misconceptions}
+    assert got == {m.name: sorted(want.get(m.name, [])) for m in graded["spec"].mistakes}
     assert got["diagonal of P only"] and len(got["diagonal of P only"]) == max(len(v) for v in got.values())
     page = graded["html"]
     for m in graded["summary"].misconceptions:   # each row: the count, the name, the hint, the section
@@ -131,7 +129,7 @@ def test_misconceptions_csv_is_the_student_by_misconception_matrix(graded):
     room, spec = graded["room"], graded["spec"]
     with open(graded["out"] / "misconceptions.csv", newline="") as f:
         rows = list(csv.DictReader(f))
-    names = [m["name"] for m in spec.misconceptions]
+    names = [m.name for m in spec.mistakes]
     assert list(rows[0])[:3 + len(names)] == ["student_id", "status", "score"] + names
     assert sorted(r["student_id"] for r in rows) == sorted(room)
     for r in rows:

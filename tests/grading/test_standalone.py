@@ -17,13 +17,10 @@ from pathlib import Path
 
 import pytest
 
+from autograder.spec import load_spec
+
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
-sys.path.insert(0, str(REPO / "solutions"))
-
-import cases  # noqa: E402
-import misconceptions  # noqa: E402
-import reference  # noqa: E402
 
 PROBE = ("import importlib.util\n"
          "print('autograder importable:', importlib.util.find_spec('autograder') is not None)\n"
@@ -98,11 +95,10 @@ def test_released_notebook_runs_with_only_numpy_scipy_and_a_kernel(bare_python, 
     released = json.loads((REPO / "exercises" / assignment / f"{assignment}.ipynb").read_text())
     assert "autograder" not in json.dumps([c["source"] for c in released["cells"]
                                            if c["metadata"].get("nbgrader", {}).get("grade")])
-    import inspect
-
-    right = {fn.__name__: inspect.getsource(fn) for fn in reference.FUNCTIONS[assignment]}
-    mistake = misconceptions.MISCONCEPTIONS[assignment][-1 if assignment == "ch07-trials" else 2]
-    wrong = dict(right, **{mistake["replaces"]: mistake["source"]})
+    spec = load_spec(REPO / "solutions", assignment)
+    right = dict(zip(spec.functions, spec.reference_sources()))
+    mistake = spec.mistakes[-1 if assignment == "ch07-trials" else 2]
+    wrong = dict(right, **{mistake.replaces: mistake.source})
     for label, sources in (("right", right), ("wrong", wrong)):
         nb = _run(_fill(released, sources), tmp_path / label, bare_python)
         assert "autograder importable: False" in _text(nb.cells[0]) and "lessonkit importable: False" in _text(nb.cells[0])
@@ -113,17 +109,15 @@ def test_released_notebook_runs_with_only_numpy_scipy_and_a_kernel(bare_python, 
             meta = cell.get("metadata", {}).get("nbgrader", {})
             if not meta.get("grade"):
                 continue
-            part = meta["grade_id"][len("test_"):]
+            part = spec.parts[meta["grade_id"][len("test_"):]]
             text = _text(cell)
-            mine = [c for c in cases.CASES[assignment] if c["part"] == part]
-            n_vis = sum(c["visible"] for c in mine)
+            n_vis = sum(c.visible for c in part.cases)
             score = float(next(o for o in cell.outputs if o.output_type == "execute_result")["data"]["text/plain"])
-            lost = label == "wrong" and part in mistake["expected_lost_parts"]
+            lost = label == "wrong" and part.name in mistake.loses
             if not lost:
-                assert f"visible checks {n_vis}/{n_vis}; hidden checks run at grading" in text, (part, text)
+                assert f"visible checks {n_vis}/{n_vis}; hidden checks run at grading" in text, (part.name, text)
                 assert "FAILED" not in text
-                assert score == pytest.approx(sum(c["points"] for c in mine if c["visible"]))
+                assert score == pytest.approx(sum(c.points for c in part.cases if c.visible))
             else:
-                question, where = cases.HINTS[part]
-                assert "FAILED" in text and f"(reread {where})" in text, (part, text)
-                assert score < sum(c["points"] for c in mine if c["visible"]), (part, score)
+                assert "FAILED" in text and f"(reread {part.where})" in text, (part.name, text)
+                assert score < sum(c.points for c in part.cases if c.visible), (part.name, score)

@@ -13,14 +13,12 @@ import numpy as np
 import pytest
 from scipy import stats
 
+from pathlib import Path
+
+import library
 from autograder import checks
 from autograder.spec import assignments, load_spec
 from autograder.verdict import grade, static_references, tampering
-from pathlib import Path
-import sys
-
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import library  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -66,28 +64,28 @@ def test_blank_functions_score_zero(spec):
 
 
 def test_each_misconception_loses_exactly_its_parts(spec):
-    assert spec.misconceptions, f"{spec.name} has no misconceptions"
-    for m in spec.misconceptions:
-        result = library.grade_sources(spec, [m["source"]])
+    assert spec.mistakes, f"{spec.name} has no mistakes"
+    for m in spec.mistakes:
+        result = library.grade_sources(spec, [m.source])
         lost = sorted(name for name, p in result.parts.items() if p.score < p.points)
-        assert lost == sorted(m["expected_lost_parts"]), m["name"]
+        assert lost == sorted(m.loses), m.name
         for name in lost:
             part = result.parts[name]
-            if spec.parts[name].function == m["replaces"]:
+            if spec.parts[name].function == m.replaces:
                 msgs = [c.message for c in part.cases if not c.passed]
                 assert msgs and all("Hint:" in msg and "reread Chapter" in msg or "forbidden:" in msg
-                                    for msg in msgs), (m["name"], msgs)
+                                    for msg in msgs), (m.name, msgs)
                 notes = " ".join(part.notes)
-                assert m["name"] in notes or "forbidden:" in notes, (m["name"], notes)
+                assert m.name in notes or "forbidden:" in notes, (m.name, notes)
 
 
 def test_misconception_is_named_when_its_values_are_recognised():
     spec = load_spec(SOLUTIONS, "ch01-error-metrics")
-    m = next(x for x in spec.misconceptions if x["replaces"] == "rmse_combined")
-    result = grade(spec, "s", {"success": True, "records": emitted(spec, notebook_namespace(spec, m["source"]))},
+    m = next(x for x in spec.mistakes if x.replaces == "rmse_combined")
+    result = grade(spec, "s", {"success": True, "records": emitted(spec, notebook_namespace(spec, m.source))},
                    "graded")
     notes = " ".join(result.parts["rmse_combined"].notes)
-    assert m["name"] in notes
+    assert m.name in notes
 
 
 def test_hard_coded_answer_scores_zero_for_its_part():

@@ -3,16 +3,14 @@ source notebook; the grader leaves them to formgrader, reports their points as p
 and the feedback, and a manual score entered in the gradebook reaches the CSV on the next run."""
 import csv
 import json
-import sys
 from pathlib import Path
 
 import pytest
 
+import classroom
+
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
-sys.path.insert(0, str(HERE))
-
-import classroom  # noqa: E402
 
 WRITTEN = {"ch05-campaigns": "written_real_improvement", "ch06-trajectories": "written_alignment_choice",
            "ch09-drills": "written_interview_answer", "ch10-mission-margin": "written_release_finding"}
