@@ -3,15 +3,16 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from autograder import course
+
 ROOT = Path(__file__).resolve().parents[2]
 BOOK = ROOT / "book"
 HTML = BOOK / "_build" / "html"
 EXECUTED = BOOK / "_build" / "jupyter_execute"
-CHAPTERS = sorted(BOOK.glob("[0-9][0-9]-*.md"))
-PLACEHOLDER = "This chapter is being written."
-# A chapter is written once its placeholder note is gone (every written chapter is a MyST notebook).
-WRITTEN = [p for p in CHAPTERS if PLACEHOLDER not in p.read_text(encoding="utf-8")]
-
+#: the chapter pages, in reading order, from the course manifest (course.toml)
+CHAPTERS = [BOOK / f"{c.page}.md" for c in course.load().chapters if c.page]
+#: every chapter is written (each is a MyST notebook); the name stays for the tests that import it
+WRITTEN = CHAPTERS
 
 
 def executed_notebook(chapter: Path):
