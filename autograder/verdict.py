@@ -295,9 +295,9 @@ def _attribute_upstream(spec, parts, values_by_part):
 
 # ---- the verdict ------------------------------------------------------------------------------------
 def _not_run_message(raw, part, status):
-    if status == "kernel died":
+    if status == Status.KERNEL_DIED:
         return "not run: the kernel died before this check"
-    if status == "timed out" and raw.get("whole_timeout"):
+    if status == Status.TIMED_OUT and raw.get("whole_timeout"):
         return "not run: the submission ran out of time"
     errs = (raw.get("cell_errors") or {}).get(part.grade_id)
     if errs:

@@ -18,7 +18,7 @@ from scipy import stats
 
 from autograder import checks
 from autograder.authoring import SETUP, run_cells
-from autograder.verdict import grade
+from autograder.verdict import Status, grade
 
 
 def define(ns, src):
@@ -57,7 +57,7 @@ def records(spec, ns):
 
 def grade_sources(spec, replacements=(), student="s"):
     ns, nb = notebook(spec, replacements)
-    return grade(spec, student, {"success": True, "records": records(spec, ns)}, "graded", nb)
+    return grade(spec, student, {"success": True, "records": records(spec, ns)}, Status.GRADED, nb)
 
 
 def messages(result):

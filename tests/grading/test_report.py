@@ -46,10 +46,10 @@ def test_forbidden_rules_are_recorded_by_id():
     assert r.parts["whiten"].forbidden == [] and r.parts["whiten"].misconception is None
 
 
-def test_hint_and_section_come_from_cases_hints():
+def test_hint_and_section_come_from_the_parts_record():
     spec = load_spec(REPO / "solutions", "ch02-nees")
     question, where = report.hint_of(spec, "nees_band")
-    assert (question, where) == tuple(spec.cases_mod.HINTS["nees_band"])
+    assert (question, where) == (spec.parts["nees_band"].question, spec.parts["nees_band"].where)
     assert where.startswith("Chapter 2, ")
 
 
