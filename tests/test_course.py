@@ -103,3 +103,36 @@ def test_adding_an_assignment_records_it(tmp_path):
     manifest.write_text(manifest.read_text().replace('number = 0\npage = "00-the-lie"', 'number = 0\npage = "x"', 1))
     course.add_assignment("ch00-warm-up", manifest)
     assert course.load(manifest).chapter(0).assignment == "ch00-warm-up"
+
+
+def test_the_exercise_box_finds_its_notebook_through_the_manifest(tmp_path):
+    """book/_ext/lessonkit_book.py in a one-page Sphinx build: the box links the manifest's assignment,
+    and a page the manifest does not give that chapter is an error."""
+    pytest.importorskip("sphinx")
+    import importlib.util
+    import io
+    import sys
+
+    from sphinx.application import Sphinx
+
+    if "lessonkit_book" not in sys.modules:   # Sphinx imports extensions by name: the book's, by path
+        spec = importlib.util.spec_from_file_location("lessonkit_book", BOOK / "_ext" / "lessonkit_book.py")
+        sys.modules["lessonkit_book"] = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(sys.modules["lessonkit_book"])
+
+    root = tmp_path / "repo"
+    (root / "book").mkdir(parents=True)
+    (root / "course.toml").write_text((REPO / "course.toml").read_text())
+    nb = root / "exercises" / "ch06-trajectories" / "ch06-trajectories.ipynb"
+    nb.parent.mkdir(parents=True)
+    nb.write_text("{}")
+    (root / "book" / "conf.py").write_text("extensions = ['lessonkit_book']\n")
+    (root / "book" / "index.rst").write_text("Index\n=====\n\n.. toctree::\n\n   06-ate-rpe\n   other\n")
+    (root / "book" / "06-ate-rpe.rst").write_text("Six\n===\n\n.. exercise-link:: ch06\n")
+    (root / "book" / "other.rst").write_text("Other\n=====\n\n.. exercise-link:: ch06\n")
+    app = Sphinx(str(root / "book"), str(root / "book"), str(tmp_path / "html"), str(tmp_path / "doctrees"),
+                 "html", status=None, warning=(warnings := io.StringIO()), freshenv=True)
+    app.build()
+    html = (tmp_path / "html" / "06-ate-rpe.html").read_text()
+    assert "exercises/ch06-trajectories/ch06-trajectories.ipynb" in html and "download" in html
+    assert "gives ch06 the page '06-ate-rpe', not 'other'" in warnings.getvalue()
