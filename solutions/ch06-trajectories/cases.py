@@ -45,18 +45,18 @@ _SHAPE = "np.array([[0.0, 0], [3, 0], [3, 1], [1, 2], [-1, 0.5]])"
 
 CASES = [
     Case("umeyama_2d", f"{_SHAPE}, ({_SHAPE} - [1.0, 2.0]) @ np.array([[0.0, -1.0], [1.0, 0.0]])",
-       1.0, visible=True, published=[[[0.0, -1.0], [1.0, 0.0]], [1.0, 2.0]]),
+         1.0, visible=True, published=[[[0.0, -1.0], [1.0, 0.0]], [1.0, 2.0]]),
     Case("umeyama_2d", f"{_SHAPE}, {_SHAPE} * np.array([-1.0, 1.0])", 1.0, visible=True,
-       published=[[[-0.998205, 0.059892], [-0.059892, -0.998205]], [-0.03977, 1.326873]],
-       question="The estimate is a mirror image of the truth: is your R still a rotation (det +1)?"),
+         published=[[[-0.998205, 0.059892], [-0.059892, -0.998205]], [-0.03977, 1.326873]],
+         question="The estimate is a mirror image of the truth: is your R still a rotation (det +1)?"),
     Case("umeyama_2d", f"{_SHAPE} @ np.array([[0.0, 1.0], [-1.0, 0.0]]), {_SHAPE} * np.array([1.0, -1.0]) + [2.0, 0.5]", 0.5),
     Case("umeyama_2d", f"{_SHAPE}, {_SHAPE} @ np.array([[0.8, 0.6], [-0.6, 0.8]]) + [0.5, -0.25] + 0.01 * np.cos(np.arange(10.0).reshape(5, 2))",
-       1.0),
+         1.0),
     Case("ate", f"{_GT}, {_Z}", 0.5, kwargs={"align": "first"}, visible=True, published=0.17889),
     Case("ate", f"{_GT}, {_D}", 0.5, kwargs={"align": "first"}, visible=True, published=0.24495),
     Case("ate", f"{_GT}, {_D}", 0.5, visible=True, published=0.0070535,
-       question="With the default align='se' the best rotation lines D up with the truth: does your ATE "
-                "apply umeyama_2d's R and t before the RMSE?"),
+         question="With the default align='se' the best rotation lines D up with the truth: does your ATE "
+                  "apply umeyama_2d's R and t before the RMSE?"),
     Case("ate", f"{_LOOP_GT}, {_LOOP_EST}", 0.5, kwargs={"align": "first"}),
     Case("ate", f"{_LOOP_GT}, {_LOOP_EST}", 0.5),
     Case("ate", f"{_LOOP_GT}, {_LOOP_EST} + [1.0, -0.5]", 0.5, kwargs={"align": None}),
@@ -68,7 +68,7 @@ CASES = [
     Case("rpe", f"{_GT}, {_Z}", 0.5, visible=True, published=0.36056),
     Case("rpe", f"{_GT}, {_D}", 0.5, visible=True, published=0.1),
     Case("rpe", f"{_GT}, {_D}", 0.5, kwargs={"delta": 2}, visible=True, published=0.2,
-       question="Over delta = 2 frames each of D's increments is off by 0.2 m: does your RPE use delta?"),
+         question="Over delta = 2 frames each of D's increments is off by 0.2 m: does your RPE use delta?"),
     Case("rpe", f"{_LOOP_GT}, {_LOOP_EST}", 0.5),
     Case("rpe", f"{_LOOP_GT}, {_LOOP_EST}", 0.5, kwargs={"delta": 2}),
     Case("rpe_over_distance", 'np.array([[0.0, 0], [1, 0], [2, 0], [3, 0], [4, 0]]), np.array([[0.0, 0], [1, 0.1], [2, 0.2], [3, 0.3], [4, 0.4]]), 2.0', 0.5, visible=True, published={'delta': 2, 'rpe': 0.2}),
@@ -77,7 +77,7 @@ CASES = [
     Case("rpe_over_distance", _HALF + ', 1.5', 0.5),
     Case("drift_rate", f"{_GT}, {_D}", 0.5, visible=True, published=10.0),
     Case("drift_rate", f"{_LOOP_GT}, {_LOOP_EST}", 0.5, visible=True, published=3.7037037,
-       question="This path turns three times and ends next to its start: is the distance travelled the "
-                "straight line from start to end, or the 13.5 m along the path?"),
+         question="This path turns three times and ends next to its start: is the distance travelled the "
+                  "straight line from start to end, or the 13.5 m along the path?"),
     Case("drift_rate", f"{_SHAPE}, {_SHAPE} + 0.05 * np.arange(10.0).reshape(5, 2)", 1.0),
 ]

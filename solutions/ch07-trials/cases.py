@@ -30,11 +30,11 @@ PARTS = [
 CASES = [
     Case("wilson", "17, 20", 1.0, visible=True, published=[0.6396, 0.9476]),
     Case("wilson", "20, 20", 0.5, visible=True, published=[0.8389, 1.0],
-       question="At 20/20 the Wald interval collapses to [1, 1], certainty from 20 trials: does yours?"),
+         question="At 20/20 the Wald interval collapses to [1, 1], certainty from 20 trials: does yours?"),
     Case("wilson", "0, 10", 0.5),
     Case("wilson", "5, 50", 0.5, kwargs={"confidence": 0.9}),
     Case("spl", "[(1, 10, 12), (1, 8, 8), (0, 1, 1), (1, 5, 20), (0, 1, 1)]", 1.0, visible=True,
-       published=0.4167),
+         published=0.4167),
     Case("spl", "[(1, 10, 9.5), (0, 4, 4), (1, 6, 12)]", 0.5),
     Case("spl", "[(0, 3, 3), (0, 5, 7)]", 0.5),
     Case("binomial_range", "0.75, 20", 1.0, visible=True, published=[11, 18]),

@@ -22,7 +22,7 @@ PARTS = [
 
 CASES = [
     Case("mission_pass_probability", "0.01, 200, 0.5, 3", 0.5, visible=True,
-       published=0.9772),
+         published=0.9772),
     Case("mission_pass_probability", "0.0125, 200, 0.5, 3", 0.5, visible=True, published=0.8413),
     Case("mission_pass_probability", "0.004, 500, 0.8, 3", 0.5),
     Case("mission_pass_probability", "0.02, 100, 1.0, 1.5", 0.5),
