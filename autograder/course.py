@@ -25,10 +25,15 @@ class Chapter:
     number: int
     page: str            # book/<page>.md ("" = no page yet, e.g. a chapter scaffolded by ``new``)
     caption: str
-    assignment: str      # "" = none
+    assignments: tuple   # the first is the one the page's exercise box links
     widgets: tuple
     glue: str
     modules: tuple
+
+    @property
+    def assignment(self) -> str:
+        """The chapter's own assignment (its exercise box links it), "" when it has none."""
+        return self.assignments[0] if self.assignments else ""
 
     @property
     def tag(self) -> str:
@@ -56,11 +61,11 @@ class Course:
 
     def assignments(self) -> list:
         """Assignment names, in chapter order."""
-        return [c.assignment for c in self.chapters if c.assignment]
+        return [a for c in self.chapters for a in c.assignments]
 
     def assignment_chapter(self, assignment: str) -> Chapter:
         for c in self.chapters:
-            if c.assignment == assignment:
+            if assignment in c.assignments:
                 return c
         raise ValueError(f"assignment: the manifest has no assignment {assignment!r}")
 
@@ -110,26 +115,30 @@ def load(path=None) -> Course:
         n = e.get("number")
         if not isinstance(n, int) or n < 0:
             raise ValueError(f"{where}: number must be an int >= 0, got {n!r}")
-        a = e.get("assignment", "")
-        m = _ASSIGNMENT.match(a) if a else None
-        if a and (m is None or int(m.group(1)) != n):
-            raise ValueError(f"{where}: assignment must be named ch{n:02d}-slug, got {a!r}")
+        names = _strings(e, "assignments", where)
+        for a in names:
+            m = _ASSIGNMENT.match(a)
+            if m is None or int(m.group(1)) != n:
+                raise ValueError(f"{where}: an assignment of chapter {n} must be named ch{n:02d}-slug, got {a!r}")
         for key in ("page", "caption", "glue"):
             if not isinstance(e.get(key, ""), str):
                 raise ValueError(f"{where}: {key} must be a string")
-        chapters.append(Chapter(n, e.get("page", ""), e.get("caption", ""), a, _strings(e, "widgets", where),
+        chapters.append(Chapter(n, e.get("page", ""), e.get("caption", ""), names, _strings(e, "widgets", where),
                                 e.get("glue", f"ch{n}_"), _strings(e, "modules", where)))
     numbers = [c.number for c in chapters]
     if numbers != sorted(set(numbers)):
         raise ValueError(f"{path.name}: chapter numbers must be unique and in order, got {numbers}")
+    names = [a for c in chapters for a in c.assignments]
+    if len(names) != len(set(names)):
+        raise ValueError(f"{path.name}: an assignment is listed twice")
     pages = tuple(Page(e["page"], e["caption"], _strings(e, "modules", f"{path.name}: page {e['page']}"))
                   for e in data.get("page", []))
     return Course(tuple(chapters), pages)
 
 
 def add_assignment(name: str, path=None) -> Chapter:
-    """Record assignment ``name`` (``chNN-slug``) in the manifest: on chapter NN when it has none, else
-    as a new chapter entry without a page yet. Returns the chapter."""
+    """Record assignment ``name`` (``chNN-slug``) in the manifest: appended to chapter NN's
+    ``assignments``, or as a new chapter entry without a page yet. Returns the chapter."""
     path = Path(path or MANIFEST)
     m = _ASSIGNMENT.match(name)
     if m is None:
@@ -140,27 +149,27 @@ def add_assignment(name: str, path=None) -> Chapter:
         raise ValueError(f"name: {name!r} is already in {path.name}")
     text = path.read_text()
     have = [c for c in course.chapters if c.number == n]
-    if have and have[0].assignment:
-        raise ValueError(f"name: chapter {n} already has the assignment {have[0].assignment!r}")
     if have:
+        listed = ", ".join(f'"{a}"' for a in have[0].assignments + (name,))
         blocks = re.split(r"(?m)^(?=\[\[)", text)
         for i, b in enumerate(blocks):
             if b.startswith("[[chapter]]") and re.search(rf"(?m)^number = {n}\s*$", b):
-                blocks[i] = re.sub(r'(?m)^assignment = ""\s*$', f'assignment = "{name}"', b, count=1)
+                blocks[i], count = re.subn(r"(?m)^assignments = \[.*\]\s*?$", f"assignments = [{listed}]", b, count=1)
+                if not count:
+                    raise ValueError(f"{path.name}: chapter {n} has no one-line 'assignments = [...]' to add to")
         text = "".join(blocks)
     else:
-        entry = (f'[[chapter]]\nnumber = {n}\npage = ""\ncaption = "Exercises"\nassignment = "{name}"\n'
+        entry = (f'[[chapter]]\nnumber = {n}\npage = ""\ncaption = "Exercises"\nassignments = ["{name}"]\n'
                  f'widgets = []\nglue = "ch{n}_"\nmodules = []\n\n')
-        first_page = text.find("\n# Pages that are not chapters")
         later = [c for c in course.chapters if c.number > n]
         if later:  # keep the chapters in order
             at = re.search(rf"(?m)^\[\[chapter\]\]\nnumber = {later[0].number}\n", text).start()
         else:
-            at = first_page + 1 if first_page >= 0 else len(text)
+            pages = text.find("\n# Pages that are not chapters")
+            at = pages + 1 if pages >= 0 else len(text)
         text = text[:at] + entry + text[at:]
     path.write_text(text)
-    chapter = load(path).assignment_chapter(name)
-    return chapter
+    return load(path).assignment_chapter(name)
 
 
 def main(argv=None) -> int:

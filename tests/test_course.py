@@ -91,18 +91,21 @@ def test_adding_an_assignment_records_it(tmp_path):
     manifest = tmp_path / "course.toml"
     manifest.write_text((REPO / "course.toml").read_text())
     chapter = course.add_assignment("ch12-sensor-budget", manifest)
-    assert (chapter.number, chapter.page, chapter.assignment) == (12, "", "ch12-sensor-budget")
+    assert (chapter.number, chapter.page, chapter.assignments) == (12, "", ("ch12-sensor-budget",))
     again = course.load(manifest)
     assert again.assignments() == COURSE.assignments() + ["ch12-sensor-budget"]
     assert again.toc_yaml() == COURSE.toc_yaml()          # no page yet: the book is unchanged
-    with pytest.raises(ValueError, match="already has"):
-        course.add_assignment("ch02-other", manifest)
+    # a second assignment of a chapter comes after its own (the one its exercise box links)
+    assert course.add_assignment("ch06-loop-closure", manifest).assignments == ("ch06-trajectories", "ch06-loop-closure")
+    assert course.load(manifest).chapter(6).assignment == "ch06-trajectories"
+    assert course.add_assignment("ch00-warm-up", manifest).assignments == ("ch00-warm-up",)
+    course.add_assignment("ch11-between", manifest)       # kept in chapter order
+    assert [c.number for c in course.load(manifest).chapters] == list(range(13))
+    with pytest.raises(ValueError, match="already in"):
+        course.add_assignment("ch02-nees", manifest)
     for bad in ("ch2-x", "ch02_x", "Ch02-x", "ch02-"):
         with pytest.raises(ValueError, match="chNN-slug"):
             course.add_assignment(bad, manifest)
-    manifest.write_text(manifest.read_text().replace('number = 0\npage = "00-the-lie"', 'number = 0\npage = "x"', 1))
-    course.add_assignment("ch00-warm-up", manifest)
-    assert course.load(manifest).chapter(0).assignment == "ch00-warm-up"
 
 
 def test_the_exercise_box_finds_its_notebook_through_the_manifest(tmp_path):
