@@ -37,7 +37,7 @@ def build(spec) -> dict:
     def replaced(*names):
         nb = src
         for n in names:
-            nb = classroom.with_source(nb, mis[n]["replaces"], mis[n]["source"])
+            nb = classroom.with_source(nb, mis[n].replaces, mis[n].source)
         return nb
 
     add("reference", src)

@@ -38,7 +38,7 @@ def test_each_misconception_is_recorded_on_the_part_it_replaces(name):
 
 def test_forbidden_rules_are_recorded_by_id():
     spec = load_spec(REPO / "solutions", "ch02-nees")
-    m = next(x for x in spec.mistakes if x["name"] == "explicit inverse")
+    m = next(x for x in spec.mistakes if x.name == "explicit inverse")
     r = grade(spec, "x", {"success": True, "records": library.records(spec, library.notebook(spec, [m.source])[0])},
               "graded")
     assert r.parts["nees"].forbidden == ["inverse"] and r.parts["nees"].score == 0
