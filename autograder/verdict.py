@@ -1,7 +1,7 @@
 """Verdicts, decided in the grader's process from data: what the kernel emitted vs. the reference.
 
-For every case of the assignment's ``cases.py`` the grader looks for the values the kernel emitted for that part with
-the same input digest. A case passes when there is at least one such value and *every* one of them
+For every case of the assignment's ``cases.py`` the grader looks for the values the kernel emitted for
+that part with the same input digest. A case passes when there is at least one such value and *every* one of them
 matches the reference value (:func:`autograder.rules.matches`), the function has the contract name,
 and neither the kernel's report nor the grader's own reading of the submitted source shows a
 reference the rulebook forbids (:data:`autograder.rules.FORBIDDEN`). A part scores the points of its
@@ -54,7 +54,8 @@ class PartResult:
     cases: list = field(default_factory=list)
     notes: list = field(default_factory=list)
     #: machine-readable (the class report counts them): the known misconception whose values the
-    #: student's function reproduced (its name in the assignment's ``mistakes.py``), the FORBIDDEN rule ids it broke
+    #: student's function reproduced (its name in the assignment's ``mistakes.py``), the FORBIDDEN rule
+    #: ids it broke
     misconception: str | None = None
     forbidden: list = field(default_factory=list)
     copied: str = ""          # evidence of copied answers that zeroed the part ("" = none)
@@ -210,13 +211,6 @@ def _values_of(spec, m, part):
     if key not in table:
         table[key] = _case_values(mistake_namespace(spec, m)[part.function], part)
     return table[key]
-
-
-def misconception_values(spec):
-    """``{(mistake name, part, case index): plain value or None}`` of each mistake on the parts of the
-    function it replaces."""
-    return {(m.name, part.name, index): v for m in spec.mistakes for part in spec.parts.values()
-            if part.function == m.replaces for index, v in _values_of(spec, m, part).items()}
 
 
 def _case_values(fn, part) -> dict:
