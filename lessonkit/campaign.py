@@ -4,6 +4,11 @@ A campaign fixes the scenario, randomises what nature randomises (process noise,
 initial errors), runs M independent trials and keeps the full traces: errors (M, T, n), covariances
 (M, T, n, n), NEES (M, T), innovations (M, T, m), S (M, T, m, m), NIS (M, T).
 
+Two records describe it, one name per matrix: a :class:`World` (the truth: the model's ``F``, ``H``,
+``Q``, ``R``, the mean start ``x0`` and the covariance ``P0`` of the filter's actual initial error)
+and a :class:`Belief` (what the filter assumes: its ``Q``, ``R``, ``P0`` and an optional NIS gate).
+A belief left empty is the honest one: it assumes the world's matrices.
+
 Batched: all M runs advance together one time step at a time (numpy over the run axis). The key fact
 that makes an ungated linear Kalman filter cheap to evaluate in bulk: its covariance recursion
 ``P -> S -> K -> P`` never looks at the data, so ``P_k``, ``S_k`` and ``K_k`` are the same for every run.
@@ -12,9 +17,8 @@ They are computed once for the whole campaign and broadcast (read-only ``np.broa
 dropouts that differ between runs) a run's covariance depends on which of *its* measurements were
 accepted, so each run carries its own ``P`` (M, n, n), updated batched.
 
-Where things live: this module is the campaign driver (the scenario and filter settings as frozen
-:class:`WorldSpec` / :class:`FilterSpec`, the seeded world simulation, the runs);
-:mod:`lessonkit.kalman_batch` is the batched filter; :mod:`lessonkit.campaign_stats` holds
+Where things live: this module is the campaign driver (the records, the seeded world simulation, the
+runs); :mod:`lessonkit.kalman_batch` is the batched filter; :mod:`lessonkit.campaign_stats` holds
 :class:`CampaignResult` and the statistics (re-exported here, so ``from lessonkit.campaign import
 rmse_band`` keeps working); :mod:`lessonkit._batched` the small batched matrix kernels.
 
@@ -23,49 +27,100 @@ update-then-predict steps, row 0 = the initial state.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 from typing import Any, Optional
 
 import numpy as np
 
-from . import kalman_batch, sim
+from . import sim
 from ._batched import CHUNK, truth_time_major
-from ._validate import (as_array, check_count, check_covariance, check_model, check_noise, check_positive,
-                        check_probability, psd_factor)
-from .campaign_stats import (CampaignResult, RmseBand, empirical_covariance, mse_confidence_interval,  # noqa: F401
+from ._validate import as_array, check_count, check_covariance, check_model, check_noise, check_probability, psd_factor
+from .campaign_stats import (CampaignResult, RmseBand, empirical_covariance, mse_confidence_interval,  # noqa: F401 (re-exported)
                              paired_difference, paired_variance, rmse_band, runs_for_ci_width, variance_ratio)
-from .harness import StreamedCampaign, paired_filter_campaigns, run_filter_campaign
-from .kalman_batch import batch_filter  # noqa: F401  (re-exported: lessonkit.campaign.batch_filter)
+from .harness import HarnessOptions, StreamedCampaign, paired_filter_campaigns, run_filter_campaign
+from .kalman_batch import batch_filter
 
-__all__ = ["run_campaign", "paired_campaigns", "WorldSpec", "FilterSpec", "run_filter_campaign",
-           "paired_filter_campaigns", "StreamedCampaign"]
+__all__ = ["run_campaign", "paired_campaigns", "World", "Belief", "run_filter_campaign",
+           "paired_filter_campaigns", "StreamedCampaign", "HarnessOptions"]
 
 
-@dataclass(frozen=True)
-class WorldSpec:
-    """A validated campaign scenario: everything that does not depend on the filter's settings.
+def _default_x0(n):
+    return np.array([0.0, 1.0, 0.0, 1.0]) if n == 4 else np.zeros(n)
 
-    ``runs`` (M), ``steps`` (T), ``seed``; the true model ``F`` (n, n), ``H`` (m, n), ``Q_true``,
-    ``R_true``; ``cv`` the constant-velocity model when the scenario is one (else None); the starting
-    state ``x0`` (n,) and its spread ``x0_cov``; the filter's initial-error covariance
-    ``init_error_cov`` (n, n) with its Cholesky factor ``init_error_factor``; the measurement
-    ``faults`` (dicts of :func:`lessonkit.sim.inject_fault` arguments); a custom ``truth`` or None.
+
+def _default_P0(n):
+    return np.diag([4.0, 1.0, 4.0, 1.0]) if n == 4 else np.eye(n)
+
+
+@dataclass(frozen=True, eq=False)
+class World:
+    """The truth of a campaign: what nature does, whatever the filter believes.
+
+    Parameters
+    ----------
+    model : object with ``F`` (n, n), ``H`` (m, n), ``Q`` (n, n) and ``R`` (m, m), optional
+        The true motion and sensor: ``Q`` the true process noise (PSD), ``R`` the true measurement
+        noise (SPD). Default :func:`lessonkit.sim.constant_velocity` (dt 1 s, q 0.1 m^2/s^3, r 1 m^2),
+        state ``[x, vx, y, vy]``; another CV world is ``sim.constant_velocity(dt, q, r)``.
+    x0 : array_like (n,), optional
+        The true starting state of every run (default ``[0, 1, 0, 1]``, zeros if n != 4).
+    P0 : array_like (n, n), optional
+        Covariance of the filter's actual initial error ``x_true_0 - x_hat_0 ~ N(0, P0)``, SPD (default
+        ``diag(4, 1, 4, 1)``: 2 m and 1 m/s; the identity if n != 4). It is a distribution you choose,
+        never the filter's own claim: an honest :class:`Belief` claims exactly this ``P0``.
+    faults : sequence of dict
+        Keyword arguments of :func:`lessonkit.sim.inject_fault` (``kind``, ``start``, ...), applied in
+        order to the measurement stream (``R`` defaults to the world's ``R``).
+    truth : callable or array_like, optional
+        ``truth(rng, runs, steps) -> (runs, steps, n)``, or an array (runs, steps, n) or (steps, n): a
+        motion other than the model's own, e.g. ``lambda rng, M, T: sim.maneuvering_truth(T, 1.0, rng,
+        runs=M)``. The callable gets the process-noise stream, so pairing still holds. The model's
+        ``Q`` is then only the honest belief's default (pass a Belief's ``Q``), and ``x0`` must be left out.
+
+    Attributes ``F``, ``H``, ``Q``, ``R`` (validated float arrays), ``n``, ``m`` and ``dt`` (the CV
+    model's time step, else None) are filled in on construction.
+
+    Examples
+    --------
+    >>> w = World(sim.constant_velocity(dt=0.5, q=1.0, r=4.0))
+    >>> w.n, w.m, w.dt, w.R.tolist()
+    (4, 2, 0.5, [[4.0, 0.0], [0.0, 4.0]])
     """
 
-    runs: int
-    steps: int
-    seed: int
-    F: np.ndarray
-    H: np.ndarray
-    Q_true: np.ndarray
-    R_true: np.ndarray
-    cv: Optional[sim.CVModel]
-    x0: np.ndarray
-    x0_cov: Any
-    init_error_cov: np.ndarray
-    init_error_factor: np.ndarray
-    faults: tuple
-    truth: Any
+    model: Any = None
+    x0: Any = None
+    P0: Any = None
+    faults: tuple = ()
+    truth: Any = None
+    F: np.ndarray = field(init=False, repr=False)
+    H: np.ndarray = field(init=False, repr=False)
+    Q: np.ndarray = field(init=False, repr=False)
+    R: np.ndarray = field(init=False, repr=False)
+    P0_factor: np.ndarray = field(init=False, repr=False)
+
+    def __post_init__(self):
+        model = sim.constant_velocity() if self.model is None else self.model
+        F, H, Q, R = check_model(model)
+        n, m = F.shape[0], H.shape[0]
+        Q = check_noise(Q, "model.Q", n, allow_zero=True)
+        R = check_noise(R, "model.R", m, allow_zero=False)
+        if self.truth is not None and self.x0 is not None:
+            raise ValueError("x0: the starting state comes from truth; leave x0 out")
+        x0 = as_array(_default_x0(n) if self.x0 is None else self.x0, "x0", ndim=1, last_dim=n)
+        P0, L0 = check_covariance(_default_P0(n) if self.P0 is None else self.P0, "P0", n=n)
+        if P0.ndim != 2:
+            raise ValueError(f"P0: expected one ({n}, {n}) matrix, got shape {P0.shape}")
+        if isinstance(self.faults, dict) or not hasattr(self.faults, "__iter__"):
+            raise ValueError(f"faults: expected a sequence of dicts, got {type(self.faults).__name__}")
+        faults = tuple(self.faults)
+        for i, f in enumerate(faults):
+            if not isinstance(f, dict) or "kind" not in f or "start" not in f:
+                raise ValueError(f"faults: expected dicts with at least 'kind' and 'start', item {i} is {f!r}")
+        if self.truth is not None and not callable(self.truth):
+            as_array(self.truth, "truth", min_ndim=2)
+        for k, v in (("model", model), ("x0", x0), ("P0", P0), ("faults", faults), ("F", F), ("H", H),
+                     ("Q", Q), ("R", R), ("P0_factor", L0)):
+            object.__setattr__(self, k, v)
 
     @property
     def n(self) -> int:
@@ -77,48 +132,114 @@ class WorldSpec:
         """Measurement dimension."""
         return self.H.shape[0]
 
+    @property
+    def dt(self) -> Optional[float]:
+        """The constant-velocity model's time step (s), or None for another model."""
+        return self.model.dt if isinstance(self.model, sim.CVModel) else None
+
+
+@dataclass(frozen=True, eq=False)
+class Belief:
+    """What the filter assumes. Every field left None is the honest choice: the world's own matrix.
+
+    Parameters
+    ----------
+    Q : array_like (n, n), optional
+        The filter's assumed process noise (PSD); default the world's ``Q``.
+    R : array_like (m, m), optional
+        The filter's assumed measurement noise (SPD); default the world's ``R``.
+    P0 : array_like (n, n), optional
+        The filter's initial covariance (SPD); default the world's ``P0`` (the initial error's true
+        covariance).
+    gate : float in (0, 1), optional
+        Reject a measurement when ``NIS > chi2.ppf(gate, m)``.
+
+    For a constant-velocity belief with another intensity or sensor variance, build the matrices
+    from the model: ``Belief.from_model(world.model.with_noise(q=0.05, r=0.1))``.
+
+    Examples
+    --------
+    >>> b = Belief(R=0.1 * np.eye(2))                     # trusts the sensor 10x too much
+    >>> b.for_world(World()).Q.round(4)[0].tolist()       # Q left out: the world's
+    [0.0333, 0.05, 0.0, 0.0]
+    """
+
+    Q: Any = None
+    R: Any = None
+    P0: Any = None
+    gate: Optional[float] = None
+
+    def __post_init__(self):
+        for k, allow_zero in (("Q", True), ("R", False), ("P0", False)):
+            v = getattr(self, k)
+            if v is not None:
+                A = as_array(v, k, ndim=2)
+                if A.shape[0] != A.shape[1]:
+                    raise ValueError(f"{k}: expected a square matrix, got shape {A.shape}")
+                A = check_noise(A, k, A.shape[0], allow_zero=allow_zero)
+                object.__setattr__(self, k, A)
+        if self.gate is not None:
+            object.__setattr__(self, "gate", check_probability(self.gate, "gate"))
+
+    @classmethod
+    def from_model(cls, model, P0=None, gate=None):
+        """The belief that ``model``'s ``Q`` and ``R`` are the truth (e.g. ``cv.with_noise(r=0.1)``)."""
+        _, _, Q, R = check_model(model)
+        return cls(Q=Q, R=R, P0=P0, gate=gate)
+
+    def for_world(self, world):
+        """This belief with every default filled in from ``world`` and every size checked against it."""
+        if not isinstance(world, World):
+            raise ValueError(f"world: expected a lessonkit.World, got {type(world).__name__}")
+        n, m = world.n, world.m
+        Q = world.Q if self.Q is None else check_noise(self.Q, "Q", n, allow_zero=True)
+        R = world.R if self.R is None else check_noise(self.R, "R", m, allow_zero=False)
+        P0 = world.P0 if self.P0 is None else check_noise(self.P0, "P0", n, allow_zero=False)
+        return replace(self, Q=Q, R=R, P0=P0)
+
 
 @dataclass(frozen=True)
-class FilterSpec:
-    """A validated filter configuration: assumed ``Q`` (n, n) and ``R`` (m, m), prior ``P0``, NIS ``gate``."""
-
-    Q: np.ndarray
-    R: np.ndarray
-    P0: np.ndarray
-    gate: Optional[float]
-
-
-@dataclass(frozen=True)
-class _World:
+class _Draw:
     """One simulated world (time-major): truth (T, n, M), measurements z (T, m, M), x_hat0 (M, n)."""
 
-    spec: WorldSpec
+    world: World
+    runs: int
+    steps: int
+    seed: int
     truth: np.ndarray
     z: np.ndarray
     x_hat0: np.ndarray
 
 
-def run_campaign(runs, steps, seed, *, model=None, dt=None, q_true=None, r_true=None, q_filter=None,
-                 r_filter=None, Q_true=None, R_true=None, Q_filter=None, R_filter=None, x0=None,
-                 x0_cov=None, init_error_cov=None, P0=None, gate=None, faults=None, truth=None):
+def _check_records(world, belief):
+    world = World() if world is None else world
+    if not isinstance(world, World):
+        raise ValueError(f"world: expected a lessonkit.World (or None for the default), got {type(world).__name__}")
+    belief = Belief() if belief is None else belief
+    if not isinstance(belief, Belief):
+        raise ValueError(f"belief: expected a lessonkit.Belief (or None for the honest one), got {type(belief).__name__}")
+    return world, belief.for_world(world)
+
+
+def run_campaign(runs, steps, seed, world=None, belief=None):
     """A seed-controlled Monte Carlo campaign of a linear Kalman filter, batched over runs.
 
-    Scenario (the world): a 2-D constant-velocity target (:func:`lessonkit.sim.constant_velocity`,
-    state ``[x, vx, y, vy]``) with true process noise ``Q_true`` and position measurements with true
-    noise ``R_true``. Filter (the belief): the same F and H with assumed ``Q_filter``, ``R_filter``.
-    The defaults are honest: assumed noise = true noise, ``P0`` = the initial-error covariance.
+    The world (:class:`World`, default: a 2-D constant-velocity target, state ``[x, vx, y, vy]``, with
+    position measurements) is simulated; a linear Kalman filter with the same F and H and the
+    :class:`Belief`'s ``Q``, ``R``, ``P0`` (default: the world's, i.e. honest) runs on every draw.
 
-    What is randomised, per run: the starting state (``x0 ~ N(x0, x0_cov)`` if ``x0_cov`` is given),
-    the filter's initial error ``x_true_0 - x_hat_0 ~ N(0, init_error_cov)`` (a distribution you
-    specify, never the filter's own P0: sampling from P0 would presume the consistency under test), the
-    process noise and the measurement noise.
+    What is randomised, per run: the filter's initial error ``x_true_0 - x_hat_0 ~ N(0, world.P0)`` (a
+    distribution you specify, never the filter's own P0: sampling from it would presume the
+    consistency under test), the process noise and the measurement noise.
 
     Paired seeds: every random draw comes from ``numpy.random.SeedSequence(seed)`` child streams
-    (starts, initial errors, process noise, measurement noise, faults) and none depends on the filter's
-    settings, so two campaigns with the same seed and different ``q_filter/r_filter/Q_filter/R_filter/
-    P0/gate`` see identical truth and measurements: per-seed differences cancel the shared luck.
+    (starts, initial errors, process noise, measurement noise, faults) and none depends on the belief,
+    so two campaigns with the same seed and world and different beliefs see identical truth and
+    measurements: per-seed differences cancel the shared luck (:func:`paired_campaigns` simulates the
+    world once for several beliefs).
 
-    Batching: see :func:`batch_filter`; without a gate the covariance sequence is computed once.
+    Batching: see :func:`~lessonkit.kalman_batch.batch_filter`; without a gate the covariance sequence
+    is computed once.
 
     Parameters
     ----------
@@ -127,43 +248,15 @@ def run_campaign(runs, steps, seed, *, model=None, dt=None, q_true=None, r_true=
     steps : int >= 1
         Time steps T per run.
     seed : int >= 0
-        Seed of every random draw (paired across filter settings, see above).
-    model : object with F, H, Q, R, optional
-        Replaces the constant-velocity scenario (then leave ``dt``, ``q_true``, ``r_true`` out).
-    dt : float, optional
-        Time step in seconds (default 1.0).
-    q_true : float, optional
-        True white-acceleration intensity in m^2/s^3 (default 0.1).
-    r_true : float, optional
-        True measurement noise variance per axis in m^2 (default 1.0).
-    q_filter, r_filter : float, optional
-        The filter's assumed q and r (constant-velocity scenario only); default: the true values.
-    Q_true, R_true, Q_filter, R_filter : array_like, optional
-        Full noise matrices, overriding the scalar forms.
-    x0 : array_like, shape (n,), optional
-        Mean starting state (default ``[0, 1, 0, 1]``).
-    x0_cov : array_like, shape (n, n), optional
-        Spread of the starting states across runs.
-    init_error_cov : array_like, shape (n, n), optional
-        Covariance of the filter's initial error, SPD (default ``diag(4, 1, 4, 1)``: 2 m, 1 m/s).
-    P0 : array_like, shape (n, n), optional
-        The filter's initial covariance, SPD (default ``init_error_cov``).
-    gate : float in (0, 1) or None
-        Reject a measurement when ``NIS > chi2.ppf(gate, m)``.
-    faults : sequence of dict, optional
-        Keyword arguments of :func:`lessonkit.sim.inject_fault` (``kind``, ``start``, ...), applied in
-        order to the measurement stream (``R`` defaults to ``R_true``).
-    truth : callable or array_like, optional
-        ``truth(rng, runs, steps) -> (runs, steps, n)``, or an array (runs, steps, n) or (steps, n): a
-        scenario other than the CV model's own motion, e.g.
-        ``lambda rng, M, T: lessonkit.sim.maneuvering_truth(T, 1.0, rng, runs=M)``. The callable gets
-        the process-noise stream, so pairing still holds. ``Q_true``/``q_true`` then only set the
-        filter's default assumption (no longer "honest": pass ``q_filter``), and ``x0``/``x0_cov`` must
-        be left out. A single (steps, n) trajectory for every run evaluates one maneuver, not the filter.
+        Seed of every random draw (paired across beliefs, see above).
+    world : World, optional
+        The truth (default ``World()``).
+    belief : Belief, optional
+        The filter's assumptions (default ``Belief()``: honest).
 
     Returns
     -------
-    CampaignResult, with ``config`` holding every setting.
+    CampaignResult, with ``config`` holding every setting (``world`` and ``belief`` among them).
 
     Examples
     --------
@@ -172,22 +265,15 @@ def run_campaign(runs, steps, seed, *, model=None, dt=None, q_true=None, r_true=
     ((200, 50, 4), (200, 50, 4, 4), (200, 50), True)
     >>> res.verdict("nees"), res.verdict("nis")
     ('consistent', 'consistent')
-    >>> run_campaign(runs=200, steps=50, seed=1, r_filter=0.1).verdict("nees")   # trusts the sensor 10x
+    >>> run_campaign(200, 50, 1, belief=Belief(R=0.1 * np.eye(2))).verdict("nees")   # trusts the sensor 10x
     'overconfident'
     """
-    spec = _world_spec(runs, steps, seed, model=model, dt=dt, q_true=q_true, r_true=r_true,
-                       Q_true=Q_true, R_true=R_true, x0=x0, x0_cov=x0_cov,
-                       init_error_cov=init_error_cov, faults=faults, truth=truth)
-    fspec = _filter_spec(spec, q_filter=q_filter, r_filter=r_filter, Q_filter=Q_filter,
-                         R_filter=R_filter, P0=P0, gate=gate)
-    return _filter_world(_simulate(spec), fspec)
+    world, belief = _check_records(world, belief)
+    return _filter_draw(_simulate(world, runs, steps, seed), belief)
 
 
-_FILTER_KEYS = ("q_filter", "r_filter", "Q_filter", "R_filter", "P0", "gate")
-
-
-def paired_campaigns(runs, steps, seed, filters, **world):
-    """Several filter configurations on one simulated world (same seed: same truth, noise, initial errors).
+def paired_campaigns(runs, steps, seed, filters, world=None):
+    """Several beliefs on one simulated world (same seed: same truth, noise, initial errors).
 
     The world is simulated once and every filter runs on it, so the results share their truth and
     measurement arrays and every per-seed difference is a paired one.
@@ -196,11 +282,9 @@ def paired_campaigns(runs, steps, seed, filters, **world):
     ----------
     runs, steps, seed : as for :func:`run_campaign`.
     filters : mapping
-        ``name -> dict`` of filter settings, keys among ``q_filter``, ``r_filter``, ``Q_filter``,
-        ``R_filter``, ``P0``, ``gate`` (an empty dict is the honest filter).
-    **world
-        The scenario keyword arguments of :func:`run_campaign` (``dt``, ``q_true``, ``r_true``,
-        ``model``, ``Q_true``, ``R_true``, ``x0``, ``x0_cov``, ``init_error_cov``, ``faults``, ``truth``).
+        ``name -> Belief`` (``Belief()`` is the honest filter).
+    world : World, optional
+        The truth (default ``World()``).
 
     Returns
     -------
@@ -208,118 +292,39 @@ def paired_campaigns(runs, steps, seed, filters, **world):
 
     Examples
     --------
-    >>> out = paired_campaigns(100, 40, seed=3, filters={"honest": {}, "trusting": {"r_filter": 0.1}})
+    >>> out = paired_campaigns(100, 40, seed=3, filters={"honest": Belief(), "trusting": Belief(R=0.1 * np.eye(2))})
     >>> [out[k].verdict() for k in ("honest", "trusting")]
     ['consistent', 'overconfident']
     >>> bool(np.shares_memory(out["honest"].truth, out["trusting"].truth))   # one world, not two
     True
     """
     if not hasattr(filters, "items") or len(filters) == 0:
-        raise ValueError("filters: expected a non-empty mapping of name -> filter settings")
-    bad = [k for k in world if k in _FILTER_KEYS]
-    if bad:
-        raise ValueError(f"{bad[0]}: a filter setting; put it in filters, not in the world arguments")
-    spec = _world_spec(runs, steps, seed, **world)
-    fspecs = {}
-    for name, cfg in filters.items():
-        if not hasattr(cfg, "items"):
-            raise ValueError(f"filters: expected a dict of settings for {name!r}, got {type(cfg).__name__}")
-        unknown = [k for k in cfg if k not in _FILTER_KEYS]
-        if unknown:
-            raise ValueError(f"filters: unknown setting {unknown[0]!r} for {name!r}; use {_FILTER_KEYS}")
-        fspecs[name] = _filter_spec(spec, **cfg)
-    wsim = _simulate(spec)
-    return {name: _filter_world(wsim, f) for name, f in fspecs.items()}
+        raise ValueError("filters: expected a non-empty mapping of name -> Belief")
+    beliefs = {}
+    for name, b in filters.items():
+        if not isinstance(b, Belief):
+            raise ValueError(f"filters: expected a lessonkit.Belief for {name!r}, got {type(b).__name__}")
+        world, beliefs[name] = _check_records(world, b)
+    draw = _simulate(world, runs, steps, seed)
+    return {name: _filter_draw(draw, b) for name, b in beliefs.items()}
 
 
-def _world_spec(runs, steps, seed, *, model=None, dt=None, q_true=None, r_true=None, Q_true=None,
-                R_true=None, x0=None, x0_cov=None, init_error_cov=None, faults=None, truth=None):
-    """Validate the scenario (everything that does not depend on the filter's settings) into a WorldSpec."""
+def _simulate(world, runs, steps, seed):
+    """Draw the world: truth (T, n, M), measurements (T, m, M), initial estimates (M, n).
+
+    Five independent child streams of SeedSequence(seed): starts (kept so that the streams of the
+    other draws do not move), initial errors, process noise, measurement noise, faults; none depends on
+    the filter, which is what makes seeds pair."""
     M = check_count(runs, "runs", minimum=1)
     T = check_count(steps, "steps", minimum=1)
     seed = check_count(seed, "seed", minimum=0)
-    if model is not None:
-        for nm, v in (("dt", dt), ("q_true", q_true), ("r_true", r_true)):
-            if v is not None:
-                raise ValueError(f"{nm}: pass either model or dt/q_true/r_true, not both")
-        F, H, Qt, Rt = check_model(model)
-        cv = model if isinstance(model, sim.CVModel) else None
-    else:
-        cv = sim.constant_velocity(sim.DEFAULT_DT if dt is None else dt,
-                                   sim.DEFAULT_Q if q_true is None else q_true,
-                                   sim.DEFAULT_R if r_true is None else r_true)
-        F, H, Qt, Rt = cv.F, cv.H, cv.Q, cv.R
-    n, m = F.shape[0], H.shape[0]
-    Qt = check_noise(Qt if Q_true is None else Q_true, "Q_true", n, allow_zero=True)
-    Rt = check_noise(Rt if R_true is None else R_true, "R_true", m, allow_zero=False)
-    if truth is not None:
-        for nm, v in (("x0", x0), ("x0_cov", x0_cov)):
-            if v is not None:
-                raise ValueError(f"{nm}: the starting state comes from truth; leave {nm} out")
-    if x0 is None:
-        x0 = np.array([0.0, 1.0, 0.0, 1.0]) if n == 4 else np.zeros(n)
-    x0 = as_array(x0, "x0", ndim=1, last_dim=n)
-    if init_error_cov is None:
-        init_error_cov = np.diag([4.0, 1.0, 4.0, 1.0]) if n == 4 else np.eye(n)
-    C0, L0 = check_covariance(init_error_cov, "init_error_cov", n=n)
-    if x0_cov is not None:
-        check_noise(x0_cov, "x0_cov", n, allow_zero=True)
-    faults = list(faults or ())
-    for i, f in enumerate(faults):
-        if not isinstance(f, dict) or "kind" not in f or "start" not in f:
-            raise ValueError(f"faults: expected dicts with at least 'kind' and 'start', item {i} is {f!r}")
-    return WorldSpec(runs=M, steps=T, seed=seed, F=F, H=H, Q_true=Qt, R_true=Rt, cv=cv, x0=x0,
-                     x0_cov=x0_cov, init_error_cov=C0, init_error_factor=L0, faults=tuple(faults), truth=truth)
-
-
-def _filter_spec(spec, *, q_filter=None, r_filter=None, Q_filter=None, R_filter=None, P0=None,
-                 gate=None):
-    """Validate one filter configuration against a scenario; defaults are the honest settings."""
-    n, m, cv = spec.n, spec.m, spec.cv
-    if Q_filter is not None and q_filter is not None:
-        raise ValueError("Q_filter: pass either q_filter or Q_filter, not both")
-    if R_filter is not None and r_filter is not None:
-        raise ValueError("R_filter: pass either r_filter or R_filter, not both")
-    if Q_filter is None:
-        if q_filter is None:
-            Qf = spec.Q_true
-        elif cv is None:
-            raise ValueError("q_filter: the scalar form needs the constant-velocity scenario; pass Q_filter")
-        else:
-            Qf = sim.constant_velocity(cv.dt, check_positive(q_filter, "q_filter", allow_zero=True), 1.0).Q
-    else:
-        Qf = Q_filter
-    Qf = check_noise(Qf, "Q_filter", n, allow_zero=True)
-    if R_filter is None:
-        Rf = spec.R_true if r_filter is None else check_positive(r_filter, "r_filter") * np.eye(m)
-    else:
-        Rf = R_filter
-    Rf = check_noise(Rf, "R_filter", m, allow_zero=False)
-    P0 = spec.init_error_cov if P0 is None else check_covariance(P0, "P0", n=n)[0]
-    if P0.ndim != 2:
-        raise ValueError(f"P0: expected one ({n}, {n}) matrix, got shape {P0.shape}")
-    if gate is not None:
-        gate = check_probability(gate, "gate")
-    return FilterSpec(Q=Qf, R=Rf, P0=P0, gate=gate)
-
-
-def _simulate(spec):
-    """Draw the world: truth (T, n, M), measurements (T, m, M), initial estimates (M, n).
-
-    Five independent child streams of SeedSequence(seed): starts, initial errors, process noise,
-    measurement noise, faults; none depends on the filter, which is what makes seeds pair."""
-    M, T, n, m = spec.runs, spec.steps, spec.n, spec.m
-    F, H, Qt, Rt = spec.F, spec.H, spec.Q_true, spec.R_true
-    s_start, s_init, s_proc, s_meas, s_fault = (np.random.default_rng(s)
-                                                for s in np.random.SeedSequence(spec.seed).spawn(5))
-    truth = spec.truth
+    n, m = world.n, world.m
+    F, H, Qt, Rt = world.F, world.H, world.Q, world.R
+    _, s_init, s_proc, s_meas, s_fault = (np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(5))
+    truth = world.truth
     if truth is None:
-        starts = np.broadcast_to(spec.x0, (M, n))
-        if spec.x0_cov is not None:
-            G0 = psd_factor(np.asarray(spec.x0_cov, float), "x0_cov")
-            starts = starts + s_start.standard_normal((M, n)) @ G0.T
-        X = truth_time_major(F, psd_factor(Qt, "Q_true"), T, s_proc,
-                                  np.ascontiguousarray(starts.T))
+        starts = np.broadcast_to(world.x0, (M, n))
+        X = truth_time_major(F, psd_factor(Qt, "model.Q"), T, s_proc, np.ascontiguousarray(starts.T))
     else:
         Xr = truth(s_proc, M, T) if callable(truth) else truth
         Xr = as_array(Xr, "truth", min_ndim=2)
@@ -340,9 +345,9 @@ def _simulate(spec):
         vb = np.matmul(Lr, z[t0:t1], out=v[:t1 - t0])
         np.matmul(H, X[t0:t1], out=z[t0:t1])
         z[t0:t1] += vb
-    if spec.faults:
+    if world.faults:
         zr = z.transpose(2, 0, 1)
-        for f in spec.faults:
+        for f in world.faults:
             kw = dict(f)
             if kw["kind"] == "noise_scale":
                 kw.setdefault("R", Rt)
@@ -350,19 +355,19 @@ def _simulate(spec):
                 kw.setdefault("rng", s_fault)
             zr = sim.inject_fault(zr, **kw)
         z = np.ascontiguousarray(zr.transpose(1, 2, 0))
-    x_hat0 = X[0].T - s_init.standard_normal((M, n)) @ spec.init_error_factor.T    # truth - est ~ N(0, C0)
-    return _World(spec=spec, truth=X, z=z, x_hat0=x_hat0)
+    x_hat0 = X[0].T - s_init.standard_normal((M, n)) @ world.P0_factor.T    # truth - est ~ N(0, P0)
+    return _Draw(world=world, runs=M, steps=T, seed=seed, truth=X, z=z, x_hat0=x_hat0)
 
 
-def _filter_world(world, f):
-    """Run one filter configuration on a simulated world; record every setting in ``config``."""
-    spec = world.spec
-    res = kalman_batch._filter_time_major(world.z, spec.F, spec.H, f.Q, f.R,
-                                          np.ascontiguousarray(world.x_hat0.T), f.P0, f.gate, world.truth)
-    res.config.update({"runs": spec.runs, "steps": spec.steps, "seed": spec.seed, "Q_true": spec.Q_true,
-                       "R_true": spec.R_true, "init_error_cov": spec.init_error_cov, "x0": spec.x0,
-                       "x0_cov": spec.x0_cov, "initial_estimates": world.x_hat0,
-                       "faults": list(spec.faults)})
-    if spec.cv is not None:
-        res.config["dt"] = spec.cv.dt
+def _filter_draw(draw, belief):
+    """Run one (resolved) belief on a simulated world; record every setting in ``config``."""
+    w = draw.world
+    # run-major views of the time-major buffers: batch_filter turns them back without a copy
+    res = batch_filter(draw.z.transpose(2, 0, 1), w.F, w.H, belief.Q, belief.R, draw.x_hat0, belief.P0,
+                       gate=belief.gate, truth=draw.truth.transpose(2, 0, 1))
+    res.config.update({"runs": draw.runs, "steps": draw.steps, "seed": draw.seed, "world": w, "belief": belief,
+                       "Q_true": w.Q, "R_true": w.R, "x0": w.x0, "initial_error_cov": w.P0,
+                       "initial_estimates": draw.x_hat0, "faults": list(w.faults)})
+    if w.dt is not None:
+        res.config["dt"] = w.dt
     return res

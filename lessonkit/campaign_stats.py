@@ -12,11 +12,19 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import stats
 
-from . import sim
+from typing import Optional
+
+from . import _timeseries, sim
+from ._records import Record
 from ._validate import as_array, check_count, check_positive, check_probability, two_sided_z
 
 __all__ = [
     "CampaignResult",
+    "CampaignSummary",
+    "Overlay",
+    "MseInterval",
+    "PairedDifference",
+    "VarianceRatio",
     "RmseBand",
     "rmse_band",
     "empirical_covariance",
@@ -28,8 +36,50 @@ __all__ = [
 ]
 
 
-@dataclass
-class CampaignResult:
+@dataclass(frozen=True, eq=False)
+class CampaignSummary(Record):
+    """Headline numbers of a campaign (:meth:`CampaignResult.summary`), plain floats and strings.
+
+    ``nees``/``nis``: the time average over steps ``k >= start`` of the run-averaged statistic;
+    ``nees_verdict``/``nis_verdict``: judged against ``nees_time_band``/``nis_time_band``, the band of
+    that time average (tau ``nees_tau``/``nis_tau`` accounted for); ``nees_band``/``nis_band``: one
+    step's M-run band ``chi2_band(d, M)`` (the per-step judgement's). ``rmse`` over the chosen axes
+    and steps; ``rejected_fraction`` of the measurements (gate or missing). NEES fields are None
+    without truth.
+    """
+
+    runs: int
+    steps: int
+    nees: Optional[float]
+    nees_band: Optional[tuple]
+    nees_time_band: Optional[tuple]
+    nees_tau: Optional[float]
+    nees_verdict: Optional[str]
+    nis: float
+    nis_band: tuple
+    nis_time_band: tuple
+    nis_tau: float
+    nis_verdict: str
+    rmse: Optional[float]
+    rejected_fraction: float
+
+
+@dataclass(frozen=True, eq=False)
+class Overlay(Record):
+    """The consistency overlay at one step (:meth:`CampaignResult.overlay`): ``errors`` (M, k),
+    ``predicted`` and ``empirical`` covariances (k, k), per-axis ``ratio`` and ``sigma_factor`` (see
+    :func:`variance_ratio`), and ``nees_average``, the M-run average NEES at that step."""
+
+    errors: np.ndarray
+    predicted: np.ndarray
+    empirical: np.ndarray
+    ratio: np.ndarray
+    sigma_factor: np.ndarray
+    nees_average: float
+
+
+@dataclass(eq=False)
+class CampaignResult(_timeseries.TimeAverageVerdicts):
     """Everything a campaign logged. Shapes: M runs, T steps, n states, m measurement components.
 
     Arrays: ``truth``, ``estimates``, ``errors`` (= truth - estimates) (M, T, n); ``P`` (M, T, n, n);
@@ -61,24 +111,28 @@ class CampaignResult:
                 f"covariance={kind}, gate={gate!r}, seed={self.config.get('seed')!r})")
 
     def summary(self, confidence=0.95, start=0, axes=None):
-        """Headline numbers: time-averaged NEES/NIS with their M-run bands and verdicts, and the RMSE.
+        """Headline numbers: time-averaged NEES/NIS with their bands and verdicts, and the RMSE.
 
         ``axes`` restricts the RMSE to some components (e.g. ``sim.POSITION_AXES``); ``start`` skips an
-        initial transient. Returns a dict of plain floats/strings (handy for glueing into prose).
+        initial transient. Returns a :class:`CampaignSummary` (plain floats and strings, handy for
+        glueing into prose).
         """
         out = {"runs": self.runs, "steps": self.steps}
         for stat in ("nees", "nis"):
             if stat == "nees" and self.nees is None:
+                out.update(nees=None, nees_band=None, nees_time_band=None, nees_tau=None, nees_verdict=None)
                 continue
-            lo, hi = self.band(stat, confidence)
             out[stat] = self.time_averaged(stat, start)
-            out[f"{stat}_band"] = (lo, hi)
+            out[f"{stat}_band"] = self.band(stat, confidence)
+            out[f"{stat}_time_band"] = self.time_average_band(stat, confidence, start)
+            out[f"{stat}_tau"] = self.integrated_autocorrelation(stat, start)
             out[f"{stat}_verdict"] = self.verdict(stat, confidence, start)
+        out["rmse"] = None
         if self.errors is not None:
             e = self._axes(axes)[:, start:, :]
             out["rmse"] = float(np.sqrt(np.einsum("mtj,mtj->", e, e) / (e.shape[0] * e.shape[1])))
         out["rejected_fraction"] = float(1.0 - self.accepted.mean())
-        return out
+        return CampaignSummary(**out)
 
     @property
     def runs(self):
@@ -112,12 +166,14 @@ class CampaignResult:
             return np.where(cnt > 0, tot / np.maximum(cnt, 1), np.nan)
 
     def band(self, statistic="nees", confidence=0.95):
-        """The chi-square band of an M-run average: ``chi2.ppf([a/2, 1-a/2], M d) / M``, d = n or m."""
+        """One step's chi-square band of an M-run average: ``chi2.ppf([a/2, 1-a/2], M d) / M``, d = n or m."""
         from .consistency import chi2_band
         return chi2_band(self._dof(statistic), runs=self.runs, confidence=confidence)
 
     def _dof(self, statistic):
         if statistic == "nees":
+            if self.nees is None:
+                raise ValueError("statistic: 'nees' needs the truth (this campaign has none)")
             return self.n
         if statistic == "nis":
             return self.m
@@ -126,14 +182,14 @@ class CampaignResult:
     def _series(self, statistic):
         return self.average_nees() if statistic == "nees" else self.average_nis()
 
-    def time_averaged(self, statistic="nees", start=0):
-        """Mean over steps ``k >= start`` of the run-averaged statistic (a scalar; honest ~ n or m)."""
-        self._dof(statistic)
-        k0 = check_count(start, "start", minimum=0, maximum=self.steps - 1)
-        a = self._series(statistic)[k0:]
-        if not np.any(np.isfinite(a)):
-            raise ValueError(f"statistic: no {statistic.upper()} values from step {k0} on (every measurement missing)")
-        return float(np.nanmean(a))
+    def _counts(self, statistic):
+        if statistic == "nees":
+            return np.full(self.steps, self.runs)
+        return np.isfinite(self.nis).sum(axis=0)
+
+    def _lag_sums(self, statistic):
+        x = self.nees if statistic == "nees" else self.nis
+        return _timeseries.lag_sums(x, _timeseries.max_lag(self.steps))
 
     def fraction_inside(self, statistic="nees", confidence=0.95, start=0):
         """Fraction of steps whose run-averaged statistic lies inside its M-run band (honest ~ confidence)."""
@@ -143,16 +199,8 @@ class CampaignResult:
         a = a[np.isfinite(a)]
         return float(np.mean((a >= lo) & (a <= hi)))
 
-    def verdict(self, statistic="nees", confidence=0.95, start=0):
-        """``'consistent'``, ``'overconfident'`` or ``'underconfident'`` for the time-averaged statistic.
-
-        The time average of the run-averaged NEES (or NIS) is compared with the band of a single step's
-        M-run average, ``chi2_band(d, runs=M)``. Averaging over correlated steps only shrinks the spread,
-        so this band is conservative (wide): a verdict outside it is decisive.
-        """
-        from .consistency import consistency_verdict
-        return consistency_verdict(self.time_averaged(statistic, start), self._dof(statistic),
-                                   self.runs, confidence)
+    # time_averaged, integrated_autocorrelation, time_average_band and verdict(..., per_step) come from
+    # lessonkit._timeseries.TimeAverageVerdicts, shared with StreamedCampaign
 
     # -- accuracy --------------------------------------------------------------------------------------
     def _axes(self, axes):
@@ -190,15 +238,13 @@ class CampaignResult:
         """The consistency overlay at one step: the cloud of errors across runs with the filter's
         predicted covariance and the cloud's empirical covariance (default: the two positions).
 
-        Returns a dict: ``errors`` (M, k), ``predicted`` (k, k), ``empirical`` (k, k), ``ratio`` and
-        ``sigma_factor`` per axis (see :func:`variance_ratio`), ``nees_average`` at that step.
+        Returns an :class:`Overlay`.
         """
         emp = self.empirical_covariance(step, axes)
         pred = self.predicted_covariance(step, axes)
         vr = variance_ratio(np.diag(emp), np.diag(pred))
-        return {"errors": np.array(self._axes(axes)[:, step, :]), "predicted": pred, "empirical": emp,
-                "ratio": vr["ratio"], "sigma_factor": vr["sigma_factor"],
-                "nees_average": float(self.nees[:, step].mean())}
+        return Overlay(errors=np.array(self._axes(axes)[:, step, :]), predicted=pred, empirical=emp,
+                       ratio=vr.ratio, sigma_factor=vr.sigma_factor, nees_average=float(self.nees[:, step].mean()))
 
     def variance_ratio(self, step, axes=None):
         """:func:`variance_ratio` of empirical vs predicted per-axis variance at ``step``."""
@@ -246,6 +292,49 @@ class RmseBand:
             if q == p:
                 return row
         raise KeyError(f"percentile {p!r} not computed; have {self.percentiles}")
+
+
+@dataclass(frozen=True)
+class MseInterval(Record):
+    """:func:`mse_confidence_interval`'s result: ``mse``, its across-run ``s`` and standard error ``se``,
+    ``mse_ci`` (lo, hi), ``rmse`` and ``rmse_ci``, ``runs`` and the normal quantile ``z``."""
+
+    mse: float
+    s: float
+    se: float
+    mse_ci: tuple
+    rmse: float
+    rmse_ci: tuple
+    runs: int
+    z: float
+
+
+@dataclass(frozen=True)
+class PairedDifference(Record):
+    """:func:`paired_difference`'s result (see there for the formulas)."""
+
+    mean_difference: float
+    ci: tuple
+    se_paired: float
+    ci_unpaired: tuple
+    se_unpaired: float
+    var_a: float
+    var_b: float
+    cov_ab: float
+    rho: float
+    var_paired: float
+    var_unpaired: float
+    variance_reduction: float
+    runs: int
+
+
+@dataclass(frozen=True, eq=False)
+class VarianceRatio(Record):
+    """:func:`variance_ratio`'s result: ``ratio`` = empirical / predicted variance and ``sigma_factor`` =
+    its square root (floats for scalar input, else (n,) arrays)."""
+
+    ratio: object
+    sigma_factor: object
 
 
 def rmse_band(errors, percentiles=(5, 50, 95)):
@@ -319,12 +408,12 @@ def mse_confidence_interval(squared_errors, confidence=0.95):
 
     Returns
     -------
-    dict with ``mse, s, se, mse_ci, rmse, rmse_ci, runs, z``.
+    MseInterval with ``mse, s, se, mse_ci, rmse, rmse_ci, runs, z``.
 
     Examples
     --------
     >>> out = mse_confidence_interval([0.15, 0.35] * 25)            # mean 0.25, M = 50
-    >>> round(out["mse"], 4), round(out["rmse"], 4)
+    >>> round(out.mse, 4), round(out.rmse, 4)
     (0.25, 0.5)
     """
     sq = as_array(squared_errors, "squared_errors", ndim=1)
@@ -338,8 +427,8 @@ def mse_confidence_interval(squared_errors, confidence=0.95):
     s = float(sq.std(ddof=1))
     se = s / math.sqrt(M)
     lo, hi = mse - z * se, mse + z * se
-    return {"mse": mse, "s": s, "se": se, "mse_ci": (lo, hi), "rmse": math.sqrt(mse),
-            "rmse_ci": (math.sqrt(max(lo, 0.0)), math.sqrt(hi)), "runs": M, "z": z}
+    return MseInterval(mse=mse, s=s, se=se, mse_ci=(lo, hi), rmse=math.sqrt(mse),
+                       rmse_ci=(math.sqrt(max(lo, 0.0)), math.sqrt(hi)), runs=M, z=z)
 
 
 def runs_for_ci_width(half_width=None, *, s=None, confidence=0.95, current_runs=None, shrink=None):
@@ -410,15 +499,15 @@ def paired_difference(a, b, confidence=0.95):
 
     Returns
     -------
-    dict
-        Keys ``mean_difference``, ``ci``, ``se_paired``, ``ci_unpaired``, ``se_unpaired``, ``var_a``,
+    PairedDifference
+        Fields ``mean_difference``, ``ci``, ``se_paired``, ``ci_unpaired``, ``se_unpaired``, ``var_a``,
         ``var_b``, ``cov_ab``, ``rho``, ``var_paired``, ``var_unpaired``, ``variance_reduction``
         (= var_unpaired / var_paired) and ``runs``.
 
     Examples
     --------
     >>> out = paired_difference([0.50, 0.60, 0.70], [0.45, 0.56, 0.64])
-    >>> round(out["mean_difference"], 4), out["ci"][0] > 0, out["ci_unpaired"][0] > 0
+    >>> round(out.mean_difference, 4), out.ci[0] > 0, out.ci_unpaired[0] > 0
     (0.05, True, False)
     """
     A = as_array(a, "a", ndim=1)
@@ -438,11 +527,10 @@ def paired_difference(a, b, confidence=0.95):
     var_u = var_a + var_b
     se_u = math.sqrt(var_u / M)
     rho = cov_ab / math.sqrt(var_a * var_b) if var_a > 0 and var_b > 0 else float("nan")
-    return {"mean_difference": mean, "ci": (mean - z * se_p, mean + z * se_p), "se_paired": se_p,
-            "ci_unpaired": (mean - z * se_u, mean + z * se_u), "se_unpaired": se_u,
-            "var_a": var_a, "var_b": var_b, "cov_ab": cov_ab, "rho": rho, "var_paired": var_d,
-            "var_unpaired": var_u, "variance_reduction": var_u / var_d if var_d > 0 else float("inf"),
-            "runs": M}
+    return PairedDifference(mean_difference=mean, ci=(mean - z * se_p, mean + z * se_p), se_paired=se_p,
+                            ci_unpaired=(mean - z * se_u, mean + z * se_u), se_unpaired=se_u, var_a=var_a,
+                            var_b=var_b, cov_ab=cov_ab, rho=rho, var_paired=var_d, var_unpaired=var_u,
+                            variance_reduction=var_u / var_d if var_d > 0 else float("inf"), runs=M)
 
 
 def variance_ratio(empirical, predicted):
@@ -459,12 +547,12 @@ def variance_ratio(empirical, predicted):
 
     Returns
     -------
-    dict with ``ratio`` and ``sigma_factor`` (floats for scalar input, else (n,) arrays).
+    VarianceRatio with ``ratio`` and ``sigma_factor`` (floats for scalar input, else (n,) arrays).
 
     Examples
     --------
     >>> out = variance_ratio(0.36, 0.09)
-    >>> round(out["ratio"], 6), round(out["sigma_factor"], 6)
+    >>> round(out.ratio, 6), round(out.sigma_factor, 6)
     (4.0, 2.0)
     """
     E = as_array(empirical, "empirical")
@@ -482,5 +570,5 @@ def variance_ratio(empirical, predicted):
     ratio = E / P
     sig = np.sqrt(ratio)
     if ratio.ndim == 0:
-        return {"ratio": float(ratio), "sigma_factor": float(sig)}
-    return {"ratio": ratio, "sigma_factor": sig}
+        return VarianceRatio(ratio=float(ratio), sigma_factor=float(sig))
+    return VarianceRatio(ratio=ratio, sigma_factor=sig)

@@ -19,17 +19,16 @@ same numbers everywhere, and :func:`paired_filter_campaigns` runs every filter o
 from __future__ import annotations
 
 import math
-import os
+import pickle
 import sys
 from dataclasses import dataclass, field
+from typing import Any, Optional
 
 import numpy as np
 from scipy import stats
 
+from . import _timeseries
 from ._validate import as_array, check_count, check_probability
-
-# public through lessonkit.campaign (and the package root), which lists these names in its __all__
-_PUBLIC = ("run_filter_campaign", "paired_filter_campaigns", "StreamedCampaign")
 
 #: NEES/NIS histogram bin edges, in units of the degrees of freedom (value / dof); the last bin is open
 HIST_EDGES = np.concatenate([np.linspace(0.0, 5.0, 51), [np.inf]])
@@ -86,7 +85,8 @@ class _Adapter:
 # --------------------------------------------------------------------------------------------------
 # one chunk of runs (what a worker executes)
 # --------------------------------------------------------------------------------------------------
-def _one_run(make_filter, truth, z, update_kwargs):
+def _one_run(make_filter, truth, z, update_kwargs, run):
+    """One run of a fresh filter; ValueError naming the run and the step if its state breaks down."""
     T, n = truth.shape
     m = z.shape[1]
     ad = _Adapter(make_filter(), update_kwargs)
@@ -98,7 +98,10 @@ def _one_run(make_filter, truth, z, update_kwargs):
     for k in range(T):
         present = bool(np.all(np.isfinite(z[k])))
         if present:
-            ad.update(z[k].copy())
+            try:
+                ad.update(z[k].copy())
+            except np.linalg.LinAlgError as exc:
+                raise ValueError(f"make_filter: run {run}, step {k}: the filter's update failed ({exc})") from None
             y, Sk = ad.innovation()
             if y is None:
                 have_inn = False
@@ -106,14 +109,36 @@ def _one_run(make_filter, truth, z, update_kwargs):
                 raise ValueError(f"make_filter: the filter's innovation y {y.shape} / S {Sk.shape} do not match "
                                  f"the measurement size m = {m}")
             else:
+                _check_pd(Sk, "S", run, k, finite_what="innovation covariance S")
+                if not np.all(np.isfinite(y)):
+                    raise ValueError(f"make_filter: run {run}, step {k}: the filter's innovation y turned "
+                                     f"non-finite ({y.tolist()})")
                 inn[k], S[k] = y, Sk
         x, Pk = ad.state()
         if x.shape != (n,) or Pk.shape != (n, n):
             raise ValueError(f"make_filter: the filter's x {x.shape} / P {Pk.shape} do not match the scenario's "
                              f"state size n = {n}")
+        if not np.all(np.isfinite(x)):
+            raise ValueError(f"make_filter: run {run}, step {k}: the filter's state x turned non-finite ({x.tolist()})")
+        _check_pd(Pk, "P", run, k, finite_what="covariance P")
         est[k], P[k] = x, Pk
         ad.predict()
     return est, P, (inn, S) if have_inn else (None, None)
+
+
+def _check_pd(A, name, run, step, finite_what):
+    """ValueError naming run and step unless ``A`` is finite, symmetric and positive definite."""
+    if not np.all(np.isfinite(A)):
+        raise ValueError(f"make_filter: run {run}, step {step}: the filter's {finite_what} turned non-finite")
+    scale = max(float(np.max(np.abs(A))), np.finfo(float).tiny)
+    if not np.allclose(A, A.T, rtol=1e-6, atol=1e-9 * scale):
+        raise ValueError(f"make_filter: run {run}, step {step}: the filter's {finite_what} is not symmetric")
+    try:
+        np.linalg.cholesky(A)
+    except np.linalg.LinAlgError:
+        w = float(np.linalg.eigvalsh(0.5 * (A + A.T))[0])
+        raise ValueError(f"make_filter: run {run}, step {step}: the filter's {finite_what} is not positive "
+                         f"definite (smallest eigenvalue {w:.3g})") from None
 
 
 def _quad(v, M):
@@ -125,6 +150,31 @@ def _quad(v, M):
         w = np.linalg.solve(L, v[ok][..., None])[..., 0]
         out[ok] = np.sum(w * w, axis=-1)
     return out
+
+
+def _dumps(obj):
+    """Serialise the filters and scenario for worker processes: cloudpickle when installed (lambdas,
+    local functions), else the standard library's pickle (module-level functions and classes only)."""
+    try:
+        import cloudpickle
+    except ImportError:
+        try:
+            return pickle.dumps(obj)
+        except (pickle.PicklingError, AttributeError, TypeError) as exc:
+            raise ValueError(f"make_filter/scenario: cannot be serialised for the worker processes with the standard "
+                             f"pickle ({exc}); define them at module level, or install cloudpickle, which ships "
+                             f"lambdas and local functions: pip install 'lessonkit[cluster]'") from None
+    try:
+        return cloudpickle.dumps(obj)
+    except Exception as exc:  # noqa: BLE001 - report what could not be shipped to the workers
+        raise ValueError(f"make_filter/scenario: cannot be serialised for the workers ({exc})") from None
+
+
+def _loads(payload):
+    """The ``(filters, scenario, update_kwargs)`` of a chunk: as given in this process, or unpickled."""
+    if isinstance(payload, tuple):
+        return payload
+    return pickle.loads(payload)   # a cloudpickle payload loads with pickle when cloudpickle is importable
 
 
 def _draw(scenario, child):
@@ -147,14 +197,12 @@ def _chunk(payload, seed, start, stop, stream, confidence):
     Run r is seeded by ``SeedSequence(seed, spawn_key=(r,))``, which is exactly child r of
     ``SeedSequence(seed).spawn(runs)``: built here, in the worker, so no list of a million seeds is held
     or shipped anywhere."""
-    import cloudpickle
-
-    filters, scenario, update_kwargs = cloudpickle.loads(payload)
+    filters, scenario, update_kwargs = _loads(payload)
     runs = []
     for r in range(start, stop):
         child = np.random.SeedSequence(seed, spawn_key=(r,))
         truth, z = _draw(scenario, child)
-        per_filter = {name: _one_run(mk, truth, z, update_kwargs.get(name)) for name, mk in filters.items()}
+        per_filter = {name: _one_run(mk, truth, z, update_kwargs.get(name), r) for name, mk in filters.items()}
         runs.append((truth, z, per_filter))
     out = {}
     for name in filters:
@@ -186,6 +234,7 @@ def _sums(a, confidence):
         "nees_sum": a["nees"].sum(axis=0),
         "nees_inside": (a["nees"] <= q_nees).sum(axis=0),
         "nees_hist": _hist(a["nees"] / n),
+        "nees_lags": _timeseries.lag_sums(a["nees"], _timeseries.max_lag(e.shape[1])),
     }
     if a["nis"] is not None:
         m = a["innovations"].shape[-1]
@@ -194,6 +243,7 @@ def _sums(a, confidence):
         s["nis_sum"] = np.where(ok, a["nis"], 0.0).sum(axis=0)
         s["nis_inside"] = (np.where(ok, a["nis"], np.inf) <= stats.chi2.ppf(confidence, m)).sum(axis=0)
         s["nis_hist"] = _hist(np.where(ok, a["nis"] / m, np.nan))
+        s["nis_lags"] = _timeseries.lag_sums(a["nis"], _timeseries.max_lag(e.shape[1]))
         s["m"] = m
     return s
 
@@ -222,16 +272,26 @@ def _add(acc, s):
 # the streamed result
 # --------------------------------------------------------------------------------------------------
 @dataclass
-class StreamedCampaign:
+class StreamedCampaign(_timeseries.TimeAverageVerdicts):
     """Per-time-step summaries of a campaign too big to hold (``run_filter_campaign(..., stream=True)``).
 
     All arrays have time as their first axis (T steps), n states, m measurement components:
     ``nees_mean`` and ``nis_mean`` (T,) (``nis_mean`` is None when the filter exposes no innovations);
-    ``rmse`` (T,) over ``rmse_axes`` (all state components unless given: mixed units add as numbers);
-    ``rmse_per_axis`` (T, n); ``mean_error`` (T, n); ``empirical_covariance`` (T, n, n) (about the mean,
-    ddof 1) and ``predicted_covariance`` (T, n, n) (the mean of P); ``nees_coverage`` and
-    ``nis_coverage`` (T,), the fraction of runs inside the ``confidence`` quantile; ``nees_hist`` and
-    ``nis_hist`` (T, bins), counts of NEES/n (NIS/m) over :data:`HIST_EDGES`; ``runs``, ``n``, ``m``.
+    ``nis_count`` (T,) the measurements present per step; ``rmse`` (T,) over ``rmse_axes`` (all state
+    components unless given: mixed units add as numbers); ``rmse_per_axis`` (T, n); ``mean_error``
+    (T, n); ``empirical_covariance`` (T, n, n) (about the mean, ddof 1) and ``predicted_covariance``
+    (T, n, n) (the mean of P); ``nees_coverage`` and ``nis_coverage`` (T,), the fraction of runs inside
+    the ``confidence`` quantile; ``nees_hist`` and ``nis_hist`` (T, bins), counts of NEES/n (NIS/m)
+    over :data:`HIST_EDGES`; ``nees_lags``/``nis_lags`` the lagged sums of the per-run series
+    (:mod:`lessonkit._timeseries`); ``runs``, ``n``, ``m``.
+
+    Verdicts: :meth:`verdict`, :meth:`time_averaged`, :meth:`integrated_autocorrelation`,
+    :meth:`time_average_band` and ``verdict(..., per_step=True)`` work as on
+    :class:`~lessonkit.CampaignResult` and give the same answers on the same campaign: the streamed
+    sums carry the per-step means and counts, and the lagged products of each run's series up to
+    lag ``min(T - 1, 100)``, from which the time correlation is recovered exactly. What a stream cannot
+    do: anything per run (per-run RMSE, paired differences between filters, the NEES of a subset of
+    the state, percentile bands of the error), or a lag beyond the kept ones.
     """
 
     runs: int
@@ -250,13 +310,38 @@ class StreamedCampaign:
     nis_coverage: np.ndarray
     nees_hist: np.ndarray
     nis_hist: np.ndarray
+    nis_count: Optional[np.ndarray] = None
+    nees_lags: Optional[np.ndarray] = field(default=None, repr=False)
+    nis_lags: Optional[np.ndarray] = field(default=None, repr=False)
     config: dict = field(default_factory=dict)
 
+    @property
+    def steps(self):
+        return self.nees_mean.shape[0]
+
+    def _dof(self, statistic):
+        if statistic == "nees":
+            return self.n
+        if statistic == "nis":
+            if self.nis_mean is None:
+                raise ValueError("statistic: 'nis' needs a filter that exposes its innovations y and S")
+            return self.m
+        raise ValueError(f"statistic: expected 'nees' or 'nis', got {statistic!r}")
+
+    def _series(self, statistic):
+        return self.nees_mean if statistic == "nees" else self.nis_mean
+
+    def _counts(self, statistic):
+        return np.full(self.steps, self.runs) if statistic == "nees" else self.nis_count
+
+    def _lag_sums(self, statistic):
+        return self.nees_lags if statistic == "nees" else self.nis_lags
+
     def band(self, statistic="nees", confidence=0.95):
-        """Two-sided band of the ``runs``-run average: ``chi2.ppf([a/2, 1-a/2], runs*dof) / runs``."""
-        dof = {"nees": self.n, "nis": self.m}[statistic]
-        a = 1.0 - check_probability(confidence, "confidence")
-        return tuple(float(v) for v in stats.chi2.ppf([a / 2, 1 - a / 2], self.runs * dof) / self.runs)
+        """Two-sided band of one step's ``runs``-run average: ``chi2.ppf([a/2, 1-a/2], runs*dof) / runs``."""
+        from .consistency import chi2_band
+
+        return chi2_band(self._dof(statistic), runs=self.runs, confidence=confidence)
 
 
 def _finish(acc, runs, n, confidence, rmse_axes, config):
@@ -276,7 +361,9 @@ def _finish(acc, runs, n, confidence, rmse_axes, config):
         rmse=np.sqrt(msq[:, list(axes)].sum(axis=1)), rmse_per_axis=np.sqrt(msq), mean_error=mean_e,
         empirical_covariance=cov, predicted_covariance=acc["P_sum"] / cnt[:, None, None],
         nees_coverage=acc["nees_inside"] / cnt, nis_coverage=nis_cov,
-        nees_hist=acc["nees_hist"], nis_hist=acc.get("nis_hist"), config=config)
+        nees_hist=acc["nees_hist"], nis_hist=acc.get("nis_hist"),
+        nis_count=acc["nis_count"] if has_nis else None, nees_lags=acc["nees_lags"],
+        nis_lags=acc.get("nis_lags"), config=config)
 
 
 def _concat(parts, name, config):
@@ -314,11 +401,17 @@ def _connect(client):
 
 
 def _progress(total, enabled):
+    progress_asked = enabled is True
     if enabled is None:
         enabled = total > 1 and sys.stderr.isatty()
     if not enabled:
         return None
-    from tqdm.auto import tqdm
+    try:
+        from tqdm.auto import tqdm
+    except ImportError:
+        if progress_asked:
+            raise ImportError("progress: the progress bar needs tqdm (pip install tqdm, or 'lessonkit[course]')") from None
+        return None
 
     return tqdm(total=total, unit="chunk", desc="campaign", leave=False)
 
@@ -403,10 +496,64 @@ def _execute(payload, seed, chunks, stream, confidence, jobs, client, progress, 
             bar.close()
 
 
-def _campaign(filters, scenario, runs, seed, *, jobs, client, stream, update_kwargs, chunk_size,
-              progress, confidence, rmse_axes):
-    import cloudpickle
+@dataclass(frozen=True)
+class HarnessOptions:
+    """How :func:`run_filter_campaign` (and :func:`paired_filter_campaigns`) runs and summarises.
 
+    Parameters
+    ----------
+    update_kwargs : dict or callable, optional
+        Extra keyword arguments of each ``update`` call, or ``update_kwargs(z) -> dict``: the hook for
+        an EKF's ``HJacobian`` and ``Hx`` (e.g. ``scenario.ekf_hooks()``). For
+        :func:`paired_filter_campaigns`: a mapping ``filter name -> that``.
+    chunk_size : int >= 1, optional
+        Runs per task (default from ``runs`` only, so results do not depend on ``jobs``).
+    progress : bool or None
+        Show a progress bar over chunks (None: when stderr is a terminal and tqdm is installed).
+    confidence : float in (0, 1)
+        Coverage level of the streamed summaries.
+    rmse_axes : sequence of int, optional
+        State components of the streamed ``rmse`` (default: all).
+
+    >>> HarnessOptions(chunk_size=10, progress=False).chunk_size
+    10
+    """
+
+    update_kwargs: Any = None
+    chunk_size: Optional[int] = None
+    progress: Optional[bool] = None
+    confidence: float = 0.95
+    rmse_axes: Optional[tuple] = None
+
+    def __post_init__(self):
+        u = self.update_kwargs
+        if u is not None and not callable(u) and not hasattr(u, "items"):
+            raise ValueError(f"update_kwargs: expected a dict, a callable update_kwargs(z) -> dict or None, "
+                             f"got {type(u).__name__}")
+        if self.chunk_size is not None:
+            object.__setattr__(self, "chunk_size", check_count(self.chunk_size, "chunk_size", minimum=1))
+        if self.progress is not None and not isinstance(self.progress, bool):
+            raise ValueError(f"progress: expected True, False or None, got {self.progress!r}")
+        object.__setattr__(self, "confidence", check_probability(self.confidence, "confidence"))
+        if self.rmse_axes is not None:
+            try:
+                axes = tuple(int(a) for a in self.rmse_axes)
+            except (TypeError, ValueError):
+                raise ValueError(f"rmse_axes: expected a sequence of state indices, got {self.rmse_axes!r}") from None
+            if not axes or any(a < 0 for a in axes):
+                raise ValueError(f"rmse_axes: expected non-negative state indices, got {axes}")
+            object.__setattr__(self, "rmse_axes", axes)
+
+
+def _options(options):
+    if options is None:
+        return HarnessOptions()
+    if not isinstance(options, HarnessOptions):
+        raise ValueError(f"options: expected a lessonkit.HarnessOptions, got {type(options).__name__}")
+    return options
+
+
+def _campaign(filters, scenario, runs, seed, jobs, client, stream, update_kwargs, opts):
     runs = check_count(runs, "runs", minimum=1)
     seed = check_count(seed, "seed", minimum=0)
     if not callable(scenario):
@@ -418,22 +565,20 @@ def _campaign(filters, scenario, runs, seed, *, jobs, client, stream, update_kwa
     jobs = check_count(jobs, "jobs", minimum=1)
     if client is not None and jobs != 1:
         raise ValueError("jobs: pass either jobs (local processes) or client (a Dask cluster), not both")
-    confidence = check_probability(confidence, "confidence")
+    if not isinstance(stream, bool):
+        raise ValueError(f"stream: expected True or False, got {stream!r}")
+    confidence, rmse_axes, progress = opts.confidence, opts.rmse_axes, opts.progress
+    chunk_size = opts.chunk_size
     if chunk_size is None:
         chunk_size = max(1, min(256, math.ceil(runs / 64)))      # a function of runs only: same sums everywhere
-    chunk_size = check_count(chunk_size, "chunk_size", minimum=1)
     chunks = [(a, min(runs, a + chunk_size)) for a in range(0, runs, chunk_size)]
-    try:
-        payload = cloudpickle.dumps((filters, scenario, update_kwargs))
-    except Exception as exc:  # noqa: BLE001 - report what could not be shipped to the workers
-        raise ValueError(f"make_filter/scenario: cannot be serialised for the workers ({exc})") from None
+    local = (filters, scenario, update_kwargs)
+    payload = local if (jobs == 1 and client is None) else _dumps(local)
     # one run in this process first: a broken filter or scenario fails fast, with its own error
-    probe = _chunk(payload, seed, 0, 1, False, confidence)
+    probe = _chunk(local, seed, 0, 1, False, confidence)
     n = next(iter(probe.values()))["truth"].shape[-1]
-    if rmse_axes is not None:
-        rmse_axes = tuple(int(a) for a in rmse_axes)
-        if not rmse_axes or any(a < 0 or a >= n for a in rmse_axes):
-            raise ValueError(f"rmse_axes: expected indices in [0, {n}), got {rmse_axes}")
+    if rmse_axes is not None and any(a >= n for a in rmse_axes):
+        raise ValueError(f"rmse_axes: expected indices in [0, {n}), got {rmse_axes}")
     config = {"runs": runs, "seed": seed, "chunk_size": chunk_size, "harness": True}
     if stream:
         acc = {name: None for name in filters}
@@ -449,16 +594,14 @@ def _campaign(filters, scenario, runs, seed, *, jobs, client, stream, update_kwa
     return {name: _concat(results, name, config) for name in filters}
 
 
-def run_filter_campaign(make_filter, scenario, runs, seed, *, jobs=1, client=None, stream=False,
-                        update_kwargs=None, pair=None, pair_update_kwargs=None, chunk_size=None, progress=None,
-                        confidence=0.95, rmse_axes=None):
+def run_filter_campaign(make_filter, scenario, runs, seed, *, jobs=1, client=None, stream=False, options=None):
     """Monte Carlo campaign of any filter over ``runs`` seeded draws of ``scenario``.
 
     Parameters
     ----------
     make_filter : callable
         ``make_filter()`` returns a fresh filter whose ``x`` and ``P`` are its prior for the first step:
-        a filterpy ``KalmanFilter``, ``ExtendedKalmanFilter`` (give ``update_kwargs``) or
+        a filterpy ``KalmanFilter``, ``ExtendedKalmanFilter`` (give ``options.update_kwargs``) or
         ``UnscentedKalmanFilter``, or any object with ``predict()``, ``update(z)``, ``x`` (n,) or
         (n, 1) and ``P`` (n, n). Innovations ``y`` and their covariance ``S`` are read after each update
         where the filter exposes them (filterpy does), which gives NIS.
@@ -472,53 +615,46 @@ def run_filter_campaign(make_filter, scenario, runs, seed, *, jobs=1, client=Non
     seed : int >= 0
         Campaign seed; run r uses child r of ``numpy.random.SeedSequence(seed)``.
     jobs : int >= 1
-        Local worker processes (1: run in this process).
+        Local worker processes (1: run in this process). Filters and scenarios are shipped with
+        cloudpickle when it is installed (``pip install 'lessonkit[cluster]'``), else with the standard
+        pickle, which ships only module-level functions and classes.
     client : distributed.Client or str, optional
         A Dask client, or a scheduler address such as ``"tcp://scheduler:8786"``: the chunks run on
-        the cluster (a chunk lost with its worker is recomputed by Dask).
+        the cluster (a chunk lost with its worker is recomputed by Dask; needs ``lessonkit[cluster]``).
     stream : bool
         False: a :class:`~lessonkit.campaign_stats.CampaignResult` with every per-run array. True: a
         :class:`StreamedCampaign` of per-time-step sums combined across chunks, in memory that does
         not grow with ``runs``.
-    update_kwargs : dict or callable, optional
-        Extra keyword arguments of each ``update`` call, or ``update_kwargs(z) -> dict``: the hook
-        for an EKF's ``HJacobian`` and ``Hx`` (e.g. ``sim.range_bearing_hooks(sensor)``).
-    pair : callable, optional
-        A second ``make_filter``: both filters run on every run's identical draw and the call returns
-        ``(result, paired_result)`` (see :func:`paired_filter_campaigns`).
-    pair_update_kwargs : dict or callable, optional
-        ``update_kwargs`` of the ``pair`` filter.
-    chunk_size : int, optional
-        Runs per task (default from ``runs`` only, so results do not depend on ``jobs``).
-    progress : bool or None
-        Show a progress bar over chunks (None: when stderr is a terminal).
-    confidence : float in (0, 1)
-        Coverage level of the streamed summaries.
-    rmse_axes : sequence of int, optional
-        State components of the streamed ``rmse`` (default: all).
+    options : HarnessOptions, optional
+        ``update_kwargs`` (an EKF's hooks), ``chunk_size``, ``progress``, ``confidence``, ``rmse_axes``.
 
     Returns
     -------
     CampaignResult or StreamedCampaign
-        (a pair of them with ``pair``). ``config`` records runs, seed and chunk size.
+        ``config`` records runs, seed and chunk size. Two filters on identical draws:
+        :func:`paired_filter_campaigns`.
+
+    Raises
+    ------
+    ValueError
+        When a filter's ``x``, ``P`` or innovation turns non-finite, or its ``P`` (or ``S``) stops being
+        symmetric positive definite: the message names the run and the step (0-based). A campaign
+        stops there rather than averaging NaN NEES values into a verdict.
 
     Examples
     --------
-    >>> from filterpy.kalman import KalmanFilter
     >>> from lessonkit import sim
     >>> scen = sim.cv_scenario(steps=30, dt=1.0, q=0.1, r=1.0)
     >>> res = run_filter_campaign(scen.make_kalman_filter, scen, runs=100, seed=1)
     >>> res.nees.shape, res.verdict("nees"), res.verdict("nis")
     ((100, 30), 'consistent', 'consistent')
     """
-    filters = {"a": make_filter} if pair is None else {"a": make_filter, "b": pair}
-    kw = {"a": update_kwargs, "b": pair_update_kwargs}
-    out = _campaign(filters, scenario, runs, seed, jobs=jobs, client=client, stream=stream, update_kwargs=kw,
-                    chunk_size=chunk_size, progress=progress, confidence=confidence, rmse_axes=rmse_axes)
-    return out["a"] if pair is None else (out["a"], out["b"])
+    opts = _options(options)
+    out = _campaign({"a": make_filter}, scenario, runs, seed, jobs, client, stream, {"a": opts.update_kwargs}, opts)
+    return out["a"]
 
 
-def paired_filter_campaigns(filters, scenario, runs, seed, *, update_kwargs=None, **options):
+def paired_filter_campaigns(filters, scenario, runs, seed, *, jobs=1, client=None, stream=False, options=None):
     """Several filters on the same draws (common random numbers): ``{name: result}``.
 
     Parameters
@@ -527,12 +663,10 @@ def paired_filter_campaigns(filters, scenario, runs, seed, *, update_kwargs=None
         ``name -> make_filter`` (see :func:`run_filter_campaign`).
     scenario : callable
         ``scenario(rng) -> (truth, measurements)``, drawn once per run and given to every filter.
-    runs, seed : int
-        As for :func:`run_filter_campaign`.
-    update_kwargs : mapping, optional
-        ``name -> update_kwargs`` for the filters that need them (an EKF).
-    **options
-        ``jobs``, ``client``, ``stream``, ``chunk_size``, ``progress``, ``confidence``, ``rmse_axes``.
+    runs, seed, jobs, client, stream : as for :func:`run_filter_campaign`.
+    options : HarnessOptions, optional
+        As for :func:`run_filter_campaign`, with ``update_kwargs`` a mapping ``name -> update_kwargs``
+        for the filters that need them (an EKF).
 
     Returns
     -------
@@ -550,14 +684,11 @@ def paired_filter_campaigns(filters, scenario, runs, seed, *, update_kwargs=None
     """
     if not hasattr(filters, "items") or not filters:
         raise ValueError("filters: expected a non-empty mapping of name -> make_filter")
-    kw = dict(update_kwargs or {})
+    opts = _options(options)
+    kw = opts.update_kwargs or {}
+    if not hasattr(kw, "items"):
+        raise ValueError("update_kwargs: for paired_filter_campaigns, expected a mapping name -> update_kwargs")
     unknown = set(kw) - set(filters)
     if unknown:
         raise ValueError(f"update_kwargs: names {sorted(unknown)} are not among the filters {sorted(filters)}")
-    allowed = {"jobs", "client", "stream", "chunk_size", "progress", "confidence", "rmse_axes"}
-    bad = set(options) - allowed
-    if bad:
-        raise ValueError(f"{sorted(bad)[0]}: not an option of paired_filter_campaigns; use {sorted(allowed)}")
-    opts = {"jobs": 1, "client": None, "stream": False, "chunk_size": None, "progress": None,
-            "confidence": 0.95, "rmse_axes": None, **options}
-    return _campaign(dict(filters), scenario, runs, seed, update_kwargs=kw, **opts)
+    return _campaign(dict(filters), scenario, runs, seed, jobs, client, stream, dict(kw), opts)
