@@ -24,10 +24,13 @@ Shapes: vectors are rows ``(..., n)`` and matrices ``(..., n, n)``; leading (bat
 from __future__ import annotations
 
 
+from dataclasses import dataclass
+
 import numpy as np
 from scipy import stats
 from scipy.linalg import solve_triangular
 
+from ._records import Record
 from ._validate import as_array, check_count, check_covariance, check_positive, check_probability
 
 __all__ = [
@@ -40,6 +43,9 @@ __all__ = [
     "validation_gate",
     "consistency_verdict",
     "NISMonitor",
+    "MonitorStep",
+    "Whiteness",
+    "MeanTest",
     "innovation_autocorrelation",
     "innovation_mean_test",
 ]
@@ -269,6 +275,24 @@ def consistency_verdict(average, dof, runs, confidence=0.95):
 # --------------------------------------------------------------------------------------------------
 # Online monitor
 # --------------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class MonitorStep(Record):
+    """One :meth:`NISMonitor.update`: this step's ``nis``, the buffer's mean ``windowed``, the band
+    ``lo``/``hi``, ``count`` in the buffer, ``steps`` since reset, ``full``, ``alarm``, ``gate`` and
+    ``gated`` (this step's NIS above the gate)."""
+
+    nis: float
+    windowed: float
+    lo: float
+    hi: float
+    count: int
+    steps: int
+    full: bool
+    alarm: bool
+    gate: float
+    gated: bool
+
+
 class NISMonitor:
     """Windowed-NIS health monitor: a ring buffer of the last ``window`` NIS values and their mean.
 
@@ -292,7 +316,7 @@ class NISMonitor:
     first honest sample, NIS 1.05 for the worked example, sits below lo = 1.627). Until then ``alarm``
     is False and ``full`` tells you the monitor is still warming up.
 
-    ``update`` returns a dict with ``nis`` (this step), ``windowed`` (mean of the buffer), ``lo``, ``hi``,
+    ``update`` returns a :class:`MonitorStep` with ``nis`` (this step), ``windowed`` (mean of the buffer), ``lo``, ``hi``,
     ``count`` (values in the buffer), ``steps`` (updates since reset), ``full``, ``alarm`` (full and the
     windowed mean outside ``[lo, hi]``), ``gate`` and ``gated`` (this step's NIS above the gate).
 
@@ -300,7 +324,7 @@ class NISMonitor:
     --------
     >>> mon = NISMonitor(m=2)
     >>> r = mon.update([1.2, -0.8], [[4.0, 1.0], [1.0, 2.0]])
-    >>> round(r["nis"], 4), round(r["lo"], 3), round(r["hi"], 3), r["alarm"]
+    >>> round(r.nis, 4), round(r.lo, 3), round(r.hi, 3), r.alarm
     (1.0514, 1.627, 2.411, False)
     """
 
@@ -339,18 +363,9 @@ class NISMonitor:
         self._count = min(self._count + 1, self.window)
         win = self.windowed
         full = self._count == self.window
-        return {
-            "nis": value,
-            "windowed": win,
-            "lo": self.lo,
-            "hi": self.hi,
-            "count": self._count,
-            "steps": self._steps,
-            "full": full,
-            "alarm": bool(full and not (self.lo <= win <= self.hi)),
-            "gate": self.gate,
-            "gated": bool(value > self.gate),
-        }
+        return MonitorStep(nis=value, windowed=win, lo=self.lo, hi=self.hi, count=self._count,
+                           steps=self._steps, full=full, alarm=bool(full and not (self.lo <= win <= self.hi)),
+                           gate=self.gate, gated=bool(value > self.gate))
 
 
 # --------------------------------------------------------------------------------------------------
@@ -365,6 +380,34 @@ def _innovation_matrix(innovations):
     if x.shape[0] < 2:
         raise ValueError(f"innovations: expected at least 2 time steps, got {x.shape[0]}")
     return x
+
+
+@dataclass(frozen=True, eq=False)
+class Whiteness(Record):
+    """:func:`innovation_autocorrelation`'s result: ``lags`` (K,), ``acf`` (K, m), ``bound``, ``outside``
+    (m,), Ljung-Box ``q_stat`` and ``p_value`` (m,), ``white`` (m,) bool."""
+
+    lags: np.ndarray
+    acf: np.ndarray
+    bound: float
+    outside: np.ndarray
+    q_stat: np.ndarray
+    p_value: np.ndarray
+    white: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class MeanTest(Record):
+    """:func:`innovation_mean_test`'s result: ``mean``, ``se``, ``z``, ``p_value``, ``biased`` (each (m,)),
+    ``n`` and ``method`` ('claimed' or 'sample')."""
+
+    mean: np.ndarray
+    se: np.ndarray
+    z: np.ndarray
+    p_value: np.ndarray
+    biased: np.ndarray
+    n: int
+    method: str
 
 
 def innovation_autocorrelation(innovations, max_lag, confidence=0.95):
@@ -388,14 +431,14 @@ def innovation_autocorrelation(innovations, max_lag, confidence=0.95):
 
     Returns
     -------
-    dict with ``lags`` (max_lag,), ``acf`` (max_lag, m), ``bound`` (float), ``outside`` (m,) count of
+    Whiteness with ``lags`` (max_lag,), ``acf`` (max_lag, m), ``bound`` (float), ``outside`` (m,) count of
     lags beyond the bound, ``q_stat`` (m,), ``p_value`` (m,), ``white`` (m,) bool.
 
     Examples
     --------
     >>> rng = np.random.default_rng(1)
     >>> res = innovation_autocorrelation(rng.normal(size=(500, 2)), max_lag=10)
-    >>> res["acf"].shape, round(res["bound"], 4)
+    >>> res.acf.shape, round(res.bound, 4)
     ((10, 2), 0.0877)
     """
     x = _innovation_matrix(innovations)
@@ -412,15 +455,8 @@ def innovation_autocorrelation(innovations, max_lag, confidence=0.95):
     bound = float(stats.norm.ppf(1.0 - (1.0 - c) / 2.0) / np.sqrt(N))
     q = N * (N + 2) * np.sum(acf**2 / (N - lags)[:, None], axis=0)
     p = stats.chi2.sf(q, K)
-    return {
-        "lags": lags,
-        "acf": acf,
-        "bound": bound,
-        "outside": np.count_nonzero(np.abs(acf) > bound, axis=0),
-        "q_stat": q,
-        "p_value": p,
-        "white": p >= 1.0 - c,
-    }
+    return Whiteness(lags=lags, acf=acf, bound=bound, outside=np.count_nonzero(np.abs(acf) > bound, axis=0),
+                     q_stat=q, p_value=p, white=p >= 1.0 - c)
 
 
 def innovation_mean_test(innovations, S=None, confidence=0.95):
@@ -444,13 +480,13 @@ def innovation_mean_test(innovations, S=None, confidence=0.95):
 
     Returns
     -------
-    dict with ``mean``, ``se``, ``z``, ``p_value`` (each (m,)), ``biased`` (m,) bool, ``n`` (N) and
+    MeanTest with ``mean``, ``se``, ``z``, ``p_value`` (each (m,)), ``biased`` (m,) bool, ``n`` (N) and
     ``method`` (``'claimed'`` or ``'sample'``).
 
     Examples
     --------
     >>> r = innovation_mean_test([[0.1], [0.3], [0.2], [0.2]], S=[[0.04]])
-    >>> round(float(r["mean"][0]), 3), round(float(r["z"][0]), 3)
+    >>> round(float(r.mean[0]), 3), round(float(r.z[0]), 3)
     (0.2, 2.0)
     """
     x = _innovation_matrix(innovations)
@@ -478,12 +514,4 @@ def innovation_mean_test(innovations, S=None, confidence=0.95):
         z = mean / se
         p = 2.0 * stats.t.sf(np.abs(z), N - 1)
         method = "sample"
-    return {
-        "mean": mean,
-        "se": se,
-        "z": z,
-        "p_value": p,
-        "biased": p < 1.0 - c,
-        "n": int(N),
-        "method": method,
-    }
+    return MeanTest(mean=mean, se=se, z=z, p_value=p, biased=p < 1.0 - c, n=int(N), method=method)

@@ -18,9 +18,12 @@ time, a measurement at every step, update-then-predict, errors ``truth - estimat
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 from scipy import integrate, special, stats
 
+from ._records import Record
 from ._validate import as_array, check_count, check_covariance, check_positive, check_psd
 from .metrics import wrap_angle
 from .sim import POSITION_AXES
@@ -34,6 +37,7 @@ __all__ = [
     "posterior_crlb",
     "range_bearing_information",
     "ekf_vs_pcrlb",
+    "EkfVsBound",
 ]
 
 
@@ -336,6 +340,20 @@ def _range_bearing_ekf(z, x0, P0, F, Q, R, sensor):
     return est, covs
 
 
+@dataclass(frozen=True, eq=False)
+class EkfVsBound(Record):
+    """:func:`ekf_vs_pcrlb`'s result (see there for each field)."""
+
+    time: np.ndarray
+    rmse_position: np.ndarray
+    pcrlb_position: np.ndarray
+    ekf_position_sd: np.ndarray
+    nees: np.ndarray
+    bound: np.ndarray
+    runs: int
+    seed: object
+
+
 def ekf_vs_pcrlb(runs=500, steps=60, seed=0, *, dt=1.0, q=0.01, sigma_range=2.0, sigma_bearing=0.05,
                  sensor=(0.0, 0.0), x0=(-150.0, 5.0, 150.0, 0.0), P0=None):
     """Monte Carlo campaign: an EKF tracking a constant-velocity target by range + bearing, vs the PCRLB.
@@ -387,7 +405,7 @@ def ekf_vs_pcrlb(runs=500, steps=60, seed=0, *, dt=1.0, q=0.01, sigma_range=2.0,
 
     Returns
     -------
-    dict with
+    EkfVsBound with
         ``time`` (T,) s;
         ``rmse_position`` (T,) m: sqrt(mean over runs of ``|p_hat - p|^2``);
         ``pcrlb_position`` (T,) m: sqrt(trace of the position block of the bound);
@@ -398,7 +416,7 @@ def ekf_vs_pcrlb(runs=500, steps=60, seed=0, *, dt=1.0, q=0.01, sigma_range=2.0,
     Examples
     --------
     >>> out = ekf_vs_pcrlb(runs=200, steps=20, seed=1)
-    >>> bool(np.all(out["rmse_position"] >= 0.8 * out["pcrlb_position"]))
+    >>> bool(np.all(out.rmse_position >= 0.8 * out.pcrlb_position))
     True
     """
     from .sim import constant_velocity  # the course's one CV model (imported here: sim is heavier)
@@ -450,13 +468,6 @@ def ekf_vs_pcrlb(runs=500, steps=60, seed=0, *, dt=1.0, q=0.01, sigma_range=2.0,
     Jz[:, _POS[1], _POS[1]] = Jpos[:, 1, 1]
     bound = posterior_crlb(F, Q, P0, Jz)
     bound_pos = bound[:, _POS, :][:, :, _POS]
-    return {
-        "time": dt * np.arange(steps),
-        "rmse_position": rmse,
-        "pcrlb_position": np.sqrt(np.trace(bound_pos, axis1=-2, axis2=-1)),
-        "ekf_position_sd": ekf_sd,
-        "nees": nees,
-        "bound": bound,
-        "runs": runs,
-        "seed": seed,
-    }
+    return EkfVsBound(time=dt * np.arange(steps), rmse_position=rmse,
+                      pcrlb_position=np.sqrt(np.trace(bound_pos, axis1=-2, axis2=-1)), ekf_position_sd=ekf_sd,
+                      nees=nees, bound=bound, runs=runs, seed=seed)

@@ -12,12 +12,26 @@ same length unit (e.g. m); drift is a *fraction* of distance travelled (0.01 = 1
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 from scipy import stats
 
+from ._records import Record
 from ._validate import as_array, check_positive, check_probability
 
-__all__ = ["fusion_step_1d", "mission_pass_probability", "breakeven_drift"]
+__all__ = ["FusionStep", "fusion_step_1d", "mission_pass_probability", "breakeven_drift"]
+
+
+@dataclass(frozen=True)
+class FusionStep(Record):
+    """:func:`fusion_step_1d`'s result: gain ``K``, ``reported`` and ``actual`` posterior variance, and
+    their ``ratio`` (the expected 1-DOF NEES)."""
+
+    K: float
+    reported: float
+    actual: float
+    ratio: float
 
 
 def fusion_step_1d(prior, r_assumed, r_true):
@@ -47,15 +61,15 @@ def fusion_step_1d(prior, r_assumed, r_true):
 
     Returns
     -------
-    dict with float entries ``K``, ``reported``, ``actual``, ``ratio``.
+    FusionStep with float fields ``K``, ``reported``, ``actual``, ``ratio``.
 
     Examples
     --------
     >>> out = fusion_step_1d(1.0, 1.0, 4.0)          # trusts a noisy sensor 4x too much
-    >>> [round(out[k], 4) for k in ("K", "reported", "actual", "ratio")]
+    >>> [round(v, 4) for v in (out.K, out.reported, out.actual, out.ratio)]
     [0.5, 0.5, 1.25, 2.5]
     >>> honest = fusion_step_1d(1.0, 4.0, 4.0)
-    >>> round(honest["K"], 4), round(honest["reported"], 4), round(honest["actual"], 4)
+    >>> round(honest.K, 4), round(honest.reported, 4), round(honest.actual, 4)
     (0.2, 0.8, 0.8)
     """
     prior = check_positive(prior, "prior")
@@ -67,7 +81,7 @@ def fusion_step_1d(prior, r_assumed, r_true):
     reported = keep * prior
     actual = keep**2 * prior + gain**2 * r_true
     ratio = keep + gain * r_true / r_assumed  # = actual / reported, without dividing by a tiny number
-    return {"K": gain, "reported": reported, "actual": actual, "ratio": ratio}
+    return FusionStep(K=gain, reported=reported, actual=actual, ratio=ratio)
 
 
 def _check_drift(drift_fraction):

@@ -24,8 +24,11 @@ from __future__ import annotations
 
 import numbers
 
+from dataclasses import dataclass
+
 import numpy as np
 
+from ._records import Record
 from ._validate import as_array, check_same_shape
 
 __all__ = [
@@ -38,6 +41,8 @@ __all__ = [
     "time_outside_envelope",
     "wrap_angle",
     "aggregate_runs",
+    "RunAggregate",
+    "FiveNumberSummary",
     "five_number_summary",
     "ecdf",
 ]
@@ -273,6 +278,21 @@ def _finite_real(x, name):
     return float(x)
 
 
+@dataclass(frozen=True)
+class RunAggregate(Record):
+    """:func:`aggregate_runs`'s result (see there)."""
+
+    runs: int
+    median: float
+    mean: float
+    min: float
+    max: float
+    failures: int
+    failure_rate: float
+    median_passing: float
+    mean_passing: float
+
+
 def aggregate_runs(values, fail_threshold):
     """Summarise one metric (e.g. per-run RMSE) across runs without hiding the tail.
 
@@ -285,7 +305,7 @@ def aggregate_runs(values, fail_threshold):
 
     Returns
     -------
-    dict with keys
+    RunAggregate with fields
         ``runs`` (M), ``median``, ``mean``, ``min``, ``max``, ``failures`` (count above the threshold),
         ``failure_rate`` (failures / M), and ``median_passing`` / ``mean_passing``: the same statistics
         over the runs that did not fail (NaN when every run failed).
@@ -293,24 +313,41 @@ def aggregate_runs(values, fail_threshold):
     Examples
     --------
     >>> r = aggregate_runs([0.3, 0.3, 4.0], fail_threshold=1.0)
-    >>> r["median"], r["failures"], r["runs"]
+    >>> r.median, r.failures, r.runs
     (0.3, 1, 3)
     """
     v = as_array(values, "values", ndim=1)
     thr = _finite_real(fail_threshold, "fail_threshold")
     failed = v > thr
     passing = v[~failed]
-    return {
-        "runs": int(v.size),
-        "median": float(np.median(v)),
-        "mean": float(np.mean(v)),
-        "min": float(np.min(v)),
-        "max": float(np.max(v)),
-        "failures": int(np.count_nonzero(failed)),
-        "failure_rate": float(np.count_nonzero(failed) / v.size),
-        "median_passing": float(np.median(passing)) if passing.size else float("nan"),
-        "mean_passing": float(np.mean(passing)) if passing.size else float("nan"),
-    }
+    return RunAggregate(
+        runs=int(v.size),
+        median=float(np.median(v)),
+        mean=float(np.mean(v)),
+        min=float(np.min(v)),
+        max=float(np.max(v)),
+        failures=int(np.count_nonzero(failed)),
+        failure_rate=float(np.count_nonzero(failed) / v.size),
+        median_passing=float(np.median(passing)) if passing.size else float("nan"),
+        mean_passing=float(np.mean(passing)) if passing.size else float("nan"),
+    )
+
+
+@dataclass(frozen=True, eq=False)
+class FiveNumberSummary(Record):
+    """:func:`five_number_summary`'s result: floats, ``outliers`` a sorted ndarray."""
+
+    min: float
+    q1: float
+    median: float
+    q3: float
+    max: float
+    iqr: float
+    lower_fence: float
+    upper_fence: float
+    whisker_low: float
+    whisker_high: float
+    outliers: np.ndarray
 
 
 def five_number_summary(x):
@@ -327,12 +364,12 @@ def five_number_summary(x):
 
     Returns
     -------
-    dict of floats (``outliers`` is an ndarray).
+    FiveNumberSummary of floats (``outliers`` is an ndarray).
 
     Examples
     --------
     >>> s = five_number_summary([1.0, 2.0, 3.0, 4.0, 100.0])
-    >>> s["median"], s["q3"], s["outliers"].tolist()
+    >>> s.median, s.q3, s.outliers.tolist()
     (3.0, 4.0, [100.0])
     """
     v = as_array(x, "x", ndim=1)
@@ -340,19 +377,19 @@ def five_number_summary(x):
     iqr = q3 - q1
     lo_f, hi_f = q1 - 1.5 * iqr, q3 + 1.5 * iqr
     inside = v[(v >= lo_f) & (v <= hi_f)]
-    return {
-        "min": float(v.min()),
-        "q1": float(q1),
-        "median": float(med),
-        "q3": float(q3),
-        "max": float(v.max()),
-        "iqr": float(iqr),
-        "lower_fence": float(lo_f),
-        "upper_fence": float(hi_f),
-        "whisker_low": float(inside.min()),
-        "whisker_high": float(inside.max()),
-        "outliers": np.sort(v[(v < lo_f) | (v > hi_f)]),
-    }
+    return FiveNumberSummary(
+        min=float(v.min()),
+        q1=float(q1),
+        median=float(med),
+        q3=float(q3),
+        max=float(v.max()),
+        iqr=float(iqr),
+        lower_fence=float(lo_f),
+        upper_fence=float(hi_f),
+        whisker_low=float(inside.min()),
+        whisker_high=float(inside.max()),
+        outliers=np.sort(v[(v < lo_f) | (v > hi_f)]),
+    )
 
 
 def ecdf(x):

@@ -17,13 +17,17 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable
+from dataclasses import dataclass
 
 import numpy as np
 from scipy import stats
 
+from ._records import Record
 from ._validate import check_count, check_positive, check_probability, two_sided_z
 
 __all__ = [
+    "ExposureNeeded",
+    "WinnersCurse",
     "wilson_interval",
     "wilson_center_halfwidth",
     "wald_interval",
@@ -220,6 +224,14 @@ def poisson_rate_interval(events, exposure, confidence=0.95):
     return float(lo) / exposure, float(hi) / exposure
 
 
+@dataclass(frozen=True)
+class ExposureNeeded(Record):
+    """:func:`poisson_exposure_needed`'s result: ``events`` (int) and ``exposure`` (units of 1/rate)."""
+
+    events: int
+    exposure: float
+
+
 def poisson_exposure_needed(rate, relative_halfwidth=0.5, confidence=0.95):
     """How much exposure it takes before a rate estimate is known to a given relative precision.
 
@@ -238,12 +250,12 @@ def poisson_exposure_needed(rate, relative_halfwidth=0.5, confidence=0.95):
 
     Returns
     -------
-    dict with ``events`` (int) and ``exposure`` (float, units of 1/rate).
+    ExposureNeeded with ``events`` (int) and ``exposure`` (float, units of 1/rate).
 
     Examples
     --------
     >>> out = poisson_exposure_needed(0.01)        # 1 intervention per 100 km
-    >>> out["events"], round(out["exposure"])      # thousands of km for one digit
+    >>> out.events, round(out.exposure)            # thousands of km for one digit
     (18, 1800)
     """
     rate = check_positive(rate, "rate")
@@ -258,7 +270,20 @@ def poisson_exposure_needed(rate, relative_halfwidth=0.5, confidence=0.95):
     hi = stats.chi2.ppf(1.0 - a / 2.0, 2 * x + 2) / 2.0
     ok = np.nonzero((hi - lo) / 2.0 <= relative_halfwidth * x)[0]
     events = int(x[ok[0]])
-    return {"events": events, "exposure": events / rate}
+    return ExposureNeeded(events=events, exposure=events / rate)
+
+
+@dataclass(frozen=True, eq=False)
+class WinnersCurse(Record):
+    """:func:`winners_curse`'s result (see there)."""
+
+    mean_single: float
+    mean_best: float
+    bias: float
+    prob_single_ge: float
+    prob_best_ge: float
+    threshold: float
+    best_rates: np.ndarray
 
 
 def winners_curse(p, n, batches, trials, rng=None, threshold=0.9):
@@ -284,14 +309,14 @@ def winners_curse(p, n, batches, trials, rng=None, threshold=0.9):
 
     Returns
     -------
-    dict with ``mean_single`` and ``mean_best`` (mean reported rate), ``bias`` (mean_best - p),
+    WinnersCurse with ``mean_single`` and ``mean_best`` (mean reported rate), ``bias`` (mean_best - p),
     ``prob_single_ge`` and ``prob_best_ge`` (fraction of repetitions reaching ``threshold``),
     ``threshold``, and ``best_rates`` (ndarray (trials,), the published rate of each repetition).
 
     Examples
     --------
     >>> out = winners_curse(0.75, 20, 5, 20_000, rng=0)
-    >>> out["mean_best"] > 0.80 > out["mean_single"]
+    >>> out.mean_best > 0.80 > out.mean_single
     True
     """
     p = check_probability(p, "p", open_low=False, open_high=False)
@@ -306,15 +331,15 @@ def winners_curse(p, n, batches, trials, rng=None, threshold=0.9):
     best = rates.max(axis=1)
     # compare counts, not rates, so that e.g. 18/20 >= 0.9 is not lost to round-off
     need = math.ceil(threshold * n - 1e-9)
-    return {
-        "mean_single": float(single.mean()),
-        "mean_best": float(best.mean()),
-        "bias": float(best.mean() - p),
-        "prob_single_ge": float(np.mean(successes[:, 0] >= need)),
-        "prob_best_ge": float(np.mean(successes.max(axis=1) >= need)),
-        "threshold": threshold,
-        "best_rates": best,
-    }
+    return WinnersCurse(
+        mean_single=float(single.mean()),
+        mean_best=float(best.mean()),
+        bias=float(best.mean() - p),
+        prob_single_ge=float(np.mean(successes[:, 0] >= need)),
+        prob_best_ge=float(np.mean(successes.max(axis=1) >= need)),
+        threshold=threshold,
+        best_rates=best,
+    )
 
 
 def two_proportion_sample_size(p1, p2, alpha=0.05, power=0.8):
