@@ -77,6 +77,14 @@ def check_covariance(P, name, *, n=None, rtol=1e-9, atol=1e-12):
     return a, L
 
 
+def check_rng(rng, name="rng"):
+    """``rng`` itself when it is a ``numpy.random.Generator``; else ValueError naming the argument."""
+    if isinstance(rng, np.random.Generator):
+        return rng
+    raise ValueError(f"{name}: expected a numpy.random.Generator (e.g. np.random.default_rng(0)), "
+                     f"got {type(rng).__name__}")
+
+
 def check_count(k, name, *, minimum=0, maximum=None):
     """Check an integer count (Python/numpy int, or an integer-valued float) in [minimum, maximum]."""
     if isinstance(k, bool) or not isinstance(k, numbers.Real):

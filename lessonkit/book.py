@@ -11,8 +11,6 @@ chapter does it the same way.
 """
 from __future__ import annotations
 
-import os
-
 __all__ = ["put", "put_sci", "put_md", "put_list", "sci_md", "widget"]
 
 
@@ -75,18 +73,11 @@ def widget(widget_name: str, **traits):
     """A new instance of the course widget whose ``data-widget`` name is ``widget_name``.
 
     Raises ``LookupError`` naming the widgets that exist when there is none of that name, so a chapter
-    can never silently lose its instrument. (While a chapter is drafted before its widget exists,
-    ``LESSONKIT_BOOK_DRAFT=1`` in the environment shows a visible draft note instead; the real build
-    and the tests never set it.)
+    can never silently lose its instrument.
     """
     from . import widgets
 
     registry = widgets.registry()
     if widget_name in registry:
         return registry[widget_name](**traits)
-    if os.environ.get("LESSONKIT_BOOK_DRAFT") == "1":
-        from IPython.display import display
-
-        display(_md(f"**Draft build: the `{widget_name}` widget does not exist yet.**"))
-        return None
     raise LookupError(f"widget_name: no widget {widget_name!r}; the widgets are {sorted(registry)}")

@@ -27,6 +27,6 @@ def test_widget_returns_a_fresh_instance_by_its_data_widget_name():
 
 
 def test_widget_names_the_existing_widgets_when_asked_for_a_missing_one(monkeypatch):
-    monkeypatch.delenv("LESSONKIT_BOOK_DRAFT", raising=False)
+    monkeypatch.setenv("LESSONKIT_BOOK_DRAFT", "1")          # the draft escape hatch is gone: still an error
     with pytest.raises(LookupError, match="widget_name: no widget 'nope'.*the_lie"):
         book.widget("nope")
