@@ -70,6 +70,7 @@ def run_filter(model, measurements, x0, P0, Q=None, R=None, gate=None):
 
     Examples
     --------
+    >>> from lessonkit.sim import constant_velocity, simulate_measurements, simulate_truth
     >>> model = constant_velocity()
     >>> rng = np.random.default_rng(0)
     >>> truth = simulate_truth(model, 50, rng)

@@ -18,8 +18,9 @@ poisson_rate_interval winners_curse two_proportion_sample_size fusion_step_1d mi
 breakeven_drift
 """.split()
 
-MODULES = ["metrics", "consistency", "information", "sim", "campaign", "kalman_batch", "campaign_stats",
-           "trajectory", "trials", "margins"]
+MODULES = ["metrics", "consistency", "information", "sim.state", "sim.models", "sim.truth", "sim.faults",
+           "sim.runs", "sim.scenarios", "campaign", "kalman_batch", "campaign_stats", "harness", "trajectory",
+           "trials", "margins"]
 
 
 @pytest.mark.parametrize("name", CONTRACT)
@@ -82,3 +83,34 @@ def test_module_doctests(module):
     result = doctest.testmod(mod, optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
     assert result.attempted > 0, f"lessonkit.{module} has no doctest examples"
     assert result.failed == 0
+
+
+def test_sim_package_keeps_every_public_name():
+    """lessonkit.sim is a package split by subject; lessonkit.sim.X still works for every public X."""
+    from lessonkit import sim
+
+    for name in sim.__all__:
+        obj = getattr(sim, name)
+        home = getattr(obj, "__module__", None)
+        assert home is None or home.startswith("lessonkit.sim"), (name, home)
+    assert {"constant_velocity", "inject_fault", "run_filter", "cv_scenario", "STATE_ORDER"} <= set(sim.__all__)
+
+
+def test_no_lessonkit_module_over_650_lines():
+    import pathlib
+
+    root = pathlib.Path(lessonkit.__file__).parent
+    # lessonkit/check/ is split on its own owner's branch (issue 21 item 6, check side)
+    long = {str(p.relative_to(root)): n for p in root.rglob("*.py") if "check" not in p.relative_to(root).parts
+            if (n := len(p.read_text(encoding="utf-8").splitlines())) > 650}
+    assert not long, long
+
+
+def test_the_three_campaign_calls_take_at_most_eight_parameters():
+    from lessonkit import run_campaign, run_filter_campaign
+
+    for fn in (run_campaign, run_filter_campaign):
+        assert len(inspect.signature(fn).parameters) <= 8, fn.__name__
+    assert list(inspect.signature(run_filter_campaign).parameters)[:7] == [
+        "make_filter", "scenario", "runs", "seed", "jobs", "client", "stream"]
+    assert list(inspect.signature(run_campaign).parameters)[:3] == ["runs", "steps", "seed"]

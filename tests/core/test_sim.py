@@ -233,8 +233,14 @@ def test_run_filter_bad_input():
 
 def test_docstring_examples_hold():
     import doctest
-    result = doctest.testmod(sim, optionflags=doctest.ELLIPSIS)
-    assert result.attempted > 5 and result.failed == 0
+    import importlib
+
+    attempted = 0
+    for sub in ("state", "models", "truth", "faults", "runs", "scenarios"):
+        result = doctest.testmod(importlib.import_module(f"lessonkit.sim.{sub}"), optionflags=doctest.ELLIPSIS)
+        assert result.failed == 0, sub
+        attempted += result.attempted
+    assert attempted > 5
 
 
 def test_batched_maneuvers_match_single_runs():
