@@ -6,9 +6,12 @@ from scipy import stats
 from statsmodels.stats.weightstats import DescrStatsW
 
 from lessonkit import _batched, campaign, sim
-from lessonkit.campaign import (empirical_covariance, mse_confidence_interval, paired_difference,
+from lessonkit.campaign import (Belief, World, empirical_covariance, mse_confidence_interval, paired_difference,
                                 paired_variance, rmse_band, run_campaign, runs_for_ci_width,
                                 variance_ratio)
+
+I2 = np.eye(2)
+CV = sim.constant_velocity()
 from lessonkit.consistency import chi2_band, nees as lk_nees, nis as lk_nis
 
 
@@ -23,15 +26,15 @@ def _fifty_runs(mean=0.25, s=0.10, M=50):
 # ----------------------------------------------------------------------------- worked example (Ch5)
 def test_worked_mse_and_rmse_interval():
     out = mse_confidence_interval(_fifty_runs())
-    assert out["runs"] == 50
-    assert out["se"] == pytest.approx(0.01414, abs=5e-6)                  # Step 1: 0.10 / sqrt(50)
-    assert np.round(out["mse_ci"], 4).tolist() == [0.2223, 0.2777]        # Step 2
-    assert out["rmse"] == pytest.approx(0.50)                              # Step 3
-    assert np.round(out["rmse_ci"], 4).tolist() == [0.4715, 0.5270]
+    assert out.runs == 50
+    assert out.se == pytest.approx(0.01414, abs=5e-6)                  # Step 1: 0.10 / sqrt(50)
+    assert np.round(out.mse_ci, 4).tolist() == [0.2223, 0.2777]        # Step 2
+    assert out.rmse == pytest.approx(0.50)                              # Step 3
+    assert np.round(out.rmse_ci, 4).tolist() == [0.4715, 0.5270]
     # same interval as scipy's normal interval and statsmodels' z-interval of the mean
     sq = _fifty_runs()
-    np.testing.assert_allclose(out["mse_ci"], stats.norm.interval(0.95, loc=sq.mean(), scale=out["se"]))
-    np.testing.assert_allclose(out["mse_ci"], DescrStatsW(sq).zconfint_mean(alpha=0.05))
+    np.testing.assert_allclose(out.mse_ci, stats.norm.interval(0.95, loc=sq.mean(), scale=out.se))
+    np.testing.assert_allclose(out.mse_ci, DescrStatsW(sq).zconfint_mean(alpha=0.05))
 
 
 def test_worked_runs_to_halve_and_quarter_the_interval():
@@ -49,10 +52,10 @@ def test_worked_runs_to_halve_and_quarter_the_interval():
 
 def test_worked_covariance_diagnosis():
     out = variance_ratio(0.36, 0.09)                                        # Step 5
-    assert out["ratio"] == pytest.approx(4.0) and out["sigma_factor"] == pytest.approx(2.0)
+    assert out.ratio == pytest.approx(4.0) and out.sigma_factor == pytest.approx(2.0)
     mat = variance_ratio(np.diag([0.36, 0.04]), np.diag([0.09, 0.04]))
-    np.testing.assert_allclose(mat["ratio"], [4.0, 1.0])
-    np.testing.assert_allclose(mat["sigma_factor"], [2.0, 1.0])
+    np.testing.assert_allclose(mat.ratio, [4.0, 1.0])
+    np.testing.assert_allclose(mat.sigma_factor, [2.0, 1.0])
 
 
 def test_worked_pairing_identity():
@@ -97,13 +100,13 @@ def test_paired_difference_identity_and_library_intervals():
     a = 0.50 + 0.1 * (0.95 * shared + np.sqrt(1 - 0.95**2) * rng.standard_normal(400))
     b = 0.47 + 0.1 * (0.95 * shared + np.sqrt(1 - 0.95**2) * rng.standard_normal(400))
     out = paired_difference(a, b)
-    assert out["var_paired"] == pytest.approx(out["var_a"] + out["var_b"] - 2 * out["cov_ab"], rel=1e-10)
-    assert out["var_paired"] == pytest.approx(
-        paired_variance(out["var_a"], out["var_b"], out["rho"]), rel=1e-10)
-    np.testing.assert_allclose(out["ci"], DescrStatsW(a - b).zconfint_mean(alpha=0.05))
-    assert out["variance_reduction"] > 5                              # rho ~ 0.9 -> about 10x
+    assert out.var_paired == pytest.approx(out.var_a + out.var_b - 2 * out.cov_ab, rel=1e-10)
+    assert out.var_paired == pytest.approx(
+        paired_variance(out.var_a, out.var_b, out.rho), rel=1e-10)
+    np.testing.assert_allclose(out.ci, DescrStatsW(a - b).zconfint_mean(alpha=0.05))
+    assert out.variance_reduction > 5                              # rho ~ 0.9 -> about 10x
     width = lambda ci: ci[1] - ci[0]
-    assert width(out["ci_unpaired"]) > 2 * width(out["ci"])
+    assert width(out.ci_unpaired) > 2 * width(out.ci)
 
 
 # ---------------------------------------------------------------------------------- campaigns
@@ -122,20 +125,25 @@ def test_default_campaign_is_honest(honest):
     lo, hi = chi2_band(2, runs=200)
     assert lo < res.time_averaged("nis") < hi
     assert res.time_averaged("nis") == pytest.approx(2.0, abs=0.1)
-    assert res.verdict("nees") == res.verdict("nis") == "consistent"
+    assert res.verdict("nees") == "consistent"
+    # this seed's NIS time average (2.0325, 24,000 white values) sits 2.5 standard errors high, just past
+    # its own tight band [1.974, 2.026]: one of the ~5 % of honest campaigns a 95 % test flags (the rate is
+    # checked below); step by step it is honest
+    assert res.time_average_band("nis")[1] < res.time_averaged("nis") < res.band("nis")[1]
+    assert np.mean(res.verdict("nis", per_step=True) == "consistent") > 0.9
     assert res.fraction_inside("nees") > 0.8
     # empirical covariance at a late step agrees with the filter's P (ratio ~ 1 per axis)
-    ratio = res.variance_ratio(100)["ratio"]
+    ratio = res.variance_ratio(100).ratio
     assert np.all(np.abs(ratio - 1) < 0.35)
 
 
 def test_overconfident_and_underconfident_filters_are_caught():
-    over = run_campaign(runs=100, steps=80, seed=5, r_filter=0.1)        # r_true / 10
+    over = run_campaign(100, 80, 5, belief=Belief(R=0.1 * I2))        # r_true / 10
     lo, hi = chi2_band(4, runs=100)
     assert over.time_averaged("nees") > 2 * hi
     assert over.verdict("nees") == over.verdict("nis") == "overconfident"
-    assert np.all(over.variance_ratio(70, axes=(0, 2))["ratio"] > 1.5)
-    under = run_campaign(runs=100, steps=80, seed=5, r_filter=10.0)
+    assert np.all(over.variance_ratio(70, axes=(0, 2)).ratio > 1.5)
+    under = run_campaign(100, 80, 5, belief=Belief(R=10.0 * I2))
     assert under.verdict("nees") == under.verdict("nis") == "underconfident"
 
 
@@ -149,7 +157,7 @@ def test_shared_covariance_is_one_broadcast_sequence(honest):
     assert honest.shared_covariance
     assert honest.P.strides[0] == 0 and not honest.P.flags.writeable
     np.testing.assert_array_equal(honest.P[0], honest.P[-1])
-    gated = run_campaign(runs=20, steps=30, seed=1, gate=0.99)
+    gated = run_campaign(20, 30, 1, belief=Belief(gate=0.99))
     assert not gated.shared_covariance and gated.P.strides[0] != 0
 
 
@@ -165,16 +173,16 @@ def _loop_reference(res, gate):
     return out
 
 
-@pytest.mark.parametrize("kw", [
-    {},                                                        # shared covariance
-    {"gate": 0.99, "r_filter": 0.3},                           # per-run covariance, some rejections
-    {"faults": [{"kind": "dropout", "start": 40, "stop": 55}]},              # same gaps: shared
-    {"faults": [{"kind": "dropout", "start": 0, "rate": 0.2}]},              # ragged gaps: per run
-    {"gate": 0.95, "q_filter": 0.01, "faults": [{"kind": "bias", "start": 60, "bias": 2.0}]},
+@pytest.mark.parametrize("world, belief", [
+    (World(), Belief()),                                                         # shared covariance
+    (World(), Belief(R=0.3 * I2, gate=0.99)),                                    # per-run covariance, some rejections
+    (World(faults=[{"kind": "dropout", "start": 40, "stop": 55}]), Belief()),    # same gaps: shared
+    (World(faults=[{"kind": "dropout", "start": 0, "rate": 0.2}]), Belief()),    # ragged gaps: per run
+    (World(faults=[{"kind": "bias", "start": 60, "bias": 2.0}]), Belief.from_model(CV.with_noise(q=0.01), gate=0.95)),
 ], ids=["shared", "gate", "dropout-window", "random-dropout", "gate-bias"])
-def test_batched_campaign_equals_filterpy_loop(kw):
-    res = run_campaign(runs=8, steps=150, seed=99, **kw)
-    for i, (run, ref_nees) in enumerate(_loop_reference(res, kw.get("gate"))):
+def test_batched_campaign_equals_filterpy_loop(world, belief):
+    res = run_campaign(8, 150, 99, world, belief)
+    for i, (run, ref_nees) in enumerate(_loop_reference(res, belief.gate)):
         np.testing.assert_array_equal(res.accepted[i], run.accepted)
         np.testing.assert_allclose(res.estimates[i], run.estimates, rtol=1e-9, atol=1e-9)
         np.testing.assert_allclose(res.P[i], run.P, rtol=1e-9, atol=1e-12)
@@ -182,12 +190,12 @@ def test_batched_campaign_equals_filterpy_loop(kw):
         np.testing.assert_allclose(res.innovations[i], run.innovations, rtol=1e-9, atol=1e-9)
         np.testing.assert_allclose(res.nis[i], run.nis, rtol=1e-9, atol=1e-9)
         np.testing.assert_allclose(res.nees[i], ref_nees, rtol=1e-9, atol=1e-9)
-    if "gate" in kw:
+    if belief.gate is not None:
         assert 0 < (~res.accepted).sum()            # the gate actually rejected something
 
 
 def test_batch_filter_reproduces_run_campaign():
-    res = run_campaign(runs=6, steps=40, seed=4, gate=0.99)
+    res = run_campaign(6, 40, 4, belief=Belief(gate=0.99))
     c = res.config
     again = campaign.batch_filter(res.measurements, c["F"], c["H"], c["Q_filter"], c["R_filter"],
                                   c["initial_estimates"], c["P0"], gate=0.99, truth=res.truth)
@@ -197,7 +205,7 @@ def test_batch_filter_reproduces_run_campaign():
 
 def test_paired_seeds_see_identical_worlds():
     a = run_campaign(runs=30, steps=40, seed=7)
-    b = run_campaign(runs=30, steps=40, seed=7, r_filter=0.1, q_filter=1.0, P0=np.eye(4), gate=0.9)
+    b = run_campaign(30, 40, 7, belief=Belief.from_model(CV.with_noise(q=1.0, r=0.1), P0=np.eye(4), gate=0.9))
     np.testing.assert_array_equal(a.truth, b.truth)
     np.testing.assert_array_equal(a.measurements, b.measurements)
     np.testing.assert_array_equal(a.config["initial_estimates"], b.config["initial_estimates"])
@@ -209,16 +217,16 @@ def test_pairing_cancels_shared_luck():
     # two reasonable tunings on the same seeds: their per-run RMSEs move together, so the paired
     # comparison is far tighter than treating them as independent campaigns
     a = run_campaign(runs=100, steps=60, seed=7)
-    b = run_campaign(runs=100, steps=60, seed=7, r_filter=2.0)
+    b = run_campaign(100, 60, 7, belief=Belief(R=2.0 * I2))
     out = paired_difference(b.per_run_rmse(axes=(0, 2)), a.per_run_rmse(axes=(0, 2)))
-    assert out["rho"] > 0.8 and out["variance_reduction"] > 5
-    assert out["se_paired"] < out["se_unpaired"] / 2
+    assert out.rho > 0.8 and out.variance_reduction > 5
+    assert out.se_paired < out.se_unpaired / 2
 
 
 def test_initial_errors_come_from_their_own_distribution_not_P0():
     C0 = np.diag([9.0, 0.25, 1.0, 4.0])
-    a = run_campaign(runs=4000, steps=2, seed=3, init_error_cov=C0, P0=np.eye(4))
-    b = run_campaign(runs=4000, steps=2, seed=3, init_error_cov=C0, P0=100 * np.eye(4))
+    a = run_campaign(4000, 2, 3, World(P0=C0), Belief(P0=np.eye(4)))
+    b = run_campaign(4000, 2, 3, World(P0=C0), Belief(P0=100 * np.eye(4)))
     np.testing.assert_array_equal(a.config["initial_estimates"], b.config["initial_estimates"])
     e0 = a.truth[:, 0] - a.config["initial_estimates"]
     np.testing.assert_allclose(np.cov(e0.T), C0, atol=0.1 * C0.max())
@@ -227,10 +235,10 @@ def test_initial_errors_come_from_their_own_distribution_not_P0():
 
 
 def test_faults_show_up_in_nis():
-    res = run_campaign(runs=60, steps=80, seed=12, faults=[{"kind": "bias", "start": 40, "bias": [3.0, 0.0]}])
+    res = run_campaign(60, 80, 12, World(faults=[{"kind": "bias", "start": 40, "bias": [3.0, 0.0]}]))
     nis = res.average_nis()
     assert nis[:40].mean() < chi2_band(2, runs=60)[1] < nis[40:50].mean()
-    drop = run_campaign(runs=10, steps=50, seed=12, faults=[{"kind": "dropout", "start": 20, "stop": 30}])
+    drop = run_campaign(10, 50, 12, World(faults=[{"kind": "dropout", "start": 20, "stop": 30}]))
     assert drop.shared_covariance and not drop.accepted[:, 20:30].any()
     assert np.isnan(drop.nis[:, 20:30]).all() and drop.P[0, 29, 0, 0] > drop.P[0, 19, 0, 0]
 
@@ -241,7 +249,7 @@ def test_squared_error_feeds_the_interval(honest):
     out = mse_confidence_interval(sq)
     # honest filter: expected terminal position MSE is trace of the position block of P
     P = honest.predicted_covariance(-1, axes=(0, 2))
-    assert abs(out["mse"] - np.trace(P)) < 4 * out["se"]
+    assert abs(out.mse - np.trace(P)) < 4 * out.se
 
 
 # ---------------------------------------------------------------------------------- bad inputs
@@ -250,26 +258,51 @@ def test_squared_error_feeds_the_interval(honest):
     ({"steps": 0}, "steps"),
     ({"runs": 2.5}, "runs"),
     ({"seed": -1}, "seed"),
-    ({"gate": 1.0}, "gate"),
-    ({"gate": 0.0}, "gate"),
-    ({"gate": 1.5}, "gate"),
-    ({"Q_filter": -np.eye(4)}, "Q_filter"),
-    ({"Q_filter": np.triu(np.ones((4, 4)))}, "Q_filter"),
-    ({"R_filter": np.array([[1.0, 2.0], [2.0, 1.0]])}, "R_filter"),
-    ({"R_true": np.zeros((2, 2))}, "R_true"),
-    ({"Q_true": np.eye(3)}, "Q_true"),
-    ({"r_filter": -1.0}, "r_filter"),
-    ({"P0": np.zeros((4, 4))}, "P0"),
-    ({"init_error_cov": -np.eye(4)}, "init_error_cov"),
-    ({"q_filter": 0.1, "Q_filter": np.eye(4)}, "Q_filter"),
-    ({"model": sim.constant_velocity(), "dt": 0.5}, "dt"),
-    ({"faults": [{"start": 3}]}, "faults"),
+    ({"world": {"dt": 0.5}}, "world"),
+    ({"belief": {"R": I2}}, "belief"),
+    ({"belief": Belief(Q=np.eye(3))}, "Q"),
+    ({"belief": Belief(R=np.eye(3))}, "R"),
+    ({"belief": Belief(P0=np.eye(2))}, "P0"),
 ])
 def test_run_campaign_bad_input(kw, name):
     args = {"runs": 3, "steps": 5, "seed": 0}
     args.update(kw)
     with pytest.raises(ValueError, match=f"^{name}"):
         run_campaign(**args)
+
+
+@pytest.mark.parametrize("make, name", [
+    (lambda: Belief(gate=1.0), "gate"),
+    (lambda: Belief(gate=0.0), "gate"),
+    (lambda: Belief(gate=1.5), "gate"),
+    (lambda: Belief(Q=-np.eye(4)), "Q"),
+    (lambda: Belief(Q=np.triu(np.ones((4, 4)))), "Q"),
+    (lambda: Belief(R=np.array([[1.0, 2.0], [2.0, 1.0]])), "R"),
+    (lambda: Belief(R=np.ones((2, 3))), "R"),
+    (lambda: Belief(P0=np.zeros((4, 4))), "P0"),
+    (lambda: World(P0=-np.eye(4)), "P0"),
+    (lambda: World(P0=np.eye(3)), "P0"),
+    (lambda: World(x0=[0.0, 1.0]), "x0"),
+    (lambda: World(sim.constant_velocity(), x0=[0, 0, 0, 0], truth=np.zeros((5, 4))), "x0"),
+    (lambda: World(model=object()), "model"),
+    (lambda: World(model=type("M", (), {"F": np.eye(4), "H": np.eye(2, 4), "Q": np.eye(4),
+                                        "R": np.zeros((2, 2))})()), "model.R"),
+    (lambda: World(faults=[{"start": 3}]), "faults"),
+    (lambda: World(faults={"kind": "bias", "start": 3}), "faults"),
+])
+def test_world_and_belief_validate_themselves(make, name):
+    with pytest.raises(ValueError, match=f"^{name}"):
+        make()
+
+
+def test_world_and_belief_defaults_are_the_honest_cv_campaign():
+    w, b = World(), Belief().for_world(World())
+    np.testing.assert_array_equal(w.Q, CV.Q)
+    np.testing.assert_array_equal(b.R, CV.R)
+    np.testing.assert_array_equal(b.P0, np.diag([4.0, 1.0, 4.0, 1.0]))
+    assert w.dt == 1.0 and b.gate is None
+    same = run_campaign(5, 10, 3, World(sim.constant_velocity()), Belief.from_model(CV))
+    np.testing.assert_array_equal(same.estimates, run_campaign(5, 10, 3).estimates)
 
 
 @pytest.mark.parametrize("call, name", [
@@ -291,10 +324,12 @@ def test_statistics_bad_input(call, name):
 
 def test_summary_and_repr_are_compact(honest):
     out = honest.summary(axes=(0, 2))
-    assert out["nees_verdict"] == out["nis_verdict"] == "consistent"
-    assert out["nees"] == pytest.approx(honest.time_averaged("nees"))
-    np.testing.assert_allclose(out["rmse"], np.sqrt(np.mean(honest.per_run_rmse(axes=(0, 2)) ** 2)))
-    assert out["rejected_fraction"] == 0.0
+    assert out.nees_verdict == "consistent" and out.nis_verdict == honest.verdict("nis")
+    assert out.nees_band == honest.band("nees") and out.nees_time_band == honest.time_average_band("nees")
+    assert out["nees"] == out.nees and dict(out)["rmse"] == out.rmse     # old dict-style reads still work
+    assert out.nees == pytest.approx(honest.time_averaged("nees"))
+    np.testing.assert_allclose(out.rmse, np.sqrt(np.mean(honest.per_run_rmse(axes=(0, 2)) ** 2)))
+    assert out.rejected_fraction == 0.0
     assert len(repr(honest)) < 200 and "shared" in repr(honest)
 
 
@@ -325,8 +360,8 @@ def test_empirical_covariance_is_np_cov(E):
 def test_paired_variance_identity_holds_for_any_sample(ab):
     a, b = ab
     out = paired_difference(a, b)
-    scale = 1e-9 * max(1.0, out["var_a"] + out["var_b"])
-    assert abs(out["var_paired"] - (out["var_a"] + out["var_b"] - 2 * out["cov_ab"])) <= scale
+    scale = 1e-9 * max(1.0, out.var_a + out.var_b)
+    assert abs(out.var_paired - (out.var_a + out.var_b - 2 * out.cov_ab)) <= scale
 
 
 @given(arrays(float, (7, 3, 3), elements=st.floats(-2, 2)))
@@ -352,7 +387,8 @@ def _maneuvers(rng, M, T):
 
 
 def test_maneuvering_scenario_breaks_a_smug_filter_in_the_turns():
-    res = run_campaign(runs=60, steps=150, seed=21, truth=_maneuvers, q_filter=0.001)
+    world = World(truth=_maneuvers)
+    res = run_campaign(60, 150, 21, world, Belief.from_model(CV.with_noise(q=0.001)))
     omega_proxy = np.abs(np.diff(np.unwrap(np.arctan2(res.truth[..., 3], res.truth[..., 1])), axis=1))
     turning = omega_proxy[:, :-1] > 1e-9                   # transitions k -> k+1 inside a turn
     late = res.nees[:, 1:-1]
@@ -362,21 +398,21 @@ def test_maneuvering_scenario_breaks_a_smug_filter_in_the_turns():
     assert np.median(late[turning]) > 20 * before_any_turn
     assert res.verdict("nees") == "overconfident"
     # the same seed pairs the worlds for another tuning, and the batched filter still equals filterpy
-    wide = run_campaign(runs=60, steps=150, seed=21, truth=_maneuvers, q_filter=2.0)
+    wide = run_campaign(60, 150, 21, world, Belief.from_model(CV.with_noise(q=2.0)))
     np.testing.assert_array_equal(res.truth, wide.truth)
-    small = run_campaign(runs=4, steps=60, seed=21, truth=_maneuvers, q_filter=0.5, gate=0.99)
+    small = run_campaign(4, 60, 21, world, Belief.from_model(CV.with_noise(q=0.5), gate=0.99))
     for i, (run, ref_nees) in enumerate(_loop_reference(small, 0.99)):
         np.testing.assert_allclose(small.nees[i], ref_nees, rtol=1e-9, atol=1e-9)
 
 
 def test_fixed_truth_array_and_its_checks():
     path = sim.maneuvering_truth(30, 1.0, turns=[(10, 5, 0.2)], x0=[0, 5, 0, 0])
-    res = run_campaign(runs=5, steps=30, seed=0, truth=path, q_filter=0.5)
+    res = run_campaign(5, 30, 0, World(truth=path), Belief.from_model(CV.with_noise(q=0.5)))
     np.testing.assert_array_equal(res.truth[3], path)
     with pytest.raises(ValueError, match="^truth"):
-        run_campaign(runs=5, steps=31, seed=0, truth=path)
+        run_campaign(5, 31, 0, World(truth=path))
     with pytest.raises(ValueError, match="^x0"):
-        run_campaign(runs=5, steps=30, seed=0, truth=path, x0=[0, 0, 0, 0])
+        World(truth=path, x0=[0, 0, 0, 0])
 
 
 def test_band_feeds_the_chapter_figure(honest):
@@ -390,25 +426,26 @@ def test_band_feeds_the_chapter_figure(honest):
 
 
 def test_paired_campaigns_equal_separate_runs_and_share_the_world():
-    filters = {"honest": {}, "trusting": {"r_filter": 0.1}, "gated": {"gate": 0.99, "q_filter": 0.01}}
-    out = campaign.paired_campaigns(20, 60, 5, filters, q_true=0.2,
-                                    faults=[{"kind": "dropout", "start": 0, "rate": 0.1}])
-    for name, cfg in filters.items():
-        alone = run_campaign(20, 60, 5, q_true=0.2, faults=[{"kind": "dropout", "start": 0, "rate": 0.1}],
-                             **cfg)
+    world = World(sim.constant_velocity(q=0.2), faults=[{"kind": "dropout", "start": 0, "rate": 0.1}])
+    cv = world.model
+    filters = {"honest": Belief(), "trusting": Belief(R=0.1 * I2),
+               "gated": Belief.from_model(cv.with_noise(q=0.01), gate=0.99)}
+    out = campaign.paired_campaigns(20, 60, 5, filters, world)
+    for name, belief in filters.items():
+        alone = run_campaign(20, 60, 5, world, belief)
         np.testing.assert_array_equal(out[name].estimates, alone.estimates)
         np.testing.assert_array_equal(out[name].nees, alone.nees)
         assert np.shares_memory(out[name].measurements, out["honest"].measurements)
     with pytest.raises(ValueError, match="^filters"):
-        campaign.paired_campaigns(5, 5, 0, {"x": {"r_true": 2.0}})
-    with pytest.raises(ValueError, match="^gate"):
-        campaign.paired_campaigns(5, 5, 0, {"x": {}}, gate=0.9)
+        campaign.paired_campaigns(5, 5, 0, {"x": {"r_filter": 2.0}})
+    with pytest.raises(ValueError, match="^world"):
+        campaign.paired_campaigns(5, 5, 0, {"x": Belief()}, world={"gate": 0.9})
     with pytest.raises(ValueError, match="^filters"):
         campaign.paired_campaigns(5, 5, 0, {})
 
 
 def test_all_measurements_missing_is_reported_not_averaged():
-    res = run_campaign(10, 20, 1, faults=[{"kind": "dropout", "start": 0}])
+    res = run_campaign(10, 20, 1, World(faults=[{"kind": "dropout", "start": 0}]))
     assert res.verdict("nees") in ("consistent", "overconfident", "underconfident")
     assert np.all(np.diff(res.P[0, :, 0, 0]) > 0)            # predict only: uncertainty only grows
     with pytest.raises(ValueError, match="^statistic"):
@@ -417,8 +454,84 @@ def test_all_measurements_missing_is_reported_not_averaged():
 
 def test_overlay_at_a_step(honest):
     ov = honest.overlay(60)
-    assert ov["errors"].shape == (200, 2)
-    np.testing.assert_allclose(ov["empirical"], np.cov(honest.errors[:, 60][:, [0, 2]].T))
-    np.testing.assert_allclose(ov["predicted"], honest.P[0, 60][np.ix_([0, 2], [0, 2])])
-    np.testing.assert_allclose(ov["ratio"], np.diag(ov["empirical"]) / np.diag(ov["predicted"]))
-    assert ov["nees_average"] == pytest.approx(honest.average_nees()[60])
+    assert ov.errors.shape == (200, 2)
+    np.testing.assert_allclose(ov.empirical, np.cov(honest.errors[:, 60][:, [0, 2]].T))
+    np.testing.assert_allclose(ov.predicted, honest.P[0, 60][np.ix_([0, 2], [0, 2])])
+    np.testing.assert_allclose(ov.ratio, np.diag(ov.empirical) / np.diag(ov.predicted))
+    assert ov.nees_average == pytest.approx(honest.average_nees()[60])
+
+
+# ------------------------------------------------------------------ time-average verdicts (issue 24)
+def test_the_time_average_gets_its_own_band(honest):
+    """The time average pools M x T correlated values: its band is time_average_band(d, M, T, tau),
+    far tighter than one step's M-run band, and tau is the per-run series' autocorrelation time."""
+    from lessonkit.consistency import time_average_band
+
+    tau = honest.integrated_autocorrelation("nees")
+    assert 1.5 < tau < 5                                    # NEES of a CV filter: correlated over a few steps
+    assert honest.integrated_autocorrelation("nis") == pytest.approx(1.0, abs=0.2)   # innovations are white
+    lo, hi = honest.time_average_band("nees", start=10)
+    assert (lo, hi) == time_average_band(4, 200, 110, tau=honest.integrated_autocorrelation("nees", start=10))
+    slo, shi = honest.band("nees")
+    assert slo < lo < 4 < hi < shi and (hi - lo) < (shi - slo) / 4
+    assert honest.verdict("nees", start=10) == "consistent"
+
+
+def test_tau_matches_a_direct_estimate_from_the_arrays(honest):
+    """The lagged sums give the same autocorrelation as centring each step and pooling directly."""
+    from lessonkit import _timeseries
+
+    x = honest.nees[:, 10:]
+    d = x - x.mean(axis=0)
+    rho = [np.sum(d[:, :x.shape[1] - k] * d[:, k:]) / (d[:, :x.shape[1] - k].size) for k in range(30)]
+    rho = np.array(rho) / rho[0]
+    from_sums = _timeseries.autocorrelation(honest._lag_sums("nees"), start=10)[:30]
+    np.testing.assert_allclose(from_sums, rho, rtol=1e-9, atol=1e-12)
+
+
+def test_per_step_verdicts_judge_each_step_against_its_runs_band(honest):
+    v = honest.verdict("nees", per_step=True, start=5)
+    assert v.shape == (115,)
+    lo, hi = chi2_band(4, runs=200)
+    a = honest.average_nees()[5:]
+    np.testing.assert_array_equal(v == "overconfident", a > hi)
+    np.testing.assert_array_equal(v == "underconfident", a < lo)
+    assert 0.85 < np.mean(v == "consistent") <= 1.0
+
+
+def test_honest_campaigns_are_flagged_at_about_the_nominal_rate():
+    """Calibration: 300 honest campaigns (20 runs x 60 steps); the 95 % time-average band flags about
+    5 % of them for NEES (correlated, tau ~ 2.7) and NIS (white). A band that ignored the correlation
+    (tau = 1) would flag far more NEES campaigns; one step's band would flag almost none."""
+    from lessonkit.consistency import time_average_band
+
+    flagged = {"nees": 0, "nis": 0}
+    naive = 0
+    N = 300
+    for seed in range(N):
+        res = run_campaign(20, 60, 1000 + seed)
+        for stat in flagged:
+            flagged[stat] += res.verdict(stat) != "consistent"
+        lo, hi = time_average_band(4, 20, 60)
+        naive += not lo <= res.time_averaged("nees") <= hi
+    for stat, k in flagged.items():
+        lo, hi = stats.binom.interval(0.998, N, 0.05)       # 0.2 % chance of failing on a calibrated band
+        assert lo <= k <= hi, (stat, k)
+    assert naive > 2.5 * flagged["nees"]
+
+
+def test_a_biased_filter_fails_the_time_average_but_not_the_single_step_band():
+    """A 5 % variance mismatch: invisible to one step's 200-run band, caught by the time average's."""
+    res = run_campaign(200, 120, 7, belief=Belief(R=0.95 * I2, Q=0.95 * CV.Q, P0=0.95 * np.diag([4.0, 1.0, 4.0, 1.0])))
+    lo, hi = res.band("nis")
+    assert lo < res.time_averaged("nis", start=10) < hi
+    assert res.verdict("nis", start=10) == "overconfident"
+
+
+def test_verdict_bad_input(honest):
+    with pytest.raises(ValueError, match="^statistic"):
+        honest.verdict("rmse")
+    with pytest.raises(ValueError, match="^start"):
+        honest.verdict("nees", start=120)
+    with pytest.raises(ValueError, match="^confidence"):
+        honest.time_average_band("nees", confidence=1.0)
