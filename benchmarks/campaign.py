@@ -100,14 +100,15 @@ def main(argv=None):
         print(f"filterpy loops timed on {loop_runs} runs and scaled per run to {a.runs} runs")
     rows = []
     for label, gate in (("no gate (shared P)", None), ("gate 0.99 (per-run P)", 0.99)):
-        t_campaign, res = best_of(lambda: campaign.run_campaign(a.runs, a.steps, a.seed, gate=gate), a.repeat)
+        belief = campaign.Belief(gate=gate)
+        t_campaign, res = best_of(lambda: campaign.run_campaign(a.runs, a.steps, a.seed, belief=belief), a.repeat)
         c = res.config
         t_batch, _ = best_of(lambda: campaign.batch_filter(
             res.measurements, c["F"], c["H"], c["Q_filter"], c["R_filter"], c["initial_estimates"], c["P0"],
             gate=gate, truth=res.truth), a.repeat)
         t_a, nees_ref, nis_ref = filterpy_loop(res, loop_runs, gate)
         t_b, nees_b, nis_b = filterpy_loop_simulated(loop_runs, a.steps, a.seed + 1, gate,  # own seeds
-                                                     c["init_error_cov"], c["P0"])
+                                                     c["initial_error_cov"], c["P0"])
         t_a, t_b = t_a * scale, t_b * scale
         d_nees = float(np.max(np.abs(res.nees[:loop_runs] - nees_ref)))
         d_nis = float(np.nanmax(np.abs(res.nis[:loop_runs] - nis_ref)))

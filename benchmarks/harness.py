@@ -34,7 +34,7 @@ from lessonkit import sim
 from lessonkit.campaign import run_filter_campaign
 scen = sim.cv_scenario(steps={steps})
 t0 = time.perf_counter()
-s = run_filter_campaign(scen.make_kalman_filter, scen, runs={runs}, seed=1, jobs=2, stream=True, progress=False)
+s = run_filter_campaign(scen.make_kalman_filter, scen, runs={runs}, seed=1, jobs=2, stream=True)
 wall = time.perf_counter() - t0
 self_kb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
 kids_kb = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
@@ -64,7 +64,7 @@ def main(argv=None):
     mk = scen.make_kalman_filter
 
     def go(**kw):
-        return run_filter_campaign(mk, scen, runs=a.runs, seed=1, progress=False, **kw)
+        return run_filter_campaign(mk, scen, runs=a.runs, seed=1, **kw)
 
     print(f"run_filter_campaign: filterpy KalmanFilter, {a.runs} runs x {a.steps} steps (wall s, best of {a.repeat})")
     t1 = best_wall(lambda: go(jobs=1), a.repeat)

@@ -46,8 +46,9 @@ def generate():
     out = {}
     for name, (seed, dials) in CONFIGS.items():
         d = LAB_PRESETS[dials]["dials"] if isinstance(dials, str) else dials
-        res = lk.paired_campaigns(RUNS, lab.steps, seed, {"f": {"q_filter": d["q_f"], "r_filter": d["r_f"]}, "h": {}},
-                                  dt=lab.dt, q_true=d["q_true"], r_true=d["r_true"])
+        world = lk.World(lk.sim.constant_velocity(lab.dt, d["q_true"], d["r_true"]))
+        belief = lk.Belief.from_model(world.model.with_noise(q=d["q_f"], r=d["r_f"]))
+        res = lk.paired_campaigns(RUNS, lab.steps, seed, {"f": belief, "h": lk.Belief()}, world)
         f, h = res["f"], res["h"]
         nees_runs = f.nees[:, START:].mean(axis=1)
         sq = (f.errors[:, START:][..., pos] ** 2).mean(axis=(1, 2))

@@ -84,26 +84,31 @@ class Campaign(LessonWidget):
 
 
 def python_scenario(mismatch=1.0):
-    """The widget's scenario as :func:`lessonkit.campaign.paired_campaigns` keyword arguments.
+    """The widget's scenario as a :class:`lessonkit.World` for :func:`lessonkit.campaign.paired_campaigns`.
 
     World noise is ``mismatch`` times the filter's assumption; states in lessonkit's order.
 
-    >>> kw = python_scenario(4.0)
-    >>> kw["q_true"], kw["r_true"], kw["x0"]
+    >>> w = python_scenario(4.0)
+    >>> w.model.q, w.model.r, w.x0.tolist()
     (0.4, 4.0, [0.0, 1.0, 0.0, 1.0])
     """
     from .. import sim
+    from ..campaign import World
 
     s = SCENARIO
-    return {"dt": s["dt"], "q_true": mismatch * s["q"], "r_true": mismatch * s["r"],
-            "x0": sim.from_js_order(np.asarray(s["x0"], float)).tolist(),
-            "init_error_cov": np.diag(sim.from_js_order(np.asarray(s["p0"], float)))}
+    return World(sim.constant_velocity(s["dt"], mismatch * s["q"], mismatch * s["r"]),
+                 x0=sim.from_js_order(np.asarray(s["x0"], float)),
+                 P0=np.diag(sim.from_js_order(np.asarray(s["p0"], float))))
 
 
 def filters():
-    """Filter A (assumes the scenario's q and r) and filter B (assumes qB), as ``paired_campaigns`` filters."""
+    """Filter A (assumes the scenario's q and r) and filter B (assumes qB), as ``paired_campaigns`` beliefs."""
+    from .. import sim
+    from ..campaign import Belief
+
     s = SCENARIO
-    return {"A": {"q_filter": s["q"], "r_filter": s["r"]}, "B": {"q_filter": s["qB"], "r_filter": s["r"]}}
+    return {"A": Belief.from_model(sim.constant_velocity(s["dt"], s["q"], s["r"])),
+            "B": Belief.from_model(sim.constant_velocity(s["dt"], s["qB"], s["r"]))}
 
 
 def per_run_mse(result):
@@ -123,8 +128,8 @@ def fallback_png(runs=50, step=30, mismatch=1.0, seed=5) -> bytes:
 
     T = SCENARIO["steps"]
     world = python_scenario(mismatch)
-    res = paired_campaigns(runs, T, seed, filters(), **world)
-    indep = paired_campaigns(runs, T, seed + 1, {"B": filters()["B"]}, **world)["B"]
+    res = paired_campaigns(runs, T, seed, filters(), world)
+    indep = paired_campaigns(runs, T, seed + 1, {"B": filters()["B"]}, world)["B"]
     A, B = res["A"], res["B"]
     pos = sim.POSITION_AXES
     band = A.rmse_band(axes=pos)

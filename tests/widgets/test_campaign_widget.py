@@ -53,8 +53,8 @@ def test_js_scenario_mirrors_python():
 
 
 def test_python_scenario_is_honest_at_mismatch_one_and_scales_the_world():
-    honest = lc.paired_campaigns(60, SCENARIO["steps"], 3, filters(), **python_scenario(1.0))["A"]
-    noisy = lc.paired_campaigns(60, SCENARIO["steps"], 3, filters(), **python_scenario(4.0))["A"]
+    honest = lc.paired_campaigns(60, SCENARIO["steps"], 3, filters(), python_scenario(1.0))["A"]
+    noisy = lc.paired_campaigns(60, SCENARIO["steps"], 3, filters(), python_scenario(4.0))["A"]
     assert honest.verdict("nees") == "consistent"
     assert noisy.verdict("nees") == "overconfident"
     r1 = np.mean(honest.variance_ratio(30, axes=(0, 2))["ratio"])
