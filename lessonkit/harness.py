@@ -367,6 +367,8 @@ class HarnessOptions:
     rmse_axes : sequence of int, optional
         State components of the streamed ``rmse`` (default: all).
 
+    Examples
+    --------
     >>> HarnessOptions(chunk_size=10, progress=False).chunk_size
     10
     """
