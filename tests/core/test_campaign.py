@@ -499,6 +499,7 @@ def test_per_step_verdicts_judge_each_step_against_its_runs_band(honest):
     assert 0.85 < np.mean(v == "consistent") <= 1.0
 
 
+@pytest.mark.slow
 def test_honest_campaigns_are_flagged_at_about_the_nominal_rate():
     """Calibration: 300 honest campaigns (20 runs x 60 steps); the 95 % time-average band flags about
     5 % of them for NEES (correlated, tau ~ 2.7) and NIS (white). A band that ignored the correlation
