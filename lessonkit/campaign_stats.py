@@ -45,7 +45,7 @@ class CampaignSummary(Record):
     that time average (tau ``nees_tau``/``nis_tau`` accounted for); ``nees_band``/``nis_band``: one
     step's M-run band ``chi2_band(d, M)`` (the per-step judgement's). ``rmse`` over the chosen axes
     and steps; ``rejected_fraction`` of the measurements (gate or missing). NEES fields are None
-    without truth.
+    without truth, NIS fields without innovations.
     """
 
     runs: int
@@ -55,11 +55,11 @@ class CampaignSummary(Record):
     nees_time_band: Optional[tuple]
     nees_tau: Optional[float]
     nees_verdict: Optional[str]
-    nis: float
-    nis_band: tuple
-    nis_time_band: tuple
-    nis_tau: float
-    nis_verdict: str
+    nis: Optional[float]
+    nis_band: Optional[tuple]
+    nis_time_band: Optional[tuple]
+    nis_tau: Optional[float]
+    nis_verdict: Optional[str]
     rmse: Optional[float]
     rejected_fraction: float
 
@@ -119,8 +119,9 @@ class CampaignResult(_timeseries.TimeAverageVerdicts):
         """
         out = {"runs": self.runs, "steps": self.steps}
         for stat in ("nees", "nis"):
-            if stat == "nees" and self.nees is None:
-                out.update(nees=None, nees_band=None, nees_time_band=None, nees_tau=None, nees_verdict=None)
+            if getattr(self, stat) is None:
+                out.update({stat: None, f"{stat}_band": None, f"{stat}_time_band": None, f"{stat}_tau": None,
+                            f"{stat}_verdict": None})
                 continue
             out[stat] = self.time_averaged(stat, start)
             out[f"{stat}_band"] = self.band(stat, confidence)
@@ -131,7 +132,7 @@ class CampaignResult(_timeseries.TimeAverageVerdicts):
         if self.errors is not None:
             e = self._axes(axes)[:, start:, :]
             out["rmse"] = float(np.sqrt(np.einsum("mtj,mtj->", e, e) / (e.shape[0] * e.shape[1])))
-        out["rejected_fraction"] = float(1.0 - self.accepted.mean())
+        out["rejected_fraction"] = float(1.0 - self.accepted.mean()) if self.accepted is not None else float("nan")
         return CampaignSummary(**out)
 
     @property
@@ -176,6 +177,8 @@ class CampaignResult(_timeseries.TimeAverageVerdicts):
                 raise ValueError("statistic: 'nees' needs the truth (this campaign has none)")
             return self.n
         if statistic == "nis":
+            if self.nis is None:
+                raise ValueError("statistic: 'nis' needs a filter that exposes its innovations y and S")
             return self.m
         raise ValueError(f"statistic: expected 'nees' or 'nis', got {statistic!r}")
 

@@ -117,6 +117,10 @@ def test_any_object_with_predict_update_x_and_P_works():
     res = run_filter_campaign(PlainFilter, CV, runs=40, seed=2)
     assert res.nis is None and res.innovations is None          # it exposes no innovations
     assert res.verdict("nees") == "consistent"
+    s = res.summary()
+    assert s.nis is None and s.nis_verdict is None and s.nees_verdict == res.verdict("nees")
+    with pytest.raises(ValueError, match="^statistic: 'nis' needs a filter that exposes"):
+        res.verdict("nis")
 
 
 # ---------------------------------------------------------------- streaming
