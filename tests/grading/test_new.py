@@ -46,7 +46,7 @@ def test_new_release_grade_round_trip(tmp_path):
     assert sorted(p.name for p in folder.iterdir()) == sorted(
         [f"{NAME}.md", f"{NAME}.ipynb", "reference.py", "cases.py", "mistakes.py", "alternatives.py"])
     manifest = tomllib.loads((copy / "course.toml").read_text())
-    assert [c["assignment"] for c in manifest["chapter"] if c["number"] == 11] == [NAME]
+    assert [c["assignments"] for c in manifest["chapter"] if c["number"] == 11] == [[NAME]]
     # what it scaffolded: one graded function, two visible and one hidden check, a mistake with its hint,
     # a legitimate alternative and a written question with a rubric (read the way the grader reads it)
     probe = ("import json; from autograder.spec import load_spec; s = load_spec('solutions', %r); "
