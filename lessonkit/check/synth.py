@@ -17,13 +17,18 @@ from pathlib import Path
 
 import numpy as np
 
-from ..sim import constant_velocity, run_filter, simulate_measurements, simulate_truth
+from ..sim import POSITION_AXES, STATE_ORDER, constant_velocity, run_filter, simulate_measurements, simulate_truth
 from .track import DIMS, Track
 
 __all__ = ["simulated_logs", "write_csv", "write_tum", "write_bag", "write_innovations_csv", "HONESTY"]
 
 HONESTY = ("honest", "r_small", "r_large", "heading_bias")
 PLANAR_VAR = 1e-6   # variance written for the unused z / roll / pitch dimensions
+
+
+def _state(**values):
+    """A constant-velocity state vector in :data:`lessonkit.sim.STATE_ORDER`, given by name."""
+    return np.array([values[name] for name in STATE_ORDER], dtype=float)
 
 
 def _yaw_quat(yaw):
@@ -42,11 +47,12 @@ def simulated_logs(honesty="honest", steps=600, dt=0.1, seed=0, t0=1000.0, innov
     rng_truth = np.random.default_rng(seed if truth_seed is None else truth_seed)
     rng = np.random.default_rng([seed, 7])
     model = constant_velocity(dt=dt, q=0.5, r=0.25)
-    x0 = np.array([0.0, 1.5, 0.0, 0.5])
+    ix, iy = POSITION_AXES
+    x0 = _state(x=0.0, vx=1.5, y=0.0, vy=0.5)
     truth = simulate_truth(model, steps, rng_truth, x0=x0)
     z = simulate_measurements(truth, model.H, model.R, rng)
     r_f = {"r_small": 0.1, "r_large": 10.0}.get(honesty, 1.0) * model.r
-    P0 = np.diag([0.25, 0.1, 0.25, 0.1])
+    P0 = np.diag(_state(x=0.25, vx=0.1, y=0.25, vy=0.1))
     x_init = x0 + np.sqrt(np.diag(P0)) * rng.standard_normal(4)
     run = run_filter(model, z, x_init, P0, R=r_f * np.eye(2))
     # heading: random walk with a compass (scalar Kalman filter, honest)
@@ -65,10 +71,11 @@ def simulated_logs(honesty="honest", steps=600, dt=0.1, seed=0, t0=1000.0, innov
     if honesty == "heading_bias":
         yh = yh + 4.0 * np.sqrt(ph.mean())
     t = t0 + dt * np.arange(steps)
-    pt = np.column_stack([truth[:, 0], truth[:, 2], np.zeros(steps)])
-    pe = np.column_stack([run.estimates[:, 0], run.estimates[:, 2], np.zeros(steps)])
+    pt = np.column_stack([truth[:, ix], truth[:, iy], np.zeros(steps)])
+    pe = np.column_stack([run.estimates[:, ix], run.estimates[:, iy], np.zeros(steps)])
     cov = np.zeros((steps, 6, 6))
-    cov[:, :2, :2] = run.P[:, [0, 2]][:, :, [0, 2]]
+    pos = list(POSITION_AXES)
+    cov[:, :2, :2] = run.P[:, pos][:, :, pos]
     cov[:, 2, 2] = cov[:, 3, 3] = cov[:, 4, 4] = PLANAR_VAR
     cov[:, 5, 5] = ph
     T = Track(t=t, p=pt, q=_yaw_quat(yaw), source=f"sim:{honesty}:truth", kind="sim")

@@ -1,9 +1,11 @@
 """The widget mechanism: one anywidget base class whose front end runs in JupyterLab AND on a static page.
 
 ``LessonWidget`` subclasses name their ES module (``_module = "the_lie.js"``); the class's ``_esm`` is
-assembled, without a bundler, from ``static/lessonkit_core.js`` (its ``export`` keywords removed)
-followed by the widget's module (its ``import ... from "./lessonkit_core.js"`` lines removed). The result
-is one valid ES module with a default export ``{ render({ model, el }) }``.
+assembled, without a bundler, from ``static/_constants.js`` (generated from Python, see
+:mod:`lessonkit.widgets._contract`), then ``static/lessonkit_core.js``, then the widget's module, with
+the ``export`` keywords of the first two and every ``import ... from "./lessonkit_core.js"`` /
+``"./_constants.js"`` line removed. The result is one valid ES module with a default export
+``{ render({ model, el }) }``.
 
 ``_repr_mimebundle_`` returns the live widget view (used by JupyterLab) and ``text/html``: a static
 fallback figure in ``<noscript>``, a container ``<div>`` and a ``<script type="module">`` that imports the
@@ -51,9 +53,15 @@ Adding a widget is adding two files, nothing else (no list to edit: a subclass t
    drawn in the same module with matplotlib and the course palette (``figure_png`` and
    ``style_axes`` below do the shared part).
 
-State vectors: Python's constant-velocity state is ``lessonkit.sim.STATE_ORDER`` (``x, vx, y, vy``);
-the JS core's is ``STATE_ORDER`` in ``lessonkit_core.js`` (``x, y, vx, vy``). Convert at the one
-boundary (``sim.to_js_order`` / ``toPyOrder``), never by hard-coded indices.
+The contract with Python (``static/_constants.js``, generated; never edit it): ``STATE_ORDER`` is
+``lessonkit.sim.STATE_ORDER`` (``x, vx, y, vy``) in both languages; the JS core lays its
+constant-velocity state out as ``JS_STATE_ORDER`` (``lessonkit.sim.JS_STATE_ORDER``, ``x, y, vx, vy``)
+and indexes it only by the names ``IX, IY, IVX, IVY`` (``POSITION_AXES``, ``VELOCITY_AXES``); convert
+at the one boundary (``sim.to_js_order`` / ``toPyOrder``). ``PALETTE`` and ``NEUTRALS`` are
+:mod:`lessonkit.palette`'s; a widget's scenario constants are its class attribute ``js_constants``
+(read in JS as ``WIDGET_CONSTANTS.<name>``) and its sliders' ranges are its control traits' ``min``/
+``max`` (``TRAIT_RANGES.<name>.<trait>``). After changing any of them run
+``python -m lessonkit.widgets._contract`` (a test fails while the file is stale).
 """
 from __future__ import annotations
 
@@ -70,11 +78,15 @@ import traitlets as t
 
 STATIC = Path(__file__).resolve().parent / "static"
 CORE_FILE = "lessonkit_core.js"
+CONSTANTS_FILE = "_constants.js"
 _REGISTRY: dict = {}   # data-widget name -> LessonWidget subclass, filled by __init_subclass__
 _DPI = 80
 
 _EXPORT_DECL = re.compile(r"^export\s+(?=(?:async\s+)?(?:function|const|let|class)\b)", re.M)
 _CORE_IMPORT = re.compile(r"^import\s*\{[^}]*\}\s*from\s*[\"']\./lessonkit_core\.js[\"'];?[ \t]*\n", re.M)
+_SHARED_IMPORT = re.compile(r"^import\s*\{[^}]*\}\s*from\s*[\"']\./(?:lessonkit_core|_constants)\.js[\"'];?[ \t]*\n", re.M)
+# the core's re-export of the generated constants (``export { PALETTE, ... };``): one module needs none
+_REEXPORT = re.compile(r"^export\s*\{[^}]*\}\s*;?[ \t]*\n", re.M)
 # Traits every ipywidget carries that mean nothing on a static page.
 _SKIP_STATE = {"layout", "tabbable", "tooltip", "keys"}
 
@@ -87,19 +99,30 @@ def assemble_esm(module_file: str) -> str:
     >>> "export default" in src and "import {" not in src
     True
     """
+    constants = (STATIC / CONSTANTS_FILE).read_text(encoding="utf-8")
     core = (STATIC / CORE_FILE).read_text(encoding="utf-8")
     own = (STATIC / module_file).read_text(encoding="utf-8")
     if not _CORE_IMPORT.search(own):
         raise ValueError(f"module_file: {module_file} must import its helpers from './lessonkit_core.js'")
-    core = _EXPORT_DECL.sub("", core)
-    own = _CORE_IMPORT.sub("", own)
-    return f"// ---- lessonkit_core.js\n{core}\n// ---- {module_file}\n{own}"
+    constants = _EXPORT_DECL.sub("", constants)
+    core = _EXPORT_DECL.sub("", _REEXPORT.sub("", _SHARED_IMPORT.sub("", core)))
+    own = _SHARED_IMPORT.sub("", own)
+    return (f"// ---- {CONSTANTS_FILE}\n{constants}\n// ---- {CORE_FILE}\n{core}\n"
+            f"// ---- {module_file}\n{own}")
 
 
 @lru_cache(maxsize=None)
 def widget_css() -> str:
-    """The shared stylesheet (every rule is scoped under ``.lessonkit-widget``)."""
-    return (STATIC / "lessonkit.css").read_text(encoding="utf-8")
+    """The shared stylesheet (every rule is scoped under ``.lessonkit-widget``), after the palette's variables.
+
+    ``--lk-<name>`` for every colour of :data:`lessonkit.palette.PALETTE` and ``NEUTRALS`` (``_`` -> ``-``),
+    so ``lessonkit.css`` writes ``var(--lk-truth)`` and never a hex code.
+    """
+    from .. import palette
+
+    colours = {**palette.PALETTE, **palette.NEUTRALS}
+    variables = " ".join(f"--lk-{name.replace('_', '-')}: {value};" for name, value in colours.items())
+    return f".lessonkit-widget {{ {variables} }}\n" + (STATIC / "lessonkit.css").read_text(encoding="utf-8")
 
 
 def _script_json(value) -> str:
@@ -161,6 +184,9 @@ class LessonWidget(anywidget.AnyWidget):
 
     widget_name: str = ""
     _module: str = ""
+    #: the widget's scenario constants shared with its JS (``{JS name: JSON value}``), written into the
+    #: generated ``static/_constants.js`` as ``WIDGET_CONSTANTS.<widget_name>`` (the JS never retypes them)
+    js_constants: dict = {}
     caption: str = ""
     alt: str = ""
     #: the widget's heaviest control and a sweep of values to give it, in the slider's own units:

@@ -129,6 +129,7 @@ class Anatomy(LessonWidget):
     """
 
     widget_name = "anatomy"
+    js_constants = {"REGIMES": REGIMES, "TRACK": TRACK}
     _module = "anatomy.js"
     caption = ("Anatomy of an error signal: the error norm over one run on a circuit, with its RMSE, MAE and "
                "terminal-error lines and a safety envelope, for four regimes (steady, turn spikes, drift, "

@@ -8,7 +8,7 @@ from matplotlib.figure import Figure
 from .. import palette
 from ._base import LessonWidget, figure_png, style_axes
 
-#: the widget's scenario, mirrored by ``SCENARIO`` in ``static/campaign.js`` (a test checks they agree):
+#: the widget's scenario (its JS reads it from the generated ``static/_constants.js``, ``js_constants``):
 #: dt (s), q (m^2/s^3, the filter's assumed white-acceleration intensity), r (m^2 per axis, its assumed
 #: measurement variance), steps, qB (filter B's assumed q), x0 and p0 (diagonal of the initial-error
 #: covariance) in the JS core's state order [x, y, vx, vy].
@@ -37,6 +37,7 @@ class Campaign(LessonWidget):
     """
 
     widget_name = "campaign"
+    js_constants = {"SCENARIO": SCENARIO}
     _module = "campaign.js"
     caption = ("A 50-run campaign: the 5-95% error band over time, the error cloud against the predicted "
                "and empirical 95% ellipses, the RMSE interval narrowing with M, and paired vs independent seeds.")

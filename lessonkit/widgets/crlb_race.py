@@ -9,7 +9,7 @@ from .. import palette
 from ._base import LessonWidget, figure_png, style_axes
 
 TRUE_VALUE = 3.0   # V
-#: the sample sizes the race is drawn at (mirrors N_GRID in static/crlb_race.js)
+#: the sample sizes the race is drawn at (the JS reads them from the generated _constants.js)
 N_GRID = (1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 14, 16, 18, 20, 23, 25, 28, 32, 36, 40, 45, 50, 56, 63, 71, 80,
           90, 100, 112, 125, 141, 158, 178, 200)
 ESTIMATORS = ("mean", "first10", "median")
@@ -35,6 +35,7 @@ class CrlbRace(LessonWidget):
     """
 
     widget_name = "crlb_race"
+    js_constants = {"TRUE_VALUE": TRUE_VALUE, "N_GRID": N_GRID, "ESTIMATORS": ESTIMATORS}
     _module = "crlb_race.js"
     caption = ("The CRLB race at N = 25, σ = 2 V: the log-likelihood's curvature −N/σ² = −6.25 V⁻², and the "
                "mean on the floor σ²/N, the first-10 mean at efficiency 0.4, the median near 2/π.")

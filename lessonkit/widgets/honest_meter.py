@@ -36,6 +36,7 @@ class HonestMeter(LessonWidget):
     """
 
     widget_name = "honest_meter"
+    js_constants = {"BATCH": BATCH, "PUBLISH_AT": PUBLISH_AT}
     _module = "honest_meter.js"
     caption = ("Honest meter: 20 trials of a robot whose true rate is 75 %, the observed rate with its 95% "
                "Wilson interval, and paper mode publishing the first 20-trial batch that reached 90 %.")

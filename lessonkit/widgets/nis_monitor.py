@@ -8,12 +8,21 @@ from matplotlib.figure import Figure
 from .. import palette
 from ._base import LessonWidget, figure_png, style_axes
 
-#: the channel's model (mirrors ``MODEL`` in static/nis_monitor.js): dt (s), q (m^2/s^3), the two sensors'
+#: the channel's model (the JS reads it from the generated static/_constants.js): dt (s), q (m^2/s^3), the two sensors'
 #: variances (m^2), the initial covariance and the vehicle's initial speed (m/s)
 MODEL = {"dt": 1.0, "q": 0.01, "rA": 1.0, "rB": 1.0, "P0": [[4.0, 0.0], [0.0, 1.0]], "v0": 1.0}
 JAM_RAMP = 100
 WEAVE_PERIOD = 40.0
-FAULTS = ("none", "bias", "noise", "jamming", "dropout", "manoeuvre")
+#: each fault's selector label and the trait (with its slider step) that sets its size; the order of the selector
+FAULT_CONTROLS = {
+    "none": {"label": "none (honest stream)", "trait": None, "step": None},
+    "bias": {"label": "bias on GPS", "trait": "bias_m", "step": 0.1},
+    "noise": {"label": "GPS noise-scale jump", "trait": "noise_factor", "step": 0.1},
+    "jamming": {"label": "GPS jamming (noise ramps up)", "trait": "jam_factor", "step": 0.1},
+    "dropout": {"label": "dropout (fixes lost)", "trait": "dropout_fraction", "step": 0.01},
+    "manoeuvre": {"label": "unmodelled manoeuvre", "trait": "weave_accel", "step": 0.01},
+}
+FAULTS = tuple(FAULT_CONTROLS)
 
 
 class NisMonitor(LessonWidget):
@@ -39,6 +48,7 @@ class NisMonitor(LessonWidget):
     """
 
     widget_name = "nis_monitor"
+    js_constants = {"MODEL": MODEL, "JAM_RAMP": JAM_RAMP, "WEAVE_PERIOD": WEAVE_PERIOD, "FAULTS": FAULT_CONTROLS}
     _module = "nis_monitor.js"
     caption = ("NIS monitor: a 2 m bias on the GPS from step 300; the 100-step windowed NIS leaves its band "
                "[1.63, 2.41] and the latching alarm fires soon after.")

@@ -10,7 +10,7 @@ from matplotlib.figure import Figure
 from .. import palette
 from ._base import LessonWidget, figure_png, style_axes
 
-#: the warehouse loop (mirrored by ``LOOP`` in ``static/trajectory_xray.js``; a test checks they agree):
+#: the warehouse loop (the JS reads it from the generated ``static/_constants.js``):
 #: a rounded rectangle, straights of ``straight_x`` and ``straight_y`` metres joined by quarter circles
 #: of ``radius`` metres, driven anticlockwise from the middle of its southern straight, sampled at
 #: ``intervals`` equal steps of arc length (so the last pose is the first: the loop closes).
@@ -139,6 +139,8 @@ class TrajectoryXray(LessonWidget):
     """
 
     widget_name = "trajectory_xray"
+    js_constants = {"LOOP": LOOP, "ZIGZAG_M": ZIGZAG_M, "DRIFT_PER_M": DRIFT_PER_M, "MODES": MODES, "PATHS": PATHS,
+                    "ALIGNMENTS": ALIGNMENTS}
     _module = "trajectory_xray.js"
     caption = ("Trajectory X-ray: the teal ground-truth loop and the orange estimate, per-pose ATE and "
                "per-step RPE errors along the run, and the two gauges, for zigzag and drift estimates.")

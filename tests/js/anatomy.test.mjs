@@ -15,8 +15,8 @@ const close = (a, b, rel = 1e-12, abs = 1e-12, what = "") =>
 test("makeRng gives the same uniforms and normals as lessonkit.widgets._jsrng.JsRng", () => {
   for (const { seed, uniform, normal } of fx.rng) {
     const u = makeRng(seed), n = makeRng(seed);
-    uniform.forEach((v, i) => assert.equal(u.uniform(), v, `seed ${seed} uniform ${i}`));   // integer arithmetic: exact
-    normal.forEach((v, i) => close(n.normal(), v, 1e-13, 1e-15, `seed ${seed} normal ${i}`)); // libm may differ in the last bit
+    uniform.forEach((v, i) => { assert.equal(u.uniform(), v, `seed ${seed} uniform ${i}`); });   // integer arithmetic: exact
+    normal.forEach((v, i) => { close(n.normal(), v, 1e-13, 1e-15, `seed ${seed} normal ${i}`); }); // libm may differ in the last bit
   }
 });
 
@@ -25,7 +25,7 @@ test("each regime's run equals the Python scenario, step by step", () => {
   for (const [regime, ref] of Object.entries(a.runs)) {
     const sc = an.anatomyScenario({ regime, seed: a.seed, steps: a.steps, dt: a.dt });
     assert.equal(sc.norm.length, ref.norm.length);
-    ref.norm.forEach((v, i) => close(sc.norm[i], v, 1e-9, 1e-12, `${regime} ||e|| step ${i}`));
+    ref.norm.forEach((v, i) => { close(sc.norm[i], v, 1e-9, 1e-12, `${regime} ||e|| step ${i}`); });
     ref.truth.forEach((p, j) => { close(sc.truth[25 * j][0], p[0], 1e-12, 1e-9, "x"); close(sc.truth[25 * j][1], p[1], 1e-12, 1e-9, "y"); });
     assert.deepEqual(Array.from(sc.turn), ref.in_turn, `${regime}: turn flags`);
   }

@@ -11,7 +11,7 @@ const toNoise = (list) => list.map((n) => ({ u: Float64Array.from(n.u), w: Float
 const noise1 = toNoise(fx.noise1), noise2 = toNoise(fx.noise2);
 
 function close(a, b, tol, what) { assert.ok(Math.abs(a - b) <= tol * (1 + Math.abs(b)), `${what}: got ${a}, expected ${b}`); }
-function closeAll(a, b, tol, what) { assert.equal(a.length, b.length, `${what}: length`); a.forEach((v, i) => close(v, b[i], tol, `${what}[${i}]`)); }
+function closeAll(a, b, tol, what) { assert.equal(a.length, b.length, `${what}: length`); a.forEach((v, i) => { close(v, b[i], tol, `${what}[${i}]`); }); }
 
 test("the JS scenario is the fixture's (the one lessonkit/widgets/campaign.py declares)", () => {
   assert.deepEqual(cw.SCENARIO, fx.scenario);

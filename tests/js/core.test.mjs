@@ -14,7 +14,7 @@ function close(actual, expected, { rel = 1e-9, abs = 0 } = {}, what = "") {
 function closeMat(A, B, opts, what) {
   const a = A.flat(), b = B.flat();
   assert.equal(a.length, b.length, `${what}: size`);
-  a.forEach((v, i) => close(v, b[i], opts, `${what}[${i}]`));
+  a.forEach((v, i) => { close(v, b[i], opts, `${what}[${i}]`); });
 }
 
 test("palette equals lessonkit/palette.py", () => {
@@ -102,9 +102,9 @@ test("Cholesky solve agrees with Gaussian elimination and rejects indefinite mat
   const A = [[4, 1, 0.5, 0], [1, 3, 0.2, 0.1], [0.5, 0.2, 2, 0.3], [0, 0.1, 0.3, 1]];
   const b = [1, -2, 0.5, 3];
   const x1 = core.solveSPD(A, b), x2 = core.solve(A, b);
-  x1.forEach((v, i) => close(v, x2[i], { rel: 1e-12, abs: 1e-14 }, `x[${i}]`));
+  x1.forEach((v, i) => { close(v, x2[i], { rel: 1e-12, abs: 1e-14 }, `x[${i}]`); });
   const back = core.matVec(A, x1);
-  back.forEach((v, i) => close(v, b[i], { abs: 1e-12 }, `Ax[${i}]`));
+  back.forEach((v, i) => { close(v, b[i], { abs: 1e-12 }, `Ax[${i}]`); });
   assert.throws(() => core.cholesky([[1, 2], [2, 1]]), /not positive definite/);
   // NEES of the lesson's worked example: e = [0.3, -0.4], P = [[0.09, 0.02], [0.02, 0.04]] -> 7.125
   close(core.mahalanobisSquared([0.3, -0.4], [[0.09, 0.02], [0.02, 0.04]]), 7.125, { rel: 1e-12 }, "NEES");

@@ -16,7 +16,7 @@ test("fiveNumberSummary equals lessonkit.metrics.five_number_summary (numpy line
     const s = fiveNumberSummary(x);
     for (const [js, py] of Object.entries(KEYS)) close(s[js], summary[py], `${name}.${py}`);
     assert.equal(s.outliers.length, summary.outliers.length, `${name}: number of outliers`);
-    s.outliers.forEach((v, i) => close(v, summary.outliers[i], `${name}.outliers[${i}]`));
+    s.outliers.forEach((v, i) => { close(v, summary.outliers[i], `${name}.outliers[${i}]`); });
   }
   assert.throws(() => fiveNumberSummary([]), /non-empty/);
 });
@@ -25,7 +25,7 @@ test("ecdf equals lessonkit.metrics.ecdf, ties included", () => {
   for (const [name, { x, ecdf: ref }] of Object.entries(fx.samples)) {
     const e = ecdf(x);
     assert.deepEqual(e.x, ref.x, `${name}: sorted values`);
-    e.F.forEach((v, i) => close(v, ref.F[i], `${name}: F[${i}]`));
+    e.F.forEach((v, i) => { close(v, ref.F[i], `${name}: F[${i}]`); });
   }
 });
 

@@ -25,8 +25,8 @@ test("closed-form filter equals lessonkit.sim.run_filter (filterpy) on every fau
     sc.nis.forEach((v, k) => {
       if (v === null) { assert.equal(run.nis[k], null, `${name} step ${k} should be lost`); return; }
       close(run.nis[k], v, 1e-9, `${name} NIS ${k}`);
-      run.innov[k].forEach((y, i) => close(y, sc.innovations[k][i], 1e-9, `${name} innovation ${k}/${i}`));
-      run.S[k].flat().forEach((s, i) => close(s, sc.S[k].flat()[i], 1e-9, `${name} S ${k}/${i}`));
+      run.innov[k].forEach((y, i) => { close(y, sc.innovations[k][i], 1e-9, `${name} innovation ${k}/${i}`); });
+      run.S[k].flat().forEach((s, i) => { close(s, sc.S[k].flat()[i], 1e-9, `${name} S ${k}/${i}`); });
     });
   }
 });
@@ -57,7 +57,7 @@ test("runMonitor mirrors NISMonitor step by step: windowed mean, count, full, al
 test("autocorrelation equals lessonkit's innovation_autocorrelation (white and coloured)", () => {
   for (const [name, c] of Object.entries(fx.acf)) {
     const r = nm.autocorrelation(c.x, c.acf.length);
-    r.acf.forEach((v, i) => close(v, c.acf[i], 1e-12, `${name} lag ${i + 1}`));
+    r.acf.forEach((v, i) => { close(v, c.acf[i], 1e-12, `${name} lag ${i + 1}`); });
     close(r.bound, c.bound, 1e-12, `${name} bound`);
     assert.equal(r.acf.filter((v) => Math.abs(v) > r.bound).length, c.outside);
   }

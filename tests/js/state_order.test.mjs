@@ -1,20 +1,44 @@
-// The JS core names its constant-velocity state order once and converts to lessonkit.sim's order at one
-// boundary (tests/widgets/test_widgets.py checks the constants against sim.JS_STATE_ORDER).
+// STATE_ORDER means lessonkit.sim.STATE_ORDER in both languages (both come from the generated _constants.js);
+// the JS core lays the constant-velocity state out as JS_STATE_ORDER, indexes it only by the names
+// IX, IY, IVX, IVY, and converts to Python's order at one boundary (toPyOrder).
 import test from "node:test";
 import assert from "node:assert/strict";
-import { STATE_ORDER, POSITION_AXES, toPyOrder, cvModel, matVec } from "../../lessonkit/widgets/static/lessonkit_core.js";
+import {
+  STATE_ORDER,
+  JS_STATE_ORDER,
+  IX,
+  IY,
+  IVX,
+  IVY,
+  POSITION_AXES,
+  VELOCITY_AXES,
+  toPyOrder,
+  cvModel,
+  matVec,
+} from "../../lessonkit/widgets/static/lessonkit_core.js";
 
-test("STATE_ORDER is x, y, vx, vy and POSITION_AXES picks x and y", () => {
-  assert.deepEqual(STATE_ORDER, ["x", "y", "vx", "vy"]);
-  assert.deepEqual(POSITION_AXES.map((i) => STATE_ORDER[i]), ["x", "y"]);
+test("STATE_ORDER is Python's [x, vx, y, vy]; the core's layout is JS_STATE_ORDER", () => {
+  assert.deepEqual(STATE_ORDER, ["x", "vx", "y", "vy"]);
+  assert.deepEqual([...JS_STATE_ORDER].sort(), [...STATE_ORDER].sort());
+  assert.deepEqual([IX, IY, IVX, IVY].map((i) => JS_STATE_ORDER[i]), ["x", "y", "vx", "vy"]);
+  assert.deepEqual(POSITION_AXES.map((i) => JS_STATE_ORDER[i]), ["x", "y"]);
+  assert.deepEqual(VELOCITY_AXES.map((i) => JS_STATE_ORDER[i]), ["vx", "vy"]);
 });
 
-test("toPyOrder maps [x, y, vx, vy] to lessonkit.sim's [x, vx, y, vy]", () => {
-  assert.deepEqual(toPyOrder([1, 2, 3, 4]), [1, 3, 2, 4]);
+test("toPyOrder maps a state in JS_STATE_ORDER to STATE_ORDER by name", () => {
+  const byName = { x: 1, y: 2, vx: 3, vy: 4 };
+  const js = JS_STATE_ORDER.map((n) => byName[n]);
+  assert.deepEqual(toPyOrder(js), STATE_ORDER.map((n) => byName[n]));
 });
 
-test("cvModel's F moves each position by its own velocity (the order the constants name)", () => {
-  const { F } = cvModel(0.5, 1);
-  const x = [10, 20, 2, -4];                 // x, y, vx, vy
-  assert.deepEqual(matVec(F, x), [11, 18, 2, -4]);
+test("cvModel's F moves each position by its own velocity", () => {
+  const { F, H } = cvModel(0.5, 1);
+  const x = [];
+  x[IX] = 10;
+  x[IY] = 20;
+  x[IVX] = 2;
+  x[IVY] = -4;
+  const next = matVec(F, x);
+  assert.deepEqual([next[IX], next[IY], next[IVX], next[IVY]], [11, 18, 2, -4]);
+  assert.deepEqual(matVec(H, x), [10, 20]);
 });

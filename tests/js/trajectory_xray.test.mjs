@@ -8,7 +8,7 @@ import * as xr from "../../lessonkit/widgets/static/trajectory_xray.js";
 
 const fx = JSON.parse(readFileSync(new URL("./trajectory_xray_fixtures.json", import.meta.url), "utf8"));
 function close(a, b, tol, what) { assert.ok(Math.abs(a - b) <= tol * (1 + Math.abs(b)), `${what}: got ${a}, expected ${b}`); }
-function closeAll(a, b, tol, what) { assert.equal(a.length, b.length, `${what}: length`); a.forEach((v, i) => close(v, b[i], tol, `${what}[${i}]`)); }
+function closeAll(a, b, tol, what) { assert.equal(a.length, b.length, `${what}: length`); a.forEach((v, i) => { close(v, b[i], tol, `${what}[${i}]`); }); }
 const angleDiff = (a, b) => Math.atan2(Math.sin(a - b), Math.cos(a - b));
 
 test("the JS loop is the one lessonkit/widgets/trajectory_xray.py declares", () => {

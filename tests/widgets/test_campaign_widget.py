@@ -1,9 +1,8 @@
-"""The campaign widget's Python side: traits and validation, the scenario the JS mirrors, the Python
+"""The campaign widget's Python side: traits and validation, the scenario (given to the JS by _constants.js), the Python
 reference it is tested against (fixture freshness), and the lessonkit-drawn fallback."""
 from __future__ import annotations
 
 import json
-import re
 from pathlib import Path
 
 import numpy as np
@@ -12,7 +11,6 @@ import traitlets
 
 from lessonkit import campaign as lc
 from lessonkit.widgets import Campaign
-from lessonkit.widgets._base import STATIC
 from lessonkit.widgets.campaign import SCENARIO, filters, per_run_mse, python_scenario
 from stale_fixtures import assert_fixture_is_fresh
 
@@ -39,17 +37,6 @@ def test_validation():
         w.steps = 80           # the scenario's length is fixed
     with pytest.raises(traitlets.TraitError):
         w.paired = "yes"
-
-
-def test_js_scenario_mirrors_python():
-    js = (STATIC / "campaign.js").read_text()
-    m = re.search(r"export const SCENARIO = (\{[^}]*\});", js)
-    assert m, "campaign.js must export SCENARIO"
-    as_json = re.sub(r"(\w+):", r'"\1":', m.group(1))
-    assert json.loads(as_json) == json.loads(json.dumps(SCENARIO))
-    from lessonkit.widgets.campaign import MAX_RUNS
-
-    assert int(re.search(r"const MAX_RUNS = (\d+);", js).group(1)) == MAX_RUNS == Campaign.runs.max
 
 
 def test_python_scenario_is_honest_at_mismatch_one_and_scales_the_world():

@@ -1,9 +1,7 @@
 """crlb_race (Chapter 4), Python side: traits and validation, the lesson's worked numbers through lessonkit,
-the numpy Monte Carlo behind the fallback against the exact variances, JS constants, fresh Node fixtures."""
+the numpy Monte Carlo behind the fallback against the exact variances, fresh Node fixtures (its JS constants: test_contract.py)."""
 from __future__ import annotations
 
-import re
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,7 +12,6 @@ from lessonkit.information import crlb_gaussian_mean, efficiency, fisher_informa
 from lessonkit.widgets import CrlbRace
 from lessonkit.widgets import crlb_race as cr
 
-JS = (Path(__file__).resolve().parents[2] / "lessonkit/widgets/static/crlb_race.js").read_text()
 
 
 def test_defaults_are_the_lessons_worked_example():
@@ -37,13 +34,6 @@ def test_validation():
     w.n_max = 50
     with pytest.raises(traitlets.TraitError, match="n_max"):
         w.n = 60
-
-
-def test_js_grid_and_true_value_mirror_python():
-    grid = re.search(r"export const N_GRID = \[([^\]]*)\]", JS).group(1)
-    assert tuple(int(v) for v in grid.split(",")) == cr.N_GRID
-    assert float(re.search(r"export const TRUE_VALUE = ([\d.]+);", JS).group(1)) == cr.TRUE_VALUE
-    assert re.search(r'export const ESTIMATORS = \[([^\]]*)\]', JS).group(1).replace('"', "").replace(" ", "").split(",") == list(cr.ESTIMATORS)
 
 
 def test_numpy_race_matches_the_exact_variances():

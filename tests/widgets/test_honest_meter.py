@@ -1,9 +1,7 @@
 """honest_meter (Chapter 7), Python side: traits and validation, the lesson's 17/20 example through
-lessonkit, the JS constants, the fallback, fresh Node fixtures."""
+lessonkit, the fallback, fresh Node fixtures (its JS constants: test_contract.py)."""
 from __future__ import annotations
 
-import re
-from pathlib import Path
 
 import pytest
 import traitlets
@@ -13,7 +11,6 @@ from lessonkit.trials import binomial_range, wilson_interval, winners_curse
 from lessonkit.widgets import HonestMeter
 from lessonkit.widgets import honest_meter as hm
 
-JS = (Path(__file__).resolve().parents[2] / "lessonkit/widgets/static/honest_meter.js").read_text()
 
 
 def test_defaults():
@@ -38,12 +35,6 @@ def test_validation():
             setattr(m, name, bad)
     m.n_a, m.compare = 200, True
     assert (m.n_a, m.compare) == (200, True)
-
-
-def test_js_constants_mirror_python():
-    assert int(re.search(r"export const BATCH = (\d+);", JS).group(1)) == hm.BATCH
-    assert float(re.search(r"export const PUBLISH_AT = ([\d.]+);", JS).group(1)) == hm.PUBLISH_AT
-    assert int(re.search(r"export const MAX_TRIALS = (\d+);", JS).group(1)) == hm.MAX_TRIALS
 
 
 def test_paper_mode_is_the_winners_curse():

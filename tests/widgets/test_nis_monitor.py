@@ -1,10 +1,6 @@
-"""nis_monitor (Chapter 3), Python side: traits and validation, the JS model mirrors the Python one, the
+"""nis_monitor (Chapter 3), Python side: traits and validation (its JS model comes from _constants.js), the
 fallback's numpy/filterpy stream and NISMonitor alarm agree with the widget's story, fresh Node fixtures."""
 from __future__ import annotations
-
-import json
-import re
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,7 +11,6 @@ from lessonkit.consistency import NISMonitor, chi2_band
 from lessonkit.widgets import NisMonitor
 from lessonkit.widgets import nis_monitor as nm
 
-JS = (Path(__file__).resolve().parents[2] / "lessonkit/widgets/static/nis_monitor.js").read_text()
 
 
 def test_defaults_are_the_lessons_monitor():
@@ -50,18 +45,6 @@ def test_numpy_outputs_mark_lost_fixes_as_nan():
     w.windowed_series = [None, 1.5, 2.0]
     assert w.nis.dtype == float and np.isnan(w.nis[1]) and w.nis[2] == 2.5
     assert np.isnan(w.windowed[0]) and w.windowed[2] == 2.0
-
-
-def test_js_constants_mirror_python():
-    m = re.search(r"export const MODEL = (\{[^;]*\});", JS).group(1)
-    js_model = json.loads(re.sub(r"(\w+):", r'"\1":', m))
-    assert js_model == {k: (v if not isinstance(v, list) else v) for k, v in nm.MODEL.items()}
-    assert int(re.search(r"export const JAM_RAMP = (\d+);", JS).group(1)) == nm.JAM_RAMP
-    assert float(re.search(r"export const WEAVE_PERIOD = (\d+);", JS).group(1)) == nm.WEAVE_PERIOD
-    faults = re.search(r"export const FAULTS = \{(.*?)\n\};", JS, re.S).group(1)
-    assert tuple(re.findall(r"^  (\w+):", faults, re.M)) == nm.FAULTS
-    for trait in re.findall(r'trait: "(\w+)"', faults):
-        assert trait in NisMonitor.class_trait_names()
 
 
 def test_python_stream_tells_the_same_story():

@@ -1,9 +1,8 @@
-"""The trajectory X-ray's Python side: traits and validation, the loop the JS mirrors, the Python reference
+"""The trajectory X-ray's Python side: traits and validation, the loop (given to the JS by _constants.js), the Python reference
 (lessonkit.trajectory on the widget's paths, the lesson's worked example) and the fixtures' freshness."""
 from __future__ import annotations
 
 import json
-import re
 from pathlib import Path
 
 import numpy as np
@@ -11,7 +10,6 @@ import pytest
 import traitlets
 
 from lessonkit.widgets import TrajectoryXray
-from lessonkit.widgets._base import STATIC
 from lessonkit.widgets.trajectory_xray import LOOP, ground_truth, xray_metrics, xray_paths
 from stale_fixtures import assert_fixture_is_fresh
 
@@ -37,16 +35,6 @@ def test_python_reference_validates_its_arguments():
         xray_paths("loop", "drift", -1.0)
     with pytest.raises(ValueError, match="align"):
         xray_metrics(align="first")
-
-
-def test_js_loop_mirrors_python():
-    js = (STATIC / "trajectory_xray.js").read_text()
-    m = re.search(r"export const LOOP = (\{[^}]*\});", js)
-    assert m
-    assert json.loads(re.sub(r"(\w+):", r'"\1":', m.group(1))) == LOOP
-    for name in ("ZIGZAG_M", "DRIFT_PER_M"):
-        from lessonkit.widgets import trajectory_xray as mod
-        assert re.search(rf"{name} = ([0-9.]+)", js).group(1) == repr(getattr(mod, name))
 
 
 def test_the_loop_closes_and_is_evenly_sampled():

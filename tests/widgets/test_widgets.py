@@ -1,5 +1,5 @@
 """Python side of the widgets: traits and validation, the assembled ES module, the text/html bundle,
-the static fallbacks, the JS palette, and the Node fixtures' freshness."""
+the static fallbacks, and the Node fixtures' freshness (the Python -> JS contract: test_contract.py)."""
 from __future__ import annotations
 
 import json
@@ -11,10 +11,9 @@ import numpy as np
 import pytest
 import traitlets
 
-from lessonkit import palette
 from lessonkit import sim
 from lessonkit.widgets import LAB_PRESETS, WIDGET_NAMES, Lab, LessonWidget, NeesProber, TheLie, assemble_esm, registry, static_page
-from lessonkit.widgets._base import STATIC
+from lessonkit.widgets._base import STATIC, widget_css
 from stale_fixtures import assert_fixture_is_fresh
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -58,18 +57,14 @@ def test_registration_rejects_a_widget_without_fallback_or_with_a_taken_name():
     assert registry()["the_lie"] is TheLie
 
 
-def test_state_order_is_named_once_per_language_and_the_two_agree():
-    """sim.STATE_ORDER is Python's order; lessonkit_core.js mirrors sim.JS_STATE_ORDER and converts to it."""
+def test_state_order_converts_at_one_boundary():
+    """sim.STATE_ORDER is the state order of both languages (tests/widgets/test_contract.py); the JS core's
+    layout is sim.JS_STATE_ORDER and sim.to_js_order / from_js_order convert between them."""
     assert sim.STATE_ORDER == ("x", "vx", "y", "vy")
     assert [sim.STATE_ORDER[i] for i in sim.POSITION_AXES] == ["x", "y"]
-    core = (ROOT / "lessonkit/widgets/static/lessonkit_core.js").read_text()
-    m = re.search(r"export const STATE_ORDER = \[([^\]]*)\]", core)
-    assert m, "lessonkit_core.js must export STATE_ORDER"
-    assert tuple(json.loads(f"[{m.group(1)}]")) == sim.JS_STATE_ORDER
-    m = re.search(r"const PY_STATE_ORDER = \[([^\]]*)\]", core)
-    assert tuple(json.loads(f"[{m.group(1)}]")) == sim.STATE_ORDER
     x = np.arange(4.0)
     np.testing.assert_array_equal(sim.from_js_order(sim.to_js_order(x)), x)
+    np.testing.assert_array_equal(sim.to_js_order(x), [x[sim.STATE_ORDER.index(n)] for n in sim.JS_STATE_ORDER])
     P = np.arange(16.0).reshape(4, 4)
     np.testing.assert_array_equal(sim.to_js_order(P, axis=(-2, -1))[1, 1], P[2, 2])
     with pytest.raises(ValueError, match="a: expected length 4"):
@@ -121,7 +116,8 @@ def test_assembled_module_is_one_module_with_a_default_export(cls):
 def test_assemble_rejects_a_module_without_the_core_import(tmp_path, monkeypatch):
     from lessonkit.widgets import _base
 
-    (tmp_path / "lessonkit_core.js").write_text((STATIC / "lessonkit_core.js").read_text())
+    for name in ("lessonkit_core.js", "_constants.js"):
+        (tmp_path / name).write_text((STATIC / name).read_text())
     (tmp_path / "bad.js").write_text("export default { render() {} };\n")
     monkeypatch.setattr(_base, "STATIC", tmp_path)
     with pytest.raises(ValueError, match="module_file"):
@@ -188,19 +184,8 @@ def test_fallback_is_a_png_with_alt_text(cls):
     assert len(cls.alt) > 40 and len(cls.caption) > 40 and "\n" not in cls.caption
 
 
-def test_js_palette_equals_python_palette():
-    core = (STATIC / "lessonkit_core.js").read_text()
-    block = re.search(r"export const PALETTE = \{(.*?)\};", core, re.S).group(1)
-    js = dict(re.findall(r'(\w+):\s*"(#[0-9a-fA-F]{6})"', block))
-    assert js == palette.PALETTE
-    css = (STATIC / "lessonkit.css").read_text()
-    for colour in (palette.TRUTH, palette.HONEST, palette.OVERCONFIDENT, palette.UNDERCONFIDENT, palette.ALARM):
-        assert colour in css
-
-
 def test_css_is_scoped_under_the_root_class():
-    css = (STATIC / "lessonkit.css").read_text()
-    css = re.sub(r"/\*.*?\*/", "", css, flags=re.S)
+    css = re.sub(r"/\*.*?\*/", "", widget_css(), flags=re.S)
     for selector_group in re.findall(r"([^{}]+)\{", css):
         for sel in selector_group.split(","):
             assert sel.strip().startswith(".lessonkit-widget"), sel

@@ -5,14 +5,10 @@
 // mismatch), a bias growing with time (drift), or an excursion that dies out before the end (transient).
 // Summaries of ||e_t||: RMSE sqrt(mean ||e||^2), MAE mean ||e||, terminal ||e_T||, max, and the fraction of
 // steps with ||e_t|| > envelope. lessonkit.metrics computes the same (tests/js/anatomy.test.mjs).
-import { PALETTE, makeRng, svgOpen, svgLayer, axes, polyline, dots, rect, text, scaleLinear, niceTicks, tickCount, legendHtml, fmt, makeRoot, h, uid, figure, rangeControl, selectControl, buttonControl, setAndSave, setHtml } from "./lessonkit_core.js";
+import { TRAIT_RANGES, WIDGET_CONSTANTS, PALETTE, NEUTRALS, makeRng, svgOpen, svgLayer, axes, polyline, dots, rect, text, scaleLinear, niceTicks, tickCount, legendHtml, fmt, makeRoot, h, uid, figure, rangeControl, selectControl, buttonControl, setAndSave, setHtml } from "./lessonkit_core.js";
 
-export const REGIMES = {
-  steady: "Steady",
-  turns: "Spikes in turns",
-  drift: "Slow drift",
-  transient: "Transient, reconverges",
-};
+// regime name -> selector label, and the circuit (m, m, m/s): lessonkit/widgets/anatomy.py via _constants.js
+export const { REGIMES, TRACK } = WIDGET_CONSTANTS.anatomy;
 const REGIME_TEXT = {
   steady: "Steady: the error stays small and even, so every summary tells roughly the same story.",
   turns: "Spikes in turns: the error jumps whenever the vehicle turns (a motion model that cannot follow the turn) and settles on the straights. The RMSE and MAE average the spikes away; the max and the time outside the envelope keep them.",
@@ -20,8 +16,7 @@ const REGIME_TEXT = {
   transient: "Transient: a large excursion mid-run that dies out before the end (a loop closure or GPS fix snaps it back). The terminal error looks excellent; the run spent a large share of its time outside the envelope.",
 };
 
-// Circuit geometry (m, m/s). Arc length s -> pose on the loop, counter-clockwise from the origin.
-export const TRACK = { straight: 60, radius: 20, speed: 10 };
+// Circuit geometry (TRACK). Arc length s -> pose on the loop, counter-clockwise from the origin.
 export function stadium(s, { straight: L, radius: R } = TRACK) {
   const per = 2 * L + 2 * Math.PI * R;
   let u = ((s % per) + per) % per;
@@ -135,7 +130,7 @@ function drawTrack(W, sc, st, env, cursor, clipId) {
   const tri = [[a, 0], [-a * 0.7, a * 0.6], [-a * 0.7, -a * 0.6]].map(([u, v]) => [vx + u * Math.cos(hd) + v * Math.sin(hd), vy - u * Math.sin(hd) + v * Math.cos(hd)]);
   const [ex, ey] = px(sc.est[i]);
   o += `<line x1="${vx.toFixed(1)}" y1="${vy.toFixed(1)}" x2="${ex.toFixed(1)}" y2="${ey.toFixed(1)}" stroke="${sc.norm[i] > env ? PALETTE.alarm : PALETTE.ink}" stroke-width="1.5"/>`;
-  o += `<polygon class="lk-vehicle" points="${tri.map(([u, v]) => `${u.toFixed(1)},${v.toFixed(1)}`).join(" ")}" fill="${PALETTE.ink}" stroke="#fff" stroke-width="1.5"/>`;
+  o += `<polygon class="lk-vehicle" points="${tri.map(([u, v]) => `${u.toFixed(1)},${v.toFixed(1)}`).join(" ")}" fill="${PALETTE.ink}" stroke="${NEUTRALS.white}" stroke-width="1.5"/>`;
   o += dots([[ex, ey]], { r: 3.5, fill: COL.trace });
   return [s, o + "</g></svg>"];
 }
@@ -148,7 +143,7 @@ function drawTrace(W, sc, st, env, cursor, turnSpans, outSpans) {
   const x = scaleLinear(0, tEnd, box.left, box.left + box.width), y = scaleLinear(0, ymax, box.top + box.height, box.top);
   let s = svgOpen(W, H, `Error norm over time with RMSE ${fmt(st.rmse)} m, MAE ${fmt(st.mae)} m and terminal error ${fmt(st.terminal)} m, against a safety envelope`);
   const bandTop = box.top, bandBot = box.top + box.height;
-  for (const [a, b] of turnSpans) s += rect(x(a * sc.dt), bandTop, x(Math.min(b, T - 1) * sc.dt), bandBot, { fill: "#e6e9ee", cls: "lk-turn" });
+  for (const [a, b] of turnSpans) s += rect(x(a * sc.dt), bandTop, x(Math.min(b, T - 1) * sc.dt), bandBot, { fill: NEUTRALS.shade, cls: "lk-turn" });
   s += axes({ box, x, y, xTicks: niceTicks(0, tEnd, tickCount(box.width, 55)), yTicks: niceTicks(0, ymax, tickCount(box.height, 38)), xLabel: "time (s)", yLabel: "error ‖e‖ (m)" });
   const hline = (v, col, dash, cls, width = 1.6) => `<line class="${cls}" x1="${box.left}" x2="${box.left + box.width}" y1="${y(v).toFixed(1)}" y2="${y(v).toFixed(1)}" stroke="${col}" stroke-width="${width}"${dash ? ` stroke-dasharray="${dash}"` : ""}/>`;
   s += polyline(Array.from(sc.norm, (v, i) => [x(i * sc.dt), y(v)]), { stroke: COL.trace, width: 1.8, cls: "lk-trace" });
@@ -168,7 +163,7 @@ function render({ model, el }) {
   const root = makeRoot(el, "anatomy", "Anatomy of an error signal: what each summary keeps");
   const controls = h("div", { class: "lk-controls" });
   const regimeC = selectControl(controls, { name: "regime", label: "Error regime", options: Object.entries(REGIMES), value: model.get("regime") });
-  const envC = rangeControl(controls, { name: "envelope", label: "Safety envelope (m)", min: 0.2, max: 3, step: 0.05, value: model.get("envelope"), format: (v) => `${v.toFixed(2)} m` });
+  const envC = rangeControl(controls, { name: "envelope", label: "Safety envelope (m)", ...TRAIT_RANGES.anatomy.envelope, step: 0.05, value: model.get("envelope"), format: (v) => `${v.toFixed(2)} m` });
   const steps0 = model.get("steps"), dt0 = model.get("dt");
   const timeC = rangeControl(controls, { name: "time", label: "Time (s)", min: 0, max: +((steps0 - 1) * dt0).toFixed(6), step: dt0, value: (steps0 - 1) * dt0, format: (v) => `${v.toFixed(1)} s` });
   const play = buttonControl(controls, { name: "play", label: "Play" });
@@ -210,7 +205,7 @@ function render({ model, el }) {
     outSpans = spans(steps, (i) => sc.norm[i] > env);
     setHtml(key, legendHtml([[PALETTE.truth, "truth"], [COL.trace, "estimate and its error ‖e‖"], [PALETTE.alarm, "outside the envelope", "dot"],
       [COL.rmse, `RMSE ${fmt(st.rmse)} m`, "dash"], [COL.mae, `MAE ${fmt(st.mae)} m`, "dash"], [COL.terminal, `terminal ${fmt(st.terminal)} m`, "dash"],
-      [COL.envelope, `envelope ${fmt(env)} m`], ["#e6e9ee", "turns", "box"]]));
+      [COL.envelope, `envelope ${fmt(env)} m`], [NEUTRALS.shade, "turns", "box"]]));
     const pct = `${(100 * st.timeOutside).toFixed(1)}%`;
     setHtml(readout, `<span class="lk-stat">RMSE <b data-stat="rmse">${fmt(st.rmse)} m</b></span>` +
       `<span class="lk-stat">MAE <b data-stat="mae">${fmt(st.mae)} m</b></span>` +

@@ -1,17 +1,18 @@
 // campaign (Chapter 5): build a Monte Carlo campaign run by run and read evidence off it.
-// Scenario: a 2-D constant-velocity target (state [x, y, vx, vy], dt = 1 s), white-acceleration
+// Scenario: a 2-D constant-velocity target (state in the core's JS_STATE_ORDER, indexed by IX, IY, IVX, IVY; dt = 1 s), white-acceleration
 // process noise of intensity mismatch * q and position measurements with variance mismatch * r per
 // axis; the filter (A) assumes q and r (honest at mismatch = 1). Filter B assumes 2 q. One linear
 // Kalman filter's covariance recursion never looks at the data, so P_k and K_k are computed once and
 // every run only propagates its state (update with z_k, log, then predict: lessonkit.campaign's order).
 // Per run: position error e_k = truth_k - estimate_k; per-run MSE = mean over steps and both axes of e^2.
-import { PALETTE, makeRng, cholesky, matVec, matMul, transpose, matAdd, matSub, solve, cvModel, chi2Band, normPpf, svgOpen, axes, polyline, dots, ellipseFromCov, legend, rect, scaleLinear, niceTicks, text, fmt, makeRoot, h, uid, figure, rangeControl, checkboxControl, buttonControl, setAndSave } from "./lessonkit_core.js";
+import { IX, IY, IVX, IVY, STATE_DIM, logRange, TRAIT_RANGES, WIDGET_CONSTANTS, PALETTE, NEUTRALS, makeRng, cholesky, matVec, matMul, transpose, matAdd, matSub, solve, cvModel, chi2Band, normPpf, svgOpen, axes, polyline, dots, ellipseFromCov, legend, rect, scaleLinear, niceTicks, text, fmt, makeRoot, h, uid, figure, rangeControl, checkboxControl, buttonControl, setAndSave } from "./lessonkit_core.js";
 
-// the scenario (mirrors lessonkit/widgets/campaign.py SCENARIO; a Python test checks they agree)
-export const SCENARIO = { dt: 1.0, q: 0.1, r: 1.0, steps: 40, qB: 0.2, x0: [0, 0, 1, 1], p0: [4, 4, 1, 1] };
+// the scenario (lessonkit/widgets/campaign.py's SCENARIO) and the sliders' ranges (Campaign's traits), via _constants.js
+export const { SCENARIO } = WIDGET_CONSTANTS.campaign;
+const RANGES = TRAIT_RANGES.campaign;
+const MAX_RUNS = RANGES.runs.max;
 export const K95 = Math.sqrt(5.991464547107979); // sqrt(chi2.ppf(0.95, 2)): 95% ellipse radius in sigmas
-const UNPAIRED_OFFSET = 1000003;
-const MAX_RUNS = 400;                             // the runs slider's maximum (Campaign.runs' max)                  // independent seeds for filter B when seeds are not paired
+const UNPAIRED_OFFSET = 1000003;                  // independent seeds for filter B when seeds are not paired
 
 // Standard-normal draws of one run: initial error (4), process noise (steps x 4), measurement noise
 // (steps x 2), flat Float64Arrays. Run i of a campaign has its own stream, so appending runs never
@@ -23,7 +24,7 @@ export function runSeed(seed, i) {
 }
 export function runNoise(seed, i, steps) {
   const rng = makeRng(runSeed(seed, i));
-  return { u: rng.normals(4), w: rng.normals(4 * steps), v: rng.normals(2 * steps) };
+  return { u: rng.normals(STATE_DIM), w: rng.normals(STATE_DIM * steps), v: rng.normals(2 * steps) };
 }
 
 // The filter's data-free covariance recursion: gains K_k (4 x 2) and posterior position blocks P_k.
@@ -39,7 +40,7 @@ export function gainSequence({ dt, q, r, steps, p0 }) {
     P = matSub(P, matMul(matMul(Kk, S), transpose(Kk)));
     P = P.map((row, i) => row.map((v, j) => 0.5 * (v + P[j][i])));
     K.push(Kk.flat());
-    Ppos.push([[P[0][0], P[0][1]], [P[1][0], P[1][1]]]);
+    Ppos.push([[P[IX][IX], P[IX][IY]], [P[IY][IX], P[IY][IY]]]);
     P = matAdd(matMul(matMul(F, P), transpose(F)), Q);
   }
   return { K, Ppos };
@@ -52,18 +53,18 @@ export function gainSequence({ dt, q, r, steps, p0 }) {
 // exact initial estimate): the filter is linear, so errors(all) = errors(det) + sqrt(mismatch) errors(noise).
 export function runWorld(noise, { dt, q, r, steps, x0, p0 }, mismatch, parts = "all") {
   const Lq = cholesky(cvModel(dt, q * mismatch).Q).flat(), sr = Math.sqrt(r * mismatch);
-  const truth = new Float64Array(4 * steps), meas = new Float64Array(2 * steps);
-  const useNoise = parts !== "det", x = parts === "noise" ? [0, 0, 0, 0] : x0.slice(), w = noise.w, v = noise.v;
+  const N = STATE_DIM, truth = new Float64Array(N * steps), meas = new Float64Array(2 * steps);
+  const useNoise = parts !== "det", x = parts === "noise" ? new Array(N).fill(0) : x0.slice(), w = noise.w, v = noise.v;
   for (let k = 0; k < steps; k++) {
     if (k > 0) {
-      x[0] += dt * x[2]; x[1] += dt * x[3];
-      if (useNoise) for (let i = 0; i < 4; i++) { let a = 0; for (let j = 0; j <= i; j++) a += Lq[4 * i + j] * w[4 * k + j]; x[i] += a; }
+      x[IX] += dt * x[IVX]; x[IY] += dt * x[IVY];
+      if (useNoise) for (let i = 0; i < N; i++) { let a = 0; for (let j = 0; j <= i; j++) a += Lq[N * i + j] * w[N * k + j]; x[i] += a; }
     }
-    truth[4 * k] = x[0]; truth[4 * k + 1] = x[1]; truth[4 * k + 2] = x[2]; truth[4 * k + 3] = x[3];
-    meas[2 * k] = x[0] + (useNoise ? sr * v[2 * k] : 0);
-    meas[2 * k + 1] = x[1] + (useNoise ? sr * v[2 * k + 1] : 0);
+    for (let i = 0; i < N; i++) truth[N * k + i] = x[i];
+    meas[2 * k] = x[IX] + (useNoise ? sr * v[2 * k] : 0);
+    meas[2 * k + 1] = x[IY] + (useNoise ? sr * v[2 * k + 1] : 0);
   }
-  const xhat0 = parts === "noise" ? [0, 0, 0, 0] : x0.map((val, j) => val - Math.sqrt(p0[j]) * noise.u[j]);
+  const xhat0 = parts === "noise" ? new Array(N).fill(0) : x0.map((val, j) => val - Math.sqrt(p0[j]) * noise.u[j]);
   return { truth, meas, xhat0 };
 }
 
@@ -72,12 +73,13 @@ export function runFilter(world, gains, dt, steps) {
   const { truth, meas, xhat0 } = world, K = gains.K;
   const x = Float64Array.from(xhat0), err = new Float64Array(2 * steps);
   let se = 0;
+  const N = STATE_DIM;
   for (let k = 0; k < steps; k++) {
-    const Kk = K[k], y0 = meas[2 * k] - x[0], y1 = meas[2 * k + 1] - x[1];
-    for (let i = 0; i < 4; i++) x[i] += Kk[2 * i] * y0 + Kk[2 * i + 1] * y1;
-    const ex = truth[4 * k] - x[0], ey = truth[4 * k + 1] - x[1];
+    const Kk = K[k], y0 = meas[2 * k] - x[IX], y1 = meas[2 * k + 1] - x[IY];
+    for (let i = 0; i < N; i++) x[i] += Kk[2 * i] * y0 + Kk[2 * i + 1] * y1;
+    const ex = truth[N * k + IX] - x[IX], ey = truth[N * k + IY] - x[IY];
     err[2 * k] = ex; err[2 * k + 1] = ey; se += ex * ex + ey * ey;
-    x[0] += dt * x[2]; x[1] += dt * x[3];
+    x[IX] += dt * x[IVX]; x[IY] += dt * x[IVY];
   }
   return { err, mse: se / (2 * steps) };
 }
@@ -292,7 +294,7 @@ function comparePlot(c, paired, W = 400) {
   const x = scaleLinear(lo, hi, box.left, box.left + box.width);
   let s = svgOpen(W, H, `Filter B minus filter A, per-run MSE difference with 95% confidence intervals, ${paired ? "paired" : "independent"} seeds`);
   s += text(box.left, 18, "MSE of filter B − filter A, 95% CI", { size: FS + 1, weight: "bold" });
-  s += text(box.left, 38, "B assumes 2× the process noise", { size: FS - 1, fill: "#4b5563" });
+  s += text(box.left, 38, "B assumes 2× the process noise", { size: FS - 1, fill: NEUTRALS.muted });
   s += `<line x1="${x(0).toFixed(1)}" x2="${x(0).toFixed(1)}" y1="${box.top - 6}" y2="${box.top + box.height}" stroke="${PALETTE.ink}" stroke-width="1"/>`;
   s += axes({ box: { ...box, top: box.top + box.height, height: 0 }, x, y: (v) => v, xTicks: niceTicks(lo, hi, 4), xLabel: "difference (m²)", grid: false, size: FS - 1 }).replace(/<rect[^>]*\/>/, "");
   const bar = (ci, yy, label, active, cls) => {
@@ -305,7 +307,7 @@ function comparePlot(c, paired, W = 400) {
   };
   s += bar(uc, box.top + 26, `independent seeds ±${fmt((uc[1] - uc[0]) / 2, 3)}`, !paired, "lk-ci-unpaired");
   if (paired) s += bar(pc, box.top + 72, `paired seeds ±${fmt((pc[1] - pc[0]) / 2, 3)}`, true, "lk-ci-paired");
-  else s += text(box.left + 2, box.top + 66, "tick “Paired seeds” to compare per seed", { size: FS - 1, fill: "#4b5563" });
+  else s += text(box.left + 2, box.top + 66, "tick “Paired seeds” to compare per seed", { size: FS - 1, fill: NEUTRALS.muted });
   return s + "</svg>";
 }
 
@@ -319,10 +321,10 @@ function render({ model, el }) {
   const root = makeRoot(el, "campaign", "Monte Carlo campaign: from anecdotes to evidence");
   const controls = h("div", { class: "lk-controls" });
   const sc = { ...SCENARIO, steps: model.get("steps") };
-  const runsC = rangeControl(controls, { name: "runs", label: "Runs M", min: 2, max: MAX_RUNS, step: 1, value: model.get("runs"), format: (v) => String(v), fromSlider: (v) => Math.round(v) });
+  const runsC = rangeControl(controls, { name: "runs", label: "Runs M", ...RANGES.runs, step: 1, value: model.get("runs"), format: (v) => String(v), fromSlider: (v) => Math.round(v) });
   const add = buttonControl(controls, { name: "add_runs", label: "Add 10 runs" });
   const stepC = rangeControl(controls, { name: "step", label: "Timestep t (s)", min: 0, max: sc.steps - 1, step: 1, value: model.get("step"), format: (v) => `${v} s`, fromSlider: (v) => Math.round(v) });
-  const mis = rangeControl(controls, { name: "mismatch", label: "World noise ÷ assumed", min: -1, max: 1, step: 0.05, value: model.get("mismatch"), toSlider: (v) => Math.log10(v), fromSlider: (s) => +(10 ** s).toPrecision(3), format: (v) => `×${v.toPrecision(3)}` });
+  const mis = rangeControl(controls, { name: "mismatch", label: "World noise ÷ assumed", ...logRange(RANGES.mismatch), step: 0.05, value: model.get("mismatch"), toSlider: (v) => Math.log10(v), fromSlider: (s) => +(10 ** s).toPrecision(3), format: (v) => `×${v.toPrecision(3)}` });
   const pairedC = checkboxControl(controls, { name: "paired", label: "Paired seeds", checked: model.get("paired") });
   const reset = buttonControl(controls, { name: "reset", label: "Reset" });
   const status = h("div", { class: "lk-readout", "aria-live": "polite" });

@@ -5,11 +5,11 @@
 // sigma^2 / N), the mean of the first 10 samples (variance sigma^2 / min(N, 10)) and the sample median
 // (variance -> pi sigma^2 / (2 N), efficiency -> 2 / pi = 0.637). Their variances are Monte Carlo over
 // `datasets` simulated data sets (common random numbers: data set j's first N samples for every N).
-import { PALETTE, makeRng, svgOpen, axes, dots, polyline, rect, scaleLinear, scaleLog, niceTicks, tickCount, text, fmt, makeRoot, h, figure, legendHtml, rangeControl, buttonControl, setAndSave } from "./lessonkit_core.js";
+import { TRAIT_RANGES, WIDGET_CONSTANTS, PALETTE, makeRng, svgOpen, axes, dots, polyline, rect, scaleLinear, scaleLog, niceTicks, tickCount, text, fmt, makeRoot, h, figure, legendHtml, rangeControl, buttonControl, setAndSave } from "./lessonkit_core.js";
 
-export const TRUE_VALUE = 3.0;   // V, the constant being estimated
-export const N_GRID = [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 14, 16, 18, 20, 23, 25, 28, 32, 36, 40, 45, 50, 56, 63, 71, 80, 90, 100, 112, 125, 141, 158, 178, 200];
-export const ESTIMATORS = ["mean", "first10", "median"];
+// the constant being estimated (V), the sample sizes of the race and the estimators:
+// lessonkit/widgets/crlb_race.py via _constants.js
+export const { TRUE_VALUE, N_GRID, ESTIMATORS } = WIDGET_CONSTANTS.crlb_race;
 export const ASYMPTOTE_MEDIAN = 2 / Math.PI;
 
 // Standard-normal draws, data set j's sample i at [j * nMax + i].
@@ -223,7 +223,7 @@ function render({ model, el }) {
   const controls = h("div", { class: "lk-controls" });
   const nMax = model.get("n_max");
   const nC = rangeControl(controls, { name: "n", label: "Samples N", min: 1, max: nMax, step: 1, value: model.get("n"), format: (v) => String(v) });
-  const sC = rangeControl(controls, { name: "sigma", label: "Noise σ (V)", min: 0.5, max: 4, step: 0.05, value: model.get("sigma"), format: (v) => `${v.toFixed(2)} V` });
+  const sC = rangeControl(controls, { name: "sigma", label: "Noise σ (V)", ...TRAIT_RANGES.crlb_race.sigma, step: 0.05, value: model.get("sigma"), format: (v) => `${v.toFixed(2)} V` });
   const race = buttonControl(controls, { name: "race", label: "Race N from 1" });
   const other = buttonControl(controls, { name: "new_data", label: "Another data set" });
   const reset = buttonControl(controls, { name: "reset", label: "Reset" });

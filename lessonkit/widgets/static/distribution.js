@@ -2,7 +2,7 @@
 // failed run moves. Runs beyond the upper fence Q3 + 1.5 IQR of all runs count as failed; the toggle
 // removes them. Mean and median with and without them (the lesson's ten runs: mean 0.692 -> 0.313 m,
 // median 0.315 -> 0.310 m). Quartiles are numpy's linear ones (fiveNumberSummary in the core).
-import { PALETTE, mean, fiveNumberSummary, ecdf, svgOpen, axes, polyline, dots, rect, text, scaleLinear, niceTicks, tickCount, legendHtml, fmt, makeRoot, h, figure, rangeControl, checkboxControl, buttonControl, setAndSave, setHtml } from "./lessonkit_core.js";
+import { TRAIT_RANGES, PALETTE, NEUTRALS, mean, fiveNumberSummary, ecdf, svgOpen, axes, polyline, dots, rect, text, scaleLinear, niceTicks, tickCount, legendHtml, fmt, makeRoot, h, figure, rangeControl, checkboxControl, buttonControl, setAndSave, setHtml } from "./lessonkit_core.js";
 
 // Everything the widget shows, from the runs and the two controls (no DOM).
 // worst: value given to the largest run (null keeps the data); dropFailed: remove runs beyond the fence.
@@ -57,13 +57,13 @@ function drawBox(W, st) {
   if (zone) {
     const bx = box.left + box.width;
     s += `<path d="M${bx + 4} ${box.top + box.height + 6} l6 -12 M${bx + 10} ${box.top + box.height + 6} l6 -12" stroke="${PALETTE.ink}" stroke-width="1.2"/>`;
-    s += rect(bx + 12, box.top, W - 4, box.top + box.height, { fill: "#f6f7f9", stroke: PALETTE.band });
-    s += text(bx + 12 + (W - 16 - bx) / 2, box.top + box.height + 16, "off scale", { anchor: "middle", size: 11, fill: "#4b5563" });
+    s += rect(bx + 12, box.top, W - 4, box.top + box.height, { fill: NEUTRALS.panel, stroke: PALETTE.band });
+    s += text(bx + 12 + (W - 16 - bx) / 2, box.top + box.height + 16, "off scale", { anchor: "middle", size: 11, fill: NEUTRALS.muted });
   }
   // fence of all runs
   const fx = x(all.upperFence);
   s += `<line class="lk-fence" x1="${fx.toFixed(1)}" x2="${fx.toFixed(1)}" y1="${box.top}" y2="${box.top + box.height}" stroke="${COL.fence}" stroke-dasharray="4 3" stroke-width="1.3"/>`;
-  s += text(fx, box.top - 6, `fence ${fmt(all.upperFence, 3)}`, { anchor: fx > box.left + box.width - 60 ? "end" : "middle", size: 11, fill: "#4b5563" });
+  s += text(fx, box.top - 6, `fence ${fmt(all.upperFence, 3)}`, { anchor: fx > box.left + box.width - 60 ? "end" : "middle", size: 11, fill: NEUTRALS.muted });
   // whiskers, box, median
   const wl = x(s5.whiskerLow), wh = px(s5.whiskerHigh), b1 = x(s5.q1), b3 = px(s5.q3), m = px(s5.median);
   s += `<g class="lk-box"><line x1="${wl.toFixed(1)}" x2="${b1.toFixed(1)}" y1="${yMid}" y2="${yMid}" stroke="${PALETTE.ink}"/><line x1="${b3.toFixed(1)}" x2="${wh.toFixed(1)}" y1="${yMid}" y2="${yMid}" stroke="${PALETTE.ink}"/>`;
@@ -78,7 +78,7 @@ function drawBox(W, st) {
   st.data.forEach((v, i) => { if (st.failed[i]) failedPts.push([px(v), v]); });
   const removed = st.kept.length < st.data.length;
   for (const [p, v] of failedPts) {
-    s += removed ? `<circle class="lk-removed" cx="${p.toFixed(1)}" cy="${strip}" r="4" fill="#fff" stroke="${COL.failed}" stroke-width="1.5"/>`
+    s += removed ? `<circle class="lk-removed" cx="${p.toFixed(1)}" cy="${strip}" r="4" fill="${NEUTRALS.white}" stroke="${COL.failed}" stroke-width="1.5"/>`
       : dots([[p, strip]], { r: 4.5, fill: COL.failed, cls: "lk-outlier" });
     // one failed run: its true value beside it; several: one count label (the readout lists the values)
     if (failedPts.length === 1) s += text(p, strip - 9, `${fmt(v)} m${removed ? " (removed)" : ""}`, { anchor: p > W - 60 ? "end" : "middle", size: 11, fill: COL.failed });
@@ -110,7 +110,7 @@ function drawEcdf(W, st) {
   const e = steps(st.kept);
   s += polyline(e.pts, { stroke: COL.run, width: 2, cls: "lk-ecdf" });
   const ok = [], bad = [];
-  e.xs.forEach((v, i) => (v > st.all.upperFence ? bad : ok).push([x(v), y(e.F[i])]));
+  e.xs.forEach((v, i) => { (v > st.all.upperFence ? bad : ok).push([x(v), y(e.F[i])]); });
   s += dots(ok, { r: 3, fill: COL.run }) + dots(bad, { r: 4.5, fill: COL.failed, cls: "lk-ecdf-failed" });
   // the widest gap between consecutive runs: the plateau that is the tail
   let g0 = 0, g1 = 0;
@@ -119,7 +119,7 @@ function drawEcdf(W, st) {
     const Fk = e.F[e.xs.lastIndexOf(g0)];
     const label = `flat: no run between ${fmt(g0)} and ${fmt(g1)} m`, tw = 6.2 * label.length, right = box.left + box.width;
     const [lx, anchor] = x(g0) + 8 + tw <= right ? [x(g0) + 8, "start"] : x(g1) - 8 - tw >= box.left ? [x(g1) - 8, "end"] : [right - 4, "end"];
-    s += text(lx, y(Fk) + 16, label, { anchor, size: 11, fill: "#4b5563" });
+    s += text(lx, y(Fk) + 16, label, { anchor, size: 11, fill: NEUTRALS.muted });
   }
   const vline = (v, col, dash, cls) => `<line class="${cls}" x1="${x(v).toFixed(1)}" x2="${x(v).toFixed(1)}" y1="${box.top}" y2="${box.top + box.height}" stroke="${col}" stroke-width="1.6"${dash ? ` stroke-dasharray="${dash}"` : ""}/>`;
   s += vline(st.median, COL.median, "", "lk-ecdf-median") + vline(st.mean, COL.mean, "6 4", "lk-ecdf-mean");
@@ -131,7 +131,7 @@ function render({ model, el }) {
   const controls = h("div", { class: "lk-controls" });
   const drop = checkboxControl(controls, { name: "drop_failed", label: "Remove the failed run", checked: model.get("drop_failed") });
   const worstOf = () => { const w = model.get("worst_rmse"); return w === null || w === undefined ? Math.max(...model.get("runs")) : w; };
-  const worstC = rangeControl(controls, { name: "worst_rmse", label: "Worst run's RMSE (m)", min: 0.2, max: 8, step: 0.01, value: worstOf(), format: (v) => `${v.toFixed(2)} m` });
+  const worstC = rangeControl(controls, { name: "worst_rmse", label: "Worst run's RMSE (m)", ...TRAIT_RANGES.distribution.worst_rmse, step: 0.01, value: worstOf(), format: (v) => `${v.toFixed(2)} m` });
   const reset = buttonControl(controls, { name: "reset", label: "Reset" });
   const readout = h("div", { class: "lk-readout", "aria-live": "polite" });
   root.append(controls, readout);

@@ -4,12 +4,14 @@
 // comparison whose verdict lamp lights only when the two Wilson intervals do not overlap.
 // Everything is a function of (seed, true rates, trial counts, paper round): trial i of a robot succeeds
 // when its i-th uniform draw is below the true rate, so animation only changes how fast the counts grow.
-import { PALETTE, makeRng, wilsonInterval, lgamma, svgOpen, axes, rect, scaleLinear, text, fmt, makeRoot, h, figure, rangeControl, checkboxControl, buttonControl, setAndSave } from "./lessonkit_core.js";
+import { TRAIT_RANGES, WIDGET_CONSTANTS, PALETTE, NEUTRALS, makeRng, wilsonInterval, lgamma, svgOpen, axes, rect, scaleLinear, text, fmt, makeRoot, h, figure, rangeControl, checkboxControl, buttonControl, setAndSave } from "./lessonkit_core.js";
 
-export const BATCH = 20;            // trials per paper-mode batch
-export const PUBLISH_AT = 0.9;      // headline rate that gets published
+// trials per paper-mode batch and the headline rate that gets published (lessonkit/widgets/honest_meter.py),
+// the sliders' ranges (HonestMeter's traits), via _constants.js
+export const { BATCH, PUBLISH_AT } = WIDGET_CONSTANTS.honest_meter;
+const RANGES = TRAIT_RANGES.honest_meter;
+export const MAX_TRIALS = RANGES.n_a.max;
 export const MAX_BATCHES = 20000;   // paper mode gives up after this many batches
-export const MAX_TRIALS = 1000;
 export const SHOWN_TRIALS = 100;    // ticks/crosses drawn (the most recent ones)
 
 // The uniforms behind one robot's trials (robot 0 = A, 1 = B).
@@ -82,10 +84,10 @@ function trialsSvg(label, outs, colour, VW = 400) {
     if (ok) ticks += `M${(cx - 5).toFixed(1)} ${cy.toFixed(1)}l3.5 4l7 -8`;
     else crosses += `M${(cx - 4.5).toFixed(1)} ${(cy - 4.5).toFixed(1)}l9 9m0 -9l-9 9`;
   });
-  s += `<rect x="${left - 2}" y="${top - 2}" width="${cols * cell + 4}" height="${rows * cell + 4}" fill="#fafbfc" stroke="${PALETTE.band}"/>`;
+  s += `<rect x="${left - 2}" y="${top - 2}" width="${cols * cell + 4}" height="${rows * cell + 4}" fill="${NEUTRALS.paper}" stroke="${PALETTE.band}"/>`;
   s += `<path class="lk-ticks" d="${ticks}" stroke="${PALETTE.truth}" stroke-width="2.2" fill="none" stroke-linecap="round"/>`;
   s += `<path class="lk-crosses" d="${crosses}" stroke="${PALETTE.alarm}" stroke-width="2" fill="none" stroke-linecap="round"/>`;
-  s += text(left, H - 6, n === 0 ? "no trials yet: press Run" : first > 0 ? `latest ${shown.length} shown (trials ${first + 1}–${n})` : `trials 1–${n}`, { size: 12, fill: "#4b5563" });
+  s += text(left, H - 6, n === 0 ? "no trials yet: press Run" : first > 0 ? `latest ${shown.length} shown (trials ${first + 1}–${n})` : `trials 1–${n}`, { size: 12, fill: NEUTRALS.muted });
   return s + "</svg>";
 }
 
@@ -95,19 +97,19 @@ function meterSvg(rows, reveal, sep, VW = 400) {
   let s = svgOpen(VW, H, "Observed success rates with their 95% Wilson intervals");
   s += text(box.left, 16, "Observed rate, 95% Wilson interval", { size: FS, weight: "bold" });
   s += axes({ box, x, y: (v) => v, xTicks: [0, 0.2, 0.4, 0.6, 0.8, 1], xFmt: (v) => pct(v), xLabel: "success rate", grid: false, size: 12 });
-  for (let g = 0.1; g < 1; g += 0.1) s += `<line x1="${x(g).toFixed(1)}" x2="${x(g).toFixed(1)}" y1="${box.top}" y2="${box.top + box.height}" stroke="#eef0f3"/>`;
+  for (let g = 0.1; g < 1; g += 0.1) s += `<line x1="${x(g).toFixed(1)}" x2="${x(g).toFixed(1)}" y1="${box.top}" y2="${box.top + box.height}" stroke="${NEUTRALS.grid}"/>`;
   rows.forEach((r, i) => {
     const cy = y0 + 52 * i + 30, col = COL[r.key];
     s += text(box.left + 4, cy - 14, `${r.label}: ${r.n ? `${r.k}/${r.n} = ${pct(r.k / r.n)}` : "no trials"}, [${pct(r.ci[0])}, ${pct(r.ci[1])}]`, { size: 12, fill: col });
     s += `<line class="lk-ci-${r.key}" x1="${x(r.ci[0]).toFixed(1)}" x2="${x(r.ci[1]).toFixed(1)}" y1="${cy}" y2="${cy}" stroke="${col}" stroke-width="6" stroke-linecap="butt" stroke-opacity="0.55"/>`;
     for (const e of r.ci) s += `<line x1="${x(e).toFixed(1)}" x2="${x(e).toFixed(1)}" y1="${cy - 8}" y2="${cy + 8}" stroke="${col}" stroke-width="2"/>`;
-    if (r.n) s += `<circle class="lk-rate-${r.key}" cx="${x(r.k / r.n).toFixed(1)}" cy="${cy}" r="5.5" fill="${col}" stroke="#fff" stroke-width="1.5"/>`;
+    if (r.n) s += `<circle class="lk-rate-${r.key}" cx="${x(r.k / r.n).toFixed(1)}" cy="${cy}" r="5.5" fill="${col}" stroke="${NEUTRALS.white}" stroke-width="1.5"/>`;
     if (reveal) {
       const tx = x(r.p);
-      s += `<path class="lk-true-${r.key}" d="M${tx.toFixed(1)} ${cy - 10}l6 10l-6 10l-6 -10z" fill="${PALETTE.truth}" stroke="#fff"/>`;
+      s += `<path class="lk-true-${r.key}" d="M${tx.toFixed(1)} ${cy - 10}l6 10l-6 10l-6 -10z" fill="${PALETTE.truth}" stroke="${NEUTRALS.white}"/>`;
     }
   });
-  if (rows.length > 1) s += text(box.left + box.width, H - 4, sep ? "intervals separate" : "intervals overlap", { anchor: "end", size: 12, fill: sep ? PALETTE.truth : "#4b5563", cls: "lk-overlap" });
+  if (rows.length > 1) s += text(box.left + box.width, H - 4, sep ? "intervals separate" : "intervals overlap", { anchor: "end", size: 12, fill: sep ? PALETTE.truth : NEUTRALS.muted, cls: "lk-overlap" });
   return s + "</svg>";
 }
 
@@ -118,14 +120,14 @@ function paperSvg(res, shownBatches, p, reveal, VW = 400) {
   s += text(12, 14, VW >= 440 ? "Paper mode: 20-trial batches until one hits 90%" : "Paper mode: rerun batches until 90%", { size: FS, weight: "bold" });
   if (!res) {
     s += axes({ box, x, y: (v) => v, xTicks: [0, 5, 10, 15, 20], xLabel: "successes in a 20-trial batch", grid: false, size: 12 });
-    s += text(box.left + box.width / 2, box.top + box.height / 2, "press “Paper mode”", { anchor: "middle", size: 13, fill: "#4b5563" });
+    s += text(box.left + box.width / 2, box.top + box.height / 2, "press “Paper mode”", { anchor: "middle", size: 13, fill: NEUTRALS.muted });
     return s + "</svg>";
   }
   const upto = Math.min(shownBatches, res.counts.length), hist = histogram21(res.counts, upto);
   const done = upto === res.counts.length;
   const peak = Math.max(1, ...hist, upto * binomPmf(Math.round(p * BATCH), BATCH, p));
   const y = scaleLinear(0, peak * 1.12, box.top + box.height, box.top);
-  s += rect(x(Math.ceil(PUBLISH_AT * BATCH) - 0.5), box.top, x(BATCH + 0.5), box.top + box.height, { fill: "#fdecea" });
+  s += rect(x(Math.ceil(PUBLISH_AT * BATCH) - 0.5), box.top, x(BATCH + 0.5), box.top + box.height, { fill: NEUTRALS.alarm_tint });
   const yt = [0, Math.round(peak / 2), Math.round(peak)].filter((v, i, a) => a.indexOf(v) === i);
   s += axes({ box, x, y, xTicks: [0, 5, 10, 15, 18, 20], yTicks: yt, xLabel: "successes in a 20-trial batch", yLabel: "batches", size: 12 });
   let bars = "";
@@ -145,7 +147,7 @@ function paperSvg(res, shownBatches, p, reveal, VW = 400) {
   const stamp = !done ? `running… batch ${upto}` : res.gaveUp ? `gave up after ${res.discarded} batches` : `PUBLISH! ${res.published}/${BATCH} = ${pct(res.published / BATCH)}`;
   s += text(box.left + 8, box.top + 18, stamp, { size: 14, weight: "bold", fill: done && !res.gaveUp ? PALETTE.alarm : PALETTE.ink, cls: "lk-stamp" });
   if (done) s += text(box.left + 8, box.top + 36, `${res.discarded} honest batch${res.discarded === 1 ? "" : "es"} discarded`, { size: 13, cls: "lk-discarded" });
-  s += text(box.left, H - 8, reveal ? "grey: run · red: published · dashed: Binomial(20, p)" : "grey: batches run · red: the one published", { size: 12, fill: "#4b5563" });
+  s += text(box.left, H - 8, reveal ? "grey: run · red: published · dashed: Binomial(20, p)" : "grey: batches run · red: the one published", { size: 12, fill: NEUTRALS.muted });
   return s + "</svg>";
 }
 
@@ -153,11 +155,11 @@ function render({ model, el }) {
   const root = makeRoot(el, "honest_meter", "Honest meter: a success rate is an interval");
   const controls = h("div", { class: "lk-controls" });
   const hiddenFmt = (v) => (model.get("reveal") ? pct(v) : "hidden");
-  const pa = rangeControl(controls, { name: "p_a", label: "Robot A true rate", min: 0, max: 1, step: 0.01, value: model.get("p_a"), format: hiddenFmt });
-  const na = rangeControl(controls, { name: "n_a", label: "Robot A trials", min: 0, max: MAX_TRIALS, step: 1, value: model.get("n_a"), format: (v) => String(v) });
+  const pa = rangeControl(controls, { name: "p_a", label: "Robot A true rate", ...RANGES.p_a, step: 0.01, value: model.get("p_a"), format: hiddenFmt });
+  const na = rangeControl(controls, { name: "n_a", label: "Robot A trials", ...RANGES.n_a, step: 1, value: model.get("n_a"), format: (v) => String(v) });
   const cmp = checkboxControl(controls, { name: "compare", label: "Compare with robot B", checked: model.get("compare") });
-  const pb = rangeControl(controls, { name: "p_b", label: "Robot B true rate", min: 0, max: 1, step: 0.01, value: model.get("p_b"), format: hiddenFmt });
-  const nb = rangeControl(controls, { name: "n_b", label: "Robot B trials", min: 0, max: MAX_TRIALS, step: 1, value: model.get("n_b"), format: (v) => String(v) });
+  const pb = rangeControl(controls, { name: "p_b", label: "Robot B true rate", ...RANGES.p_b, step: 0.01, value: model.get("p_b"), format: hiddenFmt });
+  const nb = rangeControl(controls, { name: "n_b", label: "Robot B trials", ...RANGES.n_b, step: 1, value: model.get("n_b"), format: (v) => String(v) });
   const rev = checkboxControl(controls, { name: "reveal", label: "Reveal true rates", checked: model.get("reveal") });
   const ani = checkboxControl(controls, { name: "animate", label: "Animate", checked: model.get("animate") });
   const mystery = buttonControl(controls, { name: "mystery", label: "New mystery robot" });

@@ -1,17 +1,23 @@
 // lab (Chapter 8): a 2-D constant-velocity Kalman tracker on a manoeuvring target, with the world's
-// noise (R_true, Q_true) and the filter's assumptions (R_f, Q_f) on four dials. State [x, y, vx, vy];
+// noise (R_true, Q_true) and the filter's assumptions (R_f, Q_f) on four dials. State in the core's
+// JS_STATE_ORDER (indexed only by IX, IY, IVX, IVY);
 // truth x_k = F x_{k-1} + w_k, w_k ~ N(0, Q(q_true)) (the random accelerations are the manoeuvres);
 // measurements z_k = [x, y] + v_k, v_k ~ N(0, r_true I). Per step: NEES = e^T P^{-1} e (4 states, needs
 // truth) and NIS = y^T S^{-1} y (2 measurements, deployable), windowed averages, chi-square bands.
-import { PALETTE, makeRng, cholesky, matVec, kfPredict, kfUpdate, cvModel, mahalanobisSquared, chi2Band, movingAverage, svgOpen, axes, polyline, dots, ellipseFromCov, legendHtml, rect, scaleLinear, scaleLog, niceTicks, tickCount, text, fmt, makeRoot, h, uid, figure, rangeControl, checkboxControl, selectControl, buttonControl, setAndSave, setHtml } from "./lessonkit_core.js";
+import { JS_STATE_ORDER, IX, IY, IVX, IVY, STATE_DIM, POSITION_AXES, VELOCITY_AXES, TRAIT_RANGES, logRange, PALETTE, NEUTRALS, makeRng, cholesky, matVec, kfPredict, kfUpdate, cvModel, mahalanobisSquared, chi2Band, movingAverage, svgOpen, axes, polyline, dots, ellipseFromCov, legendHtml, rect, scaleLinear, scaleLog, niceTicks, tickCount, text, fmt, makeRoot, h, uid, figure, rangeControl, checkboxControl, selectControl, buttonControl, setAndSave, setHtml } from "./lessonkit_core.js";
 
-export const P0 = [[4, 0, 0, 0], [0, 4, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]];
-export const X0 = [0, 0, 4, 1.5];
+// initial state (at the origin, moving at 4 m/s east and 1.5 m/s north) and its covariance
+const byName = (values) => JS_STATE_ORDER.map((name) => values[name]);
+export const X0 = byName({ x: 0, y: 0, vx: 4, vy: 1.5 });
+export const P0 = byName({ x: 4, y: 4, vx: 1, vy: 1 }).map((v, i) => JS_STATE_ORDER.map((_, j) => (i === j ? v : 0)));
 
 // Standard-normal draws for one seed: initial error (4), process (steps x 4), measurement (steps x 2).
 export function labNoise(seed, steps) {
   const rng = makeRng(seed);
-  return { z0: Array.from(rng.normals(4)), w: Array.from({ length: steps }, () => Array.from(rng.normals(4))), v: Array.from({ length: steps }, () => Array.from(rng.normals(2))) };
+  const z0 = Array.from(rng.normals(STATE_DIM));
+  const w = Array.from({ length: steps }, () => Array.from(rng.normals(STATE_DIM)));
+  const v = Array.from({ length: steps }, () => Array.from(rng.normals(2)));
+  return { z0, w, v };
 }
 
 export function labTruth(noise, { steps, dt, r_true, q_true }) {
@@ -23,81 +29,85 @@ export function labTruth(noise, { steps, dt, r_true, q_true }) {
     if (k > 0) { x = matVec(F, x); if (Lq) { const w = matVec(Lq, noise.w[k]); x = x.map((v, i) => v + w[i]); } }
     truth.push(x);
     const hx = matVec(H, x);
-    meas.push([hx[0] + sr * noise.v[k][0], hx[1] + sr * noise.v[k][1]]);
+    meas.push([hx[0] + sr * noise.v[k][0], hx[1] + sr * noise.v[k][1]]);   // hx = [x, y] (H's rows)
   }
   return { truth, meas };
 }
 
 // Run the filter (assumed r_f, q_f) over the measurements; NEES against the truth, NIS of each update.
 // A flat, allocation-free version of kfPredict/kfUpdate for the CV model with H = [I 0], R = r_f I:
-// with P = [[A, B], [B^T, C]] in 2x2 blocks, predict is A += dt (B + B^T) + dt^2 C + Qa, B += dt C + Qb,
+// with P = [[A, B], [B^T, C]] in 2x2 blocks (A the positions', C the velocities'; P flat row-major and
+// indexed through POSITION_AXES / VELOCITY_AXES), predict is A += dt (B + B^T) + dt^2 C + Qa, B += dt C + Qb,
 // C += Qc; update uses S = A + r I, K = [A; B^T] S^{-1} (2x2 Cholesky solves), P -= K S K^T.
 // tests/js/lab.test.mjs checks it against the generic kfPredict/kfUpdate (themselves checked vs filterpy).
 export function labFilter(noise, truth, meas, { dt, r_f, q_f }) {
   const qa = q_f * dt ** 3 / 3, qb = q_f * dt ** 2 / 2, qc = q_f * dt;
   const L0 = cholesky(P0), e0 = matVec(L0, noise.z0);
-  const x = new Float64Array(4), P = new Float64Array(16), L = new Float64Array(16), u = new Float64Array(4);
-  for (let i = 0; i < 4; i++) { x[i] = X0[i] + e0[i]; for (let j = 0; j < 4; j++) P[4 * i + j] = P0[i][j]; }
+  const N = STATE_DIM, pos = POSITION_AXES, vel = VELOCITY_AXES, at = (i, j) => N * i + j;
+  const x = new Float64Array(N), P = new Float64Array(N * N), L = new Float64Array(N * N), u = new Float64Array(N);
+  for (let i = 0; i < N; i++) { x[i] = X0[i] + e0[i]; for (let j = 0; j < N; j++) P[at(i, j)] = P0[i][j]; }
+  const XX = at(IX, IX), XY = at(IX, IY), YX = at(IY, IX), YY = at(IY, IY);
   const T = meas.length, est = new Array(T), Ppos = new Array(T), nees = new Float64Array(T), nis = new Float64Array(T);
-  const PK = new Float64Array(8); // [A; B^T] columns -> K (4 x 2, row-major)
+  const PK = new Float64Array(2 * N); // [A; B^T] columns -> K (N x 2, row-major)
   let se = 0;
   for (let k = 0; k < T; k++) {
     if (k > 0) {
-      x[0] += dt * x[2]; x[1] += dt * x[3];
-      // P <- F P F^T + Q, F = [[I, dt I], [0, I]]
+      x[IX] += dt * x[IVX]; x[IY] += dt * x[IVY];
+      // P <- F P F^T + Q, F = [[I, dt I], [0, I]] in the blocks
       for (let i = 0; i < 2; i++) for (let j = 0; j < 2; j++) {
-        const a = P[4 * i + j], b = P[4 * i + j + 2], bt = P[4 * (i + 2) + j], c = P[4 * (i + 2) + j + 2];
-        P[4 * i + j] = a + dt * (b + bt) + dt * dt * c + (i === j ? qa : 0);
-        P[4 * i + j + 2] = b + dt * c + (i === j ? qb : 0);
-        P[4 * (i + 2) + j] = bt + dt * c + (i === j ? qb : 0);
-        P[4 * (i + 2) + j + 2] = c + (i === j ? qc : 0);
+        const ia = at(pos[i], pos[j]), ib = at(pos[i], vel[j]), ibt = at(vel[i], pos[j]), ic = at(vel[i], vel[j]);
+        const a = P[ia], b = P[ib], bt = P[ibt], c = P[ic];
+        P[ia] = a + dt * (b + bt) + dt * dt * c + (i === j ? qa : 0);
+        P[ib] = b + dt * c + (i === j ? qb : 0);
+        P[ibt] = bt + dt * c + (i === j ? qb : 0);
+        P[ic] = c + (i === j ? qc : 0);
       }
     }
     // innovation and its covariance S = H P H^T + R (the A block plus r_f I)
-    const y0 = meas[k][0] - x[0], y1 = meas[k][1] - x[1];
-    const s00 = P[0] + r_f, s01 = 0.5 * (P[1] + P[4]), s11 = P[5] + r_f;
+    const y0 = meas[k][0] - x[IX], y1 = meas[k][1] - x[IY];
+    const s00 = P[XX] + r_f, s01 = 0.5 * (P[XY] + P[YX]), s11 = P[YY] + r_f;
     const l00 = Math.sqrt(s00), l10 = s01 / l00, l11 = Math.sqrt(s11 - l10 * l10);
     const w0 = y0 / l00, w1 = (y1 - l10 * w0) / l11;
     nis[k] = w0 * w0 + w1 * w1;
-    // K = P H^T S^{-1}: solve S k_i = (P H^T)_i for each of the 4 rows
-    for (let i = 0; i < 4; i++) {
-      const b0 = P[4 * i], b1 = P[4 * i + 1];
+    // K = P H^T S^{-1}: solve S k_i = (P H^T)_i for each of the N rows
+    for (let i = 0; i < N; i++) {
+      const b0 = P[at(i, IX)], b1 = P[at(i, IY)];
       const f0 = b0 / l00, f1 = (b1 - l10 * f0) / l11;
       const k1 = f1 / l11, k0 = (f0 - l10 * k1) / l00;
       PK[2 * i] = k0; PK[2 * i + 1] = k1;
     }
-    for (let i = 0; i < 4; i++) x[i] += PK[2 * i] * y0 + PK[2 * i + 1] * y1;
+    for (let i = 0; i < N; i++) x[i] += PK[2 * i] * y0 + PK[2 * i + 1] * y1;
     // P <- P - K S K^T  (= P - K H P for the optimal gain of this S)
-    for (let i = 0; i < 4; i++) {
+    for (let i = 0; i < N; i++) {
       const ki0 = PK[2 * i], ki1 = PK[2 * i + 1];
       const g0 = ki0 * s00 + ki1 * s01, g1 = ki0 * s01 + ki1 * s11; // (K S)_i
-      for (let j = i; j < 4; j++) {
-        const v = P[4 * i + j] - (g0 * PK[2 * j] + g1 * PK[2 * j + 1]);
-        P[4 * i + j] = v; P[4 * j + i] = v;
+      for (let j = i; j < N; j++) {
+        const v = P[at(i, j)] - (g0 * PK[2 * j] + g1 * PK[2 * j + 1]);
+        P[at(i, j)] = v; P[at(j, i)] = v;
       }
     }
-    // NEES = e^T P^{-1} e with a 4x4 Cholesky factor (forward substitution only)
-    for (let j = 0; j < 4; j++) {
-      let d = P[5 * j];
-      for (let m = 0; m < j; m++) d -= L[4 * j + m] * L[4 * j + m];
-      const ljj = Math.sqrt(d); L[5 * j] = ljj;
-      for (let i = j + 1; i < 4; i++) {
-        let s = P[4 * i + j];
-        for (let m = 0; m < j; m++) s -= L[4 * i + m] * L[4 * j + m];
-        L[4 * i + j] = s / ljj;
+    // NEES = e^T P^{-1} e with an N x N Cholesky factor (forward substitution only)
+    for (let j = 0; j < N; j++) {
+      let d = P[at(j, j)];
+      for (let m = 0; m < j; m++) d -= L[at(j, m)] * L[at(j, m)];
+      const ljj = Math.sqrt(d); L[at(j, j)] = ljj;
+      for (let i = j + 1; i < N; i++) {
+        let s = P[at(i, j)];
+        for (let m = 0; m < j; m++) s -= L[at(i, m)] * L[at(j, m)];
+        L[at(i, j)] = s / ljj;
       }
     }
     let q = 0;
     const tr = truth[k];
-    for (let i = 0; i < 4; i++) {
+    for (let i = 0; i < N; i++) {
       let s = tr[i] - x[i];
-      for (let m = 0; m < i; m++) s -= L[4 * i + m] * u[m];
-      u[i] = s / L[5 * i]; q += u[i] * u[i];
+      for (let m = 0; m < i; m++) s -= L[at(i, m)] * u[m];
+      u[i] = s / L[at(i, i)]; q += u[i] * u[i];
     }
     nees[k] = q;
-    se += (tr[0] - x[0]) ** 2 + (tr[1] - x[1]) ** 2;
-    est[k] = [x[0], x[1], x[2], x[3]];
-    Ppos[k] = [[P[0], P[1]], [P[4], P[5]]];
+    se += (tr[IX] - x[IX]) ** 2 + (tr[IY] - x[IY]) ** 2;
+    est[k] = Array.from(x);
+    Ppos[k] = [[P[XX], P[XY]], [P[YX], P[YY]]];
   }
   return { est, Ppos, nees, nis, rmse: Math.sqrt(se / (2 * T)) };
 }
@@ -189,10 +199,8 @@ const REGIME_TEXT = {
   UNDERCONFIDENT: "P too large: NEES/NIS below their bands (over-smoothing, lag)",
   COMPENSATING: "R_f and Q_f scaled together: same gain and track, wrong P scale",
 };
-const DIALS = [
-  ["r_true", "R true (m²)", -2, 2], ["q_true", "Q true (m²/s³)", -4, 2],
-  ["r_f", "R filter (m²)", -2, 2], ["q_f", "Q filter (m²/s³)", -4, 2],
-];
+// the four dials (log sliders over the traits' ranges, TRAIT_RANGES.lab)
+const DIALS = [["r_true", "R true (m²)"], ["q_true", "Q true (m²/s³)"], ["r_f", "R filter (m²)"], ["q_f", "Q filter (m²/s³)"]];
 const STATE_WORD = { high: "HIGH", low: "LOW", ok: "in band", off: "hidden" };
 
 function lane(W, values, win, bands, { title, T, hidden, cls }) {
@@ -204,15 +212,15 @@ function lane(W, values, win, bands, { title, T, hidden, cls }) {
   if (!hidden) s += rect(box.left, y(bands.window[1]), box.left + box.width, y(bands.window[0]), { fill: PALETTE.band, opacity: 0.9 });
   s += axes({ box, x, y, xTicks: niceTicks(0, T - 1, tickCount(box.width, 60)), yTicks: [0.01, 0.1, 1, 10, 100, 1000], xLabel: "step", yLabel: "", yFmt: (v) => String(v) });
   if (hidden) {
-    s += rect(box.left + 1, box.top + 1, box.left + box.width - 1, box.top + box.height - 1, { fill: "#f3f4f6" });
+    s += rect(box.left + 1, box.top + 1, box.left + box.width - 1, box.top + box.height - 1, { fill: NEUTRALS.hidden });
     const lines = box.width < 480 ? ["NEES hidden: it needs ground truth,", "which a deployed robot does not have"] : ["NEES hidden: it needs ground truth, which a deployed robot does not have"];
-    lines.forEach((line, i) => { s += text(box.left + box.width / 2, box.top + box.height / 2 + 4 + 17 * (i - (lines.length - 1) / 2), line, { anchor: "middle", size: 13, fill: "#4b5563" }); });
+    lines.forEach((line, i) => { s += text(box.left + box.width / 2, box.top + box.height / 2 + 4 + 17 * (i - (lines.length - 1) / 2), line, { anchor: "middle", size: 13, fill: NEUTRALS.muted }); });
     return s + "</g></svg>";
   }
   for (const b of bands.step) s += `<line x1="${box.left}" x2="${box.left + box.width}" y1="${y(b).toFixed(1)}" y2="${y(b).toFixed(1)}" stroke="${PALETTE.ink}" stroke-dasharray="3 3" stroke-width="0.8"/>`;
   const inP = [], outP = [];
   const clamp = (v) => Math.min(Math.max(v, 0.011), 990);
-  values.forEach((v, k) => ((v < bands.step[0] || v > bands.step[1]) ? outP : inP).push([x(k), y(clamp(v))]));
+  values.forEach((v, k) => { ((v < bands.step[0] || v > bands.step[1]) ? outP : inP).push([x(k), y(clamp(v))]); });
   s += dots(inP, { r: 1.6, fill: PALETTE.measurement, cls: `${cls}-dots` }) + dots(outP, { r: 2, fill: PALETTE.alarm, cls: `${cls}-dots` });
   s += polyline(Array.from(win, (v, k) => [x(k), y(clamp(v))]), { stroke: PALETTE.ink, width: 1.8 });
   return s + "</g></svg>";
@@ -223,14 +231,14 @@ function trackPanel(W, c, p, from, clipId, withEllipses, title) {
   const box = { left: 52, top: 22, width: W - 62, height: 0 };
   const T = p.steps, colour = REGIME_COLOUR[c.regime], k95 = Math.sqrt(5.991464547107979);
   let x0 = Infinity, x1 = -Infinity, y0 = Infinity, y1 = -Infinity;
-  for (const pts of [c.truth, c.est]) for (let i = from; i < T; i++) { const q = pts[i]; x0 = Math.min(x0, q[0]); x1 = Math.max(x1, q[0]); y0 = Math.min(y0, q[1]); y1 = Math.max(y1, q[1]); }
+  for (const pts of [c.truth, c.est]) for (let i = from; i < T; i++) { const q = pts[i]; x0 = Math.min(x0, q[IX]); x1 = Math.max(x1, q[IX]); y0 = Math.min(y0, q[IY]); y1 = Math.max(y1, q[IY]); }
   // equal aspect: as tall as the data needs at this width, within [140, 260] px
   box.height = Math.round(Math.min(260, Math.max(140, box.width * (y1 - y0) / Math.max(x1 - x0, 1e-9))));
   const H = box.top + box.height + 44;
   const ppm = Math.min(box.width / ((x1 - x0) * 1.15 + 1e-9), box.height / ((y1 - y0) * 1.15 + 1e-9));
   const cx = (x0 + x1) / 2, cy = (y0 + y1) / 2, hw = box.width / 2 / ppm, hh = box.height / 2 / ppm;
   const x = scaleLinear(cx - hw, cx + hw, box.left, box.left + box.width), y = scaleLinear(cy - hh, cy + hh, box.top + box.height, box.top);
-  const px = (q) => [x(q[0]), y(q[1])];
+  const px = (q) => [x(q[IX]), y(q[IY])];
   let g = svgOpen(W, H, title) + text(box.left, 14, title, { size: 12, weight: "bold" });
   g += axes({ box, x, y, xTicks: niceTicks(cx - hw, cx + hw, tickCount(box.width, 65)), yTicks: niceTicks(cy - hh, cy + hh, tickCount(box.height, 45)), xLabel: "east (m)", yLabel: "north (m)" });
   g += `<defs><clipPath id="${clipId}"><rect x="${box.left}" y="${box.top}" width="${box.width}" height="${box.height}"/></clipPath></defs><g clip-path="url(#${clipId})">`;
@@ -247,8 +255,8 @@ function render({ model, el }) {
   const root = makeRoot(el, "lab", "Consistency lab: break the filter, watch the tests");
   const controls = h("div", { class: "lk-controls" });
   const dials = {};
-  for (const [name, label, lo, hi] of DIALS) {
-    dials[name] = rangeControl(controls, { name, label, min: lo, max: hi, step: 0.01, value: model.get(name), toSlider: (v) => Math.log10(v), fromSlider: (s) => +(10 ** s).toPrecision(3), format: (v) => v.toPrecision(3) });
+  for (const [name, label] of DIALS) {
+    dials[name] = rangeControl(controls, { name, label, ...logRange(TRAIT_RANGES.lab[name]), step: 0.01, value: model.get(name), toSlider: (v) => Math.log10(v), fromSlider: (s) => +(10 ** s).toPrecision(3), format: (v) => v.toPrecision(3) });
   }
   const presets = model.get("presets");
   const presetSel = selectControl(controls, { name: "preset", label: "Preset", options: [["custom", "custom dials"], ...Object.entries(presets).map(([k, p]) => [k, p.label])], value: model.get("preset") });

@@ -5,21 +5,16 @@
 // line removed); lessonkit/widgets/_base.py does the concatenation. Node imports this file directly
 // (tests/js/*.test.mjs; static/package.json marks the folder as ESM).
 //
-// Contents: palette, seeded RNG, small dense linear algebra (Cholesky, solve), linear Kalman
+// Contents: the generated contract with Python (_constants.js), seeded RNG, small dense linear algebra (Cholesky, solve), linear Kalman
 // predict/update, regularized gamma + chi-square quantiles, normal quantile, Wilson interval, 2-D
 // Umeyama, percentiles, SVG string helpers, responsive figures (`figure`) and native labelled controls.
 
-// ---------------------------------------------------------------- palette (mirrors lessonkit/palette.py)
-export const PALETTE = {
-  truth: "#14847a",
-  honest: "#e07b28",
-  overconfident: "#7b3fa0",
-  underconfident: "#3a6fb0",
-  measurement: "#8a8f98",
-  band: "#d9dde3",
-  alarm: "#c62828",
-  ink: "#1f2933",
-};
+// ---------------------------------------------------------------- the contract with Python
+// State order, palette, widgets' scenario constants and trait ranges come from _constants.js, which is
+// generated from lessonkit (python -m lessonkit.widgets._contract); they are re-exported here so a
+// widget imports everything from this one module.
+import { STATE_ORDER, JS_STATE_ORDER, PALETTE, NEUTRALS, WIDGET_CONSTANTS, TRAIT_RANGES } from "./_constants.js";
+export { STATE_ORDER, JS_STATE_ORDER, PALETTE, NEUTRALS, WIDGET_CONSTANTS, TRAIT_RANGES };
 
 // ---------------------------------------------------------------- seeded random numbers
 // mulberry32: a 32-bit state generator; returns floats in [0, 1). Same seed -> same stream.
@@ -155,20 +150,28 @@ export function kfUpdate(x, P, z, H, R) {
   return { x: x.map((xi, i) => xi + Ky[i]), P: Pn, y, S, K, nis: mahalanobisSquared(y, S) };
 }
 
-// Constant-velocity model, state [x, y, vx, vy]; white-noise acceleration of intensity q (m^2/s^3).
-// The constant-velocity state in this module is [x, y, vx, vy] (lessonkit.sim uses [x, vx, y, vy]:
-// sim.STATE_ORDER); a test checks that these constants mirror sim.JS_STATE_ORDER. Convert with toPyOrder.
-export const STATE_ORDER = ["x", "y", "vx", "vy"];
-export const POSITION_AXES = [STATE_ORDER.indexOf("x"), STATE_ORDER.indexOf("y")];
-const PY_STATE_ORDER = ["x", "vx", "y", "vy"];
-// A state vector in this module's order -> lessonkit.sim's order.
-export function toPyOrder(x) { return PY_STATE_ORDER.map((name) => x[STATE_ORDER.indexOf(name)]); }
-// Constant-velocity model in STATE_ORDER: white-acceleration intensity q (m^2/s^3), step dt (s).
+// Constant-velocity state. STATE_ORDER is lessonkit.sim.STATE_ORDER ([x, vx, y, vy]) in both languages;
+// this module lays the state out as JS_STATE_ORDER ([x, y, vx, vy], lessonkit.sim.JS_STATE_ORDER) and
+// indexes it only by these names. Convert to Python's order with toPyOrder.
+export const IX = JS_STATE_ORDER.indexOf("x");
+export const IY = JS_STATE_ORDER.indexOf("y");
+export const IVX = JS_STATE_ORDER.indexOf("vx");
+export const IVY = JS_STATE_ORDER.indexOf("vy");
+export const STATE_DIM = JS_STATE_ORDER.length;
+export const POSITION_AXES = [IX, IY];
+export const VELOCITY_AXES = [IVX, IVY];
+// A state vector in JS_STATE_ORDER -> lessonkit.sim's STATE_ORDER.
+export function toPyOrder(x) { return STATE_ORDER.map((name) => x[JS_STATE_ORDER.indexOf(name)]); }
+// Constant-velocity model in JS_STATE_ORDER: white-acceleration intensity q (m^2/s^3), step dt (s).
 export function cvModel(dt, q) {
-  const F = [[1, 0, dt, 0], [0, 1, 0, dt], [0, 0, 1, 0], [0, 0, 0, 1]];
+  const F = eye(STATE_DIM), Q = zeros(STATE_DIM, STATE_DIM), H = zeros(2, STATE_DIM);
   const a = q * dt ** 3 / 3, b = q * dt ** 2 / 2, c = q * dt;
-  const Q = [[a, 0, b, 0], [0, a, 0, b], [b, 0, c, 0], [0, b, 0, c]];
-  const H = [[1, 0, 0, 0], [0, 1, 0, 0]];
+  POSITION_AXES.forEach((p, i) => {
+    const v = VELOCITY_AXES[i];
+    F[p][v] = dt;
+    Q[p][p] = a; Q[p][v] = b; Q[v][p] = b; Q[v][v] = c;
+    H[i][p] = 1;
+  });
   return { F, Q, H };
 }
 
@@ -386,7 +389,7 @@ export function text(x, y, s, { anchor = "start", size = 12, fill = PALETTE.ink,
 export function axes({ box, x, y, xTicks = [], yTicks = [], xLabel = "", yLabel = "", xFmt = (v) => String(+v.toFixed(6)), yFmt = (v) => String(+v.toFixed(6)), grid = true, size = 11 }) {
   const { left, top, width, height } = box, bottom = top + height, right = left + width;
   let s = `<g class="lk-axes">`;
-  if (grid) for (const t of yTicks) s += `<line x1="${left}" x2="${right}" y1="${y(t).toFixed(1)}" y2="${y(t).toFixed(1)}" stroke="#eef0f3"/>`;
+  if (grid) for (const t of yTicks) s += `<line x1="${left}" x2="${right}" y1="${y(t).toFixed(1)}" y2="${y(t).toFixed(1)}" stroke="${NEUTRALS.grid}"/>`;
   s += `<rect x="${left}" y="${top}" width="${width}" height="${height}" fill="none" stroke="${PALETTE.ink}" stroke-width="1"/>`;
   for (const t of xTicks) { const px = x(t).toFixed(1); s += `<line x1="${px}" x2="${px}" y1="${bottom}" y2="${bottom + 4}" stroke="${PALETTE.ink}"/>` + text(+px, bottom + 5 + size, xFmt(t), { anchor: "middle", size }); }
   for (const t of yTicks) { const py = y(t).toFixed(1); s += `<line x1="${left - 4}" x2="${left}" y1="${py}" y2="${py}" stroke="${PALETTE.ink}"/>` + text(left - 6, +py + size / 3, yFmt(t), { anchor: "end", size }); }
@@ -483,7 +486,7 @@ export function figure(parent, { cls = "", draw, fallbackWidth = 640, label = ""
         el.replaceChildren(...el.lkLayers);
         el.classList.add("lk-layered");
       }
-      out.forEach((markup, i) => setHtml(el.lkLayers[i], markup));
+      out.forEach((markup, i) => { setHtml(el.lkLayers[i], markup); });
     },
     disconnect() {},
   };
@@ -537,6 +540,8 @@ export function makeRoot(el, name, title) {
 }
 // Range slider with a <label> and a live <output>. `toSlider`/`fromSlider` map model values to the
 // slider's own scale (e.g. log10 for dials spanning decades).
+// A trait's range {min, max} (TRAIT_RANGES) as the range of a log10 slider.
+export function logRange({ min, max }) { return { min: Math.log10(min), max: Math.log10(max) }; }
 export function rangeControl(parent, { name, label, min, max, step, value, format = (v) => String(v), toSlider = (v) => v, fromSlider = (v) => v }) {
   const id = uid(`lk-${name}`);
   const wrap = h("div", { class: "lk-control lk-range" });

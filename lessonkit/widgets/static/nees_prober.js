@@ -2,7 +2,7 @@
 // True errors e = L z with L L^T = Sigma(rho) (the claimed variances, true correlation rho); the filter
 // claims P = scale * P0. NEES_i = e_i^T P^{-1} e_i (Cholesky solve); the run average is tested against
 // [chi2.ppf(0.025, 2N)/N, chi2.ppf(0.975, 2N)/N] ([1.48, 2.59] for N = 50 runs).
-import { PALETTE, makeRng, cholesky, matVec, mahalanobisSquared, chi2Band, chi2Pdf, histogram, svgOpen, axes, dots, ellipseFromCov, legendHtml, rect, scaleLinear, niceTicks, tickCount, text, fmt, makeRoot, h, uid, figure, rangeControl, buttonControl, setAndSave, setHtml } from "./lessonkit_core.js";
+import { TRAIT_RANGES, logRange, PALETTE, NEUTRALS, makeRng, cholesky, matVec, mahalanobisSquared, chi2Band, chi2Pdf, histogram, svgOpen, axes, dots, ellipseFromCov, legendHtml, rect, scaleLinear, niceTicks, tickCount, text, fmt, makeRoot, h, uid, figure, rangeControl, buttonControl, setAndSave, setHtml } from "./lessonkit_core.js";
 
 export function proberDraws(seed, runs) {
   const rng = makeRng(seed);
@@ -48,7 +48,7 @@ function drawDots(W, st, clipId) {
   s += `<defs><clipPath id="${clipId}"><rect x="${box.left}" y="${box.top}" width="${box.width}" height="${box.height}"/></clipPath></defs><g clip-path="url(#${clipId})">`;
   for (const k of [1, 2, 3]) s += ellipseFromCov(x(0), y(0), st.P, k, ppm, ppm, { stroke: PALETTE.honest, width: k === 2 ? 1.6 : 1.1, dash: k === 3 ? "5 3" : "" });
   const inPts = [], outPts = [];
-  st.errors.forEach((e, i) => (st.nees[i] > 9 ? outPts : inPts).push([x(e[0]), y(e[1])]));
+  st.errors.forEach((e, i) => { (st.nees[i] > 9 ? outPts : inPts).push([x(e[0]), y(e[1])]); });
   s += dots(inPts, { r: 3, fill: PALETTE.truth, opacity: 0.85, cls: "lk-dots-in" });
   s += dots(outPts, { r: 4, fill: PALETTE.alarm, cls: "lk-dots-out" });
   return s + `</g></svg>`;
@@ -82,7 +82,7 @@ function drawNeedle(W, st) {
   const avgC = Math.min(st.avg, nmax);
   const vcol = st.verdict === "consistent" ? PALETTE.truth : st.verdict === "overconfident" ? PALETTE.overconfident : PALETTE.underconfident;
   let q = svgOpen(W, NH, `Average NEES ${fmt(st.avg)} against its ${n}-run band`);
-  q += rect(nx(0), nb.top, nx(nmax), nb.top + nb.height, { fill: "#f6f7f9", stroke: PALETTE.ink });
+  q += rect(nx(0), nb.top, nx(nmax), nb.top + nb.height, { fill: NEUTRALS.panel, stroke: PALETTE.ink });
   q += rect(nx(st.bandN[0]), nb.top, nx(st.bandN[1]), nb.top + nb.height, { fill: PALETTE.band });
   q += axes({ box: nb, x: nx, y: (v) => v, xTicks: [0, 1, 2, 3, 4, 5, 6, 7, 8], xLabel: "", grid: false, size: 12 });
   q += `<line class="lk-needle-line" x1="${nx(avgC).toFixed(1)}" x2="${nx(avgC).toFixed(1)}" y1="${nb.top - 6}" y2="${nb.top + nb.height + 6}" stroke="${vcol}" stroke-width="4"/>`;
@@ -93,8 +93,8 @@ function drawNeedle(W, st) {
 function render({ model, el }) {
   const root = makeRoot(el, "nees_prober", "NEES prober: is the claimed covariance honest?");
   const controls = h("div", { class: "lk-controls" });
-  const scale = rangeControl(controls, { name: "p_scale", label: "Claimed P scale", min: -1, max: 1, step: 0.01, value: model.get("p_scale"), toSlider: (v) => Math.log10(v), fromSlider: (s) => +(10 ** s).toPrecision(3), format: (v) => `×${v.toPrecision(3)}` });
-  const rhoC = rangeControl(controls, { name: "rho", label: "True error correlation ρ", min: -0.9, max: 0.9, step: 0.01, value: model.get("rho"), format: (v) => v.toFixed(2) });
+  const scale = rangeControl(controls, { name: "p_scale", label: "Claimed P scale", ...logRange(TRAIT_RANGES.nees_prober.p_scale), step: 0.01, value: model.get("p_scale"), toSlider: (v) => Math.log10(v), fromSlider: (s) => +(10 ** s).toPrecision(3), format: (v) => `×${v.toPrecision(3)}` });
+  const rhoC = rangeControl(controls, { name: "rho", label: "True error correlation ρ", ...TRAIT_RANGES.nees_prober.rho, step: 0.01, value: model.get("rho"), format: (v) => v.toFixed(2) });
   const redraw_ = buttonControl(controls, { name: "new_runs", label: "Draw new runs" });
   const reset = buttonControl(controls, { name: "reset", label: "Reset" });
   const row = h("div", { class: "lk-row" });

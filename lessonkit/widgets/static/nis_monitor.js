@@ -7,21 +7,23 @@
 // jamming = noise ramping up, dropout = fixes lost) or the vehicle itself (manoeuvre = an unmodelled
 // weave). The monitor mirrors lessonkit.consistency.NISMonitor: a ring buffer of the last K NIS values,
 // alarm only once the buffer is full and its mean leaves chi2_band(2, K).
-import { PALETTE, makeRng, chi2Band, normPpf, svgOpen, axes, dots, polyline, rect, scaleLinear, scaleLog, niceTicks, tickCount, text, fmt, makeRoot, h, uid, figure, legendHtml, rangeControl, selectControl, buttonControl, setAndSave } from "./lessonkit_core.js";
+import { WIDGET_CONSTANTS, TRAIT_RANGES, PALETTE, NEUTRALS, makeRng, chi2Band, normPpf, svgOpen, axes, dots, polyline, rect, scaleLinear, scaleLog, niceTicks, tickCount, text, fmt, makeRoot, h, uid, figure, legendHtml, rangeControl, selectControl, buttonControl, setAndSave } from "./lessonkit_core.js";
 
-export const MODEL = { dt: 1, q: 0.01, rA: 1, rB: 1, P0: [[4, 0], [0, 1]], v0: 1 };
-export const JAM_RAMP = 100;        // steps for jamming to reach its full noise factor
-export const WEAVE_PERIOD = 40;     // s, period of the unmodelled manoeuvre
+// The channel's model, the jamming ramp (steps), the weave's period (s) and the faults (selector label, the
+// trait that sizes each and its slider step): lessonkit/widgets/nis_monitor.py via _constants.js. The
+// sizes' slider ranges are the traits' (TRAIT_RANGES.nis_monitor).
+export const { MODEL, JAM_RAMP, WEAVE_PERIOD } = WIDGET_CONSTANTS.nis_monitor;
+const FAULT_FORMAT = {
+  bias: (v) => `${v.toFixed(1)} m`,
+  noise: (v) => `σ ×${v.toFixed(1)}`,
+  jamming: (v) => `σ → ×${v.toFixed(1)} over ${JAM_RAMP} steps`,
+  dropout: (v) => `${Math.round(100 * v)}% lost`,
+  manoeuvre: (v) => `weave ${v.toFixed(2)} m/s²`,
+};
+export const FAULTS = Object.fromEntries(Object.entries(WIDGET_CONSTANTS.nis_monitor.FAULTS).map(([name, spec]) => [name,
+  spec.trait ? { ...spec, ...TRAIT_RANGES.nis_monitor[spec.trait], fmt: FAULT_FORMAT[name] || ((v) => String(v)) } : spec]));
 export const TRADE_WINDOWS = [5, 10, 20, 30, 50, 75, 100, 150, 200];
 export const HONEST_STEPS = 20000;   // length of the honest reference stream behind the false-alarm rate
-export const FAULTS = {
-  none: { label: "none (honest stream)" },
-  bias: { label: "bias on GPS", trait: "bias_m", min: 0, max: 6, step: 0.1, fmt: (v) => `${v.toFixed(1)} m` },
-  noise: { label: "GPS noise-scale jump", trait: "noise_factor", min: 1, max: 6, step: 0.1, fmt: (v) => `σ ×${v.toFixed(1)}` },
-  jamming: { label: "GPS jamming (noise ramps up)", trait: "jam_factor", min: 1, max: 10, step: 0.1, fmt: (v) => `σ → ×${v.toFixed(1)} over ${JAM_RAMP} steps` },
-  dropout: { label: "dropout (fixes lost)", trait: "dropout_fraction", min: 0, max: 1, step: 0.01, fmt: (v) => `${Math.round(100 * v)}% lost` },
-  manoeuvre: { label: "unmodelled manoeuvre", trait: "weave_accel", min: 0, max: 1, step: 0.01, fmt: (v) => `weave ${v.toFixed(2)} m/s²` },
-};
 
 // Standard-normal and uniform draws for one seed: initial error (2), process (steps x 2), sensors
 // (steps x 2), dropout uniforms (steps).
@@ -222,7 +224,7 @@ function boxFor(VW) { return { left: 52, top: 30, width: VW - 66, height: 140 };
 function faultShade(x, st, box) {
   if (!st.hasFault) return "";
   const x0 = x(st.faultStep), x1 = box.left + box.width;
-  return rect(x0, box.top, x1, box.top + box.height, { fill: "#fdecea", cls: "lk-fault-span" }) +
+  return rect(x0, box.top, x1, box.top + box.height, { fill: NEUTRALS.alarm_tint, cls: "lk-fault-span" }) +
     `<line x1="${x0.toFixed(1)}" x2="${x0.toFixed(1)}" y1="${box.top}" y2="${box.top + box.height}" stroke="${PALETTE.alarm}" stroke-width="1.5" stroke-dasharray="4 3"/>`;
 }
 
@@ -350,7 +352,7 @@ function render({ model, el }) {
   const steps0 = model.get("steps");
   const at = rangeControl(controls, { name: "fault_step", label: "Inject at step", min: 0, max: steps0 - 1, step: 1, value: model.get("fault_step"), format: (v) => String(v) });
   const size = rangeControl(controls, { name: "fault_size", label: "Fault size", min: 0, max: 1, step: 0.01, value: 0 });
-  const win = rangeControl(controls, { name: "window", label: "Window length K", min: 5, max: 200, step: 1, value: model.get("window"), format: (v) => `${v} steps` });
+  const win = rangeControl(controls, { name: "window", label: "Window length K", ...TRAIT_RANGES.nis_monitor.window, step: 1, value: model.get("window"), format: (v) => `${v} steps` });
   const cur = rangeControl(controls, { name: "cursor", label: "Time shown (step)", min: 1, max: steps0, step: 1, value: model.get("cursor"), format: (v) => String(v) });
   const play = buttonControl(controls, { name: "play", label: "Play stream" });
   const skip = buttonControl(controls, { name: "skip", label: "Skip to end" });

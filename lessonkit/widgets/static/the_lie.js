@@ -2,7 +2,7 @@
 // Filter A claims sigma_a per axis (0.5 m, honest); filter B has errors of the same size but claims
 // sigma_b (0.05 m by default). The containment counters give the fraction of steps whose truth lies
 // inside each filter's 95% ellipse {e : |e|^2 / sigma^2 <= chi2.ppf(0.95, 2)}.
-import { PALETTE, makeRng, chi2Quantile, svgOpen, svgLayer, axes, polyline, dots, ellipseFromCov, legendHtml, scaleLinear, niceTicks, tickCount, text, fmt, makeRoot, h, uid, figure, rangeControl, checkboxControl, buttonControl, setAndSave, setHtml } from "./lessonkit_core.js";
+import { TRAIT_RANGES, PALETTE, NEUTRALS, makeRng, chi2Quantile, svgOpen, svgLayer, axes, polyline, dots, ellipseFromCov, legendHtml, scaleLinear, niceTicks, tickCount, text, fmt, makeRoot, h, uid, figure, rangeControl, checkboxControl, buttonControl, setAndSave, setHtml } from "./lessonkit_core.js";
 
 // Figure-eight drone path (metres) and two error sequences rescaled so that both filters have a
 // per-axis RMSE of exactly sigmaTrue: RMSE = sqrt(mean over steps and axes of e^2).
@@ -41,14 +41,14 @@ function zoomInset(sim, i, sa, sb, k, cx, cy, px, clipId, size = 110) {
   let g = `<g class="lk-zoom"><rect x="${(mx - 5).toFixed(1)}" y="${(my - 5).toFixed(1)}" width="10" height="10" fill="none" stroke="${PALETTE.ink}"/>`;
   const [lx, ly] = top > my ? [left + size / 2, top] : [left, top + size / 2];   // leader to the inset's near side
   g += `<line x1="${mx.toFixed(1)}" y1="${my.toFixed(1)}" x2="${lx.toFixed(1)}" y2="${ly.toFixed(1)}" stroke="${PALETTE.ink}" stroke-width="0.8" stroke-dasharray="2 2"/>`;
-  g += `<rect x="${left.toFixed(1)}" y="${top.toFixed(1)}" width="${size}" height="${size}" fill="#fff" stroke="${PALETTE.ink}"/>`;
+  g += `<rect x="${left.toFixed(1)}" y="${top.toFixed(1)}" width="${size}" height="${size}" fill="${NEUTRALS.white}" stroke="${PALETTE.ink}"/>`;
   g += `<clipPath id="${clipId}"><rect x="${left.toFixed(1)}" y="${top.toFixed(1)}" width="${size}" height="${size}"/></clipPath><g clip-path="url(#${clipId})">`;
   for (const [est, sig, col] of [[sim.estA[i], sa, PALETTE.honest], [sim.estB[i], sb, PALETTE.overconfident]]) {
     g += ellipseFromCov(zx(est[0]), zy(est[1]), [[sig * sig, 0], [0, sig * sig]], k, ppm, ppm, { stroke: col, width: 1.4, fill: col, opacity: 0.12 });
     g += dots([[zx(est[0]), zy(est[1])]], { r: 3, fill: col });
   }
   g += dots([[zx(t[0]), zy(t[1])]], { r: 3.5, fill: PALETTE.truth }) + `</g>`;
-  g += text(left + 4, top + size - 5, `step ${i}, ±${half} m`, { size: 11, fill: "#4b5563" });
+  g += text(left + 4, top + size - 5, `step ${i}, ±${half} m`, { size: 11, fill: NEUTRALS.muted });
   return g + `</g>`;
 }
 
@@ -94,7 +94,7 @@ function drawTrack(W, sim, { sa, sb, showE, k, clipId }) {
 function render({ model, el }) {
   const root = makeRoot(el, "the_lie", "The lie: same RMSE, different claims");
   const controls = h("div", { class: "lk-controls" });
-  const sig = rangeControl(controls, { name: "sigma_b", label: "Filter B claimed σ (m)", min: 0.01, max: 1, step: 0.01, value: model.get("sigma_b"), format: (v) => `${v.toFixed(2)} m` });
+  const sig = rangeControl(controls, { name: "sigma_b", label: "Filter B claimed σ (m)", ...TRAIT_RANGES.the_lie.sigma_b, step: 0.01, value: model.get("sigma_b"), format: (v) => `${v.toFixed(2)} m` });
   const show = checkboxControl(controls, { name: "show_ellipses", label: "Show 95% ellipses", checked: model.get("show_ellipses") });
   const reset = buttonControl(controls, { name: "reset", label: "Reset" });
   root.append(controls);

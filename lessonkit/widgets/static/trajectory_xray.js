@@ -5,12 +5,10 @@
 //         true pose, as odometry does), SE (best rotation + translation) or Sim (also scale);
 //   RPE = sqrt(mean_i |(est_{i+D} - est_i) - (gt_{i+D} - gt_i)|^2) (D frames, no alignment);
 //   drift = |est_N - gt_N| / (distance travelled) * 100 %.
-import { PALETTE, umeyama2d, svgOpen, axes, polyline, dots, legend, scaleLinear, niceTicks, text, fmt, makeRoot, h, uid, figure, rangeControl, selectControl, buttonControl, setAndSave } from "./lessonkit_core.js";
+import { TRAIT_RANGES, WIDGET_CONSTANTS, PALETTE, NEUTRALS, umeyama2d, svgOpen, axes, polyline, dots, legend, scaleLinear, niceTicks, text, fmt, makeRoot, h, uid, figure, rangeControl, selectControl, buttonControl, setAndSave } from "./lessonkit_core.js";
 
-// mirrors lessonkit/widgets/trajectory_xray.py (a Python test checks the constants agree)
-export const LOOP = { straight_x: 14.0, straight_y: 6.0, radius: 3.0, intervals: 60 };
-export const ZIGZAG_M = 0.2, DRIFT_PER_M = 0.1;
-export const MODES = ["zigzag", "drift", "mixed"], PATHS = ["loop", "straight"], ALIGNMENTS = ["none", "se", "sim"];
+// the loop, the lesson's error sizes and the selectors' values: lessonkit/widgets/trajectory_xray.py via _constants.js
+export const { LOOP, ZIGZAG_M, DRIFT_PER_M, MODES, PATHS, ALIGNMENTS } = WIDGET_CONSTANTS.trajectory_xray;
 
 // The loop: straights joined by anticlockwise quarter circles, from the middle of the southern straight.
 export function loopSegments() {
@@ -167,9 +165,9 @@ function gaugePlot(c, align, W = 400) {
     g += `<rect class="lk-gauge-forgiven" x="${left}" y="38" width="${(x(none) - left).toFixed(1)}" height="18" fill="none" stroke="${PALETTE.measurement}" stroke-dasharray="4 3"/>`;
   }
   g += bar(38, c.ate, PALETTE.honest, "ATE", "lk-gauge-ate");
-  g += text(16, 74, align === "none" ? "global, no alignment (first pose)" : `global, ${ALIGN_SHORT[align]}-aligned: ${fmt(100 * c.forgiven, 0)} % of ${fmt(none, 3)} m forgiven`, { size: FS - 1, fill: "#4b5563" });
+  g += text(16, 74, align === "none" ? "global, no alignment (first pose)" : `global, ${ALIGN_SHORT[align]}-aligned: ${fmt(100 * c.forgiven, 0)} % of ${fmt(none, 3)} m forgiven`, { size: FS - 1, fill: NEUTRALS.muted });
   g += bar(90, c.rpe, PALETTE.overconfident, "RPE", "lk-gauge-rpe");
-  g += text(16, 126, `local, over ${c.delta === 1 ? "one step" : c.delta + " steps"}; needs no alignment`, { size: FS - 1, fill: "#4b5563" });
+  g += text(16, 126, `local, over ${c.delta === 1 ? "one step" : c.delta + " steps"}; needs no alignment`, { size: FS - 1, fill: NEUTRALS.muted });
   g += text(16, 156, `drift: ${fmt(c.drift, 1)} % of the ${fmt(c.length, 1)} m travelled`, { size: FS, weight: "bold", cls: "lk-drift" });
   return g + "</svg>";
 }
@@ -186,8 +184,8 @@ function render({ model, el }) {
   const controls = h("div", { class: "lk-controls" });
   const modeC = selectControl(controls, { name: "mode", label: "Estimate", options: [["zigzag", "zigzag (jitter)"], ["drift", "drift (bias)"], ["mixed", "mixed"]], value: model.get("mode") });
   const pathC = selectControl(controls, { name: "path", label: "Ground truth", options: [["loop", "warehouse loop"], ["straight", "lesson's 5 poses"]], value: model.get("path") });
-  const amountC = rangeControl(controls, { name: "amount", label: "Error size (× lesson)", min: 0, max: 2, step: 0.02, value: model.get("amount"), format: (v) => `×${v.toFixed(2)}` });
-  const deltaC = rangeControl(controls, { name: "rpe_delta", label: "RPE step Δ (frames)", min: 1, max: 10, step: 1, value: model.get("rpe_delta"), format: (v) => String(v), fromSlider: (v) => Math.round(v) });
+  const amountC = rangeControl(controls, { name: "amount", label: "Error size (× lesson)", ...TRAIT_RANGES.trajectory_xray.amount, step: 0.02, value: model.get("amount"), format: (v) => `×${v.toFixed(2)}` });
+  const deltaC = rangeControl(controls, { name: "rpe_delta", label: "RPE step Δ (frames)", ...TRAIT_RANGES.trajectory_xray.rpe_delta, step: 1, value: model.get("rpe_delta"), format: (v) => String(v), fromSlider: (v) => Math.round(v) });
   const alignC = selectControl(controls, { name: "align", label: "Alignment", options: ALIGNMENTS.map((a) => [a, ALIGN_LABEL[a]]), value: model.get("align") });
   const alignB = buttonControl(controls, { name: "align_now", label: "Align (Umeyama)" });
   const reset = buttonControl(controls, { name: "reset", label: "Reset" });
