@@ -8,7 +8,7 @@ HOST    ?= 127.0.0.1
 PORT    ?= 8000
 LABPORT ?= 8888
 
-.PHONY: setup test test-py test-js book serve lab bench grade release clean
+.PHONY: setup test test-py test-js lint-js book serve lab bench grade release clean
 
 setup: $(STAMP)
 
@@ -27,6 +27,16 @@ test-py: setup
 
 test-js:
 	node --test tests/js/
+
+# Biome (pinned in package.json + package-lock.json, installed by npm ci from the npm registry) lints and
+# checks the formatting of the widgets' JS and its Node tests (biome.json); `biome format --write` fixes
+# the formatting. The generated lessonkit/widgets/static/_constants.js is left out (test_contract.py).
+lint-js: node_modules/.bin/biome
+	node_modules/.bin/biome check
+
+node_modules/.bin/biome: package.json package-lock.json
+	npm ci --no-audit --no-fund
+	touch $@
 
 book: setup
 	$(PYTHON) book/build.py

@@ -12,9 +12,12 @@ function close(actual, expected, { rel = 1e-9, abs = 0 } = {}, what = "") {
   assert.ok(Math.abs(actual - expected) <= tol, `${what}: got ${actual}, expected ${expected} (tol ${tol})`);
 }
 function closeMat(A, B, opts, what) {
-  const a = A.flat(), b = B.flat();
+  const a = A.flat(),
+    b = B.flat();
   assert.equal(a.length, b.length, `${what}: size`);
-  a.forEach((v, i) => { close(v, b[i], opts, `${what}[${i}]`); });
+  a.forEach((v, i) => {
+    close(v, b[i], opts, `${what}[${i}]`);
+  });
 }
 
 test("palette equals lessonkit/palette.py", () => {
@@ -32,7 +35,8 @@ test("chi-square quantiles match scipy.stats.chi2.ppf to 1e-6 relative", () => {
 });
 
 test("chi-square CDF and normal quantile match scipy", () => {
-  for (const { x, k, cdf } of fx.chi2_cdf) close(core.chi2Cdf(x, k), cdf, { rel: 1e-9, abs: 1e-14 }, `chi2.cdf(${x}, ${k})`);
+  for (const { x, k, cdf } of fx.chi2_cdf)
+    close(core.chi2Cdf(x, k), cdf, { rel: 1e-9, abs: 1e-14 }, `chi2.cdf(${x}, ${k})`);
   for (const { p, z } of fx.norm_ppf) close(core.normPpf(p), z, { rel: 1e-9, abs: 1e-12 }, `norm.ppf(${p})`);
 });
 
@@ -56,7 +60,8 @@ test("Wilson interval matches statsmodels proportion_confint(method='wilson')", 
 });
 
 test("percentile matches numpy.percentile (linear)", () => {
-  for (const { q, value } of fx.percentile.cases) close(core.percentile(fx.percentile.sample, q), value, { rel: 1e-12 }, `q${q}`);
+  for (const { q, value } of fx.percentile.cases)
+    close(core.percentile(fx.percentile.sample, q), value, { rel: 1e-12 }, `q${q}`);
 });
 
 test("one Kalman predict + update step matches filterpy", () => {
@@ -78,8 +83,12 @@ test("one Kalman predict + update step matches filterpy", () => {
 test("a 30-step Kalman run reproduces filterpy's states and NIS", () => {
   const r = fx.kalman_run;
   const m = core.cvModel(r.dt, r.q);
-  const R = [[r.r, 0], [0, r.r]];
-  let x = r.x0, P = r.P0;
+  const R = [
+    [r.r, 0],
+    [0, r.r],
+  ];
+  let x = r.x0,
+    P = r.P0;
   r.z.forEach((z, i) => {
     ({ x, P } = core.kfPredict(x, P, m.F, m.Q));
     const up = core.kfUpdate(x, P, z, m.H, R);
@@ -99,21 +108,51 @@ test("2-D Umeyama matches the SVD solution", () => {
 });
 
 test("Cholesky solve agrees with Gaussian elimination and rejects indefinite matrices", () => {
-  const A = [[4, 1, 0.5, 0], [1, 3, 0.2, 0.1], [0.5, 0.2, 2, 0.3], [0, 0.1, 0.3, 1]];
+  const A = [
+    [4, 1, 0.5, 0],
+    [1, 3, 0.2, 0.1],
+    [0.5, 0.2, 2, 0.3],
+    [0, 0.1, 0.3, 1],
+  ];
   const b = [1, -2, 0.5, 3];
-  const x1 = core.solveSPD(A, b), x2 = core.solve(A, b);
-  x1.forEach((v, i) => { close(v, x2[i], { rel: 1e-12, abs: 1e-14 }, `x[${i}]`); });
+  const x1 = core.solveSPD(A, b),
+    x2 = core.solve(A, b);
+  x1.forEach((v, i) => {
+    close(v, x2[i], { rel: 1e-12, abs: 1e-14 }, `x[${i}]`);
+  });
   const back = core.matVec(A, x1);
-  back.forEach((v, i) => { close(v, b[i], { abs: 1e-12 }, `Ax[${i}]`); });
-  assert.throws(() => core.cholesky([[1, 2], [2, 1]]), /not positive definite/);
+  back.forEach((v, i) => {
+    close(v, b[i], { abs: 1e-12 }, `Ax[${i}]`);
+  });
+  assert.throws(
+    () =>
+      core.cholesky([
+        [1, 2],
+        [2, 1],
+      ]),
+    /not positive definite/,
+  );
   // NEES of the lesson's worked example: e = [0.3, -0.4], P = [[0.09, 0.02], [0.02, 0.04]] -> 7.125
-  close(core.mahalanobisSquared([0.3, -0.4], [[0.09, 0.02], [0.02, 0.04]]), 7.125, { rel: 1e-12 }, "NEES");
+  close(
+    core.mahalanobisSquared(
+      [0.3, -0.4],
+      [
+        [0.09, 0.02],
+        [0.02, 0.04],
+      ],
+    ),
+    7.125,
+    { rel: 1e-12 },
+    "NEES",
+  );
 });
 
 test("seeded RNG is reproducible and roughly standard normal", () => {
-  const a = core.makeRng(42).normals(20000), b = core.makeRng(42).normals(20000);
+  const a = core.makeRng(42).normals(20000),
+    b = core.makeRng(42).normals(20000);
   assert.deepEqual(Array.from(a), Array.from(b));
-  const m = core.mean(a), v = core.mean(Array.from(a, (x) => (x - m) ** 2));
+  const m = core.mean(a),
+    v = core.mean(Array.from(a, (x) => (x - m) ** 2));
   assert.ok(Math.abs(m) < 0.03, `mean ${m}`);
   assert.ok(Math.abs(v - 1) < 0.04, `variance ${v}`);
   assert.notDeepEqual(Array.from(core.makeRng(43).normals(5)), Array.from(a.slice(0, 5)));

@@ -21,12 +21,22 @@ test("the JS model is the Python widget's model", () => {
 
 test("closed-form filter equals lessonkit.sim.run_filter (filterpy) on every faulted stream", () => {
   for (const [name, sc] of Object.entries(fx.scenarios)) {
-    const run = nm.monitorFilter(sc.z.map((r) => (r === null ? null : r)), sc.x0);
+    const run = nm.monitorFilter(
+      sc.z.map((r) => (r === null ? null : r)),
+      sc.x0,
+    );
     sc.nis.forEach((v, k) => {
-      if (v === null) { assert.equal(run.nis[k], null, `${name} step ${k} should be lost`); return; }
+      if (v === null) {
+        assert.equal(run.nis[k], null, `${name} step ${k} should be lost`);
+        return;
+      }
       close(run.nis[k], v, 1e-9, `${name} NIS ${k}`);
-      run.innov[k].forEach((y, i) => { close(y, sc.innovations[k][i], 1e-9, `${name} innovation ${k}/${i}`); });
-      run.S[k].flat().forEach((s, i) => { close(s, sc.S[k].flat()[i], 1e-9, `${name} S ${k}/${i}`); });
+      run.innov[k].forEach((y, i) => {
+        close(y, sc.innovations[k][i], 1e-9, `${name} innovation ${k}/${i}`);
+      });
+      run.S[k].flat().forEach((s, i) => {
+        close(s, sc.S[k].flat()[i], 1e-9, `${name} S ${k}/${i}`);
+      });
     });
   }
 });
@@ -34,8 +44,13 @@ test("closed-form filter equals lessonkit.sim.run_filter (filterpy) on every fau
 test("runMonitor mirrors NISMonitor step by step: windowed mean, count, full, alarm", () => {
   for (const [name, sc] of Object.entries(fx.scenarios)) {
     for (const K of fx.windows) {
-      const ref = sc.monitors[String(K)], mon = nm.runMonitor(sc.nis, K);
-      assert.deepEqual([mon.lo, mon.hi].map((v) => +v.toPrecision(12)), ref.band.map((v) => +v.toPrecision(12)), `${name} K=${K} band`);
+      const ref = sc.monitors[String(K)],
+        mon = nm.runMonitor(sc.nis, K);
+      assert.deepEqual(
+        [mon.lo, mon.hi].map((v) => +v.toPrecision(12)),
+        ref.band.map((v) => +v.toPrecision(12)),
+        `${name} K=${K} band`,
+      );
       for (let k = 0; k < sc.nis.length; k++) {
         if (ref.windowed[k] === null) assert.ok(Number.isNaN(mon.windowed[k]));
         else close(mon.windowed[k], ref.windowed[k], 1e-12, `${name} K=${K} windowed ${k}`);
@@ -57,14 +72,28 @@ test("runMonitor mirrors NISMonitor step by step: windowed mean, count, full, al
 test("autocorrelation equals lessonkit's innovation_autocorrelation (white and coloured)", () => {
   for (const [name, c] of Object.entries(fx.acf)) {
     const r = nm.autocorrelation(c.x, c.acf.length);
-    r.acf.forEach((v, i) => { close(v, c.acf[i], 1e-12, `${name} lag ${i + 1}`); });
+    r.acf.forEach((v, i) => {
+      close(v, c.acf[i], 1e-12, `${name} lag ${i + 1}`);
+    });
     close(r.bound, c.bound, 1e-12, `${name} bound`);
     assert.equal(r.acf.filter((v) => Math.abs(v) > r.bound).length, c.outside);
   }
   assert.ok(fx.acf.coloured.outside > fx.acf.white.outside);
 });
 
-const BASE = { seed: 5, steps: 600, window: 100, fault: "bias", fault_step: 300, bias_m: 2, noise_factor: 3, jam_factor: 4, dropout_fraction: 0.6, weave_accel: 0.3, cursor: 600 };
+const BASE = {
+  seed: 5,
+  steps: 600,
+  window: 100,
+  fault: "bias",
+  fault_step: 300,
+  bias_m: 2,
+  noise_factor: 3,
+  jam_factor: 4,
+  dropout_fraction: 0.6,
+  weave_accel: 0.3,
+  cursor: 600,
+};
 
 test("honest stream: the windowed NIS spends about 5% of the time outside its 95% band, at every window", () => {
   const noise = nm.monitorNoise(77, 20000);
@@ -72,7 +101,13 @@ test("honest stream: the windowed NIS spends about 5% of the time outside its 95
   const { nis } = nm.monitorFilter(st.meas, nm.x0From(st.truth[0], noise.z0));
   for (const K of [10, 50, 100]) {
     const { alarm, full } = nm.runMonitor(nis, K);
-    let on = 0, n = 0; for (let k = 0; k < nis.length; k++) if (full[k]) { n++; on += alarm[k]; }
+    let on = 0,
+      n = 0;
+    for (let k = 0; k < nis.length; k++)
+      if (full[k]) {
+        n++;
+        on += alarm[k];
+      }
     assert.ok(Math.abs(on / n - 0.05) < 0.02, `K=${K}: time in alarm ${on / n}`);
   }
   // and a shorter window splits that time into many more separate alarms
@@ -88,10 +123,14 @@ test("honest stream: the windowed NIS spends about 5% of the time outside its 95
 test("a GPS bias is detected, and the latency grows with the window", () => {
   const cache = {};
   const lat = [10, 20, 50, 100, 200].map((w) => nm.monitorCompute({ ...BASE, window: w }, cache).det.latency);
-  assert.ok(lat.every((v) => v !== null && v >= 0), String(lat));
+  assert.ok(
+    lat.every((v) => v !== null && v >= 0),
+    String(lat),
+  );
   assert.ok(lat[0] < lat[3] && lat[3] < lat[4], `latencies ${lat}`);
   // the same holds on other seeds, on average
-  let short = 0, long = 0;
+  let short = 0,
+    long = 0;
   for (let seed = 0; seed < 10; seed++) {
     const c = {};
     short += nm.monitorCompute({ ...BASE, seed, window: 20 }, c).det.latency;
@@ -104,7 +143,8 @@ test("each fault does what it says: noise jump fast, jamming slower, dropout inv
   const cache = {};
   const at = (fault) => nm.monitorCompute({ ...BASE, fault }, cache);
   assert.equal(at("none").det.alarmStep, null);
-  const noise = at("noise").det.latency, jam = at("jamming").det.latency;
+  const noise = at("noise").det.latency,
+    jam = at("jamming").det.latency;
   assert.ok(noise !== null && jam !== null && noise < jam, `noise ${noise}, jamming ${jam}`);
   const drop = at("dropout");
   assert.ok(drop.lost > 100, `lost ${drop.lost}`);

@@ -20,15 +20,27 @@ import {
 test("STATE_ORDER is Python's [x, vx, y, vy]; the core's layout is JS_STATE_ORDER", () => {
   assert.deepEqual(STATE_ORDER, ["x", "vx", "y", "vy"]);
   assert.deepEqual([...JS_STATE_ORDER].sort(), [...STATE_ORDER].sort());
-  assert.deepEqual([IX, IY, IVX, IVY].map((i) => JS_STATE_ORDER[i]), ["x", "y", "vx", "vy"]);
-  assert.deepEqual(POSITION_AXES.map((i) => JS_STATE_ORDER[i]), ["x", "y"]);
-  assert.deepEqual(VELOCITY_AXES.map((i) => JS_STATE_ORDER[i]), ["vx", "vy"]);
+  assert.deepEqual(
+    [IX, IY, IVX, IVY].map((i) => JS_STATE_ORDER[i]),
+    ["x", "y", "vx", "vy"],
+  );
+  assert.deepEqual(
+    POSITION_AXES.map((i) => JS_STATE_ORDER[i]),
+    ["x", "y"],
+  );
+  assert.deepEqual(
+    VELOCITY_AXES.map((i) => JS_STATE_ORDER[i]),
+    ["vx", "vy"],
+  );
 });
 
 test("toPyOrder maps a state in JS_STATE_ORDER to STATE_ORDER by name", () => {
   const byName = { x: 1, y: 2, vx: 3, vy: 4 };
   const js = JS_STATE_ORDER.map((n) => byName[n]);
-  assert.deepEqual(toPyOrder(js), STATE_ORDER.map((n) => byName[n]));
+  assert.deepEqual(
+    toPyOrder(js),
+    STATE_ORDER.map((n) => byName[n]),
+  );
 });
 
 test("cvModel's F moves each position by its own velocity", () => {

@@ -7,8 +7,15 @@ import { readFileSync } from "node:fs";
 import * as xr from "../../lessonkit/widgets/static/trajectory_xray.js";
 
 const fx = JSON.parse(readFileSync(new URL("./trajectory_xray_fixtures.json", import.meta.url), "utf8"));
-function close(a, b, tol, what) { assert.ok(Math.abs(a - b) <= tol * (1 + Math.abs(b)), `${what}: got ${a}, expected ${b}`); }
-function closeAll(a, b, tol, what) { assert.equal(a.length, b.length, `${what}: length`); a.forEach((v, i) => { close(v, b[i], tol, `${what}[${i}]`); }); }
+function close(a, b, tol, what) {
+  assert.ok(Math.abs(a - b) <= tol * (1 + Math.abs(b)), `${what}: got ${a}, expected ${b}`);
+}
+function closeAll(a, b, tol, what) {
+  assert.equal(a.length, b.length, `${what}: length`);
+  a.forEach((v, i) => {
+    close(v, b[i], tol, `${what}[${i}]`);
+  });
+}
 const angleDiff = (a, b) => Math.atan2(Math.sin(a - b), Math.cos(a - b));
 
 test("the JS loop is the one lessonkit/widgets/trajectory_xray.py declares", () => {
@@ -25,16 +32,25 @@ test("paths and metrics match lessonkit.trajectory for every path, morph and siz
     close(xr.rpeDetails(gt, est, 1).rmse, cs.rpe, 1e-12, `${what} RPE`);
     close(xr.rpeDetails(gt, est, 3).rmse, cs.rpe_3, 1e-12, `${what} RPE(3)`);
     const d10 = xr.effectiveDelta(10, gt.length);
-    close(xr.xrayCompute({ path: cs.path, mode: cs.mode, amount: cs.amount, align: "none", rpe_delta: 10 }).rpe, cs.rpe_10, 1e-12, `${what} RPE(${d10})`);
+    close(
+      xr.xrayCompute({ path: cs.path, mode: cs.mode, amount: cs.amount, align: "none", rpe_delta: 10 }).rpe,
+      cs.rpe_10,
+      1e-12,
+      `${what} RPE(${d10})`,
+    );
     close(xr.driftPercent(gt, est), cs.drift, 1e-10, `${what} drift`);
     close(xr.pathLength(gt), cs.length, 1e-12, `${what} length`);
     for (const align of xr.ALIGNMENTS) {
-      const d = xr.ateDetails(gt, est, align), ref = cs.ate[align];
+      const d = xr.ateDetails(gt, est, align),
+        ref = cs.ate[align];
       close(d.rmse, ref.rmse, 1e-9, `${what} ATE ${align}`);
       closeAll(d.errors, ref.errors, 1e-8, `${what} ATE errors ${align}`);
       closeAll(d.aligned.flat(), ref.aligned.flat(), 1e-8, `${what} aligned ${align}`);
       if (cs.amount > 0) {
-        assert.ok(Math.abs(angleDiff(d.theta, ref.theta)) < 1e-9, `${what} rotation ${align}: ${d.theta} vs ${ref.theta}`);
+        assert.ok(
+          Math.abs(angleDiff(d.theta, ref.theta)) < 1e-9,
+          `${what} rotation ${align}: ${d.theta} vs ${ref.theta}`,
+        );
         close(d.s, ref.s, 1e-9, `${what} scale ${align}`);
         closeAll(d.t, ref.t, 1e-8, `${what} translation ${align}`);
       }
@@ -55,8 +71,11 @@ test("the loop's morphs agree with evo's APE and RPE", () => {
 test("the lesson's worked example on the straight path", () => {
   const z = xr.xrayCompute({ path: "straight", mode: "zigzag", amount: 1, align: "none" });
   const d = xr.xrayCompute({ path: "straight", mode: "drift", amount: 1, align: "none" });
-  close(z.ate, Math.sqrt(0.032), 1e-12, "ATE Z"); close(z.rpe, Math.sqrt(0.13), 1e-12, "RPE Z");
-  close(d.ate, Math.sqrt(0.06), 1e-12, "ATE D"); close(d.rpe, 0.1, 1e-12, "RPE D"); close(d.drift, 10, 1e-12, "drift D");
+  close(z.ate, Math.sqrt(0.032), 1e-12, "ATE Z");
+  close(z.rpe, Math.sqrt(0.13), 1e-12, "RPE Z");
+  close(d.ate, Math.sqrt(0.06), 1e-12, "ATE D");
+  close(d.rpe, 0.1, 1e-12, "RPE D");
+  close(d.drift, 10, 1e-12, "drift D");
   // the corrected lesson: D is a straight line at the wrong heading, which SE alignment forgives almost entirely
   assert.ok(d.by.se.rmse < 0.05 * d.by.none.rmse && d.by.sim.rmse < 1e-12);
 });
@@ -79,11 +98,15 @@ test("ATE/RPE ordering flips between zigzag and drift; SE alignment shrinks the 
 
 test("the Align animation starts at the raw estimate and ends exactly at the Umeyama fit", () => {
   const c = xr.xrayCompute({ path: "loop", mode: "drift", amount: 1.3, align: "sim" });
-  const from = xr.transformOf(xr.ateDetails(c.est, c.est, "none"), c.est), to = xr.transformOf(c.cur, c.est);
+  const from = xr.transformOf(xr.ateDetails(c.est, c.est, "none"), c.est),
+    to = xr.transformOf(c.cur, c.est);
   closeAll(xr.tweenPoints(c.est, from, to, 0).flat(), c.est.flat(), 1e-12, "start");
   closeAll(xr.tweenPoints(c.est, from, to, 1).flat(), c.cur.aligned.flat(), 1e-9, "end");
   const mid = xr.tweenPoints(c.est, from, to, 0.5);
-  assert.ok(mid.some((p, i) => Math.hypot(p[0] - c.est[i][0], p[1] - c.est[i][1]) > 0.1), "the middle frame has moved");
+  assert.ok(
+    mid.some((p, i) => Math.hypot(p[0] - c.est[i][0], p[1] - c.est[i][1]) > 0.1),
+    "the middle frame has moved",
+  );
 });
 
 test("a longer RPE step lets drift into RPE and lets the zigzag cancel", () => {

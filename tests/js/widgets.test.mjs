@@ -19,14 +19,20 @@ const EXPERIMENTS = {
 
 test("lab: the flat CV filter equals the generic kfPredict/kfUpdate filter", () => {
   const noise = lab.labNoise(3, 120);
-  for (const dials of [{ r_f: 1, q_f: 1 }, { r_f: 0.05, q_f: 20 }, { r_f: 30, q_f: 1e-4 }]) {
+  for (const dials of [
+    { r_f: 1, q_f: 1 },
+    { r_f: 0.05, q_f: 20 },
+    { r_f: 30, q_f: 1e-4 },
+  ]) {
     const p = { ...BASE, steps: 120, ...dials };
     const { truth, meas } = lab.labTruth(noise, p);
-    const fast = lab.labFilter(noise, truth, meas, p), ref = lab.labFilterReference(noise, truth, meas, p);
+    const fast = lab.labFilter(noise, truth, meas, p),
+      ref = lab.labFilterReference(noise, truth, meas, p);
     for (let k = 0; k < 120; k++) {
       assert.ok(Math.abs(fast.nees[k] - ref.nees[k]) <= 1e-8 * ref.nees[k], `NEES step ${k}`);
       assert.ok(Math.abs(fast.nis[k] - ref.nis[k]) <= 1e-8 * ref.nis[k], `NIS step ${k}`);
-      for (let i = 0; i < 4; i++) assert.ok(Math.abs(fast.est[k][i] - ref.est[k][i]) <= 1e-8 * (1 + Math.abs(ref.est[k][i])));
+      for (let i = 0; i < 4; i++)
+        assert.ok(Math.abs(fast.est[k][i] - ref.est[k][i]) <= 1e-8 * (1 + Math.abs(ref.est[k][i])));
     }
   }
 });
@@ -43,7 +49,8 @@ test("lab: each Chapter 8 experiment lands in its regime for every one of 10 see
 });
 
 test("lab: honest tuning passes its tests on most seeds (false-alarm rate near the nominal level)", () => {
-  let honest = 0, nisOk = 0;
+  let honest = 0,
+    nisOk = 0;
   const seeds = 40;
   for (let seed = 0; seed < seeds; seed++) {
     const c = lab.labCompute({ ...BASE, r_f: 1, q_f: 1 }, lab.labNoise(seed, 400));
@@ -73,7 +80,8 @@ test("lab: effective sample size is T for white noise and much smaller for a ran
   const w = Array.from(lab.labNoise(5, 2000).v, (v) => v[0]);
   const ess = lab.effectiveSampleSize(w);
   assert.ok(ess > 1400 && ess <= 2000, `white ESS ${ess}`);
-  let s = 0; const walk = w.map((v) => (s += v));
+  let s = 0;
+  const walk = w.map((v) => (s += v));
   assert.ok(lab.effectiveSampleSize(walk) < 100);
 });
 
@@ -81,16 +89,25 @@ test("the lie: equal RMSE, A contains ~95%, B almost never, and raising B's sigm
   const sim = lie.simulateLie({ seed: 7, steps: 200, sigmaTrue: 0.5 });
   assert.equal(sim.rmseA.toFixed(6), "0.500000");
   assert.equal(sim.rmseB.toFixed(6), "0.500000");
-  const a = lie.containment(sim.eA, 0.5), b = lie.containment(sim.eB, 0.05);
+  const a = lie.containment(sim.eA, 0.5),
+    b = lie.containment(sim.eB, 0.05);
   assert.ok(a > 0.9 && a < 0.99, `A ${a}`);
   assert.ok(b < 0.1, `B ${b}`);
   let prev = -1;
-  for (const s of [0.05, 0.1, 0.2, 0.3, 0.5, 1.0]) { const c = lie.containment(sim.eB, s); assert.ok(c >= prev); prev = c; }
+  for (const s of [0.05, 0.1, 0.2, 0.3, 0.5, 1.0]) {
+    const c = lie.containment(sim.eB, s);
+    assert.ok(c >= prev);
+    prev = c;
+  }
   assert.ok(lie.containment(sim.eB, 0.5) > 0.9);
 });
 
 test("nees prober: honest claim is consistent; shrinking P -> overconfident, inflating -> underconfident", () => {
-  const z = prober.proberDraws(2, 50), P0 = [[0.09, 0.02], [0.02, 0.04]];
+  const z = prober.proberDraws(2, 50),
+    P0 = [
+      [0.09, 0.02],
+      [0.02, 0.04],
+    ];
   const at = (pScale, rho = 1 / 3) => prober.proberState(z, { claimedP0: P0, pScale, rho });
   assert.equal(at(1).verdict, "consistent");
   assert.equal(at(0.3).verdict, "overconfident");

@@ -36,7 +36,11 @@ export function makeRng(seed) {
   const rng = {
     uniform: u,
     normal() {
-      if (spare !== null) { const s = spare; spare = null; return s; }
+      if (spare !== null) {
+        const s = spare;
+        spare = null;
+        return s;
+      }
       let u1 = u();
       while (u1 <= 0) u1 = u();
       const r = Math.sqrt(-2 * Math.log(u1));
@@ -44,33 +48,61 @@ export function makeRng(seed) {
       spare = r * Math.sin(th);
       return r * Math.cos(th);
     },
-    normals(n) { const out = new Float64Array(n); for (let i = 0; i < n; i++) out[i] = rng.normal(); return out; },
+    normals(n) {
+      const out = new Float64Array(n);
+      for (let i = 0; i < n; i++) out[i] = rng.normal();
+      return out;
+    },
   };
   return rng;
 }
 
 // ---------------------------------------------------------------- small dense linear algebra
 // Matrices are arrays of row arrays, vectors plain arrays. Sizes here are 2 or 4.
-export function zeros(n, m) { return Array.from({ length: n }, () => new Array(m).fill(0)); }
-export function eye(n) { const I = zeros(n, n); for (let i = 0; i < n; i++) I[i][i] = 1; return I; }
-export function transpose(A) { return A[0].map((_, j) => A.map((row) => row[j])); }
+export function zeros(n, m) {
+  return Array.from({ length: n }, () => new Array(m).fill(0));
+}
+export function eye(n) {
+  const I = zeros(n, n);
+  for (let i = 0; i < n; i++) I[i][i] = 1;
+  return I;
+}
+export function transpose(A) {
+  return A[0].map((_, j) => A.map((row) => row[j]));
+}
 export function matMul(A, B) {
-  const n = A.length, k = B.length, m = B[0].length, C = zeros(n, m);
-  for (let i = 0; i < n; i++) for (let p = 0; p < k; p++) {
-    const a = A[i][p]; if (a === 0) continue;
-    for (let j = 0; j < m; j++) C[i][j] += a * B[p][j];
-  }
+  const n = A.length,
+    k = B.length,
+    m = B[0].length,
+    C = zeros(n, m);
+  for (let i = 0; i < n; i++)
+    for (let p = 0; p < k; p++) {
+      const a = A[i][p];
+      if (a === 0) continue;
+      for (let j = 0; j < m; j++) C[i][j] += a * B[p][j];
+    }
   return C;
 }
-export function matVec(A, x) { return A.map((row) => row.reduce((s, a, j) => s + a * x[j], 0)); }
-export function matAdd(A, B) { return A.map((row, i) => row.map((a, j) => a + B[i][j])); }
-export function matSub(A, B) { return A.map((row, i) => row.map((a, j) => a - B[i][j])); }
-export function matScale(A, s) { return A.map((row) => row.map((a) => a * s)); }
-export function symmetrize(A) { return A.map((row, i) => row.map((a, j) => 0.5 * (a + A[j][i]))); }
+export function matVec(A, x) {
+  return A.map((row) => row.reduce((s, a, j) => s + a * x[j], 0));
+}
+export function matAdd(A, B) {
+  return A.map((row, i) => row.map((a, j) => a + B[i][j]));
+}
+export function matSub(A, B) {
+  return A.map((row, i) => row.map((a, j) => a - B[i][j]));
+}
+export function matScale(A, s) {
+  return A.map((row) => row.map((a) => a * s));
+}
+export function symmetrize(A) {
+  return A.map((row, i) => row.map((a, j) => 0.5 * (a + A[j][i])));
+}
 
 // Lower Cholesky factor L with A = L L^T; throws if A is not positive definite.
 export function cholesky(A) {
-  const n = A.length, L = zeros(n, n);
+  const n = A.length,
+    L = zeros(n, n);
   for (let j = 0; j < n; j++) {
     let d = A[j][j];
     for (let k = 0; k < j; k++) d -= L[j][k] * L[j][k];
@@ -87,21 +119,35 @@ export function cholesky(A) {
 
 // Solve L y = b (forward) and L^T x = y (backward) for a Cholesky factor L.
 export function forwardSub(L, b) {
-  const n = L.length, y = new Array(n);
-  for (let i = 0; i < n; i++) { let s = b[i]; for (let k = 0; k < i; k++) s -= L[i][k] * y[k]; y[i] = s / L[i][i]; }
+  const n = L.length,
+    y = new Array(n);
+  for (let i = 0; i < n; i++) {
+    let s = b[i];
+    for (let k = 0; k < i; k++) s -= L[i][k] * y[k];
+    y[i] = s / L[i][i];
+  }
   return y;
 }
 export function backSubT(L, y) {
-  const n = L.length, x = new Array(n);
-  for (let i = n - 1; i >= 0; i--) { let s = y[i]; for (let k = i + 1; k < n; k++) s -= L[k][i] * x[k]; x[i] = s / L[i][i]; }
+  const n = L.length,
+    x = new Array(n);
+  for (let i = n - 1; i >= 0; i--) {
+    let s = y[i];
+    for (let k = i + 1; k < n; k++) s -= L[k][i] * x[k];
+    x[i] = s / L[i][i];
+  }
   return x;
 }
 // x = A^{-1} b for symmetric positive definite A, via Cholesky (no explicit inverse).
-export function solveSPD(A, b) { const L = cholesky(A); return backSubT(L, forwardSub(L, b)); }
+export function solveSPD(A, b) {
+  const L = cholesky(A);
+  return backSubT(L, forwardSub(L, b));
+}
 
 // General solve A X = B (B a vector or a matrix) by Gaussian elimination with partial pivoting.
 export function solve(A, B) {
-  const n = A.length, isVec = !Array.isArray(B[0]);
+  const n = A.length,
+    isVec = !Array.isArray(B[0]);
   const M = A.map((row) => row.slice());
   const R = isVec ? B.map((b) => [b]) : B.map((row) => row.slice());
   const m = R[0].length;
@@ -109,18 +155,21 @@ export function solve(A, B) {
     let p = c;
     for (let r = c + 1; r < n; r++) if (Math.abs(M[r][c]) > Math.abs(M[p][c])) p = r;
     if (M[p][c] === 0) throw new Error("solve: singular matrix");
-    [M[c], M[p]] = [M[p], M[c]]; [R[c], R[p]] = [R[p], R[c]];
+    [M[c], M[p]] = [M[p], M[c]];
+    [R[c], R[p]] = [R[p], R[c]];
     for (let r = c + 1; r < n; r++) {
-      const f = M[r][c] / M[c][c]; if (f === 0) continue;
+      const f = M[r][c] / M[c][c];
+      if (f === 0) continue;
       for (let k = c; k < n; k++) M[r][k] -= f * M[c][k];
       for (let k = 0; k < m; k++) R[r][k] -= f * R[c][k];
     }
   }
-  for (let c = n - 1; c >= 0; c--) for (let k = 0; k < m; k++) {
-    let s = R[c][k];
-    for (let j = c + 1; j < n; j++) s -= M[c][j] * R[j][k];
-    R[c][k] = s / M[c][c];
-  }
+  for (let c = n - 1; c >= 0; c--)
+    for (let k = 0; k < m; k++) {
+      let s = R[c][k];
+      for (let j = c + 1; j < n; j++) s -= M[c][j] * R[j][k];
+      R[c][k] = s / M[c][c];
+    }
   return isVec ? R.map((r) => r[0]) : R;
 }
 
@@ -161,23 +210,34 @@ export const STATE_DIM = JS_STATE_ORDER.length;
 export const POSITION_AXES = [IX, IY];
 export const VELOCITY_AXES = [IVX, IVY];
 // A state vector in JS_STATE_ORDER -> lessonkit.sim's STATE_ORDER.
-export function toPyOrder(x) { return STATE_ORDER.map((name) => x[JS_STATE_ORDER.indexOf(name)]); }
+export function toPyOrder(x) {
+  return STATE_ORDER.map((name) => x[JS_STATE_ORDER.indexOf(name)]);
+}
 // Constant-velocity model in JS_STATE_ORDER: white-acceleration intensity q (m^2/s^3), step dt (s).
 export function cvModel(dt, q) {
-  const F = eye(STATE_DIM), Q = zeros(STATE_DIM, STATE_DIM), H = zeros(2, STATE_DIM);
-  const a = q * dt ** 3 / 3, b = q * dt ** 2 / 2, c = q * dt;
+  const F = eye(STATE_DIM),
+    Q = zeros(STATE_DIM, STATE_DIM),
+    H = zeros(2, STATE_DIM);
+  const a = (q * dt ** 3) / 3,
+    b = (q * dt ** 2) / 2,
+    c = q * dt;
   POSITION_AXES.forEach((p, i) => {
     const v = VELOCITY_AXES[i];
     F[p][v] = dt;
-    Q[p][p] = a; Q[p][v] = b; Q[v][p] = b; Q[v][v] = c;
+    Q[p][p] = a;
+    Q[p][v] = b;
+    Q[v][p] = b;
+    Q[v][v] = c;
     H[i][p] = 1;
   });
   return { F, Q, H };
 }
 
 // ---------------------------------------------------------------- special functions, chi-square
-const LANCZOS = [0.99999999999980993, 676.5203681218851, -1259.1392167224028, 771.32342877765313,
-  -176.61502916214059, 12.507343278686905, -0.13857109526572012, 9.9843695780195716e-6, 1.5056327351493116e-7];
+const LANCZOS = [
+  0.99999999999980993, 676.5203681218851, -1259.1392167224028, 771.32342877765313, -176.61502916214059,
+  12.507343278686905, -0.13857109526572012, 9.9843695780195716e-6, 1.5056327351493116e-7,
+];
 // log Gamma(x) for x > 0 (Lanczos, g = 7; ~15 significant digits).
 export function lgamma(x) {
   if (x < 0.5) return Math.log(Math.PI / Math.sin(Math.PI * x)) - lgamma(1 - x);
@@ -194,37 +254,64 @@ export function gammaP(a, x) {
   if (x <= 0) return 0;
   const lnPre = a * Math.log(x) - x - lgamma(a);
   if (x < a + 1) {
-    let ap = a, sum = 1 / a, del = sum;
-    for (let n = 0; n < 100000; n++) { ap += 1; del *= x / ap; sum += del; if (Math.abs(del) < Math.abs(sum) * 1e-16) break; }
+    let ap = a,
+      sum = 1 / a,
+      del = sum;
+    for (let n = 0; n < 100000; n++) {
+      ap += 1;
+      del *= x / ap;
+      sum += del;
+      if (Math.abs(del) < Math.abs(sum) * 1e-16) break;
+    }
     return sum * Math.exp(lnPre);
   }
   return 1 - gammaQcf(a, x, lnPre);
 }
 function gammaQcf(a, x, lnPre) {
   const tiny = 1e-300;
-  let b = x + 1 - a, c = 1 / tiny, d = 1 / b, h = d;
+  let b = x + 1 - a,
+    c = 1 / tiny,
+    d = 1 / b,
+    h = d;
   for (let i = 1; i < 100000; i++) {
-    const an = -i * (i - a); b += 2;
-    d = an * d + b; if (Math.abs(d) < tiny) d = tiny;
-    c = b + an / c; if (Math.abs(c) < tiny) c = tiny;
-    d = 1 / d; const del = d * c; h *= del;
+    const an = -i * (i - a);
+    b += 2;
+    d = an * d + b;
+    if (Math.abs(d) < tiny) d = tiny;
+    c = b + an / c;
+    if (Math.abs(c) < tiny) c = tiny;
+    d = 1 / d;
+    const del = d * c;
+    h *= del;
     if (Math.abs(del - 1) < 1e-16) break;
   }
   return Math.exp(lnPre) * h;
 }
-export function chi2Cdf(x, k) { return x <= 0 ? 0 : gammaP(k / 2, x / 2); }
+export function chi2Cdf(x, k) {
+  return x <= 0 ? 0 : gammaP(k / 2, x / 2);
+}
 export function chi2Pdf(x, k) {
   if (x < 0) return 0;
-  if (x === 0) return k === 2 ? 0.5 : (k < 2 ? Infinity : 0);
+  if (x === 0) return k === 2 ? 0.5 : k < 2 ? Infinity : 0;
   return Math.exp((k / 2 - 1) * Math.log(x) - x / 2 - (k / 2) * Math.LN2 - lgamma(k / 2));
 }
 
 // Standard normal quantile: Acklam's rational approximation, then one Halley step on erfc.
-const ACK_A = [-3.969683028665376e+01, 2.209460984245205e+02, -2.759285104469687e+02, 1.383577518672690e+02, -3.066479806614716e+01, 2.506628277459239e+00];
-const ACK_B = [-5.447609879822406e+01, 1.615858368580409e+02, -1.556989798598866e+02, 6.680131188771972e+01, -1.328068155288572e+01];
-const ACK_C = [-7.784894002430293e-03, -3.223964580411365e-01, -2.400758277161838e+00, -2.549732539343734e+00, 4.374664141464968e+00, 2.938163982698783e+00];
-const ACK_D = [7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e+00, 3.754408661907416e+00];
-export function normCdf(z) { return z < 0 ? 0.5 * gammaQ(0.5, z * z / 2) : 1 - 0.5 * gammaQ(0.5, z * z / 2); }
+const ACK_A = [
+  -3.969683028665376e1, 2.209460984245205e2, -2.759285104469687e2, 1.38357751867269e2, -3.066479806614716e1,
+  2.506628277459239,
+];
+const ACK_B = [
+  -5.447609879822406e1, 1.615858368580409e2, -1.556989798598866e2, 6.680131188771972e1, -1.328068155288572e1,
+];
+const ACK_C = [
+  -7.784894002430293e-3, -3.223964580411365e-1, -2.400758277161838, -2.549732539343734, 4.374664141464968,
+  2.938163982698783,
+];
+const ACK_D = [7.784695709041462e-3, 3.224671290700398e-1, 2.445134137142996, 3.754408661907416];
+export function normCdf(z) {
+  return z < 0 ? 0.5 * gammaQ(0.5, (z * z) / 2) : 1 - 0.5 * gammaQ(0.5, (z * z) / 2);
+}
 function gammaQ(a, x) {
   if (x <= 0) return 1;
   if (x < a + 1) return 1 - gammaP(a, x);
@@ -235,18 +322,26 @@ export function normPpf(p) {
   let q, r, x;
   if (p < 0.02425) {
     q = Math.sqrt(-2 * Math.log(p));
-    x = (((((ACK_C[0] * q + ACK_C[1]) * q + ACK_C[2]) * q + ACK_C[3]) * q + ACK_C[4]) * q + ACK_C[5]) / ((((ACK_D[0] * q + ACK_D[1]) * q + ACK_D[2]) * q + ACK_D[3]) * q + 1);
+    x =
+      (((((ACK_C[0] * q + ACK_C[1]) * q + ACK_C[2]) * q + ACK_C[3]) * q + ACK_C[4]) * q + ACK_C[5]) /
+      ((((ACK_D[0] * q + ACK_D[1]) * q + ACK_D[2]) * q + ACK_D[3]) * q + 1);
   } else if (p <= 1 - 0.02425) {
-    q = p - 0.5; r = q * q;
-    x = (((((ACK_A[0] * r + ACK_A[1]) * r + ACK_A[2]) * r + ACK_A[3]) * r + ACK_A[4]) * r + ACK_A[5]) * q / (((((ACK_B[0] * r + ACK_B[1]) * r + ACK_B[2]) * r + ACK_B[3]) * r + ACK_B[4]) * r + 1);
+    q = p - 0.5;
+    r = q * q;
+    x =
+      ((((((ACK_A[0] * r + ACK_A[1]) * r + ACK_A[2]) * r + ACK_A[3]) * r + ACK_A[4]) * r + ACK_A[5]) * q) /
+      (((((ACK_B[0] * r + ACK_B[1]) * r + ACK_B[2]) * r + ACK_B[3]) * r + ACK_B[4]) * r + 1);
   } else {
     q = Math.sqrt(-2 * Math.log(1 - p));
-    x = -(((((ACK_C[0] * q + ACK_C[1]) * q + ACK_C[2]) * q + ACK_C[3]) * q + ACK_C[4]) * q + ACK_C[5]) / ((((ACK_D[0] * q + ACK_D[1]) * q + ACK_D[2]) * q + ACK_D[3]) * q + 1);
+    x =
+      -(((((ACK_C[0] * q + ACK_C[1]) * q + ACK_C[2]) * q + ACK_C[3]) * q + ACK_C[4]) * q + ACK_C[5]) /
+      ((((ACK_D[0] * q + ACK_D[1]) * q + ACK_D[2]) * q + ACK_D[3]) * q + 1);
   }
-  for (let i = 0; i < 2; i++) { // Halley refinement
+  for (let i = 0; i < 2; i++) {
+    // Halley refinement
     const e = normCdf(x) - p;
-    const u = e * Math.sqrt(2 * Math.PI) * Math.exp(x * x / 2);
-    x -= u / (1 + x * u / 2);
+    const u = e * Math.sqrt(2 * Math.PI) * Math.exp((x * x) / 2);
+    x -= u / (1 + (x * u) / 2);
   }
   return x;
 }
@@ -255,7 +350,8 @@ export function normPpf(p) {
 export function chi2Quantile(p, k) {
   if (!(p > 0 && p < 1)) throw new Error(`chi2Quantile: p must be in (0, 1), got ${p}`);
   if (!(k > 0)) throw new Error(`chi2Quantile: k must be > 0, got ${k}`);
-  const z = normPpf(p), h = 2 / (9 * k);
+  const z = normPpf(p),
+    h = 2 / (9 * k);
   let x = k * (1 - h + z * Math.sqrt(h)) ** 3;
   if (!(x > 0) || x < 1e-3 * k) {
     // lower tail: P(a, x/2) ~ (x/2)^a / Gamma(a + 1)
@@ -269,7 +365,8 @@ export function chi2Quantile(p, k) {
     const dfdt = chi2Pdf(xi, k) * xi;
     if (!(dfdt > 0)) break;
     let step = f / dfdt;
-    if (step > 2) step = 2; else if (step < -2) step = -2;
+    if (step > 2) step = 2;
+    else if (step < -2) step = -2;
     t -= step;
     if (Math.abs(step) < 1e-14) break;
   }
@@ -286,7 +383,8 @@ export function chi2Band(k, N = 1, confidence = 0.95) {
 // Wilson score interval for k successes in n trials: centre (k + z^2/2)/(n + z^2), half-width
 // z/(n + z^2) * sqrt(k (n - k)/n + z^2/4). wilsonInterval(17, 20) ~ [0.640, 0.948].
 export function wilsonInterval(k, n, confidence = 0.95) {
-  const z = normPpf(0.5 + confidence / 2), z2 = z * z;
+  const z = normPpf(0.5 + confidence / 2),
+    z2 = z * z;
   const centre = (k + z2 / 2) / (n + z2);
   const half = (z / (n + z2)) * Math.sqrt((k * (n - k)) / n + z2 / 4);
   return [Math.max(0, centre - half), Math.min(1, centre + half)];
@@ -299,58 +397,119 @@ export function wilsonInterval(k, n, confidence = 0.95) {
 export function umeyama2d(src, dst, withScale = false) {
   const n = src.length;
   if (n < 2 || dst.length !== n) throw new Error("umeyama2d: need two equal-length lists of >= 2 points");
-  let mx = 0, my = 0, nx = 0, ny = 0;
-  for (let i = 0; i < n; i++) { mx += src[i][0]; my += src[i][1]; nx += dst[i][0]; ny += dst[i][1]; }
-  mx /= n; my /= n; nx /= n; ny /= n;
-  let dot = 0, cross = 0, varS = 0;
+  let mx = 0,
+    my = 0,
+    nx = 0,
+    ny = 0;
   for (let i = 0; i < n; i++) {
-    const ax = src[i][0] - mx, ay = src[i][1] - my, bx = dst[i][0] - nx, by = dst[i][1] - ny;
-    dot += ax * bx + ay * by; cross += ax * by - ay * bx; varS += ax * ax + ay * ay;
+    mx += src[i][0];
+    my += src[i][1];
+    nx += dst[i][0];
+    ny += dst[i][1];
   }
-  const theta = Math.atan2(cross, dot), c = Math.cos(theta), s0 = Math.sin(theta);
+  mx /= n;
+  my /= n;
+  nx /= n;
+  ny /= n;
+  let dot = 0,
+    cross = 0,
+    varS = 0;
+  for (let i = 0; i < n; i++) {
+    const ax = src[i][0] - mx,
+      ay = src[i][1] - my,
+      bx = dst[i][0] - nx,
+      by = dst[i][1] - ny;
+    dot += ax * bx + ay * by;
+    cross += ax * by - ay * bx;
+    varS += ax * ax + ay * ay;
+  }
+  const theta = Math.atan2(cross, dot),
+    c = Math.cos(theta),
+    s0 = Math.sin(theta);
   const s = withScale ? Math.hypot(dot, cross) / varS : 1;
-  const R = [[c, -s0], [s0, c]];
+  const R = [
+    [c, -s0],
+    [s0, c],
+  ];
   const t = [nx - s * (c * mx - s0 * my), ny - s * (s0 * mx + c * my)];
   return { R, t, s, theta };
 }
 
 // ---------------------------------------------------------------- descriptive statistics
-export function mean(a) { let s = 0; for (const v of a) s += v; return s / a.length; }
+export function mean(a) {
+  let s = 0;
+  for (const v of a) s += v;
+  return s / a.length;
+}
 // Percentile q in [0, 100] with linear interpolation between order statistics (numpy's default).
 export function percentile(a, q) {
-  const v = Array.from(a).sort((x, y) => x - y), n = v.length;
-  const h = (n - 1) * (q / 100), lo = Math.floor(h), hi = Math.min(lo + 1, n - 1);
+  const v = Array.from(a).sort((x, y) => x - y),
+    n = v.length;
+  const h = (n - 1) * (q / 100),
+    lo = Math.floor(h),
+    hi = Math.min(lo + 1, n - 1);
   return v[lo] + (h - lo) * (v[hi] - v[lo]);
 }
 // Box-plot numbers as lessonkit.metrics.five_number_summary: numpy's linear quartiles, Tukey's fences
 // q1 - 1.5 iqr and q3 + 1.5 iqr, whiskers at the most extreme points inside the fences, outliers
 // (sorted) strictly beyond them.
 export function fiveNumberSummary(values) {
-  const v = Array.from(values).sort((a, b) => a - b), n = v.length;
+  const v = Array.from(values).sort((a, b) => a - b),
+    n = v.length;
   if (!n) throw new Error("fiveNumberSummary: values must be non-empty");
-  const q = (p) => { const hq = (n - 1) * p, lo = Math.floor(hq), hi = Math.min(lo + 1, n - 1); return v[lo] + (hq - lo) * (v[hi] - v[lo]); };
-  const q1 = q(0.25), median = q(0.5), q3 = q(0.75), iqr = q3 - q1;
-  const lowerFence = q1 - 1.5 * iqr, upperFence = q3 + 1.5 * iqr;
+  const q = (p) => {
+    const hq = (n - 1) * p,
+      lo = Math.floor(hq),
+      hi = Math.min(lo + 1, n - 1);
+    return v[lo] + (hq - lo) * (v[hi] - v[lo]);
+  };
+  const q1 = q(0.25),
+    median = q(0.5),
+    q3 = q(0.75),
+    iqr = q3 - q1;
+  const lowerFence = q1 - 1.5 * iqr,
+    upperFence = q3 + 1.5 * iqr;
   const inside = v.filter((x) => x >= lowerFence && x <= upperFence);
-  return { min: v[0], q1, median, q3, max: v[n - 1], iqr, lowerFence, upperFence, whiskerLow: inside[0], whiskerHigh: inside[inside.length - 1],
-    outliers: v.filter((x) => x < lowerFence || x > upperFence) };
+  return {
+    min: v[0],
+    q1,
+    median,
+    q3,
+    max: v[n - 1],
+    iqr,
+    lowerFence,
+    upperFence,
+    whiskerLow: inside[0],
+    whiskerHigh: inside[inside.length - 1],
+    outliers: v.filter((x) => x < lowerFence || x > upperFence),
+  };
 }
 // Empirical CDF as lessonkit.metrics.ecdf: sorted values x and F = k / N at the k-th.
 export function ecdf(values) {
-  const x = Array.from(values).sort((a, b) => a - b), n = x.length;
+  const x = Array.from(values).sort((a, b) => a - b),
+    n = x.length;
   return { x, F: x.map((_, i) => (i + 1) / n) };
 }
 // Trailing moving average over `w` samples (shorter at the start).
 export function movingAverage(a, w) {
-  const out = new Float64Array(a.length); let s = 0;
-  for (let i = 0; i < a.length; i++) { s += a[i]; if (i >= w) s -= a[i - w]; out[i] = s / Math.min(i + 1, w); }
+  const out = new Float64Array(a.length);
+  let s = 0;
+  for (let i = 0; i < a.length; i++) {
+    s += a[i];
+    if (i >= w) s -= a[i - w];
+    out[i] = s / Math.min(i + 1, w);
+  }
   return out;
 }
 export function histogram(values, lo, hi, bins) {
-  const counts = new Array(bins).fill(0), width = (hi - lo) / bins;
+  const counts = new Array(bins).fill(0),
+    width = (hi - lo) / bins;
   let over = 0;
   for (const v of values) {
-    if (v >= hi) { over++; continue; }
+    if (v >= hi) {
+      over++;
+      continue;
+    }
     if (v < lo) continue;
     counts[Math.min(bins - 1, Math.floor((v - lo) / width))]++;
   }
@@ -358,19 +517,30 @@ export function histogram(values, lo, hi, bins) {
 }
 
 // ---------------------------------------------------------------- SVG string helpers
-export function esc(s) { return String(s).replace(/[&<>"]/g, (c) => ({ "&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;" })[c]); }
-export function fmt(v, d = 2) { return Number.isFinite(v) ? v.toFixed(d) : "–"; }
+export function esc(s) {
+  return String(s).replace(/[&<>"]/g, (c) => ({ "&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;" })[c]);
+}
+export function fmt(v, d = 2) {
+  return Number.isFinite(v) ? v.toFixed(d) : "–";
+}
 // Linear and log scales: f(v) maps data to pixels.
-export function scaleLinear(d0, d1, r0, r1) { const k = (r1 - r0) / (d1 - d0); return (v) => r0 + (v - d0) * k; }
+export function scaleLinear(d0, d1, r0, r1) {
+  const k = (r1 - r0) / (d1 - d0);
+  return (v) => r0 + (v - d0) * k;
+}
 export function scaleLog(d0, d1, r0, r1) {
-  const l0 = Math.log10(d0), k = (r1 - r0) / (Math.log10(d1) - l0);
+  const l0 = Math.log10(d0),
+    k = (r1 - r0) / (Math.log10(d1) - l0);
   return (v) => r0 + (Math.log10(Math.max(v, d0 * 1e-3)) - l0) * k;
 }
 export function niceTicks(lo, hi, count = 5) {
-  const span = hi - lo, step0 = span / count, mag = 10 ** Math.floor(Math.log10(step0));
+  const span = hi - lo,
+    step0 = span / count,
+    mag = 10 ** Math.floor(Math.log10(step0));
   const step = [1, 2, 2.5, 5, 10].map((m) => m * mag).find((s) => span / s <= count) || 10 * mag;
   const out = [];
-  for (let v = Math.ceil(lo / step) * step; v <= hi + 1e-9 * span; v += step) out.push(Math.abs(v) < 1e-12 * span ? 0 : v);
+  for (let v = Math.ceil(lo / step) * step; v <= hi + 1e-9 * span; v += step)
+    out.push(Math.abs(v) < 1e-12 * span ? 0 : v);
   return out;
 }
 export function svgOpen(width, height, label) {
@@ -381,25 +551,61 @@ export function svgOpen(width, height, label) {
 export function svgLayer(width, height) {
   return `<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 ${width} ${height}" width="100%" aria-hidden="true">`;
 }
-export function text(x, y, s, { anchor = "start", size = 12, fill = PALETTE.ink, weight = "normal", cls = "", rotate = 0 } = {}) {
+export function text(
+  x,
+  y,
+  s,
+  { anchor = "start", size = 12, fill = PALETTE.ink, weight = "normal", cls = "", rotate = 0 } = {},
+) {
   const tr = rotate ? ` transform="rotate(${rotate} ${x.toFixed(1)} ${y.toFixed(1)})"` : "";
   return `<text x="${x.toFixed(1)}" y="${y.toFixed(1)}" text-anchor="${anchor}" font-size="${size}" fill="${fill}" font-weight="${weight}"${cls ? ` class="${cls}"` : ""}${tr}>${esc(s)}</text>`;
 }
 // Axes box: frame, ticks with labels, axis titles. box = {left, top, width, height}; x, y scales.
-export function axes({ box, x, y, xTicks = [], yTicks = [], xLabel = "", yLabel = "", xFmt = (v) => String(+v.toFixed(6)), yFmt = (v) => String(+v.toFixed(6)), grid = true, size = 11 }) {
-  const { left, top, width, height } = box, bottom = top + height, right = left + width;
+export function axes({
+  box,
+  x,
+  y,
+  xTicks = [],
+  yTicks = [],
+  xLabel = "",
+  yLabel = "",
+  xFmt = (v) => String(+v.toFixed(6)),
+  yFmt = (v) => String(+v.toFixed(6)),
+  grid = true,
+  size = 11,
+}) {
+  const { left, top, width, height } = box,
+    bottom = top + height,
+    right = left + width;
   let s = `<g class="lk-axes">`;
-  if (grid) for (const t of yTicks) s += `<line x1="${left}" x2="${right}" y1="${y(t).toFixed(1)}" y2="${y(t).toFixed(1)}" stroke="${NEUTRALS.grid}"/>`;
+  if (grid)
+    for (const t of yTicks)
+      s += `<line x1="${left}" x2="${right}" y1="${y(t).toFixed(1)}" y2="${y(t).toFixed(1)}" stroke="${NEUTRALS.grid}"/>`;
   s += `<rect x="${left}" y="${top}" width="${width}" height="${height}" fill="none" stroke="${PALETTE.ink}" stroke-width="1"/>`;
-  for (const t of xTicks) { const px = x(t).toFixed(1); s += `<line x1="${px}" x2="${px}" y1="${bottom}" y2="${bottom + 4}" stroke="${PALETTE.ink}"/>` + text(+px, bottom + 5 + size, xFmt(t), { anchor: "middle", size }); }
-  for (const t of yTicks) { const py = y(t).toFixed(1); s += `<line x1="${left - 4}" x2="${left}" y1="${py}" y2="${py}" stroke="${PALETTE.ink}"/>` + text(left - 6, +py + size / 3, yFmt(t), { anchor: "end", size }); }
+  for (const t of xTicks) {
+    const px = x(t).toFixed(1);
+    s += `<line x1="${px}" x2="${px}" y1="${bottom}" y2="${bottom + 4}" stroke="${PALETTE.ink}"/>${text(+px, bottom + 5 + size, xFmt(t), { anchor: "middle", size })}`;
+  }
+  for (const t of yTicks) {
+    const py = y(t).toFixed(1);
+    s += `<line x1="${left - 4}" x2="${left}" y1="${py}" y2="${py}" stroke="${PALETTE.ink}"/>${text(left - 6, +py + size / 3, yFmt(t), { anchor: "end", size })}`;
+  }
   if (xLabel) s += text(left + width / 2, bottom + 10 + 2 * size, xLabel, { anchor: "middle", size: size + 1 });
-  if (yLabel) s += text(Math.max(left - 4 * size, size + 3), top + height / 2, yLabel, { anchor: "middle", size: size + 1, rotate: -90 });
-  return s + `</g>`;
+  if (yLabel)
+    s += text(Math.max(left - 4 * size, size + 3), top + height / 2, yLabel, {
+      anchor: "middle",
+      size: size + 1,
+      rotate: -90,
+    });
+  return `${s}</g>`;
 }
 export function polyline(points, { stroke = PALETTE.ink, width = 1.5, dash = "", opacity = 1, cls = "" } = {}) {
   const d = points.map(([px, py]) => `${px.toFixed(1)},${py.toFixed(1)}`).join(" ");
-  return `<polyline points="${d}" fill="none" stroke="${stroke}" stroke-width="${width}" stroke-linejoin="round"${dash ? ` stroke-dasharray="${dash}"` : ""}${opacity < 1 ? ` stroke-opacity="${opacity}"` : ""}${cls ? ` class="${cls}"` : ""}/>`;
+  const extra =
+    (dash ? ` stroke-dasharray="${dash}"` : "") +
+    (opacity < 1 ? ` stroke-opacity="${opacity}"` : "") +
+    (cls ? ` class="${cls}"` : "");
+  return `<polyline points="${d}" fill="none" stroke="${stroke}" stroke-width="${width}" stroke-linejoin="round"${extra}/>`;
 }
 // Many dots as one path of zero-length round-capped segments (much faster than one <circle> each).
 export function dots(points, { r = 2.5, fill = PALETTE.ink, opacity = 1, cls = "" } = {}) {
@@ -408,24 +614,47 @@ export function dots(points, { r = 2.5, fill = PALETTE.ink, opacity = 1, cls = "
   return `<path d="${d}" stroke="${fill}" stroke-width="${2 * r}" stroke-linecap="round" fill="none"${opacity < 1 ? ` stroke-opacity="${opacity}"` : ""}${cls ? ` class="${cls}"` : ""}/>`;
 }
 export function rect(x0, y0, x1, y1, { fill = PALETTE.band, opacity = 1, stroke = "none", cls = "" } = {}) {
-  const x = Math.min(x0, x1), y = Math.min(y0, y1);
-  return `<rect x="${x.toFixed(1)}" y="${y.toFixed(1)}" width="${Math.abs(x1 - x0).toFixed(1)}" height="${Math.abs(y1 - y0).toFixed(1)}" fill="${fill}"${opacity < 1 ? ` fill-opacity="${opacity}"` : ""} stroke="${stroke}"${cls ? ` class="${cls}"` : ""}/>`;
+  const x = Math.min(x0, x1),
+    y = Math.min(y0, y1);
+  return (
+    `<rect x="${x.toFixed(1)}" y="${y.toFixed(1)}" width="${Math.abs(x1 - x0).toFixed(1)}" height="${Math.abs(y1 - y0).toFixed(1)}" ` +
+    `fill="${fill}"${opacity < 1 ? ` fill-opacity="${opacity}"` : ""} stroke="${stroke}"${cls ? ` class="${cls}"` : ""}/>`
+  );
 }
 // Ellipse {v : v^T P^{-1} v = k^2} around (cx, cy) in pixels; sx, sy = pixels per data unit (y axis is
 // flipped on screen, so the off-diagonal changes sign). Eigen-decomposition of the 2x2 pixel covariance.
-export function ellipseFromCov(cx, cy, P, k, sx, sy, { stroke = PALETTE.ink, width = 1, fill = "none", opacity = 1, dash = "", cls = "" } = {}) {
-  const a = sx * sx * P[0][0], b = -sx * sy * P[0][1], d = sy * sy * P[1][1];
-  const m = (a + d) / 2, r = Math.hypot((a - d) / 2, b);
-  const l1 = m + r, l2 = Math.max(m - r, 0);
+export function ellipseFromCov(
+  cx,
+  cy,
+  P,
+  k,
+  sx,
+  sy,
+  { stroke = PALETTE.ink, width = 1, fill = "none", opacity = 1, dash = "", cls = "" } = {},
+) {
+  const a = sx * sx * P[0][0],
+    b = -sx * sy * P[0][1],
+    d = sy * sy * P[1][1];
+  const m = (a + d) / 2,
+    r = Math.hypot((a - d) / 2, b);
+  const l1 = m + r,
+    l2 = Math.max(m - r, 0);
   const ang = (0.5 * Math.atan2(2 * b, a - d) * 180) / Math.PI;
-  return `<ellipse cx="${cx.toFixed(1)}" cy="${cy.toFixed(1)}" rx="${(k * Math.sqrt(l1)).toFixed(2)}" ry="${(k * Math.sqrt(l2)).toFixed(2)}" transform="rotate(${ang.toFixed(2)} ${cx.toFixed(1)} ${cy.toFixed(1)})" fill="${fill}" stroke="${stroke}" stroke-width="${width}"${opacity < 1 ? ` fill-opacity="${opacity}"` : ""}${dash ? ` stroke-dasharray="${dash}"` : ""}${cls ? ` class="${cls}"` : ""}/>`;
+  return (
+    `<ellipse cx="${cx.toFixed(1)}" cy="${cy.toFixed(1)}" rx="${(k * Math.sqrt(l1)).toFixed(2)}" ` +
+    `ry="${(k * Math.sqrt(l2)).toFixed(2)}" transform="rotate(${ang.toFixed(2)} ${cx.toFixed(1)} ${cy.toFixed(1)})" ` +
+    `fill="${fill}" stroke="${stroke}" stroke-width="${width}"${opacity < 1 ? ` fill-opacity="${opacity}"` : ""}${dash ? ` stroke-dasharray="${dash}"` : ""}${cls ? ` class="${cls}"` : ""}/>`
+  );
 }
 // Legend rows: [[colour, label, kind("line" | "dot")], ...] drawn from (x, y) downwards.
 export function legend(x, y, rows, size = 11) {
   let s = "";
   rows.forEach(([colour, label, kind], i) => {
     const yy = y + i * (size + 5);
-    s += kind === "dot" ? `<circle cx="${x + 8}" cy="${yy - 4}" r="3.5" fill="${colour}"/>` : `<line x1="${x}" x2="${x + 16}" y1="${yy - 4}" y2="${yy - 4}" stroke="${colour}" stroke-width="2.5"/>`;
+    s +=
+      kind === "dot"
+        ? `<circle cx="${x + 8}" cy="${yy - 4}" r="3.5" fill="${colour}"/>`
+        : `<line x1="${x}" x2="${x + 16}" y1="${yy - 4}" y2="${yy - 4}" stroke="${colour}" stroke-width="2.5"/>`;
     s += text(x + 22, yy, label, { size });
   });
   return s;
@@ -433,9 +662,13 @@ export function legend(x, y, rows, size = 11) {
 
 // One horizontal legend row at baseline y: items [[colour, label, "line" | "dot"], ...].
 export function legendRow(x, y, items) {
-  let s = "", xx = x;
+  let s = "",
+    xx = x;
   for (const [col, label, kind] of items) {
-    s += kind === "dot" ? `<circle cx="${xx + 8}" cy="${y - 4}" r="3.5" fill="${col}"/>` : `<line x1="${xx}" x2="${xx + 16}" y1="${y - 4}" y2="${y - 4}" stroke="${col}" stroke-width="2.5"/>`;
+    s +=
+      kind === "dot"
+        ? `<circle cx="${xx + 8}" cy="${y - 4}" r="3.5" fill="${col}"/>`
+        : `<line x1="${xx}" x2="${xx + 16}" y1="${y - 4}" y2="${y - 4}" stroke="${col}" stroke-width="2.5"/>`;
     s += text(xx + 22, y, label, { size: 11 });
     xx += 40 + 6.5 * label.length;
   }
@@ -443,7 +676,9 @@ export function legendRow(x, y, items) {
 }
 
 // How many ticks fit along an axis `px` CSS pixels long with about `spacing` pixels between labels.
-export function tickCount(px, spacing = 70, min = 2, max = 10) { return Math.max(min, Math.min(max, Math.floor(px / spacing))); }
+export function tickCount(px, spacing = 70, min = 2, max = 10) {
+  return Math.max(min, Math.min(max, Math.floor(px / spacing)));
+}
 
 // ---------------------------------------------------------------- responsive figures
 // Every plot is its own <svg> inside its own <div class="lk-figure">, drawn in CSS pixels: the SVG's
@@ -467,17 +702,27 @@ export function figure(parent, { cls = "", draw, fallbackWidth = 640, label = ""
   const el = h("div", { class: `lk-figure ${cls}`.trim() });
   if (label) el.dataset.figure = label;
   parent.append(el);
-  let measured = 0, drawn = 0, pending = false;
+  let measured = 0,
+    drawn = 0,
+    pending = false;
   const fig = {
     el,
     width() {
-      if (!measured) measured = Math.floor(el.clientWidth || 0);   // once; afterwards the observer updates it
+      if (!measured) measured = Math.floor(el.clientWidth || 0); // once; afterwards the observer updates it
       return measured || fallbackWidth;
     },
     update() {
-      const w = fig.width(), out = draw(w);
+      const w = fig.width(),
+        out = draw(w);
       drawn = w;
-      if (typeof out === "string") { if (el.lkLayers) { el.lkLayers = null; el.lkHtml = null; } setHtml(el, out); return; }
+      if (typeof out === "string") {
+        if (el.lkLayers) {
+          el.lkLayers = null;
+          el.lkHtml = null;
+        }
+        setHtml(el, out);
+        return;
+      }
       // layers [base, overlay, ...]: each a full <svg> with the same viewBox, stacked; a layer whose
       // markup did not change is not touched (e.g. a moving cursor over a static plot)
       if (!el.lkLayers || el.lkLayers.length !== out.length) {
@@ -486,7 +731,9 @@ export function figure(parent, { cls = "", draw, fallbackWidth = 640, label = ""
         el.replaceChildren(...el.lkLayers);
         el.classList.add("lk-layered");
       }
-      out.forEach((markup, i) => { setHtml(el.lkLayers[i], markup); });
+      out.forEach((markup, i) => {
+        setHtml(el.lkLayers[i], markup);
+      });
     },
     disconnect() {},
   };
@@ -497,7 +744,10 @@ export function figure(parent, { cls = "", draw, fallbackWidth = 640, label = ""
       measured = w;
       if (w === drawn || pending) return;
       pending = true;
-      requestAnimationFrame(() => { pending = false; if (measured !== drawn) fig.update(); });
+      requestAnimationFrame(() => {
+        pending = false;
+        if (measured !== drawn) fig.update();
+      });
     });
     ro.observe(el);
     fig.disconnect = () => ro.disconnect();
@@ -508,7 +758,8 @@ export function figure(parent, { cls = "", draw, fallbackWidth = 640, label = ""
 // Replace an element's markup only when it changed (re-parsing identical SVG/HTML is the costly part).
 export function setHtml(el, html) {
   if (el.lkHtml === html) return false;
-  el.innerHTML = html; el.lkHtml = html;
+  el.innerHTML = html;
+  el.lkHtml = html;
   return true;
 }
 
@@ -516,17 +767,26 @@ export function setHtml(el, html) {
 // [[colour, label, "line" | "dot" | "dash" | "box"], ...].
 export function legendHtml(items, cls = "") {
   const key = { line: "lk-key-line", dot: "lk-key-dot", dash: "lk-key-dash", box: "lk-key-box" };
-  return `<div class="lk-legend${cls ? " " + cls : ""}">` + items.map(([col, label, kind = "line"]) =>
-    `<span class="lk-key"><i class="${key[kind] || key.line}" style="--lk-key:${col}"></i>${esc(label)}</span>`).join("") + `</div>`;
+  return `<div class="lk-legend${cls ? ` ${cls}` : ""}">${items
+    .map(
+      ([col, label, kind = "line"]) =>
+        `<span class="lk-key"><i class="${key[kind] || key.line}" style="--lk-key:${col}"></i>${esc(label)}</span>`,
+    )
+    .join("")}</div>`;
 }
 
 // ---------------------------------------------------------------- DOM: root and native controls
 let _uid = 0;
-export function uid(prefix) { _uid += 1; return `${prefix}-${_uid}-${Math.floor(Math.random() * 1e6).toString(36)}`; }
+export function uid(prefix) {
+  _uid += 1;
+  return `${prefix}-${_uid}-${Math.floor(Math.random() * 1e6).toString(36)}`;
+}
 export function h(tag, attrs = {}, children = []) {
   const e = document.createElement(tag);
   for (const [k, v] of Object.entries(attrs)) {
-    if (k === "text") e.textContent = v; else if (k === "class") e.className = v; else e.setAttribute(k, v);
+    if (k === "text") e.textContent = v;
+    else if (k === "class") e.className = v;
+    else e.setAttribute(k, v);
   }
   for (const c of children) e.append(c);
   return e;
@@ -541,19 +801,36 @@ export function makeRoot(el, name, title) {
 // Range slider with a <label> and a live <output>. `toSlider`/`fromSlider` map model values to the
 // slider's own scale (e.g. log10 for dials spanning decades).
 // A trait's range {min, max} (TRAIT_RANGES) as the range of a log10 slider.
-export function logRange({ min, max }) { return { min: Math.log10(min), max: Math.log10(max) }; }
-export function rangeControl(parent, { name, label, min, max, step, value, format = (v) => String(v), toSlider = (v) => v, fromSlider = (v) => v }) {
+export function logRange({ min, max }) {
+  return { min: Math.log10(min), max: Math.log10(max) };
+}
+export function rangeControl(
+  parent,
+  { name, label, min, max, step, value, format = (v) => String(v), toSlider = (v) => v, fromSlider = (v) => v },
+) {
   const id = uid(`lk-${name}`);
   const wrap = h("div", { class: "lk-control lk-range" });
   const lab = h("label", { for: id, text: label });
-  const input = h("input", { id, type: "range", min: String(min), max: String(max), step: String(step), name, "data-control": name });
+  const input = h("input", {
+    id,
+    type: "range",
+    min: String(min),
+    max: String(max),
+    step: String(step),
+    name,
+    "data-control": name,
+  });
   const out = h("output", { for: id, "aria-live": "off" });
   wrap.append(lab, input, out);
   parent.append(wrap);
   const ctl = {
     input,
     get: () => fromSlider(parseFloat(input.value)),
-    set(v) { input.value = String(toSlider(v)); out.textContent = format(v); input.setAttribute("aria-valuetext", format(v)); },
+    set(v) {
+      input.value = String(toSlider(v));
+      out.textContent = format(v);
+      input.setAttribute("aria-valuetext", format(v));
+    },
   };
   ctl.set(value);
   return ctl;
@@ -565,7 +842,13 @@ export function checkboxControl(parent, { name, label, checked }) {
   input.checked = !!checked;
   wrap.append(input, h("label", { for: id, text: label }));
   parent.append(wrap);
-  return { input, get: () => input.checked, set(v) { input.checked = !!v; } };
+  return {
+    input,
+    get: () => input.checked,
+    set(v) {
+      input.checked = !!v;
+    },
+  };
 }
 export function selectControl(parent, { name, label, options, value }) {
   const id = uid(`lk-${name}`);
@@ -575,7 +858,13 @@ export function selectControl(parent, { name, label, options, value }) {
   sel.value = value;
   wrap.append(h("label", { for: id, text: label }), sel);
   parent.append(wrap);
-  return { input: sel, get: () => sel.value, set(v) { sel.value = v; } };
+  return {
+    input: sel,
+    get: () => sel.value,
+    set(v) {
+      sel.value = v;
+    },
+  };
 }
 export function buttonControl(parent, { name, label }) {
   const b = h("button", { type: "button", class: "lk-button", name, "data-control": name, text: label });
