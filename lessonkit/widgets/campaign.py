@@ -55,6 +55,7 @@ class Campaign(LessonWidget):
     steps = t.Int(SCENARIO["steps"], help="time steps per run (fixed)", read_only=True).tag(sync=True)
     # written by the front end
     variance_ratio = t.List(t.Float(), help="empirical / predicted variance at `step`, [east, north]").tag(sync=True)
+    mean_ratio = t.Float(None, allow_none=True, help="mean of the two axes' variance ratios: what ratio_band judges").tag(sync=True)
     ratio_band = t.List(t.Float(), help="95% band of the mean ratio for an honest filter and M runs").tag(sync=True)
     verdict = t.Unicode("", help="consistent / overconfident / underconfident (mean variance ratio vs its band)").tag(sync=True)
     band_shown = t.Bool(False, help="the error plot shows the median and 5-95% band (M > 10)").tag(sync=True)

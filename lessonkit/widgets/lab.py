@@ -89,19 +89,91 @@ class Lab(LessonWidget):
                 setattr(self, k, v)
             self.preset = name
 
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self._compute_in_python()
+
+    @t.observe("r_true", "q_true", "r_f", "q_f", "seed", "steps", "dt")
+    def _on_dials(self, change):
+        self._compute_in_python()
+
+    def _compute_in_python(self):
+        """Fill ``nees_series`` / ``nis_series`` with :func:`browser_run`: the numbers the front end will
+        compute (same seed, same draws), so ``lab.nees`` is right before (and without) a browser render."""
+        run = browser_run(r_true=self.r_true, q_true=self.q_true, r_f=self.r_f, q_f=self.q_f,
+                          steps=self.steps, dt=self.dt, seed=self.seed)
+        with self.hold_sync():
+            self.nees_series = run["nees"].tolist()
+            self.nis_series = run["nis"].tolist()
+
     @property
     def nees(self):
-        """NEES per step as computed by the front end, shape ``(steps,)`` (empty before the first render)."""
+        """NEES per step, shape ``(steps,)``: the front end's values (the Python twin's until it renders)."""
         return np.asarray(self.nees_series, dtype=float)
 
     @property
     def nis(self):
-        """NIS per step as computed by the front end, shape ``(steps,)``."""
+        """NIS per step, shape ``(steps,)`` (as :attr:`nees`)."""
         return np.asarray(self.nis_series, dtype=float)
 
     @classmethod
     def _render_fallback(cls, controls):
         return fallback_png(**{k: controls[k] for k in ("r_true", "q_true", "r_f", "q_f")})
+
+
+def browser_run(r_true=1.0, q_true=1.0, r_f=1.0, q_f=1.0, steps=400, dt=0.1, seed=11) -> dict:
+    """The Python twin of ``labNoise`` + ``labTruth`` + ``labFilter`` in ``static/lab.js``: the same draws
+    (:class:`~lessonkit.widgets._jsrng.JsRng`, the core's ``makeRng``) in the same order and layout
+    (``sim.JS_STATE_ORDER``), a linear Kalman filter in numpy. Returns ``{"nees", "nis"}`` arrays of shape
+    ``(steps,)``, equal to the browser's to rounding (tests/widgets/test_widgets.py runs both).
+
+    >>> run = browser_run(steps=50)
+    >>> run["nees"].shape, bool(run["nis"].min() > 0)
+    ((50,), True)
+    """
+    from .. import sim
+    from ._jsrng import JsRng
+
+    order = sim.JS_STATE_ORDER
+    rng = JsRng(seed)
+    z0 = rng.normals(len(order))
+    w = np.array([rng.normals(len(order)) for _ in range(steps)])
+    v = np.array([rng.normals(2) for _ in range(steps)])
+
+    def model(q):
+        cv = sim.constant_velocity(dt=dt, q=q, r=1.0)
+        F, Q = (sim.to_js_order(m, axis=(-2, -1)) for m in (cv.F, cv.Q))
+        return F, Q, sim.to_js_order(cv.H, axis=-1)
+
+    def by_name(**vals):
+        return np.array([vals[n] for n in order], dtype=float)
+
+    X0, P0 = by_name(x=0.0, y=0.0, vx=4.0, vy=1.5), np.diag(by_name(x=4.0, y=4.0, vx=1.0, vy=1.0))
+    F, Q, H = model(q_true)
+    L = np.linalg.cholesky(Q) if q_true > 0 else None
+    truth, x = np.empty((steps, len(order))), X0.copy()
+    for k in range(steps):
+        if k > 0:
+            x = F @ x + (L @ w[k] if L is not None else 0.0)
+        truth[k] = x
+    meas = truth @ H.T + np.sqrt(r_true) * v
+    F, Q, H = model(q_f)
+    R = r_f * np.eye(2)
+    x, P = X0 + np.linalg.cholesky(P0) @ z0, P0.copy()
+    nees_, nis_ = np.empty(steps), np.empty(steps)
+    for k in range(steps):
+        if k > 0:
+            x, P = F @ x, F @ P @ F.T + Q
+        y = meas[k] - H @ x
+        S = H @ P @ H.T + R
+        K = np.linalg.solve(S, H @ P).T
+        x = x + K @ y
+        P = P - K @ S @ K.T
+        P = 0.5 * (P + P.T)
+        e = truth[k] - x
+        nis_[k] = y @ np.linalg.solve(S, y)
+        nees_[k] = e @ np.linalg.solve(P, e)
+    return {"nees": nees_, "nis": nis_}
 
 
 def fallback_png(r_true=1.0, q_true=1.0, r_f=1.0, q_f=1.0, steps=400, window=20, seed=11, dt=0.1) -> bytes:

@@ -122,3 +122,9 @@ test("nees prober: honest claim is consistent; shrinking P -> overconfident, inf
   const expected = (2 + (2 / 3) * 0.8) / (8 / 9);
   assert.ok(Math.abs(mean(st.nees) - expected) < 0.05 * expected, `${mean(st.nees)} vs ${expected}`);
 });
+
+test("lab lanes: values beyond the log axis are listed for edge marks, not silently pinned", () => {
+  assert.deepEqual(lab.LANE_AXIS, [0.01, 1000]);
+  assert.deepEqual(lab.offAxis([5, 2000, 0.001, 999, 1e6], lab.LANE_AXIS), { above: [1, 4], below: [2] });
+  assert.deepEqual(lab.offAxis([0.01, 1000], lab.LANE_AXIS), { above: [], below: [] });
+});

@@ -170,7 +170,7 @@ def test_lab_apply_preset_and_validation():
         lab.preset = "nonsense"
     with pytest.raises(traitlets.TraitError):
         lab.r_f = -1.0
-    assert lab.nees.shape == (0,)
+    assert lab.nees.shape == (lab.steps,)      # the Python twin fills it before any render
     lab.nis_series = [2.0, 1.5, 3.0]
     assert lab.nis.dtype == float and lab.nis.shape == (3,)
 
@@ -229,3 +229,35 @@ def test_nees_prober_fallback_draws_the_widgets_own_number_of_runs():
     """Chapter 9's drill embeds a 100-run prober: its no-JavaScript figure must show 100 runs, not 50."""
     assert NeesProber(runs=100).fallback_controls()["runs"] == 100
     assert NeesProber(runs=100).fallback_html() != NeesProber(runs=50).fallback_html()
+
+
+def test_lab_readme_snippet_gives_the_browsers_numbers_without_a_render():
+    """`lab = Lab(); lab; lab.apply_preset("overconfident_r"); lab.nees, lab.nis` in one cell: the cell ends
+    before the browser renders, so the values come from lab.browser_run, which must equal lab.js's."""
+    import shutil
+    import subprocess
+
+    lab = Lab()
+    lab.apply_preset("overconfident_r")
+    nees, nis = lab.nees, lab.nis
+    assert nees.shape == nis.shape == (lab.steps,)
+    assert nees.mean() > 4 and nis.mean() > 2          # overconfident: above the honest means (4 and 2 dof)
+    node = shutil.which("node")
+    if not node:
+        pytest.skip("node is not installed")
+    script = (
+        f'import {{ labNoise, labTruth, labFilter }} from "{(STATIC / "lab.js").as_uri()}";\n'
+        "const p = JSON.parse(process.argv[1]);\n"
+        "const noise = labNoise(p.seed, p.steps);\n"
+        "const { truth, meas } = labTruth(noise, p);\n"
+        "const run = labFilter(noise, truth, meas, p);\n"
+        "console.log(JSON.stringify({ nees: Array.from(run.nees), nis: Array.from(run.nis) }));\n"
+    )
+    params = {k: getattr(lab, k) for k in ("r_true", "q_true", "r_f", "q_f", "steps", "dt", "seed")}
+    out = subprocess.run([node, "--input-type=module", "-e", script, json.dumps(params)],
+                         capture_output=True, text=True, check=True).stdout
+    js = json.loads(out)
+    np.testing.assert_allclose(nees, js["nees"], rtol=1e-10)
+    np.testing.assert_allclose(nis, js["nis"], rtol=1e-10)
+    lab.r_f = 4.0                                       # a dial moved from Python recomputes at once
+    assert not np.allclose(lab.nees, nees)

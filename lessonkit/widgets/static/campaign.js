@@ -766,8 +766,9 @@ function render({ model, el }) {
     status.innerHTML =
       `<span class="lk-verdict" data-verdict="${ov.verdict}">${ov.verdict.toUpperCase()}</span>` +
       `<span class="lk-stat">empirical ÷ predicted variance at t = ${step} s: east <b data-stat="ratio_x">${fmt(ov.ratio[0])}</b>, ` +
-      `north <b data-stat="ratio_y">${fmt(ov.ratio[1])}</b> (honest band [${fmt(ov.band[0])}, ${fmt(ov.band[1])}]; ` +
-      `actual σ ≈ ×<span data-stat="sigma_factor">${fmt(Math.sqrt(ov.meanRatio))}</span> the claimed)</span>` +
+      `north <b data-stat="ratio_y">${fmt(ov.ratio[1])}</b>; their mean <b data-stat="ratio_mean">${fmt(ov.meanRatio)}</b> ` +
+      `against the honest band [${fmt(ov.band[0])}, ${fmt(ov.band[1])}] for that mean ` +
+      `(actual σ ≈ ×<span data-stat="sigma_factor">${fmt(Math.sqrt(ov.meanRatio))}</span> the claimed)</span>` +
       `<span class="lk-stat lk-a">RMSE per axis <b data-stat="rmse">${fmt(ci.rmse, 3)}</b> m, 95% CI ` +
       `[<span data-stat="rmse_ci">${fmt(ci.rmse_ci[0], 3)}, ${fmt(ci.rmse_ci[1], 3)}</span>] m from ${c.M} ` +
       `runs</span>` +
@@ -787,6 +788,7 @@ function render({ model, el }) {
     root.dataset.drawMs = (t2 - t1).toFixed(3);
     setAndSave(model, {
       variance_ratio: ov.ratio,
+      mean_ratio: ov.meanRatio,
       ratio_band: ov.band,
       verdict: ov.verdict,
       band_shown: c.M > 10,

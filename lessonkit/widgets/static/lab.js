@@ -330,11 +330,23 @@ const DIALS = [
 ];
 const STATE_WORD = { high: "HIGH", low: "LOW", ok: "in band", off: "hidden" };
 
+// The NEES/NIS lanes' log axis, and the steps whose value lies beyond it (drawn as marks on its edges).
+export const LANE_AXIS = [0.01, 1000];
+export function offAxis(values, [lo, hi]) {
+  const above = [],
+    below = [];
+  values.forEach((v, k) => {
+    if (v > hi) above.push(k);
+    else if (v < lo) below.push(k);
+  });
+  return { above, below };
+}
+
 function lane(W, values, win, bands, { title, T, hidden, cls }) {
   const H = 142,
     box = { left: 52, top: 18, width: W - 64, height: 84 };
   const x = scaleLinear(0, T - 1, box.left, box.left + box.width);
-  const y = scaleLog(0.01, 1000, box.top + box.height, box.top);
+  const y = scaleLog(LANE_AXIS[0], LANE_AXIS[1], box.top + box.height, box.top);
   let s = `${svgOpen(W, H, title)}<g class="${cls}" data-hidden="${hidden ? "true" : "false"}">`;
   s += text(W < 480 ? 4 : box.left, 12, title, { size: 12, weight: "bold" });
   if (!hidden)
@@ -371,13 +383,36 @@ function lane(W, values, win, bands, { title, T, hidden, cls }) {
     s += `<line x1="${box.left}" x2="${box.left + box.width}" y1="${y(b).toFixed(1)}" y2="${y(b).toFixed(1)}" stroke="${PALETTE.ink}" stroke-dasharray="3 3" stroke-width="0.8"/>`;
   const inP = [],
     outP = [];
-  const clamp = (v) => Math.min(Math.max(v, 0.011), 990);
+  const clamp = (v) => Math.min(Math.max(v, LANE_AXIS[0] * 1.1), LANE_AXIS[1] * 0.99);
+  const off = offAxis(values, LANE_AXIS);
   values.forEach((v, k) => {
-    (v < bands.step[0] || v > bands.step[1] ? outP : inP).push([x(k), y(clamp(v))]);
+    if (v > LANE_AXIS[1] || v < LANE_AXIS[0]) return; // drawn as edge marks below
+    (v < bands.step[0] || v > bands.step[1] ? outP : inP).push([x(k), y(v)]);
   });
   s +=
     dots(inP, { r: 1.6, fill: PALETTE.measurement, cls: `${cls}-dots` }) +
     dots(outP, { r: 2, fill: PALETTE.alarm, cls: `${cls}-dots` });
+  // values beyond the axis: a triangle on the edge they leave by, and their count
+  const top = box.top,
+    bottom = box.top + box.height;
+  let marks = "";
+  for (const k of off.above) marks += `M${x(k).toFixed(1)} ${top + 5}l-3.5 0l3.5 -6l3.5 6z`;
+  for (const k of off.below) marks += `M${x(k).toFixed(1)} ${bottom - 5}l-3.5 0l3.5 6l3.5 -6z`;
+  if (marks) s += `<path class="${cls}-offaxis" d="${marks}" fill="${PALETTE.alarm}"/>`;
+  if (off.above.length)
+    s += text(box.left + box.width, top - 4, `▲ ${off.above.length} above ${LANE_AXIS[1]}`, {
+      anchor: "end",
+      size: 11,
+      fill: PALETTE.alarm,
+      cls: `${cls}-above`,
+    });
+  if (off.below.length)
+    s += text(box.left + box.width, bottom + 28, `▼ ${off.below.length} below ${LANE_AXIS[0]}`, {
+      anchor: "end",
+      size: 11,
+      fill: PALETTE.alarm,
+      cls: `${cls}-below`,
+    });
   s += polyline(
     Array.from(win, (v, k) => [x(k), y(clamp(v))]),
     { stroke: PALETTE.ink, width: 1.8 },

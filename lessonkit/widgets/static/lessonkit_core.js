@@ -792,8 +792,16 @@ export function h(tag, attrs = {}, children = []) {
   return e;
 }
 // Root element required by the widget contract: <div class="lessonkit-widget" data-widget=NAME>.
+// The widget's root. `data-lm-suppress-shortcuts` asks JupyterLab (Lumino) to leave the keys pressed inside it
+// alone, so the arrow keys move a focused slider instead of JupyterLab's own shortcuts taking them.
 export function makeRoot(el, name, title) {
-  const root = h("div", { class: "lessonkit-widget", "data-widget": name, role: "group", "aria-label": title });
+  const root = h("div", {
+    class: "lessonkit-widget",
+    "data-widget": name,
+    role: "group",
+    "aria-label": title,
+    "data-lm-suppress-shortcuts": "true",
+  });
   root.append(h("div", { class: "lk-title", text: title }));
   el.replaceChildren(root);
   return root;
