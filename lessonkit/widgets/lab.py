@@ -1,6 +1,8 @@
 """Chapter 8 widget: the consistency lab (a CV tracker with four noise dials, NEES/NIS lanes, regime badge)."""
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 import traitlets as t
 from matplotlib.figure import Figure
@@ -89,36 +91,31 @@ class Lab(LessonWidget):
                 setattr(self, k, v)
             self.preset = name
 
-    def __init__(self, **kwargs):
-        super().__init__(**kwargs)
-        self._compute_in_python()
-
-    @t.observe("r_true", "q_true", "r_f", "q_f", "seed", "steps", "dt")
-    def _on_dials(self, change):
-        self._compute_in_python()
-
-    def _compute_in_python(self):
-        """Fill ``nees_series`` / ``nis_series`` with :func:`browser_run`: the numbers the front end will
-        compute (same seed, same draws), so ``lab.nees`` is right before (and without) a browser render."""
-        run = browser_run(r_true=self.r_true, q_true=self.q_true, r_f=self.r_f, q_f=self.q_f,
-                          steps=self.steps, dt=self.dt, seed=self.seed)
-        with self.hold_sync():
-            self.nees_series = run["nees"].tolist()
-            self.nis_series = run["nis"].tolist()
+    def _run(self) -> dict:
+        """:func:`browser_run` at the current dials (cached per setting): the front end's own numbers."""
+        keys = ("r_true", "q_true", "r_f", "q_f", "steps", "dt", "seed")
+        return _cached_run(tuple((k, getattr(self, k)) for k in keys))
 
     @property
     def nees(self):
-        """NEES per step, shape ``(steps,)``: the front end's values (the Python twin's until it renders)."""
-        return np.asarray(self.nees_series, dtype=float)
+        """NEES per step at the current dials, shape ``(steps,)``: the numbers the front end computes and
+        writes to ``nees_series``, computed here by :func:`browser_run` so they are ready before (and
+        without) a browser render, e.g. in the cell that creates the widget."""
+        return self._run()["nees"].copy()
 
     @property
     def nis(self):
-        """NIS per step, shape ``(steps,)`` (as :attr:`nees`)."""
-        return np.asarray(self.nis_series, dtype=float)
+        """NIS per step at the current dials, shape ``(steps,)`` (as :attr:`nees`)."""
+        return self._run()["nis"].copy()
 
     @classmethod
     def _render_fallback(cls, controls):
         return fallback_png(**{k: controls[k] for k in ("r_true", "q_true", "r_f", "q_f")})
+
+
+@lru_cache(maxsize=16)
+def _cached_run(params: tuple) -> dict:
+    return browser_run(**dict(params))
 
 
 def browser_run(r_true=1.0, q_true=1.0, r_f=1.0, q_f=1.0, steps=400, dt=0.1, seed=11) -> dict:

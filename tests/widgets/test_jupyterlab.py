@@ -190,3 +190,31 @@ def test_every_widget_syncs_both_ways(jupyterlab, browser, tmp_path):
         page.screenshot(path=str(tmp_path / "jupyterlab_every.png"), full_page=True)
         assert errors == [], errors
         assert foreign == [], foreign
+
+
+# ---------------------------------------------------------------- the keyboard reaches the sliders
+def test_arrow_key_moves_a_slider_in_jupyterlab(jupyterlab, browser, tmp_path):
+    """JupyterLab's notebook shortcuts take the arrow keys from a focused slider unless the widget (root and
+    controls) carries data-lm-suppress-shortcuts: focus a slider, press ArrowRight twice, and the value
+    moves in the page and in the kernel."""
+    cells = ["from lessonkit.widgets import TheLie\nw = TheLie()\nw",
+             "print('SIGMA-B', w.sigma_b)"]
+    with open_notebook(jupyterlab, browser, tmp_path, "keyboard", cells) as (page, errors, foreign):
+        out = _run_first_cell(page)
+        root = out.locator(".lessonkit-widget[data-widget=the_lie]")
+        root.wait_for(timeout=25_000)
+        assert root.get_attribute("data-lm-suppress-shortcuts") == "true"
+        slider = root.get_by_label("Filter B claimed σ (m)")
+        assert slider.get_attribute("data-lm-suppress-shortcuts") == "true"
+        assert slider.input_value() == "0.05"
+        slider.focus()
+        page.keyboard.press("ArrowRight")
+        page.keyboard.press("ArrowRight")
+        page.wait_for_function("(el) => el.value === '0.07'", arg=slider.element_handle(), timeout=10_000)
+        page.wait_for_timeout(500)
+        cell = _run_cell(page, 1)
+        cell.locator(".jp-OutputArea-output", has_text="SIGMA-B").wait_for(timeout=30_000)
+        assert "SIGMA-B 0.07" in cell.locator(".jp-OutputArea-output").inner_text()
+        root.screenshot(path=str(tmp_path / "jupyterlab_keyboard.png"))
+        assert errors == [], errors
+        assert foreign == [], foreign

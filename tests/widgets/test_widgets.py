@@ -170,9 +170,8 @@ def test_lab_apply_preset_and_validation():
         lab.preset = "nonsense"
     with pytest.raises(traitlets.TraitError):
         lab.r_f = -1.0
-    assert lab.nees.shape == (lab.steps,)      # the Python twin fills it before any render
-    lab.nis_series = [2.0, 1.5, 3.0]
-    assert lab.nis.dtype == float and lab.nis.shape == (3,)
+    assert lab.nees_series == [] and lab.nees.shape == (lab.steps,)   # ready before any render
+    assert lab.nis.dtype == float and lab.nis.shape == (lab.steps,)
 
 
 @pytest.mark.parametrize("cls", WIDGETS)
@@ -233,7 +232,8 @@ def test_nees_prober_fallback_draws_the_widgets_own_number_of_runs():
 
 def test_lab_readme_snippet_gives_the_browsers_numbers_without_a_render():
     """`lab = Lab(); lab; lab.apply_preset("overconfident_r"); lab.nees, lab.nis` in one cell: the cell ends
-    before the browser renders, so the values come from lab.browser_run, which must equal lab.js's."""
+    before the browser renders, so the values come from lab.browser_run, which must equal lab.js's
+    (what the front end writes to nees_series / nis_series)."""
     import shutil
     import subprocess
 

@@ -792,15 +792,20 @@ export function h(tag, attrs = {}, children = []) {
   return e;
 }
 // Root element required by the widget contract: <div class="lessonkit-widget" data-widget=NAME>.
-// The widget's root. `data-lm-suppress-shortcuts` asks JupyterLab (Lumino) to leave the keys pressed inside it
-// alone, so the arrow keys move a focused slider instead of JupyterLab's own shortcuts taking them.
+// `data-lm-suppress-shortcuts` asks JupyterLab (Lumino) to leave the keys pressed inside an element alone.
+// Lumino matches a shortcut's selector from the event's target upwards and stops at the first element with
+// the attribute, and notebook command-mode bindings (ArrowLeft/Right/Up/Down) match the focused element
+// itself (".jp-Notebook.jp-mod-commandMode ... :focus"), so every control carries it as well as the root:
+// the arrow keys then move a focused slider (tests/widgets/test_jupyterlab.py).
+const KEYS_TO_CONTROL = { "data-lm-suppress-shortcuts": "true" };
+// The widget's root.
 export function makeRoot(el, name, title) {
   const root = h("div", {
     class: "lessonkit-widget",
     "data-widget": name,
     role: "group",
     "aria-label": title,
-    "data-lm-suppress-shortcuts": "true",
+    ...KEYS_TO_CONTROL,
   });
   root.append(h("div", { class: "lk-title", text: title }));
   el.replaceChildren(root);
@@ -827,6 +832,7 @@ export function rangeControl(
     step: String(step),
     name,
     "data-control": name,
+    ...KEYS_TO_CONTROL,
   });
   const out = h("output", { for: id, "aria-live": "off" });
   wrap.append(lab, input, out);
@@ -846,7 +852,7 @@ export function rangeControl(
 export function checkboxControl(parent, { name, label, checked }) {
   const id = uid(`lk-${name}`);
   const wrap = h("div", { class: "lk-control lk-check" });
-  const input = h("input", { id, type: "checkbox", name, "data-control": name });
+  const input = h("input", { id, type: "checkbox", name, "data-control": name, ...KEYS_TO_CONTROL });
   input.checked = !!checked;
   wrap.append(input, h("label", { for: id, text: label }));
   parent.append(wrap);
@@ -861,7 +867,7 @@ export function checkboxControl(parent, { name, label, checked }) {
 export function selectControl(parent, { name, label, options, value }) {
   const id = uid(`lk-${name}`);
   const wrap = h("div", { class: "lk-control lk-select" });
-  const sel = h("select", { id, name, "data-control": name });
+  const sel = h("select", { id, name, "data-control": name, ...KEYS_TO_CONTROL });
   for (const [v, t] of options) sel.append(h("option", { value: v, text: t }));
   sel.value = value;
   wrap.append(h("label", { for: id, text: label }), sel);
@@ -875,7 +881,14 @@ export function selectControl(parent, { name, label, options, value }) {
   };
 }
 export function buttonControl(parent, { name, label }) {
-  const b = h("button", { type: "button", class: "lk-button", name, "data-control": name, text: label });
+  const b = h("button", {
+    type: "button",
+    class: "lk-button",
+    name,
+    "data-control": name,
+    ...KEYS_TO_CONTROL,
+    text: label,
+  });
   parent.append(b);
   return b;
 }
