@@ -69,8 +69,15 @@ def test_the_variance_ratio_rises_with_the_mismatch(page):
     seen = []
     for factor in (0.25, 1.0, 4.0):
         mismatch.fill(str(math.log10(factor)))       # the slider moves in log10 units
-        s = state(page, "variance_ratio", "verdict", "ratio_band")
+        s = state(page, "variance_ratio", "verdict", "ratio_band", "mean_ratio")
         seen.append((sum(s["variance_ratio"]) / 2, s["verdict"]))
+        # the readout shows the number its badge judges: the mean of the two ratios, beside its band
+        assert s["mean_ratio"] == pytest.approx(sum(s["variance_ratio"]) / 2, rel=1e-12)
+        shown = float(w.locator("[data-stat=ratio_mean]").inner_text())
+        assert shown == pytest.approx(s["mean_ratio"], abs=0.006)
+        lo, hi = s["ratio_band"]
+        m = s["mean_ratio"]
+        assert s["verdict"] == ("overconfident" if m > hi else "underconfident" if m < lo else "consistent")
     ratios = [r for r, _ in seen]
     assert ratios == sorted(ratios) and ratios[2] > 3 * ratios[1] > 9 * ratios[0] / 2, seen
     assert [v for _, v in seen] == ["underconfident", "consistent", "overconfident"]

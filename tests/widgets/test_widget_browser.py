@@ -151,3 +151,20 @@ def test_two_copies_on_one_page_are_independent(browser, serve_dir, tmp_path):
         assert errors == []
     finally:
         pg.close()
+
+
+def test_lab_lanes_mark_the_values_beyond_their_axis(page):
+    """The NEES lane's log axis ends at 1000: a value above it is a red mark on the top edge and counted,
+    not a dot pinned to the edge. Which steps leave the axis comes from the Python twin of the page's run."""
+    w = widget(page, "lab")
+    preset = w.get_by_label("Preset")
+    preset.select_option("honest")
+    assert w.locator(".lk-nees-above").count() == 0 and w.locator(".lk-nees-offaxis").count() == 0
+    preset.select_option("q_near_zero")
+    lab = Lab()
+    lab.apply_preset("q_near_zero")
+    above = int((lab.nees > 1000).sum())    # 1000: the lane's axis maximum (LANE_AXIS in lab.js)
+    assert above >= 1
+    assert w.locator(".lk-nees-above").text_content() == f"▲ {above} above 1000"
+    assert w.locator(".lk-nees-offaxis").get_attribute("d").count("M") == above
+    w.get_by_role("button", name="Reset").click()
