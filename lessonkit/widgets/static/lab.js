@@ -399,16 +399,17 @@ function lane(W, values, win, bands, { title, T, hidden, cls }) {
   for (const k of off.above) marks += `M${x(k).toFixed(1)} ${top + 5}l-3.5 0l3.5 -6l3.5 6z`;
   for (const k of off.below) marks += `M${x(k).toFixed(1)} ${bottom - 5}l-3.5 0l3.5 6l3.5 -6z`;
   if (marks) s += `<path class="${cls}-offaxis" d="${marks}" fill="${PALETTE.alarm}"/>`;
+  // their counts sit on the x-axis title's line, clear of the lane's title at any width
   if (off.above.length)
-    s += text(box.left + box.width, top - 4, `▲ ${off.above.length} above ${LANE_AXIS[1]}`, {
+    s += text(box.left + box.width, H - 6, `▲ ${off.above.length} above ${LANE_AXIS[1]}`, {
       anchor: "end",
       size: 11,
       fill: PALETTE.alarm,
       cls: `${cls}-above`,
     });
   if (off.below.length)
-    s += text(box.left + box.width, bottom + 28, `▼ ${off.below.length} below ${LANE_AXIS[0]}`, {
-      anchor: "end",
+    s += text(box.left, H - 6, `▼ ${off.below.length} below ${LANE_AXIS[0]}`, {
+      anchor: "start",
       size: 11,
       fill: PALETTE.alarm,
       cls: `${cls}-below`,
