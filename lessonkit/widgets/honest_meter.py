@@ -11,6 +11,8 @@ from ._base import LessonWidget, figure_png, style_axes
 BATCH = 20
 PUBLISH_AT = 0.9
 MAX_TRIALS = 1000
+#: paper mode gives up after this many batches
+MAX_BATCHES = 20000
 
 
 class HonestMeter(LessonWidget):
@@ -36,7 +38,7 @@ class HonestMeter(LessonWidget):
     """
 
     widget_name = "honest_meter"
-    js_constants = {"BATCH": BATCH, "PUBLISH_AT": PUBLISH_AT}
+    js_constants = {"BATCH": BATCH, "PUBLISH_AT": PUBLISH_AT, "MAX_BATCHES": MAX_BATCHES}
     _module = "honest_meter.js"
     caption = ("Honest meter: 20 trials of a robot whose true rate is 75 %, the observed rate with its 95% "
                "Wilson interval, and paper mode publishing the first 20-trial batch that reached 90 %.")
@@ -91,7 +93,7 @@ def fallback_png(p_a=0.75, n_a=20, seed=3) -> bytes:
     lo, hi = wilson_interval(k, n_a) if n_a else (0.0, 1.0)
     need = int(np.ceil(PUBLISH_AT * BATCH - 1e-9))
     counts = []
-    while len(counts) < 20000:
+    while len(counts) < MAX_BATCHES:
         counts.append(int(rng.binomial(BATCH, p_a)))
         if counts[-1] >= need:
             break

@@ -27,6 +27,10 @@ PRESETS = {
 }
 
 _R_RANGE = {"min": 0.01, "max": 100.0}
+#: the target's initial state (m, m/s: at the origin, 4 m/s east, 1.5 m/s north) and the filter's initial
+#: error variances, by state name (the JS builds its vectors from these in JS_STATE_ORDER)
+INITIAL_STATE = {"x": 0.0, "y": 0.0, "vx": 4.0, "vy": 1.5}
+INITIAL_VARIANCE = {"x": 4.0, "y": 4.0, "vx": 1.0, "vy": 1.0}
 _Q_RANGE = {"min": 1e-4, "max": 100.0}
 
 
@@ -48,6 +52,7 @@ class Lab(LessonWidget):
     """
 
     widget_name = "lab"
+    js_constants = {"INITIAL_STATE": INITIAL_STATE, "INITIAL_VARIANCE": INITIAL_VARIANCE}
     _module = "lab.js"
     caption = ("Consistency lab: the 2-D track with its 95% ellipse, and NEES and NIS lanes against their "
                "chi-square bands, for the honest tuning.")
@@ -145,7 +150,7 @@ def browser_run(r_true=1.0, q_true=1.0, r_f=1.0, q_f=1.0, steps=400, dt=0.1, see
     def by_name(**vals):
         return np.array([vals[n] for n in order], dtype=float)
 
-    X0, P0 = by_name(x=0.0, y=0.0, vx=4.0, vy=1.5), np.diag(by_name(x=4.0, y=4.0, vx=1.0, vy=1.0))
+    X0, P0 = by_name(**INITIAL_STATE), np.diag(by_name(**INITIAL_VARIANCE))
     F, Q, H = model(q_true)
     L = np.linalg.cholesky(Q) if q_true > 0 else None
     truth, x = np.empty((steps, len(order))), X0.copy()
@@ -181,9 +186,9 @@ def fallback_png(r_true=1.0, q_true=1.0, r_f=1.0, q_f=1.0, steps=400, window=20,
 
     rng = np.random.default_rng(seed)
     world = sim.constant_velocity(dt=dt, q=q_true, r=r_true)
-    truth = sim.simulate_truth(world, steps, rng, x0=[0.0, 4.0, 0.0, 1.5])       # [x, vx, y, vy]
+    truth = sim.simulate_truth(world, steps, rng, x0=[INITIAL_STATE[n] for n in sim.STATE_ORDER])
     z = sim.simulate_measurements(truth, world.H, world.R, rng)
-    P0 = np.diag([4.0, 1.0, 4.0, 1.0])
+    P0 = np.diag([INITIAL_VARIANCE[n] for n in sim.STATE_ORDER])
     x0 = truth[0] + np.linalg.cholesky(P0) @ rng.standard_normal(4)
     filt = world.with_noise(q=q_f, r=r_f)
     run = sim.run_filter(filt, z, x0, P0)

@@ -200,7 +200,22 @@ export const WIDGET_CONSTANTS = {
   },
   "honest_meter": {
     "BATCH": 20,
-    "PUBLISH_AT": 0.9
+    "PUBLISH_AT": 0.9,
+    "MAX_BATCHES": 20000
+  },
+  "lab": {
+    "INITIAL_STATE": {
+      "x": 0.0,
+      "y": 0.0,
+      "vx": 4.0,
+      "vy": 1.5
+    },
+    "INITIAL_VARIANCE": {
+      "x": 4.0,
+      "y": 4.0,
+      "vx": 1.0,
+      "vy": 1.0
+    }
   }
 };
 

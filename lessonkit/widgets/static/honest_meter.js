@@ -28,10 +28,9 @@ import {
 
 // trials per paper-mode batch and the headline rate that gets published (lessonkit/widgets/honest_meter.py),
 // the sliders' ranges (HonestMeter's traits), via _constants.js
-export const { BATCH, PUBLISH_AT } = WIDGET_CONSTANTS.honest_meter;
+export const { BATCH, PUBLISH_AT, MAX_BATCHES } = WIDGET_CONSTANTS.honest_meter; // MAX_BATCHES: paper mode gives up
 const RANGES = TRAIT_RANGES.honest_meter;
 export const MAX_TRIALS = RANGES.n_a.max;
-export const MAX_BATCHES = 20000; // paper mode gives up after this many batches
 export const SHOWN_TRIALS = 100; // ticks/crosses drawn (the most recent ones)
 
 // The uniforms behind one robot's trials (robot 0 = A, 1 = B).

@@ -5,6 +5,7 @@
 // measurements z_k = [x, y] + v_k, v_k ~ N(0, r_true I). Per step: NEES = e^T P^{-1} e (4 states, needs
 // truth) and NIS = y^T S^{-1} y (2 measurements, deployable), windowed averages, chi-square bands.
 import {
+  WIDGET_CONSTANTS,
   JS_STATE_ORDER,
   IX,
   IY,
@@ -51,10 +52,12 @@ import {
   setHtml,
 } from "./lessonkit_core.js";
 
-// initial state (at the origin, moving at 4 m/s east and 1.5 m/s north) and its covariance
+// initial state and its covariance, from lessonkit/widgets/lab.py (INITIAL_STATE, INITIAL_VARIANCE) by name
 const byName = (values) => JS_STATE_ORDER.map((name) => values[name]);
-export const X0 = byName({ x: 0, y: 0, vx: 4, vy: 1.5 });
-export const P0 = byName({ x: 4, y: 4, vx: 1, vy: 1 }).map((v, i) => JS_STATE_ORDER.map((_, j) => (i === j ? v : 0)));
+export const X0 = byName(WIDGET_CONSTANTS.lab.INITIAL_STATE);
+export const P0 = byName(WIDGET_CONSTANTS.lab.INITIAL_VARIANCE).map((v, i) =>
+  JS_STATE_ORDER.map((_, j) => (i === j ? v : 0)),
+);
 
 // Standard-normal draws for one seed: initial error (4), process (steps x 4), measurement (steps x 2).
 export function labNoise(seed, steps) {
