@@ -5,14 +5,16 @@ import numpy as np
 import traitlets as t
 from matplotlib.figure import Figure
 
-from .. import palette
+from .. import palette, sim
 from ._base import LessonWidget, figure_png, style_axes
 
 #: the widget's scenario (its JS reads it from the generated ``static/_constants.js``, ``js_constants``):
-#: dt (s), q (m^2/s^3, the filter's assumed white-acceleration intensity), r (m^2 per axis, its assumed
-#: measurement variance), steps, qB (filter B's assumed q), x0 and p0 (diagonal of the initial-error
-#: covariance) in the JS core's state order [x, y, vx, vy].
-SCENARIO = {"dt": 1.0, "q": 0.1, "r": 1.0, "steps": 40, "qB": 0.2, "x0": [0, 0, 1, 1], "p0": [4, 4, 1, 1]}
+#: dt (s), q (m^2/s^3, the filter's assumed white-acceleration intensity) and r (m^2 per axis, its assumed
+#: measurement variance) are lessonkit.sim's defaults; steps, qB (filter B's assumed q = 2 q), x0 and p0
+#: (diagonal of the initial-error covariance) in the JS core's layout ``sim.JS_STATE_ORDER``.
+SCENARIO = {"dt": sim.DEFAULT_DT, "q": sim.DEFAULT_Q, "r": sim.DEFAULT_R, "steps": 40, "qB": 2 * sim.DEFAULT_Q,
+            "x0": [dict(x=0, y=0, vx=1, vy=1)[n] for n in sim.JS_STATE_ORDER],
+            "p0": [dict(x=4, y=4, vx=1, vy=1)[n] for n in sim.JS_STATE_ORDER]}
 MAX_RUNS = 400
 
 
@@ -94,7 +96,6 @@ def python_scenario(mismatch=1.0):
     >>> kw["q_true"], kw["r_true"], kw["x0"]
     (0.4, 4.0, [0.0, 1.0, 0.0, 1.0])
     """
-    from .. import sim
 
     s = SCENARIO
     return {"dt": s["dt"], "q_true": mismatch * s["q"], "r_true": mismatch * s["r"],
@@ -110,7 +111,6 @@ def filters():
 
 def per_run_mse(result):
     """Per-run position MSE (per axis, over all steps), shape (M,), m^2."""
-    from .. import sim
 
     e = result.errors[..., list(sim.POSITION_AXES)]
     return np.einsum("mtj,mtj->m", e, e) / (2 * e.shape[1])
@@ -118,7 +118,6 @@ def per_run_mse(result):
 
 def fallback_png(runs=50, step=30, mismatch=1.0, seed=5) -> bytes:
     """The widget's four panels drawn with lessonkit.campaign (its own simulation, same scenario)."""
-    from .. import sim
     from ..campaign import mse_confidence_interval, paired_campaigns, paired_difference
     from ..consistency import chi2_band
     from ..plots import covariance_ellipse
