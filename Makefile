@@ -44,10 +44,15 @@ lint-py: setup
 	@if git grep -nE '#[[:space:]]*noqa(:[[:space:]]*[A-Z]+[0-9]+([[:space:]]*,[[:space:]]*[A-Z]+[0-9]+)*)?[[:space:]]*$$' -- '*.py'; then \
 	  echo "lint-py: the noqa comments above give no reason (write: # noqa: CODE - why)"; exit 1; fi
 
-# Placeholder until the widgets branch (issue 21 item 4, JS half) defines the JavaScript linter here:
-# it fails so that `make lint` cannot pass without it.
-lint-js:
-	@echo "lint-js: provided by the widgets branch (the JS linter over lessonkit/widgets/static); not merged yet"; exit 1
+# Biome (pinned in package.json + package-lock.json, installed by npm ci from the npm registry) lints and
+# checks the formatting of the widgets' JS and its Node tests (biome.json); `biome format --write` fixes
+# the formatting. The generated lessonkit/widgets/static/_constants.js is left out (test_contract.py).
+lint-js: node_modules/.bin/biome
+	node_modules/.bin/biome check
+
+node_modules/.bin/biome: package.json package-lock.json
+	npm ci --no-audit --no-fund
+	touch $@
 
 book: setup
 	$(PYTHON) book/build.py

@@ -5,14 +5,16 @@ import numpy as np
 import traitlets as t
 from matplotlib.figure import Figure
 
-from .. import palette
+from .. import palette, sim
 from ._base import LessonWidget, figure_png, style_axes
 
-#: the widget's scenario, mirrored by ``SCENARIO`` in ``static/campaign.js`` (a test checks they agree):
-#: dt (s), q (m^2/s^3, the filter's assumed white-acceleration intensity), r (m^2 per axis, its assumed
-#: measurement variance), steps, qB (filter B's assumed q), x0 and p0 (diagonal of the initial-error
-#: covariance) in the JS core's state order [x, y, vx, vy].
-SCENARIO = {"dt": 1.0, "q": 0.1, "r": 1.0, "steps": 40, "qB": 0.2, "x0": [0, 0, 1, 1], "p0": [4, 4, 1, 1]}
+#: the widget's scenario (its JS reads it from the generated ``static/_constants.js``, ``js_constants``):
+#: dt (s), q (m^2/s^3, the filter's assumed white-acceleration intensity) and r (m^2 per axis, its assumed
+#: measurement variance) are lessonkit.sim's defaults; steps, qB (filter B's assumed q = 2 q), x0 and p0
+#: (diagonal of the initial-error covariance) in the JS core's layout ``sim.JS_STATE_ORDER``.
+SCENARIO = {"dt": sim.DEFAULT_DT, "q": sim.DEFAULT_Q, "r": sim.DEFAULT_R, "steps": 40, "qB": 2 * sim.DEFAULT_Q,
+            "x0": [dict(x=0, y=0, vx=1, vy=1)[n] for n in sim.JS_STATE_ORDER],
+            "p0": [dict(x=4, y=4, vx=1, vy=1)[n] for n in sim.JS_STATE_ORDER]}
 MAX_RUNS = 400
 
 
@@ -37,6 +39,7 @@ class Campaign(LessonWidget):
     """
 
     widget_name = "campaign"
+    js_constants = {"SCENARIO": SCENARIO}
     _module = "campaign.js"
     caption = ("A 50-run campaign: the 5-95% error band over time, the error cloud against the predicted "
                "and empirical 95% ellipses, the RMSE interval narrowing with M, and paired vs independent seeds.")
@@ -54,6 +57,7 @@ class Campaign(LessonWidget):
     steps = t.Int(SCENARIO["steps"], help="time steps per run (fixed)", read_only=True).tag(sync=True)
     # written by the front end
     variance_ratio = t.List(t.Float(), help="empirical / predicted variance at `step`, [east, north]").tag(sync=True)
+    mean_ratio = t.Float(None, allow_none=True, help="mean of the two axes' variance ratios: what ratio_band judges").tag(sync=True)
     ratio_band = t.List(t.Float(), help="95% band of the mean ratio for an honest filter and M runs").tag(sync=True)
     verdict = t.Unicode("", help="consistent / overconfident / underconfident (mean variance ratio vs its band)").tag(sync=True)
     band_shown = t.Bool(False, help="the error plot shows the median and 5-95% band (M > 10)").tag(sync=True)
@@ -92,7 +96,6 @@ def python_scenario(mismatch=1.0):
     >>> w.model.q, w.model.r, w.x0.tolist()
     (0.4, 4.0, [0.0, 1.0, 0.0, 1.0])
     """
-    from .. import sim
     from ..campaign import World
 
     s = SCENARIO
@@ -103,7 +106,6 @@ def python_scenario(mismatch=1.0):
 
 def filters():
     """Filter A (assumes the scenario's q and r) and filter B (assumes qB), as ``paired_campaigns`` beliefs."""
-    from .. import sim
     from ..campaign import Belief
 
     s = SCENARIO
@@ -113,7 +115,6 @@ def filters():
 
 def per_run_mse(result):
     """Per-run position MSE (per axis, over all steps), shape (M,), m^2."""
-    from .. import sim
 
     e = result.errors[..., list(sim.POSITION_AXES)]
     return np.einsum("mtj,mtj->m", e, e) / (2 * e.shape[1])
@@ -121,7 +122,6 @@ def per_run_mse(result):
 
 def fallback_png(runs=50, step=30, mismatch=1.0, seed=5) -> bytes:
     """The widget's four panels drawn with lessonkit.campaign (its own simulation, same scenario)."""
-    from .. import sim
     from ..campaign import mse_confidence_interval, paired_campaigns, paired_difference
     from ..consistency import chi2_band
     from ..plots import covariance_ellipse

@@ -1,6 +1,8 @@
 """Chapter 8 widget: the consistency lab (a CV tracker with four noise dials, NEES/NIS lanes, regime badge)."""
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 import traitlets as t
 from matplotlib.figure import Figure
@@ -25,6 +27,10 @@ PRESETS = {
 }
 
 _R_RANGE = {"min": 0.01, "max": 100.0}
+#: the target's initial state (m, m/s: at the origin, 4 m/s east, 1.5 m/s north) and the filter's initial
+#: error variances, by state name (the JS builds its vectors from these in JS_STATE_ORDER)
+INITIAL_STATE = {"x": 0.0, "y": 0.0, "vx": 4.0, "vy": 1.5}
+INITIAL_VARIANCE = {"x": 4.0, "y": 4.0, "vx": 1.0, "vy": 1.0}
 _Q_RANGE = {"min": 1e-4, "max": 100.0}
 
 
@@ -46,6 +52,7 @@ class Lab(LessonWidget):
     """
 
     widget_name = "lab"
+    js_constants = {"INITIAL_STATE": INITIAL_STATE, "INITIAL_VARIANCE": INITIAL_VARIANCE}
     _module = "lab.js"
     caption = ("Consistency lab: the 2-D track with its 95% ellipse, and NEES and NIS lanes against their "
                "chi-square bands, for the honest tuning.")
@@ -89,19 +96,86 @@ class Lab(LessonWidget):
                 setattr(self, k, v)
             self.preset = name
 
+    def _run(self) -> dict:
+        """:func:`browser_run` at the current dials (cached per setting): the front end's own numbers."""
+        keys = ("r_true", "q_true", "r_f", "q_f", "steps", "dt", "seed")
+        return _cached_run(tuple((k, getattr(self, k)) for k in keys))
+
     @property
     def nees(self):
-        """NEES per step as computed by the front end, shape ``(steps,)`` (empty before the first render)."""
-        return np.asarray(self.nees_series, dtype=float)
+        """NEES per step at the current dials, shape ``(steps,)``: the numbers the front end computes and
+        writes to ``nees_series``, computed here by :func:`browser_run` so they are ready before (and
+        without) a browser render, e.g. in the cell that creates the widget."""
+        return self._run()["nees"].copy()
 
     @property
     def nis(self):
-        """NIS per step as computed by the front end, shape ``(steps,)``."""
-        return np.asarray(self.nis_series, dtype=float)
+        """NIS per step at the current dials, shape ``(steps,)`` (as :attr:`nees`)."""
+        return self._run()["nis"].copy()
 
     @classmethod
     def _render_fallback(cls, controls):
         return fallback_png(**{k: controls[k] for k in ("r_true", "q_true", "r_f", "q_f")})
+
+
+@lru_cache(maxsize=16)
+def _cached_run(params: tuple) -> dict:
+    return browser_run(**dict(params))
+
+
+def browser_run(r_true=1.0, q_true=1.0, r_f=1.0, q_f=1.0, steps=400, dt=0.1, seed=11) -> dict:
+    """The Python twin of ``labNoise`` + ``labTruth`` + ``labFilter`` in ``static/lab.js``: the same draws
+    (:class:`~lessonkit.widgets._jsrng.JsRng`, the core's ``makeRng``) in the same order and layout
+    (``sim.JS_STATE_ORDER``), a linear Kalman filter in numpy. Returns ``{"nees", "nis"}`` arrays of shape
+    ``(steps,)``, equal to the browser's to rounding (tests/widgets/test_widgets.py runs both).
+
+    >>> run = browser_run(steps=50)
+    >>> run["nees"].shape, bool(run["nis"].min() > 0)
+    ((50,), True)
+    """
+    from .. import sim
+    from ._jsrng import JsRng
+
+    order = sim.JS_STATE_ORDER
+    rng = JsRng(seed)
+    z0 = rng.normals(len(order))
+    w = np.array([rng.normals(len(order)) for _ in range(steps)])
+    v = np.array([rng.normals(2) for _ in range(steps)])
+
+    def model(q):
+        cv = sim.constant_velocity(dt=dt, q=q, r=1.0)
+        F, Q = (sim.to_js_order(m, axis=(-2, -1)) for m in (cv.F, cv.Q))
+        return F, Q, sim.to_js_order(cv.H, axis=-1)
+
+    def by_name(**vals):
+        return np.array([vals[n] for n in order], dtype=float)
+
+    X0, P0 = by_name(**INITIAL_STATE), np.diag(by_name(**INITIAL_VARIANCE))
+    F, Q, H = model(q_true)
+    L = np.linalg.cholesky(Q) if q_true > 0 else None
+    truth, x = np.empty((steps, len(order))), X0.copy()
+    for k in range(steps):
+        if k > 0:
+            x = F @ x + (L @ w[k] if L is not None else 0.0)
+        truth[k] = x
+    meas = truth @ H.T + np.sqrt(r_true) * v
+    F, Q, H = model(q_f)
+    R = r_f * np.eye(2)
+    x, P = X0 + np.linalg.cholesky(P0) @ z0, P0.copy()
+    nees_, nis_ = np.empty(steps), np.empty(steps)
+    for k in range(steps):
+        if k > 0:
+            x, P = F @ x, F @ P @ F.T + Q
+        y = meas[k] - H @ x
+        S = H @ P @ H.T + R
+        K = np.linalg.solve(S, H @ P).T
+        x = x + K @ y
+        P = P - K @ S @ K.T
+        P = 0.5 * (P + P.T)
+        e = truth[k] - x
+        nis_[k] = y @ np.linalg.solve(S, y)
+        nees_[k] = e @ np.linalg.solve(P, e)
+    return {"nees": nees_, "nis": nis_}
 
 
 def fallback_png(r_true=1.0, q_true=1.0, r_f=1.0, q_f=1.0, steps=400, window=20, seed=11, dt=0.1) -> bytes:
@@ -112,9 +186,9 @@ def fallback_png(r_true=1.0, q_true=1.0, r_f=1.0, q_f=1.0, steps=400, window=20,
 
     rng = np.random.default_rng(seed)
     world = sim.constant_velocity(dt=dt, q=q_true, r=r_true)
-    truth = sim.simulate_truth(world, steps, rng, x0=[0.0, 4.0, 0.0, 1.5])       # [x, vx, y, vy]
+    truth = sim.simulate_truth(world, steps, rng, x0=[INITIAL_STATE[n] for n in sim.STATE_ORDER])
     z = sim.simulate_measurements(truth, world.H, world.R, rng)
-    P0 = np.diag([4.0, 1.0, 4.0, 1.0])
+    P0 = np.diag([INITIAL_VARIANCE[n] for n in sim.STATE_ORDER])
     x0 = truth[0] + np.linalg.cholesky(P0) @ rng.standard_normal(4)
     filt = world.with_noise(q=q_f, r=r_f)
     run = sim.run_filter(filt, z, x0, P0)

@@ -1,5 +1,5 @@
 """Python side of the widgets: traits and validation, the assembled ES module, the text/html bundle,
-the static fallbacks, the JS palette, and the Node fixtures' freshness."""
+the static fallbacks, and the Node fixtures' freshness (the Python -> JS contract: test_contract.py)."""
 from __future__ import annotations
 
 import json
@@ -11,10 +11,9 @@ import numpy as np
 import pytest
 import traitlets
 
-from lessonkit import palette
 from lessonkit import sim
 from lessonkit.widgets import LAB_PRESETS, WIDGET_NAMES, Lab, LessonWidget, NeesProber, TheLie, assemble_esm, registry, static_page
-from lessonkit.widgets._base import STATIC
+from lessonkit.widgets._base import STATIC, widget_css
 from stale_fixtures import assert_fixture_is_fresh
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -58,18 +57,14 @@ def test_registration_rejects_a_widget_without_fallback_or_with_a_taken_name():
     assert registry()["the_lie"] is TheLie
 
 
-def test_state_order_is_named_once_per_language_and_the_two_agree():
-    """sim.STATE_ORDER is Python's order; lessonkit_core.js mirrors sim.JS_STATE_ORDER and converts to it."""
+def test_state_order_converts_at_one_boundary():
+    """sim.STATE_ORDER is the state order of both languages (tests/widgets/test_contract.py); the JS core's
+    layout is sim.JS_STATE_ORDER and sim.to_js_order / from_js_order convert between them."""
     assert sim.STATE_ORDER == ("x", "vx", "y", "vy")
     assert [sim.STATE_ORDER[i] for i in sim.POSITION_AXES] == ["x", "y"]
-    core = (ROOT / "lessonkit/widgets/static/lessonkit_core.js").read_text()
-    m = re.search(r"export const STATE_ORDER = \[([^\]]*)\]", core)
-    assert m, "lessonkit_core.js must export STATE_ORDER"
-    assert tuple(json.loads(f"[{m.group(1)}]")) == sim.JS_STATE_ORDER
-    m = re.search(r"const PY_STATE_ORDER = \[([^\]]*)\]", core)
-    assert tuple(json.loads(f"[{m.group(1)}]")) == sim.STATE_ORDER
     x = np.arange(4.0)
     np.testing.assert_array_equal(sim.from_js_order(sim.to_js_order(x)), x)
+    np.testing.assert_array_equal(sim.to_js_order(x), [x[sim.STATE_ORDER.index(n)] for n in sim.JS_STATE_ORDER])
     P = np.arange(16.0).reshape(4, 4)
     np.testing.assert_array_equal(sim.to_js_order(P, axis=(-2, -1))[1, 1], P[2, 2])
     with pytest.raises(ValueError, match="a: expected length 4"):
@@ -121,7 +116,8 @@ def test_assembled_module_is_one_module_with_a_default_export(cls):
 def test_assemble_rejects_a_module_without_the_core_import(tmp_path, monkeypatch):
     from lessonkit.widgets import _base
 
-    (tmp_path / "lessonkit_core.js").write_text((STATIC / "lessonkit_core.js").read_text())
+    for name in ("lessonkit_core.js", "_constants.js"):
+        (tmp_path / name).write_text((STATIC / name).read_text())
     (tmp_path / "bad.js").write_text("export default { render() {} };\n")
     monkeypatch.setattr(_base, "STATIC", tmp_path)
     with pytest.raises(ValueError, match="module_file"):
@@ -174,9 +170,8 @@ def test_lab_apply_preset_and_validation():
         lab.preset = "nonsense"
     with pytest.raises(traitlets.TraitError):
         lab.r_f = -1.0
-    assert lab.nees.shape == (0,)
-    lab.nis_series = [2.0, 1.5, 3.0]
-    assert lab.nis.dtype == float and lab.nis.shape == (3,)
+    assert lab.nees_series == [] and lab.nees.shape == (lab.steps,)   # ready before any render
+    assert lab.nis.dtype == float and lab.nis.shape == (lab.steps,)
 
 
 @pytest.mark.parametrize("cls", WIDGETS)
@@ -188,19 +183,8 @@ def test_fallback_is_a_png_with_alt_text(cls):
     assert len(cls.alt) > 40 and len(cls.caption) > 40 and "\n" not in cls.caption
 
 
-def test_js_palette_equals_python_palette():
-    core = (STATIC / "lessonkit_core.js").read_text()
-    block = re.search(r"export const PALETTE = \{(.*?)\};", core, re.S).group(1)
-    js = dict(re.findall(r'(\w+):\s*"(#[0-9a-fA-F]{6})"', block))
-    assert js == palette.PALETTE
-    css = (STATIC / "lessonkit.css").read_text()
-    for colour in (palette.TRUTH, palette.HONEST, palette.OVERCONFIDENT, palette.UNDERCONFIDENT, palette.ALARM):
-        assert colour in css
-
-
 def test_css_is_scoped_under_the_root_class():
-    css = (STATIC / "lessonkit.css").read_text()
-    css = re.sub(r"/\*.*?\*/", "", css, flags=re.S)
+    css = re.sub(r"/\*.*?\*/", "", widget_css(), flags=re.S)
     for selector_group in re.findall(r"([^{}]+)\{", css):
         for sel in selector_group.split(","):
             assert sel.strip().startswith(".lessonkit-widget"), sel
@@ -244,3 +228,36 @@ def test_nees_prober_fallback_draws_the_widgets_own_number_of_runs():
     """Chapter 9's drill embeds a 100-run prober: its no-JavaScript figure must show 100 runs, not 50."""
     assert NeesProber(runs=100).fallback_controls()["runs"] == 100
     assert NeesProber(runs=100).fallback_html() != NeesProber(runs=50).fallback_html()
+
+
+def test_lab_readme_snippet_gives_the_browsers_numbers_without_a_render():
+    """`lab = Lab(); lab; lab.apply_preset("overconfident_r"); lab.nees, lab.nis` in one cell: the cell ends
+    before the browser renders, so the values come from lab.browser_run, which must equal lab.js's
+    (what the front end writes to nees_series / nis_series)."""
+    import shutil
+    import subprocess
+
+    lab = Lab()
+    lab.apply_preset("overconfident_r")
+    nees, nis = lab.nees, lab.nis
+    assert nees.shape == nis.shape == (lab.steps,)
+    assert nees.mean() > 4 and nis.mean() > 2          # overconfident: above the honest means (4 and 2 dof)
+    node = shutil.which("node")
+    if not node:
+        pytest.skip("node is not installed")
+    script = (
+        f'import {{ labNoise, labTruth, labFilter }} from "{(STATIC / "lab.js").as_uri()}";\n'
+        "const p = JSON.parse(process.argv[1]);\n"
+        "const noise = labNoise(p.seed, p.steps);\n"
+        "const { truth, meas } = labTruth(noise, p);\n"
+        "const run = labFilter(noise, truth, meas, p);\n"
+        "console.log(JSON.stringify({ nees: Array.from(run.nees), nis: Array.from(run.nis) }));\n"
+    )
+    params = {k: getattr(lab, k) for k in ("r_true", "q_true", "r_f", "q_f", "steps", "dt", "seed")}
+    out = subprocess.run([node, "--input-type=module", "-e", script, json.dumps(params)],
+                         capture_output=True, text=True, check=True).stdout
+    js = json.loads(out)
+    np.testing.assert_allclose(nees, js["nees"], rtol=1e-10)
+    np.testing.assert_allclose(nis, js["nis"], rtol=1e-10)
+    lab.r_f = 4.0                                       # a dial moved from Python recomputes at once
+    assert not np.allclose(lab.nees, nees)
