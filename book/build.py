@@ -4,7 +4,9 @@ Steps, each cheap when already done:
 
 1. MathJax 3 from the npm registry (``npm ci`` against ``book/package-lock.json``) into
    ``book/node_modules``; its ``es5/`` tree is staged into ``book/_build/site_extra/mathjax`` and
-   shipped with the site through ``html_extra_path``. No CDN is ever referenced.
+   shipped with the site through ``html_extra_path``. No CDN is ever referenced. The same ``npm ci``
+   installs axe-core, which only the accessibility test (tests/book/test_accessibility.py) injects
+   into the built pages; it is not shipped.
 2. Check that the ``python3`` kernel the notebooks ask for runs *this* interpreter (the virtualenv's),
    installing a kernelspec into ``sys.prefix`` when it does not.
 3. ``jupyter-book build book -W --keep-going``: warnings are errors, a failing cell fails the build
@@ -51,16 +53,31 @@ def _locked_mathjax_version() -> str:
     return lock["packages"]["node_modules/mathjax"]["version"]
 
 
+def _stale_npm_packages() -> list[str]:
+    """The locked npm packages (MathJax; axe-core, which only the accessibility test uses) that are
+    missing from ``book/node_modules`` or installed at another version."""
+    lock = json.loads((BOOK / "package-lock.json").read_text())
+    stale = []
+    for key, meta in lock["packages"].items():
+        if not key.startswith("node_modules/"):
+            continue
+        have_file = BOOK / key / "package.json"
+        have = json.loads(have_file.read_text()).get("version") if have_file.exists() else None
+        if have != meta.get("version"):
+            stale.append(f"{key[len('node_modules/'):]} {meta.get('version')}")
+    return stale
+
+
 def ensure_mathjax() -> str:
-    """Install MathJax with ``npm ci`` when missing or not the locked version; return that version."""
+    """Install the locked npm packages with ``npm ci`` when any is missing or not the locked version;
+    return MathJax's version."""
     want = _locked_mathjax_version()
-    have_file = MATHJAX_SRC / "package.json"
-    have = json.loads(have_file.read_text())["version"] if have_file.exists() else None
-    if have != want:
+    stale = _stale_npm_packages()
+    if stale:
         npm = shutil.which("npm")
         if npm is None:
             sys.exit("[book] npm is needed to fetch MathJax (Debian: apt-get install npm)")
-        _log(f"npm ci (mathjax {want})")
+        _log(f"npm ci ({', '.join(stale)})")
         subprocess.run([npm, "ci", "--no-audit", "--no-fund", "--loglevel=error"], cwd=BOOK, check=True)
     return want
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import os
 
-__all__ = ["put", "put_sci", "put_md", "put_list", "sci_md", "widget"]
+__all__ = ["put", "put_sci", "put_md", "put_list", "sci_md", "ordinal", "put_ordinal", "widget"]
 
 
 def _glue(name, value):
@@ -69,6 +69,32 @@ def put_md(name: str, text: str) -> str:
 def put_list(name: str, values, fmt: str) -> str:
     """Glue a computed list as comma-separated text, each entry formatted with ``fmt`` (e.g. ``".2f"``)."""
     return put_md(name, ", ".join(format(float(v), fmt) for v in values))
+
+
+def ordinal(value) -> str:
+    """English ordinal of a whole number, e.g. ``ordinal(41) == "41st"``, ``ordinal(12) == "12th"``.
+
+    >>> [ordinal(k) for k in (1, 2, 3, 4, 11, 12, 13, 21, 22, 23, 41, 111, 112)]
+    ['1st', '2nd', '3rd', '4th', '11th', '12th', '13th', '21st', '22nd', '23rd', '41st', '111th', '112th']
+    """
+    import numbers
+
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 0:
+        raise ValueError(f"value: expected a whole number >= 0, got {value!r}")
+    n = int(value)
+    suffix = "th" if n % 100 in (11, 12, 13) else {1: "st", 2: "nd", 3: "rd"}.get(n % 10, "th")
+    return f"{n}{suffix}"
+
+
+def put_ordinal(name: str, value) -> str:
+    """Glue ``value`` (a real number) rounded to a whole number as an ordinal (``glue:md``), e.g. "41st".
+
+    The rounding is the ``.0f`` format's, so the ordinal always agrees with the number ``:.0f`` prints.
+    """
+    v = float(value)
+    if not v == v or v in (float("inf"), float("-inf")) or v < 0:
+        raise ValueError(f"value: expected a finite number >= 0 for glue {name!r}, got {value!r}")
+    return put_md(name, ordinal(int(f"{v:.0f}")))
 
 
 def widget(widget_name: str, **traits):
