@@ -205,3 +205,51 @@ def test_gaussian_spread_makes_the_bench_comparison_worse(g):
     assert g["ch5_w_single_gauss"] == pytest.approx(0.25, abs=1e-12)
     # check-yourself 1: the runs grow with the square of the shrink factor
     assert g["ch5_q_shrink"] ** 2 * g["ch5_q_M0"] == pytest.approx(g["ch5_q_need"], rel=2e-3)
+
+
+# --------------------------------------------------------------------------------------------------
+# issue 24: the time average's own band (item 5) and the timing the ratio uses (item 12)
+def _tau_from_runs(per_run):
+    k = per_run.shape[1]
+    return float(np.clip(k * per_run.mean(axis=1).var(ddof=1) / per_run.var(ddof=1), 1.0, k))
+
+
+def test_time_average_has_its_own_band(g):
+    from lessonkit import sim
+    from lessonkit.check.analysis import integrated_autocorrelation_time
+
+    out = lk.campaign.paired_campaigns(runs=200, steps=60, seed=5, filters={
+        "honest": {}, "x-trusting": {"R_filter": np.diag([0.25, 1.0]) * sim.constant_velocity().R}})
+    steps = int(g["ch5_c_tsteps"])
+    assert steps == 60 - 10
+    for tag, res in (("h", out["honest"]), ("x", out["x-trusting"])):
+        tau = g[f"ch5_c_tau_{tag}"]
+        assert tau == pytest.approx(_tau_from_runs(res.nees[:, 10:]), rel=1e-9)
+        # the batch-means estimate across runs against lessonkit check's per-run estimator
+        per_run_iat = np.mean([integrated_autocorrelation_time(r) for r in res.nees[:, 10:]])
+        assert 1.0 < tau < 2.0 * per_run_iat and per_run_iat < 2.0 * tau
+        lo, hi = lk.time_average_band(4, 200, steps, tau)
+        assert (g[f"ch5_c_tband_lo_{tag}"], g[f"ch5_c_tband_hi_{tag}"]) == pytest.approx((lo, hi), rel=1e-12)
+        # far narrower than one step's 200-run band, and inside it
+        assert g["ch5_c_band_lo"] < lo < 4 < hi < g["ch5_c_band_hi"]
+        assert (hi - lo) < 0.4 * (g["ch5_c_band_hi"] - g["ch5_c_band_lo"])
+    assert g["ch5_c_tverdict_h"] == "consistent"
+    assert g["ch5_c_tband_lo_h"] <= g["ch5_c_nees_h"] <= g["ch5_c_tband_hi_h"]
+    assert g["ch5_c_tverdict_x"] == "overconfident" and g["ch5_c_nees_x"] > g["ch5_c_tband_hi_x"]
+
+
+def _shown(name):
+    """The format the chapter shows glue `name` with (one format per name on the page)."""
+    import re
+    fmts = set(re.findall(r"\{glue:text\}`" + name + r":([^`]+)`", (BOOK / f"{CH}.md").read_text()))
+    assert len(fmts) == 1, (name, fmts)
+    return fmts.pop()
+
+
+def test_the_speedup_is_the_ratio_of_the_times_shown(g):
+    batch = float(format(g["ch5_f_batch_ms"], _shown("ch5_f_batch_ms")))
+    loop = float(format(g["ch5_f_loop_ms"], _shown("ch5_f_loop_ms")))
+    speedup = float(format(g["ch5_f_speedup"], _shown("ch5_f_speedup")))
+    assert batch > 0
+    # the times as printed give the printed ratio to within its last digit
+    assert abs(loop / batch - speedup) <= 0.5 + 0.01 * speedup, (loop, batch, speedup)

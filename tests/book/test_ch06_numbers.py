@@ -213,3 +213,21 @@ def test_every_figure_is_rendered(built_book):
 
 def test_reflection_determinant_is_typeset_with_a_minus_sign(g):
     assert g["ch6_ref_det_md"] == "−1"
+
+
+def test_constant_heading_error_grows_linearly_accumulating_one_quadratically(g):
+    """Issue 24 item 3: D's constant 5.71 deg heading error adds exactly 0.1 m per metre (linear);
+    Robot 2's turn bias kappa gives kappa L^2 / 2 over a segment, a rate kappa L / 2 (the table's)."""
+    assert g["ch6_d_heading_deg"] == pytest.approx(math.degrees(math.atan(0.1)), rel=1e-12)
+    assert g["ch6_d_step_y"] == pytest.approx(0.1, abs=1e-12)
+    kappa = math.radians(g["ch6_kappa_deg_m"])
+    assert g["ch6_kappa_deg_m"] == pytest.approx(g["ch6_h_eps_deg"] / g["ch6_h_ds"], rel=1e-12)
+    assert g["ch6_kappa_deg_m"] == pytest.approx(0.064, abs=5e-4)
+    for L, lesson in ((5, 0.28), (10, 0.56)):
+        assert g[f"ch6_kappa_rate_{L}"] == pytest.approx(100 * kappa * L / 2, rel=1e-12)
+        assert g[f"ch6_kappa_rate_{L}"] == pytest.approx(lesson, abs=5e-3)
+        # the quadratic-growth estimate is what the KITTI-style table measures on short segments
+        assert g[f"ch6_kappa_rate_{L}"] == pytest.approx(g[f"ch6_seg_r2_{L}"], abs=0.02)
+    # a constant heading error's drift rate does not depend on the segment length: D's own RPE
+    # over 1 and 2 steps grows in proportion
+    assert g["ch6_d_rpe2"] == pytest.approx(2 * g["ch6_d_rpe"], rel=1e-9)

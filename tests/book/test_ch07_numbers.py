@@ -95,7 +95,13 @@ def test_wald_fails_where_wilson_holds(glue):
 
 def test_hook_and_check_yourself_verdicts(glue):
     g = glue[CH]
-    assert g["ch7_hook_verdict"] == "overlap" and g["ch7_hook_overlap"] > 0
+    # issue 24 item 14: the 150/200 interval lies wholly inside the 17/20 one, and the page says so
+    loA, hiA = lk.wilson_interval(17, 20)
+    loB, hiB = lk.wilson_interval(150, 200)
+    assert loA < loB < hiB < hiA
+    assert g["ch7_hook_verdict"] == "the second lies wholly inside the first"
+    assert g["ch7_hook_width_a"] == pytest.approx(100 * (hiA - loA), rel=1e-12)
+    assert g["ch7_hook_width_b"] == pytest.approx(100 * (hiB - loB), rel=1e-12)
     assert g["ch7_q2_verdict"] == "not distinguishable" and g["ch7_q2_fisher_p"] > 0.05
     assert g["ch7_q2_fisher_p"] == pytest.approx(stats.fisher_exact([[17, 3], [13, 7]]).pvalue, rel=1e-12)
     assert g["ch7_q1_lo_frac"] == pytest.approx(lk.wilson_interval(20, 20)[0], rel=1e-12)
@@ -167,3 +173,47 @@ def test_from_scratch_wilson_and_spl_agree_with_the_libraries():
             assert (lo, hi) == pytest.approx((lk_lo, lk_hi), abs=1e-12)
     episodes = [(1, 3.0, 7.5), (0, 2.0, 2.0), (1, 6.0, 6.0), (1, 4.0, 5.0)]
     assert ns["spl_by_hand"](episodes)[1] == pytest.approx(lk.spl(episodes), abs=1e-15)
+
+
+def _pick_probabilities_by_jitter(n, p):
+    """P(each checkpoint is picked), ties broken uniformly at random, computed another way: a random
+    tie-break is the same as adding independent uniform(0, 1) jitter to every count and taking the
+    largest. Y_j = X_j + U_j has the piecewise-linear CDF F_j, so P(j) = integral of f_j prod_{i!=j} F_i,
+    integrated numerically (scipy.integrate.quad) over each unit interval."""
+    from scipy.integrate import quad
+
+    pmf = [stats.binom.pmf(np.arange(n + 1), n, pj) for pj in p]
+    below = [stats.binom.cdf(np.arange(n + 1) - 1, n, pj) for pj in p]
+    out = []
+    for j in range(len(p)):
+        total = 0.0
+        for k in range(n + 1):
+            def f(y, k=k):
+                val = pmf[j][k]
+                for i in range(len(p)):
+                    if i != j:
+                        val *= below[i][k] + pmf[i][k] * (y - k)
+                return val
+            total += quad(f, k, k + 1)[0]
+        out.append(total)
+    return np.array(out)
+
+
+def test_winners_curse_ties_are_broken_at_random(glue):
+    """Issue 24 item 2: with random tie-breaking the best checkpoint is found 36.97 % of the time and the
+    chosen one's true rate averages 76.56 % (argmax's first-of-ties rule gives about 29 %)."""
+    g = glue[CH]
+    true = np.array([0.70, 0.72, 0.75, 0.77, 0.80])
+    exact = _pick_probabilities_by_jitter(20, true)
+    assert exact.sum() == pytest.approx(1.0, abs=1e-12)
+    assert g["ch7_ho_found_best_exact"] == pytest.approx(100 * exact[-1], abs=1e-9)
+    assert g["ch7_ho_true_picked_exact"] == pytest.approx(100 * exact @ true, abs=1e-9)
+    assert g["ch7_ho_found_best_exact"] == pytest.approx(36.9, abs=0.1)
+    assert g["ch7_ho_true_picked_exact"] == pytest.approx(76.6, abs=0.05)
+    reps = g["ch7_wc_reps"]
+    se = 100 * math.sqrt(exact[-1] * (1 - exact[-1]) / reps)
+    assert abs(g["ch7_ho_found_best"] - 100 * exact[-1]) < 4 * se
+    assert abs(g["ch7_ho_true_picked"] - 100 * exact @ true) < 0.2
+    # what a bare argmax reports instead: biased towards the first (worst) tied checkpoint
+    assert g["ch7_ho_found_best_first"] < g["ch7_ho_found_best"] - 5
+    assert g["ch7_ho_found_best_first"] == pytest.approx(29, abs=1.5)

@@ -6,6 +6,7 @@ Tolerances are half a unit of the lesson's last quoted digit.
 """
 import re
 
+import numpy as np
 import pytest
 from scipy import stats
 
@@ -143,3 +144,56 @@ def test_from_scratch_fusion_step_agrees_with_lessonkit():
     honest = lk.fusion_step_1d(ns["prior"], ns["R_true"], ns["R_true"])
     assert ns["K_h"] == pytest.approx(honest["K"], abs=1e-15)
     assert tuple(stats.chi2.ppf([0.025, 0.975], 50) / 50) == pytest.approx(lk.chi2_band(1, runs=50), abs=1e-12)
+
+
+def test_check_yourself_1_detection_power(glue):
+    """Issue 24 item 4: at the run count where the band's lower end passes 0.85 the mismatch is caught
+    about half the time; 80 % power takes about 608 runs. Checked here by simulation of the N-run
+    average (0.85 x chi2(1) per run) and with the gamma distribution."""
+    g = glue[CH]
+    ratio, n_edge, n_power = g["ch8_q1_ratio"], int(g["ch8_q1_runs_needed"]), int(g["ch8_q1_runs_power"])
+    assert n_edge == 316 and n_power == 608 and g["ch8_q1_power"] == 80
+
+    def power(N):   # the N-run average is ratio * Gamma(N/2, scale 2) / N
+        lo, hi = lk.chi2_band(1, runs=N)
+        avg = stats.gamma(N / 2, scale=2 * ratio / N)
+        return avg.cdf(lo) + avg.sf(hi)
+
+    assert g["ch8_q1_power_at_needed"] == pytest.approx(100 * power(n_edge), abs=1e-9)
+    assert g["ch8_q1_power_at_needed"] == pytest.approx(51, abs=0.5)
+    assert power(n_power) >= 0.80 > power(n_power - 1)
+    rng = np.random.default_rng(0)
+    lo, hi = lk.chi2_band(1, runs=n_edge)
+    sims = ratio * rng.chisquare(n_edge, size=200_000) / n_edge
+    assert np.mean((sims < lo) | (sims > hi)) == pytest.approx(power(n_edge), abs=0.005)
+
+
+def _tau_from_runs(per_run):
+    k = per_run.shape[1]
+    return float(np.clip(k * per_run.mean(axis=1).var(ddof=1) / per_run.var(ddof=1), 1.0, k))
+
+
+def test_time_average_bands_and_no_verdict_flips(glue):
+    """Issue 24 item 5: the table's time averages (50 runs x 350 steps) have their own, far narrower band;
+    for the honest filter's white NIS about [1.970, 2.030] against one step's [1.48, 2.59]."""
+    g = glue[CH]
+    steps = int(g["ch8_t_steps"])
+    assert steps == int(g["ch8_steps"] - g["ch8_start"]) == 350
+    d = LAB_PRESETS["honest"]["dials"]
+    res = lk.run_campaign(runs=50, steps=int(g["ch8_steps"]), seed=8, dt=g["ch8_dt"], q_true=d["q_true"],
+                          r_true=d["r_true"], q_filter=d["q_f"], r_filter=d["r_f"])
+    start = int(g["ch8_start"])
+    for stat, dof in (("nees", 4), ("nis", 2)):
+        tau = g[f"ch8_t_{stat}_tau"]
+        assert tau == pytest.approx(_tau_from_runs(getattr(res, stat)[:, start:]), rel=1e-9)
+        lo, hi = lk.time_average_band(dof, 50, steps, tau)
+        assert (g[f"ch8_t_{stat}_lo"], g[f"ch8_t_{stat}_hi"]) == pytest.approx((lo, hi), rel=1e-12)
+        assert lo <= g[f"ch8_honest_{stat}"] <= hi
+        assert g[f"ch8_camp_{stat}_lo"] < lo and hi < g[f"ch8_camp_{stat}_hi"]
+    # white NIS: tau near 1, and the band near the tau = 1 band of the issue
+    assert 1.0 <= g["ch8_t_nis_tau"] < 1.4
+    assert lk.time_average_band(2, 50, 350) == pytest.approx((1.970, 2.030), abs=5e-4)
+    assert (g["ch8_t_nis_lo"], g["ch8_t_nis_hi"]) == pytest.approx((1.970, 2.030), abs=5e-3)
+    # correlated NEES: tau well above 1
+    assert g["ch8_t_nees_tau"] > 3
+    assert g["ch8_t_flips"] == 0 and g["ch8_t_flips_md"] == "every verdict in the table is the same against them"

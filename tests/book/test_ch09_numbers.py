@@ -163,3 +163,58 @@ def test_drill_page_embeds_the_nees_prober_set_up_as_the_drill(built_book):
 def test_sections_the_exercise_hints_cite_exist(built_book, title):
     html = (built_book / f"{CH}.html").read_text()
     assert f">{title}<" in html, f"no section titled {title!r} (the ch09 exercise hints cite it)"
+
+
+# --------------------------------------------------------------------------------------------------
+# issue 24
+from book_paths import BOOK  # noqa: E402
+
+TEXT = (BOOK / f"{CH}.md").read_text(encoding="utf-8")
+
+
+def test_campaign_time_averages_have_their_own_band(glue):
+    """Item 5: the table's NEES time averages judged against one step's band and against their own."""
+    g = glue[CH]
+    runs, steps, start = int(g["ch9_camp_runs"]), int(g["ch9_camp_steps"]), int(g["ch9_camp_start"])
+    lo1, hi1 = lk.chi2_band(2, runs=runs)
+    assert (g["ch9_camp_band_lo"], g["ch9_camp_band_hi"]) == pytest.approx((lo1, hi1), rel=1e-12)
+    for name in ("honest", "scaled", "r_only"):
+        tau = g[f"ch9_camp_{name}_tau"]
+        assert 1.0 <= tau <= steps - start
+        lo, hi = lk.time_average_band(2, runs, steps - start, tau)
+        assert (g[f"ch9_camp_{name}_tlo"], g[f"ch9_camp_{name}_thi"]) == pytest.approx((lo, hi), rel=1e-12)
+        assert lo1 < lo < hi < hi1
+        nees = g[f"ch9_camp_{name}_nees"]
+        want = "overconfident" if nees > hi else "underconfident" if nees < lo else "consistent"
+        assert g[f"ch9_camp_{name}_tverdict"] == want
+    assert g["ch9_camp_honest_tverdict"] == "consistent"
+    assert g["ch9_camp_scaled_tverdict"] == "underconfident"
+
+
+def test_crlb_red_flag_and_q4_name_the_posterior_bound():
+    """Item 1: only the classical bound is restricted to unbiased estimators; the posterior bound that
+    Q4 computes limits every estimator."""
+    flag = TEXT[TEXT.index('"a better algorithm will beat the Cramér–Rao bound"'):]
+    flag = flag[:flag.index("\n- ") if "\n- " in flag[:800] else 800]
+    assert "no unbiased estimator can" not in flag
+    assert "posterior" in flag and "*every*" in flag
+    q4 = TEXT[TEXT.index("### Q4."):TEXT.index("**Follow-up:**", TEXT.index("### Q4."))]
+    assert "the bound is for unbiased estimators" not in q4
+    assert "posterior (Bayesian)" in q4 and "every estimator" in q4
+
+
+def test_q3_gives_both_signs_of_innovation_correlation():
+    """Item 7: correlated innovations say the Q/R balance is off, either way."""
+    q3 = TEXT[TEXT.index("### Q3."):TEXT.index("**Follow-up:**", TEXT.index("### Q3."))]
+    assert "typically $Q$ too" not in q3
+    assert "positive lag-1 correlation when $Q$ is too small" in q3
+    assert "negative when $Q$ is too large" in q3
+
+
+def test_questions_are_numbered_q1_to_q10():
+    """Item 11: every question heading carries its number, and the numbers run 1 to 10."""
+    import re
+    heads = re.findall(r"^### (.*)$", TEXT, re.M)
+    numbered = sorted(int(m.group(1)) for h in heads if (m := re.match(r"Q(\d+)\. ", h)))
+    assert numbered == list(range(1, 11)), heads
+    assert not [h for h in heads if not re.match(r"Q\d+\. ", h) and "improvement" in h]

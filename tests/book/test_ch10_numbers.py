@@ -154,3 +154,37 @@ def test_cheat_sheet_is_built_listed_under_reference_and_prints(built_book):
 def test_sections_the_exercise_hints_cite_exist(built_book, title):
     html = (HTML / f"{CH}.html").read_text()
     assert f">{title}<" in html, f"no section titled {title!r} (the ch10 exercise hints cite it)"
+
+
+# --------------------------------------------------------------------------------------------------
+# issue 24
+def test_share_of_failing_estimates_exact_beside_monte_carlo(glue):
+    """Item 6: P(estimated pass probability < 95 %) exactly, from the noncentral t: 3.54 %."""
+    g = glue[CH]
+    n = int(g["ch10_runs"])
+    exact = stats.nct.cdf(np.sqrt(n) * stats.norm.ppf(0.95), n - 1, np.sqrt(n) * 2.0)
+    assert g["ch10_boot_below_exact_pct"] == pytest.approx(100 * exact, rel=1e-9)
+    assert g["ch10_boot_below_exact_pct"] == pytest.approx(3.54, abs=5e-3)
+    se = np.sqrt(exact * (1 - exact) / g["ch10_boot_B"])
+    assert g["ch10_boot_below_se_pct"] == pytest.approx(100 * se, rel=1e-9)
+    assert g["ch10_boot_below_z"] == pytest.approx(abs(g["ch10_boot_below_pct"] / 100 - exact) / se, rel=1e-6)
+    # the same exact share by simulation with another seed and many more campaigns
+    rng = np.random.default_rng(2024)
+    sims = rng.normal(2.0, 0.5, size=(100_000, n))
+    z = (3.0 - sims.mean(axis=1)) / sims.std(axis=1, ddof=1)
+    share = np.mean(z < stats.norm.ppf(0.95))
+    assert share == pytest.approx(exact, abs=4 * np.sqrt(exact * (1 - exact) / 100_000))
+
+
+@pytest.mark.parametrize("page", [SHEET, BOOK / f"{CH}.md"], ids=["cheat-sheet", CH])
+def test_wilson_formula_and_crlb_rows(page):
+    """Items 9 and 13: z^2/(2n) and z^2/(4n^2) are bracketed; the CRLB row names the classical bound
+    and the posterior bound has its own row."""
+    text = page.read_text()
+    assert "z^2/(2n)" in text and "z^2/(4n^2)" in text
+    assert "z^2/2n" not in text and "z^2/4n^2" not in text
+    crlb = next(line for line in text.splitlines() if line.startswith("| CRLB $"))
+    assert "unbiased estimators of a fixed parameter only" in crlb
+    post = next(line for line in text.splitlines() if line.startswith("| Posterior CRLB"))
+    assert "J_{k+1} = (Q + F J_k^{-1} F^\\top)^{-1} + H^\\top R^{-1} H" in post
+    assert "*every* estimator, biased or not" in post

@@ -103,3 +103,13 @@ def test_the_embedded_report_renders_in_chromium(browser, site):
     assert frame.locator("svg").count() >= 4
     assert not problems, problems
     page.close()
+
+
+def test_times_its_degrees_of_freedom_is_printed_to_its_tenths(g):
+    """Issue 24 item 15: 17.01 over 2 DoF is 8.5 times, not "about 9"."""
+    ratio = g["chk_o_pos_mean"] / g["chk_o_pos_dof"]
+    assert g["chk_o_pos_ratio"] == pytest.approx(ratio, rel=1e-12)
+    shown = re.findall(r"\{glue:text\}`chk_o_pos_ratio:([^`]+)`", PAGE.read_text())
+    assert shown == [".1f"]
+    assert g["chk_o_pos_mean"] == pytest.approx(17.01, abs=5e-3)
+    assert f"{g['chk_o_pos_ratio']:.1f}" == "8.5"

@@ -1,15 +1,34 @@
-"""Every page at a phone's width (390 px): the page never scrolls sideways, and figures stay legible.
+"""Every page at a phone's width (390 px): the page never scrolls sideways, and figures stay legible and
+reachable by keyboard.
 
 A matplotlib figure drawn for the 9-inch desktop column would shrink its text to about 5 px on a phone;
-below 640 px the book's stylesheet shows each SVG figure 600 px wide inside a box of its own that
-scrolls sideways (book/_static/lessonkit-book.css).
+below 640 px the book's stylesheet (book/_static/lessonkit-book.css) shows each numbered SVG figure
+600 px wide and lets the whole <figure> scroll sideways: the scroll box is labelled by its caption, and
+the caption's permalink is a focusable link inside it, so a keyboard can reach it and scroll it. An SVG
+output outside a figure has no such link and scales to the column instead.
 """
 import pytest
 
 from book_paths import CHAPTERS
 
 pytestmark = pytest.mark.browser
-PAGES = ["index"] + [p.stem for p in CHAPTERS] + ["glossary", "api"]
+PAGES = ["index"] + [p.stem for p in CHAPTERS] + ["glossary", "api", "cheat-sheet", "check-your-filter"]
+
+FIGURES = """() => [...document.querySelectorAll('.bd-article img[src$=".svg"]')].map((img) => {
+    const fig = img.closest('figure');
+    const box = fig || img.parentElement;
+    const cap = fig && fig.querySelector(':scope > figcaption');
+    return {
+        src: img.getAttribute('src'),
+        width: img.getBoundingClientRect().width,
+        inFigure: !!fig,
+        overflowX: getComputedStyle(box).overflowX,
+        boxWidth: box.clientWidth,
+        focusable: !!(fig && fig.querySelector('a[href], [tabindex]:not([tabindex="-1"])')),
+        label: cap ? cap.textContent.trim() : '',
+        captionWidth: cap ? cap.getBoundingClientRect().width : 0,
+    };
+})"""
 
 
 @pytest.mark.parametrize("page", PAGES)
@@ -20,11 +39,34 @@ def test_page_fits_a_phone_and_its_figures_stay_legible(browser, site, page):
         pg.wait_for_load_state("load")
         overflow = pg.evaluate("() => document.documentElement.scrollWidth - window.innerWidth")
         assert overflow <= 0, f"{page}: the page scrolls sideways by {overflow} px at 390 px"
-        widths = pg.evaluate("""() => [...document.querySelectorAll('.bd-article img[src$=".svg"]')]
-            .map((img) => [img.getBoundingClientRect().width,
-                           getComputedStyle(img.parentElement).overflowX])""")
-        for width, parent_overflow in widths:
-            assert width >= 599, f"{page}: an SVG figure is shrunk to {width:.0f} px"
-            assert parent_overflow == "auto", f"{page}: a wide figure without its own scroll box"
+        for f in pg.evaluate(FIGURES):
+            if f["inFigure"]:
+                assert f["width"] >= 599, f"{page}: {f['src']} is shrunk to {f['width']:.0f} px"
+                assert f["overflowX"] == "auto", f"{page}: {f['src']}'s figure does not scroll"
+                assert f["focusable"], f"{page}: {f['src']}'s scroll box has nothing a keyboard can focus"
+                assert f["label"], f"{page}: {f['src']}'s scroll box has no caption to label it"
+                assert f["captionWidth"] <= 390, f"{page}: {f['src']}'s caption is wider than the screen"
+            else:
+                assert f["width"] <= f["boxWidth"] + 0.5, f"{page}: {f['src']} overflows its column"
+    finally:
+        pg.close()
+
+
+def test_a_wide_figure_scrolls_from_the_keyboard(browser, site):
+    """Tab to the figure's permalink, press the right arrow: the figure scrolls and its caption stays."""
+    pg = browser.new_page(viewport={"width": 390, "height": 844})
+    try:
+        pg.goto(f"{site}/05-monte-carlo.html")
+        pg.wait_for_load_state("load")
+        fig = pg.locator("figure#fig-ch5-band")
+        link = fig.locator("figcaption a.headerlink")
+        link.focus()
+        assert pg.evaluate("() => document.activeElement.closest('figure')?.id") == "fig-ch5-band"
+        cap_before = fig.locator("figcaption").bounding_box()["x"]
+        for _ in range(5):
+            pg.keyboard.press("ArrowRight")
+        pg.wait_for_timeout(300)
+        assert fig.evaluate("(el) => el.scrollLeft") > 0
+        assert fig.locator("figcaption").bounding_box()["x"] == pytest.approx(cap_before, abs=1)
     finally:
         pg.close()

@@ -46,3 +46,97 @@ def test_every_glue_reference_is_glued_on_the_page(glue, chapter):
     referenced |= set(re.findall(r"```\{glue:figure\}\s+([A-Za-z0-9_]+)", text))
     missing = sorted(referenced - set(glue[chapter.stem]))
     assert not missing, f"{chapter.name} references glue keys it never glues: {missing}"
+
+
+# --------------------------------------------------------------------------------------------------
+# Ordinals (issue 24 item 16: "41th percentile"): a suffix typed after a glued number cannot follow
+# the number, so glued ordinals come whole from lessonkit.book.put_ordinal.
+SUFFIX_AFTER_GLUE = re.compile(r"\{glue:[a-z]+\}`[^`]*`(st|nd|rd|th)\b")
+ORDINAL = re.compile(r"^(\d+)(st|nd|rd|th)$")
+
+
+@pytest.mark.parametrize("n,expected", [(0, "0th"), (1, "1st"), (2, "2nd"), (3, "3rd"), (4, "4th"),
+                                        (11, "11th"), (12, "12th"), (13, "13th"), (21, "21st"),
+                                        (22, "22nd"), (23, "23rd"), (41, "41st"), (100, "100th"),
+                                        (101, "101st"), (111, "111th"), (112, "112th"), (1013, "1013th")])
+def test_ordinal(n, expected):
+    from lessonkit.book import ordinal
+    assert ordinal(n) == expected
+
+
+@pytest.mark.parametrize("bad", [-1, 2.5, "3", True, None])
+def test_ordinal_rejects_what_is_not_a_whole_number(bad):
+    from lessonkit.book import ordinal
+    with pytest.raises(ValueError, match="value"):
+        ordinal(bad)
+
+
+def test_put_ordinal_rounds_as_the_number_is_printed(monkeypatch):
+    from lessonkit import book
+    seen = {}
+    monkeypatch.setattr(book, "_glue", lambda name, value: seen.__setitem__(name, value))
+    monkeypatch.setattr(book, "_md", lambda text: text)
+    assert book.put_ordinal("a", 41.3) == "41st" and seen["a"] == "41st"
+    assert book.put_ordinal("b", 22.5) == "22nd"      # as f"{22.5:.0f}" prints it (half to even)
+    assert book.put_ordinal("c", 12.49) == "12th"
+    with pytest.raises(ValueError, match="value"):
+        book.put_ordinal("d", float("nan"))
+
+
+def ordinal_of(x):
+    from lessonkit.book import ordinal
+    return ordinal(int(f"{x:.0f}"))
+
+
+@pytest.mark.parametrize("chapter", CHAPTERS, ids=[p.stem for p in CHAPTERS])
+def test_no_suffix_typed_after_a_glued_number(chapter):
+    found = [m.group() for m in SUFFIX_AFTER_GLUE.finditer(chapter.read_text())]
+    assert not found, f"{chapter.name}: glue an ordinal with put_ordinal instead of typing its suffix: {found}"
+
+
+def test_glued_ordinals_are_right(glue):
+    checked = 0
+    for page, values in glue.items():
+        for name, v in values.items():
+            if isinstance(v, str) and (m := ORDINAL.match(v.strip())):
+                assert ordinal_of(int(m.group(1))) == v.strip(), (page, name, v)
+                checked += 1
+    assert checked >= 1
+    g = glue["03-nis"]
+    assert g["ch3_nis_cdf_ord"] == ordinal_of(g["ch3_nis_cdf_pct"]) == "41st"
+
+
+# --------------------------------------------------------------------------------------------------
+# One precision per quantity (issue 24 item 10: the 2-DoF band printed as 7.38 and 7.378): every glued
+# single-sample chi-square band end is shown with the same format wherever the book shows it.
+GLUE_TEXT = re.compile(r"\{glue:text\}`([A-Za-z0-9_]+):([^`]+)`")
+
+
+def _references(glue):
+    from book_paths import BOOK, glued_values
+    pages = {p.stem: p for p in WRITTEN}
+    values = dict(glue)
+    for extra in ("cheat-sheet", "check-your-filter"):
+        pages[extra] = BOOK / f"{extra}.md"
+        values[extra] = glued_values(pages[extra])
+    for stem, path in pages.items():
+        text = CODE_CELL.sub(" ", path.read_text())
+        for name, fmt in GLUE_TEXT.findall(text):
+            v = values[stem].get(name)
+            if isinstance(v, float):
+                yield stem, name, fmt, v
+
+
+def test_one_precision_per_single_sample_band_end(glue):
+    from scipy import stats
+    refs = list(_references(glue))
+    shown = 0
+    for dof in range(1, 7):
+        for q in (0.025, 0.975):
+            end = stats.chi2.ppf(q, dof)
+            fmts = {(fmt, f"{stem}:{name}") for stem, name, fmt, v in refs if abs(v - end) <= 1e-9 * end}
+            shown += bool(fmts)
+            assert len({f for f, _ in fmts}) <= 1, f"chi2({dof}) {q} quantile shown as: {sorted(fmts)}"
+    assert shown >= 4
+    upper2 = {fmt for _, _, fmt, v in refs if abs(v - stats.chi2.ppf(0.975, 2)) < 1e-9}
+    assert upper2 == {".3f"}
