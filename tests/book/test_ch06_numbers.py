@@ -227,7 +227,7 @@ def test_constant_heading_error_grows_linearly_accumulating_one_quadratically(g)
         assert g[f"ch6_kappa_rate_{L}"] == pytest.approx(100 * kappa * L / 2, rel=1e-12)
         assert g[f"ch6_kappa_rate_{L}"] == pytest.approx(lesson, abs=5e-3)
         # the quadratic-growth estimate is what the KITTI-style table measures on short segments
-        assert g[f"ch6_kappa_rate_{L}"] == pytest.approx(g[f"ch6_seg_r2_{L}"], abs=0.02)
+        assert g[f"ch6_kappa_rate_{L}"] == pytest.approx(g[f"ch6_seg_r2_{L}"], rel=0.1)
     # a constant heading error's drift rate does not depend on the segment length: D's own RPE
     # over 1 and 2 steps grows in proportion
     assert g["ch6_d_rpe2"] == pytest.approx(2 * g["ch6_d_rpe"], rel=1e-9)

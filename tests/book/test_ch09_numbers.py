@@ -161,8 +161,11 @@ def test_drill_page_embeds_the_nees_prober_set_up_as_the_drill(built_book):
 
 @pytest.mark.parametrize("title", ["Is this improvement real?", "The 60-second drill", "The bounds sheet"])
 def test_sections_the_exercise_hints_cite_exist(built_book, title):
+    import re
     html = (built_book / f"{CH}.html").read_text()
-    assert f">{title}<" in html, f"no section titled {title!r} (the ch09 exercise hints cite it)"
+    # a question's heading carries its number ("Q7. Is this improvement real?"); the hint cites its title
+    assert re.search(rf">(Q\d+\. )?{re.escape(title)}<", html), \
+        f"no section titled {title!r} (the ch09 exercise hints cite it)"
 
 
 # --------------------------------------------------------------------------------------------------

@@ -108,7 +108,7 @@ def test_glued_ordinals_are_right(glue):
 
 # --------------------------------------------------------------------------------------------------
 # One precision per quantity (issue 24 item 10: the 2-DoF band printed as 7.38 and 7.378): every glued
-# single-sample chi-square band end is shown with the same format wherever the book shows it.
+# chi-square band end, chi2.ppf(q, d N) / N, is shown with the same format wherever the book shows it.
 GLUE_TEXT = re.compile(r"\{glue:text\}`([A-Za-z0-9_]+):([^`]+)`")
 
 
@@ -127,16 +127,19 @@ def _references(glue):
                 yield stem, name, fmt, v
 
 
-def test_one_precision_per_single_sample_band_end(glue):
+def test_one_precision_per_chi_square_band_end(glue):
     from scipy import stats
     refs = list(_references(glue))
-    shown = 0
+    shown, problems = 0, []
     for dof in range(1, 7):
-        for q in (0.025, 0.975):
-            end = stats.chi2.ppf(q, dof)
-            fmts = {(fmt, f"{stem}:{name}") for stem, name, fmt, v in refs if abs(v - end) <= 1e-9 * end}
-            shown += bool(fmts)
-            assert len({f for f, _ in fmts}) <= 1, f"chi2({dof}) {q} quantile shown as: {sorted(fmts)}"
-    assert shown >= 4
+        for runs in (1, 5, 10, 20, 25, 30, 50, 100, 200, 300, 400):
+            for q in (0.025, 0.975):
+                end = stats.chi2.ppf(q, dof * runs) / runs
+                where = {(fmt, f"{stem}:{name}") for stem, name, fmt, v in refs if abs(v - end) <= 1e-9 * end}
+                shown += bool(where)
+                if len({f for f, _ in where}) > 1:
+                    problems.append(f"chi2({dof}) {runs}-run {q} end {end:.5f} shown as {sorted(where)}")
+    assert shown >= 20
+    assert not problems, "\n".join(problems)
     upper2 = {fmt for _, _, fmt, v in refs if abs(v - stats.chi2.ppf(0.975, 2)) < 1e-9}
     assert upper2 == {".3f"}
