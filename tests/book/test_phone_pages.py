@@ -70,3 +70,35 @@ def test_a_wide_figure_scrolls_from_the_keyboard(browser, site):
         assert fig.locator("figcaption").bounding_box()["x"] == pytest.approx(cap_before, abs=1)
     finally:
         pg.close()
+
+
+LEGEND_CLIPS = """() => [...document.querySelectorAll('[data-widget="trajectory_xray"] svg > line + text')].map((t) => {
+    // the right edge of the nearest box that clips this label: an element whose overflow is not
+    // visible or whose containment includes paint, from the label's own <svg> up to the page
+    let clip = Infinity, e = t.ownerSVGElement;
+    while (e && e !== document.documentElement) {
+        const cs = getComputedStyle(e);
+        if (cs.overflowX !== 'visible' || /paint|strict|content/.test(cs.contain)) {
+            clip = Math.min(clip, e.getBoundingClientRect().right);
+        }
+        e = e.parentElement;
+    }
+    return [t.textContent, t.getBoundingClientRect().right, clip];
+})"""
+
+
+def test_trajectory_xray_legends_are_whole_on_a_phone(browser, site):
+    """Issue 24 item 17: at 390 px the X-ray's legend labels ("pose errors", "... dashed") were cut."""
+    pg = browser.new_page(viewport={"width": 390, "height": 844})
+    try:
+        pg.goto(f"{site}/06-ate-rpe.html")
+        pg.wait_for_selector('[data-widget="trajectory_xray"] svg > line + text', timeout=20_000)
+        labels = pg.evaluate(LEGEND_CLIPS)
+        names = {name for name, _, _ in labels}
+        assert {"pose errors", "per-pose error (ATE terms)"} <= names, names
+        assert any(name.endswith("dashed") for name in names), names
+        for name, right, clip in labels:
+            assert right <= clip + 0.5, f"legend label {name!r} ends at {right:.0f} px, clipped at {clip:.0f} px"
+            assert right <= 390, f"legend label {name!r} runs off the screen"
+    finally:
+        pg.close()
