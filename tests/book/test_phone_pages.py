@@ -24,7 +24,9 @@ FIGURES = """() => [...document.querySelectorAll('.bd-article img[src$=".svg"]')
         inFigure: !!fig,
         overflowX: getComputedStyle(box).overflowX,
         boxWidth: box.clientWidth,
-        focusable: !!(fig && fig.querySelector('a[href], [tabindex]:not([tabindex="-1"])')),
+        // something inside the scroll box that can take keyboard focus (a hidden link cannot)
+        focusable: !!fig && [...fig.querySelectorAll('a[href], [tabindex]:not([tabindex="-1"])')]
+            .some((el) => getComputedStyle(el).visibility !== 'hidden' && el.getClientRects().length > 0),
         label: cap ? cap.textContent.trim() : '',
         captionWidth: cap ? cap.getBoundingClientRect().width : 0,
     };
