@@ -102,9 +102,6 @@ def test_bibliography_lists_the_nine_sources(built_book):
         assert needle in html, f"{needle} missing from the bibliography"
     # citations in the chapters resolve to it
     assert "bibliography.html#id" in page("02-nees") or "bibliography.html#" in page("02-nees")
-    # a plain list: docutils' citation markup (role="list" around role="doc-biblioentry", a role ARIA
-    # 1.3 deprecates) fails axe-core's aria-required-children and aria-deprecated-role
-    assert 'role="doc-biblioentry"' not in html and "<ul" in html
 
 
 def test_glossary_terms_are_linked_from_chapters(built_book):
