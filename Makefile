@@ -12,10 +12,10 @@ LABPORT ?= 8888
 
 setup: $(STAMP)
 
-$(STAMP): pyproject.toml constraints.txt
+$(STAMP): pyproject.toml autograder/pyproject.toml constraints.txt
 	test -x $(PYTHON) || $(PY) -m venv $(VENV)
 	$(PYTHON) -m pip install --quiet --upgrade pip
-	$(PYTHON) -m pip install --quiet -c constraints.txt -e '.[book,dev]'
+	$(PYTHON) -m pip install --quiet -c constraints.txt -e '.[course,check,cluster,book,grader,dev]' -e ./autograder
 	touch $(STAMP)
 
 test: setup

@@ -31,8 +31,6 @@ MAGIC = b"\x89MCAP0\r\n"
 _U16 = struct.Struct("<H").unpack_from
 _U32 = struct.Struct("<I").unpack_from
 _REC = struct.Struct("<BQ").unpack_from
-_MSG = struct.Struct("<HIQ").unpack_from
-_CHUNK = struct.Struct("<QQQI").unpack_from
 
 
 class _Unsupported(Exception):
@@ -126,61 +124,61 @@ def read_mcap_rows(path, topics):
 
 
 def _read(mm, topics):
-        if mm[:8] != MAGIC:
+    if mm[:8] != MAGIC:
+        return None
+    try:
+        chunks, chan = _top_level(mm)
+    except (_Unsupported, struct.error, UnicodeDecodeError):
+        return None
+    want = {cid: t for cid, t in chan.items() if t in topics}
+    if set(want.values()) != topics:
+        return None
+    data = np.frombuffer(mm, dtype=np.uint8)
+    acc = {t: ([], []) for t in topics}     # times, (global index, L, rows) per topic
+    count = dict.fromkeys(topics, 0)
+    for start, rlen, compression, index, usize in chunks:
+        hits = [c for c in index if c in want]
+        if not hits:
+            continue
+        if start + rlen > data.size:
             return None
-        try:
-            chunks, chan = _top_level(mm)
-        except (_Unsupported, struct.error, UnicodeDecodeError):
-            return None
-        want = {cid: t for cid, t in chan.items() if t in topics}
-        if set(want.values()) != topics:
-            return None
-        data = np.frombuffer(mm, dtype=np.uint8)
-        acc = {t: ([], []) for t in topics}     # times, (global index, L, rows) per topic
-        count = dict.fromkeys(topics, 0)
-        for start, rlen, compression, index, usize in chunks:
-            hits = [c for c in index if c in want]
-            if not hits:
-                continue
-            if start + rlen > data.size:
+        if compression == "":
+            recs = data[start:start + rlen]
+        else:
+            raw = _decompress(mm[start:start + rlen], compression, usize)
+            if raw is None:
                 return None
-            if compression == "":
-                recs = data[start:start + rlen]
-            else:
-                raw = _decompress(mm[start:start + rlen], compression, usize)
-                if raw is None:
-                    return None
-                recs = np.frombuffer(raw, dtype=np.uint8)
-                rlen = usize
-            for cid in hits:
-                topic = want[cid]
-                ipos = index[cid]
-                blen, = _U32(mm, ipos)
-                ent = np.frombuffer(mm, dtype="<u8", count=blen // 8, offset=ipos + 4).reshape(-1, 2)
-                off = ent[:, 1].astype(np.int64)
-                if off.size == 0:
-                    continue
-                if np.any(off + 31 > rlen):
-                    return None
-                head = recs[off[:, None] + np.arange(11)]
-                if np.any(head[:, 0] != 0x05) or np.any(head[:, 9:11].copy().view("<u2")[:, 0] != cid):
-                    return None
-                size = head[:, 1:9].copy().view("<u8")[:, 0].astype(np.int64) - 22
-                if np.any(size < 0) or np.any(off + 31 + size > rlen):
-                    return None
-                times = recs[(off + 15)[:, None] + np.arange(8)].copy().view("<u8")[:, 0].astype(np.int64)
-                acc[topic][0].append(times)
-                base = count[topic]
-                for L in np.unique(size):
-                    sel = np.flatnonzero(size == L)
-                    rows = _gather(recs, off[sel] + 31, int(L))
-                    acc[topic][1].append((base + sel, rows))
-                count[topic] += off.size
-        out = {}
-        for t in topics:
-            times = np.concatenate(acc[t][0]) if acc[t][0] else np.empty(0, np.int64)
-            order = np.argsort(times, kind="stable")
-            rank = np.empty_like(order)
-            rank[order] = np.arange(order.size)
-            out[t] = (times[order], [(rank[g], rows) for g, rows in acc[t][1]])
-        return out
+            recs = np.frombuffer(raw, dtype=np.uint8)
+            rlen = usize
+        for cid in hits:
+            topic = want[cid]
+            ipos = index[cid]
+            blen, = _U32(mm, ipos)
+            ent = np.frombuffer(mm, dtype="<u8", count=blen // 8, offset=ipos + 4).reshape(-1, 2)
+            off = ent[:, 1].astype(np.int64)
+            if off.size == 0:
+                continue
+            if np.any(off + 31 > rlen):
+                return None
+            head = recs[off[:, None] + np.arange(11)]
+            if np.any(head[:, 0] != 0x05) or np.any(head[:, 9:11].copy().view("<u2")[:, 0] != cid):
+                return None
+            size = head[:, 1:9].copy().view("<u8")[:, 0].astype(np.int64) - 22
+            if np.any(size < 0) or np.any(off + 31 + size > rlen):
+                return None
+            times = recs[(off + 15)[:, None] + np.arange(8)].copy().view("<u8")[:, 0].astype(np.int64)
+            acc[topic][0].append(times)
+            base = count[topic]
+            for L in np.unique(size):
+                sel = np.flatnonzero(size == L)
+                rows = _gather(recs, off[sel] + 31, int(L))
+                acc[topic][1].append((base + sel, rows))
+            count[topic] += off.size
+    out = {}
+    for t in topics:
+        times = np.concatenate(acc[t][0]) if acc[t][0] else np.empty(0, np.int64)
+        order = np.argsort(times, kind="stable")
+        rank = np.empty_like(order)
+        rank[order] = np.arange(order.size)
+        out[t] = (times[order], [(rank[g], rows) for g, rows in acc[t][1]])
+    return out

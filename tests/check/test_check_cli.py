@@ -141,8 +141,8 @@ def test_python_dash_m_lessonkit_runs_and_pyproject_declares_the_script(logdir, 
     assert bad.returncode == 2 and bad.stderr.strip().count("\n") == 0 and "no such file" in bad.stderr
     import tomllib
     meta = tomllib.loads((ROOT / "pyproject.toml").read_text())
-    assert meta["project"]["scripts"]["lessonkit"] == "lessonkit.check.cli:main"
-    assert "rosbags" in meta["project"]["dependencies"]
+    assert meta["project"]["scripts"]["lessonkit"] == "lessonkit.__main__:main"
+    assert "rosbags" in meta["project"]["optional-dependencies"]["check"]
 
 
 def test_progress_on_long_bags_and_t_offset(logdir, tmp_path, capsys, monkeypatch):
