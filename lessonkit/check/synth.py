@@ -179,15 +179,17 @@ _TYPES = {"odometry": "nav_msgs/msg/Odometry", "pose_cov": "geometry_msgs/msg/Po
 TF_CHILD = "base_link_gt"   # child frame of the truth's transform in a written /tf topic
 
 
-def write_bag(path, topics, fmt="ros2", *, compress=False):
+def write_bag(path, topics, fmt="ros2", *, compress=False, frames=None):
     """Write ``topics`` = ``{name: (track, kind)}`` to a bag; ``fmt`` in ``ros1``, ``ros2`` (SQLite3), ``mcap``.
 
     ``kind`` is ``odometry``, ``pose_cov``, ``pose``, ``transform`` or ``tf`` (a ``tf2_msgs/TFMessage``
     holding the track as ``map -> base_link_gt`` beside an unrelated ``odom -> base_link``). For ``ros2``/``mcap`` the path is
     the bag directory rosbags creates (holding ``metadata.yaml`` and the ``.db3``/``.mcap`` file).
     ``compress``: ROS 2 storage compression (zstd chunks in MCAP, as ``ros2 bag record`` writes by default).
+    ``frames``: ``{topic: header.frame_id}`` (default ``map`` for every topic).
     Returns the path of the file or directory to hand to ``lessonkit check``.
     """
+    frames = frames or {}
     from rosbags.typesys import Stores, get_typestore
 
     path = Path(path)
@@ -204,7 +206,7 @@ def write_bag(path, topics, fmt="ros2", *, compress=False):
             events = _events(topics)
             for _, name, k in events:
                 tr, kind = topics[name]
-                msg = _message(store, kind, tr, k)
+                msg = _message(store, kind, tr, k, frame=frames.get(name, "map"))
                 w.write(conns[name], int(round(tr.t[k] * 1e9)), store.serialize_ros1(msg, _TYPES[kind]))
         return path
     from rosbags.rosbag2 import StoragePlugin, Writer
@@ -220,7 +222,7 @@ def write_bag(path, topics, fmt="ros2", *, compress=False):
         conns = {n: w.add_connection(n, _TYPES[k], typestore=store) for n, (_, k) in topics.items()}
         for _, name, k in _events(topics):
             tr, kind = topics[name]
-            msg = _message(store, kind, tr, k)
+            msg = _message(store, kind, tr, k, frame=frames.get(name, "map"))
             w.write(conns[name], int(round(tr.t[k] * 1e9)), store.serialize_cdr(msg, _TYPES[kind]))
     return path
 

@@ -7,6 +7,8 @@ from scipy import stats
 from scipy.spatial.transform import Rotation
 
 from lessonkit.check import analysis as A
+from lessonkit.check import association as As
+from lessonkit.check import stats as St
 from lessonkit.check.readers import CheckError, clean, read_track
 from lessonkit.check.synth import simulated_logs
 from lessonkit.check.track import Track
@@ -24,7 +26,7 @@ def test_association_matches_evo(seed):
     a = np.sort(rng.uniform(0, 10, 300))
     b = np.unique(np.round(np.sort(rng.uniform(-1, 11, 500)), 3))
     for tmax in (0.0, 0.005, 0.01, 0.05):
-        ia, ib = A.associate(a, b, tmax)
+        ia, ib = As.associate(a, b, tmax)
         # evo iterates over the shorter list (here a)
         ea, eb = sync.matching_time_indices(a, b, tmax)
         assert ia.tolist() == ea and ib.tolist() == eb
@@ -33,7 +35,7 @@ def test_association_matches_evo(seed):
 def test_association_with_the_longer_list_first():
     a = np.arange(0, 10, 0.01)
     b = np.arange(0.003, 10, 0.1)
-    ia, ib = A.associate(a, b, 0.01)
+    ia, ib = As.associate(a, b, 0.01)
     eb, ea = sync.matching_time_indices(b, a, 0.01)
     assert ia.tolist() == ea and ib.tolist() == eb and len(ib) == len(b)
 
@@ -97,9 +99,9 @@ def test_planar_blocks_have_the_right_dof():
     T, E = simulated_logs("honest", seed=3)
     res = A.analyse_pair(T, E)
     assert res.planar
-    assert {b: d for b, (_, d) in res.nees.items()} == {"position": 2, "orientation": 1, "pose": 3}
+    assert {b: v[1] for b, v in res.nees.items()} == {"position": 2, "orientation": 1, "pose": 3}
     forced = A.analyse_pair(T, E, dims="3d")
-    assert {b: d for b, (_, d) in forced.nees.items()} == {"position": 3, "orientation": 3, "pose": 6}
+    assert {b: v[1] for b, v in forced.nees.items()} == {"position": 3, "orientation": 3, "pose": 6}
 
 
 def test_nees_block_equals_the_library_nees():
@@ -120,7 +122,7 @@ def test_integrated_autocorrelation_time_of_an_ar1(phi):
     x[0] = w[0]
     for k in range(1, n):
         x[k] = phi * x[k - 1] + w[k]
-    assert A.integrated_autocorrelation_time(x) == pytest.approx((1 + phi) / (1 - phi), rel=0.08)
+    assert St.integrated_autocorrelation_time(x) == pytest.approx((1 + phi) / (1 - phi), rel=0.08)
 
 
 @pytest.mark.parametrize("phi", [0.0, 0.5, 0.9])
@@ -133,11 +135,11 @@ def test_nees_autocorrelation_time_of_an_ar1_error(phi):
     w[0] = rng.standard_normal()
     for k in range(1, n):
         w[k] = phi * w[k - 1] + e[k]
-    tau, order = A.nees_autocorrelation_time(w)
+    tau, order = St.nees_autocorrelation_time(w)
     assert tau == pytest.approx((1 + phi**2) / (1 - phi**2), rel=0.05)
     assert order == (0 if phi == 0 else 1)
     # the same answer, within the same tolerance, from the sample autocorrelation of q = w^2 (long series)
-    assert A.integrated_autocorrelation_time(w**2) == pytest.approx((1 + phi**2) / (1 - phi**2), rel=0.1)
+    assert St.integrated_autocorrelation_time(w**2) == pytest.approx((1 + phi**2) / (1 - phi**2), rel=0.1)
 
 
 def test_nees_autocorrelation_time_of_a_two_dimensional_var1():
@@ -152,7 +154,7 @@ def test_nees_autocorrelation_time_of_a_two_dimensional_var1():
         w[k] = Phi @ w[k - 1] + e[k]
     G0 = solve_discrete_lyapunov(Phi, np.eye(2))
     expected = 1 + 2 * sum(np.sum((np.linalg.matrix_power(Phi, k) @ G0) ** 2) for k in range(1, 200)) / np.sum(G0**2)
-    assert A.nees_autocorrelation_time(w)[0] == pytest.approx(expected, rel=0.05)
+    assert St.nees_autocorrelation_time(w)[0] == pytest.approx(expected, rel=0.05)
 
 
 def _flags(honesty, seeds, blocks=("position", "orientation"), steps=600, nis=None, runs=None):
@@ -174,10 +176,10 @@ def test_the_p_value_and_the_band_give_the_same_verdict():
     rng = np.random.default_rng(7)
     for _ in range(300):
         dof, n_eff = int(rng.integers(1, 7)), float(rng.uniform(1, 400))
-        band = A._band(dof, n_eff, 0.95)
+        band = St._band(dof, n_eff, 0.95)
         mean = float(rng.uniform(0.3 * band[0], 1.5 * band[1]))
-        outside = A._verdict(mean, band) != "consistent"
-        assert (A._p_value(mean, dof, n_eff) < 0.05) == outside, (dof, n_eff, mean, band)
+        outside = St._verdict(mean, band) != "consistent"
+        assert (St._p_value(mean, dof, n_eff) < 0.05) == outside, (dof, n_eff, mean, band)
 
 
 def test_run_verdict_holm():
@@ -266,12 +268,12 @@ def test_coverage_of_an_honest_filter_is_near_95_percent(logs):
 def test_campaign_average_against_chi2_band():
     rng_runs = [simulated_logs("honest", seed=s) for s in range(20)]
     Q = np.stack([A.analyse_pair(T, E).nees["position"][0] for T, E in rng_runs])
-    st = A.campaign_stats(Q, 2, [5.0] * 20)
+    st = St.across_runs_stats(Q, 2, [5.0] * 20)
     assert st["band_per_time"] == pytest.approx(list(__import__("lessonkit").chi2_band(2, runs=20)))
     assert st["fraction_inside_band"] > 0.85 and st["verdict"] == "consistent"
     over = np.stack([A.analyse_pair(T, E).nees["position"][0] for T, E in
                      (simulated_logs("r_small", seed=s) for s in range(20))])
-    assert A.campaign_stats(over, 2, [5.0] * 20)["verdict"] == "overconfident"
+    assert St.across_runs_stats(over, 2, [5.0] * 20)["verdict"] == "overconfident"
 
 
 def test_against_two_independent_estimators():
@@ -332,7 +334,7 @@ def test_interpolated_truth_matches_a_known_trajectory_within_the_linear_bound()
     p, q = _circle(tt, r, w)
     truth = Track(t=tt, p=p, q=q)
     te = np.arange(0.007, 20, 0.033)               # estimate stamps between the truth's
-    keep, got = A.interpolate_truth(truth, te, t_max_diff=0.02)
+    keep, got = As.interpolate_truth(truth, te, t_max_diff=0.02)
     assert keep[:-1].all()                          # every stamp inside the truth's span is bracketed
     p_true, q_true = _circle(te[keep], r, w)
     bound = r * w**2 * h**2 / 8                     # |error| of linear interpolation <= a h^2 / 8
@@ -341,7 +343,7 @@ def test_interpolated_truth_matches_a_known_trajectory_within_the_linear_bound()
     ang = (Rotation.from_quat(got.q) * Rotation.from_quat(q_true).inv()).magnitude()
     assert np.max(ang) < 1e-9                        # slerp is exact for a constant-rate rotation
     # nearest-stamp association on the same data errs by up to w r h / 2 in position
-    it, ie = A.associate(tt, te, 0.02)
+    it, ie = As.associate(tt, te, 0.02)
     assert np.max(np.linalg.norm(p[it] - _circle(te[ie], r, w)[0], axis=1)) > 10 * bound
 
 
@@ -349,7 +351,7 @@ def test_interpolation_needs_both_neighbours_within_t_max_diff():
     tt = np.array([0.0, 0.1, 0.2, 0.5, 0.6])
     truth = Track(t=tt, p=np.column_stack([tt, 0 * tt, 0 * tt]), q=np.tile([0, 0, 0, 1.0], (5, 1)))
     te = np.array([-0.01, 0.05, 0.1, 0.3, 0.55, 0.61])
-    keep, got = A.interpolate_truth(truth, te, t_max_diff=0.06)
+    keep, got = As.interpolate_truth(truth, te, t_max_diff=0.06)
     assert keep.tolist() == [False, True, True, False, True, False]   # 0.3: the gap 0.2-0.5 is too wide
     np.testing.assert_allclose(got.p[:, 0], [0.05, 0.1, 0.55])
 

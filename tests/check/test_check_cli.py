@@ -146,8 +146,8 @@ def test_python_dash_m_lessonkit_runs_and_pyproject_declares_the_script(logdir, 
 
 
 def test_progress_on_long_bags_and_t_offset(logdir, tmp_path, capsys, monkeypatch):
-    from lessonkit.check import readers
-    monkeypatch.setattr(readers, "PROGRESS_MIN", 100)
+    from lessonkit.check import bags
+    monkeypatch.setattr(bags, "PROGRESS_MIN", 100)
     js = tmp_path / "p.json"
     rc, _, err = _run(["check", str(logdir / "honest.bag"), "--est", "/odometry/filtered", "--truth", "/vicon/pose",
                        "--json", str(js)], capsys)

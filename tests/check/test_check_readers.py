@@ -71,7 +71,8 @@ def _with_cov(cov, n=5):
     t = np.arange(n) * 0.1
     C = np.tile(np.eye(6) * 0.01, (n, 1, 1))
     C[3] = cov
-    return Track(t=t, p=np.zeros((n, 3)), q=np.tile([0, 0, 0, 1.0], (n, 1)), cov=C, covered=np.ones(6, bool), source="x")
+    return Track(t=t, p=np.zeros((n, 3)), q=np.tile([0, 0, 0, 1.0], (n, 1)), cov=C, covered=np.ones(6, bool), source="x",
+                 where="message")
 
 
 def test_non_symmetric_covariance_names_message_and_time(tmp_path, logs):
@@ -104,7 +105,7 @@ def test_nan_and_duplicate_rows_are_counted_exclusions(tmp_path):
 def test_stamps_going_backwards_is_an_error(tmp_path):
     f = tmp_path / "e.csv"
     f.write_text("t,x,y\n0,0,0\n0.2,0,0\n0.1,0,0\n")
-    with pytest.raises(CheckError, match=r"stamps go backwards at row 2 \(t = 0\.100000000 s"):
+    with pytest.raises(CheckError, match=r"stamps go backwards at line 4 \(t = 0\.100000000 s"):
         clean(read_track(f), "estimate")
 
 
@@ -127,7 +128,7 @@ def test_bad_csv_headers_and_rows(tmp_path, text, match):
 def test_non_unit_quaternion_is_an_error(tmp_path):
     f = tmp_path / "q.csv"
     f.write_text("t,x,y,qx,qy,qz,qw\n0,0,0,0,0,0,1\n1,0,0,0,0,0,2\n")
-    with pytest.raises(CheckError, match="quaternion at row 1 .* norm 2"):
+    with pytest.raises(CheckError, match="quaternion at line 3 .* norm 2"):
         clean(read_track(f), "truth")
 
 
@@ -143,7 +144,7 @@ def test_missing_file_and_a_topic_for_a_plain_file(tmp_path, logdir):
                                          ("honest-mcap", "/odom")])
 def test_vectorised_decoding_equals_rosbags_deserialiser(logdir, name, topic):
     from rosbags.highlevel import AnyReader
-    from lessonkit.check import readers as R
+    from lessonkit.check import bags as B
 
     with AnyReader([logdir / name]) as reader:
         conns = [c for c in reader.connections if c.topic == topic]
@@ -155,10 +156,10 @@ def test_vectorised_decoding_equals_rosbags_deserialiser(logdir, name, topic):
             calls.append(1)
             return reader.deserialize(raw, msgtype)
 
-        t, p, q, cov = R._decode(raws, msgtype, reader.is2, deser)
+        t, p, q, cov = B._decode_groups(B._groups(raws), len(raws), msgtype, reader.is2, deser)
         assert len(calls) == 2                      # only the two spot checks: the fast path was taken
         for i in (0, 7, len(raws) - 1):
-            ref = R._fields(reader.deserialize(raws[i], msgtype), msgtype)
+            ref = B._fields(reader.deserialize(raws[i], msgtype), msgtype)
             assert ref[0] == t[i] and list(ref[1]) == p[i].tolist() and list(ref[2]) == q[i].tolist()
             if cov is not None:
                 assert ref[3].tolist() == cov[i].tolist()
@@ -169,7 +170,7 @@ def test_vectorised_decoding_equals_rosbags_deserialiser(logdir, name, topic):
             msg.header.stamp.sec += 1
             return msg
 
-        t2, *_ = R._decode(raws, msgtype, reader.is2, shifted)
+        t2, *_ = B._decode_groups(B._groups(raws), len(raws), msgtype, reader.is2, shifted)
         np.testing.assert_allclose(t2, t + 1.0)
 
 
@@ -234,7 +235,7 @@ def test_mcap_rows_equal_rosbags_payloads_message_for_message(logdir, zstd_mcap,
 
 def test_read_bag_takes_the_mcap_fast_path_and_falls_back_on_what_it_cannot_read(logdir, logs, monkeypatch, tmp_path):
     from lessonkit.check import mcap_raw
-    from lessonkit.check import readers as R
+    from lessonkit.check import bags as R
 
     calls = []
     real = mcap_raw.read_mcap_rows
