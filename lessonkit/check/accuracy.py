@@ -5,11 +5,11 @@ path length and drift, with evo's definitions (``evo_ape`` / ``evo_rpe``).
   aligned already) and of the rotation angles ``|Log(R_true^T R_est)|`` (evo's ``rotation_angle_deg``).
 * **RPE** over index pairs ``(i, j)``: the relative poses ``Q_ij = Q_i^-1 Q_j`` of truth and estimate,
   ``E_ij = Q_ij^-1 P_ij``; translation ``|t(E_ij)|`` and rotation angle of ``E_ij`` in degrees, RMSE over the
-  pairs. The pairs and the translation errors are :func:`lessonkit.trajectory.rpe_details`'s with
-  ``all_pairs=False``, which is evo's default: ``--delta-unit f`` consecutive segments ``(0, d), (d, 2d), ...``;
-  ``--delta-unit m`` evo's ``filter_pairs_by_path``: walk the truth's path from pose 0 and keep the index
-  at which the distance since the last kept index first reaches ``delta`` metres, then pair consecutive
-  kept indices.
+  pairs. The pairs come from :func:`lessonkit.trajectory.rpe_details` with ``all_pairs=False``, evo's
+  default: ``--delta-unit f`` consecutive segments ``(0, d), (d, 2d), ...``; ``--delta-unit m`` evo's
+  ``filter_pairs_by_path``: walk the path from pose 0 and keep the index at which the distance since the
+  last kept index first reaches ``delta`` metres, then pair consecutive kept indices. Like ``evo_rpe``
+  (without ``--pairs_from_reference``) the metres are measured along the (aligned) estimate's path.
 * **Drift**: terminal position error / the truth's path length (:func:`lessonkit.trajectory.drift_rate`).
 """
 from __future__ import annotations
@@ -55,12 +55,18 @@ def accuracy(truth, est, *, delta=1, delta_unit="f"):
     if delta_unit == "f" and not float(delta).is_integer():
         raise CheckError(f"--delta: expected a whole number of frames with --delta-unit f, got {delta:g}")
     try:
-        rel = rpe_details(Pg, Pe, delta=int(delta) if delta_unit == "f" else float(delta),
-                          unit=DELTA_UNITS[delta_unit], all_pairs=False)
+        if delta_unit == "f":
+            rel = rpe_details(Pg, Pe, delta=int(delta), unit="frames", all_pairs=False)
+            pairs, t_err = rel.pairs, rel.errors
+        else:   # evo (pairs_from_reference off) measures the metres along the estimate's own path
+            pairs = rpe_details(Pe, Pe, delta=float(delta), unit="m", all_pairs=False).pairs
     except ValueError as exc:
         raise CheckError(f"--delta {delta:g} --delta-unit {delta_unit}: {exc} ({len(truth)} associated poses)") from None
-    pairs, t_err = rel.pairs, rel.errors
     i, j = pairs[:, 0], pairs[:, 1]
+    if delta_unit == "m":
+        loc_g = np.einsum("mba,mb->ma", Pg[i, :3, :3], Pg[j, :3, 3] - Pg[i, :3, 3])   # R_i^T (t_j - t_i)
+        loc_e = np.einsum("mba,mb->ma", Pe[i, :3, :3], Pe[j, :3, 3] - Pe[i, :3, 3])
+        t_err = np.linalg.norm(loc_e - loc_g, axis=1)
     length = path_length(truth.p)
     try:
         drift = drift_rate(truth.p, est.p)

@@ -26,7 +26,8 @@ PROGRESS_MIN = 20000    # messages: a bag at least this long shows a progress li
 
 
 def _damaged(path, exc):
-    return CheckError(f"{path}: cannot read as a ROS bag ({type(exc).__name__}: {str(exc)[:200] or 'no detail'}); "
+    detail = " ".join(str(exc).split())[:200] or "no detail"
+    return CheckError(f"{path}: cannot read as a ROS bag ({type(exc).__name__}: {detail}); "
                       "the file is damaged or not a bag")
 
 

@@ -247,10 +247,10 @@ def main(argv=None):
                 warnings.simplefilter("ignore")   # numerical warnings on damaged data: the message says it
             return _run(args)
     except CheckError as exc:
-        print(f"lessonkit check: error: {exc}", file=sys.stderr)
+        print("lessonkit check: error: " + " ".join(str(exc).split()), file=sys.stderr)
         return 2
     except (OSError, UnicodeError, MemoryError) as exc:
-        print(f"lessonkit check: error: {type(exc).__name__}: {exc}", file=sys.stderr)
+        print(f"lessonkit check: error: {type(exc).__name__}: " + " ".join(str(exc).split()), file=sys.stderr)
         return 2
     except Exception as exc:  # noqa: BLE001 - the edge: a bug must not look like a failed gate
         if args.debug:
