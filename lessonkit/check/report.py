@@ -66,6 +66,25 @@ def json_summary(summary):
 # ------------------------------------------------------------------------------------------------
 # figures
 # ------------------------------------------------------------------------------------------------
+NO_MATPLOTLIB = ("<p class=note>Figures are drawn with matplotlib, which this install lacks (the engineer's "
+                 "<code>lessonkit[check]</code> install leaves it out): <code>pip install matplotlib</code> adds them. "
+                 "Every number is in the tables and the JSON summary.</p>")
+
+
+def _figure_or_note(draw):
+    """A figure function that returns :data:`NO_MATPLOTLIB` instead of an SVG when matplotlib is missing."""
+    import functools
+
+    @functools.wraps(draw)
+    def wrapper(*a, **k):
+        try:
+            import matplotlib  # noqa: F401 - only whether it is there
+        except ImportError:
+            return NO_MATPLOTLIB
+        return draw(*a, **k)
+    return wrapper
+
+
 def _svg(fig):
     import matplotlib.pyplot as plt
 
@@ -94,6 +113,7 @@ def _figure(*a, **k):
     return plt.subplots(*a, **k)
 
 
+@_figure_or_note
 def fig_trajectory(res, colour):
     fig, ax = _figure(figsize=(5.6, 4.4))
     i = decimate(len(res.truth))
@@ -109,6 +129,7 @@ def fig_trajectory(res, colour):
     return _svg(fig)
 
 
+@_figure_or_note
 def fig_errors(res, colour, t0):
     """Per-axis error with the claimed +-3 sigma envelope (where the message's variance is initialised)."""
     axes_list = [("x", 0, "m"), ("y", 1, "m")] + ([] if res.planar else [("z", 2, "m")])
@@ -135,6 +156,7 @@ def fig_errors(res, colour, t0):
     return _svg(fig)
 
 
+@_figure_or_note
 def fig_lanes(lanes, t0, title_unit="NEES"):
     """One lane per statistic: samples, windowed mean, the window band and the dof line."""
     n = len(lanes)
@@ -163,6 +185,7 @@ def fig_lanes(lanes, t0, title_unit="NEES"):
     return _svg(fig)
 
 
+@_figure_or_note
 def fig_coverage(cons):
     names = list(cons)
     fig, ax = _figure(figsize=(6.4, 0.6 * len(names) + 1.0))
@@ -184,6 +207,7 @@ def fig_coverage(cons):
     return _svg(fig)
 
 
+@_figure_or_note
 def fig_campaign(camp, dt):
     n = len(camp)
     fig, axs = _figure(n, 1, figsize=(9.6, 1.7 * n + 0.4), squeeze=False)

@@ -17,10 +17,27 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import stats
 
-from ..consistency import chi2_band
-from ..trials import wilson_interval
+# scipy.stats (behind chi2_band and wilson_interval too) is imported on first use: a log without a
+# covariance (a TUM pair) never needs it, and it is most of the command's start-up time
+
+
+def chi2_band(dof, runs, confidence):
+    from ..consistency import chi2_band as band
+
+    return band(dof, runs=runs, confidence=confidence)
+
+
+def wilson_interval(k, n, confidence):
+    from ..trials import wilson_interval as interval
+
+    return interval(k, n, confidence)
+
+
+def _chi2():
+    from scipy.stats import chi2
+
+    return chi2
 
 __all__ = ["integrated_autocorrelation_time", "nees_autocorrelation_time", "single_run_stats", "across_runs_stats",
            "holm", "run_verdict", "VERDICTS"]
@@ -152,7 +169,7 @@ def _p_value(mean, dof, n_eff):
     acceptance region is exactly :func:`_band` (``p < a`` if and only if the mean is outside it)."""
     runs = _runs(n_eff)
     x = mean * runs
-    p = 2.0 * min(float(stats.chi2.cdf(x, dof * runs)), float(stats.chi2.sf(x, dof * runs)))
+    p = 2.0 * min(float(_chi2().cdf(x, dof * runs)), float(_chi2().sf(x, dof * runs)))
     return min(1.0, p)
 
 
@@ -234,7 +251,7 @@ def single_run_stats(q, dof, *, confidence=0.95, window=None, white=None):
     mean = float(q.mean())
     band = _band(dof, n_eff, confidence)
     naive = chi2_band(dof, runs=N, confidence=confidence)
-    gate = float(stats.chi2.ppf(0.95, dof))
+    gate = float(_chi2().ppf(0.95, dof))
     inside = float(np.mean(q <= gate))
     # a Wilson interval on the coverage, counted on the whole number of independent samples the band
     # uses (lessonkit.trials, Chapter 7)
@@ -274,7 +291,7 @@ def across_runs_stats(Q, dof, taus, *, confidence=0.95):
     n_eff = float(R * T / tau)
     grand = float(Q.mean())
     gband = _band(dof, n_eff, confidence)
-    gate = float(stats.chi2.ppf(0.95, dof))
+    gate = float(_chi2().ppf(0.95, dof))
     return {
         "dof": int(dof), "runs": int(R), "steps": int(T), "band_per_time": list(band),
         "fraction_inside_band": float(inside.mean()), "mean": grand, "n_eff": n_eff, "band": list(gband),
