@@ -139,7 +139,7 @@ def _gate(summary, args, fail):
             reasons.append("not-assessed")
         elif not args.allow_unassessed:
             why = summary["verdicts"].get("consistency", {}).get("detail", "no consistency test")
-            reasons.append(f"nothing assessed: {why} (--allow-unassessed to pass)")
+            reasons.append(f"nothing assessed: {why}; --allow-unassessed accepts that")
     if fail:
         for info in summary.get("read", []):
             if "paired" not in info:
@@ -178,17 +178,17 @@ def _terminal(summary):
 
 def _comparison_terminal(summary):
     rows = summary["comparison"]
-    keys = [k for k in rows[0] if k != "estimate"]
-    width = max(len("estimate"), *(len(r["estimate"]) for r in rows))
-    out = ["  comparison (one truth, " + str(len(rows)) + " estimates):",
-           "  " + "estimate".ljust(width) + "  " + "  ".join(k for k in keys)]
-    for r in rows:
-        cells = []
-        for k in keys:
-            v = r.get(k)
-            cells.append((f"{v:.4g}" if isinstance(v, float) else str(v if v is not None else "–")).ljust(len(k)))
-        out.append("  " + r["estimate"].ljust(width) + "  " + "  ".join(cells))
-    return "\n".join(out)
+    keys = [k for k in rows[0] if k != "estimate" and not k.endswith(" verdict")]
+
+    def fmt(v):
+        return f"{v:.4g}" if isinstance(v, float) else ("–" if v is None else str(v))
+    cols = ["estimate"] + keys
+    cells = [[r["estimate"]] + [fmt(r.get(k)) for k in keys] for r in rows]
+    width = [max(len(c), *(len(row[i]) for row in cells)) for i, c in enumerate(cols)]
+    out = [f"  comparison (one truth, {len(rows)} estimates; run verdicts):",
+           "  " + "  ".join(c.ljust(w) for c, w in zip(cols, width))]
+    out += ["  " + "  ".join(c.ljust(w) for c, w in zip(row, width)) for row in cells]
+    return "\n".join(ln.rstrip() for ln in out)
 
 
 def _run(args):

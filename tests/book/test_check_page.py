@@ -103,3 +103,32 @@ def test_the_embedded_report_renders_in_chromium(browser, site):
     assert frame.locator("svg").count() >= 4
     assert not problems, problems
     page.close()
+
+
+def test_the_comparison_of_two_estimators_matches_a_fresh_analysis(g):
+    """The two-estimator table: the candidate (R ten times too small) is as accurate and overconfident."""
+    from lessonkit.check import analysis as A
+    from lessonkit.check.synth import simulated_logs
+
+    assert g["chk_cmp_n"] == 2
+    assert g["chk_cmp_dep_verdict"].strip() == "consistent"
+    assert g["chk_cmp_cand_verdict"].strip() == "overconfident"
+    for key, honesty in (("dep", "honest"), ("cand", "r_small")):
+        T, E = simulated_logs(honesty, steps=int(g["chk_steps"]), seed=11)
+        res = A.analyse_pair(T, E, align_mode="none").summary
+        assert g[f"chk_cmp_{key}_ate"] == pytest.approx(res["accuracy"]["ate_rmse_m"], rel=1e-9)
+        assert g[f"chk_cmp_{key}_rot"] == pytest.approx(res["accuracy"]["ate_rot_rmse_deg"], rel=1e-9)
+        assert g[f"chk_cmp_{key}_pos"] == pytest.approx(res["consistency"]["position"]["mean"], rel=1e-9)
+    # the same runs as the single-bag section above
+    assert g["chk_cmp_dep_pos"] == pytest.approx(g["chk_h_pos_mean"], rel=1e-12)
+    assert g["chk_cmp_cand_pos"] == pytest.approx(g["chk_o_pos_mean"], rel=1e-12)
+    assert g["chk_cmp_cand_ate"] / g["chk_cmp_dep_ate"] < 1.5
+
+
+def test_the_ci_gate_exit_codes_on_the_page(g):
+    """0 passes only the honest log; the overconfident log, a log with nothing to assess and one half
+    paired fail the gate (1); a damaged bag is bad input (2)."""
+    assert [g[f"chk_exit_{k}"] for k in ("honest", "over", "tum", "half", "damaged")] == [0, 1, 1, 1, 2]
+    text = PAGE.read_text()
+    for flag in ("--fail-on", "--min-paired", "--allow-unassessed"):
+        assert flag in text
