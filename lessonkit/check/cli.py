@@ -58,10 +58,15 @@ def _fraction(text):
     return v
 
 
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):
+        """Bad usage: one line on stderr and exit 2, like every other user error."""
+        self.exit(2, f"lessonkit check: error: {' '.join(message.split())} (lessonkit check --help)\n")
+
+
 def _parser():
-    c = argparse.ArgumentParser(prog="lessonkit check", description=DESCRIPTION,
-                                formatter_class=argparse.RawDescriptionHelpFormatter,
-                                epilog=_EXIT_HELP + "\n\n" + _CSV_HELP)
+    c = _Parser(prog="lessonkit check", description=DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter,
+                epilog=_EXIT_HELP + "\n\n" + _CSV_HELP)
     c.add_argument("path", nargs="+", metavar="FILE|DIR",
                    help="a bag (.bag, .mcap, .db3 or ROS 2 bag directory), a TUM/CSV/KITTI/EuRoC file, several "
                         "estimate files (one comparison table), or a directory of runs")
