@@ -17,7 +17,7 @@ import numpy as np
 
 from .track import CheckError, Track
 
-__all__ = ["bag_topics", "read_bag_track", "read_bag_tracks", "POSE_TYPES", "POSE_COV_TYPES", "TF_TYPE"]
+__all__ = ["bag_topics", "list_topics", "read_bag_track", "read_bag_tracks", "POSE_TYPES", "POSE_COV_TYPES", "TF_TYPE"]
 
 POSE_COV_TYPES = ("nav_msgs/msg/Odometry", "geometry_msgs/msg/PoseWithCovarianceStamped")
 TF_TYPE = "tf2_msgs/msg/TFMessage"
@@ -43,7 +43,7 @@ def _reader(path):
     return reader
 
 
-def _list_topics(topics):
+def list_topics(topics):
     if not topics:
         return "(none)"
     return ", ".join(f"{name} [{typ}]" for name, typ in sorted(topics.items()))
@@ -83,7 +83,7 @@ def _read_bag_tracks(path, topics, *, progress, frames):
         present = {c.topic: c.msgtype for c in reader.connections}
         for topic in topics:
             if topic not in present:
-                raise CheckError(f"{path}: no topic {topic!r}; topics present: " + _list_topics(present))
+                raise CheckError(f"{path}: no topic {topic!r}; topics present: " + list_topics(present))
             if present[topic] not in POSE_TYPES:
                 raise CheckError(f"{path}: topic {topic} has type {present[topic]}; expected one of "
                                  f"{', '.join(POSE_TYPES)}")

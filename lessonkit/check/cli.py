@@ -173,7 +173,7 @@ def _terminal(summary):
         lines.append(f"  {name:<26} {v['verdict']:<15} {v.get('detail', '')}")
     acc = summary.get("accuracy_table")
     if acc:
-        lines.append("  " + ", ".join(f"{k} {Rp._fmt(v) if isinstance(v, float) else v}" for k, v in acc.items()))
+        lines.append("  " + ", ".join(f"{k} {Rp.fmt(v) if isinstance(v, float) else v}" for k, v in acc.items()))
     for w in summary.get("warnings", []):
         lines.append("  warning: " + w)
     for n in summary.get("notes", []):

@@ -62,7 +62,7 @@ def read_track(path, topic=None, *, progress=False, frame=None, fmt="auto"):
         if not topic:
             topics = bags.bag_topics(p)
             raise CheckError(f"{path} is a bag: name the topic to read (--est/--truth); topics present: "
-                             + bags._list_topics(topics))
+                             + bags.list_topics(topics))
         return bags.read_bag_track(p, topic, progress=progress, frame=frame)
     if topic:
         raise CheckError(f"{path}: a topic ({topic}) was given but the file is not a bag")

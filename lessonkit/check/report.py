@@ -14,7 +14,7 @@ import numpy as np
 
 from .. import palette
 
-__all__ = ["VERDICT_COLOURS", "json_summary", "html_report", "decimate", "read_table", "comparison_table"]
+__all__ = ["VERDICT_COLOURS", "json_summary", "html_report", "decimate", "read_table", "comparison_table", "fmt"]
 
 VERDICT_COLOURS = {"consistent": palette.HONEST, "overconfident": palette.OVERCONFIDENT,
                    "underconfident": palette.UNDERCONFIDENT, "inconsistent": palette.OVERCONFIDENT,
@@ -256,7 +256,7 @@ def _badge(label, verdict, detail):
             f'<span>{html.escape(label)}</span><b>{html.escape(verdict)}</b><span>{html.escape(detail)}</span></div>')
 
 
-def _fmt(v, nd=3):
+def fmt(v, nd=3):
     if isinstance(v, float):
         return f"{v:.{nd}g}" if abs(v) < 1e-3 or abs(v) >= 1e5 else f"{v:.{nd}f}"
     return html.escape(str(v))
@@ -279,7 +279,7 @@ def _stats_table(cons, kind="NEES"):
 
 
 def _kv_table(d):
-    rows = "".join(f"<tr><th>{html.escape(str(k))}</th><td class=num>{_fmt(v)}</td></tr>" for k, v in d.items()
+    rows = "".join(f"<tr><th>{html.escape(str(k))}</th><td class=num>{fmt(v)}</td></tr>" for k, v in d.items()
                    if not str(k).startswith("_"))
     return f"<div class=scroll><table>{rows}</table></div>"
 
@@ -350,7 +350,7 @@ def comparison_table(rows):
     """One row per estimate: its run verdict, accuracy and per-block NEES."""
     keys = list(dict.fromkeys(k for r in rows for k in r))
     head = "".join(f"<th>{html.escape(k)}</th>" for k in keys)
-    body = "".join("<tr>" + "".join(f"<td class=num>{_fmt(r.get(k)) if r.get(k) is not None else '–'}</td>" for k in keys)
+    body = "".join("<tr>" + "".join(f"<td class=num>{fmt(r.get(k)) if r.get(k) is not None else '–'}</td>" for k in keys)
                    + "</tr>" for r in rows)
     return f"<div class=scroll><table class=comparison><tr>{head}</tr>{body}</table></div>"
 
