@@ -215,8 +215,8 @@ def _one(args, label, est, truth, other):
     if other is not None:
         read.append(_read_info("other", other))
     summary = {"tool": "lessonkit check", "version": __version__, "mode": mode, "label": label,
-               "inputs": {"path": [str(p) for p in args.path], "est": args.est, "truth": args.truth,
-                          "against": args.against},
+               "inputs": {"path": str(args.path[0]) if len(args.path) == 1 else [str(p) for p in args.path],
+                          "est": args.est, "truth": args.truth, "against": args.against},
                "estimate": {"source": est.source, "type": est.kind, "poses": len(est), "exclusions": est.exclusions,
                             "covariance_dims": [d for d, c in zip(DIMS, est.covered if est.covered is not None
                                                                   else [False] * 6) if c]},
@@ -230,6 +230,13 @@ def _one(args, label, est, truth, other):
         w = _frame_warning(read[0], read[-1], "none")
         if w:
             summary["warnings"].append(w.replace("truth in", "the other estimate in"))
+    if paired is not None:
+        base = read[0]["read"] - read[0]["dropped"].get("skip-first", 0)
+        if base and paired / base < args.min_paired:
+            summary["warnings"].append(f"only {paired} of the estimate's {base} poses ({paired / base:.0%}) were paired "
+                                       f"with the {'truth' if truth is not None else 'other estimate'} (below "
+                                       f"--min-paired {args.min_paired:.0%}): check the clocks (--t-offset) and "
+                                       "--t-max-diff")
     verdicts, figures = {}, []
     if res is not None:
         summary.update({k: v for k, v in res.summary.items() if k != "notes"})

@@ -162,6 +162,8 @@ def test_too_few_pairs_fail_the_gate_with_the_count(tmp_path, capsys):
     rc, _, err = _run(argv, capsys)
     assert rc == 1 and "paired 30% of the estimate e.csv (180 of 600 poses) < --min-paired 50%" in err
     assert _run(argv + ["--min-paired", "0.25"], capsys)[0] == 0
+    rc, out, _ = _run(argv[:4], capsys)                        # no gate: a warning, not a failure
+    assert rc == 0 and "warning: only 180 of the estimate's 600 poses (30%) were paired" in out
 
 
 def test_leading_zero_covariances_are_skipped_and_an_honest_bag_passes(tmp_path, capsys):
