@@ -78,6 +78,8 @@ def describe_read(info):
         counts += "; " + dropped
     if info.get("uninitialised_covariance"):
         counts += f"; {info['uninitialised_covariance']} with an uninitialised covariance (not in the consistency test)"
+    if info.get("covariance"):
+        counts += f"; covariance {info['covariance']}"
     return f"{info['role']:<9} {where} [{kind}{frame}]: {counts}"
 
 
