@@ -1,18 +1,18 @@
 """The self-contained HTML report and the JSON summary of ``lessonkit check``.
 
-The HTML has no external reference: CSS inline, figures as inline SVG drawn by matplotlib (long series
+The HTML has no external reference: CSS inline, figures as plain inline SVG (:mod:`.svg`, no matplotlib; long series
 are decimated for drawing only; every statistic uses all samples).
 """
 from __future__ import annotations
 
 import html
-import io
 import json
 import math
 
 import numpy as np
 
 from .. import palette
+from . import svg as S
 
 __all__ = ["VERDICT_COLOURS", "json_summary", "html_report", "decimate", "read_table", "comparison_table", "fmt"]
 
@@ -64,167 +64,96 @@ def json_summary(summary):
 
 
 # ------------------------------------------------------------------------------------------------
-# figures
+# figures (plain SVG from :mod:`.svg`; the engineer's install has no matplotlib)
 # ------------------------------------------------------------------------------------------------
-NO_MATPLOTLIB = ("<p class=note>Figures are drawn with matplotlib, which this install lacks (the engineer's "
-                 "<code>lessonkit[check]</code> install leaves it out): <code>pip install matplotlib</code> adds them. "
-                 "Every number is in the tables and the JSON summary.</p>")
-
-
-def _figure_or_note(draw):
-    """A figure function that returns :data:`NO_MATPLOTLIB` instead of an SVG when matplotlib is missing."""
-    import functools
-
-    @functools.wraps(draw)
-    def wrapper(*a, **k):
-        try:
-            import matplotlib  # noqa: F401 - only whether it is there
-        except ImportError:
-            return NO_MATPLOTLIB
-        return draw(*a, **k)
-    return wrapper
-
-
-def _svg(fig):
-    import matplotlib.pyplot as plt
-
-    buf = io.StringIO()
-    fig.savefig(buf, format="svg", bbox_inches="tight", dpi=110)
-    plt.close(fig)
-    text = buf.getvalue()
-    return text[text.index("<svg"):]
-
-
-def _style(ax):
-    ax.grid(True, color="#e6e8eb", lw=0.6)
-    for s in ("top", "right"):
-        ax.spines[s].set_visible(False)
-    ax.tick_params(colors=palette.INK, labelsize=8)
-
-
-def _figure(*a, **k):
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-
-    plt.rcParams.update({"svg.fonttype": "none", "font.size": 9, "axes.labelcolor": palette.INK,
-                         "axes.edgecolor": "#9aa1a9"})
-    return plt.subplots(*a, **k)
-
-
-@_figure_or_note
 def fig_trajectory(res, colour):
-    fig, ax = _figure(figsize=(5.6, 4.4))
+    """Top view of the reference and the estimate (equal metres per pixel on both axes)."""
     i = decimate(len(res.truth))
     ref = palette.TRUTH if res.labels[0] == "truth" else palette.MEASUREMENT   # teal is for truth only
-    ax.plot(res.truth.p[i, 0], res.truth.p[i, 1], color=ref, lw=1.8, label=res.labels[0])
-    ax.plot(res.est.p[i, 0], res.est.p[i, 1], color=colour, lw=1.2, ls="--", label=res.labels[1])
-    ax.plot(*res.truth.p[0, :2], "o", color=ref, ms=5)
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.legend(frameon=False, fontsize=8)
-    _style(ax)
-    return _svg(fig)
+    p = S.Panel("y (m)", height=380, equal=True, xlabel="x (m)")
+    p.line(res.truth.p[i, 0], res.truth.p[i, 1], ref, width=2.4, label=res.labels[0])
+    p.line(res.est.p[i, 0], res.est.p[i, 1], colour, width=1.8, dash="7 4", label=res.labels[1])
+    p.marker(res.truth.p[0, 0], res.truth.p[0, 1], ref)
+    return S.figure([p], title=f"Trajectory: {res.labels[0]} and {res.labels[1]}, top view", sharex=False)
 
 
-@_figure_or_note
 def fig_errors(res, colour, t0):
     """Per-axis error with the claimed +-3 sigma envelope (where the message's variance is initialised)."""
     axes_list = [("x", 0, "m"), ("y", 1, "m")] + ([] if res.planar else [("z", 2, "m")])
     if res.e_r is not None:
         axes_list += [("yaw", 5, "deg")] if res.planar else [("roll", 3, "deg"), ("pitch", 4, "deg"), ("yaw", 5, "deg")]
-    n = len(axes_list)
-    fig, axs = _figure(n, 1, figsize=(9.6, 1.45 * n + 0.4), sharex=True, squeeze=False)
     i = decimate(len(res.truth))
     t = res.truth.t[i] - t0
     cov = res.est.cov
-    for ax, (name, d, unit) in zip(axs[:, 0], axes_list):
+    panels = []
+    for name, d, unit in axes_list:
         e = res.e_p[i, d] if d < 3 else res.e_r[i, d - 3]
         k = 180 / math.pi if unit == "deg" else 1.0
+        p = S.Panel(f"{name} ({unit})", height=130)
         if cov is not None and res.est.covered[d]:
             var = cov[i, d, d]
             sig = np.where((var > 0) & (var < 1e5), 3 * np.sqrt(np.abs(var)), np.nan) * k
-            ax.fill_between(t, -sig, sig, color=palette.BAND, lw=0, label=res.labels[3])
-        ax.plot(t, e * k, color=colour, lw=0.9, label=res.labels[2])
-        ax.axhline(0, color=palette.TRUTH, lw=0.8)
-        ax.set_ylabel(f"{name} ({unit})")
-        _style(ax)
-    axs[0, 0].legend(frameon=False, fontsize=8, loc="lower left", bbox_to_anchor=(0, 1.0), ncol=3)
-    axs[-1, 0].set_xlabel("time since start (s)")
-    return _svg(fig)
+            p.band(t, -sig, sig, label=res.labels[3], name=f"±3σ {name}")
+        p.hline(0, palette.TRUTH, width=1.2)
+        p.line(t, e * k, colour, width=1.4, label=res.labels[2], name=f"error {name}")
+        panels.append(p)
+    return S.figure(panels, title="Error per axis" + (" with the claimed ±3σ envelope" if cov is not None else ""),
+                    xlabel="time since start (s)")
 
 
-@_figure_or_note
 def fig_lanes(lanes, t0, title_unit="NEES"):
-    """One lane per statistic: samples, windowed mean, the window band and the dof line."""
-    n = len(lanes)
-    fig, axs = _figure(n, 1, figsize=(9.6, 1.7 * n + 0.4), squeeze=False)
-    for ax, (name, t, q, st) in zip(axs[:, 0], lanes):
+    """One lane per statistic: samples, windowed mean, the window band and the dof line (log scale)."""
+    panels = []
+    for name, t, q, st in lanes:
         colour = VERDICT_COLOURS[st["verdict"]]
         i = decimate(len(q))
-        ax.plot(t[i] - t0, q[i], ".", ms=1.6, color=palette.MEASUREMENT, alpha=0.5, label="per sample",
-                rasterized=True)
         W = st["window"]
         wm = st["_window_means"]
-        if len(wm):
-            tc = t[: len(wm) * W].reshape(len(wm), W).mean(axis=1) - t0
-            lo, hi = st["window_band"]
-            ax.axhspan(lo, hi, color=palette.BAND, lw=0, label=f"band for a {W}-sample window (τ-corrected)")
-            ax.step(tc, wm, where="mid", color=colour, lw=1.5, label=f"{W}-sample mean")
-        ax.axhline(st["dof"], color=palette.INK, lw=0.8, ls=":", label="expected mean = DoF")
         top = max(st["dof"] * 4, float(np.quantile(q, 0.995)) * 1.5, (max(wm) * 1.5 if len(wm) else 0))
         bottom = min(st["dof"] * 0.05, (min(wm) * 0.7 if len(wm) else 1.0), st["window_band"][0] * 0.7)
-        ax.set_yscale("log")   # over- and underconfidence both stay visible
-        ax.set_ylim(max(bottom, 1e-4), top)
-        ax.set_ylabel(f"{name}\n{title_unit} ({st['dof']} DoF)")
-        _style(ax)
-    axs[0, 0].legend(frameon=False, fontsize=7.5, loc="lower left", bbox_to_anchor=(0, 1.0), ncol=4)
-    axs[-1, 0].set_xlabel("time since start (s)")
-    return _svg(fig)
+        p = S.Panel(f"{name}\n{title_unit} ({st['dof']} DoF)", height=170, ylog=True,   # over- and underconfidence both show
+                    ylim=(max(bottom, 1e-4), top))
+        if len(wm):
+            lo, hi = st["window_band"]
+            p.hspan(lo, hi, label=f"band for a {W}-sample window (τ-corrected)")
+        p.dots(t[i] - t0, q[i], palette.MEASUREMENT, label="per sample", name=f"{name} per sample")
+        if len(wm):
+            tc = t[: len(wm) * W].reshape(len(wm), W).mean(axis=1) - t0
+            p.step(tc, wm, colour, width=2.2, label=f"{W}-sample mean", name=f"{name} {W}-sample mean")
+        p.hline(st["dof"], palette.INK, width=1.2, dash="2 3", label="expected mean = DoF")
+        panels.append(p)
+    return S.figure(panels, title=f"{title_unit} per sample and windowed mean against the band",
+                    xlabel="time since start (s)")
 
 
-@_figure_or_note
 def fig_coverage(cons):
+    """Fraction of samples inside their 95 % ellipsoid per block, with its interval."""
     names = list(cons)
-    fig, ax = _figure(figsize=(6.4, 0.6 * len(names) + 1.0))
+    p = S.Panel("", height=52 * len(names) + 10, xlim=(0, 105), ylim=(len(names) - 0.4, -0.6),
+                yticklabels=names, xlabel="samples inside their 95 % ellipsoid (%)")
     for k, name in enumerate(names):
         st = cons[name]
         lo, hi = st["coverage95_interval"]
-        c = VERDICT_COLOURS[st["verdict"]]
-        ax.barh(k, st["coverage95"] * 100, color=c, height=0.55, zorder=2)
-        ax.plot([lo * 100, hi * 100], [k, k], color=palette.INK, lw=1.2, zorder=3)
-        ax.text(min(st["coverage95"] * 100 + 1, 101), k + 0.32, f"{st['coverage95'] * 100:.1f} %", fontsize=8,
-                color=palette.INK)
-    ax.axvline(95, color=palette.TRUTH, lw=1.2, ls="--", label="95 % expected")
-    ax.legend(frameon=False, fontsize=8, loc="lower left", bbox_to_anchor=(0, 1.0))
-    ax.set_yticks(range(len(names)), names)
-    ax.set_xlim(0, 105)
-    ax.set_ylim(-0.6, len(names) - 0.2)
-    ax.set_xlabel("samples inside their 95 % ellipsoid (%)")
-    _style(ax)
-    return _svg(fig)
+        p.hbar(k, st["coverage95"] * 100, VERDICT_COLOURS[st["verdict"]], lo * 100, hi * 100,
+               f"{st['coverage95'] * 100:.1f} %", name=f"coverage {name}")
+    p.vline(95, palette.TRUTH, width=1.8, dash="6 4", label="95 % expected")
+    return S.figure([p], title="95 % ellipsoid coverage per block", sharex=False)
 
 
-@_figure_or_note
 def fig_campaign(camp, dt):
-    n = len(camp)
-    fig, axs = _figure(n, 1, figsize=(9.6, 1.7 * n + 0.4), squeeze=False)
-    for ax, (name, st) in zip(axs[:, 0], camp.items()):
+    """Per-time NEES averaged over the runs against the chi-square band of the average (linear scale)."""
+    panels = []
+    for name, st in camp.items():
         pt = st["_per_time"]
         k = np.arange(len(pt)) * dt
         lo, hi = st["band_per_time"]
-        ax.axhspan(lo, hi, color=palette.BAND, lw=0, label=f"χ²({st['runs']}·{st['dof']})/{st['runs']} 95 % band")
-        ax.plot(k, pt, color=VERDICT_COLOURS[st["verdict"]], lw=1.1, label=f"average over {st['runs']} runs")
-        ax.axhline(st["dof"], color=palette.INK, lw=0.8, ls=":")
-        # linear scale: an average over runs stays near its DoF (plain tick labels read better than 4x10^0)
-        ax.set_ylim(0, max(hi * 1.6, float(pt.max()) * 1.15))
-        ax.set_ylabel(f"{name}\nNEES ({st['dof']} DoF)")
-        _style(ax)
-    axs[0, 0].legend(frameon=False, fontsize=7.5, loc="lower left", bbox_to_anchor=(0, 1.0), ncol=3)
-    axs[-1, 0].set_xlabel("time since run start (s)")
-    return _svg(fig)
+        p = S.Panel(f"{name}\nNEES ({st['dof']} DoF)", height=170, ylim=(0, max(hi * 1.6, float(pt.max()) * 1.15)))
+        p.hspan(lo, hi, label=f"χ²({st['runs']}·{st['dof']})/{st['runs']} 95 % band")
+        p.line(k, pt, VERDICT_COLOURS[st["verdict"]], width=1.6, label=f"average over {st['runs']} runs",
+               name=f"{name} average over runs")
+        p.hline(st["dof"], palette.INK, width=1.2, dash="2 3")
+        panels.append(p)
+    return S.figure(panels, title="Per-time NEES averaged over runs", xlabel="time since run start (s)")
 
 
 # ------------------------------------------------------------------------------------------------
@@ -243,7 +172,9 @@ padding-bottom:.2em}}
 table{{border-collapse:collapse;font-size:.9em;margin:8px 0}}
 td,th{{border-bottom:1px solid #e6e8eb;padding:4px 10px;text-align:left;vertical-align:top}}
 th{{background:#f5f6f8}} td.num{{text-align:right;font-variant-numeric:tabular-nums}}
-.fig svg{{max-width:100%;height:auto}}
+.fig{{flex:1 1 420px;min-width:0;max-width:760px}} .fig svg{{display:block;width:100%;height:auto}}
+@media (max-width:520px){{body{{padding:0 10px}}}}
+@media (min-width:720px){{.lk-fig{{font-size:12px}}}}
 .note{{background:#fff8e6;border-left:4px solid {palette.HONEST};padding:6px 12px;margin:8px 0}}
 .proto li{{margin:3px 0}} code{{background:#f3f4f6;padding:0 3px;border-radius:3px}}
 .row{{display:flex;flex-wrap:wrap;gap:24px;align-items:flex-start}}
