@@ -41,20 +41,16 @@ def nice_ticks(lo, hi, n=5):
     raw = (hi - lo) / max(n, 1)
     mag = 10 ** math.floor(math.log10(raw))
     step = next(m * mag for m in (1, 2, 2.5, 5, 10) if m * mag >= raw)
-    first = math.ceil(lo / step - 1e-9) * step
-    ticks = []
-    v = first
-    while v <= hi + step * 1e-9:
-        ticks.append(0.0 if abs(v) < step * 1e-9 else v)
-        v += step
-    return ticks
+    k0, k1 = math.ceil(lo / step - 1e-9), math.floor(hi / step + 1e-9)
+    return [round(k * step, 12) + 0.0 for k in range(k0, k1 + 1)]   # + 0.0: no -0.0
 
 
 def log_ticks(lo, hi):
     """Decades inside [lo, hi] (with 2 and 5 between them when fewer than three decades show)."""
     a, b = math.floor(math.log10(lo)), math.ceil(math.log10(hi))
-    mult = (1, 2, 5) if b - a <= 2 else (1,)
-    return [m * 10.0 ** k for k in range(a, b + 1) for m in mult if lo <= m * 10.0 ** k <= hi]
+    mult = (1, 2, 5) if math.log10(hi / lo) <= 2 else (1,)
+    vals = (round(m * 10.0 ** k, 12) for k in range(a, b + 1) for m in mult)
+    return [v for v in vals if lo <= v <= hi]
 
 
 def _label(v, ticks):
