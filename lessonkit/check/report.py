@@ -71,7 +71,7 @@ def fig_trajectory(res, colour):
     i = decimate(len(res.truth))
     ref = palette.TRUTH if res.labels[0] == "truth" else palette.MEASUREMENT   # teal is for truth only
     p = S.Panel("y (m)", height=380, equal=True, xlabel="x (m)")
-    p.line(res.truth.p[i, 0], res.truth.p[i, 1], ref, width=2.4, label=res.labels[0])
+    p.line(res.truth.p[i, 0], res.truth.p[i, 1], ref, width=3.6, label=res.labels[0])   # wide: shows under the estimate
     p.line(res.est.p[i, 0], res.est.p[i, 1], colour, width=1.8, dash="7 4", label=res.labels[1])
     p.marker(res.truth.p[0, 0], res.truth.p[0, 1], ref)
     return S.figure([p], title=f"Trajectory: {res.labels[0]} and {res.labels[1]}, top view", sharex=False)
