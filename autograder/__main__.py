@@ -41,18 +41,32 @@ def _bundle(args) -> int:
     return 0
 
 
+def grade_records(args):
+    """The ``grade`` flags as the records :func:`autograder.grade.grade_batch` takes:
+    ``(GradeOptions, Sandbox)`` (ValueError naming the field for a bad value)."""
+    from autograder.records import Cluster, GradeOptions, Lms, Sandbox
+
+    options = GradeOptions(jobs=args.jobs, timeout=args.timeout, submission_timeout=args.submission_timeout,
+                           solutions=args.solutions, feedback_dir=args.feedback, db=args.db, json_out=args.json,
+                           zip_regexp=args.zip_regexp, progress=not args.no_progress,
+                           lms=Lms(args.lms, out=args.lms_out, assignment_id=args.lms_assignment_id) if args.lms else None,
+                           cluster=Cluster(args.cluster) if args.cluster else None)
+    sandbox = Sandbox(enabled=not args.no_sandbox, nproc=args.nproc,
+                      disk_quota=None if args.disk_quota is None else args.disk_quota * 1024 ** 2)
+    return options, sandbox
+
+
 def _grade(args) -> int:
-    from autograder.grade import GradingError, exit_code, grade_batch
+    from autograder import grade
 
     try:
-        results = grade_batch(args.submissions, args.assignment, args.out, jobs=args.jobs, timeout=args.timeout,
-                              db=args.db, use_sandbox=not args.no_sandbox, solutions=args.solutions,
-                              feedback_dir=args.feedback, json_out=args.json, progress=not args.no_progress,
-                              submission_timeout=args.submission_timeout, zip_regexp=args.zip_regexp,
-                              lms=args.lms, lms_out=args.lms_out, lms_assignment_id=args.lms_assignment_id,
-                              cluster=args.cluster, nproc=args.nproc,
-                              disk_quota=None if args.disk_quota is None else args.disk_quota * 1024 ** 2)
-    except GradingError as exc:
+        options, sandbox = grade_records(args)
+    except ValueError as exc:  # a bad flag value, named
+        print(f"autograder: {exc}", file=sys.stderr)
+        return 2
+    try:
+        results = grade.grade_batch(args.submissions, args.assignment, args.out, options, sandbox)
+    except grade.GradingError as exc:
         print(f"autograder: {exc}", file=sys.stderr)
         return 2
     counts = {}
@@ -65,12 +79,12 @@ def _grade(args) -> int:
     if args.lms:
         from autograder.lms import default_path
         print(f"{args.lms} import file: {args.lms_out or default_path(args.lms, out_dir)}")
-    return exit_code(results)
+    return grade.exit_code(results)
 
 
 def main(argv=None) -> int:
+    from autograder.collect import ZIP_REGEXP
     from autograder.config import DEFAULT_CELL_TIMEOUT, DISK_QUOTA, NPROC
-    from autograder.grade import ZIP_REGEXP
 
     ap = argparse.ArgumentParser(prog="python -m autograder", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)

@@ -12,8 +12,8 @@ judge, gradebook, CSV, feedback, report, LMS file. Only the run moves:
 * **On the worker** the task unpacks the template once per worker process (cached by its digest),
   writes the notebook into a fresh job folder and hands it to a long-lived grading process of that
   worker thread (:class:`autograder.pool.WorkerPool`: nbgrader's autograde, the bubblewrap sandbox,
-  the per-submission deadline, a fresh process after a kill), then returns the :class:`RawResult` as
-  a dict: facts, never a verdict. The job folder is removed.
+  the per-submission deadline, a fresh process after a kill), then returns a :class:`WorkerReply`
+  (the :class:`~autograder.records.RawResult`: facts, never a verdict). The job folder is removed.
 * **A worker that dies mid-submission** (crash, OOM killer, a lost node) does not lose it: the
   scheduler runs the task again on another worker. The scheduler counts such deaths per task and
   gives up after ``distributed.scheduler.allowed-failures`` + 1 of them (set it to 1: graded again
@@ -24,8 +24,8 @@ judge, gradebook, CSV, feedback, report, LMS file. Only the run moves:
   ``worker-saturation`` 1.0 it then sends a worker only as many as it has threads, and only the
   submission that was running counts a death, never one merely waiting there.
 * **Failures of the cluster itself** are clear errors: an address that does not answer within
-  ``connect_timeout`` seconds, a scheduler without workers for ``workers_timeout`` seconds, a worker
-  whose sandbox does not work (:func:`worker_check`).
+  :attr:`Cluster.connect_timeout` seconds, a scheduler without workers for
+  :attr:`Cluster.workers_timeout` seconds, a worker whose sandbox does not work (:func:`worker_check`).
 """
 from __future__ import annotations
 
@@ -33,31 +33,46 @@ import atexit
 import hashlib
 import io
 import os
-import re
 import shutil
-import socket
 import tarfile
 import tempfile
 import threading
 import time
 import uuid
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
-from autograder.pool import RawResult, WorkerPool
+from autograder import config
+from autograder.pool import WorkerPool
+from autograder.records import Cluster, GradingError, RawResult, Task
+from autograder.sandbox import check_sandbox
 
-CONNECT_TIMEOUT = 10.0
 #: tasks in flight per worker thread: enough for the scheduler to queue them (one group of more than
 #: twice the threads is "root-ish"), few enough that the notebooks do not pile up in its memory
 WINDOW = 4
 #: the scheduler settings under which a worker's death costs exactly one regrade of the submission that
 #: was running there (and none of a submission merely waiting for that worker)
 RECOMMENDED = {"allowed_failures": 1, "worker_saturation": 1.0}
-WORKERS_TIMEOUT = 300.0
-_ADDRESS = re.compile(r"^(?:(tcp|tls|ws|wss|inproc|ucx)://)?[^\s/:]+(?::\d{1,5})?$")
 
 
-class ClusterError(RuntimeError):
-    """The cluster cannot be used (bad address, no scheduler, no workers, broken worker sandbox)."""
+class ClusterError(GradingError):
+    """The cluster cannot be used (no scheduler, no workers, broken worker sandbox)."""
+
+
+@dataclass(frozen=True)
+class WorkerReply:
+    """What :func:`grade_on_worker` sends back: the raw result and, when the task asked to keep it,
+    the autograded folder's files (relative path -> bytes)."""
+    raw: RawResult
+    files: dict = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class WorkerCheck:
+    """What :func:`worker_check` finds on one worker: ``error`` None or why it cannot grade, and the
+    digest of its grading code (:func:`code_digest`)."""
+    error: str | None
+    code: str
 
 
 # ---- worker side ------------------------------------------------------------------------------------
@@ -101,21 +116,21 @@ def _course(blob: bytes) -> Path:
         return path
 
 
-def grade_on_worker(task: dict, course_blob: bytes, notebook: bytes, deadline: float) -> dict:
-    """The Dask task: grade one submission here; returns ``{"raw": RawResult dict, "files": {...},
-    "worker": host}`` (``files``: the autograded folder, only when ``task["keep_autograded"]``)."""
+def grade_on_worker(task: Task, course_blob: bytes, notebook: bytes, deadline: float) -> WorkerReply:
+    """The Dask task: grade one submission here (its paths are the client's: this worker's own
+    replace them)."""
     import autograder
 
     course = _course(course_blob)
     root = _worker_root()
-    job = root / "jobs" / f"{task['student']}-{uuid.uuid4().hex[:8]}"
+    job = root / "jobs" / f"{task.student}-{uuid.uuid4().hex[:8]}"
     job.mkdir(parents=True)
     try:
         (job / "input.ipynb").write_bytes(notebook)
         repo = Path(autograder.__file__).resolve().parents[1]
-        hide = list(task["hide"]) + [str(root), os.getcwd()] + ([str(repo)] if (repo / "solutions").is_dir() else [])
-        local = dict(task, job_dir=str(job / "job"), template=str(course), notebook=str(job / "input.ipynb"),
-                     hide=hide)
+        hide = list(task.hide) + [str(root), os.getcwd()] + ([str(repo)] if (repo / "solutions").is_dir() else [])
+        local = replace(task, job_dir=str(job / "job"), template=str(course), notebook=str(job / "input.ipynb"),
+                        hide=tuple(hide))
         pool = getattr(_LOCAL, "pool", None)
         if pool is None or pool.deadline != float(deadline):
             pool = _LOCAL.pool = WorkerPool(1, deadline, die_with_parent=True)
@@ -126,29 +141,25 @@ def grade_on_worker(task: dict, course_blob: bytes, notebook: bytes, deadline: f
                 proc = _READY.pop() if _READY else None
         _LOCAL.proc, raw = pool.grade(proc, local)
         files = {}
-        if task.get("keep_autograded"):
-            done = Path(local["job_dir"]) / "course" / "autograded" / task["student"] / task["assignment"]
+        if task.keep_autograded:
+            done = Path(local.job_dir) / "course" / "autograded" / task.student / task.assignment
             for f in sorted(done.rglob("*")) if done.is_dir() else []:
                 if f.is_file() and f.stat().st_size < 50 * 2**20:
                     files[str(f.relative_to(done))] = f.read_bytes()
-        return {"raw": raw.to_dict(), "files": files, "worker": socket.gethostname()}
+        return WorkerReply(raw, files)
     finally:
         shutil.rmtree(job, ignore_errors=True)
 
 
-def worker_check(use_sandbox: bool, deadline: float | None = None) -> dict:
-    """Run on every worker before a batch: ``{"error": None | why this worker cannot grade, "code": digest
-    of the grading code (a worker with another version of the course is reported)}``. With
-    ``deadline``, one grading process per worker thread is started now, so that its imports overlap
-    the client's preparation (as the local pool's ``prestart``)."""
-    from autograder import config
-
+def worker_check(use_sandbox: bool, deadline: float | None = None) -> WorkerCheck:
+    """Run on every worker before a batch: can this worker grade, and with which grading code (a
+    worker with another version of the course is reported)? With ``deadline``, one grading process
+    per worker thread is started now, so that its imports overlap the client's preparation (as the
+    local pool's ``prestart``)."""
     error = None
     try:
         config.ensure_tools_on_path()
         if use_sandbox:
-            from autograder.grade import check_sandbox
-
             check_sandbox()
     except Exception as exc:  # GradingError and anything else: reported to the client
         error = f"{type(exc).__name__}: {exc}"
@@ -163,30 +174,21 @@ def worker_check(use_sandbox: bool, deadline: float | None = None) -> dict:
             alive = [p for p in _READY if p.poll() is None]
             _READY[:] = alive
             spawner = WorkerPool(1, deadline, die_with_parent=True)
-            _READY.extend(spawner._spawn() for _ in range(max(0, threads - len(alive))))
-    return {"error": error, "code": code_digest()}
+            _READY.extend(spawner.spawn() for _ in range(max(0, threads - len(alive))))
+    return WorkerCheck(error, code_digest())
 
 
 def code_digest() -> str:
     """Digest of the grading code that runs on a worker (the kernel side travels in the notebook)."""
     here = Path(__file__).resolve().parent
     h = hashlib.sha256()
-    for name in ("worker.py", "sandbox.py", "config.py", "pool.py", "cluster.py"):
+    for name in ("worker.py", "sandbox.py", "config.py", "pool.py", "cluster.py", "records.py"):
         f = here / name
         h.update(f.read_bytes() if f.is_file() else b"")
     return h.hexdigest()[:12]
 
 
 # ---- client side ------------------------------------------------------------------------------------
-def check_address(address: str) -> str:
-    """The scheduler address, checked for shape (``tcp://host:port``, ``host:port``, ``tls://...``)."""
-    address = str(address or "").strip()
-    if not _ADDRESS.match(address):
-        raise ClusterError(f"--cluster: {address!r} is not a Dask scheduler address (expected e.g. "
-                           "tcp://scheduler-host:8786)")
-    return address
-
-
 def pack_course(template: Path) -> bytes:
     """The parts of a course template a worker needs (``source/``, ``gradebook.db``), as tar.gz bytes."""
     buf = io.BytesIO()
@@ -199,12 +201,13 @@ def pack_course(template: Path) -> bytes:
 class ClusterRunner:
     """The local pool's interface (``prestart``, ``run(tasks, on_done)``, ``close``) over a Dask cluster."""
 
-    def __init__(self, address: str, deadline: float, *, use_sandbox: bool = True,
-                 connect_timeout: float = CONNECT_TIMEOUT, workers_timeout: float = WORKERS_TIMEOUT, log=None):
-        self.address = check_address(address)
+    def __init__(self, cluster: Cluster, deadline: float, *, use_sandbox: bool = True, log=None):
+        if not isinstance(cluster, Cluster):
+            raise ValueError(f"cluster: expected a Cluster record, got {cluster!r}")
+        self.address = cluster.address
         self.deadline = float(deadline)
         self.use_sandbox = bool(use_sandbox)
-        self.connect_timeout, self.workers_timeout = float(connect_timeout), float(workers_timeout)
+        self.connect_timeout, self.workers_timeout = float(cluster.connect_timeout), float(cluster.workers_timeout)
         self.log = log or (lambda msg: None)
         self.client = None
         self.allowed_failures = None
@@ -229,13 +232,13 @@ class ClusterRunner:
             raise ClusterError(f"--cluster: the scheduler at {self.address} has no workers after "
                                f"{self.workers_timeout:g} s; start some with `dask worker {self.address}`") from None
         checks = self.client.run(worker_check, self.use_sandbox, self.deadline)
-        bad = {w: c["error"] for w, c in checks.items() if c.get("error")}
+        bad = {w: c.error for w, c in checks.items() if c.error}
         if bad:
             self.close()
             raise ClusterError("--cluster: these workers cannot grade: " + "; ".join(
                 f"{w}: {e}" for w, e in sorted(bad.items())))
         mine = code_digest()
-        other = sorted(w for w, c in checks.items() if c.get("code") != mine)
+        other = sorted(w for w, c in checks.items() if c.code != mine)
         if other:
             self.log(f"WARNING: --cluster: {len(other)} worker(s) run other grading code than this client "
                      f"({', '.join(other[:3])}): install the same version of the course on every machine")
@@ -273,7 +276,6 @@ class ClusterRunner:
 
         if self.client is None:
             self.prestart()
-        tasks = list(tasks)
         token = uuid.uuid4().hex[:8]
         blobs = {}
         queue = list(tasks)
@@ -283,14 +285,13 @@ class ClusterRunner:
         while queue or flying:
             while queue and len(flying) < WINDOW * self._slots() + 1:
                 task = queue.pop(0)
-                tpl = Path(task["template"])
+                tpl = Path(task.template)
                 if tpl not in blobs:  # in every task, not scattered: a dead worker cannot take it along
                     blobs[tpl] = pack_course(tpl)
-                remote = {k: v for k, v in task.items() if k not in ("job_dir", "template", "notebook")}
-                remote["keep_autograded"] = bool(task.get("keep_autograded"))
-                fut = self.client.submit(grade_on_worker, remote, blobs[tpl], Path(task["notebook"]).read_bytes(),
+                remote = replace(task, job_dir="", template="", notebook="")  # the client's paths stay here
+                fut = self.client.submit(grade_on_worker, remote, blobs[tpl], Path(task.notebook).read_bytes(),
                                          self.deadline, pure=False,
-                                         key=(f"grade-{task['assignment']}", f"{task['student']}-{token}"))
+                                         key=(f"grade-{task.assignment}", f"{task.student}-{token}"))
                 flying[fut] = (task, time.monotonic())
                 fut.add_done_callback(finished.put)
             done = []
@@ -318,13 +319,13 @@ class ClusterRunner:
                     flying.clear()
                     queue.clear()
 
-    def _result(self, fut, task, started, killed_type) -> RawResult:
+    def _result(self, fut, task: Task, started, killed_type) -> RawResult:
         if fut.status == "finished":
-            out = fut.result()
-            raw = RawResult.of(out["raw"])
-            if out.get("files"):
-                dest = Path(task["job_dir"]) / "course" / "autograded" / task["student"] / task["assignment"]
-                for rel, data in out["files"].items():
+            reply = fut.result()
+            raw = reply.raw
+            if reply.files:
+                dest = Path(task.job_dir) / "course" / "autograded" / task.student / task.assignment
+                for rel, data in reply.files.items():
                     target = (dest / rel).resolve()
                     if dest.resolve() in target.parents:
                         target.parent.mkdir(parents=True, exist_ok=True)

@@ -4,6 +4,7 @@ from __future__ import annotations
 import os
 
 DEFAULT_CELL_TIMEOUT = 30  # seconds per cell; nbgrader interrupts the kernel, later cells still run
+DEFAULT_MEMORY = 2 * 1024 ** 3  # bytes of address space per student kernel (RLIMIT_AS)
 
 
 def _env_int(name, default):

@@ -11,7 +11,7 @@ import html
 from pathlib import Path
 
 from autograder import atomic
-
+from autograder.records import Status
 from lessonkit.palette import ALARM, BAND, HONEST, INK, TRUTH
 
 _CSS = f"""
@@ -27,7 +27,7 @@ table{{border-collapse:collapse}} td,th{{padding:.2rem .6rem;border-bottom:1px s
 def render(result) -> str:
     """The feedback page of one submission (a complete HTML document, all text escaped)."""
     e = html.escape
-    bad = result.status != "graded"
+    bad = result.status != Status.GRADED
     out = ["<!DOCTYPE html>", "<html lang='en'><head><meta charset='utf-8'>",
            f"<title>Feedback: {e(result.assignment)} - {e(result.student)}</title>",
            f"<style>{_CSS}</style></head><body>",

@@ -12,7 +12,6 @@ from __future__ import annotations
 import csv
 import json
 import shutil
-import subprocess
 import sys
 import tempfile
 import threading
@@ -20,32 +19,20 @@ import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
-from autograder import atomic, feedback, gradebook, lms as lms_export, report, sandbox
-from autograder.collect import (MAX_NOTEBOOK_BYTES, ZIP_REGEXP, Submission, collect_dir,  # noqa: F401
-                                collect_zip, restore_missing_cells, validate)
-from autograder.config import DEFAULT_CELL_TIMEOUT, ensure_tools_on_path
-from autograder.pool import RawResult, WorkerPool  # noqa: F401
+from autograder import atomic, feedback, gradebook, lms as lms_export, report
+from autograder.cluster import ClusterRunner
+from autograder.collect import collect_dir, collect_zip, validate
+from autograder.config import ensure_tools_on_path
+from autograder.pool import WorkerPool
+from autograder.records import Cluster, GradeOptions, GradingError, Lms, RawResult, Sandbox, Status, Task
+from autograder.sandbox import check_sandbox
 from autograder.spec import load_spec
-from autograder.verdict import Status, SubmissionResult, grade as decide
+from autograder.verdict import SubmissionResult, grade as decide
+
+__all__ = ["Cluster", "GradeOptions", "GradingError", "Lms", "RawResult", "Sandbox", "Status", "Task",
+           "check_sandbox", "exit_code", "grade_batch", "write_csv"]
 
 REPO = Path(__file__).resolve().parents[1]
-
-
-class GradingError(RuntimeError):
-    pass
-
-
-def check_sandbox():
-    """Raise GradingError unless bubblewrap is installed and can create a sandbox here."""
-    bw = sandbox.bwrap_path()
-    if bw is None:
-        raise GradingError("bwrap (bubblewrap) is not installed, so student code cannot be sandboxed. "
-                           "Install it (apt-get install bubblewrap) or pass --no-sandbox to run student "
-                           "code unsandboxed (only for trusted submissions).")
-    probe = subprocess.run(sandbox.probe_argv(bw), capture_output=True, text=True, timeout=60)
-    if probe.returncode != 0:
-        raise GradingError(f"bwrap cannot create a sandbox on this machine ({probe.stderr.strip()[:200]}); "
-                           "fix that or pass --no-sandbox (only for trusted submissions).")
 
 
 @dataclass
@@ -106,15 +93,12 @@ def _collect(submissions: Path, assignment, batch: Batch, zip_regexp):
     return subs, notebooks
 
 
-def _run(pool, subs, notebooks, batch: Batch, *, hide, use_sandbox, memory, timeout, progress,
-         disk_quota=None, nproc=None):
+def _run(pool, subs, notebooks, batch: Batch, *, hide, sandbox: Sandbox, timeout, progress):
     """Step 2 (and 3, inside the kernels): one nbgrader autograde per valid submission."""
-    tasks = [{"job_dir": str(batch.scratch / "jobs" / sub.student), "student": sub.student,
-              "assignment": batch.spec.name, "template": str(batch.template),
-              "notebook": str(batch.scratch / "inputs" / f"{sub.student}.ipynb"),
-              "sandbox": bool(use_sandbox), "hide": [str(h) for h in hide], "memory": int(memory),
-              "timeout": int(timeout), "keep_autograded": bool(batch.spec.manual),
-              "disk_quota": disk_quota, "nproc": nproc}
+    tasks = [Task(student=sub.student, assignment=batch.spec.name,
+                  notebook=str(batch.scratch / "inputs" / f"{sub.student}.ipynb"), template=str(batch.template),
+                  job_dir=str(batch.scratch / "jobs" / sub.student), timeout=timeout, sandbox=sandbox,
+                  hide=tuple(str(h) for h in hide), keep_autograded=bool(batch.spec.manual))
              for sub in subs if sub.student in notebooks]
     raws, lock = {}, threading.Lock()
     bar = None
@@ -124,7 +108,7 @@ def _run(pool, subs, notebooks, batch: Batch, *, hide, use_sandbox, memory, time
 
     def done(task, raw):
         with lock:
-            raws[task["student"]] = raw
+            raws[task.student] = raw
             if bar is not None:
                 bar.update(1)
 
@@ -145,12 +129,12 @@ def _judge(subs, notebooks, raws, batch: Batch, timeout):
                 for c in p.cases:
                     c.message = "not run: the notebook could not be read"
         else:
-            raw = RawResult.of(raws.get(sub.student) or RawResult(grader_error="no result"))
+            raw = raws.get(sub.student) or RawResult(grader_error="no result")
             status = raw.status
             r = decide(batch.spec, sub.student, raw, status, notebooks.get(sub.student), batch.course_cells)
             r.seconds = raw.seconds if sub.student in raws else None
             if raw.grader_error:
-                r.status = str(Status.ERROR)
+                r.status = Status.ERROR
                 r.notes.insert(0, f"The grader failed on this submission ({raw.grader_error}); "
                                   "your instructor has been told.")
             elif status is Status.INVALID:
@@ -186,10 +170,10 @@ def _keep_for_formgrader(results, batch: Batch):
             shutil.copytree(done, dest)
 
 
-def _record(results, batch: Batch, json_out, lms=None):
+def _record(results, batch: Batch, options: GradeOptions, lms_info):
     """Step 5: gradebook (serially, nbgrader's API), CSV, feedback pages, class report, LMS file, JSON.
 
-    ``lms``: None or ``{"kind", "path", "assignment_id", "info": {student: zip name groups}}``."""
+    ``lms_info``: ``{student: the LMS zip file name's groups}`` for :func:`autograder.lms.write`."""
     if batch.spec.manual:
         _keep_for_formgrader(results, batch)
     gradebook.record(batch.db, results)
@@ -198,99 +182,89 @@ def _record(results, batch: Batch, json_out, lms=None):
         for r in results:
             mine = entered.get(r.student, {})
             r.manual = {gid: (pts, mine.get(gid)) for gid, pts in batch.spec.manual.items()}
-    _write_csv(batch.out, batch.spec, results)
+    write_csv(batch.out, batch.spec, results)
     for r in results:
         feedback.write(r, batch.feedback_dir)
     report.write(batch.spec, results, batch.out.parent)   # report.html, misconceptions.csv
-    if lms:
-        lms_export.write(lms["kind"], lms["path"], results, batch.spec.max_score, title=batch.spec.name,
-                         assignment_id=lms.get("assignment_id"), lms_info=lms.get("info"))
-    if json_out:
-        atomic.write_text(json_out, json.dumps([r.to_json() for r in results], indent=1))
-
-
-def grade_batch(submissions, assignment, out, *, jobs=2, timeout=DEFAULT_CELL_TIMEOUT, db=None,
-                use_sandbox=True, solutions=None, feedback_dir=None, json_out=None, progress=True,
-                submission_timeout=None, zip_regexp=ZIP_REGEXP, memory=sandbox.DEFAULT_MEMORY, log=None,
-                lms=None, lms_out=None, lms_assignment_id=None, cluster=None, cluster_options=None,
-                disk_quota=None, nproc=None):
-    """Grade every submission of ``assignment``; returns the list of SubmissionResult.
-
-    Writes the CSV ``out``, feedback HTML under ``feedback_dir`` (default ``<out dir>/feedback``),
-    the gradebook at ``db`` (default ``sqlite:///<out dir>/gradebook.db``), the class report
-    ``<out dir>/report.html`` with ``misconceptions.csv`` and, if asked, a JSON dump and the LMS
-    import file (``lms`` = "canvas" or "moodle", at ``lms_out``, default ``<out dir>/<lms>-grades.csv``).
-    With ``cluster`` (a dask.distributed scheduler address) the submissions are graded on its
-    workers (:mod:`autograder.cluster`) instead of the local pool; everything else is the same
-    (``cluster_options``: ``connect_timeout``, ``workers_timeout`` seconds). ``disk_quota`` (bytes of
-    writable space per submission) and ``nproc`` (processes + threads per kernel) override
-    :data:`autograder.config.DISK_QUOTA` / :data:`~autograder.config.NPROC` for this batch.
-    """
-    if disk_quota is not None and (isinstance(disk_quota, bool) or not isinstance(disk_quota, int)
-                                   or disk_quota < 16 * 1024 ** 2):
-        raise GradingError(f"disk_quota: expected a whole number of bytes, at least 16 MiB, got {disk_quota!r}")
-    if nproc is not None and (isinstance(nproc, bool) or not isinstance(nproc, int) or nproc < 16):
-        raise GradingError(f"nproc: expected a whole number of processes, at least 16 (the kernel itself "
-                           f"runs about a dozen threads), got {nproc!r}")
+    lms = options.lms
     if lms is not None:
-        lms_export.check_ids(lms, [])
-        if lms_assignment_id is not None:
-            lms_export.canvas_header("x", lms_assignment_id)
+        path = Path(lms.out or lms_export.default_path(lms.kind, batch.out.parent)).resolve()
+        lms_export.write(lms.kind, path, results, batch.spec.max_score, title=batch.spec.name,
+                         assignment_id=lms.assignment_id, lms_info=lms_info)
+    if options.json_out:
+        atomic.write_text(options.json_out, json.dumps([r.to_json() for r in results], indent=1))
+
+
+def grade_batch(submissions, assignment, out, options: GradeOptions | None = None,
+                sandbox: Sandbox | None = None, *, log=None) -> list[SubmissionResult]:
+    """Grade every submission of ``assignment`` (a folder or an LMS zip at ``submissions``) into the CSV
+    ``out``; returns the list of SubmissionResult.
+
+    ``options`` (:class:`GradeOptions`, default ``GradeOptions()``) holds the ``grade`` command's
+    settings, ``sandbox`` (:class:`Sandbox`, default ``Sandbox()``: on) how student code runs, ``log``
+    where warnings and notes go (default: stderr). Besides ``out`` it writes feedback HTML under
+    ``options.feedback_dir`` (default ``<out dir>/feedback``), the gradebook at ``options.db`` (default
+    ``sqlite:///<out dir>/gradebook.db``), the class report ``<out dir>/report.html`` with
+    ``misconceptions.csv`` and, if asked, a JSON dump (``options.json_out``) and the LMS import file
+    (``options.lms``). With ``options.cluster`` the submissions are graded on a Dask cluster's workers
+    (:mod:`autograder.cluster`) instead of the local pool; everything else is the same.
+
+    >>> grade_batch("submissions", "ch02-nees", "grades.csv", GradeOptions(jobs=4, lms=Lms("canvas")))  # doctest: +SKIP
+    """
+    options = GradeOptions() if options is None else options
+    sandbox = Sandbox() if sandbox is None else sandbox
+    if not isinstance(options, GradeOptions):
+        raise ValueError(f"options: expected a GradeOptions record or None, got {options!r}")
+    if not isinstance(sandbox, Sandbox):
+        raise ValueError(f"sandbox: expected a Sandbox record or None, got {sandbox!r}")
     log = log or (lambda msg: print(msg, file=sys.stderr))
     ensure_tools_on_path()
-    if use_sandbox and not cluster:  # on a cluster, every worker checks its own sandbox
+    if sandbox.enabled and options.cluster is None:  # on a cluster, every worker checks its own sandbox
         check_sandbox()
-    elif not use_sandbox:
+    elif not sandbox.enabled:
         log("WARNING: --no-sandbox: student code runs with this user's rights and sees its files")
     submissions, out = Path(submissions).resolve(), Path(out).resolve()
-    solutions = Path(solutions or REPO / "solutions").resolve()
-    feedback_dir = Path(feedback_dir or out.parent / "feedback").resolve()
-    db = db or f"sqlite:///{out.parent / 'gradebook.db'}"
-    scratch = Path(tempfile.mkdtemp(prefix="autograder-batch-"))
-    deadline = submission_timeout or max(120, 10 * timeout)
-    if cluster:
-        from autograder.cluster import ClusterError, ClusterRunner
-
-        try:
-            pool = ClusterRunner(cluster, deadline, use_sandbox=use_sandbox, log=log, **(cluster_options or {}))
-            pool.prestart()  # connect, wait for a worker, check the workers' sandboxes
-        except ClusterError as exc:
-            shutil.rmtree(scratch, ignore_errors=True)
-            raise GradingError(str(exc)) from None
+    solutions = Path(options.solutions or REPO / "solutions").resolve()
+    feedback_dir = Path(options.feedback_dir or out.parent / "feedback").resolve()
+    db = options.db or f"sqlite:///{out.parent / 'gradebook.db'}"
+    if options.cluster is not None:
+        pool = ClusterRunner(options.cluster, options.deadline, use_sandbox=sandbox.enabled, log=log)
     else:
-        pool = WorkerPool(jobs, deadline)
-        pool.prestart()  # the workers' imports overlap the preparation
+        pool = WorkerPool(options.jobs, options.deadline)
+    pool.prestart()  # the local workers' imports overlap the preparation; a cluster is checked first
+    scratch = None
     try:
+        scratch = Path(tempfile.mkdtemp(prefix="autograder-batch-"))
         batch = _prepare(assignment, solutions, out, feedback_dir, db, scratch)
-        subs, notebooks = _collect(submissions, assignment, batch, zip_regexp)                    # 1
-        lms_job = None
-        if lms is not None:
+        subs, notebooks = _collect(submissions, assignment, batch, options.zip_regexp)            # 1
+        if options.lms is not None:
             try:
-                lms_export.check_ids(lms, [s.student for s in subs])
+                lms_export.check_ids(options.lms.kind, [s.student for s in subs])
             except ValueError as exc:
                 raise GradingError(str(exc)) from None
-            lms_job = {"kind": lms, "path": Path(lms_out or lms_export.default_path(lms, out.parent)).resolve(),
-                       "assignment_id": lms_assignment_id, "info": {s.student: s.lms or {} for s in subs}}
         hide = [REPO, solutions, scratch, submissions if submissions.is_dir() else submissions.parent,
                 out.parent, feedback_dir, Path.cwd()] + ([batch.db_file.parent] if batch.db_file else [])
-        raws = _run(pool, subs, notebooks, batch, hide=hide, use_sandbox=use_sandbox, memory=memory,
-                    timeout=timeout, progress=progress, disk_quota=disk_quota, nproc=nproc)        # 2, 3
-        results = _judge(subs, notebooks, raws, batch, timeout)                                    # 4
-        _record(results, batch, json_out, lms_job)                                                 # 5
+        raws = _run(pool, subs, notebooks, batch, hide=hide, sandbox=sandbox, timeout=options.timeout,
+                    progress=options.progress)                                                    # 2, 3
+        results = _judge(subs, notebooks, raws, batch, options.timeout)                          # 4
+        _record(results, batch, options, {s.student: s.lms or {} for s in subs})                  # 5
         return results
     finally:
         pool.close()
-        shutil.rmtree(scratch, ignore_errors=True)
+        if scratch is not None:
+            shutil.rmtree(scratch, ignore_errors=True)
 
 
-def _write_csv(out: Path, spec, results):
+def write_csv(out: Path, spec, results):
+    """grades.csv: ``student_id, assignment, score, max_score, status``, one column per part and, with
+    written answers, ``pending`` and one per answer (its score, or ``pending``)."""
     parts, manual = list(spec.parts), list(getattr(spec, "manual", {}))
     with atomic.open_atomic(out, "w", newline="") as f:  # a failed write leaves the old CSV
         w = csv.writer(f)
         w.writerow(["student_id", "assignment", "score", "max_score", "status"] + parts
                    + (["pending"] + manual if manual else []))
         for r in results:
-            row = [r.student, r.assignment, f"{r.score:g}", f"{r.max_score:g}", r.status]
+            row = [r.student, r.assignment, f"{r.score:g}", f"{r.max_score:g}", str(r.status)]
             row += [f"{r.parts[p].score:g}" for p in parts]
             if manual:
                 row += [f"{r.pending:g}"] + ["pending" if r.manual.get(g, (0, None))[1] is None
@@ -300,4 +274,4 @@ def _write_csv(out: Path, spec, results):
 
 def exit_code(results) -> int:
     """0 when every submission got a grade (whatever its status), 1 if the grader failed on one."""
-    return 0 if all(isinstance(r, SubmissionResult) and r.status != Status.ERROR.value for r in results) else 1
+    return 0 if all(isinstance(r, SubmissionResult) and r.status != Status.ERROR for r in results) else 1

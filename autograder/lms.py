@@ -24,8 +24,8 @@ import csv
 from pathlib import Path
 
 from autograder import atomic
+from autograder.records import LMS_KINDS, Status
 
-LMS_KINDS = ("canvas", "moodle")
 CANVAS_COLUMNS = ["Student", "ID", "SIS User ID", "SIS Login ID", "Section"]
 MOODLE_COLUMNS = ["Identifier", "Full name", "Grade", "Maximum Grade"]
 
@@ -33,7 +33,7 @@ MOODLE_COLUMNS = ["Identifier", "Full name", "Grade", "Maximum Grade"]
 def exported_score(result) -> str:
     """The cell for ``result``: its score, or "" (leave the LMS's grade alone) for an error or a
     submission with written answers still pending."""
-    if result.status == "error" or getattr(result, "pending", 0):
+    if result.status == Status.ERROR or getattr(result, "pending", 0):
         return ""
     return f"{result.score:g}"
 

@@ -1,9 +1,10 @@
-"""Step 3 of grading: run nbgrader's autograde on each submission in a pool of worker processes.
+"""Step 2 of grading: run nbgrader's autograde on each submission in a pool of worker processes.
 
 ``--jobs`` long-lived workers (:mod:`autograder.worker`), each grading one submission at a time in
 its own course copy with the sandboxed kernel. A submission past its wall-clock limit is killed with
-its worker (``timed out``) and a fresh worker takes over; the batch goes on. What comes back is a
-:class:`RawResult`: facts only (what the kernel emitted, which cells errored), never a verdict.
+its worker (``timed out``) and a fresh worker takes over; the batch goes on. Each job is a
+:class:`~autograder.records.Task`; what comes back is a :class:`~autograder.records.RawResult`: facts
+only (what the kernel emitted, which cells errored), never a verdict.
 """
 from __future__ import annotations
 
@@ -15,51 +16,12 @@ import subprocess
 import sys
 import threading
 import time
-from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from autograder.verdict import Status
+from autograder.records import RawResult, Task
+from autograder.worker import read_emitted
 
-
-@dataclass
-class RawResult:
-    """What one worker reports about one submission (JSON in ``<job>/result.json``)."""
-    success: bool = False
-    kernel_died: bool = False
-    timed_out: bool = False
-    whole_timeout: bool = False       # the submission's wall-clock limit, not one cell's
-    records: list = field(default_factory=list)   # the kernel's emitted check records
-    bad_lines: int = 0
-    cell_errors: dict = field(default_factory=dict)  # grade_id -> [(ename, evalue)]
-    grader_error: str | None = None   # the grader itself failed (worker crash, exception)
-    notes: list = field(default_factory=list)  # sandbox limits the kernel ran into (disk quota, processes)
-    log_tail: str = ""
-    seconds: float = 0.0
-
-    @classmethod
-    def of(cls, data) -> "RawResult":
-        if isinstance(data, cls):
-            return data
-        known = {k: v for k, v in dict(data or {}).items() if k in cls.__dataclass_fields__}
-        return cls(**known)
-
-    def to_dict(self) -> dict:
-        return asdict(self)
-
-    def get(self, key, default=None):  # mapping-style reads (verdict messages)
-        return getattr(self, key, default)
-
-    @property
-    def status(self) -> Status:
-        if self.whole_timeout:
-            return Status.TIMED_OUT
-        if self.kernel_died:
-            return Status.KERNEL_DIED
-        if self.timed_out:
-            return Status.TIMED_OUT
-        if not self.success:
-            return Status.INVALID
-        return Status.GRADED
+__all__ = ["RawResult", "Task", "WorkerPool"]
 
 
 def _die_with_parent():
@@ -83,7 +45,7 @@ class WorkerPool:
 
     def prestart(self):
         """Start the workers now, so their imports overlap with the parent's own preparations."""
-        self._ready = [self._spawn() for _ in range(self.n)]
+        self._ready = [self.spawn() for _ in range(self.n)]
 
     def close(self):
         """Stop workers that were started but never needed."""
@@ -91,7 +53,8 @@ class WorkerPool:
             self._kill(proc)
         self._ready = []
 
-    def _spawn(self):
+    def spawn(self):
+        """A worker process: one started ahead by :meth:`prestart` if any is left, else a new one."""
         ready = getattr(self, "_ready", None)
         if ready:
             return ready.pop()
@@ -125,19 +88,21 @@ class WorkerPool:
                 return buf.split(b"\n", 1)[0].decode()
         return None
 
-    def grade(self, proc, task):
-        """Grade one ``task`` on the worker process ``proc`` (started if None or dead), within the
+    def grade(self, proc, task: Task):
+        """Grade one :class:`Task` on the worker process ``proc`` (started if None or dead), within the
         deadline; returns ``(proc or None if it had to be killed, RawResult)``."""
+        if not isinstance(task, Task):
+            raise ValueError(f"task: expected an autograder.records.Task, got {type(task).__name__}")
         if proc is None or proc.poll() is not None:
-            proc = self._spawn()
+            proc = self.spawn()
         started = time.monotonic()
         try:
-            proc.stdin.write((json.dumps(task) + "\n").encode())
+            proc.stdin.write((json.dumps(task.to_json()) + "\n").encode())
             proc.stdin.flush()
             line = self._readline(proc, started + self.deadline)
         except (BrokenPipeError, OSError):
             line = None
-        result_file = Path(task["job_dir"]) / "result.json"
+        result_file = Path(task.job_dir) / "result.json"
         if line is not None and result_file.is_file():
             result = RawResult.of(json.loads(result_file.read_text()))
         else:
@@ -149,8 +114,7 @@ class WorkerPool:
             else:
                 result = RawResult(grader_error="the grading worker crashed")
             # what the kernel managed to emit before it was stopped still counts
-            from autograder.worker import read_emitted
-            result.records, result.bad_lines = read_emitted(Path(task["job_dir"]) / "emit" / "records.jsonl")
+            result.records, result.bad_lines = read_emitted(Path(task.job_dir) / "emit" / "records.jsonl")
         result.seconds = round(time.monotonic() - started, 2)
         return proc, result
 

@@ -22,9 +22,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from autograder import atomic
+from autograder.records import Status
+from autograder.rules import FORBIDDEN
+from autograder.verdict import misconception_rules
 from lessonkit.palette import ALARM, BAND, HONEST, INK, OVERCONFIDENT, TRUTH
 
-PROBLEM_STATUSES = ("timed out", "kernel died", "invalid", "error")
+#: the statuses listed as problems (every one but ``graded``)
+PROBLEM_STATUSES = (Status.TIMED_OUT, Status.KERNEL_DIED, Status.INVALID, Status.ERROR)
 SLOWEST = 10
 NONE = "<span class='muted'>none</span>"
 
@@ -80,8 +84,6 @@ class ClassSummary:
 
 def summarise(spec, results) -> ClassSummary:
     """Everything the report shows, as data (the tests read it, the HTML and the CSV render it)."""
-    from autograder.rules import FORBIDDEN
-    from autograder.verdict import _misconception_rules
     results = list(results)
     statuses = {}
     for r in results:
@@ -97,7 +99,7 @@ def summarise(spec, results) -> ClassSummary:
         full = sum(1 for s in got if s >= part.points - 1e-9)
         zero = sum(1 for s in got if s <= 1e-9)
         row = PartRow(name, part.points, statistics.fmean(got) if got else 0.0, full, len(got) - full - zero, zero)
-        row.unrecognised = [r.student for r in results if name in r.parts and r.status != "invalid"
+        row.unrecognised = [r.student for r in results if name in r.parts and r.status != Status.INVALID
                             and r.parts[name].score < part.points - 1e-9
                             and not r.parts[name].misconception and not r.parts[name].forbidden
                             and name not in explained(r)]
@@ -107,7 +109,7 @@ def summarise(spec, results) -> ClassSummary:
         own = [p for p in spec.parts.values() if p.function == m["replaces"]]
         lost = [p.name for p in own if p.name in m.get("expected_lost_parts", [])] or [p.name for p in own]
         question, where = hint_of(spec, lost[0]) if lost else ("", "")
-        broken = sorted(_misconception_rules(spec, m))
+        broken = sorted(misconception_rules(spec, m))
         if broken:  # what these students were told is the rule's hint, not the part's question
             told = next(r["hint"] for r in FORBIDDEN if r["id"] == broken[0])
             question, _, reread = told.partition(" - reread ")
@@ -274,8 +276,6 @@ def _students(ids, limit=60) -> str:
 
 def render(spec, results, *, title=None) -> str:
     """The class report of one graded batch (a complete, self-contained HTML document)."""
-    from autograder.rules import FORBIDDEN
-
     e = html.escape
     s = summarise(spec, results)
     n = s.n

@@ -30,14 +30,15 @@ import os
 import pwd
 import re
 import shutil
+import subprocess
 import sys
 from pathlib import Path
 
 import autograder
 from autograder import config
+from autograder.records import GradingError
 
 KERNEL_NAME = "autograder-sandbox"
-DEFAULT_MEMORY = 2 * 1024 ** 3      # bytes of address space per kernel
 DEFAULT_FSIZE = 64 * 1024 ** 2      # bytes, the largest file a kernel may write
 SHM_SIZE = 16 * 1024 ** 2           # bytes of /dev/shm (semaphores, small shared arrays)
 JAIL = Path(__file__).resolve().parent / "jail.py"
@@ -50,6 +51,19 @@ UID_LOCKS = Path("/tmp/autograder-sandbox-uids")  # one lock file per claimed ui
 def bwrap_path():
     """Absolute path of ``bwrap`` or None when bubblewrap is not installed."""
     return shutil.which("bwrap")
+
+
+def check_sandbox():
+    """Raise GradingError unless bubblewrap is installed and can create a sandbox here."""
+    bw = bwrap_path()
+    if bw is None:
+        raise GradingError("bwrap (bubblewrap) is not installed, so student code cannot be sandboxed. "
+                           "Install it (apt-get install bubblewrap) or pass --no-sandbox to run student "
+                           "code unsandboxed (only for trusted submissions).")
+    probe = subprocess.run(probe_argv(bw), capture_output=True, text=True, timeout=60)
+    if probe.returncode != 0:
+        raise GradingError(f"bwrap cannot create a sandbox on this machine ({probe.stderr.strip()[:200]}); "
+                           "fix that or pass --no-sandbox (only for trusted submissions).")
 
 
 def kernel_python() -> str:
@@ -147,7 +161,7 @@ def _running_uids() -> set:
     return uids
 
 
-def kernel_argv(job, *, sandbox=True, hide=(), memory=DEFAULT_MEMORY, fsize=DEFAULT_FSIZE, uid=None,
+def kernel_argv(job, *, sandbox=True, hide=(), memory=config.DEFAULT_MEMORY, fsize=DEFAULT_FSIZE, uid=None,
                 quota=None, nproc=None):
     """argv of the kernelspec for one submission.
 

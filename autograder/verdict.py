@@ -14,7 +14,6 @@ passes are visible checks. A notebook whose own code targets the grading machine
 from __future__ import annotations
 
 import ast
-import enum
 import json
 import math
 from dataclasses import dataclass, field
@@ -23,21 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from autograder import rules
-
-
-class Status(str, enum.Enum):
-    """What happened to a submission (the CSV's ``status`` column)."""
-    GRADED = "graded"
-    KERNEL_DIED = "kernel died"
-    TIMED_OUT = "timed out"
-    INVALID = "invalid"
-    ERROR = "error"          # the grader itself failed on this submission
-
-    def __str__(self):
-        return self.value
-
-
-STATUSES = tuple(s.value for s in Status)
+from autograder.records import Status
 
 
 @dataclass
@@ -67,7 +52,7 @@ class PartResult:
 class SubmissionResult:
     student: str
     assignment: str
-    status: str
+    status: Status
     max_score: float
     parts: dict = field(default_factory=dict)
     notes: list = field(default_factory=list)
@@ -87,7 +72,7 @@ class SubmissionResult:
         return round(float(sum(pts for pts, s in self.manual.values() if s is None)), 6)
 
     def to_json(self):
-        return {"student": self.student, "assignment": self.assignment, "status": self.status,
+        return {"student": self.student, "assignment": self.assignment, "status": str(self.status),
                 "score": self.score, "max_score": self.max_score, "pending": self.pending,
                 "manual": {k: {"points": v[0], "score": v[1]} for k, v in self.manual.items()},
                 "notes": self.notes, "seconds": self.seconds, "tampering": list(self.tampering),
@@ -228,7 +213,7 @@ def _case_values(fn, part) -> dict:
     return out
 
 
-def _misconception_rules(spec, m):
+def misconception_rules(spec, m):
     """Ids of the FORBIDDEN rules the misconception's own source breaks (e.g. an explicit inverse)."""
     cache = spec.__dict__.setdefault("_mis_rules", {})
     if m["name"] not in cache:
@@ -266,7 +251,7 @@ def _misconception_for(spec, part, values, forbidden_ids=()):
     if not found:
         return None
     want = set(forbidden_ids)
-    same = [m for m in found if _misconception_rules(spec, m) == want]
+    same = [m for m in found if misconception_rules(spec, m) == want]
     return (same or found)[0]
 
 
@@ -331,9 +316,9 @@ def _attribute_upstream(spec, parts, values_by_part):
 
 # ---- the verdict ------------------------------------------------------------------------------------
 def _not_run_message(raw, part, status):
-    if status == "kernel died":
+    if status == Status.KERNEL_DIED:
         return "not run: the kernel died before this check"
-    if status == "timed out" and raw.get("whole_timeout"):
+    if status == Status.TIMED_OUT and raw.get("whole_timeout"):
         return "not run: the submission ran out of time"
     errs = (raw.get("cell_errors") or {}).get(part.grade_id)
     if errs:
@@ -350,7 +335,7 @@ def grade(spec, student, raw, status, submitted_nb=None, test_sources=()) -> Sub
     ``test_sources``: the sources of the course's own (locked) cells, which the tamper scan and the
     source reading skip.
     """
-    result = SubmissionResult(student, spec.name, str(status), spec.max_score)
+    result = SubmissionResult(student, spec.name, Status(status), spec.max_score)
     result.manual = {gid: (pts, None) for gid, pts in getattr(spec, "manual", {}).items()}
     tamper = tampering(submitted_nb, test_sources) if submitted_nb else []
     records = raw.get("records") or []

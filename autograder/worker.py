@@ -1,7 +1,7 @@
 """A grading worker: runs nbgrader's autograde on one submission at a time in its own course copy.
 
-Started by the parent (``autograder.grade``) as ``python -m autograder.worker``; reads one JSON task per
-line on stdin and answers ``DONE <job_dir>`` on stdout once ``<job_dir>/result.json`` is written. The
+Started by the pool (:mod:`autograder.pool`) as ``python -m autograder.worker``; reads one JSON
+:class:`~autograder.records.Task` per line on stdin and answers ``DONE <job_dir>`` on stdout once ``<job_dir>/result.json`` is written. The
 result holds only *raw* facts (nbgrader's success flag, which cells errored with which exception
 names, the values the kernel emitted); verdicts are the parent's job.
 
@@ -18,6 +18,7 @@ import sys
 from pathlib import Path
 
 from autograder import atomic
+from autograder.records import RawResult, Task
 
 MAX_EMIT_BYTES = 4 * 1024 ** 2
 
@@ -100,7 +101,8 @@ def sandbox_uid():
     return _UID[0]
 
 
-def run_task(task: dict) -> dict:
+def run_task(task: Task) -> RawResult:
+    """Grade ``task`` with nbgrader's autograde in a fresh course copy under its ``job_dir``."""
     from nbgrader.apps import NbGraderAPI
     from traitlets.config import Config
 
@@ -108,16 +110,16 @@ def run_task(task: dict) -> dict:
     from autograder import sandbox
 
     agconfig.ensure_tools_on_path()
-    job = Path(task["job_dir"])
-    student, assignment = task["student"], task["assignment"]
+    job = Path(task.job_dir)
+    student, assignment, box = task.student, task.assignment, task.sandbox
     shutil.rmtree(job, ignore_errors=True)
     course = job / "course"
-    template = Path(task["template"])
+    template = Path(task.template)
     shutil.copytree(template / "source", course / "source")
     shutil.copy(template / "gradebook.db", course / "gradebook.db")
     submitted = course / "submitted" / student / assignment
     submitted.mkdir(parents=True)
-    shutil.copy(task["notebook"], submitted / f"{assignment}.ipynb")
+    shutil.copy(task.notebook, submitted / f"{assignment}.ipynb")
     work = course / "autograded" / student / assignment
     dirs = {name: job / name for name in ("runtime", "emit", "home", "tmp", "jupyter")}
     for d in dirs.values():
@@ -125,15 +127,15 @@ def run_task(task: dict) -> dict:
     work.mkdir(parents=True, exist_ok=True)
     kjob = {"work": work, "runtime": dirs["runtime"], "emit": dirs["emit"], "home": dirs["home"],
             "tmp": dirs["tmp"], "emit_file": dirs["emit"] / "records.jsonl"}
-    uid = sandbox_uid() if task["sandbox"] else None
+    uid = sandbox_uid() if box.enabled else None
     kjob["emit_file"].touch()
     if uid is not None:  # the kernel may append to its emit file, and create nothing else on this disk
         os.chown(kjob["emit_file"], uid, uid)
         os.chmod(kjob["emit_file"], 0o600)
-    quota, nproc = task.get("disk_quota") or agconfig.DISK_QUOTA, task.get("nproc") or agconfig.NPROC
-    kname = sandbox.write_kernelspec(dirs["jupyter"], kjob, sandbox=task["sandbox"],
-                                     hide=[Path(h) for h in task["hide"]], memory=task["memory"],
-                                     **({"uid": uid, "quota": quota, "nproc": nproc} if task["sandbox"] else {}))
+    quota, nproc = box.disk_quota or agconfig.DISK_QUOTA, box.nproc or agconfig.NPROC
+    kname = sandbox.write_kernelspec(dirs["jupyter"], kjob, sandbox=box.enabled,
+                                     hide=[Path(h) for h in task.hide], memory=box.memory,
+                                     **({"uid": uid, "quota": quota, "nproc": nproc} if box.enabled else {}))
     os.environ["JUPYTER_PATH"] = str(dirs["jupyter"])
     os.environ["JUPYTER_RUNTIME_DIR"] = str(dirs["runtime"])
     os.environ["TMPDIR"] = str(dirs["runtime"])  # jupyter_client's temporary files, visible to the kernel
@@ -141,7 +143,7 @@ def run_task(task: dict) -> dict:
     c = Config()
     c.CourseDirectory.root = str(course)
     c.CourseDirectory.db_url = f"sqlite:///{course / 'gradebook.db'}"
-    agconfig.apply(c, timeout=task["timeout"])
+    agconfig.apply(c, timeout=task.timeout)
     c.Execute.kernel_name = kname
     c.KernelManager.transport = "ipc"
     c.KernelManager.ip = str(dirs["runtime"] / "kernel")
@@ -160,11 +162,10 @@ def run_task(task: dict) -> dict:
                  or any(e == "CellTimeoutError" for errs in errors.values() for e, _ in errs))
     died = "DeadKernelError" in text or "Kernel died" in text or "kernel died" in text
     hit = (sandbox.limits_hit(output_texts(work / f"{assignment}.ipynb"), monitor, quota=quota, nproc=nproc)
-           if task["sandbox"] else {})
-    return {"success": bool(res.get("success")), "kernel_died": died, "timed_out": timed_out,
-            "records": records, "bad_lines": bad, "cell_errors": errors,
-            "notes": sandbox.limit_notes(hit, quota=quota, nproc=nproc), "log_tail": text[-4000:],
-            "usage": {"peak_disk": monitor.peak_disk, "peak_tasks": monitor.peak_tasks} if monitor else {}}
+           if box.enabled else {})
+    return RawResult(success=bool(res.get("success")), kernel_died=died, timed_out=timed_out, records=records,
+                     bad_lines=bad, cell_errors=errors, notes=sandbox.limit_notes(hit, quota=quota, nproc=nproc),
+                     log_tail=text[-4000:])
 
 
 def main():
@@ -177,15 +178,14 @@ def main():
     import nbgrader.apps  # noqa: F401 - the slow imports happen before the first task arrives
     import nbgrader.converters.autograde  # noqa: F401
     for line in sys.stdin:
-        task = json.loads(line)
-        job = Path(task["job_dir"])
+        task = Task.from_json(json.loads(line))
+        job = Path(task.job_dir)
         try:
             result = run_task(task)
         except Exception as exc:  # reported to the parent, which marks this submission
-            result = {"success": False, "grader_error": f"{type(exc).__name__}: {exc}", "records": [],
-                      "cell_errors": {}, "kernel_died": False, "timed_out": False, "bad_lines": 0}
+            result = RawResult(grader_error=f"{type(exc).__name__}: {exc}")
         job.mkdir(parents=True, exist_ok=True)
-        atomic.write_text(job / "result.json", json.dumps(result))
+        atomic.write_text(job / "result.json", json.dumps(result.to_dict()))
         proto.write(f"DONE {job}\n")
         proto.flush()
 

@@ -107,13 +107,13 @@ def test_csv_and_feedback_survive_a_full_disk(tmp_path, monkeypatch):
 
     spec = SimpleNamespace(parts={"sum_of_squares": 2.0, "quadratic_form": 3.0}, manual={})
     out = tmp_path / "grades.csv"
-    grade._write_csv(out, spec, [_result("ada", 2.0, 3.0), _result("bob", 0.0, 1.0)])
+    grade.write_csv(out, spec, [_result("ada", 2.0, 3.0), _result("bob", 0.0, 1.0)])
     page = feedback.write(_result("ada", 2.0, 3.0), tmp_path / "feedback")
     good_csv, good_page = out.read_text(), page.read_text()
     assert "ada,tiny-two,5,5,graded,2,3" in good_csv and "5 / 5" in good_page
     _disk_fills_after(monkeypatch, room=40)
     with pytest.raises(OSError):
-        grade._write_csv(out, spec, [_result("ada", 0.0, 0.0), _result("bob", 2.0, 3.0)])
+        grade.write_csv(out, spec, [_result("ada", 0.0, 0.0), _result("bob", 2.0, 3.0)])
     with pytest.raises(OSError):
         feedback.write(_result("ada", 0.0, 0.0), tmp_path / "feedback")
     assert out.read_text() == good_csv
