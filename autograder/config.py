@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import os
+import sys
 
 DEFAULT_CELL_TIMEOUT = 30  # seconds per cell; nbgrader interrupts the kernel, later cells still run
 DEFAULT_MEMORY = 2 * 1024 ** 3  # bytes of address space per student kernel (RLIMIT_AS)
@@ -55,9 +56,6 @@ def apply(c, *, timeout: int = DEFAULT_CELL_TIMEOUT):
 
 def ensure_tools_on_path():
     """nbgrader runs ``alembic`` through $PATH: put this interpreter's bin directory first."""
-    import os
-    import sys
-
     bindir = os.path.dirname(sys.executable)
     parts = os.environ.get("PATH", "").split(os.pathsep)
     if bindir not in parts:

@@ -24,7 +24,7 @@ import csv
 from pathlib import Path
 
 from autograder import atomic
-from autograder.records import LMS_KINDS, Status
+from autograder.records import LMS_KINDS, Status, check_assignment_id
 
 CANVAS_COLUMNS = ["Student", "ID", "SIS User ID", "SIS Login ID", "Section"]
 MOODLE_COLUMNS = ["Identifier", "Full name", "Grade", "Maximum Grade"]
@@ -44,8 +44,7 @@ def default_path(kind: str, out_dir) -> Path:
 
 def canvas_header(title: str, assignment_id=None) -> list:
     """The header row: Canvas matches an assignment column by ``Title (id)``."""
-    if assignment_id is not None and not str(assignment_id).isdigit():
-        raise ValueError(f"assignment_id: expected Canvas's numeric assignment id, got {assignment_id!r}")
+    check_assignment_id(assignment_id)
     col = f"{title} ({assignment_id})" if assignment_id is not None else title
     return CANVAS_COLUMNS + [col]
 

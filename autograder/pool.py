@@ -143,6 +143,4 @@ class WorkerPool:
             t.start()
         for t in threads:
             t.join()
-        for proc in getattr(self, "_ready", None) or []:  # started but never needed
-            self._kill(proc)
-        self._ready = []
+        self.close()  # workers started but never needed

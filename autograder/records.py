@@ -67,6 +67,12 @@ def _path(record, name, *, optional=True):
     object.__setattr__(record, name, Path(value))
 
 
+def check_assignment_id(value):
+    """Canvas's assignment id: None or a whole number (the one in the assignment's URL)."""
+    if value is not None and (isinstance(value, bool) or not str(value).isdigit()):
+        raise ValueError(f"assignment_id: expected Canvas's numeric assignment id, got {value!r}")
+
+
 def _flag(name, value):
     if not isinstance(value, bool):
         raise ValueError(f"{name}: expected True or False, got {value!r}")
@@ -109,9 +115,7 @@ class Lms:
         if self.kind not in LMS_KINDS:
             raise ValueError(f"kind: expected one of {', '.join(LMS_KINDS)}, got {self.kind!r}")
         _path(self, "out")
-        if self.assignment_id is not None and (isinstance(self.assignment_id, bool)
-                                               or not str(self.assignment_id).isdigit()):
-            raise ValueError(f"assignment_id: expected Canvas's numeric assignment id, got {self.assignment_id!r}")
+        check_assignment_id(self.assignment_id)
 
 
 @dataclass(frozen=True)

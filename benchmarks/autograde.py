@@ -87,10 +87,10 @@ def plain_nbgrader(assignment: str, subs: Path, work: Path) -> tuple[float, dict
 
 
 def ours(assignment: str, subs: Path, work: Path, jobs: int) -> tuple[float, dict]:
-    from autograder.grade import grade_batch
+    from autograder.grade import GradeOptions, grade_batch
 
     t0 = time.perf_counter()
-    results = grade_batch(subs, assignment, work / "ours" / "grades.csv", jobs=jobs, progress=True)
+    results = grade_batch(subs, assignment, work / "ours" / "grades.csv", GradeOptions(jobs=jobs))
     return time.perf_counter() - t0, {r.student: r.score for r in results}
 
 
@@ -100,7 +100,7 @@ def on_dask(assignment: str, subs: Path, work: Path, workers: int) -> tuple[floa
     from distributed import LocalCluster
 
     from autograder.cluster import RECOMMENDED
-    from autograder.grade import grade_batch
+    from autograder.grade import Cluster, GradeOptions, grade_batch
 
     settings = {"distributed.scheduler.allowed-failures": RECOMMENDED["allowed_failures"],
                 "distributed.scheduler.worker-saturation": RECOMMENDED["worker_saturation"]}
@@ -113,8 +113,8 @@ def on_dask(assignment: str, subs: Path, work: Path, workers: int) -> tuple[floa
             c.wait_for_workers(workers, timeout=120)
         t_up = time.perf_counter() - t0
         t1 = time.perf_counter()
-        results = grade_batch(subs, assignment, work / f"dask{workers}" / "grades.csv", progress=True,
-                              cluster=lc.scheduler_address)
+        results = grade_batch(subs, assignment, work / f"dask{workers}" / "grades.csv",
+                              GradeOptions(cluster=Cluster(lc.scheduler_address)))
         t_grade = time.perf_counter() - t1
     return t_up, t_grade, {r.student: r.score for r in results}
 

@@ -139,20 +139,16 @@ def test_each_misconception_gets_its_partial_score_and_is_named(nees_graded):
         assert "hard-coded" not in html, m["name"]
 
 
-def test_grades_into_an_existing_gradebook_that_lacks_the_assignment(tiny_graded, tmp_path):
-    """--db names a gradebook that exists but has never seen this assignment: it is added, then graded."""
+def test_grades_into_an_existing_gradebook_that_lacks_the_assignment(moodle_graded):
+    """--db names a gradebook that exists but has never seen this assignment: it is added, then graded
+    (the batch is conftest's ``moodle_graded``, shared with test_lms.py)."""
     from nbgrader.api import Gradebook
 
     from autograder.gradebook import scores
-    from autograder.grade import grade_batch
 
-    url = f"sqlite:///{tmp_path / 'course.db'}"
-    with Gradebook(url) as gb:
-        gb.update_or_create_assignment("some-other-assignment")
-    classroom.write_classroom({"solo": tiny_graded["room"]["reference"]}, tmp_path / "subs")
-    results = grade_batch(tmp_path / "subs", classroom.NAME, tmp_path / "out" / "grades.csv", jobs=1, timeout=8,
-                          solutions=classroom.TINY, db=url, progress=False)
-    assert [(r.student, r.score, r.status) for r in results] == [("solo", 5.0, "graded")]
-    assert scores(url, classroom.NAME) == {"solo": 5.0}
+    url = moodle_graded["db"]
+    assert sorted((r.student, r.score, r.status) for r in moodle_graded["results"]) == [
+        ("4711", 5.0, "graded"), ("4712", 0.0, "graded")]
+    assert scores(url, classroom.NAME) == {"4711": 5.0, "4712": 0.0}
     with Gradebook(url) as gb:
         assert {a.name for a in gb.assignments} == {"some-other-assignment", classroom.NAME}

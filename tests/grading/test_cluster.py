@@ -38,16 +38,16 @@ def cluster():
 @pytest.fixture(scope="module")
 def cluster_graded(cluster, tiny_graded, tmp_path_factory):
     """The hostile classroom again, now on the cluster's two workers, sandboxed, as tiny_graded was."""
-    from autograder.grade import grade_batch
+    from autograder.grade import Cluster, GradeOptions, grade_batch
 
     root = tmp_path_factory.mktemp("cluster-classroom")
     classroom.write_classroom(tiny_graded["room"], root / "submissions")
     out = root / "out"
     logs = []
     t0 = time.monotonic()
-    results = grade_batch(root / "submissions", classroom.NAME, out / "grades.csv", timeout=8,
-                          solutions=classroom.TINY, progress=False, cluster=cluster.scheduler_address,
-                          log=logs.append)
+    results = grade_batch(root / "submissions", classroom.NAME, out / "grades.csv",
+                          GradeOptions(timeout=8, solutions=classroom.TINY, progress=False,
+                                       cluster=Cluster(cluster.scheduler_address)), log=logs.append)
     return {"results": {r.student: r for r in results}, "out": out, "logs": logs,
             "seconds": time.monotonic() - t0}
 
@@ -103,7 +103,7 @@ def kill_my_dask_worker():
 
 @pytest.fixture(scope="module")
 def deaths(cluster, tmp_path_factory):
-    from autograder.grade import grade_batch
+    from autograder.grade import Cluster, GradeOptions, Sandbox, grade_batch
 
     root = tmp_path_factory.mktemp("cluster-deaths")
     marker = root / "died-once"
@@ -121,9 +121,10 @@ if not os.path.exists({str(marker)!r}):
                               root / "submissions")
     client = distributed.Client(cluster.scheduler_address, set_as_default=False)
     pids_before = set(client.run(lambda: __import__("os").getpid()).values())
-    results = grade_batch(root / "submissions", classroom.NAME, root / "out" / "grades.csv", timeout=8,
-                          solutions=classroom.TINY, progress=False, cluster=cluster.scheduler_address,
-                          use_sandbox=False, log=lambda m: None)
+    results = grade_batch(root / "submissions", classroom.NAME, root / "out" / "grades.csv",
+                          GradeOptions(timeout=8, solutions=classroom.TINY, progress=False,
+                                       cluster=Cluster(cluster.scheduler_address)),
+                          Sandbox(enabled=False), log=lambda m: None)
     client.wait_for_workers(2, timeout=120)   # the nannies restart the killed workers
     pids_after = set(client.run(lambda: __import__("os").getpid()).values())
     client.close()
@@ -158,7 +159,7 @@ def _closed_port():
 
 
 def test_a_closed_port_is_a_clear_error_quickly(tmp_path):
-    from autograder.grade import GradingError, grade_batch
+    from autograder.grade import Cluster, GradeOptions, GradingError, grade_batch
 
     classroom.write_classroom({"solo": {"nb": json.loads((classroom.TINY / classroom.NAME / f"{classroom.NAME}.ipynb")
                                                          .read_text()), "filename": f"{classroom.NAME}.ipynb"}},
@@ -166,8 +167,8 @@ def test_a_closed_port_is_a_clear_error_quickly(tmp_path):
     address = f"tcp://127.0.0.1:{_closed_port()}"
     t0 = time.monotonic()
     with pytest.raises(GradingError, match="no Dask scheduler answered at " + address.replace(".", r"\.")):
-        grade_batch(tmp_path / "subs", classroom.NAME, tmp_path / "out" / "grades.csv", solutions=classroom.TINY,
-                    progress=False, cluster=address, cluster_options={"connect_timeout": 3})
+        grade_batch(tmp_path / "subs", classroom.NAME, tmp_path / "out" / "grades.csv",
+                    GradeOptions(solutions=classroom.TINY, progress=False, cluster=Cluster(address, connect_timeout=3)))
     assert time.monotonic() - t0 < 15
     assert not (tmp_path / "out" / "grades.csv").exists()
 
@@ -186,14 +187,14 @@ def test_a_malformed_address_is_refused_at_once(tmp_path):
 def test_written_answers_come_back_for_formgrader(cluster, tmp_path):
     """An assignment with a written answer: the autograded notebook the worker made is put beside the
     gradebook as with the local pool (formgrader reads it there), and the answer is pending."""
-    from autograder.grade import grade_batch
+    from autograder.grade import Cluster, GradeOptions, grade_batch
 
     name, gid = "ch10-mission-margin", "written_release_finding"
     src = classroom.load(classroom.REPO / "solutions" / name / f"{name}.ipynb")
     answered = classroom.with_source(src, gid, "It passes with 97.7 %, but a 9 % drift regression fails it.")
     classroom.write_classroom({"ana": {"nb": answered, "filename": f"{name}.ipynb"}}, tmp_path / "subs", name)
-    (r,) = grade_batch(tmp_path / "subs", name, tmp_path / "out" / "grades.csv", progress=False,
-                       cluster=cluster.scheduler_address, log=lambda m: None)
+    (r,) = grade_batch(tmp_path / "subs", name, tmp_path / "out" / "grades.csv",
+                       GradeOptions(progress=False, cluster=Cluster(cluster.scheduler_address)), log=lambda m: None)
     assert r.status == "graded" and r.pending > 0 and r.score == pytest.approx(r.max_score - r.pending)
     kept = tmp_path / "out" / "autograded" / "ana" / name / f"{name}.ipynb"
     assert "a 9 % drift regression fails it" in kept.read_text()

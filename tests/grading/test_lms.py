@@ -124,25 +124,19 @@ def test_canvas_zip_to_canvas_csv_through_the_cli(room, tmp_path):
     assert (out.parent / "report.html").is_file() and (out.parent / "misconceptions.csv").is_file()
 
 
-def test_moodle_zip_to_moodle_worksheet(room, tmp_path):
-    from autograder.grade import grade_batch
-
-    zpath = tmp_path / "moodle.zip"
-    with zipfile.ZipFile(zpath, "w") as zf:
-        zf.writestr(f"Jane Doe_4711_assignsubmission_file_/{classroom.NAME}.ipynb", json.dumps(room["reference"]["nb"]))
-        zf.writestr(f"Ali Ünal_4712_assignsubmission_file_/{classroom.NAME}.ipynb", json.dumps(room["blank"]["nb"]))
-    results = grade_batch(zpath, classroom.NAME, tmp_path / "out" / "grades.csv", jobs=2, timeout=8,
-                          solutions=classroom.TINY, progress=False, lms="moodle")
+def test_moodle_zip_to_moodle_worksheet(moodle_graded):
+    """conftest's ``moodle_graded``: a Moodle zip graded with ``Lms("moodle")`` (shared with test_classroom.py)."""
+    results = moodle_graded["results"]
     assert sorted((r.student, r.score) for r in results) == [("4711", 5.0), ("4712", 0.0)]
-    assert (tmp_path / "out" / "moodle-grades.csv").read_text(encoding="utf-8").splitlines() == [
+    assert (moodle_graded["out"] / "moodle-grades.csv").read_text(encoding="utf-8").splitlines() == [
         "Identifier,Full name,Grade,Maximum Grade", "Participant 4711,Jane Doe,5,5", "Participant 4712,Ali Ünal,0,5"]
 
 
 def test_moodle_export_of_a_folder_is_refused_before_grading(room, tmp_path):
-    from autograder.grade import GradingError, grade_batch
+    from autograder.grade import GradeOptions, GradingError, Lms, grade_batch
 
     classroom.write_classroom({"jdoe": room["reference"]}, tmp_path / "subs")
     with pytest.raises(GradingError, match="participant id"):
-        grade_batch(tmp_path / "subs", classroom.NAME, tmp_path / "out" / "grades.csv", solutions=classroom.TINY,
-                    progress=False, lms="moodle")
+        grade_batch(tmp_path / "subs", classroom.NAME, tmp_path / "out" / "grades.csv",
+                    GradeOptions(solutions=classroom.TINY, progress=False, lms=Lms("moodle")))
     assert not (tmp_path / "out" / "grades.csv").exists()

@@ -55,7 +55,7 @@ class FreeDisk:
 
 @pytest.fixture(scope="module")
 def quota_graded(tmp_path_factory):
-    from autograder.grade import grade_batch
+    from autograder.grade import GradeOptions, Sandbox, grade_batch
 
     if os.geteuid() != 0:
         pytest.skip("the process limit needs the grader to run as root (it drops kernels to another uid)")
@@ -67,9 +67,10 @@ def quota_graded(tmp_path_factory):
         mp.setenv("AUTOGRADER_DISK_QUOTA", str(qc.QUOTA))
         with FreeDisk(tempfile.gettempdir()) as disk:
             started = time.monotonic()
-            results = grade_batch(root / "submissions", classroom.NAME, out / "grades.csv", jobs=2,
-                                  timeout=CELL_TIMEOUT, solutions=classroom.TINY, json_out=out / "results.json",
-                                  progress=False, nproc=qc.NPROC)  # the quota by environment, the limit by argument
+            results = grade_batch(root / "submissions", classroom.NAME, out / "grades.csv",
+                                  GradeOptions(jobs=2, timeout=CELL_TIMEOUT, solutions=classroom.TINY,
+                                               json_out=out / "results.json", progress=False),
+                                  Sandbox(nproc=qc.NPROC))  # the quota by environment, the limit by argument
             wall = time.monotonic() - started
     with open(out / "grades.csv", newline="") as f:
         rows = {r["student_id"]: r for r in csv.DictReader(f)}
@@ -218,25 +219,33 @@ def test_each_worker_claims_its_own_uid():
 
 
 def test_bad_limits_are_refused_before_grading(tmp_path):
-    from autograder.grade import GradingError, grade_batch
+    from autograder import __main__ as cli
+    from autograder.grade import Sandbox
 
     for kw, word in (({"disk_quota": 1000}, "disk_quota"), ({"disk_quota": 2.5e8}, "disk_quota"),
-                     ({"nproc": 3}, "nproc"), ({"nproc": True}, "nproc")):
-        with pytest.raises(GradingError, match=word):
-            grade_batch(tmp_path / "none", classroom.NAME, tmp_path / "grades.csv", solutions=classroom.TINY,
-                        progress=False, **kw)
+                     ({"nproc": 3}, "nproc"), ({"nproc": True}, "nproc"), ({"memory": 10}, "memory"),
+                     ({"enabled": "yes"}, "enabled")):
+        with pytest.raises(ValueError, match=word):
+            Sandbox(**kw)
+    for flag, word in ((["--disk-quota", "1"], "disk_quota"), (["--nproc", "3"], "nproc")):
+        assert cli.main(["grade", str(tmp_path / "none"), "--assignment", classroom.NAME, "--out",
+                         str(tmp_path / "grades.csv"), "--solutions", str(classroom.TINY)] + flag) == 2, word
     assert not (tmp_path / "grades.csv").exists()
 
 
 def test_the_command_line_passes_the_limits(monkeypatch, tmp_path):
     from autograder import __main__ as cli
+    from autograder.grade import Sandbox
 
     seen = {}
 
-    def fake(*args, **kw):
-        seen.update(kw)
+    def fake(submissions, assignment, out, options, sandbox):
+        seen.update(options=options, sandbox=sandbox)
         return []
     monkeypatch.setattr("autograder.grade.grade_batch", fake)
     cli.main(["grade", str(tmp_path), "--assignment", classroom.NAME, "--out", str(tmp_path / "g.csv"),
               "--disk-quota", "64", "--nproc", "40"])
-    assert seen["disk_quota"] == 64 * 1024 ** 2 and seen["nproc"] == 40
+    assert seen["sandbox"] == Sandbox(enabled=True, disk_quota=64 * 1024 ** 2, nproc=40)
+    cli.main(["grade", str(tmp_path), "--assignment", classroom.NAME, "--out", str(tmp_path / "g.csv"),
+              "--no-sandbox"])
+    assert seen["sandbox"] == Sandbox(enabled=False)
