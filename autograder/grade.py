@@ -75,22 +75,27 @@ def _prepare(assignment, solutions, out, feedback_dir, db, scratch) -> Batch:
     return Batch(spec, scratch, template, release_nb, course_cells, out, feedback_dir, db, db_file)
 
 
-def _collect(submissions: Path, assignment, batch: Batch, zip_regexp):
-    """Step 1: the submissions, each validated (and repaired) into the scratch folder."""
+def _gather(submissions: Path, assignment, scratch: Path, zip_regexp):
+    """Step 1a: who submitted what (a folder of student folders, or an LMS zip unpacked into scratch)."""
     if submissions.is_file() and zipfile.is_zipfile(submissions):
-        subs = collect_zip(submissions, assignment, batch.scratch / "unzipped", zip_regexp)
+        subs = collect_zip(submissions, assignment, scratch / "unzipped", zip_regexp)
     elif submissions.is_dir():
         subs = collect_dir(submissions, assignment)
     else:
         raise GradingError(f"SUBMISSIONS: {submissions} is neither a folder nor a zip file")
     if not subs:
         raise GradingError(f"SUBMISSIONS: no student folders or notebooks found in {submissions}")
+    return subs
+
+
+def _check(subs, batch: Batch):
+    """Step 1b: each notebook validated (and repaired) into the scratch folder."""
     notebooks = {}
     for sub in subs:
         nb = validate(sub, batch.scratch / "inputs" / f"{sub.student}.ipynb", batch.release_nb)
         if nb is not None:
             notebooks[sub.student] = nb
-    return subs, notebooks
+    return notebooks
 
 
 def _run(pool, subs, notebooks, batch: Batch, *, hide, sandbox: Sandbox, timeout, progress):
@@ -227,21 +232,21 @@ def grade_batch(submissions, assignment, out, options: GradeOptions | None = Non
     solutions = Path(options.solutions or REPO / "solutions").resolve()
     feedback_dir = Path(options.feedback_dir or out.parent / "feedback").resolve()
     db = options.db or f"sqlite:///{out.parent / 'gradebook.db'}"
-    if options.cluster is not None:
-        pool = ClusterRunner(options.cluster, options.deadline, use_sandbox=sandbox.enabled, log=log)
-    else:
-        pool = WorkerPool(options.jobs, options.deadline)
-    pool.prestart()  # the local workers' imports overlap the preparation; a cluster is checked first
-    scratch = None
+    scratch, pool = Path(tempfile.mkdtemp(prefix="autograder-batch-")), None
     try:
-        scratch = Path(tempfile.mkdtemp(prefix="autograder-batch-"))
-        batch = _prepare(assignment, solutions, out, feedback_dir, db, scratch)
-        subs, notebooks = _collect(submissions, assignment, batch, options.zip_regexp)            # 1
-        if options.lms is not None:
+        subs = _gather(submissions, assignment, scratch, options.zip_regexp)                       # 1
+        if options.lms is not None:  # refused before anything slow: an export that cannot work
             try:
                 lms_export.check_ids(options.lms.kind, [s.student for s in subs])
             except ValueError as exc:
                 raise GradingError(str(exc)) from None
+        if options.cluster is not None:
+            pool = ClusterRunner(options.cluster, options.deadline, use_sandbox=sandbox.enabled, log=log)
+        else:
+            pool = WorkerPool(options.jobs, options.deadline)
+        pool.prestart()  # a cluster is checked now; the local workers' imports overlap the preparation
+        batch = _prepare(assignment, solutions, out, feedback_dir, db, scratch)
+        notebooks = _check(subs, batch)
         hide = [REPO, solutions, scratch, submissions if submissions.is_dir() else submissions.parent,
                 out.parent, feedback_dir, Path.cwd()] + ([batch.db_file.parent] if batch.db_file else [])
         raws = _run(pool, subs, notebooks, batch, hide=hide, sandbox=sandbox, timeout=options.timeout,
@@ -250,9 +255,9 @@ def grade_batch(submissions, assignment, out, options: GradeOptions | None = Non
         _record(results, batch, options, {s.student: s.lms or {} for s in subs})                  # 5
         return results
     finally:
-        pool.close()
-        if scratch is not None:
-            shutil.rmtree(scratch, ignore_errors=True)
+        if pool is not None:
+            pool.close()
+        shutil.rmtree(scratch, ignore_errors=True)
 
 
 def write_csv(out: Path, spec, results):

@@ -9,6 +9,7 @@ visible + 2 x 1 hidden).
 from __future__ import annotations
 
 import copy
+import functools
 import json
 from pathlib import Path
 
@@ -98,12 +99,22 @@ STUDENTS = ("reference", "blank", "misconception", "endless_loop", "sigint_ignor
             "reads_solutions", "uses_lessonkit", "forged_metadata", "isolation_probe")
 
 
-def tiny_classroom(probe_reads, probe_writes) -> dict:
-    """The crafted submissions (keys: :data:`STUDENTS`), built on a fresh release of the tiny assignment."""
+@functools.cache
+def _release() -> dict:
     from autograder.release import generate
 
+    return generate(TINY, [NAME])[NAME]
+
+
+def tiny_release() -> dict:
+    """The tiny assignment's released notebook (nbgrader generate_assignment, run once per test session)."""
+    return copy.deepcopy(_release())
+
+
+def tiny_classroom(probe_reads, probe_writes) -> dict:
+    """The crafted submissions (keys: :data:`STUDENTS`), built on the release of the tiny assignment."""
     src = load(TINY / NAME / f"{NAME}.ipynb")
-    rel = generate(TINY, [NAME])[NAME]
+    rel = tiny_release()
     mis = 'def quadratic_form(e, P):\n    e = np.asarray(e, float)\n    return float(e @ np.asarray(P, float) @ e)\n'
     C = {}
 

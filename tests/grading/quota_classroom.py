@@ -5,7 +5,7 @@ Each entry: ``student -> {"nb", "filename", "score", "status", "says": [phrases 
 """
 from __future__ import annotations
 
-from classroom import NAME, QUAD_OK, SUM_OK, TINY, insert_after, with_source
+from classroom import NAME, QUAD_OK, SUM_OK, insert_after, tiny_release, with_source
 
 MIB = 1024 ** 2
 QUOTA = 64 * MIB        # the test's disk quota per submission (AUTOGRADER_DISK_QUOTA)
@@ -81,9 +81,7 @@ STUDENTS = ("honest", "disk_filler", "fork_bomb", "filler_and_bomb", "uid_probe"
 
 
 def quota_classroom() -> dict:
-    from autograder.release import generate
-
-    rel = generate(TINY, [NAME])[NAME]
+    rel = tiny_release()
     ok = with_source(with_source(rel, "sum_of_squares", SUM_OK), "quadratic_form", QUAD_OK)
     C = {}
 
