@@ -32,6 +32,7 @@ import re
 import shutil
 import subprocess
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 import autograder
@@ -296,32 +297,39 @@ _NPROC = re.compile(r"BlockingIOError: \[Errno 11\]|Resource temporarily unavail
                     r"can't start new thread|fork: retry")
 
 
-def limits_hit(texts, monitor=None, *, quota=None, nproc=None) -> dict:
-    """Which sandbox limits the kernel ran into, ``{"disk": bool, "nproc": bool}``: from what it printed
-    (``texts``) or, with a :class:`UsageMonitor`, from the peaks it measured (within 1 MiB of the
-    quota; within 2 tasks of the process limit)."""
-    hit = {"disk": False, "nproc": False}
+@dataclass(frozen=True)
+class LimitsHit:
+    """Which sandbox limits a kernel ran into: its disk quota, its process limit."""
+    disk: bool = False
+    nproc: bool = False
+
+
+def limits_hit(texts, monitor=None, *, quota=None, nproc=None) -> LimitsHit:
+    """Which sandbox limits the kernel ran into: from what it printed (``texts``) or, with a
+    :class:`UsageMonitor`, from the peaks it measured (within 1 MiB of the quota; within 2 tasks of the
+    process limit)."""
+    disk = tasks = False
     if monitor is not None:
         quota = config.DISK_QUOTA if quota is None else int(quota)
         nproc = config.NPROC if nproc is None else int(nproc)
-        hit["disk"] = monitor.peak_disk >= quota - 1024 ** 2
-        hit["nproc"] = monitor.peak_tasks >= nproc - 2
+        disk = monitor.peak_disk >= quota - 1024 ** 2
+        tasks = monitor.peak_tasks >= nproc - 2
     for t in texts:
-        hit["disk"] = hit["disk"] or bool(_DISK_FULL.search(t))
-        hit["nproc"] = hit["nproc"] or bool(_NPROC.search(t))
-    return hit
+        disk = disk or bool(_DISK_FULL.search(t))
+        tasks = tasks or bool(_NPROC.search(t))
+    return LimitsHit(disk=disk, nproc=tasks)
 
 
-def limit_notes(hit, *, quota=None, nproc=None) -> list:
+def limit_notes(hit: LimitsHit, *, quota=None, nproc=None) -> list:
     """The feedback lines for :func:`limits_hit`."""
     quota = config.DISK_QUOTA if quota is None else int(quota)
     nproc = config.NPROC if nproc is None else int(nproc)
     notes = []
-    if hit.get("disk"):
+    if hit.disk:
         notes.append(f"The notebook filled its disk quota ({quota / 1024 ** 2:g} MiB for its working "
                      "directory, home and temporary files): writes after that failed with 'No space "
                      "left on device'.")
-    if hit.get("nproc"):
+    if hit.nproc:
         notes.append(f"The notebook tried to run more than {nproc} processes and threads at once (a fork "
                      "bomb?): starting more failed with 'Resource temporarily unavailable'.")
     return notes

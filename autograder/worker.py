@@ -162,7 +162,7 @@ def run_task(task: Task) -> RawResult:
                  or any(e == "CellTimeoutError" for errs in errors.values() for e, _ in errs))
     died = "DeadKernelError" in text or "Kernel died" in text or "kernel died" in text
     hit = (sandbox.limits_hit(output_texts(work / f"{assignment}.ipynb"), monitor, quota=quota, nproc=nproc)
-           if box.enabled else {})
+           if box.enabled else sandbox.LimitsHit())
     return RawResult(success=bool(res.get("success")), kernel_died=died, timed_out=timed_out, records=records,
                      bad_lines=bad, cell_errors=errors, notes=sandbox.limit_notes(hit, quota=quota, nproc=nproc),
                      log_tail=text[-4000:])

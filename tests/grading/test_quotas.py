@@ -186,15 +186,16 @@ def test_the_quota_and_the_limit_are_in_the_kernelspec(tmp_path):
 def test_limit_notes_come_from_outputs_or_measurements():
     from autograder import sandbox
 
-    assert sandbox.limits_hit(["OSError: [Errno 28] No space left on device"]) == {"disk": True, "nproc": False}
-    assert sandbox.limits_hit(["BlockingIOError: [Errno 11] Resource temporarily unavailable"])["nproc"]
-    assert sandbox.limits_hit(["all good", "5.0"]) == {"disk": False, "nproc": False}
+    hit = sandbox.LimitsHit
+    assert sandbox.limits_hit(["OSError: [Errno 28] No space left on device"]) == hit(disk=True, nproc=False)
+    assert sandbox.limits_hit(["BlockingIOError: [Errno 11] Resource temporarily unavailable"]).nproc
+    assert sandbox.limits_hit(["all good", "5.0"]) == hit(disk=False, nproc=False)
     m = sandbox.UsageMonitor(uid=61234)
     m.peak_disk, m.peak_tasks = qc.QUOTA - 4096, qc.NPROC
-    assert sandbox.limits_hit([], m, quota=qc.QUOTA, nproc=qc.NPROC) == {"disk": True, "nproc": True}
+    assert sandbox.limits_hit([], m, quota=qc.QUOTA, nproc=qc.NPROC) == hit(disk=True, nproc=True)
     m.peak_disk, m.peak_tasks = qc.QUOTA // 2, 12
-    assert sandbox.limits_hit([], m, quota=qc.QUOTA, nproc=qc.NPROC) == {"disk": False, "nproc": False}
-    notes = sandbox.limit_notes({"disk": True, "nproc": True}, quota=qc.QUOTA, nproc=qc.NPROC)
+    assert sandbox.limits_hit([], m, quota=qc.QUOTA, nproc=qc.NPROC) == hit(disk=False, nproc=False)
+    notes = sandbox.limit_notes(hit(disk=True, nproc=True), quota=qc.QUOTA, nproc=qc.NPROC)
     assert qc.DISK_NOTE in notes[0] and "64 MiB" in notes[0] and qc.NPROC_NOTE in notes[1]
 
 
