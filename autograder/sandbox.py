@@ -30,14 +30,16 @@ import os
 import pwd
 import re
 import shutil
+import subprocess
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 import autograder
 from autograder import config
+from autograder.records import GradingError
 
 KERNEL_NAME = "autograder-sandbox"
-DEFAULT_MEMORY = 2 * 1024 ** 3      # bytes of address space per kernel
 DEFAULT_FSIZE = 64 * 1024 ** 2      # bytes, the largest file a kernel may write
 SHM_SIZE = 16 * 1024 ** 2           # bytes of /dev/shm (semaphores, small shared arrays)
 JAIL = Path(__file__).resolve().parent / "jail.py"
@@ -50,6 +52,19 @@ UID_LOCKS = Path("/tmp/autograder-sandbox-uids")  # one lock file per claimed ui
 def bwrap_path():
     """Absolute path of ``bwrap`` or None when bubblewrap is not installed."""
     return shutil.which("bwrap")
+
+
+def check_sandbox():
+    """Raise GradingError unless bubblewrap is installed and can create a sandbox here."""
+    bw = bwrap_path()
+    if bw is None:
+        raise GradingError("bwrap (bubblewrap) is not installed, so student code cannot be sandboxed. "
+                           "Install it (apt-get install bubblewrap) or pass --no-sandbox to run student "
+                           "code unsandboxed (only for trusted submissions).")
+    probe = subprocess.run(probe_argv(bw), capture_output=True, text=True, timeout=60)
+    if probe.returncode != 0:
+        raise GradingError(f"bwrap cannot create a sandbox on this machine ({probe.stderr.strip()[:200]}); "
+                           "fix that or pass --no-sandbox (only for trusted submissions).")
 
 
 def kernel_python() -> str:
@@ -147,7 +162,7 @@ def _running_uids() -> set:
     return uids
 
 
-def kernel_argv(job, *, sandbox=True, hide=(), memory=DEFAULT_MEMORY, fsize=DEFAULT_FSIZE, uid=None,
+def kernel_argv(job, *, sandbox=True, hide=(), memory=config.DEFAULT_MEMORY, fsize=DEFAULT_FSIZE, uid=None,
                 quota=None, nproc=None):
     """argv of the kernelspec for one submission.
 
@@ -282,32 +297,39 @@ _NPROC = re.compile(r"BlockingIOError: \[Errno 11\]|Resource temporarily unavail
                     r"can't start new thread|fork: retry")
 
 
-def limits_hit(texts, monitor=None, *, quota=None, nproc=None) -> dict:
-    """Which sandbox limits the kernel ran into, ``{"disk": bool, "nproc": bool}``: from what it printed
-    (``texts``) or, with a :class:`UsageMonitor`, from the peaks it measured (within 1 MiB of the
-    quota; within 2 tasks of the process limit)."""
-    hit = {"disk": False, "nproc": False}
+@dataclass(frozen=True)
+class LimitsHit:
+    """Which sandbox limits a kernel ran into: its disk quota, its process limit."""
+    disk: bool = False
+    nproc: bool = False
+
+
+def limits_hit(texts, monitor=None, *, quota=None, nproc=None) -> LimitsHit:
+    """Which sandbox limits the kernel ran into: from what it printed (``texts``) or, with a
+    :class:`UsageMonitor`, from the peaks it measured (within 1 MiB of the quota; within 2 tasks of the
+    process limit)."""
+    disk = tasks = False
     if monitor is not None:
         quota = config.DISK_QUOTA if quota is None else int(quota)
         nproc = config.NPROC if nproc is None else int(nproc)
-        hit["disk"] = monitor.peak_disk >= quota - 1024 ** 2
-        hit["nproc"] = monitor.peak_tasks >= nproc - 2
+        disk = monitor.peak_disk >= quota - 1024 ** 2
+        tasks = monitor.peak_tasks >= nproc - 2
     for t in texts:
-        hit["disk"] = hit["disk"] or bool(_DISK_FULL.search(t))
-        hit["nproc"] = hit["nproc"] or bool(_NPROC.search(t))
-    return hit
+        disk = disk or bool(_DISK_FULL.search(t))
+        tasks = tasks or bool(_NPROC.search(t))
+    return LimitsHit(disk=disk, nproc=tasks)
 
 
-def limit_notes(hit, *, quota=None, nproc=None) -> list:
+def limit_notes(hit: LimitsHit, *, quota=None, nproc=None) -> list:
     """The feedback lines for :func:`limits_hit`."""
     quota = config.DISK_QUOTA if quota is None else int(quota)
     nproc = config.NPROC if nproc is None else int(nproc)
     notes = []
-    if hit.get("disk"):
+    if hit.disk:
         notes.append(f"The notebook filled its disk quota ({quota / 1024 ** 2:g} MiB for its working "
                      "directory, home and temporary files): writes after that failed with 'No space "
                      "left on device'.")
-    if hit.get("nproc"):
+    if hit.nproc:
         notes.append(f"The notebook tried to run more than {nproc} processes and threads at once (a fork "
                      "bomb?): starting more failed with 'Resource temporarily unavailable'.")
     return notes

@@ -77,8 +77,10 @@ def test_kernel_argv_hides_and_limits(tmp_path):
 def test_a_submission_past_its_deadline_is_stopped(tmp_path):
     """The pool kills a worker that overruns and reports a whole-submission timeout (no grading)."""
     got = []
-    task = {"job_dir": str(tmp_path / "job"), "student": "s", "assignment": "a", "template": str(tmp_path),
-            "notebook": str(tmp_path / "x.ipynb"), "sandbox": False, "hide": [], "memory": 10**9, "timeout": 1}
+    from autograder.records import Sandbox, Task
+
+    task = Task(student="s", assignment="a", notebook=str(tmp_path / "x.ipynb"), template=str(tmp_path),
+                job_dir=str(tmp_path / "job"), timeout=1, sandbox=Sandbox(enabled=False, memory=10**9))
     grade.WorkerPool(1, deadline=0.2).run([task], lambda t, r: got.append(r))
     assert got and got[0].whole_timeout and got[0].records == [] and got[0].status.value == "timed out"
 

@@ -224,7 +224,7 @@ def test_a_function_that_changes_between_checks_is_evidence():
 
 
 def test_restore_puts_back_deleted_cells_and_drops_forged_ones():
-    from autograder.grade import restore_missing_cells
+    from autograder.collect import restore_missing_cells
 
     def c(gid, src=""):
         return {"cell_type": "code", "metadata": {"nbgrader": {"grade_id": gid}}, "source": src,

@@ -40,7 +40,7 @@ def _rows(path):
 def test_pending_points_then_a_manual_score_reaches_the_csv(tmp_path):
     from nbgrader.api import Gradebook
 
-    from autograder.grade import grade_batch
+    from autograder.grade import GradeOptions, grade_batch
     from autograder.spec import load_spec
 
     name = "ch10-mission-margin"
@@ -51,7 +51,7 @@ def test_pending_points_then_a_manual_score_reaches_the_csv(tmp_path):
     classroom.write_classroom({"ana": {"nb": answered, "filename": f"{name}.ipynb"}}, tmp_path / "subs", name)
     out = tmp_path / "out" / "grades.csv"
     db = f"sqlite:///{tmp_path / 'out' / 'gradebook.db'}"
-    (r,) = grade_batch(tmp_path / "subs", name, out, jobs=1, progress=False, db=db)
+    (r,) = grade_batch(tmp_path / "subs", name, out, GradeOptions(jobs=1, progress=False, db=db))
     auto = sum(p.points for p in spec.parts.values())
     row = _rows(out)["ana"]
     assert row[gid] == "pending" and float(row["pending"]) == spec.manual[gid]
@@ -67,7 +67,7 @@ def test_pending_points_then_a_manual_score_reaches_the_csv(tmp_path):
         assert grade.needs_manual_grade
         grade.manual_score = 0.6
         gb.db.commit()
-    grade_batch(tmp_path / "subs", name, out, jobs=1, progress=False, db=db)
+    grade_batch(tmp_path / "subs", name, out, GradeOptions(jobs=1, progress=False, db=db))
     row = _rows(out)["ana"]
     assert row[gid] == "0.6" and float(row["pending"]) == 0
     assert float(row["score"]) == pytest.approx(auto + 0.6)
