@@ -97,7 +97,21 @@ def offer_notebook_download(app, pagename, templatename, context, doctree):
     context["ipynb_source"] = f"{pagename}.ipynb"
 
 
+def accessible_citations(app, pagename, templatename, context, doctree):
+    """Give the bibliography's entries a role that their container accepts.
+
+    docutils writes each citation as ``<div role="doc-biblioentry">`` inside ``<div role="list">``:
+    a list must own ``listitem`` children (axe-core's ``aria-required-children``, WCAG 1.3.1), and
+    ARIA 1.2 deprecates ``doc-biblioentry`` (``aria-deprecated-role``). A list of list items says
+    the same thing to a screen reader, so the entries become ``role="listitem"``.
+    """
+    body = context.get("body")
+    if body and 'role="doc-biblioentry"' in body:
+        context["body"] = body.replace('role="doc-biblioentry"', 'role="listitem"')
+
+
 def setup(app):
     app.add_directive("exercise-link", ExerciseLink)
     app.connect("html-page-context", offer_notebook_download, priority=400)
+    app.connect("html-page-context", accessible_citations)
     return {"version": "0.1", "parallel_read_safe": True, "parallel_write_safe": True}

@@ -49,11 +49,10 @@ def test_axe_core_is_the_locked_version():
     assert json.loads((AXE.parent / "package.json").read_text())["version"] == want
 
 
-# Known, not fixable from the book's CSS: docutils writes the bibliography as role="list" around
-# role="doc-biblioentry" entries, a role ARIA 1.3 deprecates, so axe-core 4.10+ reports
-# aria-required-children and aria-deprecated-role there. (sphinxcontrib-bibtex's `:list: bullet` would
-# avoid the markup but then {cite} no longer resolves.) Strict: the test fails once it passes.
-KNOWN = {"bibliography.html": "docutils citation markup: role=doc-biblioentry inside role=list"}
+# Pages with a known violation, each with the reason (none today: the bibliography's docutils
+# markup, role="doc-biblioentry" inside role="list", is rewritten to list items by
+# book/_ext/lessonkit_book.py). A page listed here is a strict xfail: the test fails once it passes.
+KNOWN: dict = {}
 
 
 def _params():

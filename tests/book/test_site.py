@@ -131,3 +131,13 @@ def test_chapter_has_collapsible_answers_and_copy_buttons(built_book, chapter):
     html = page(chapter.stem)
     assert re.search(r'<details class="[^"]*sd-dropdown', html), "no collapsible answer"
     assert "copybutton.js" in html
+
+
+def test_bibliography_entries_are_list_items(built_book):
+    """The bibliography's entries sit in a role=list as role=listitem (axe's aria-required-children);
+    docutils' deprecated doc-biblioentry role is gone from every page."""
+    html = HTML
+    text = page("bibliography")
+    assert 'role="list" class="citation-list"' in text
+    assert len(re.findall(r'class="citation" id="[^"]+" role="listitem"', text)) >= 5
+    assert not [p.name for p in html.glob("*.html") if 'role="doc-biblioentry"' in p.read_text(encoding="utf-8")]
