@@ -6,9 +6,10 @@ tests/browser.py; and every collected test put in a tier by what it uses (``make
 
 - ``browser``: a real Chromium (the ``browser`` fixture, the widget pages, JupyterLab);
 - ``book``: the built site (the ``built_book`` fixture, which runs book/build.py);
-- ``grading``: a grading batch or an executed notebook (a ``*_graded`` batch fixture, ``grade_batch``,
-  ``python -m autograder grade``, a Jupyter kernel through nbclient), found in the test's source and the
-  sources of every fixture it uses;
+- ``grading``: a grading batch, an executed notebook or nbgrader's course machinery (a ``*_graded`` batch
+  fixture, ``grade_batch``, ``python -m autograder grade``, a Jupyter kernel through nbclient, nbgrader's
+  generate_assignment through ``release``), found in the test's source and the sources of every fixture
+  it uses;
 - ``calibration``: statistical claims checked with many repetitions (marked in the test files);
 - ``slow``: tests too slow for the fast tier: a Dask ``LocalCluster`` of worker processes, and SLOW below
   (by node id, measured);
@@ -53,7 +54,9 @@ BOOK_FIXTURES = {"built_book"}
 # what in a test's (or one of its fixtures') source grades a batch or runs a notebook's kernel
 GRADING_SOURCE = re.compile(
     r"\bgrade_batch\(|\"autograder\", \"grade\"|\bNotebookClient\b|\bnbclient\b|\bexecute_notebook\b"
-    r"|\bKernelManager\b|\[\"unshare\"")
+    r"|\bKernelManager\b|\[\"unshare\""
+    # nbgrader's course machinery (generate_assignment over the assignments): seconds per assignment
+    r"|\bbuild_course\(|\brelease\.generate\(|\bNbGraderAPI\b")
 # a Dask cluster of worker processes (lessonkit's campaigns on a cluster): a few seconds to start, so slow
 CLUSTER_SOURCE = re.compile(r"\bLocalCluster\(")
 GRADING_FIXTURE_NAME = re.compile(r"_graded$")
