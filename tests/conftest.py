@@ -61,9 +61,14 @@ GRADING_SOURCE = re.compile(
 CLUSTER_SOURCE = re.compile(r"\bLocalCluster\(")
 GRADING_FIXTURE_NAME = re.compile(r"_graded$")
 
-# Unit tests that take more than ~2 s of CPU each on a quiet machine (measured with --durations): their
-# claims are checked in `make test`, and `make test-fast` stays well under a minute without them.
+# In-process tests that are the slowest of the unit tier (measured with --durations on the shared
+# machine, 5 to 35 s each there): their claims are checked in `make test`, and `make test-fast` stays
+# under a minute without them.
 SLOW = {
+    "tests/core/test_api.py::test_module_doctests[information]",
+    "tests/core/test_harness.py::test_ukf_campaign_end_to_end_agrees_with_the_ekf_on_the_same_draws",
+    "tests/core/test_harness.py::test_a_closed_scheduler_port_gives_a_clear_error",  # waits for a timeout
+    "tests/book/test_ch05_numbers.py::test_from_scratch_harness_agrees_with_lessonkit",
 }
 
 

@@ -41,6 +41,7 @@ def test_result_is_a_campaign_result_the_chapter_tools_accept(kf_campaign):
     assert kf_campaign.config["runs"] == 60 and kf_campaign.config["seed"] == 11
 
 
+@pytest.mark.calibration
 def test_the_truth_starts_from_the_true_initial_uncertainty():
     """Initial truths scatter as N(x0, P0): the honest filter's P0 claims exactly that spread."""
     res = run_filter_campaign(CV.make_kalman_filter, CV, runs=2000, seed=5, progress=False)
