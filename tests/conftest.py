@@ -56,7 +56,9 @@ GRADING_SOURCE = re.compile(
     r"\bgrade_batch\(|\"autograder\", \"grade\"|\bNotebookClient\b|\bnbclient\b|\bexecute_notebook\b"
     r"|\bKernelManager\b|\[\"unshare\""
     # nbgrader's course machinery (generate_assignment over the assignments): seconds per assignment
-    r"|\bbuild_course\(|\brelease\.generate\(|\bNbGraderAPI\b")
+    r"|\bbuild_course\(|\brelease\.generate\(|\bNbGraderAPI\b"
+    # the grader's worker processes
+    r"|\bWorkerPool\(")
 # a Dask cluster of worker processes (lessonkit's campaigns on a cluster): a few seconds to start, so slow
 CLUSTER_SOURCE = re.compile(r"\bLocalCluster\(")
 GRADING_FIXTURE_NAME = re.compile(r"_graded$")
@@ -73,13 +75,22 @@ SLOW = {
 
 
 @functools.lru_cache(maxsize=None)
-def _source_tiers(obj) -> frozenset:
-    """The tiers the source of ``obj`` (a test or fixture function) puts it in."""
+def _source_tiers(obj, depth=2) -> frozenset:
+    """The tiers the source of ``obj`` (a test or fixture function) puts it in, with the sources of the
+    functions of its own module that it calls (``depth`` levels: a test's helpers)."""
     try:
         src = inspect.getsource(obj)
     except (OSError, TypeError):
         return frozenset()
-    return frozenset(t for t, rx in (("grading", GRADING_SOURCE), ("slow", CLUSTER_SOURCE)) if rx.search(src))
+    tiers = {t for t, rx in (("grading", GRADING_SOURCE), ("slow", CLUSTER_SOURCE)) if rx.search(src)}
+    module = inspect.getmodule(obj)
+    code = getattr(obj, "__code__", None)
+    if depth and module is not None and code is not None:
+        for name in code.co_names:
+            helper = getattr(module, name, None)
+            if inspect.isfunction(helper) and helper is not obj and helper.__module__ == module.__name__:
+                tiers |= _source_tiers(helper, depth - 1)
+    return frozenset(tiers)
 
 
 def _fixture_functions(item):
