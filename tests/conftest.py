@@ -6,9 +6,10 @@ tests/browser.py; and every collected test put in a tier by what it uses (``make
 
 - ``browser``: a real Chromium (the ``browser`` fixture, the widget pages, JupyterLab);
 - ``book``: the built site (the ``built_book`` fixture, which runs book/build.py);
-- ``grading``: a grading batch or an executed notebook (a ``*_graded`` batch fixture, ``grade_batch``,
-  ``python -m autograder grade``, a Jupyter kernel through nbclient), found in the test's source and the
-  sources of every fixture it uses;
+- ``grading``: a grading batch, an executed notebook or nbgrader's course machinery (a ``*_graded`` batch
+  fixture, ``grade_batch``, ``python -m autograder grade``, a Jupyter kernel through nbclient, nbgrader's
+  generate_assignment through ``release``), found in the test's source and the sources of every fixture
+  it uses;
 - ``calibration``: statistical claims checked with many repetitions (marked in the test files);
 - ``slow``: tests too slow for the fast tier: a Dask ``LocalCluster`` of worker processes, and SLOW below
   (by node id, measured);
@@ -53,25 +54,43 @@ BOOK_FIXTURES = {"built_book"}
 # what in a test's (or one of its fixtures') source grades a batch or runs a notebook's kernel
 GRADING_SOURCE = re.compile(
     r"\bgrade_batch\(|\"autograder\", \"grade\"|\bNotebookClient\b|\bnbclient\b|\bexecute_notebook\b"
-    r"|\bKernelManager\b|\[\"unshare\"")
+    r"|\bKernelManager\b|\[\"unshare\""
+    # nbgrader's course machinery (generate_assignment over the assignments): seconds per assignment
+    r"|\bbuild_course\(|\brelease\.generate\(|\bNbGraderAPI\b"
+    # the grader's worker processes
+    r"|\bWorkerPool\(")
 # a Dask cluster of worker processes (lessonkit's campaigns on a cluster): a few seconds to start, so slow
 CLUSTER_SOURCE = re.compile(r"\bLocalCluster\(")
 GRADING_FIXTURE_NAME = re.compile(r"_graded$")
 
-# Unit tests that take more than ~2 s of CPU each on a quiet machine (measured with --durations): their
-# claims are checked in `make test`, and `make test-fast` stays well under a minute without them.
+# In-process tests that are the slowest of the unit tier (measured with --durations on the shared
+# machine, 5 to 35 s each there): their claims are checked in `make test`, and `make test-fast` stays
+# under a minute without them.
 SLOW = {
+    "tests/core/test_api.py::test_module_doctests[information]",
+    "tests/core/test_harness.py::test_ukf_campaign_end_to_end_agrees_with_the_ekf_on_the_same_draws",
+    "tests/core/test_harness.py::test_a_closed_scheduler_port_gives_a_clear_error",  # waits for a timeout
+    "tests/book/test_ch05_numbers.py::test_from_scratch_harness_agrees_with_lessonkit",
 }
 
 
 @functools.lru_cache(maxsize=None)
-def _source_tiers(obj) -> frozenset:
-    """The tiers the source of ``obj`` (a test or fixture function) puts it in."""
+def _source_tiers(obj, depth=2) -> frozenset:
+    """The tiers the source of ``obj`` (a test or fixture function) puts it in, with the sources of the
+    functions of its own module that it calls (``depth`` levels: a test's helpers)."""
     try:
         src = inspect.getsource(obj)
     except (OSError, TypeError):
         return frozenset()
-    return frozenset(t for t, rx in (("grading", GRADING_SOURCE), ("slow", CLUSTER_SOURCE)) if rx.search(src))
+    tiers = {t for t, rx in (("grading", GRADING_SOURCE), ("slow", CLUSTER_SOURCE)) if rx.search(src)}
+    module = inspect.getmodule(obj)
+    code = getattr(obj, "__code__", None)
+    if depth and module is not None and code is not None:
+        for name in code.co_names:
+            helper = getattr(module, name, None)
+            if inspect.isfunction(helper) and helper is not obj and helper.__module__ == module.__name__:
+                tiers |= _source_tiers(helper, depth - 1)
+    return frozenset(tiers)
 
 
 def _fixture_functions(item):
