@@ -175,7 +175,7 @@ def main():
     import warnings
 
     warnings.filterwarnings("ignore")
-    import nbgrader.apps  # noqa: F401 - the slow imports happen before the first task arrives
+    import nbgrader.apps
     import nbgrader.converters.autograde  # noqa: F401
     for line in sys.stdin:
         task = Task.from_json(json.loads(line))

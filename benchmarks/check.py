@@ -33,7 +33,7 @@ from scipy.spatial.transform import Rotation
 
 from lessonkit.check.cli import main as check_main
 from lessonkit.check.synth import write_bag, write_csv, write_tum
-from lessonkit.check.track import Track  # noqa: E402
+from lessonkit.check.track import Track
 
 
 def make_log(n, rate=100.0, seed=0):

@@ -10,13 +10,12 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy import stats
 
 from typing import Optional
 
 from . import _timeseries, sim
 from ._records import Record
-from ._validate import as_array, check_count, check_positive, check_probability, two_sided_z
+from ._validate import as_array, check_count, check_positive, two_sided_z
 
 __all__ = [
     "CampaignResult",

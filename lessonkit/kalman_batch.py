@@ -10,7 +10,6 @@ from __future__ import annotations
 import numpy as np
 from scipy import stats
 
-from . import sim
 from ._batched import chol, chol_whitened_norm2, expand, fsub, whitened_norm2
 from ._validate import as_array, check_covariance, check_noise, check_probability
 from .campaign_stats import CampaignResult

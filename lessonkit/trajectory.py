@@ -31,7 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._validate import (ALIGNMENTS as _ALIGNMENTS, as_array, as_points, check_alignment, check_count,
+from ._validate import (as_array, as_points, check_alignment, check_count,
                         check_positive, check_same_shape)
 
 __all__ = [

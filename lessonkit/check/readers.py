@@ -32,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .track import DIMS, CheckError, Track
+from .track import DIMS, CheckError
 
 __all__ = ["CheckError", "read_track", "clean", "check_covariances", "covariance_validity", "is_bag",
            "first_not_positive_definite", "FORMATS", "UNKNOWN_VARIANCE"]

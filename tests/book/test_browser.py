@@ -11,7 +11,7 @@ from urllib.parse import urlsplit
 
 import pytest
 
-from book_paths import CHAPTERS, HTML, WRITTEN
+from book_paths import CHAPTERS, WRITTEN
 
 pytestmark = pytest.mark.browser
 

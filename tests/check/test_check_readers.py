@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from lessonkit.check.readers import CheckError, bag_topics, check_covariances, clean, read_track
-from lessonkit.check.synth import write_bag, write_csv
+from lessonkit.check.synth import write_bag
 from lessonkit.check.track import Track
 
 

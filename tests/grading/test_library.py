@@ -196,7 +196,7 @@ def test_the_rules_are_the_same_in_every_assignment():
     for a in NAMES:
         spec = load_spec(REPO / "solutions", a)
         for fn in {p.function for p in spec.parts.values()}:
-            assert spec.forbidden([f"numpy.linalg.inv"]) and spec.forbidden(["statsmodels.stats.proportion.proportion_confint"])
+            assert spec.forbidden(["numpy.linalg.inv"]) and spec.forbidden(["statsmodels.stats.proportion.proportion_confint"])
             assert spec.forbidden(["lessonkit.nees"])
 
 

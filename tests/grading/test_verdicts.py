@@ -5,13 +5,10 @@ one namespace from the reference sources (as a student's notebook would define t
 ``autograder.checks.evaluate_raw`` produces exactly the records a sandboxed kernel emits, and
 ``autograder.verdict.grade`` decides.
 """
-import inspect
 import json
-import math
 
 import numpy as np
 import pytest
-from scipy import stats
 
 from pathlib import Path
 

@@ -2,7 +2,6 @@
 lesson's stories, the fallback figure, and the freshness of the Chapter 1 Node fixtures."""
 from __future__ import annotations
 
-import json
 import struct
 from pathlib import Path
 
