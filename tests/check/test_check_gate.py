@@ -384,7 +384,7 @@ def test_holm_equals_statsmodels_on_random_p_values():
 
     rng = np.random.default_rng(0)
     for k in (1, 2, 3, 4, 7, 20):
-        for _ in range(50):
+        for _ in range(8):        # statsmodels' multipletests costs ~60 ms a call: 48 draws, with ties
             p = rng.uniform(0, 1, k) ** rng.uniform(0.5, 4)
             p[rng.uniform(size=k) < 0.1] = p[0]                      # ties
             reject, adjusted, _, _ = multipletests(p, alpha=0.05, method="holm")
