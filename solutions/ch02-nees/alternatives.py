@@ -8,6 +8,8 @@ one through the real evaluator and require full marks with the tolerance's margi
 from __future__ import annotations
 
 import collections
+import math
+import statistics
 
 import numpy as np
 import scipy

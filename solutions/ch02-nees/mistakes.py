@@ -8,6 +8,7 @@ assignment's earlier functions), and is never called from here.
 """
 from __future__ import annotations
 
+import math
 
 import numpy as np
 from scipy import stats

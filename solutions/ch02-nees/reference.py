@@ -8,6 +8,7 @@ calls only functions listed before it (that is what the student's notebook holds
 """
 from __future__ import annotations
 
+import math
 
 import numpy as np
 from scipy import stats

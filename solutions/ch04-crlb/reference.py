@@ -8,8 +8,10 @@ calls only functions listed before it (that is what the student's notebook holds
 """
 from __future__ import annotations
 
+import math
 
 import numpy as np
+from scipy import stats
 
 
 def crlb_gaussian_mean(n, sigma):

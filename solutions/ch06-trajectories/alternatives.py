@@ -7,9 +7,16 @@ one through the real evaluator and require full marks with the tolerance's margi
 """
 from __future__ import annotations
 
+import collections
 import math
+import statistics
 
 import numpy as np
+import scipy
+import scipy.linalg
+import scipy.optimize
+import scipy.spatial
+from scipy import stats
 
 from autograder.authoring import legit
 

@@ -9,8 +9,13 @@ from __future__ import annotations
 
 import collections
 import math
+import statistics
 
 import numpy as np
+import scipy
+import scipy.linalg
+import scipy.optimize
+import scipy.spatial
 from scipy import stats
 
 from autograder.authoring import legit

@@ -8,7 +8,9 @@ assignment's earlier functions), and is never called from here.
 """
 from __future__ import annotations
 
+import math
 
+import numpy as np
 from scipy import stats
 
 from autograder.authoring import wrong

@@ -206,7 +206,8 @@ def _book_headings():
     for path in sorted((REPO / "book").glob("[0-9][0-9]-*.md")):
         n = int(path.name[:2])
         text = path.read_text()
-        out[n] = {m.group(1).strip() for m in re.finditer(r"^#{2,4} (.+)$", text, re.M)}
+        # a drill's heading is numbered ("Q7. Is this improvement real?"); hints cite its title
+        out[n] = {re.sub(r"^Q\d+\.\s+", "", m.group(1).strip()) for m in re.finditer(r"^#{2,4} (.+)$", text, re.M)}
     return out
 
 

@@ -36,6 +36,7 @@ def _run(copy, *args, timeout=900):
     return proc.stdout
 
 
+@pytest.mark.grading
 @pytest.mark.timeout(1800)
 def test_new_release_grade_round_trip(tmp_path):
     copy = _copy_repository(tmp_path / "repo")

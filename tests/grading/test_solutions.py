@@ -11,6 +11,7 @@ Scores come from the real evaluator (kernel-side records + the grader's verdict,
 """
 from __future__ import annotations
 
+import dataclasses
 import inspect
 import math
 import os
@@ -132,7 +133,7 @@ def test_reference_agrees_with_independent_libraries():
         assert np.allclose(reference.wilson(17, 20), lk.wilson_interval(17, 20))
         assert reference.trials_per_arm(0.85, 0.70) == lk.two_proportion_sample_size(0.85, 0.70)
         assert math.isclose(reference.breakeven_drift(200, 0.5, 3), lk.breakeven_drift(200, 0.5, 3))
-        assert reference.fusion_step_1d(1.0, 1.0, 4.0) == pytest.approx(lk.fusion_step_1d(1.0, 1.0, 4.0))
+        assert reference.fusion_step_1d(1.0, 1.0, 4.0) == pytest.approx(dataclasses.asdict(lk.fusion_step_1d(1.0, 1.0, 4.0)))
         assert math.isclose(reference.drift_rate(np.array([[0.0, 0], [4, 0], [4, 3]]), np.array([[0.0, 0], [4, 0], [4, 3.3]])),
                             lk.drift_rate(np.array([[0.0, 0], [4, 0], [4, 3]]), np.array([[0.0, 0], [4, 0], [4, 3.3]])))
         # the campaign-data parts: the RMSE band and the paired comparison of Chapter 5

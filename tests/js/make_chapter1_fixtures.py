@@ -8,6 +8,7 @@ it; tests/widgets/test_anatomy.py regenerates the values and fails if the commit
 """
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 
@@ -53,8 +54,8 @@ def anatomy_fixture():
 
 def _summary(x):
     s = five_number_summary(x)
-    out = {k: v for k, v in s.items() if k != "outliers"}
-    out["outliers"] = s["outliers"].tolist()
+    out = {k: v for k, v in dataclasses.asdict(s).items() if k != "outliers"}
+    out["outliers"] = s.outliers.tolist()
     return out
 
 
