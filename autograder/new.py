@@ -128,7 +128,7 @@ def weighted_mean(values, weights):
 
 
 @legit("a plain Python loop")
-def weighted_mean(values, weights):  # noqa: F811
+def weighted_mean(values, weights):
     total = sum(w * x for x, w in zip(values, weights))
     return total / sum(weights)
 '''

@@ -57,8 +57,15 @@ import * as lab from %s;
 const noise = lab.labNoise(11, 400);
 const p = { steps: 400, dt: 0.1, window: 20, hide_truth: false, r_true: 1, q_true: 1, r_f: 0.4, q_f: 1 };
 const { truth, meas } = lab.labTruth(noise, p);
-const time = (f) => { for (let i = 0; i < 20; i++) f(); const t = []; for (let i = 0; i < 50; i++) { const t0 = performance.now(); f(); t.push(performance.now() - t0); } t.sort((a, b) => a - b); return t[25]; };
-console.log(JSON.stringify({ fast: time(() => lab.labFilter(noise, truth, meas, p)), generic: time(() => lab.labFilterReference(noise, truth, meas, p)) }));
+const time = (f) => {
+  for (let i = 0; i < 20; i++) f();
+  const t = [];
+  for (let i = 0; i < 50; i++) { const t0 = performance.now(); f(); t.push(performance.now() - t0); }
+  t.sort((a, b) => a - b);
+  return t[25];
+};
+console.log(JSON.stringify({ fast: time(() => lab.labFilter(noise, truth, meas, p)),
+                             generic: time(() => lab.labFilterReference(noise, truth, meas, p)) }));
 """
 
 

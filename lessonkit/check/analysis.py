@@ -30,7 +30,8 @@ and the report):
    heavy-tailed series whose sample autocorrelations are too noisy on a short run: with Sokal's and
    Geyer's estimates it flagged 7.2 % of 1,200 honest 600-sample verdicts, more on some seed sets) but
    from the whitened errors ``w = L^-1 e`` (``P = L L^T``): for Gaussian errors Isserlis' theorem
-   gives ``rho_k = ||Gamma_k||_F^2 / ||Gamma_0||_F^2`` with ``Gamma_k`` the lag-k autocovariance of ``w``, and ``Gamma_k`` comes from a vector autoregression of ``w`` fitted by
+   gives ``rho_k = ||Gamma_k||_F^2 / ||Gamma_0||_F^2`` with ``Gamma_k`` the lag-k autocovariance of ``w``,
+   and ``Gamma_k`` comes from a vector autoregression of ``w`` fitted by
    Yule-Walker, its order chosen by BIC (:func:`nees_autocorrelation_time`). On honest 600-sample runs of
    the course's filters the test then flagged 3.8 to 6.2 % on three sets of fresh seeds (400 to 600
    verdicts each; ``tests/check`` asserts a Binomial(400, 0.05) tolerance on one of them). The

@@ -7,7 +7,8 @@ memory-mapped, only the top-level records are walked (chunks, their MessageIndex
 summary's Channel records), and each chunk's messages are gathered with numpy at the offsets its
 MessageIndex lists. Chunks may be uncompressed (rosbags' default) or compressed with ``zstd`` (rosbag2's
 MCAP default; decompressed with the same zstd module rosbags uses) or ``lz4``; another compression, a
-missing index or anything unexpected returns None and the caller reads the bag with rosbags. Record layout (MCAP specification, all little endian): ``opcode u8, length u64, body``;
+missing index or anything unexpected returns None and the caller reads the bag with rosbags. Record layout
+(MCAP specification, all little endian): ``opcode u8, length u64, body``;
 Channel (0x04) ``id u16, schema_id u16, topic str``; Message (0x05) ``channel_id u16, sequence u32,
 log_time u64, publish_time u64, data``; Chunk (0x06) ``start u64, end u64, uncompressed_size u64,
 uncompressed_crc u32, compression str, records (u64 length + bytes)``; strings are ``u32`` length + UTF-8.

@@ -116,7 +116,8 @@ def maneuvering_truth(steps, dt=DEFAULT_DT, rng=None, turns=None, *, speed=10.0,
     rng : numpy.random.Generator, optional. Needed when ``turns`` is None (a random schedule), when
         ``x0`` is None (random initial heading), or when ``q > 0``.
     turns : sequence of ``(start_step, n_steps, omega_rad_per_s)``, optional. Explicit schedule: the
-        transitions ``k -> k + 1`` for ``start_step <= k < start_step + n_steps`` turn; others are straight. None draws a random schedule from ``rng``: straight legs of
+        transitions ``k -> k + 1`` for ``start_step <= k < start_step + n_steps`` turn; others are straight.
+        None draws a random schedule from ``rng``: straight legs of
         10-30 steps alternating with turns of 5-15 steps at ``|omega|`` in [0.05, 0.2] rad/s, either side.
     speed : float > 0, m/s, used for the default initial state.
     x0 : array_like (4,), optional. Default: origin, heading uniform on [0, 2 pi), at ``speed``.

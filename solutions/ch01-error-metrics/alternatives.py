@@ -22,7 +22,7 @@ def rmse_per_axis(truth, est):
 
 
 @legit("plain Python loops, tuple result")
-def rmse_per_axis(truth, est):  # noqa: F811
+def rmse_per_axis(truth, est):
     T, n = len(truth), len(truth[0])
     return tuple(math.sqrt(sum((truth[t][j] - est[t][j]) ** 2 for t in range(T)) / T) for j in range(n))
 
@@ -34,7 +34,7 @@ def rmse_combined(truth, est):
 
 
 @legit("norms with np.linalg.norm")
-def rmse_combined(truth, est):  # noqa: F811
+def rmse_combined(truth, est):
     norms = np.linalg.norm(np.subtract(truth, est), axis=1)
     return float(np.sqrt(np.mean(norms**2)))
 
@@ -46,7 +46,7 @@ def terminal_error(truth, est):
 
 
 @legit("sqrt of a dot product, numpy scalar")
-def terminal_error(truth, est):  # noqa: F811
+def terminal_error(truth, est):
     d = np.asarray(est, float)[-1] - np.asarray(truth, float)[-1]
     return np.sqrt(d @ d)
 
@@ -59,7 +59,7 @@ def aggregate_runs(run_values, fail_threshold):
 
 
 @legit("numpy scalars in the dict")
-def aggregate_runs(run_values, fail_threshold):  # noqa: F811
+def aggregate_runs(run_values, fail_threshold):
     v = np.sort(np.asarray(run_values, float))
     return {"median": np.median(v), "mean": v.mean(), "max": v[-1], "failures": np.sum(v > fail_threshold)}
 
@@ -71,7 +71,7 @@ def angle_error(truth, est):
 
 
 @legit("math.remainder")
-def angle_error(truth, est):  # noqa: F811
+def angle_error(truth, est):
     d = np.subtract(truth, est)
     if np.ndim(d) == 0:
         return math.remainder(float(d), 2 * math.pi)

@@ -21,7 +21,7 @@ def rmse_combined(truth, est):
 
 
 @wrong("combined RMSE as the mean of the per-axis RMSEs", loses=["rmse_combined"])
-def rmse_combined(truth, est):  # noqa: F811
+def rmse_combined(truth, est):
     err = np.asarray(truth, float) - np.asarray(est, float)
     return float(np.mean(np.sqrt(np.mean(err**2, axis=0))))
 

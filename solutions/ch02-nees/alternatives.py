@@ -27,7 +27,7 @@ def nees(e, P):
 
 
 @legit("scipy cho_solve; the result is called inv")
-def nees(e, P):  # noqa: F811
+def nees(e, P):
     inv = scipy.linalg.cho_solve(scipy.linalg.cho_factor(P), e)
     return float(np.dot(e, inv))
 
@@ -38,7 +38,7 @@ def whiten(e, P):
 
 
 @legit("scipy's lower Cholesky factor, tuple result")
-def whiten(e, P):  # noqa: F811
+def whiten(e, P):
     L = scipy.linalg.cholesky(P, lower=True)
     return tuple(scipy.linalg.solve_triangular(L, e, lower=True))
 
@@ -49,7 +49,7 @@ def nees_band(dof, runs, confidence=0.95):
 
 
 @legit("isf for the upper end, namedtuple result")
-def nees_band(dof, runs, confidence=0.95):  # noqa: F811
+def nees_band(dof, runs, confidence=0.95):
     Band = collections.namedtuple("Band", "lo hi")
     a = 1 - confidence
     return Band(stats.chi2.ppf(a / 2, dof * runs) / runs, stats.chi2.isf(a / 2, dof * runs) / runs)
@@ -62,7 +62,7 @@ def nees_verdict(average, dof, runs, confidence=0.95):
 
 
 @legit("comparison on the sum against the chi2 of the sum")
-def nees_verdict(average, dof, runs, confidence=0.95):  # noqa: F811
+def nees_verdict(average, dof, runs, confidence=0.95):
     lo, hi = stats.chi2.interval(confidence, dof * runs)
     total = average * runs
     if total > hi:

@@ -22,7 +22,7 @@ def nees(e, P):
 
 
 @wrong("diagonal of P only", loses=["nees"])
-def nees(e, P):  # noqa: F811
+def nees(e, P):
     e = np.asarray(e, float)
     return float(np.sum(e**2 / np.diag(P)))
 

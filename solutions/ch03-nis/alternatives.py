@@ -25,7 +25,7 @@ def nis(nu, S):
 
 
 @legit("Cholesky whitening, numpy scalar")
-def nis(nu, S):  # noqa: F811
+def nis(nu, S):
     u = scipy.linalg.solve_triangular(np.linalg.cholesky(S), nu, lower=True)
     return np.sum(u**2)
 
@@ -38,7 +38,7 @@ def nis_band(H, window=1, confidence=0.95):
 
 
 @legit("gamma distribution (chi2(k) is gamma(k/2, scale 2))")
-def nis_band(H, window=1, confidence=0.95):  # noqa: F811
+def nis_band(H, window=1, confidence=0.95):
     k = np.shape(H)[0] * window
     a = 1 - confidence
     return tuple(stats.gamma.ppf([a / 2, 1 - a / 2], k / 2, scale=2) / window)
@@ -51,7 +51,7 @@ def gate_accepts(nu, S, probability=0.99):
 
 
 @legit("Mahalanobis distance squared against the gate")
-def gate_accepts(nu, S, probability=0.99):  # noqa: F811
+def gate_accepts(nu, S, probability=0.99):
     d = scipy.spatial.distance.mahalanobis(nu, np.zeros(len(nu)), np.linalg.solve(S, np.eye(len(nu))))
     return bool(d**2 <= stats.chi2.ppf(probability, len(nu)))
 
@@ -67,7 +67,7 @@ def first_alarm(nis_values, m, window, confidence=0.95):
 
 
 @legit("cumulative sums, numpy integer")
-def first_alarm(nis_values, m, window, confidence=0.95):  # noqa: F811
+def first_alarm(nis_values, m, window, confidence=0.95):
     c = np.concatenate([[0.0], np.cumsum(nis_values)])
     means = (c[window:] - c[:-window]) / window
     a = 1 - confidence

@@ -31,7 +31,7 @@ def gate_accepts(nu, S, probability=0.99):
 
 
 @wrong("gate with one degree of freedom whatever the measurement", loses=["gate_accepts"])
-def gate_accepts(nu, S, probability=0.99):  # noqa: F811
+def gate_accepts(nu, S, probability=0.99):
     nu = np.asarray(nu, float)
     return bool(nu @ np.linalg.solve(S, nu) <= stats.chi2.ppf(probability, 1))
 
@@ -43,7 +43,7 @@ def nis(nu, S):
 
 
 @wrong("diagonal of S only", loses=["nis"])
-def nis(nu, S):  # noqa: F811
+def nis(nu, S):
     nu = np.asarray(nu, float)
     return float(np.sum(nu**2 / np.diag(S)))
 

@@ -24,7 +24,7 @@ def crlb_gaussian_mean(n, sigma):
 
 
 @legit("numpy scalar")
-def crlb_gaussian_mean(n, sigma):  # noqa: F811
+def crlb_gaussian_mean(n, sigma):
     return np.square(sigma) / np.float64(n)
 
 
@@ -34,7 +34,7 @@ def efficiency(crlb, variance):
 
 
 @legit("numpy scalar via true_divide")
-def efficiency(crlb, variance):  # noqa: F811
+def efficiency(crlb, variance):
     return np.true_divide(crlb, variance)
 
 
@@ -46,7 +46,7 @@ def fused_variance(noise_cov):
 
 
 @legit("best linear unbiased weights, numpy scalar")
-def fused_variance(noise_cov):  # noqa: F811
+def fused_variance(noise_cov):
     C = np.asarray(noise_cov, float)
     w = np.linalg.solve(C, np.ones(len(C)))
     w = w / w.sum()

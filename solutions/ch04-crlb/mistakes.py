@@ -21,7 +21,7 @@ def fused_variance(noise_cov):
 
 
 @wrong("explicit inverse of the noise covariance", loses=["fused_independent", "fused_correlated"])
-def fused_variance(noise_cov):  # noqa: F811
+def fused_variance(noise_cov):
     return float(1.0 / np.sum(np.linalg.inv(noise_cov)))
 
 

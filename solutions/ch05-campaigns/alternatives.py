@@ -22,7 +22,7 @@ def standard_error(s, runs):
 
 
 @legit("sqrt of the variance of the mean")
-def standard_error(s, runs):  # noqa: F811
+def standard_error(s, runs):
     return math.sqrt(s**2 / runs)
 
 
@@ -34,7 +34,7 @@ def mse_rmse_ci(mse, s, runs, confidence=0.95):
 
 
 @legit("norm.interval, numpy arrays")
-def mse_rmse_ci(mse, s, runs, confidence=0.95):  # noqa: F811
+def mse_rmse_ci(mse, s, runs, confidence=0.95):
     ci = np.array(stats.norm.interval(confidence, loc=mse, scale=s / np.sqrt(runs)))
     return [ci, np.sqrt(ci)]
 
@@ -46,7 +46,7 @@ def runs_for_ci_shrink(runs, factor):
 
 
 @legit("numpy ceil, numpy integer")
-def runs_for_ci_shrink(runs, factor):  # noqa: F811
+def runs_for_ci_shrink(runs, factor):
     return np.ceil(np.round(runs * np.square(factor), 9)).astype(np.int64)
 
 
@@ -57,7 +57,7 @@ def variance_ratio(empirical_var, predicted_var):
 
 
 @legit("sigma ratio first, numpy")
-def variance_ratio(empirical_var, predicted_var):  # noqa: F811
+def variance_ratio(empirical_var, predicted_var):
     k = np.sqrt(empirical_var) / np.sqrt(predicted_var)
     return k**2, k
 
@@ -70,7 +70,7 @@ def campaign_variance_ratios(errors, P):
 
 
 @legit("flatten runs and steps, empirical covariance matrix")
-def campaign_variance_ratios(errors, P):  # noqa: F811
+def campaign_variance_ratios(errors, P):
     flat = np.reshape(errors, (-1, errors.shape[-1]))
     C = flat.T @ flat / len(flat)
     return tuple(np.diag(C) / np.diag(np.mean(P, axis=0)))
@@ -83,7 +83,7 @@ def paired_difference_variance(var_a, var_b, rho):
 
 
 @legit("a 2x2 covariance and the contrast vector, numpy")
-def paired_difference_variance(var_a, var_b, rho):  # noqa: F811
+def paired_difference_variance(var_a, var_b, rho):
     c = rho * np.sqrt(var_a * var_b)
     w = np.array([1.0, -1.0])
     return np.array([var_a + var_b, w @ np.array([[var_a, c], [c, var_b]]) @ w])
@@ -97,7 +97,7 @@ def rmse_band(errors, percentiles=(5, 95)):
 
 
 @legit("sorted samples with linear interpolation, step by step")
-def rmse_band(errors, percentiles=(5, 95)):  # noqa: F811
+def rmse_band(errors, percentiles=(5, 95)):
     e = np.asarray(errors, float)
     M, T = e.shape[0], e.shape[1]
     out = {"rmse": [], "lo": [], "hi": []}
@@ -127,7 +127,7 @@ def paired_comparison(a, b, confidence=0.95):
 
 
 @legit("norm.interval around the mean, scipy's sem, numpy.str_")
-def paired_comparison(a, b, confidence=0.95):  # noqa: F811
+def paired_comparison(a, b, confidence=0.95):
     d = np.subtract(a, b)
     lo, hi = stats.norm.interval(confidence, loc=d.mean(), scale=stats.sem(d))
     word = np.where(lo > 0, "a_larger", np.where(hi < 0, "b_larger", "not_established"))[()]

@@ -47,7 +47,7 @@ def campaign_variance_ratios(errors, P):
 
 
 @wrong("one run's errors taken for the campaign's", loses=["campaign_variance_ratios"])
-def campaign_variance_ratios(errors, P):  # noqa: F811
+def campaign_variance_ratios(errors, P):
     e = np.asarray(errors, float)[0]
     return list(np.mean(e**2, axis=0) / np.mean(np.diagonal(P, axis1=1, axis2=2), axis=0))
 
@@ -68,7 +68,7 @@ def rmse_band(errors, percentiles=(5, 95)):
 
 
 @wrong("band as the RMSE plus or minus two standard deviations", loses=["rmse_band"])
-def rmse_band(errors, percentiles=(5, 95)):  # noqa: F811
+def rmse_band(errors, percentiles=(5, 95)):
     norms = np.linalg.norm(np.asarray(errors, float), axis=2)
     rmse = np.sqrt(np.mean(norms**2, axis=0))
     sd = np.std(norms, axis=0, ddof=1)
@@ -87,7 +87,7 @@ def paired_comparison(a, b, confidence=0.95):
 
 @wrong("interval of one run's difference (no square root of the runs)",
        loses=["paired_interval", "paired_verdict"])
-def paired_comparison(a, b, confidence=0.95):  # noqa: F811
+def paired_comparison(a, b, confidence=0.95):
     d = np.asarray(a, float) - np.asarray(b, float)
     z = stats.norm.ppf(0.5 + confidence / 2)
     half = z * d.std(ddof=1)

@@ -133,4 +133,5 @@ def paired_comparison(a, b, confidence=0.95):
     return {"difference": mean, "ci": (lo, hi), "verdict": verdict}
 
 
-FUNCTIONS = [standard_error, mse_rmse_ci, runs_for_ci_shrink, variance_ratio, campaign_variance_ratios, rmse_band, paired_difference_variance, paired_comparison]
+FUNCTIONS = [standard_error, mse_rmse_ci, runs_for_ci_shrink, variance_ratio, campaign_variance_ratios, rmse_band,
+             paired_difference_variance, paired_comparison]

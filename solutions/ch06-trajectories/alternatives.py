@@ -24,7 +24,7 @@ def umeyama_2d(gt, est):
 
 
 @legit("SVD with the reflection fixed on V")
-def umeyama_2d(gt, est):  # noqa: F811
+def umeyama_2d(gt, est):
     mg, me = np.mean(gt, axis=0), np.mean(est, axis=0)
     U, _, Vt = np.linalg.svd((gt - mg).T @ (est - me))
     if np.linalg.det(U @ Vt) < 0:
@@ -45,7 +45,7 @@ def ate(gt, est, align="se"):
 
 
 @legit("per-pose norms, then their RMS")
-def ate(gt, est, align="se"):  # noqa: F811
+def ate(gt, est, align="se"):
     shift = np.zeros(2)
     R = np.eye(2)
     if align == "first":
@@ -64,7 +64,7 @@ def rpe(gt, est, delta=1):
 
 
 @legit("loop over frame pairs")
-def rpe(gt, est, delta=1):  # noqa: F811
+def rpe(gt, est, delta=1):
     sq = []
     for i in range(len(gt) - delta):
         d = (np.asarray(est[i + delta]) - est[i]) - (np.asarray(gt[i + delta]) - gt[i])
@@ -79,7 +79,7 @@ def drift_rate(gt, est):
 
 
 @legit("hypot and a loop")
-def drift_rate(gt, est):  # noqa: F811
+def drift_rate(gt, est):
     length = sum(math.hypot(*(np.asarray(b) - a)) for a, b in zip(gt[:-1], gt[1:]))
     return 100.0 * math.hypot(*(np.asarray(est[-1]) - gt[-1])) / length
 
@@ -96,7 +96,7 @@ def ate_for_question(gt, est, question):
 
 
 @legit("self-contained: anchoring and Umeyama written out")
-def ate_for_question(gt, est, question):  # noqa: F811
+def ate_for_question(gt, est, question):
     g, e = np.asarray(gt, float), np.asarray(est, float)
     if question == "navigation":
         moved = e - e[0] + g[0]
@@ -117,7 +117,7 @@ def rpe_over_distance(gt, est, distance):
 
 
 @legit("a loop, self-contained")
-def rpe_over_distance(gt, est, distance):  # noqa: F811
+def rpe_over_distance(gt, est, distance):
     steps = [math.dist(gt[i], gt[i + 1]) for i in range(len(gt) - 1)]
     delta = max(1, round(distance / (sum(steps) / len(steps))))
     sq = []

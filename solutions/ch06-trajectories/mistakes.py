@@ -31,7 +31,7 @@ def ate(gt, est, align="se"):
 
 
 @wrong("ATE as the mean of the error norms", loses=["ate", "ate_for_question"])
-def ate(gt, est, align="se"):  # noqa: F811
+def ate(gt, est, align="se"):
     g, e = np.asarray(gt, float), np.asarray(est, float)
     if align == "first":
         e = e + (g[0] - e[0])
@@ -48,7 +48,7 @@ def rpe(gt, est, delta=1):
 
 
 @wrong("RPE ignores delta", loses=["rpe", "rpe_over_distance"])
-def rpe(gt, est, delta=1):  # noqa: F811
+def rpe(gt, est, delta=1):
     g, e = np.asarray(gt, float), np.asarray(est, float)
     diff = np.diff(e, axis=0) - np.diff(g, axis=0)
     return float(np.sqrt(np.mean(np.sum(diff**2, axis=1))))
@@ -66,7 +66,7 @@ def ate_for_question(gt, est, question):
 
 
 @wrong("anchored at the first pose whatever the question", loses=["ate_for_question"])
-def ate_for_question(gt, est, question):  # noqa: F811
+def ate_for_question(gt, est, question):
     return {"align": "first", "ate": ate(gt, est, align="first")}
 
 
@@ -77,5 +77,5 @@ def rpe_over_distance(gt, est, distance):
 
 
 @wrong("per-frame RPE whatever the distance", loses=["rpe_over_distance"])
-def rpe_over_distance(gt, est, distance):  # noqa: F811
+def rpe_over_distance(gt, est, distance):
     return {"delta": 1, "rpe": rpe(gt, est, delta=1)}

@@ -25,7 +25,7 @@ def wilson(k, n, confidence=0.95):
 
 
 @legit("counts form, list result")
-def wilson(k, n, confidence=0.95):  # noqa: F811
+def wilson(k, n, confidence=0.95):
     z = stats.norm.isf((1 - confidence) / 2)
     p = k / n
     c = (k + z * z / 2) / (n + z * z)
@@ -40,7 +40,7 @@ def spl(episodes):
 
 
 @legit("loop with failures as zeros")
-def spl(episodes):  # noqa: F811
+def spl(episodes):
     total = 0.0
     for success, shortest, actual in episodes:
         if success:
@@ -54,7 +54,7 @@ def binomial_range(p, n, confidence=0.95):
 
 
 @legit("numpy integers in a list")
-def binomial_range(p, n, confidence=0.95):  # noqa: F811
+def binomial_range(p, n, confidence=0.95):
     a = 1 - confidence
     return list(stats.binom.ppf([a / 2, 1 - a / 2], n, p).astype(np.int64))
 
@@ -68,7 +68,7 @@ def trials_per_arm(p1, p2, alpha=0.05, power=0.8):
 
 
 @legit("numpy, numpy integer")
-def trials_per_arm(p1, p2, alpha=0.05, power=0.8):  # noqa: F811
+def trials_per_arm(p1, p2, alpha=0.05, power=0.8):
     z = stats.norm.ppf([1 - alpha / 2, power])
     pbar = np.mean([p1, p2])
     sd = np.array([np.sqrt(2 * pbar * (1 - pbar)), np.sqrt(p1 * (1 - p1) + p2 * (1 - p2))])

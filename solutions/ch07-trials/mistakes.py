@@ -24,7 +24,7 @@ def wilson(k, n, confidence=0.95):
 
 
 @wrong("statsmodels instead of the formula", loses=["wilson"])
-def wilson(k, n, confidence=0.95):  # noqa: F811
+def wilson(k, n, confidence=0.95):
     from statsmodels.stats.proportion import proportion_confint
     return proportion_confint(k, n, alpha=1 - confidence, method='wilson')
 

@@ -24,7 +24,7 @@ def fusion_step_1d(prior, r_assumed, r_true):
 
 
 @legit("information form for the reported variance")
-def fusion_step_1d(prior, r_assumed, r_true):  # noqa: F811
+def fusion_step_1d(prior, r_assumed, r_true):
     reported = 1 / (1 / prior + 1 / r_assumed)
     K = reported / r_assumed
     actual = (1 - K) ** 2 * prior + K ** 2 * r_true
@@ -39,7 +39,7 @@ def campaign_detects(prior, r_assumed, r_true, runs, confidence=0.95):
 
 
 @legit("not inside the band")
-def campaign_detects(prior, r_assumed, r_true, runs, confidence=0.95):  # noqa: F811
+def campaign_detects(prior, r_assumed, r_true, runs, confidence=0.95):
     step = fusion_step_1d(prior, r_assumed, r_true)
     a = 1 - confidence
     lo = stats.chi2.ppf(a / 2, runs) / runs
@@ -59,7 +59,7 @@ def lab_regime(average_nees, dof, runs, rmse, honest_rmse, confidence=0.95, rmse
 
 
 @legit("a lookup table of outcomes")
-def lab_regime(average_nees, dof, runs, rmse, honest_rmse, confidence=0.95, rmse_tolerance=0.05):  # noqa: F811
+def lab_regime(average_nees, dof, runs, rmse, honest_rmse, confidence=0.95, rmse_tolerance=0.05):
     a = 1 - confidence
     lo, hi = stats.chi2.ppf([a / 2, 1 - a / 2], runs * dof) / runs
     side = "above" if average_nees > hi else "below" if average_nees < lo else "inside"
@@ -79,7 +79,7 @@ def lab_evidence(nees_runs, sq_err_runs, honest_sq_err_runs, dof, confidence=0.9
 
 
 @legit("self-contained, judged on the sum of all NEES")
-def lab_evidence(nees_runs, sq_err_runs, honest_sq_err_runs, dof, confidence=0.95, rmse_tolerance=0.05):  # noqa: F811
+def lab_evidence(nees_runs, sq_err_runs, honest_sq_err_runs, dof, confidence=0.95, rmse_tolerance=0.05):
     x = [float(v) for v in nees_runs]
     M = len(x)
     lo_sum, hi_sum = stats.chi2.ppf((1 - confidence) / 2, M * dof), stats.chi2.isf((1 - confidence) / 2, M * dof)

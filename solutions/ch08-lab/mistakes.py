@@ -25,7 +25,7 @@ def fusion_step_1d(prior, r_assumed, r_true):
 
 
 @wrong("reported variance K times the prior", loses=["mismatched_step", "honest_step", "campaign_detects"])
-def fusion_step_1d(prior, r_assumed, r_true):  # noqa: F811
+def fusion_step_1d(prior, r_assumed, r_true):
     K = prior / (prior + r_assumed)
     reported = K * prior
     actual = (1 - K)**2 * prior + K**2 * r_true
@@ -60,7 +60,7 @@ def lab_evidence(nees_runs, sq_err_runs, honest_sq_err_runs, dof, confidence=0.9
 
 
 @wrong("single-step band for the campaign average", loses=["lab_evidence", "lab_data_regime"])
-def lab_evidence(nees_runs, sq_err_runs, honest_sq_err_runs, dof, confidence=0.95, rmse_tolerance=0.05):  # noqa: F811
+def lab_evidence(nees_runs, sq_err_runs, honest_sq_err_runs, dof, confidence=0.95, rmse_tolerance=0.05):
     avg = float(np.mean(nees_runs))
     a = 1 - confidence
     lo, hi = stats.chi2.ppf([a / 2, 1 - a / 2], dof)

@@ -26,7 +26,7 @@ def diagnose_average_nees(average, dof, runs, confidence=0.95):
 
 
 @legit("sum against the chi2 of the sum")
-def diagnose_average_nees(average, dof, runs, confidence=0.95):  # noqa: F811
+def diagnose_average_nees(average, dof, runs, confidence=0.95):
     lo, hi = stats.chi2.interval(confidence, runs * dof)
     total = average * runs
     verdict = "consistent"
@@ -45,7 +45,7 @@ def bounds_sheet(dof, run_counts=(1, 10, 50, 100), confidence=0.95):
 
 
 @legit("a loop and tuples")
-def bounds_sheet(dof, run_counts=(1, 10, 50, 100), confidence=0.95):  # noqa: F811
+def bounds_sheet(dof, run_counts=(1, 10, 50, 100), confidence=0.95):
     a = 1 - confidence
     sheet = {}
     for N in run_counts:
@@ -66,7 +66,7 @@ def wilson_overlap(k1, n1, k2, n2, confidence=0.95):
 
 
 @legit("numpy intervals, numpy bool")
-def wilson_overlap(k1, n1, k2, n2, confidence=0.95):  # noqa: F811
+def wilson_overlap(k1, n1, k2, n2, confidence=0.95):
     z = stats.norm.ppf(0.5 + confidence / 2)
     k, n = np.array([k1, k2], float), np.array([n1, n2], float)
     p = k / n
@@ -87,7 +87,7 @@ def interview_drill(average, dof, runs, confidence=0.95):
 
 
 @legit("calls diagnose_average_nees, if/elif, extra key")
-def interview_drill(average, dof, runs, confidence=0.95):  # noqa: F811
+def interview_drill(average, dof, runs, confidence=0.95):
     d = diagnose_average_nees(average, dof, runs, confidence)
     if d["verdict"] == "underconfident":
         out = {"consequence": "gates_too_wide", "fix": "lower_noise"}
@@ -122,7 +122,7 @@ def red_flags(report):
 
 
 @legit("flags collected in a set, Wilson via wilson_overlap's formula with scipy z")
-def red_flags(report):  # noqa: F811
+def red_flags(report):
     flags = set()
     metric, interval, c = report["metric"], report["interval"], report["consistency"]
     if report["runs"] <= 1:

@@ -26,7 +26,7 @@ def diagnose_average_nees(average, dof, runs, confidence=0.95):
 
 @wrong("band not divided by runs", loses=["drill_verdict", "drill_band", "interview_diagnosis",
                                                      "interview_consequence", "interview_fix"])
-def diagnose_average_nees(average, dof, runs, confidence=0.95):  # noqa: F811
+def diagnose_average_nees(average, dof, runs, confidence=0.95):
     a = 1 - confidence
     lo, hi = stats.chi2.ppf([a / 2, 1 - a / 2], runs * dof)
     v = 'overconfident' if average > hi else 'underconfident' if average < lo else 'consistent'
@@ -64,7 +64,7 @@ def interview_drill(average, dof, runs, confidence=0.95):
 
 
 @wrong("an inflated covariance taken to make the gates narrow", loses=["interview_consequence"])
-def interview_drill(average, dof, runs, confidence=0.95):  # noqa: F811
+def interview_drill(average, dof, runs, confidence=0.95):
     verdict = diagnose_average_nees(average, dof, runs, confidence)["verdict"]
     consequence = {"overconfident": "gates_too_wide", "underconfident": "gates_too_narrow", "consistent": "none"}
     fix = {"overconfident": "raise_noise", "underconfident": "lower_noise", "consistent": "keep"}
@@ -72,7 +72,7 @@ def interview_drill(average, dof, runs, confidence=0.95):  # noqa: F811
 
 
 @wrong("a low NEES fixed by adding noise", loses=["interview_fix"])
-def interview_drill(average, dof, runs, confidence=0.95):  # noqa: F811
+def interview_drill(average, dof, runs, confidence=0.95):
     verdict = diagnose_average_nees(average, dof, runs, confidence)["verdict"]
     consequence = {"overconfident": "gates_too_narrow", "underconfident": "gates_too_wide", "consistent": "none"}
     fix = {"overconfident": "lower_noise", "underconfident": "raise_noise", "consistent": "keep"}
@@ -107,7 +107,7 @@ def red_flags(report):
 
 
 @wrong("only the single-sample band counted as the wrong band", loses=["red_flags"])
-def red_flags(report):  # noqa: F811
+def red_flags(report):
     flags = []
     accuracy = report["metric"] in ("rmse", "ate", "rpe")
     rate = report["metric"] == "success_rate"

@@ -24,7 +24,7 @@ def mission_pass_probability(drift_fraction, length, sd, radius):
 
 
 @legit("erf")
-def mission_pass_probability(drift_fraction, length, sd, radius):  # noqa: F811
+def mission_pass_probability(drift_fraction, length, sd, radius):
     z = (radius - drift_fraction * length) / sd
     return 0.5 * (1 + math.erf(z / math.sqrt(2)))
 
@@ -36,7 +36,7 @@ def breakeven_drift(length, sd, radius, target=0.95):
 
 
 @legit("root finding on the pass probability")
-def breakeven_drift(length, sd, radius, target=0.95):  # noqa: F811
+def breakeven_drift(length, sd, radius, target=0.95):
     f = lambda d: stats.norm.cdf((radius - d * length) / sd) - target  # noqa: E731
     return scipy.optimize.brentq(f, -1.0, 1.0, xtol=1e-14)
 
@@ -47,6 +47,6 @@ def drift_headroom(drift_fraction, length, sd, radius, target=0.95):
 
 
 @legit("z = 1.645, self-contained")
-def drift_headroom(drift_fraction, length, sd, radius, target=0.95):  # noqa: F811
+def drift_headroom(drift_fraction, length, sd, radius, target=0.95):
     z = 1.645 if target == 0.95 else stats.norm.ppf(target)
     return (radius - z * sd) / (drift_fraction * length) - 1

@@ -30,7 +30,8 @@ def build():
             for amount in AMOUNTS:
                 gt, est = xray_paths(path, mode, amount)
                 case = {"path": path, "mode": mode, "amount": amount, "gt": gt.tolist(), "est": est.tolist(),
-                        "rpe": tr.rpe(gt, est), "rpe_3": tr.rpe(gt, est, 3), "rpe_10": tr.rpe(gt, est, min(10, len(gt) - 1)), "drift": tr.drift_rate(gt, est),
+                        "rpe": tr.rpe(gt, est), "rpe_3": tr.rpe(gt, est, 3), "rpe_10": tr.rpe(gt, est, min(10, len(gt) - 1)),
+                        "drift": tr.drift_rate(gt, est),
                         "length": tr.path_length(gt), "ate": {}}
                 for name, align in (("none", None), ("se", "se"), ("sim", "sim")):
                     d = tr.ate_details(gt, est, align=align)

@@ -113,8 +113,12 @@ def test_figures_redraw_at_the_new_width_when_the_page_is_resized(browser, serve
         wide = root.evaluate(FIGURE_WIDTHS)
         assert max(w for w, _ in wide) > 2 * max(w for w, _ in narrow), (narrow, wide)
         # layered figures: every overlay has its base's viewBox and sits exactly on top of it
-        layers = root.evaluate("""(r) => [...r.querySelectorAll('.lk-figure.lk-layered')].map((f) => [...f.querySelectorAll(':scope > .lk-layer > svg')]
-            .map((svg) => { const b = svg.getBoundingClientRect(); return [svg.getAttribute('viewBox'), Math.round(b.left), Math.round(b.top), Math.round(b.width), Math.round(b.height)]; }))""")
+        layers = root.evaluate("""(r) => [...r.querySelectorAll('.lk-figure.lk-layered')]
+            .map((f) => [...f.querySelectorAll(':scope > .lk-layer > svg')]
+            .map((svg) => {
+                const b = svg.getBoundingClientRect();
+                return [svg.getAttribute('viewBox'), Math.round(b.left), Math.round(b.top), Math.round(b.width), Math.round(b.height)];
+            }))""")
         assert len(layers) == 2 and all(len(f) == 2 and f[0] == f[1] for f in layers), layers
         sizes = root.evaluate("(r) => [...r.querySelectorAll('svg text')].map((t) => getComputedStyle(t).fontSize)")
         assert sizes and min(float(s.rstrip("px")) for s in sizes) >= 11

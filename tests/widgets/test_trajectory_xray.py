@@ -21,7 +21,8 @@ def test_defaults_and_validation():
     assert (w.mode, w.path, w.amount, w.align) == ("zigzag", "loop", 1.0, "none")
     assert w.defaults == {"mode": "zigzag", "path": "loop", "amount": 1.0, "align": "none", "rpe_delta": 1}
     assert w.ate is None and w.alignment == {} and w.ate_by_alignment == {}
-    for name, bad in (("mode", "wobble"), ("path", "maze"), ("align", "first"), ("amount", -0.1), ("amount", 3.0), ("rpe_delta", 0), ("rpe_delta", 11)):
+    for name, bad in (("mode", "wobble"), ("path", "maze"), ("align", "first"), ("amount", -0.1), ("amount", 3.0),
+                      ("rpe_delta", 0), ("rpe_delta", 11)):
         with pytest.raises(traitlets.TraitError):
             setattr(w, name, bad)
 
