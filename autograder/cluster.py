@@ -312,7 +312,7 @@ class ClusterRunner:
                 elif no_workers_since is None:
                     no_workers_since = time.monotonic()
                 elif time.monotonic() - no_workers_since > self.workers_timeout:
-                    for fut, (task, started) in list(flying.items()) + [(None, (t, None)) for t in queue]:
+                    for fut, (task, _started) in list(flying.items()) + [(None, (t, None)) for t in queue]:
                         if fut is not None:
                             fut.cancel()
                         on_done(task, RawResult(grader_error=f"no Dask worker left at {self.address}"))

@@ -109,7 +109,7 @@ def stop_others(uid, rounds=200):
                 killed += 1
             except OSError:
                 pass
-        for pid, state, ppid in procs:
+        for pid, _state, ppid in procs:
             if ppid == me:
                 try:
                     os.waitpid(pid, os.WNOHANG)

@@ -101,9 +101,10 @@ def main(argv=None):
     rows = []
     for label, gate in (("no gate (shared P)", None), ("gate 0.99 (per-run P)", 0.99)):
         belief = campaign.Belief(gate=gate)
-        t_campaign, res = best_of(lambda: campaign.run_campaign(a.runs, a.steps, a.seed, belief=belief), a.repeat)
+        t_campaign, res = best_of(lambda belief=belief: campaign.run_campaign(a.runs, a.steps, a.seed, belief=belief),
+                                  a.repeat)
         c = res.config
-        t_batch, _ = best_of(lambda: campaign.batch_filter(
+        t_batch, _ = best_of(lambda res=res, c=c, gate=gate: campaign.batch_filter(
             res.measurements, c["F"], c["H"], c["Q_filter"], c["R_filter"], c["initial_estimates"], c["P0"],
             gate=gate, truth=res.truth), a.repeat)
         t_a, nees_ref, nis_ref = filterpy_loop(res, loop_runs, gate)

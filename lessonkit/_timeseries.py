@@ -40,12 +40,12 @@ def lag_sums(x, lags):
     wx = np.where(w, x, 0.0)
     wf = w.astype(float)
     out = np.zeros((4, T, lags + 1))
-    for l in range(lags + 1):
-        a, b, wa, wb = wx[:, :T - l], wx[:, l:], wf[:, :T - l], wf[:, l:]
-        out[0, :T - l, l] = np.einsum("it,it->t", a, b)
-        out[1, :T - l, l] = np.einsum("it,it->t", a, wb)
-        out[2, :T - l, l] = np.einsum("it,it->t", wa, b)
-        out[3, :T - l, l] = np.einsum("it,it->t", wa, wb)
+    for lag in range(lags + 1):
+        a, b, wa, wb = wx[:, :T - lag], wx[:, lag:], wf[:, :T - lag], wf[:, lag:]
+        out[0, :T - lag, lag] = np.einsum("it,it->t", a, b)
+        out[1, :T - lag, lag] = np.einsum("it,it->t", a, wb)
+        out[2, :T - lag, lag] = np.einsum("it,it->t", wa, b)
+        out[3, :T - lag, lag] = np.einsum("it,it->t", wa, wb)
     return out
 
 
@@ -56,13 +56,13 @@ def autocorrelation(sums, start=0):
     with np.errstate(invalid="ignore", divide="ignore"):
         mu = np.where(N[:, 0] > 0, A[:, 0] / np.maximum(N[:, 0], 1), 0.0)
     gamma = np.full(L1, np.nan)
-    for l in range(min(L1, T - start)):
-        t = slice(start, T - l)
-        mt, ml = mu[start:T - l], mu[start + l:T]
-        num = S[t, l] - ml * A[t, l] - mt * B[t, l] + N[t, l] * mt * ml
-        cnt = N[t, l].sum()
+    for lag in range(min(L1, T - start)):
+        t = slice(start, T - lag)
+        mt, ml = mu[start:T - lag], mu[start + lag:T]
+        num = S[t, lag] - ml * A[t, lag] - mt * B[t, lag] + N[t, lag] * mt * ml
+        cnt = N[t, lag].sum()
         if cnt > 0:
-            gamma[l] = num.sum() / cnt
+            gamma[lag] = num.sum() / cnt
     if not np.isfinite(gamma[0]) or gamma[0] <= 0:
         return np.full(L1, np.nan)
     return gamma / gamma[0]

@@ -127,7 +127,10 @@ def _filter_time_major(Z, F, H, Q, R, x0, P0, gate, X):
         S_out = np.broadcast_to(S_tm[None], (M, T, m, m))
     else:
         P_out, S_out = P_tm.transpose(3, 0, 1, 2), S_tm.transpose(3, 0, 1, 2)
-    run_major = lambda a: None if a is None else a.transpose(2, 0, 1)
+
+    def run_major(a):
+        return None if a is None else a.transpose(2, 0, 1)
+
     return CampaignResult(truth=run_major(X), estimates=run_major(est), measurements=run_major(Z),
                           errors=run_major(errors_tm), P=P_out, nees=None if nees is None else nees.T,
                           innovations=run_major(inn), S=S_out, nis=nis.T, accepted=acc.T,

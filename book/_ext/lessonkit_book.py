@@ -42,7 +42,7 @@ class ExerciseLink(SphinxDirective):
         try:
             chap = _course.load(manifest).chapter(int(chapter[2:]))
         except ValueError as exc:
-            raise self.error(f"exercise-link: {exc}")
+            raise self.error(f"exercise-link: {exc}") from exc
         if chap.page != self.env.docname:
             raise self.error(f"exercise-link: course.toml gives {chapter} the page {chap.page!r}, "
                              f"not {self.env.docname!r}")

@@ -29,12 +29,12 @@ def associate(t_a, t_b, t_max_diff=0.01):
     """
     _check_t_max_diff(t_max_diff)
     swap = len(t_b) < len(t_a)
-    s, l = (t_b, t_a) if swap else (t_a, t_b)
-    j = np.searchsorted(l, s, side="right")
-    j = np.minimum(j, len(l) - 1)
-    ub = l[j] - s
-    lb = np.where(j > 0, s - l[np.maximum(j - 1, 0)], np.inf)
-    inside = (s >= l[0] - t_max_diff) & (s <= l[-1] + t_max_diff)
+    s, long_ = (t_b, t_a) if swap else (t_a, t_b)
+    j = np.searchsorted(long_, s, side="right")
+    j = np.minimum(j, len(long_) - 1)
+    ub = long_[j] - s
+    lb = np.where(j > 0, s - long_[np.maximum(j - 1, 0)], np.inf)
+    inside = (s >= long_[0] - t_max_diff) & (s <= long_[-1] + t_max_diff)
     pick_ub = (ub <= t_max_diff) & (ub < lb)
     pick_lb = ~pick_ub & (lb <= t_max_diff) & (lb <= ub)
     keep = inside & (pick_ub | pick_lb)

@@ -29,6 +29,7 @@ from .truth import maneuvering_truth, simulate_measurements, simulate_truth
 
 __all__ = [
     "STATE_ORDER",
+    "JS_STATE_ORDER",
     "POSITION_AXES",
     "VELOCITY_AXES",
     "to_js_order",
@@ -40,6 +41,7 @@ __all__ = [
     "simulate_measurements",
     "maneuvering_truth",
     "inject_fault",
+    "FAULT_KINDS",
     "run_filter",
     "CVScenario",
     "cv_scenario",

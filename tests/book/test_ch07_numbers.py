@@ -188,7 +188,7 @@ def _pick_probabilities_by_jitter(n, p):
     for j in range(len(p)):
         total = 0.0
         for k in range(n + 1):
-            def f(y, k=k):
+            def f(y, k=k, j=j):
                 val = pmf[j][k]
                 for i in range(len(p)):
                     if i != j:

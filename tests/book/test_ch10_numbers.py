@@ -89,7 +89,10 @@ def test_sampling_distribution_and_confidence_bound(glue):
     assert g["ch10_tol_bound"] == pytest.approx(2 + 0.5 * g["ch10_k_tol"]) and g["ch10_tol_bound"] > 3
     # the smallest campaign with the same mean and spread that demonstrates the spec
     N = int(g["ch10_runs_needed"])
-    conf = lambda M: stats.nct.cdf(np.sqrt(M) * 2.0, M - 1, zp * np.sqrt(M))
+
+    def conf(M):
+        return stats.nct.cdf(np.sqrt(M) * 2.0, M - 1, zp * np.sqrt(M))
+
     assert conf(N) >= 0.95 > conf(N - 1)
 
 

@@ -9,10 +9,10 @@ from lessonkit import _batched, campaign, sim
 from lessonkit.campaign import (Belief, World, empirical_covariance, mse_confidence_interval, paired_difference,
                                 paired_variance, rmse_band, run_campaign, runs_for_ci_width,
                                 variance_ratio)
+from lessonkit.consistency import chi2_band, nees as lk_nees, nis as lk_nis
 
 I2 = np.eye(2)
 CV = sim.constant_velocity()
-from lessonkit.consistency import chi2_band, nees as lk_nees, nis as lk_nis
 
 
 def _fifty_runs(mean=0.25, s=0.10, M=50):
@@ -105,7 +105,10 @@ def test_paired_difference_identity_and_library_intervals():
         paired_variance(out.var_a, out.var_b, out.rho), rel=1e-10)
     np.testing.assert_allclose(out.ci, DescrStatsW(a - b).zconfint_mean(alpha=0.05))
     assert out.variance_reduction > 5                              # rho ~ 0.9 -> about 10x
-    width = lambda ci: ci[1] - ci[0]
+
+    def width(ci):
+        return ci[1] - ci[0]
+
     assert width(out.ci_unpaired) > 2 * width(out.ci)
 
 
@@ -401,7 +404,7 @@ def test_maneuvering_scenario_breaks_a_smug_filter_in_the_turns():
     wide = run_campaign(60, 150, 21, world, Belief.from_model(CV.with_noise(q=2.0)))
     np.testing.assert_array_equal(res.truth, wide.truth)
     small = run_campaign(4, 60, 21, world, Belief.from_model(CV.with_noise(q=0.5), gate=0.99))
-    for i, (run, ref_nees) in enumerate(_loop_reference(small, 0.99)):
+    for i, (_run, ref_nees) in enumerate(_loop_reference(small, 0.99)):
         np.testing.assert_allclose(small.nees[i], ref_nees, rtol=1e-9, atol=1e-9)
 
 

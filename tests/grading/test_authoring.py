@@ -1,5 +1,6 @@
 """The records an author writes (Part, Case, Mistake, Alternative), the decorators, the notebook's
 namespace and the one way a solution file is imported (fast, no kernels)."""
+import dataclasses
 import shutil
 import sys
 from pathlib import Path
@@ -39,7 +40,7 @@ def test_records_validate_what_an_author_writes():
         Alternative("a", "f", "def f(:\n")
     with pytest.raises(ValueError, match="chapter"):
         chapter("6", "ATE")
-    with pytest.raises(Exception):   # frozen
+    with pytest.raises(dataclasses.FrozenInstanceError):
         Part("p", "f", 1e-6, "Why?", "there").tol = 1.0
 
 

@@ -195,9 +195,9 @@ def test_forbidden_references_not_variable_names_same_in_kernel_and_grader(label
 def test_the_rules_are_the_same_in_every_assignment():
     for a in NAMES:
         spec = load_spec(REPO / "solutions", a)
-        for fn in {p.function for p in spec.parts.values()}:
-            assert spec.forbidden(["numpy.linalg.inv"]) and spec.forbidden(["statsmodels.stats.proportion.proportion_confint"])
-            assert spec.forbidden(["lessonkit.nees"])
+        # one rulebook: spec.forbidden does not depend on the function, so it is asserted once per assignment
+        assert spec.forbidden(["numpy.linalg.inv"]) and spec.forbidden(["statsmodels.stats.proportion.proportion_confint"])
+        assert spec.forbidden(["lessonkit.nees"])
 
 
 # ---- hints ------------------------------------------------------------------------------------------

@@ -87,7 +87,6 @@ def test_misconception_is_named_when_its_values_are_recognised():
 
 def test_hard_coded_answer_scores_zero_for_its_part():
     spec = load_spec(SOLUTIONS, "ch02-nees")
-    ns = notebook_namespace(spec)
     result = library.grade_sources(spec, ["def nees(e, P):\n    return 5.0\n"])  # the first visible answer
     assert result.parts["nees"].score == 0
     assert "hard-coded" in " ".join(result.parts["nees"].notes)

@@ -92,7 +92,10 @@ def build():
             "paired_ci": list(pd["ci"]), "unpaired_ci": list(ud["ci_unpaired"]), "rho": pd["rho"],
             "variance_reduction": pd["variance_reduction"],
         })
-    as_lists = lambda ns: [{k: v.ravel().tolist() for k, v in nz.items()} for nz in ns]
+
+    def as_lists(ns):
+        return [{k: v.ravel().tolist() for k, v in nz.items()} for nz in ns]
+
     return {"scenario": SCENARIO, "runs": RUNS, "step": STEP, "noise1": as_lists(n1), "noise2": as_lists(n2), "cases": cases}
 
 

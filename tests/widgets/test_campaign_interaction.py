@@ -111,7 +111,10 @@ def test_paired_seeds_collapse_the_comparison_interval(page):
     reset(page)
     w.get_by_label("Runs M", exact=True).fill("50")
     s = state(page, "paired_ci", "unpaired_ci", "variance_reduction")
-    width = lambda ci: ci[1] - ci[0]
+
+    def width(ci):
+        return ci[1] - ci[0]
+
     assert width(s["paired_ci"]) < 0.5 * width(s["unpaired_ci"]), s
     assert s["paired_ci"][0] > 0 > s["unpaired_ci"][0]   # paired: B is worse; independent: cannot tell
     assert s["variance_reduction"] > 4
