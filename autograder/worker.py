@@ -176,7 +176,7 @@ def main():
 
     warnings.filterwarnings("ignore")
     import nbgrader.apps
-    import nbgrader.converters.autograde  # noqa: F401
+    import nbgrader.converters.autograde  # noqa: F401 - imported once per worker, so no task pays for it
     for line in sys.stdin:
         task = Task.from_json(json.loads(line))
         job = Path(task.job_dir)

@@ -97,7 +97,7 @@ def evo_ape_tum(gt, est):
 
 def evo_ape_bag(bag):
     from evo.tools import file_interface
-    from rosbags.highlevel import AnyReader  # noqa: F401
+    from rosbags.highlevel import AnyReader  # noqa: F401 - timed: lessonkit's bag path imports it too
     from rosbags.rosbag2 import Reader
 
     with Reader(bag) as reader:

@@ -27,15 +27,15 @@ API_MODULES = ("metrics", "consistency", "information", "campaign", "kalman_batc
 _SUBMODULES = set(API_MODULES) | {"sim", "plots", "palette", "widgets", "book"}
 
 if TYPE_CHECKING:  # pragma: no cover - for IDEs and type checkers only; at run time names load lazily
-    from .campaign import *  # noqa: F403
-    from .campaign_stats import *  # noqa: F403
-    from .kalman_batch import *  # noqa: F403
-    from .consistency import *  # noqa: F403
-    from .information import *  # noqa: F403
-    from .margins import *  # noqa: F403
-    from .metrics import *  # noqa: F403
-    from .trajectory import *  # noqa: F403
-    from .trials import *  # noqa: F403
+    from .campaign import *  # noqa: F403 - the root re-exports each API module for type checkers
+    from .campaign_stats import *  # noqa: F403 - the root re-exports each API module for type checkers
+    from .kalman_batch import *  # noqa: F403 - the root re-exports each API module for type checkers
+    from .consistency import *  # noqa: F403 - the root re-exports each API module for type checkers
+    from .information import *  # noqa: F403 - the root re-exports each API module for type checkers
+    from .margins import *  # noqa: F403 - the root re-exports each API module for type checkers
+    from .metrics import *  # noqa: F403 - the root re-exports each API module for type checkers
+    from .trajectory import *  # noqa: F403 - the root re-exports each API module for type checkers
+    from .trials import *  # noqa: F403 - the root re-exports each API module for type checkers
 
 
 _ALL = re.compile(r"^__all__\s*=\s*(\[[^\]]*\])", re.M)

@@ -213,7 +213,10 @@ def _assoc(truth, est, t_max_diff, tname, ename, interpolate=False):
         info["max_truth_gap_s"] = float(np.max(np.where(truth.t[j - 1] == est.t[ie], 0.0, gap)))
         return tr, est.take(ie), info
     info["max_abs_dt_s"] = float(np.max(np.abs(truth.t[it] - est.t[ie])))
-    every = lambda idx, tr: idx.size == len(tr) and idx[0] == 0 and idx[-1] == len(tr) - 1  # noqa: E731
+
+    def every(idx, tr):
+        return idx.size == len(tr) and idx[0] == 0 and idx[-1] == len(tr) - 1
+
     # all poses paired in order: no copy needed
     return (truth if every(it, truth) else truth.take(it)), (est if every(ie, est) else est.take(ie)), info
 

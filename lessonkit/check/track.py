@@ -63,7 +63,9 @@ class Track:
 
     def take(self, idx):
         """A new Track with the rows ``idx`` (an index array or boolean mask)."""
-        sel = lambda a: None if a is None else a[idx]  # noqa: E731
+        def sel(a):
+            return None if a is None else a[idx]
+
         return replace(self, t=self.t[idx], p=self.p[idx], q=sel(self.q), cov=sel(self.cov),
                        nu=sel(self.nu), S=sel(self.S), index=self.index[idx], exclusions=dict(self.exclusions),
                        meta=dict(self.meta))

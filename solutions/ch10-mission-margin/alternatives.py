@@ -37,7 +37,7 @@ def breakeven_drift(length, sd, radius, target=0.95):
 
 @legit("root finding on the pass probability")
 def breakeven_drift(length, sd, radius, target=0.95):
-    f = lambda d: stats.norm.cdf((radius - d * length) / sd) - target  # noqa: E731
+    f = lambda d: stats.norm.cdf((radius - d * length) / sd) - target  # noqa: E731 - as a student would write it
     return scipy.optimize.brentq(f, -1.0, 1.0, xtol=1e-14)
 
 

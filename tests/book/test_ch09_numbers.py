@@ -170,7 +170,7 @@ def test_sections_the_exercise_hints_cite_exist(built_book, title):
 
 # --------------------------------------------------------------------------------------------------
 # issue 24
-from book_paths import BOOK  # noqa: E402
+from book_paths import BOOK  # noqa: E402 - issue 24's tests keep their import with them
 
 TEXT = (BOOK / f"{CH}.md").read_text(encoding="utf-8")
 

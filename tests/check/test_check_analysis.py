@@ -14,9 +14,9 @@ from lessonkit.check.synth import simulated_logs
 from lessonkit.check.track import Track
 
 evo = pytest.importorskip("evo")
-from evo.core import metrics, sync  # noqa: E402
-from evo.core.metrics import PoseRelation, Unit  # noqa: E402
-from evo.tools import file_interface  # noqa: E402
+from evo.core import metrics, sync  # noqa: E402 - after the importorskip that skips without evo
+from evo.core.metrics import PoseRelation, Unit  # noqa: E402 - after the importorskip that skips without evo
+from evo.tools import file_interface  # noqa: E402 - after the importorskip that skips without evo
 
 
 # ---------------------------------------------------------------- association

@@ -38,7 +38,7 @@ def test_from_import_and_dir():
     assert ns["nees"]([0.3, -0.4], [[0.09, 0.0], [0.0, 0.04]]) == pytest.approx(5.0)
     assert set(CONTRACT) <= set(dir(lessonkit))
     with pytest.raises(AttributeError):
-        lessonkit.no_such_function  # noqa: B018
+        lessonkit.no_such_function  # noqa: B018 - the access is the test: it must raise
 
 
 def test_root_api_is_exactly_the_modules_declared_all():

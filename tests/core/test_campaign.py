@@ -346,8 +346,8 @@ def test_docstring_examples_hold():
 
 
 # ------------------------------------------------------------------------------------ properties
-from hypothesis import given, strategies as st  # noqa: E402
-from hypothesis.extra.numpy import arrays  # noqa: E402
+from hypothesis import given, strategies as st  # noqa: E402 - the property tests keep their imports with them
+from hypothesis.extra.numpy import arrays  # noqa: E402 - the property tests keep their imports with them
 
 _finite = st.floats(-1e3, 1e3, allow_nan=False, allow_infinity=False)
 

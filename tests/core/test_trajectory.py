@@ -211,9 +211,9 @@ def test_lists_are_accepted_like_arrays():
 # cross-checks against evo and scipy
 # --------------------------------------------------------------------------------------------------
 evo_metrics = pytest.importorskip("evo.core.metrics")
-from evo.core import geometry as evo_geometry  # noqa: E402
-from evo.core.trajectory import PosePath3D  # noqa: E402
-from evo.tools import file_interface  # noqa: E402
+from evo.core import geometry as evo_geometry  # noqa: E402 - after the importorskip that skips without evo
+from evo.core.trajectory import PosePath3D  # noqa: E402 - after the importorskip that skips without evo
+from evo.tools import file_interface  # noqa: E402 - after the importorskip that skips without evo
 
 
 def _path(xyz):
