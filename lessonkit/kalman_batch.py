@@ -61,6 +61,7 @@ def batch_filter(measurements, F, H, Q, R, x0, P0, gate=None, truth=None):
 
     Examples
     --------
+    >>> from lessonkit import sim
     >>> model = sim.constant_velocity()
     >>> z = np.zeros((3, 10, 2))
     >>> out = batch_filter(z, model.F, model.H, model.Q, model.R, np.zeros(4), np.eye(4))
