@@ -28,7 +28,7 @@ def crlb_gaussian_mean(n, sigma):
 
 
 @legit("numpy scalar")
-def crlb_gaussian_mean(n, sigma):  # noqa: F811
+def crlb_gaussian_mean(n, sigma):
     return np.square(sigma) / np.float64(n)
 
 
@@ -38,7 +38,7 @@ def efficiency(crlb, variance):
 
 
 @legit("numpy scalar via true_divide")
-def efficiency(crlb, variance):  # noqa: F811
+def efficiency(crlb, variance):
     return np.true_divide(crlb, variance)
 
 
@@ -50,7 +50,7 @@ def fused_variance(noise_cov):
 
 
 @legit("best linear unbiased weights, numpy scalar")
-def fused_variance(noise_cov):  # noqa: F811
+def fused_variance(noise_cov):
     C = np.asarray(noise_cov, float)
     w = np.linalg.solve(C, np.ones(len(C)))
     w = w / w.sum()
