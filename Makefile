@@ -8,7 +8,7 @@ HOST    ?= 127.0.0.1
 PORT    ?= 8000
 LABPORT ?= 8888
 
-.PHONY: setup test test-py test-js test-fast lint lint-py lint-js book serve lab bench grade release clean
+.PHONY: setup test test-py test-js test-fast measure-tiers lint lint-py lint-js book serve lab bench grade release clean
 
 setup: $(STAMP)
 
@@ -31,9 +31,16 @@ test-js:
 
 # The fast tier: the unit tests (no browser, no sandboxed grading, no notebook kernels, no book build;
 # the tiers are assigned in tests/conftest.py) and the Node tests of the widgets' maths.
+# The unit tests measured over 0.3 s each are in the slow tier (tests/slow_tests.txt): `make test` runs
+# them; `make measure-tiers` re-measures the list. Two pytest workers (pytest-xdist) share the 2 cores.
 test-fast: setup
 	node --test tests/js/
-	$(PYTHON) -m pytest -q -m unit --durations=3
+	$(PYTHON) -m pytest -q -m unit -n 2 --durations=3
+
+measure-tiers: setup
+	$(PYTHON) -m pytest -q -p no:cacheprovider -n 2 --durations=0 \
+	  -m "(unit or slow) and not (browser or book or grading or calibration)" > .pytest-durations.log || true
+	$(PYTHON) tests/measure_tiers.py .pytest-durations.log
 
 # Linters: ruff over the Python (configured in pyproject.toml), and every noqa must give its reason
 # after its codes (`# noqa: E402 - why`); lint-js lints the widgets' JavaScript.

@@ -27,6 +27,7 @@ import inspect
 import os
 import re
 import subprocess
+from pathlib import Path
 
 import pytest
 
@@ -71,7 +72,16 @@ SLOW = {
     "tests/core/test_harness.py::test_ukf_campaign_end_to_end_agrees_with_the_ekf_on_the_same_draws",
     "tests/core/test_harness.py::test_a_closed_scheduler_port_gives_a_clear_error",  # waits for a timeout
     "tests/book/test_ch05_numbers.py::test_from_scratch_harness_agrees_with_lessonkit",
+    # these build the engineer's wheel with pip (a session fixture, ~4 s, charged to whichever runs first)
+    "tests/check/test_packaging.py::test_requirements_base_numpy_scipy_and_a_lean_check_extra",
+    "tests/check/test_packaging.py::test_the_grader_is_its_own_distribution_and_every_dependency_is_pinned",
+    "tests/grading/test_solutions.py::test_released_notebook_hides_answers_and_scores_nothing",  # runs nbconvert
 }
+# ... and the unit-tier tests measured over 0.3 s each (tests/slow_tests.txt, written by
+# tests/measure_tiers.py from a `make measure-tiers` run): fixtures that render PNGs, fuzz loops,
+# process pools, the ten assignments' sweeps. Together they are most of the unit tier's time.
+SLOW |= {line.strip() for line in (Path(__file__).with_name("slow_tests.txt")).read_text().splitlines()
+         if line.strip() and not line.startswith("#")}
 
 
 @functools.lru_cache(maxsize=None)
