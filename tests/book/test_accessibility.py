@@ -11,7 +11,7 @@ import json
 
 import pytest
 
-from book_paths import BOOK, HTML
+from book_paths import BOOK
 
 pytestmark = pytest.mark.browser
 
@@ -21,9 +21,9 @@ WIDTHS = {"phone": (390, 844), "desktop": (1280, 900)}
 
 
 def _pages():
-    if not HTML.exists():           # collected before the build: the built_book fixture fails later
-        return ["index.html"]
-    return sorted(p.name for p in HTML.glob("*.html"))
+    """Every page the build writes, from the sources (a clean clone collects before the book is built):
+    one per book/*.md, and Sphinx's own index, module index and search pages."""
+    return sorted([p.stem + ".html" for p in BOOK.glob("*.md")] + ["genindex.html", "py-modindex.html", "search.html"])
 
 
 def _report(violations):
@@ -41,7 +41,7 @@ def axe_violations(page):
     return result["violations"]
 
 
-def test_axe_core_is_the_locked_version():
+def test_axe_core_is_the_locked_version(built_book):
     lock = json.loads((BOOK / "package-lock.json").read_text())
     want = lock["packages"]["node_modules/axe-core"]["version"]
     assert json.loads((BOOK / "package.json").read_text())["dependencies"]["axe-core"] == want
@@ -95,3 +95,9 @@ def test_axe_finds_a_planted_violation(browser, site):
         assert {"scrollable-region-focusable", "image-alt"} <= ids, ids
     finally:
         pg.close()
+
+
+def test_every_built_page_is_checked(built_book):
+    """The sweep's page list (taken from the sources at collection) is exactly what the build wrote."""
+    built = sorted(p.name for p in built_book.glob("*.html")) if built_book.is_dir() else []
+    assert _pages() == built
