@@ -216,10 +216,10 @@ def _tau_from_runs(per_run):
 
 def test_time_average_has_its_own_band(g):
     from lessonkit import sim
-    from lessonkit.check.analysis import integrated_autocorrelation_time
+    from lessonkit.check.stats import integrated_autocorrelation_time
 
     out = lk.campaign.paired_campaigns(runs=200, steps=60, seed=5, filters={
-        "honest": {}, "x-trusting": {"R_filter": np.diag([0.25, 1.0]) * sim.constant_velocity().R}})
+        "honest": lk.Belief(), "x-trusting": lk.Belief(R=np.diag([0.25, 1.0]) * sim.constant_velocity().R)})
     steps = int(g["ch5_c_tsteps"])
     assert steps == 60 - 10
     for tag, res in (("h", out["honest"]), ("x", out["x-trusting"])):

@@ -180,8 +180,9 @@ def test_time_average_bands_and_no_verdict_flips(glue):
     steps = int(g["ch8_t_steps"])
     assert steps == int(g["ch8_steps"] - g["ch8_start"]) == 350
     d = LAB_PRESETS["honest"]["dials"]
-    res = lk.run_campaign(runs=50, steps=int(g["ch8_steps"]), seed=8, dt=g["ch8_dt"], q_true=d["q_true"],
-                          r_true=d["r_true"], q_filter=d["q_f"], r_filter=d["r_f"])
+    world = lk.World(lk.sim.constant_velocity(dt=g["ch8_dt"], q=d["q_true"], r=d["r_true"]))
+    belief = lk.Belief.from_model(world.model.with_noise(q=d["q_f"], r=d["r_f"]))
+    res = lk.run_campaign(50, int(g["ch8_steps"]), 8, world, belief)
     start = int(g["ch8_start"])
     for stat, dof in (("nees", 4), ("nis", 2)):
         tau = g[f"ch8_t_{stat}_tau"]
