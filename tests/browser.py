@@ -48,9 +48,14 @@ def serving(directory):
         server.server_close()
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def browser():
-    """One Chromium for the whole session (each test opens its own page or context in it)."""
+    """One Chromium per test module (each test opens its own page or context in it).
+
+    Not per session: Playwright's sync API keeps an asyncio event loop running in the main thread
+    while it is open, and a later module that runs notebooks through nbclient (``asyncio.run``) would
+    fail with "asyncio.run() cannot be called from a running event loop". Closing it at the end of
+    each module keeps the grading and notebook tests free of it."""
     if not shutil.which(CHROMIUM):
         pytest.skip("Debian chromium is not installed")
     sync_api = pytest.importorskip("playwright.sync_api", reason="PyPI playwright is not installed")
