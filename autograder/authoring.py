@@ -36,6 +36,9 @@ from dataclasses import dataclass, field
 #: the notebook's locked setup cell: every graded function, mistake and alternative runs after it
 SETUP = "import math\n\nimport numpy as np\nfrom scipy import stats"
 
+#: what a part asks of the student (:class:`Part` ``kind``)
+PART_KINDS = ("formula", "judgment")
+
 _WHERE = re.compile(r"^Chapter \d+, '[^']+'$")
 
 
@@ -60,6 +63,11 @@ class Part:
     ``tol``: numbers match when ``math.isclose(v, e, rel_tol=tol, abs_tol=tol)``, set from the spread
     of the legitimate alternatives (every one deviates by at most a third of it: tested).
     ``question`` (ends with "?") and ``where`` (the section to reread) make the hint.
+    ``kind``: ``"formula"`` (the part builds an instrument from a formula the chapter gives) or
+    ``"judgment"`` (the student decides from data the notebook does not interpret for them: a mystery
+    filter's campaign, a log whose metric they choose, a report whose red flags they find; its hidden
+    checks use other data). Issue 22 asks that a third of every assignment's autograded points be
+    judgment (tested).
     The loader (:func:`autograder.spec.load_assignment`) fills ``assignment`` and ``cases``.
     """
     name: str
@@ -67,10 +75,13 @@ class Part:
     tol: float
     question: str
     where: str
+    kind: str = "formula"
     assignment: str = ""
     cases: tuple = ()
 
     def __post_init__(self):
+        if self.kind not in PART_KINDS:
+            raise ValueError(f"Part {self.name!r}: kind must be one of {PART_KINDS}, got {self.kind!r}")
         for key in ("name", "function"):
             if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", str(getattr(self, key))):
                 raise ValueError(f"Part: {key} must be a Python identifier, got {getattr(self, key)!r}")
@@ -149,14 +160,27 @@ class Case:
 @dataclass(frozen=True)
 class Mistake:
     """An honest mistake: ``source`` redefines ``replaces`` as a student plausibly would, and the
-    graded parts in ``loses`` (including later parts whose function calls it) lose points."""
+    graded parts in ``loses`` lose points.
+
+    ``hint``: the question asked when a student's values are recognised as this mistake (a hint chosen
+    by the failure mode: it names the idea to revisit, never the operation or the number; ends with
+    "?"); None: the part's (or the case's) question. ``tol``: how close a student's values must be to
+    the mistake's to be recognised as it, set from the spread of the mistake's own variants (a ratio of
+    standard deviations computed with 1/M or 1/(M-1)); None: the part's tolerance.
+    """
     name: str
     replaces: str
     source: str
     loses: tuple
+    hint: str | None = None
+    tol: float | None = None
 
     def __post_init__(self):
         _check_source(self, f"<mistake {self.name}>")
+        if self.hint is not None and not str(self.hint).rstrip().endswith("?"):
+            raise ValueError(f"Mistake {self.name!r}: hint must be a question (end with '?'), got {self.hint!r}")
+        if self.tol is not None:
+            _positive("tol", self.tol, f"Mistake {self.name!r}")
         if isinstance(self.loses, str) or not self.loses or not all(isinstance(p, str) for p in self.loses):
             raise ValueError(f"Mistake {self.name!r}: loses must list the part names it loses, got {self.loses!r}")
         object.__setattr__(self, "loses", tuple(self.loses))
@@ -188,10 +212,12 @@ def source_of(fn) -> str:
     return "\n".join(lines[start:]) + "\n"
 
 
-def wrong(name, loses):
-    """Register the decorated function as the :class:`Mistake` ``name`` in its module's ``MISTAKES``."""
+def wrong(name, loses, *, hint=None, tol=None):
+    """Register the decorated function as the :class:`Mistake` ``name`` in its module's ``MISTAKES``
+    (``hint``, ``tol``: see :class:`Mistake`)."""
     def register(fn):
-        fn.__globals__.setdefault("MISTAKES", []).append(Mistake(name, fn.__name__, source_of(fn), tuple(loses)))
+        fn.__globals__.setdefault("MISTAKES", []).append(
+            Mistake(name, fn.__name__, source_of(fn), tuple(loses), hint=hint, tol=tol))
         return fn
     return register
 
