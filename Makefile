@@ -18,13 +18,15 @@ $(STAMP): pyproject.toml autograder/pyproject.toml constraints.txt
 	$(PYTHON) -m pip install --quiet -c constraints.txt -e '.[course,check,cluster,book,grader,dev]' -e ./autograder
 	touch $(STAMP)
 
-# The whole suite (what CI runs); the three slowest tests are printed at the end.
+# The whole suite (what CI runs); the three slowest tests are printed at the end. Two pytest-xdist workers
+# share the 2 cores: the tests of one grading module (or of the classroom batches) run on one worker,
+# the rest spread freely, and the book build runs in the background from the start (tests/conftest.py).
 test: setup
 	$(MAKE) test-js
 	$(MAKE) test-py
 
 test-py: setup
-	$(PYTHON) -m pytest -q --durations=3
+	$(PYTHON) -m pytest -q -n 2 --dist loadgroup --durations=3
 
 test-js:
 	node --test tests/js/

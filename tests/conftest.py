@@ -35,6 +35,8 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 
 from hypothesis import HealthCheck, settings
 
+from book_build import start_book_build  # noqa: E402 - after the headless backend is set
+
 pytest_plugins = ["browser"]   # tests/browser.py: the one Chromium, static servers, widget pages
 
 # No per-example deadline: the machine is shared, and speed is measured by benchmarks/, not tests.
@@ -130,6 +132,59 @@ def tier_of(item) -> set[str]:
     return tiers
 
 
+# The grading modules whose tests share the session's classroom batches (tests/grading/conftest.py):
+# under pytest-xdist they run on one worker, so each batch is graded once per run, not once per worker.
+CLASSROOM_MODULES = {"test_classroom.py", "test_lms.py", "test_report.py", "test_cluster.py"}
+
+
+# a module that starts a JupyterLab server for its tests (a minute on a loaded machine): one per run
+LAB_SOURCE = re.compile(r"lab/start\.py|jupyter-lab|\bjupyterlab\b|ServerApp")
+
+
+@functools.lru_cache(maxsize=None)
+def _shares_a_server(path: Path) -> bool:
+    """The module starts a Dask cluster or a JupyterLab server that its tests share."""
+    src = path.read_text()
+    return bool(CLUSTER_SOURCE.search(src) or LAB_SOURCE.search(src))
+
+
+def xdist_group_of(item, tiers) -> str | None:
+    """The pytest-xdist group of ``item`` under ``make test`` (``-n 2 --dist loadgroup``): a group's
+    tests run on one worker, so a module- or session-scoped fixture behind them is built once.
+
+    A grading test, or a test of a module that starts a Dask cluster or JupyterLab, is grouped with its
+    module (the classroom modules, which share the session's graded batches, together); everything else
+    (unit, book, browser) is spread freely: the book build runs once in the background
+    (tests/book_build.py), and a Chromium is cheap to start."""
+    if "grading" not in tiers and not _shares_a_server(item.path):
+        return None
+    if item.path.name in CLASSROOM_MODULES:
+        return "classroom"
+    return f"{item.path.parent.name}/{item.path.name}"
+
+
+# ---- the order of a run, and the book build in the background ------------------------------------------
+# The grading groups (long, one worker each) are started first and the book tests last; the book build
+# (book/build.py, minutes in a fresh clone) starts in the background as soon as the run's tests are
+# known to include book tests, so both workers run other tests meanwhile; ``built_book`` waits for it.
+_ORDER = {"grading": 0, "slow": 1, "calibration": 1, "unit": 2, "browser": 3, "book": 4}
+
+
+def _rank(item) -> int:
+    names = {m.name for m in item.iter_markers()}
+    if "book" in names:
+        return _ORDER["book"]
+    return min((_ORDER[n] for n in names if n in _ORDER), default=_ORDER["unit"])
+
+
+def pytest_collection_finish(session):
+    """After the -m/-k selection: start the book build when a selected test needs the built site."""
+    if session.config.option.collectonly or not session.items:
+        return
+    if any(item.get_closest_marker("book") for item in session.items):
+        start_book_build()
+
+
 def pytest_collection_modifyitems(config, items):
     for item in items:
         tiers = tier_of(item)
@@ -137,6 +192,10 @@ def pytest_collection_modifyitems(config, items):
             item.add_marker(t)
         if not tiers:
             item.add_marker("unit")
+        group = xdist_group_of(item, tiers)
+        if group:
+            item.add_marker(pytest.mark.xdist_group(group))
+    items.sort(key=_rank)   # stable: within a rank, the collection order
 
 
 # ---- the unit tier stays in this process -------------------------------------------------------------

@@ -6,22 +6,36 @@ either reuses an up-to-date site in a few seconds or rebuilds what is stale.
 """
 from __future__ import annotations
 
-import subprocess
-import sys
+import time
 from pathlib import Path
 
 import pytest
 
-from book_paths import BOOK, HTML, ROOT, WRITTEN, glued_values
+from book_paths import HTML, WRITTEN, glued_values
 from browser import serving
+from book_build import book_build_dir, start_book_build
+
+
+BUILD_TIMEOUT = 1800   # s: a fresh clone's build on a loaded 2-core machine
 
 
 @pytest.fixture(scope="session")
 def built_book() -> Path:
-    proc = subprocess.run([sys.executable, str(BOOK / "build.py"), "--quiet"], cwd=ROOT,
-                          capture_output=True, text=True, timeout=900)
-    if proc.returncode:
-        pytest.fail(f"book build failed (exit {proc.returncode}):\n{proc.stdout[-4000:]}\n{proc.stderr[-4000:]}")
+    """The site built once per run: the build tests/conftest.py started in the background when the run's
+    tests were collected (every xdist worker waits for the same one), or, when nothing started it (a
+    test selected by node id after collection), a build of its own."""
+    d = book_build_dir()
+    if not (d / "started").exists():
+        start_book_build()
+    deadline = time.monotonic() + BUILD_TIMEOUT
+    while not (d / "rc").exists():
+        if time.monotonic() > deadline:
+            pytest.fail(f"the book build did not finish in {BUILD_TIMEOUT} s (log: {d / 'build.log'})")
+        time.sleep(1.0)
+    rc = int((d / "rc").read_text() or 1)
+    if rc:
+        log = (d / "build.log").read_text(errors="replace") if (d / "build.log").exists() else ""
+        pytest.fail(f"book build failed (exit {rc}):\n{log[-8000:]}")
     return HTML
 
 

@@ -36,7 +36,8 @@ def _report(violations):
 
 
 def axe_violations(page):
-    page.add_script_tag(path=str(AXE))
+    if not page.evaluate("() => typeof axe !== 'undefined'"):
+        page.add_script_tag(path=str(AXE))
     result = page.evaluate("(tags) => axe.run(document, {runOnly: {type: 'tag', values: tags}})", TAGS)
     return result["violations"]
 
@@ -61,18 +62,25 @@ def _params():
         yield pytest.param(name, marks=marks, id=name)
 
 
-@pytest.mark.parametrize("width", sorted(WIDTHS))
 @pytest.mark.parametrize("name", list(_params()))
-def test_page_has_no_wcag_violation(browser, site, name, width):
-    w, h = WIDTHS[width]
-    pg = browser.new_page(viewport={"width": w, "height": h})
+def test_page_has_no_wcag_violation(browser, site, name):
+    """One load per page, checked at each width in turn (the viewport resized, the layout settled)."""
+    pg = browser.new_page(viewport={"width": WIDTHS["phone"][0], "height": WIDTHS["phone"][1]})
     try:
         pg.goto(f"{site}/{name}", wait_until="load")
         if pg.locator("span.math, div.math").count():
             pg.wait_for_selector("mjx-container", timeout=20_000)
         pg.wait_for_timeout(500)     # widgets render and the theme sets tab stops after load
-        violations = axe_violations(pg)
-        assert not violations, f"{name} at {w} px:\n{_report(violations)}"
+        found = []
+        for width in ("phone", "desktop"):
+            w, h = WIDTHS[width]
+            if pg.viewport_size != {"width": w, "height": h}:
+                pg.set_viewport_size({"width": w, "height": h})
+                pg.wait_for_timeout(300)   # the theme's responsive layout (sidebar, header) settles
+            violations = axe_violations(pg)
+            if violations:
+                found.append(f"{name} at {w} px:\n{_report(violations)}")
+        assert not found, "\n".join(found)
     finally:
         pg.close()
 
