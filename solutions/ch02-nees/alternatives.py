@@ -70,3 +70,21 @@ def nees_verdict(average, dof, runs, confidence=0.95):
     if total > hi:
         return "overconfident"
     return "underconfident" if total < lo else "consistent"
+
+
+@legit("step by step with nees_verdict, the most common verdict; factor from the per-run means")
+def campaign_diagnosis(nees_runs, dof, confidence=0.95):
+    x = np.asarray(nees_runs, float)
+    runs, steps = x.shape
+    votes = collections.Counter(nees_verdict(float(x[:, t].mean()), dof, runs, confidence) for t in range(steps))
+    verdict = votes.most_common(1)[0][0]
+    return {"verdict": verdict, "factor": float(np.mean(x.mean(axis=1)) / dof)}
+
+
+@legit("the run count as the independent unit: the overall average against the M-run band")
+def campaign_diagnosis(nees_runs, dof, confidence=0.95):
+    x = np.asarray(nees_runs, float)
+    lo, hi = stats.chi2.interval(confidence, x.shape[0] * dof)
+    total = x.mean() * x.shape[0]
+    verdict = "overconfident" if total > hi else "underconfident" if total < lo else "consistent"
+    return dict(verdict=np.str_(verdict), factor=np.float64(x.sum() / (x.size * dof)))

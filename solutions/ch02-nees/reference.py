@@ -69,4 +69,32 @@ def nees_verdict(average, dof, runs, confidence=0.95):
     return "consistent"
 
 
-FUNCTIONS = [nees, whiten, nees_band, nees_verdict]
+def campaign_diagnosis(nees_runs, dof, confidence=0.95):
+    """Diagnose a filter from the NEES of its Monte Carlo campaign.
+
+    nees_runs : array of shape (M, T), the NEES of M independent runs at each of T steps (one row per
+    run); dof : the state dimension n; confidence : of the bands you use.
+    Returns a dict: ``verdict``, one of ``'overconfident'``, ``'underconfident'``, ``'consistent'``, and
+    ``factor``, a float k such that the covariance k P would describe the errors honestly (k > 1 when
+    P is too small).
+
+    >>> campaign_diagnosis(np.full((40, 30), 4.0), 2)
+    {'verdict': 'overconfident', 'factor': 2.0}
+    """
+    x = np.asarray(nees_runs, dtype=float)
+    runs = x.shape[0]
+    # the runs at one step are independent; the steps of one run are not: judge each step across runs
+    a = 1.0 - confidence
+    lo, hi = stats.chi2.ppf([a / 2.0, 1.0 - a / 2.0], runs * dof) / runs
+    per_step = x.mean(axis=0)
+    if np.mean(per_step > hi) > 0.5:
+        verdict = "overconfident"
+    elif np.mean(per_step < lo) > 0.5:
+        verdict = "underconfident"
+    else:
+        verdict = "consistent"
+    # errors from N(0, k P) give an expected NEES of k * dof
+    return {"verdict": verdict, "factor": float(x.mean() / dof)}
+
+
+FUNCTIONS = [nees, whiten, nees_band, nees_verdict, campaign_diagnosis]
