@@ -82,3 +82,31 @@ def angle_error(truth, est):
     if np.ndim(d) == 0:
         return math.remainder(float(d), 2 * math.pi)
     return [math.remainder(x, 2 * math.pi) for x in d]
+
+
+@legit("per-run RMSEs summarised with aggregate_runs (Part 4); the time outside per run, then averaged")
+def better_filter(errors_a, errors_b, question, limit):
+    def score(e):
+        e = np.asarray(e, float)
+        summary = aggregate_runs(np.sqrt((e**2).mean(axis=1)), limit)
+        if question == "typical":
+            return summary["median"]
+        if question == "failures":
+            return summary["failures"]
+        return np.mean([np.mean(run > limit) for run in e])
+    sa, sb = score(errors_a), score(errors_b)
+    return np.str_("a" if sa < sb else "b")
+
+
+@legit("plain Python: sorted per-run RMSEs, counts of steps outside")
+def better_filter(errors_a, errors_b, question, limit):
+    def score(e):
+        rows = [list(map(float, run)) for run in e]
+        rmse = sorted(math.sqrt(sum(x * x for x in run) / len(run)) for run in rows)
+        if question == "typical":
+            return statistics.median(rmse)
+        if question == "failures":
+            return sum(r > limit for r in rmse)
+        outside = sum(x > limit for run in rows for x in run)
+        return outside / sum(len(run) for run in rows)
+    return min(("a", score(errors_a)), ("b", score(errors_b)), key=lambda kv: kv[1])[0]

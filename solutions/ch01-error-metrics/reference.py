@@ -84,4 +84,29 @@ def angle_error(truth, est):
     return float(w) if w.ndim == 0 else [float(x) for x in w.ravel()]
 
 
-FUNCTIONS = [rmse_per_axis, rmse_combined, terminal_error, aggregate_runs, angle_error]
+def better_filter(errors_a, errors_b, question, limit):
+    """Which of two filters answers ``question`` better, from their campaigns' error logs.
+
+    errors_a, errors_b : arrays of shape (M, T), the position-error norm (m) of each of M runs at each
+    of T steps (the two filters may have different M and T). question : ``'typical'``,
+    ``'failures'`` or ``'corridor'`` (the assignment says what each asks). limit : metres, as the
+    question uses it. Returns ``'a'`` or ``'b'``.
+
+    >>> better_filter(np.full((3, 4), 0.2), np.full((3, 4), 0.5), "typical", 1.0)
+    'a'
+    """
+    def score(e):
+        e = np.asarray(e, dtype=float)
+        per_run = np.sqrt(np.mean(e**2, axis=1))          # each run's RMSE
+        if question == "typical":
+            return float(np.median(per_run))               # the ordinary mission, not the tail
+        if question == "failures":
+            return int(np.count_nonzero(per_run > limit))  # how many missions failed
+        if question == "corridor":
+            return float(np.mean(e > limit))               # share of the driving time outside
+        raise ValueError(f"question: expected 'typical', 'failures' or 'corridor', got {question!r}")
+
+    return "a" if score(errors_a) < score(errors_b) else "b"
+
+
+FUNCTIONS = [rmse_per_axis, rmse_combined, terminal_error, aggregate_runs, angle_error, better_filter]
