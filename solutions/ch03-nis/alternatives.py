@@ -77,3 +77,33 @@ def first_alarm(nis_values, m, window, confidence=0.95):
     lo, hi = stats.chi2.ppf([a / 2, 1 - a / 2], window * m) / window
     bad = np.nonzero((means < lo) | (means > hi))[0]
     return bad[0] + window - 1 if len(bad) else -1
+
+
+@legit("Part 4's first_alarm on the NIS values, then a t-test of each channel's mean")
+def diagnose_stream(innovations, S, window, confidence=0.99):
+    nu = np.asarray(innovations, float)
+    q = [nis(v, S) for v in nu]
+    alarm = first_alarm(np.array(q), len(S), window, confidence)
+    if alarm == -1:
+        return {"alarm": -1, "fault": "none"}
+    after = nu[alarm + 1:]
+    p = stats.ttest_1samp(after, 0.0).pvalue
+    return {"alarm": alarm, "fault": "bias" if np.min(p) < 1 - confidence else "noise"}
+
+
+@legit("whitened innovations (Cholesky), cumulative sums; the mean test on the steps from the fault's window on")
+def diagnose_stream(innovations, S, window, confidence=0.99):
+    nu = np.asarray(innovations, float)
+    L = np.linalg.cholesky(S)
+    u = scipy.linalg.solve_triangular(L, nu.T, lower=True).T
+    c = np.concatenate([[0.0], np.cumsum(np.sum(u**2, axis=1))])
+    means = (c[window:] - c[:-window]) / window
+    lo, hi = stats.chi2.interval(confidence, window * len(S))
+    bad = np.nonzero((means < lo / window) | (means > hi / window))[0]
+    if len(bad) == 0:
+        return dict(alarm=np.int64(-1), fault=np.str_("none"))
+    alarm = bad[0] + window - 1
+    seg = nu[alarm - window + 1:]
+    z = seg.mean(axis=0) * np.sqrt(len(seg)) / np.sqrt(np.diag(S))
+    limit = stats.norm.isf((1 - confidence) / 2)
+    return dict(alarm=alarm, fault=np.str_("bias" if np.any(np.abs(z) > limit) else "noise"))

@@ -70,4 +70,36 @@ def first_alarm(nis_values, m, window, confidence=0.95):
     return int(out[0] + window - 1) if out.size else -1
 
 
-FUNCTIONS = [nis, nis_band, gate_accepts, first_alarm]
+def diagnose_stream(innovations, S, window, confidence=0.99):
+    """Diagnose a recorded innovation stream: when does a windowed NIS monitor first alarm, and what
+    kind of fault raised it?
+
+    innovations : array (T, m), the innovation of each step; S : (m, m), the innovation covariance the
+    filter claims at every step (a filter in steady state); window : the monitor's window length K;
+    confidence : of the monitor's band. Returns a dict: ``alarm``, the first step (0-based) whose full
+    window average is outside the band, or -1; and ``fault``: ``'none'`` when there is no alarm,
+    ``'noise'`` when the innovations scatter more (or less) than S claims but stay centred on zero,
+    ``'bias'`` when they are offset from zero.
+
+    >>> diagnose_stream(np.zeros((30, 2)), np.eye(2), 10)     # innovations far too small for S
+    {'alarm': 9, 'fault': 'noise'}
+    """
+    nu = np.asarray(innovations, dtype=float)
+    S = np.asarray(S, dtype=float)
+    m = S.shape[0]
+    q = np.sum(nu * np.linalg.solve(S, nu.T).T, axis=1)          # NIS of every step
+    a = 1.0 - confidence
+    lo, hi = stats.chi2.ppf([a / 2.0, 1.0 - a / 2.0], window * m) / window
+    means = np.convolve(q, np.ones(window) / window, mode="valid")
+    out = np.flatnonzero((means < lo) | (means > hi))
+    if not out.size:
+        return {"alarm": -1, "fault": "none"}
+    alarm = int(out[0] + window - 1)
+    # from the window that raised the alarm on: is each channel's mean zero, within its standard error?
+    seg = nu[alarm - window + 1:]
+    z = seg.mean(axis=0) / np.sqrt(np.diag(S) / seg.shape[0])
+    fault = "bias" if np.max(np.abs(z)) > stats.norm.ppf(1.0 - a / 2.0) else "noise"
+    return {"alarm": alarm, "fault": fault}
+
+
+FUNCTIONS = [nis, nis_band, gate_accepts, first_alarm, diagnose_stream]
