@@ -55,3 +55,25 @@ def fused_variance(noise_cov):
     w = np.linalg.solve(C, np.ones(len(C)))
     w = w / w.sum()
     return w @ C @ w
+
+
+@legit("z-test on the variance ratio: a variance from K trials has relative standard error sqrt(2 / (K - 1))")
+def judge_estimator(estimates, n, sigma):
+    x = np.asarray(estimates, float)
+    crlb = crlb_gaussian_mean(n, sigma)
+    ratio = x.var(ddof=1) / crlb
+    z = (ratio - 1) / math.sqrt(2 / (x.size - 1))
+    verdict = "inefficient" if z > 3 else "beats_bound" if z < -3 else "efficient"
+    return {"efficiency": efficiency(crlb, x.var(ddof=1)), "verdict": verdict}
+
+
+@legit("population variance, chi-square p-value of the variance test at 1 %, numpy types")
+def judge_estimator(estimates, n, sigma):
+    x = np.asarray(estimates, float)
+    crlb = sigma**2 / n
+    var = x.var()
+    stat = x.size * var / crlb
+    p_high = stats.chi2.sf(stat, x.size - 1)
+    p_low = stats.chi2.cdf(stat, x.size - 1)
+    verdict = np.str_("inefficient" if p_high < 0.005 else "beats_bound" if p_low < 0.005 else "efficient")
+    return {"efficiency": np.float64(crlb / var), "verdict": verdict}

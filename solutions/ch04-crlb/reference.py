@@ -47,4 +47,27 @@ def fused_variance(noise_cov):
     return float(1.0 / (ones @ np.linalg.solve(C, ones)))
 
 
-FUNCTIONS = [crlb_gaussian_mean, efficiency, fused_variance]
+def judge_estimator(estimates, n, sigma):
+    """Judge an estimator of a Gaussian mean from its Monte Carlo trials.
+
+    estimates : 1-D array, the estimator's output on each of K independent simulated data sets, each
+    data set ``n`` samples with noise standard deviation ``sigma``. Returns a dict: ``efficiency``
+    (float, the CRLB over the estimates' variance) and ``verdict``: ``'efficient'`` (it attains the
+    bound), ``'inefficient'`` (its variance is above the bound) or ``'beats_bound'`` (its variance is
+    below the bound, which no unbiased estimator using only these data can achieve).
+
+    >>> judge_estimator(np.array([2.0, 4.0] * 500), 25, 2.0)["verdict"]      # variance 1.0 against 0.16
+    'inefficient'
+    """
+    x = np.asarray(estimates, dtype=float)
+    crlb = float(sigma) ** 2 / n
+    var = float(np.var(x, ddof=1))
+    # a variance measured on K trials is itself uncertain: (K - 1) s^2 / CRLB ~ chi2(K - 1) if efficient
+    k = x.size
+    lo, hi = stats.chi2.ppf([0.005, 0.995], k - 1)
+    stat = (k - 1) * var / crlb
+    verdict = "inefficient" if stat > hi else "beats_bound" if stat < lo else "efficient"
+    return {"efficiency": crlb / var, "verdict": verdict}
+
+
+FUNCTIONS = [crlb_gaussian_mean, efficiency, fused_variance, judge_estimator]
