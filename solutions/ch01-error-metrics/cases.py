@@ -37,16 +37,13 @@ PARTS = [
 
 
 def error_logs(seed, runs, steps, level, spike_share, diverged, spike=4.0, blowup=20.0):
-    """Position-error norms (runs, steps) of a mystery filter, in metres, rounded to 1 cm: Rayleigh errors
-    of scale ``level``, a share ``spike_share`` of the steps ``spike`` times larger, and ``diverged``
-    runs whose error ramps up to ``blowup`` metres."""
-    rng = np.random.default_rng(seed)
-    e = level * np.sqrt(rng.chisquare(2, (runs, steps)))
-    e = np.where(rng.random((runs, steps)) < spike_share, spike * e, e)
-    ramp = np.linspace(0.0, blowup, steps)
-    for i in rng.choice(runs, diverged, replace=False):
-        e[i] = e[i] + ramp
-    return np.round(e, 2)
+    """The source of the position-error norms (runs, steps) of a mystery filter, in metres, rounded to
+    1 cm: Rayleigh errors of scale ``level``, a share ``spike_share`` of the steps ``spike`` times
+    larger, and the first ``diverged`` runs with an error that ramps up to ``blowup`` metres. A numpy
+    expression, so that a hidden check's source stays short."""
+    return (f"np.round({level} * np.sqrt(np.random.default_rng({seed}).chisquare(2, ({runs}, {steps})))"
+            f" * np.where(np.random.default_rng({seed + 1000}).random(({runs}, {steps})) < {spike_share}, {spike}, 1.0)"
+            f" + np.outer(np.arange({runs}) < {diverged}, np.linspace(0.0, {blowup}, {steps})), 2)")
 
 
 def _array2d(x):
@@ -55,7 +52,11 @@ def _array2d(x):
 
 def _pair(a, b):
     """The source of two hidden error logs (the arguments errors_a, errors_b)."""
-    return f"{_array2d(error_logs(*a))}, {_array2d(error_logs(*b))}"
+    return f"{error_logs(*a)}, {error_logs(*b)}"
+
+
+def _logs(*args):
+    return eval(error_logs(*args), {"np": np})
 
 
 #: the visible pair: A is tight but two runs diverge, B never diverges but is looser and spikes
@@ -63,8 +64,8 @@ DATA = (
     "# Error logs of two filters on 20 missions of 60 steps each: LOGS[name][i, t] is the position-error\n"
     "# norm (m) of mission i at step t.\n"
     "LOGS = {\n"
-    f"    'a': {_array2d(error_logs(1, 20, 60, 0.3, 0.0, 2))},\n"
-    f"    'b': {_array2d(error_logs(2, 20, 60, 0.45, 0.1, 0))},\n"
+    f"    'a': {_array2d(_logs(1, 20, 60, 0.3, 0.0, 2))},\n"
+    f"    'b': {_array2d(_logs(2, 20, 60, 0.45, 0.1, 0))},\n"
     "}\n"
 )
 # hidden pairs: other filters, run counts and lengths, so that the answers differ between pairs

@@ -15,8 +15,8 @@ PARTS = [
          question="With the correlated P the answer changes: does your NEES use P's off-diagonal terms?",
          where=chapter(2, 'The statistic')),
     Part('whiten', 'whiten', tol=1e-06,
-         question='Whitened errors must have identity covariance: does dividing by the standard deviations '
-                  'achieve that when P has off-diagonal terms? Which factor of P does?',
+         question='Whitened errors must have identity covariance: does yours, when P claims that the '
+                  'components are correlated?',
          where=chapter(2, 'Why it is chi-square: whitening')),
     Part('nees_band', 'nees_band', tol=0.001,
          question='What distribution does the sum of N independent chi-square(n) values follow, and how '

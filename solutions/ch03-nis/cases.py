@@ -61,8 +61,19 @@ _S3 = [[1.0, 0.2, 0.0], [0.2, 2.0, 0.3], [0.0, 0.3, 0.5]]
 
 
 def _stream(seed, steps, onset, kind, size, S, window, channel=0):
-    """The source of a hidden stream's arguments to diagnose_stream."""
-    return f"{_src(innovation_stream(seed, steps, onset, kind, size, S, channel))}, np.array({S!r}), {window}"
+    """The source of a hidden stream's arguments to diagnose_stream: the numpy expression of
+    :func:`innovation_stream` (the same values), so that the hidden check's source stays short."""
+    S = np.asarray(S, float)
+    late = f"(np.arange({steps})[:, None] >= {onset})"
+    scale = np.sqrt(size) if kind == "noise" else 1.0
+    offset = np.zeros(S.shape[0])
+    if kind == "bias":
+        offset[channel] = size * np.sqrt(S[channel, channel])
+    src = (f"np.round(np.random.default_rng({seed}).normal(size=({steps}, {S.shape[0]})) "
+           f"@ np.linalg.cholesky(np.array({S.tolist()!r})).T * np.where({late}, {float(scale)!r}, 1.0) "
+           f"+ np.where({late}, np.array({offset.tolist()!r}), 0.0), 3)")
+    assert np.array_equal(eval(src, {"np": np}), innovation_stream(seed, steps, onset, kind, size, S, channel))
+    return f"{src}, np.array({S.tolist()!r}), {window}"
 
 
 #: three recorded streams of 2-D innovations from filters in steady state, S the same for all three

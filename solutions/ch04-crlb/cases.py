@@ -25,7 +25,8 @@ PARTS = [
                   'formula read the whole covariance?',
          where=chapter(4, 'Two receivers are not twice as good')),
     Part('estimator_efficiency', 'judge_estimator', tol=0.02,
-         question="Is your efficiency the bound over the estimates' spread in variance, the right way up?",
+         question='What fraction of the available information does an estimator extract, and is that '
+                  'fraction measured on variances or on standard deviations?',
          where=chapter(4, 'The bound and efficiency')),
     Part('estimator_verdict', 'judge_estimator', tol=1e-06, kind="judgment",
          question='A variance measured on K trials is itself uncertain: how far from the bound can an '

@@ -1,8 +1,10 @@
 """Honest mistakes of ch04-crlb: plausible wrong attempts, as real functions (one per mistake).
 
-``@wrong(name, loses=[parts])``: ``name`` says the mistake; ``loses`` lists exactly the parts that lose
-points, including later parts whose function calls the replaced one (as in a notebook). The
-function's name is the contract function it replaces, and its source is what a student would write
+``@wrong(name, loses=[parts], hint="...?")``: ``name`` says the mistake; ``loses`` lists exactly the
+parts where it is made (a later part whose function calls the replaced one and is right on top of it
+keeps its points: error carried forward); ``hint`` is the question asked when a student's values are
+recognised as this mistake, aimed at its failure mode. The function's name is the contract function
+it replaces, and its source is what a student would write
 in that solution cell; it runs in the notebook's namespace (the setup imports below and the
 assignment's earlier functions), and is never called from here.
 """

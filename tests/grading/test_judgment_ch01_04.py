@@ -102,8 +102,8 @@ def test_ch01_release_note_numbers():
             ref.better_filter(logs["a"], logs["b"], "failures", 2.0),
             ref.better_filter(logs["a"], logs["b"], "corridor", 1.0)) == ("a", "b", "a")
     assert a["mean"] > b["mean"]  # the release note's mean ranks them the other way
-    computed = {"1.58": a["mean"], "0.99": b["mean"], "11.93": a["max"], "0.43": a["median"],
-                "0.95": b["median"], "10.2": a["outside"], "15.4": b["outside"], "1.27": b["max"]}
+    computed = {"1.58": a["mean"], "1.03": b["mean"], "11.92": a["max"], "0.43": a["median"],
+                "1.06": b["median"], "10.2": a["outside"], "16.0": b["outside"], "1.35": b["max"]}
     assert (a["failures"], b["failures"]) == (2, 0)
     assert len(logs["a"]) == len(logs["b"]) == 20
     _agrees(name, "release_note", computed, given=[20, 2, 0, 1])
