@@ -137,3 +137,53 @@ def paired_comparison(a, b, confidence=0.95):
     lo, hi = stats.norm.interval(confidence, loc=d.mean(), scale=stats.sem(d))
     word = np.where(lo > 0, "a_larger", np.where(hi < 0, "b_larger", "not_established"))[()]
     return dict(difference=d.mean(), ci=np.array([lo, hi]), verdict=word)
+
+
+@legit("Chapter 5's sample covariance at each step (mean removed, 1/(M-1)), np.cov, averaged over the steps")
+def campaign_variance_ratios(errors, P):
+    e = np.asarray(errors, float)
+    T = e.shape[1]
+    C = np.array([np.atleast_2d(np.cov(e[:, k, :], rowvar=False)) for k in range(T)])   # (T, n, n)
+    return list(np.diagonal(C, axis1=1, axis2=2).mean(axis=0) / np.diagonal(P, axis1=1, axis2=2).mean(axis=0))
+
+
+@legit("per-step ratios of the mean-removed variance, averaged over the steps")
+def campaign_variance_ratios(errors, P):
+    e = np.asarray(errors, float)
+    ratios = np.var(e, axis=0, ddof=1) / np.diagonal(np.asarray(P, float), axis1=1, axis2=2)   # (T, n)
+    return ratios.mean(axis=0).tolist()
+
+
+@legit("NEES for the scale, each run's own lag-1 autocorrelation, the first step's NEES for P0")
+def mystery_tuning(errors, P, nu, S):
+    e, P = np.asarray(errors, float), np.asarray(P, float)
+    M, T, n = e.shape
+    nees = np.einsum("mti,mti->mt", e, np.linalg.solve(P[None], e[..., None])[..., 0]) / n
+    w = np.asarray(nu, float)[..., 0] / np.sqrt(np.asarray(S, float)[None, :, 0, 0])
+    half = T // 2
+    d = w[:, half:] - w[:, half:].mean(axis=1, keepdims=True)
+    r1 = float(np.mean(np.sum(d[:, 1:] * d[:, :-1], axis=1) / np.sum(d**2, axis=1)))
+    scale = float(nees[:, half:].mean())
+    if abs(scale - 1) < 0.2 and abs(r1) < 0.1:
+        return {"parameter": "P0", "direction": "too_small" if nees[:, 0].mean() > 1 else "too_large"}
+    if r1 > 0:
+        return {"parameter": "Q" if scale > 1 else "R", "direction": "too_small" if scale > 1 else "too_large"}
+    return {"parameter": "R" if scale > 1 else "Q", "direction": "too_small" if scale > 1 else "too_large"}
+
+
+@legit("variance ratios of the last third, np.corrcoef of the lagged innovations, the first two NIS")
+def mystery_tuning(errors, P, nu, S):
+    e = np.asarray(errors, float)
+    T = e.shape[1]
+    tail = slice(2 * T // 3, T)
+    ratio = float(np.exp(np.mean(np.log(campaign_variance_ratios(e[:, tail], np.asarray(P, float)[tail])))))
+    w = np.asarray(nu, float)[..., 0] / np.sqrt(np.asarray(S, float)[None, :, 0, 0])
+    pairs = w[:, tail]
+    r1 = float(np.corrcoef(pairs[:, 1:].ravel(), pairs[:, :-1].ravel())[0, 1])
+    if 0.8 < ratio < 1.25 and abs(r1) < 0.1:
+        first = float(np.mean(w[:, :2] ** 2))
+        return {"parameter": "P0", "direction": "too_small" if first > 1 else "too_large"}
+    words = {(True, True): ("Q", "too_small"), (True, False): ("R", "too_large"),
+             (False, True): ("R", "too_small"), (False, False): ("Q", "too_large")}
+    parameter, direction = words[(r1 > 0, ratio > 1)]
+    return {"parameter": parameter, "direction": direction}

@@ -39,14 +39,22 @@ def mse_rmse_ci(mse, s, runs, confidence=0.95):
     return (mse - half, mse + half), (r - math.sqrt(half), r + math.sqrt(half))
 
 
-@wrong("ratio of standard deviations, not of variances", loses=["campaign_variance_ratios"])
+#: the recognition tolerance of the ratio of standard deviations: three times the largest spread of its own
+#: variants (1/M or 1/(M-1), the mean over runs removed at each step or not; tests/grading/test_judgment_ch05_07.py)
+SD_RATIO_TOL = 0.035
+
+
+@wrong("ratio of standard deviations, not of variances", loses=["campaign_variance_ratios"],
+       hint="What kind of quantity does P's diagonal hold, and is the quantity you compare with it of the "
+            "same kind?", tol=SD_RATIO_TOL)
 def campaign_variance_ratios(errors, P):
     e = np.asarray(errors, float)
     rms = np.sqrt(np.mean(e**2, axis=(0, 1)))
     return list(rms / np.sqrt(np.mean(np.diagonal(P, axis1=1, axis2=2), axis=0)))
 
 
-@wrong("one run's errors taken for the campaign's", loses=["campaign_variance_ratios"])
+@wrong("one run's errors taken for the campaign's", loses=["campaign_variance_ratios"],
+       hint="Over what does a campaign's empirical variance pool its samples: one run's steps, or every run?")
 def campaign_variance_ratios(errors, P):
     e = np.asarray(errors, float)[0]
     return list(np.mean(e**2, axis=0) / np.mean(np.diagonal(P, axis1=1, axis2=2), axis=0))
@@ -94,3 +102,40 @@ def paired_comparison(a, b, confidence=0.95):
     m = float(d.mean())
     verdict = "a_larger" if m - half > 0 else "b_larger" if m + half < 0 else "not_established"
     return {"difference": m, "ci": (m - half, m + half), "verdict": verdict}
+
+
+@wrong("the size of the innovations alone, always blamed on R", loses=["mystery_filter"],
+       hint="Two different mistunings make the innovations too big for the S the filter claims: which "
+            "property of the innovation stream, besides its size, tells them apart?")
+def mystery_tuning(errors, P, nu, S):
+    nis = np.asarray(nu, float)[..., 0] ** 2 / np.asarray(S, float)[None, :, 0, 0]
+    return {"parameter": "R", "direction": "too_small" if nis.mean() > 1 else "too_large"}
+
+
+@wrong("the whole run judged at once, start-up included", loses=["mystery_filter"],
+       hint="Which of the three settings does a filter forget as it runs, and where in a run would its "
+            "trace be?")
+def mystery_tuning(errors, P, nu, S):
+    nu = np.asarray(nu, float)[..., 0] / np.sqrt(np.asarray(S, float)[None, :, 0, 0])
+    scale = np.mean(nu**2)
+    lag1 = np.sum(nu[:, 1:] * nu[:, :-1]) / np.sum(nu**2)
+    if lag1 > 0:
+        return {"parameter": "Q", "direction": "too_small"} if scale > 1 else {"parameter": "R", "direction": "too_large"}
+    return {"parameter": "R", "direction": "too_small"} if scale > 1 else {"parameter": "Q", "direction": "too_large"}
+
+
+@wrong("direction read backwards: innovations too big taken for a noise model too large",
+       loses=["mystery_filter"],
+       hint="When a filter's noise model is too optimistic, is the S it claims smaller or larger than the "
+            "spread its innovations really have?")
+def mystery_tuning(errors, P, nu, S):
+    w = np.asarray(nu, float)[..., 0] / np.sqrt(np.asarray(S, float)[None, :, 0, 0])
+    T = w.shape[1]
+    late = w[:, T // 2:]
+    scale = np.mean(late**2)
+    lag1 = np.sum(late[:, 1:] * late[:, :-1]) / np.sum(late**2)
+    if abs(scale - 1) < 0.15 and abs(lag1) < 0.1:
+        return {"parameter": "P0", "direction": "too_large" if np.mean(w[:, :3] ** 2) > 1 else "too_small"}
+    if lag1 > 0:
+        return {"parameter": "Q", "direction": "too_large"} if scale > 1 else {"parameter": "R", "direction": "too_small"}
+    return {"parameter": "R", "direction": "too_large"} if scale > 1 else {"parameter": "Q", "direction": "too_small"}

@@ -62,10 +62,13 @@ def variance_ratio(empirical_var, predicted_var):
 def campaign_variance_ratios(errors, P):
     """Empirical over predicted error variance, axis by axis, from a whole campaign's data.
 
-    errors : (M, T, n) array, truth minus estimate of M runs over T steps (the errors of an unbiased
-    filter have zero mean, so the empirical variance is the mean of the squared errors over runs and
-    steps). P : (T, n, n) the covariance the filter reported at each step (the same in every run).
-    Returns n floats: for each axis, the empirical variance over the mean predicted variance.
+    errors : (M, T, n) array, truth minus estimate of M runs over T steps. P : (T, n, n) the
+    covariance the filter reported at each step (the same in every run). Returns n floats: for each
+    axis, the campaign's empirical error variance over the mean (over the steps) of the variance P
+    claims. Two readings of "empirical variance" are right and both are accepted: Chapter 5's sample
+    covariance at each step (mean over runs removed, 1/(M - 1)), averaged over the steps, or the mean
+    of the squared errors over runs and steps (an unbiased filter's errors have zero mean); they
+    differ by sampling noise only.
 
     >>> e = np.array([[[0.6, 0.3]], [[-0.6, -0.3]]])          # 2 runs, 1 step, 2 axes
     >>> campaign_variance_ratios(e, np.array([0.09 * np.eye(2)]))
@@ -76,6 +79,39 @@ def campaign_variance_ratios(errors, P):
     empirical = np.mean(e**2, axis=(0, 1))
     predicted = np.mean(np.diagonal(P, axis1=1, axis2=2), axis=0)
     return [float(v) for v in empirical / predicted]
+
+
+def mystery_tuning(errors, P, nu, S):
+    """Which of a mystery filter's Q, R and P0 is wrong, and which way?
+
+    The campaign of a filter in which exactly one of the process noise Q, the measurement noise R and
+    the initial covariance P0 is mis-set (too small or too large); everything else matches the world.
+    errors : (M, T, n) truth minus estimate; P : (T, n, n) the covariance it reported (the same in
+    every run); nu : (M, T, m) its innovations; S : (T, m, m) the innovation covariance it claimed.
+    Returns a dict: ``parameter`` (``'Q'``, ``'R'`` or ``'P0'``) and ``direction`` (``'too_small'`` or
+    ``'too_large'``: the filter's setting compared with the world's).
+    """
+    nu = np.asarray(nu, dtype=float)
+    S = np.asarray(S, dtype=float)
+    M, T, m = nu.shape
+    # whitened innovations w_k = L_k^-1 nu_k (S_k = L_k L_k^T): N(0, I) and white when the filter is honest
+    w = np.linalg.solve(np.linalg.cholesky(S)[None], nu[..., None])[..., 0]
+    nis = np.sum(w**2, axis=2) / m                           # (M, T), per measurement dof
+    late = w[:, T // 2:]                                     # the second half: the start-up is over
+    count = late.shape[0] * late.shape[1] * m
+    scale = float(np.mean(nis[:, T // 2:]))
+    lag1 = float(np.sum(late[:, 1:] * late[:, :-1]) / np.sum(late**2))
+    lo, hi = stats.chi2.ppf([0.005, 0.995], count) / count
+    white = abs(lag1) <= stats.norm.ppf(0.995) / math.sqrt(M * (late.shape[1] - 1) * m)
+    if lo <= scale <= hi and white:
+        # the filter forgot its mistake: only P0 does that; the first steps say which way
+        start = float(np.mean(nis[:, :3]))
+        return {"parameter": "P0", "direction": "too_small" if start > 1 else "too_large"}
+    if lag1 > 0:
+        # the gain is too small (positively correlated innovations): too little Q or too much R
+        return {"parameter": "Q", "direction": "too_small"} if scale > 1 else {"parameter": "R", "direction": "too_large"}
+    # the gain is too large: too much Q or too little R
+    return {"parameter": "R", "direction": "too_small"} if scale > 1 else {"parameter": "Q", "direction": "too_large"}
 
 
 def rmse_band(errors, percentiles=(5, 95)):
@@ -133,5 +169,6 @@ def paired_comparison(a, b, confidence=0.95):
     return {"difference": mean, "ci": (lo, hi), "verdict": verdict}
 
 
-FUNCTIONS = [standard_error, mse_rmse_ci, runs_for_ci_shrink, variance_ratio, campaign_variance_ratios, rmse_band,
+FUNCTIONS = [standard_error, mse_rmse_ci, runs_for_ci_shrink, variance_ratio, campaign_variance_ratios, mystery_tuning,
+             rmse_band,
              paired_difference_variance, paired_comparison]
