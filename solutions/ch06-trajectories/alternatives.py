@@ -133,3 +133,47 @@ def rpe_over_distance(gt, est, distance):
         dg = np.subtract(gt[i + delta], gt[i])
         sq.append(float(np.sum((de - dg) ** 2)))
     return {"delta": delta, "rpe": math.sqrt(sum(sq) / len(sq))}
+
+
+@legit("self-contained: anchoring, the closed-form SE(2) fit and the increments written out, numpy.str_")
+def compare_for_task(gt, est_a, est_b, task, distance=None):
+    g = np.asarray(gt, float)
+
+    def ate_of(e, full):
+        e = np.asarray(e, float)
+        if full:
+            gc, ec = g - g.mean(0), e - e.mean(0)
+            th = np.arctan2(np.sum(ec[:, 0] * gc[:, 1] - ec[:, 1] * gc[:, 0]), np.sum(ec * gc))
+            R = np.array([[np.cos(th), -np.sin(th)], [np.sin(th), np.cos(th)]])
+            e = ec @ R.T + g.mean(0)
+        else:
+            e = e - e[0] + g[0]
+        return np.sqrt(np.mean(np.sum((e - g) ** 2, axis=1)))
+
+    def rpe_of(e, k):
+        e = np.asarray(e, float)
+        d = (e[k:] - e[:-k]) - (g[k:] - g[:-k])
+        return np.sqrt(np.mean(np.sum(d**2, axis=1)))
+
+    if task in ("navigation", "map"):
+        metric, va, vb = "ate", ate_of(est_a, task == "map"), ate_of(est_b, task == "map")
+    else:
+        spacing = np.mean(np.linalg.norm(np.diff(g, axis=0), axis=1))
+        k = 1 if task == "motion" else max(1, int(round(distance / spacing)))
+        metric, va, vb = "rpe", rpe_of(est_a, k), rpe_of(est_b, k)
+    return {"metric": np.str_(metric), "a": va, "b": vb, "better": np.str_("a" if va < vb else "b")}
+
+
+@legit("a table of (metric, how) per task, no alignment for navigation (both start at the truth's start)")
+def compare_for_task(gt, est_a, est_b, task, distance=None):
+    how = {"navigation": ("ate", None), "map": ("ate", "se"), "motion": ("rpe", 1), "leg": ("rpe", "leg")}
+    metric, setting = how[task]
+    values = []
+    for est in (est_a, est_b):
+        if metric == "ate":
+            values.append(ate(gt, est, align=setting))
+        elif setting == "leg":
+            values.append(rpe_over_distance(gt, est, distance)["rpe"])
+        else:
+            values.append(rpe(gt, est, delta=setting))
+    return dict(metric=metric, a=values[0], b=values[1], better="ab"[int(values[1] < values[0])])

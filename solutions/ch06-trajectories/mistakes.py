@@ -26,13 +26,13 @@ def umeyama_2d(gt, est):
 
 
 @wrong("alignment ignored: the estimate is taken as already aligned",
-       loses=["ate", "ate_for_question"])
+       loses=["ate", "ate_for_question", "trajectory_task"])
 def ate(gt, est, align="se"):
     d = np.asarray(est, float) - np.asarray(gt, float)
     return float(np.sqrt(np.mean(np.sum(d**2, axis=1))))
 
 
-@wrong("ATE as the mean of the error norms", loses=["ate", "ate_for_question"])
+@wrong("ATE as the mean of the error norms", loses=["ate", "ate_for_question", "trajectory_task"])
 def ate(gt, est, align="se"):
     g, e = np.asarray(gt, float), np.asarray(est, float)
     if align == "first":
@@ -43,13 +43,13 @@ def ate(gt, est, align="se"):
     return float(np.mean(np.linalg.norm(e - g, axis=1)))
 
 
-@wrong("RPE on absolute positions", loses=["rpe", "rpe_over_distance"])
+@wrong("RPE on absolute positions", loses=["rpe", "rpe_over_distance", "trajectory_task"])
 def rpe(gt, est, delta=1):
     d = np.asarray(est, float)[delta:] - np.asarray(gt, float)[delta:]
     return float(np.sqrt(np.mean(np.sum(d**2, axis=1))))
 
 
-@wrong("RPE ignores delta", loses=["rpe", "rpe_over_distance"])
+@wrong("RPE ignores delta", loses=["rpe", "rpe_over_distance", "trajectory_task"])
 def rpe(gt, est, delta=1):
     g, e = np.asarray(gt, float), np.asarray(est, float)
     diff = np.diff(e, axis=0) - np.diff(g, axis=0)
@@ -72,12 +72,45 @@ def ate_for_question(gt, est, question):
     return {"align": "first", "ate": ate(gt, est, align="first")}
 
 
-@wrong("metres used as frames for delta", loses=["rpe_over_distance"])
+@wrong("metres used as frames for delta", loses=["rpe_over_distance", "trajectory_task"])
 def rpe_over_distance(gt, est, distance):
     delta = max(1, int(round(distance)))
     return {"delta": delta, "rpe": rpe(gt, est, delta=delta)}
 
 
-@wrong("per-frame RPE whatever the distance", loses=["rpe_over_distance"])
+@wrong("per-frame RPE whatever the distance", loses=["rpe_over_distance", "trajectory_task"])
 def rpe_over_distance(gt, est, distance):
     return {"delta": 1, "rpe": rpe(gt, est, delta=1)}
+
+
+@wrong("full alignment whatever the task", loses=["trajectory_task"],
+       hint="Does the task forgive an error that one rigid motion of the whole run explains, and does your "
+            "number?")
+def compare_for_task(gt, est_a, est_b, task, distance=None):
+    a, b = ate(gt, est_a, align="se"), ate(gt, est_b, align="se")
+    return {"metric": "ate", "a": a, "b": b, "better": "a" if a < b else "b"}
+
+
+@wrong("one frame's motion for a leg between fixes", loses=["trajectory_task"],
+       hint="Between two fixes, what does the robot suffer: one frame's motion error, or what accumulates "
+            "over the leg?")
+def compare_for_task(gt, est_a, est_b, task, distance=None):
+    if task == "navigation":
+        a, b = ate(gt, est_a, align="first"), ate(gt, est_b, align="first")
+        return {"metric": "ate", "a": a, "b": b, "better": "a" if a < b else "b"}
+    if task == "map":
+        a, b = ate(gt, est_a, align="se"), ate(gt, est_b, align="se")
+        return {"metric": "ate", "a": a, "b": b, "better": "a" if a < b else "b"}
+    a, b = rpe(gt, est_a), rpe(gt, est_b)
+    return {"metric": "rpe", "a": a, "b": b, "better": "a" if a < b else "b"}
+
+
+@wrong("the map's shape judged anchored at the first pose", loses=["trajectory_task"],
+       hint="A map inherits the trajectory's shape: does it care which way the whole shape points?")
+def compare_for_task(gt, est_a, est_b, task, distance=None):
+    if task in ("navigation", "map"):
+        a, b = ate(gt, est_a, align="first"), ate(gt, est_b, align="first")
+        return {"metric": "ate", "a": a, "b": b, "better": "a" if a < b else "b"}
+    delta = 1 if task == "motion" else rpe_over_distance(gt, est_a, distance)["delta"]
+    a, b = rpe(gt, est_a, delta=delta), rpe(gt, est_b, delta=delta)
+    return {"metric": "rpe", "a": a, "b": b, "better": "a" if a < b else "b"}

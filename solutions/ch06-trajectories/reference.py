@@ -129,4 +129,37 @@ def rpe_over_distance(gt, est, distance):
     return {"delta": delta, "rpe": rpe(gt, est, delta=delta)}
 
 
-FUNCTIONS = [umeyama_2d, ate, ate_for_question, rpe, rpe_over_distance, drift_rate]
+def compare_for_task(gt, est_a, est_b, task, distance=None):
+    """Which of two estimates of the same run serves a task better, by the number the task calls for?
+
+    gt, est_a, est_b : (T, 2) metres, poses equally spaced along the truth, both estimates starting
+    at the truth's first pose (wheel odometry: metric, scale observable). ``task``, the question asked:
+
+    * ``'navigation'``: a controller drives on the estimate for the whole run, with no fix: how far,
+      in RMS over the run, is the robot from where it believes it is?
+    * ``'map'``: a map is built from the estimate: how good is the trajectory's shape?
+    * ``'motion'``: a velocity controller uses the estimated motion between consecutive poses: how good
+      is it?
+    * ``'leg'``: a position fix arrives every ``distance`` metres: how much error does one leg between
+      fixes add?
+
+    Returns a dict: ``metric`` (``'ate'`` or ``'rpe'``), ``a`` and ``b`` (that number for each
+    estimate, metres) and ``better`` (``'a'`` or ``'b'``, the smaller).
+    """
+    if task == "navigation":
+        metric, a, b = "ate", ate(gt, est_a, align="first"), ate(gt, est_b, align="first")
+    elif task == "map":
+        metric, a, b = "ate", ate(gt, est_a, align="se"), ate(gt, est_b, align="se")
+    elif task == "motion":
+        metric, a, b = "rpe", rpe(gt, est_a, delta=1), rpe(gt, est_b, delta=1)
+    elif task == "leg":
+        if distance is None or not distance > 0:
+            raise ValueError(f"distance: a leg needs a positive distance in metres, got {distance!r}")
+        metric = "rpe"
+        a, b = rpe_over_distance(gt, est_a, distance)["rpe"], rpe_over_distance(gt, est_b, distance)["rpe"]
+    else:
+        raise ValueError(f"task: expected 'navigation', 'map', 'motion' or 'leg', got {task!r}")
+    return {"metric": metric, "a": float(a), "b": float(b), "better": "a" if a < b else "b"}
+
+
+FUNCTIONS = [umeyama_2d, ate, ate_for_question, rpe, rpe_over_distance, drift_rate, compare_for_task]

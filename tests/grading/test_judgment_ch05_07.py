@@ -95,7 +95,7 @@ def test_the_quoted_answer_giving_hints_are_gone(spec):
     for t in filter(None, texts):
         assert t.rstrip().endswith("?")
         # a hint names the idea, never the operation: no formula written out
-        assert not re.search(r"sqrt\(|1/sqrt|\bVar\(|= Var|\* ?\d|/ ?\d", t), t
+        assert not re.search(r"sqrt\(|1/sqrt|\bVar\(|= Var|[A-Za-z)\]] ?[*/] ?\d", t), t
 
 
 # ---- items 5 and 6 (ch05): the covariance, both readings; the ratio of standard deviations -----------
@@ -233,3 +233,70 @@ def _rubric(assignment, name):
 
 def _question(assignment, name):
     return _written(assignment, name)[0]
+
+
+# ---- ch06: the rubrics' numbers are the logs' and the chapter's ---------------------------------------
+def test_the_leg_ranking_rubric_quotes_the_logs_numbers():
+    spec = _spec("ch06-trajectories")
+    gt, a, b = data_namespace(spec.data)["LOGS"]["P1"]
+    ref = spec.reference
+    leg_a, leg_b = ref["rpe_over_distance"](gt, a, 5.0), ref["rpe_over_distance"](gt, b, 5.0)
+    rubric = _rubric("ch06-trajectories", "leg_ranking")
+    quoted = [f"A's RPE is {ref['rpe'](gt, a):.3f} m against B's {ref['rpe'](gt, b):.3f} m",
+              f"{leg_a['delta']} frames of 0.5 m",
+              f"A's RPE is {leg_a['rpe']:.3f} m and B's {leg_b['rpe']:.3f} m",
+              f"A {ref['ate'](gt, a, align='first'):.3f} m", f"B {ref['ate'](gt, b, align='first'):.3f} m",
+              f"about {math.degrees(0.05):.1f} degrees"]
+    for q in quoted:
+        assert q in rubric, q
+    # the part's own answer agrees with the rubric's ranking, and the per-frame one is the other
+    leg = next(c for c in spec.parts["trajectory_task"].cases if c.visible and c.kwargs.get("distance") == 5.0)
+    assert leg.expected["better"] == "b" and ref["rpe"](gt, a) < ref["rpe"](gt, b)
+
+
+def test_the_alignment_rubric_agrees_with_chapter_6():
+    import lessonkit as lk
+    GT = np.array([[0, 0], [1, 0], [2, 0], [3, 0], [4, 0]], float)
+    Z = np.array([[0, 0], [1, 0.2], [2, -0.2], [3, 0.2], [4, -0.2]])
+    D = np.array([[0, 0], [1, 0.1], [2, 0.2], [3, 0.3], [4, 0.4]])
+    question, rubric = _written("ch06-trajectories", "alignment_choice")
+    assert f"D's ATE as {lk.ate(GT, D, 'se'):.3f} m and Z's as {lk.ate(GT, Z, 'se'):.3f} m" in question
+    assert f"{lk.ate(GT, D, None):.3f} m anchored at the first pose, {lk.ate(GT, D, 'se'):.3f} m after SE" in rubric
+    assert f"{lk.rpe(GT, D):.1f} m" in rubric
+
+
+# ---- ch07: the rubric's numbers are the door task's and the chapter's ----------------------------------
+def test_the_door_rubric_quotes_the_trials_numbers():
+    import lessonkit as lk
+    spec = _spec("ch07-trials")
+    a, b = data_namespace(spec.data)["TRIALS"]["door"]
+    n, ka, kb = len(a), int(a.sum()), int(b.sum())
+    assert (ka, kb, n) == (17, 13, 20)
+    (la, ha), (lb, hb) = lk.wilson_interval(ka, n), lk.wilson_interval(kb, n)
+    need = lk.two_proportion_sample_size(ka / n, kb / n)
+    p = stats.fisher_exact([[ka, n - ka], [kb, n - kb]]).pvalue
+    question, rubric = _written("ch07-trials", "door_claim")
+    assert f"{ka} of {n}" in question and f"{kb} of {n}" in question
+    quoted = [f"[{100 * la:.1f} %, {100 * ha:.1f} %] for A", f"[{100 * lb:.1f} %, {100 * hb:.1f} %] for B",
+              f"p = {p:.2f}", f"{need} trials per policy, {need - n} more each",
+              f"would take {lk.two_proportion_sample_size(0.85, 0.70)} per policy"]
+    for q in quoted:
+        assert q in rubric, q
+    door = next(c for c in spec.parts["trial_comparison"].cases if c.args == "*TRIALS['door']")
+    assert door.expected == {"verdict": "not_established", "more_trials": need - n}
+
+
+def test_overlapping_intervals_with_an_established_difference_is_a_visible_check():
+    """The chapter: overlap is a conservative check. A visible check has overlapping Wilson intervals and
+    a difference that the direct test establishes, so reading overlap as "no difference" shows."""
+    import lessonkit as lk
+    spec = _spec("ch07-trials")
+    data = data_namespace(spec.data)["TRIALS"]
+    found = False
+    for c in spec.parts["trial_comparison"].cases:
+        if not c.visible:
+            continue
+        a, b = c.inputs
+        (la, ha), (lb, hb) = lk.wilson_interval(int(a.sum()), len(a)), lk.wilson_interval(int(b.sum()), len(b))
+        found |= min(ha, hb) > max(la, lb) and c.expected["verdict"] != "not_established"
+    assert found and set(data) == {"grasp", "door", "shelf"}
