@@ -16,22 +16,26 @@ from scipy import stats
 from autograder.authoring import wrong
 
 
-@wrong("standard error divided by the runs, not their square root", loses=["standard_error"])
+@wrong("standard error divided by the runs, not their square root", loses=["standard_error"],
+       hint="Does the uncertainty of a mean fall as fast as the runs grow, or more slowly?")
 def standard_error(s, runs):
     return s / runs
 
 
-@wrong("runs scale linearly with CI shrink", loses=["runs_for_ci_shrink"])
+@wrong("runs scale linearly with CI shrink", loses=["runs_for_ci_shrink"],
+       hint="If an interval narrows more slowly than the runs grow, what does a given narrowing cost in runs?")
 def runs_for_ci_shrink(runs, factor):
     return int(math.ceil(runs * factor))
 
 
-@wrong("forgot the factor 2 of the covariance term", loses=["paired_difference_variance"])
+@wrong("forgot the factor 2 of the covariance term", loses=["paired_difference_variance"],
+       hint="How many times does the covariance of A and B appear when you expand the variance of their difference?")
 def paired_difference_variance(var_a, var_b, rho):
     return var_a + var_b, var_a + var_b - rho * math.sqrt(var_a * var_b)
 
 
-@wrong("RMSE CI from the square root of the half-width", loses=["mse_rmse_ci"])
+@wrong("RMSE CI from the square root of the half-width", loses=["mse_rmse_ci"],
+       hint="What does a monotone map act on: an interval's ends, or its half-width?")
 def mse_rmse_ci(mse, s, runs, confidence=0.95):
     z = stats.norm.ppf(1 - (1 - confidence) / 2)
     half = z * s / math.sqrt(runs)
@@ -60,13 +64,15 @@ def campaign_variance_ratios(errors, P):
     return list(np.mean(e**2, axis=0) / np.mean(np.diagonal(P, axis1=1, axis2=2), axis=0))
 
 
-@wrong("variance ratio upside down", loses=["variance_ratio"])
+@wrong("variance ratio upside down", loses=["variance_ratio"],
+       hint="Which of the two variances is the measurement, and which the claim it is held against?")
 def variance_ratio(empirical_var, predicted_var):
     r = predicted_var / empirical_var
     return r, math.sqrt(r)
 
 
-@wrong("RMSE of the components, not of the error norm", loses=["rmse_band"])
+@wrong("RMSE of the components, not of the error norm", loses=["rmse_band"],
+       hint="Is one sample of the band one error component, or the size of the whole error vector?")
 def rmse_band(errors, percentiles=(5, 95)):
     e = np.asarray(errors, float)
     norms = np.sqrt(np.sum(e**2, axis=2))
@@ -75,7 +81,8 @@ def rmse_band(errors, percentiles=(5, 95)):
     return {"rmse": list(rmse), "lo": list(lo), "hi": list(hi)}
 
 
-@wrong("band as the RMSE plus or minus two standard deviations", loses=["rmse_band"])
+@wrong("band as the RMSE plus or minus two standard deviations", loses=["rmse_band"],
+       hint="Is an error norm's spread across runs symmetric, and what do percentiles report that a standard deviation does not?")
 def rmse_band(errors, percentiles=(5, 95)):
     norms = np.linalg.norm(np.asarray(errors, float), axis=2)
     rmse = np.sqrt(np.mean(norms**2, axis=0))
@@ -83,7 +90,8 @@ def rmse_band(errors, percentiles=(5, 95)):
     return {"rmse": list(rmse), "lo": list(rmse - 2 * sd), "hi": list(rmse + 2 * sd)}
 
 
-@wrong("paired runs compared as independent campaigns", loses=["paired_interval", "paired_verdict"])
+@wrong("paired runs compared as independent campaigns", loses=["paired_interval", "paired_verdict"],
+       hint="What did giving both filters the same seeds cancel, and did your interval keep it cancelled?")
 def paired_comparison(a, b, confidence=0.95):
     a, b = np.asarray(a, float), np.asarray(b, float)
     z = stats.norm.ppf(0.5 + confidence / 2)
@@ -94,7 +102,8 @@ def paired_comparison(a, b, confidence=0.95):
 
 
 @wrong("interval of one run's difference (no square root of the runs)",
-       loses=["paired_interval", "paired_verdict"])
+       loses=["paired_interval", "paired_verdict"],
+       hint="Is your interval for one run's difference, or for the mean over the runs?")
 def paired_comparison(a, b, confidence=0.95):
     d = np.asarray(a, float) - np.asarray(b, float)
     z = stats.norm.ppf(0.5 + confidence / 2)

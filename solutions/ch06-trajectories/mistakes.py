@@ -16,7 +16,8 @@ from scipy import stats
 from autograder.authoring import wrong
 
 
-@wrong("no determinant fix in Umeyama", loses=["umeyama_2d"])
+@wrong("no determinant fix in Umeyama", loses=["umeyama_2d"],
+       hint="Can the best orthogonal fit be a mirror image, and can a rigid motion?")
 def umeyama_2d(gt, est):
     g, e = np.asarray(gt, float), np.asarray(est, float)
     mg, me = g.mean(0), e.mean(0)
@@ -26,13 +27,15 @@ def umeyama_2d(gt, est):
 
 
 @wrong("alignment ignored: the estimate is taken as already aligned",
-       loses=["ate", "ate_for_question", "trajectory_task"])
+       loses=["ate", "ate_for_question", "trajectory_task"],
+       hint="Which transform does each align option ask for, and did your ATE apply it?")
 def ate(gt, est, align="se"):
     d = np.asarray(est, float) - np.asarray(gt, float)
     return float(np.sqrt(np.mean(np.sum(d**2, axis=1))))
 
 
-@wrong("ATE as the mean of the error norms", loses=["ate", "ate_for_question", "trajectory_task"])
+@wrong("ATE as the mean of the error norms", loses=["ate", "ate_for_question", "trajectory_task"],
+       hint="Which average of the per-pose errors is a root-mean-square?")
 def ate(gt, est, align="se"):
     g, e = np.asarray(gt, float), np.asarray(est, float)
     if align == "first":
@@ -43,42 +46,49 @@ def ate(gt, est, align="se"):
     return float(np.mean(np.linalg.norm(e - g, axis=1)))
 
 
-@wrong("RPE on absolute positions", loses=["rpe", "rpe_over_distance", "trajectory_task"])
+@wrong("RPE on absolute positions", loses=["rpe", "rpe_over_distance", "trajectory_task"],
+       hint="Does RPE compare where the poses are, or how the robot moved between them?")
 def rpe(gt, est, delta=1):
     d = np.asarray(est, float)[delta:] - np.asarray(gt, float)[delta:]
     return float(np.sqrt(np.mean(np.sum(d**2, axis=1))))
 
 
-@wrong("RPE ignores delta", loses=["rpe", "rpe_over_distance", "trajectory_task"])
+@wrong("RPE ignores delta", loses=["rpe", "rpe_over_distance", "trajectory_task"],
+       hint="Does your RPE change when delta does?")
 def rpe(gt, est, delta=1):
     g, e = np.asarray(gt, float), np.asarray(est, float)
     diff = np.diff(e, axis=0) - np.diff(g, axis=0)
     return float(np.sqrt(np.mean(np.sum(diff**2, axis=1))))
 
 
-@wrong("drift over start-to-end distance", loses=["drift_rate"])
+@wrong("drift over start-to-end distance", loses=["drift_rate"],
+       hint="On a path that turns, what distance has the robot travelled?")
 def drift_rate(gt, est):
     g, e = np.asarray(gt, float), np.asarray(est, float)
     return float(100 * np.linalg.norm(e[-1] - g[-1]) / np.linalg.norm(g[-1] - g[0]))
 
 
-@wrong("full alignment whatever the question", loses=["ate_for_question"])
+@wrong("full alignment whatever the question", loses=["ate_for_question"],
+       hint="Does a robot navigating on this estimate get to rotate its whole run afterwards?")
 def ate_for_question(gt, est, question):
     return {"align": "se", "ate": ate(gt, est, align="se")}
 
 
-@wrong("anchored at the first pose whatever the question", loses=["ate_for_question"])
+@wrong("anchored at the first pose whatever the question", loses=["ate_for_question"],
+       hint="What does a map inherit from a trajectory: where it sits, or its shape?")
 def ate_for_question(gt, est, question):
     return {"align": "first", "ate": ate(gt, est, align="first")}
 
 
-@wrong("metres used as frames for delta", loses=["rpe_over_distance", "trajectory_task"])
+@wrong("metres used as frames for delta", loses=["rpe_over_distance", "trajectory_task"],
+       hint="Does delta count metres or frames?")
 def rpe_over_distance(gt, est, distance):
     delta = max(1, int(round(distance)))
     return {"delta": delta, "rpe": rpe(gt, est, delta=delta)}
 
 
-@wrong("per-frame RPE whatever the distance", loses=["rpe_over_distance", "trajectory_task"])
+@wrong("per-frame RPE whatever the distance", loses=["rpe_over_distance", "trajectory_task"],
+       hint="Does the task's distance change which poses you compare?")
 def rpe_over_distance(gt, est, distance):
     return {"delta": 1, "rpe": rpe(gt, est, delta=1)}
 

@@ -79,3 +79,28 @@ def trials_per_arm(p1, p2, alpha=0.05, power=0.8):
     pbar = np.mean([p1, p2])
     sd = np.array([np.sqrt(2 * pbar * (1 - pbar)), np.sqrt(p1 * (1 - p1) + p2 * (1 - p2))])
     return np.ceil(np.round((z @ sd) ** 2 / (p1 - p2) ** 2, 9)).astype(int)
+
+
+@legit("two-proportion z-test (pooled), the sample size of the formula above")
+def trial_verdict(a, b):
+    a, b = np.asarray(a), np.asarray(b)
+    n = len(a)
+    pa, pb = a.mean(), b.mean()
+    pool = (a.sum() + b.sum()) / (2 * n)
+    z = (pa - pb) / math.sqrt(pool * (1 - pool) * 2 / n)
+    if 2 * stats.norm.sf(abs(z)) < 0.05:
+        return {"verdict": "a_better" if pa > pb else "b_better", "more_trials": 0}
+    return {"verdict": "not_established", "more_trials": max(0, int(trials_per_arm(pa, pb)) - n)}
+
+
+@legit("chi-square test of the 2 x 2 table, arcsine (Cohen's h) sample size, numpy results")
+def trial_verdict(a, b):
+    n = len(a)
+    ka, kb = int(np.sum(a)), int(np.sum(b))
+    table = np.array([[ka, n - ka], [kb, n - kb]])
+    p_value = stats.chi2_contingency(table, correction=False)[1]
+    if p_value < 0.05:
+        return {"verdict": np.str_("a_better" if ka > kb else "b_better"), "more_trials": np.int64(0)}
+    h = abs(2 * np.arcsin(np.sqrt(ka / n)) - 2 * np.arcsin(np.sqrt(kb / n)))
+    need = int(np.ceil(2 * ((stats.norm.ppf(0.975) + stats.norm.ppf(0.8)) / h) ** 2))
+    return {"verdict": np.str_("not_established"), "more_trials": np.int64(max(0, need - n))}

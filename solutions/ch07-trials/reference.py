@@ -67,4 +67,26 @@ def trials_per_arm(p1, p2, alpha=0.05, power=0.8):
     return int(math.ceil(root**2 / (p1 - p2) ** 2 - 1e-9))
 
 
-FUNCTIONS = [wilson, spl, binomial_range, trials_per_arm]
+
+def trial_verdict(a, b):
+    """Is one policy better than the other and, when that is not established, how many more trials
+    would settle it?
+
+    a, b : the outcomes of the two policies' trials on one task, 1 for a success and 0 for a failure,
+    as many independent trials for each; their success rates differ. "Established" is at the 5 % level,
+    two-sided; "settle" means a comparison with 80 % power at the rates observed so far. Returns a
+    dict: ``verdict`` (``'a_better'``, ``'b_better'`` or ``'not_established'``) and ``more_trials``
+    (int: the trials each policy still needs, 0 when the verdict is established).
+    """
+    a = np.asarray(a, dtype=int)
+    b = np.asarray(b, dtype=int)
+    n = a.size
+    ka, kb = int(a.sum()), int(b.sum())
+    # the direct test of the difference on the 2 x 2 table
+    p_value = stats.fisher_exact([[ka, n - ka], [kb, n - kb]]).pvalue
+    if p_value < 0.05:
+        return {"verdict": "a_better" if ka > kb else "b_better", "more_trials": 0}
+    return {"verdict": "not_established", "more_trials": max(0, trials_per_arm(ka / n, kb / n) - n)}
+
+
+FUNCTIONS = [wilson, spl, binomial_range, trials_per_arm, trial_verdict]
