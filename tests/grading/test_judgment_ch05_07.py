@@ -68,6 +68,21 @@ def test_judgment_parts_hide_other_data_and_a_lookup_of_the_visible_answers_fail
         assert len({repr(c.expected) for c in hidden}) >= 2, part.name
 
 
+def test_visible_judgment_checks_read_the_data_cell_and_hidden_ones_build_their_own(spec):
+    """Visible checks use the data the notebook shows; hidden ones call the data cell's simulator with other
+    seeds and settings in their own arguments, never the shown data."""
+    names = set(data_namespace(spec.data))
+    shown = {n for n in names if n.isupper()}
+    helpers = {n for n in names if callable(data_namespace(spec.data)[n])}
+    for part in (p for p in spec.parts.values() if p.kind == "judgment"):
+        for c in part.cases:
+            used = set(re.findall(r"[A-Za-z_]\w*", c.args)) & names
+            if c.visible:
+                assert used & shown, (part.name, c.args)
+            else:
+                assert used and used <= helpers, (part.name, c.args)
+
+
 def test_judgment_parts_have_a_mistake_with_its_own_hint(spec):
     for part in (p for p in spec.parts.values() if p.kind == "judgment"):
         own = [m for m in spec.mistakes if m.replaces == part.function and part.name in m.loses]
