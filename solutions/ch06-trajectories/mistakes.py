@@ -2,8 +2,7 @@
 
 ``@wrong(name, loses=[parts], hint=..., tol=...)``: ``name`` says the mistake; ``loses`` lists the parts
 where it is made (error carried forward: a later part whose function calls the replaced one earns its
-points when it is right on top of it; until the grader of this branch carries errors forward, the
-later parts that inherit a mistake are listed too); ``hint`` is the question asked when a student's
+points when it is right on top of it); ``hint`` is the question asked when a student's
 values are recognised as this mistake, ``tol`` the recognition tolerance from its variants' spread. The
 function's name is the contract function it replaces, and its source is what a student would write
 in that solution cell; it runs in the notebook's namespace (the setup imports below and the
@@ -30,14 +29,14 @@ def umeyama_2d(gt, est):
 
 
 @wrong("alignment ignored: the estimate is taken as already aligned",
-       loses=["ate", "ate_for_question", "trajectory_task"],
+       loses=["ate", "ate_for_question"],
        hint="Which transform does each align option ask for, and did your ATE apply it?")
 def ate(gt, est, align="se"):
     d = np.asarray(est, float) - np.asarray(gt, float)
     return float(np.sqrt(np.mean(np.sum(d**2, axis=1))))
 
 
-@wrong("ATE as the mean of the error norms", loses=["ate", "ate_for_question", "trajectory_task"],
+@wrong("ATE as the mean of the error norms", loses=["ate", "ate_for_question"],
        hint="Which average of the per-pose errors is a root-mean-square?")
 def ate(gt, est, align="se"):
     g, e = np.asarray(gt, float), np.asarray(est, float)
@@ -49,14 +48,14 @@ def ate(gt, est, align="se"):
     return float(np.mean(np.linalg.norm(e - g, axis=1)))
 
 
-@wrong("RPE on absolute positions", loses=["rpe", "rpe_over_distance", "trajectory_task"],
+@wrong("RPE on absolute positions", loses=["rpe", "rpe_over_distance"],
        hint="Does RPE compare where the poses are, or how the robot moved between them?")
 def rpe(gt, est, delta=1):
     d = np.asarray(est, float)[delta:] - np.asarray(gt, float)[delta:]
     return float(np.sqrt(np.mean(np.sum(d**2, axis=1))))
 
 
-@wrong("RPE ignores delta", loses=["rpe", "rpe_over_distance", "trajectory_task"],
+@wrong("RPE ignores delta", loses=["rpe", "rpe_over_distance"],
        hint="Does your RPE change when delta does?")
 def rpe(gt, est, delta=1):
     g, e = np.asarray(gt, float), np.asarray(est, float)
@@ -83,14 +82,14 @@ def ate_for_question(gt, est, question):
     return {"align": "first", "ate": ate(gt, est, align="first")}
 
 
-@wrong("metres used as frames for delta", loses=["rpe_over_distance", "trajectory_task"],
+@wrong("metres used as frames for delta", loses=["rpe_over_distance"],
        hint="Does delta count metres or frames?")
 def rpe_over_distance(gt, est, distance):
     delta = max(1, int(round(distance)))
     return {"delta": delta, "rpe": rpe(gt, est, delta=delta)}
 
 
-@wrong("per-frame RPE whatever the distance", loses=["rpe_over_distance", "trajectory_task"],
+@wrong("per-frame RPE whatever the distance", loses=["rpe_over_distance"],
        hint="Does the task's distance change which poses you compare?")
 def rpe_over_distance(gt, est, distance):
     return {"delta": 1, "rpe": rpe(gt, est, delta=1)}

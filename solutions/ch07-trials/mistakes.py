@@ -2,8 +2,7 @@
 
 ``@wrong(name, loses=[parts], hint=..., tol=...)``: ``name`` says the mistake; ``loses`` lists the parts
 where it is made (error carried forward: a later part whose function calls the replaced one earns its
-points when it is right on top of it; until the grader of this branch carries errors forward, the
-later parts that inherit a mistake are listed too); ``hint`` is the question asked when a student's
+points when it is right on top of it); ``hint`` is the question asked when a student's
 values are recognised as this mistake, ``tol`` the recognition tolerance from its variants' spread. The
 function's name is the contract function it replaces, and its source is what a student would write
 in that solution cell; it runs in the notebook's namespace (the setup imports below and the
@@ -50,7 +49,7 @@ def binomial_range(p, n, confidence=0.95):
     return round(n * p - h), round(n * p + h)
 
 
-@wrong("one-sided z in the sample size", loses=["trials_per_arm", "trial_comparison"],
+@wrong("one-sided z in the sample size", loses=["trials_per_arm"],
        hint="Does the test look for a difference in one direction, or in either?")
 def trials_per_arm(p1, p2, alpha=0.05, power=0.8):
     za, zb = stats.norm.ppf(1 - alpha), stats.norm.ppf(power)
