@@ -107,7 +107,7 @@ def test_released_notebook_runs_with_only_numpy_scipy_and_a_kernel(bare_python, 
         assert errors == [], errors
         for cell in nb.cells:
             meta = cell.get("metadata", {}).get("nbgrader", {})
-            if not meta.get("grade"):
+            if not meta.get("grade") or cell.cell_type != "code":
                 continue
             part = spec.parts[meta["grade_id"][len("test_"):]]
             text = _text(cell)
