@@ -154,3 +154,65 @@ def red_flags(report):
     if report["tuned_for"] == "rmse":
         flags.add("tuned_on_rmse")
     return sorted(flags)
+
+
+@legit("the sum of the runs against the chi2 of the sum, a table of answers")
+def campaign_interview(nees_runs, nis_runs, dof, meas_dim, confidence=0.95):
+    total, M = float(np.sum(nees_runs)), len(nees_runs)
+    lo, hi = stats.chi2.interval(confidence, M * dof)
+    side = "overconfident" if total > hi else "underconfident" if total < lo else "consistent"
+    fix = {"overconfident": "raise_noise", "underconfident": "lower_noise", "consistent": "keep"}
+    gate = np.sqrt(meas_dim * len(nis_runs) / np.sum(nis_runs))
+    return {"diagnosis": np.str_(side), "gate_factor": gate, "fix": fix[side]}
+
+
+@legit("calls diagnose_average_nees and interview_drill, statistics.fmean")
+def campaign_interview(nees_runs, nis_runs, dof, meas_dim, confidence=0.95):
+    avg = statistics.fmean(float(v) for v in nees_runs)
+    said = interview_drill(avg, dof, len(nees_runs), confidence)
+    return {"diagnosis": said["diagnosis"], "fix": said["fix"],
+            "gate_factor": math.sqrt(meas_dim / statistics.fmean(float(v) for v in nis_runs))}
+
+
+@legit("relative deviation of the quoted band, Wilson with z = 1.96, a set")
+def audit_claim(claim):
+    flags = set()
+    if claim["average_nees"] is not None:
+        M = claim["runs"]
+        band = np.array(stats.chi2.interval(0.95, M * claim["dof"])) / M
+        if np.max(np.abs(np.array(claim["band"]) / band - 1)) > 0.01:
+            flags.add("wrong_band")
+        avg = claim["average_nees"]
+        said = "overconfident" if avg > band[1] else "underconfident" if avg < band[0] else "consistent"
+        if said != claim["verdict"]:
+            flags.add("verdict_unsupported")
+    if claim["successes"] is not None:
+        k, n, z = claim["successes"], claim["trials"], 1.96
+        c = (k + z * z / 2) / (n + z * z)
+        h = z * math.sqrt(k * (n - k) / n + z * z / 4) / (n + z * z)
+        lo, hi = claim["success_interval"]
+        if lo - (c - h) > 0.005 or (c + h) - hi > 0.005:
+            flags.add("interval_too_narrow")
+    return sorted(flags)
+
+
+@legit("calls bounds_sheet and wilson_overlap's interval by hand, tuple result")
+def audit_claim(claim):
+    out = []
+    if claim["average_nees"] is not None:
+        lo, hi = bounds_sheet(claim["dof"], (claim["runs"],))[claim["runs"]]
+        qlo, qhi = claim["band"]
+        if not (math.isclose(qlo, lo, rel_tol=0.01) and math.isclose(qhi, hi, rel_tol=0.01)):
+            out.append("wrong_band")
+        a = claim["average_nees"]
+        if claim["verdict"] != ("consistent" if lo <= a <= hi else "overconfident" if a > hi else "underconfident"):
+            out.append("verdict_unsupported")
+    if claim["successes"] is not None:
+        n, p = claim["trials"], claim["successes"] / claim["trials"]
+        z = stats.norm.ppf(0.975)
+        d = 1 + z**2 / n
+        c, h = (p + z**2 / (2 * n)) / d, z * math.sqrt(p * (1 - p) / n + z**2 / (4 * n**2)) / d
+        qlo, qhi = claim["success_interval"]
+        if qlo > c - h + 0.005 or qhi < c + h - 0.005:
+            out.append("interval_too_narrow")
+    return tuple(sorted(out))

@@ -19,7 +19,9 @@ def diagnose_average_nees(average, dof, runs, confidence=0.95):
 
     Returns a dict: ``verdict`` (``'overconfident'`` / ``'underconfident'`` / ``'consistent'``, edges
     inside), ``band`` (lo, hi) at ``confidence``, ``variance_factor`` (how many times P exceeds the
-    actual error variance) and ``gate_width_factor`` (how many times too wide the gates are).
+    actual error variance) and ``gate_width_factor`` (how many times too wide the gates would be *if*
+    the innovation covariance S scaled with P, as when Q, R and P0 are all inflated by one factor;
+    the gate a filter really uses is read from NIS, Chapter 9, 'What the gate really sees').
 
     >>> d = diagnose_average_nees(0.4, 2, 100)
     >>> d["verdict"], [round(b, 3) for b in d["band"]], round(d["variance_factor"], 3)
@@ -55,6 +57,31 @@ def interview_drill(average, dof, runs, confidence=0.95):
     consequence = {"overconfident": "gates_too_narrow", "underconfident": "gates_too_wide", "consistent": "none"}
     fix = {"overconfident": "raise_noise", "underconfident": "lower_noise", "consistent": "keep"}
     return {"diagnosis": verdict, "consequence": consequence[verdict], "fix": fix[verdict]}
+
+
+def campaign_interview(nees_runs, nis_runs, dof, meas_dim, confidence=0.95):
+    """The interview answer for a mystery filter, from its campaign's numbers.
+
+    nees_runs : (M,) each run's NEES averaged over its steps, for a ``dof``-state filter;
+    nis_runs : (M,) each run's NIS averaged over the same steps, ``meas_dim``-dimensional measurements.
+    Returns a dict: ``diagnosis`` (``'overconfident'`` / ``'underconfident'`` / ``'consistent'``),
+    ``gate_factor`` (how many times too wide the filter's validation gates are; below 1: too narrow)
+    and ``fix`` (``'raise_noise'`` / ``'lower_noise'`` / ``'keep'``, the vocabulary of
+    :func:`interview_drill`).
+
+    >>> out = campaign_interview([2.2, 1.8], [1.1, 0.9], 2, 1)
+    >>> out["diagnosis"], out["fix"], round(out["gate_factor"], 3)
+    ('consistent', 'keep', 1.0)
+    """
+    nees = np.asarray(nees_runs, dtype=float)
+    nis = np.asarray(nis_runs, dtype=float)
+    M = nees.size
+    a = 1.0 - confidence
+    lo, hi = stats.chi2.ppf([a / 2.0, 1.0 - a / 2.0], M * dof) / M
+    average = float(nees.mean())
+    diagnosis = "overconfident" if average > hi else "underconfident" if average < lo else "consistent"
+    fix = {"overconfident": "raise_noise", "underconfident": "lower_noise", "consistent": "keep"}[diagnosis]
+    return {"diagnosis": diagnosis, "gate_factor": math.sqrt(meas_dim / float(nis.mean())), "fix": fix}
 
 
 def bounds_sheet(dof, run_counts=(1, 10, 50, 100), confidence=0.95):
@@ -146,4 +173,43 @@ def red_flags(report):
     return sorted(flags)
 
 
-FUNCTIONS = [diagnose_average_nees, interview_drill, bounds_sheet, wilson_overlap, red_flags]
+def audit_claim(claim):
+    """The red flags a claimed result shows when its own numbers are checked, as a sorted list of
+    words (empty when every claim holds).
+
+    ``claim`` is a dict with every key present (None where the report makes no such claim):
+    ``average_nees`` (a NEES averaged over ``runs`` runs of a ``dof``-state filter), ``dof``, ``runs``,
+    ``band`` (the [lo, hi] the report judged the average against, quoted to a few digits), ``verdict``
+    (the report's word for it: ``'overconfident'`` / ``'underconfident'`` / ``'consistent'``),
+    ``successes`` and ``trials`` (a success count) and ``success_interval`` (the 95 % [lo, hi] quoted
+    with it). The words: ``'wrong_band'``, ``'verdict_unsupported'``, ``'interval_too_narrow'``.
+
+    >>> audit_claim({"average_nees": 2.1, "dof": 2, "runs": 100, "band": [1.63, 2.41],
+    ...              "verdict": "consistent", "successes": None, "trials": None, "success_interval": None})
+    []
+    """
+    flags = []
+    if claim["average_nees"] is not None:
+        M, dof = claim["runs"], claim["dof"]
+        lo, hi = stats.chi2.ppf([0.025, 0.975], M * dof) / M
+        qlo, qhi = claim["band"]
+        if abs(qlo - lo) > 0.01 * lo or abs(qhi - hi) > 0.01 * hi:
+            flags.append("wrong_band")
+        avg = claim["average_nees"]
+        verdict = "overconfident" if avg > hi else "underconfident" if avg < lo else "consistent"
+        if claim["verdict"] != verdict:
+            flags.append("verdict_unsupported")
+    if claim["successes"] is not None:
+        k, n = claim["successes"], claim["trials"]
+        z = stats.norm.ppf(0.975)
+        p = k / n
+        centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+        half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+        qlo, qhi = claim["success_interval"]
+        if qlo > centre - half + 0.005 or qhi < centre + half - 0.005:
+            flags.append("interval_too_narrow")
+    return sorted(flags)
+
+
+FUNCTIONS = [diagnose_average_nees, interview_drill, campaign_interview, bounds_sheet, wilson_overlap, red_flags,
+             audit_claim]
