@@ -53,3 +53,23 @@ def drift_headroom(drift_fraction, length, sd, radius, target=0.95):
 def drift_headroom(drift_fraction, length, sd, radius, target=0.95):
     z = 1.645 if target == 0.95 else stats.norm.ppf(target)
     return (radius - z * sd) / (drift_fraction * length) - 1
+
+
+@legit("statistics.stdev, calls mission_pass_probability and drift_headroom")
+def mission_margin(terminal_errors, length, radius, target=0.95):
+    e = [float(v) for v in terminal_errors]
+    drift, sd = statistics.fmean(e) / length, statistics.stdev(e)
+    p = mission_pass_probability(drift, length, sd, radius)
+    return {"drift": drift, "sd": sd, "pass_probability": p, "verdict": "pass" if p >= target else "fail",
+            "headroom": drift_headroom(drift, length, sd, radius, target)}
+
+
+@legit("numpy, z = 1.645 as the lesson writes it, headroom from the distances")
+def mission_margin(terminal_errors, length, radius, target=0.95):
+    e = np.asarray(terminal_errors)
+    m = e.mean()
+    s = np.sqrt(np.sum((e - m) ** 2) / (e.size - 1))
+    z = 1.645 if target == 0.95 else stats.norm.ppf(target)
+    p = stats.norm.sf((m - radius) / s)
+    return {"drift": m / length, "sd": s, "pass_probability": p, "verdict": np.str_("pass" if p >= target else "fail"),
+            "headroom": (radius - z * s - m) / m}

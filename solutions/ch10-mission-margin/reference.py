@@ -45,5 +45,29 @@ def drift_headroom(drift_fraction, length, sd, radius, target=0.95):
     return breakeven_drift(length, sd, radius, target) / drift_fraction - 1.0
 
 
+def mission_margin(terminal_errors, length, radius, target=0.95):
+    """The release decision from a campaign: each run's terminal error (m, distance from the goal) on
+    missions of ``length`` m, and a spec asking that a fraction ``target`` of missions end within
+    ``radius`` m. The terminal error is taken as Gaussian, its drift growing with the distance.
 
-FUNCTIONS = [mission_pass_probability, breakeven_drift, drift_headroom]
+    Returns a dict: ``drift`` (the drift the campaign shows, a fraction of the distance), ``sd`` (the
+    run-to-run spread, m: the sample standard deviation with M - 1 in the denominator, as Chapter 10's
+    interval for it assumes), ``pass_probability``, ``verdict`` (``'pass'`` or ``'fail'``) and
+    ``headroom`` (the relative growth of today's drift the spec can absorb, as :func:`drift_headroom`;
+    negative when the drift must shrink).
+
+    >>> out = mission_margin([1.5, 2.0, 2.5], 200, 3)
+    >>> round(out["drift"], 4), round(out["sd"], 4), round(out["pass_probability"], 4), out["verdict"]
+    (0.01, 0.5, 0.9772, 'pass')
+    """
+    e = np.asarray(terminal_errors, dtype=float)
+    mean, sd = float(e.mean()), float(e.std(ddof=1))
+    drift = mean / length
+    p = float(stats.norm.cdf((radius - mean) / sd))
+    breakeven = (radius - stats.norm.ppf(target) * sd) / length
+    return {"drift": drift, "sd": sd, "pass_probability": p, "verdict": "pass" if p >= target else "fail",
+            "headroom": float(breakeven / drift - 1.0)}
+
+
+
+FUNCTIONS = [mission_pass_probability, breakeven_drift, drift_headroom, mission_margin]
