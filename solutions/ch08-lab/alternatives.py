@@ -102,3 +102,29 @@ def lab_evidence(nees_runs, sq_err_runs, honest_sq_err_runs, dof, confidence=0.9
         regime = "underconfident"
     return {"average_nees": total / M, "band": [lo_sum / M, hi_sum / M], "rmse": rmse, "honest_rmse": honest,
             "regime": regime}
+
+
+@legit("calls lab_evidence, then reads the RMSEs it returns")
+def lab_mystery(nees_runs, sq_err_runs, honest_sq_err_runs, dof, confidence=0.95, rmse_tolerance=0.05):
+    ev = lab_evidence(nees_runs, sq_err_runs, honest_sq_err_runs, dof, confidence, rmse_tolerance)
+    gain_changed = abs(ev["rmse"] - ev["honest_rmse"]) > rmse_tolerance * ev["honest_rmse"]
+    if gain_changed:
+        knob = "balance"
+    elif ev["regime"] == "consistent":
+        knob = "none"
+    else:
+        knob = "scale"
+    return {"regime": ev["regime"], "knob": knob}
+
+
+@legit("self-contained, the sum of the runs against the chi2 of the sum, numpy.str_")
+def lab_mystery(nees_runs, sq_err_runs, honest_sq_err_runs, dof, confidence=0.95, rmse_tolerance=0.05):
+    x = np.asarray(nees_runs, float)
+    lo, hi = stats.chi2.interval(confidence, x.size * dof)
+    ratio = np.sqrt(np.sum(sq_err_runs) / np.sum(honest_sq_err_runs))
+    same = bool(abs(ratio - 1) <= rmse_tolerance)
+    side = "above" if x.sum() > hi else "below" if x.sum() < lo else "inside"
+    regime = {"above": "overconfident", "inside": "consistent",
+              "below": "compensating" if same else "underconfident"}[side]
+    knob = "balance" if not same else ("none" if side == "inside" else "scale")
+    return {"regime": np.str_(regime), "knob": np.str_(knob)}

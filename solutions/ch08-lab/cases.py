@@ -23,17 +23,25 @@ PARTS = [
                   'the N-run band?',
          where=chapter(8, 'Single step versus campaign')),
     Part('lab_regime', 'lab_regime', tol=1e-06,
-         question='Below the band, does the RMSE tell compensating errors from an inflated R? And what is '
-                  'the verdict inside the band?',
+         question='Below the band, what does the RMSE say about the gain, and so about which story it is? And '
+                  'what is the verdict inside the band?',
          where=chapter(8, 'Experiment 4: compensating errors')),
     Part('lab_evidence', 'lab_evidence', tol=1e-05,
-         question='Is the band for the average of M runs (M x dof degrees of freedom, divided by M), and is '
-                  'each RMSE the root of the mean squared error over all runs, not a mean of per-run roots?',
+         question='Is your band the band of an average over the campaign\'s runs, and is each RMSE taken '
+                  'over all runs and steps at once?',
          where=chapter(8, 'The four experiments, as campaigns')),
     Part('lab_data_regime', 'lab_evidence', tol=1e-06,
          question='Which band does a 50-run average belong in, and below it, does the RMSE match the honest '
                   "filter's (compensating) or not (underconfident)?",
          where=chapter(8, 'The four experiments, as campaigns')),
+    Part('mystery_regime', 'lab_mystery', tol=1e-06, kind='judgment',
+         question='Which band does an average over the campaign belong in, and below it, what does the RMSE '
+                  'say?',
+         where=chapter(8, 'The four experiments, as campaigns')),
+    Part('mystery_knob', 'lab_mystery', tol=1e-06, kind='judgment',
+         question='Which changes to the assumed noise leave the gain, and so every estimate, as it was, and '
+                  'which change it?',
+         where=chapter(8, 'Experiment 4: compensating errors')),
 ]
 
 #: the lab's campaigns: lab_data.json beside this file, written by make_lab_data.py (tested to be current)
@@ -46,6 +54,10 @@ def _lab(name, runs=None):
     sl = slice(None, runs)
     return (f"{rounded_array(d['nees_runs'][sl])}, {rounded_array(d['sq_err_runs'][sl])}, "
             f"{rounded_array(d['honest_sq_err_runs'][sl])}, {d['dof']}")
+
+
+#: the mystery configurations the notebook shows, under neutral names (lab_data.json has their dials)
+_MYSTERY = {"M1": "m_both_down", "M2": "m_honest", "M3": "m_r_up", "M4": "m_both_up"}
 
 
 def _lab_entry(name, note):
@@ -68,6 +80,13 @@ DATA = (
     + _lab_entry("e4", "Experiment 4: R_f and Q_f both 10 times the true 1")
     + _lab_entry("e2", "Experiment 2: R_f = 10, R_true = 1")
     + "}\n"
+    "\n"
+    "# Four mystery configurations of the same lab, run the same way on another seed: what was done to their\n"
+    "# assumed noise is for you to find.\n"
+    "MYSTERY = {\n"
+    + "".join(_lab_entry(name, f"mystery filter {label}").replace(f"{name!r}:", f"{label!r}:")
+              for label, name in _MYSTERY.items())
+    + "}\n"
 )
 
 CASES = [
@@ -83,31 +102,42 @@ CASES = [
     Case("campaign_detects", "1.0, 4.0, 4.0, 50", 0.5),
     Case("campaign_detects", "1.0, 1.0, 1.5, 20", 0.5),
     Case("campaign_detects", "1.0, 1.0, 1.5, 400", 0.5),
-    Case("lab_regime", "2.5, 1, 50", 0.5, kwargs={"rmse": 0.56, "honest_rmse": 0.45}, visible=True,
+    Case("lab_regime", "2.5, 1, 50", 0.25, kwargs={"rmse": 0.56, "honest_rmse": 0.45}, visible=True,
          published="overconfident"),
-    Case("lab_regime", "0.3, 1, 50", 0.5, kwargs={"rmse": 0.50, "honest_rmse": 0.50}, visible=True,
+    Case("lab_regime", "0.3, 1, 50", 0.25, kwargs={"rmse": 0.50, "honest_rmse": 0.50}, visible=True,
          published="compensating"),
-    Case("lab_regime", "1.05, 1, 50", 0.5, kwargs={"rmse": 0.45, "honest_rmse": 0.45}, visible=True,
+    Case("lab_regime", "1.05, 1, 50", 0.25, kwargs={"rmse": 0.45, "honest_rmse": 0.45}, visible=True,
          published="consistent"),
-    Case("lab_regime", "0.4, 1, 50", 0.5, kwargs={"rmse": 0.62, "honest_rmse": 0.50}, visible=True,
+    Case("lab_regime", "0.4, 1, 50", 0.25, kwargs={"rmse": 0.62, "honest_rmse": 0.50}, visible=True,
          published="underconfident",
          question="Below the band with an RMSE clearly worse than the honest filter's: is that compensating "
                   "errors, or an inflated R?"),
-    Case("lab_regime", "2.1, 2, 100", 0.5, kwargs={"rmse": 0.40, "honest_rmse": 0.40}),
-    Case("lab_regime", "1.2, 2, 100", 0.5, kwargs={"rmse": 0.41, "honest_rmse": 0.40}),
+    Case("lab_regime", "2.1, 2, 100", 0.25, kwargs={"rmse": 0.40, "honest_rmse": 0.40}),
+    Case("lab_regime", "1.2, 2, 100", 0.25, kwargs={"rmse": 0.41, "honest_rmse": 0.40}),
     Case("lab_evidence", "LAB['e1']['nees_runs'], LAB['e1']['sq_err_runs'], LAB['e1']['honest_sq_err_runs'], 4", 1.0, visible=True, published={'average_nees': 22.3544, 'band': [3.2545597, 4.8211579], 'rmse': 0.9334613, 'honest_rmse': 0.79842345}, select=['average_nees', 'band', 'rmse', 'honest_rmse']),
     Case("lab_evidence", "LAB['honest']['nees_runs'], LAB['honest']['sq_err_runs'], LAB['honest']['honest_sq_err_runs'], 4", 0.5, visible=True, published={'average_nees': 3.9056, 'band': [3.2545597, 4.8211579], 'rmse': 0.46836738, 'honest_rmse': 0.46836738}, select=['average_nees', 'band', 'rmse', 'honest_rmse']),
     Case("lab_evidence", _lab('e2_21'), 0.5, select=['average_nees', 'band', 'rmse', 'honest_rmse']),
     Case("lab_evidence", _lab('honest_21', 20), 0.5, select=['average_nees', 'band', 'rmse', 'honest_rmse']),
     Case("lab_evidence", _lab('e4_21', 30), 0.5, kwargs={'confidence': 0.99}, select=['average_nees', 'band', 'rmse', 'honest_rmse']),
-    Case("lab_data_regime", "LAB['e1']['nees_runs'], LAB['e1']['sq_err_runs'], LAB['e1']['honest_sq_err_runs'], 4", 0.5, visible=True, published={'regime': 'overconfident'}, select='regime'),
-    Case("lab_data_regime", "LAB['honest']['nees_runs'], LAB['honest']['sq_err_runs'], LAB['honest']['honest_sq_err_runs'], 4", 0.5, visible=True, published={'regime': 'consistent'}, select='regime'),
-    Case("lab_data_regime", "LAB['e4']['nees_runs'], LAB['e4']['sq_err_runs'], LAB['e4']['honest_sq_err_runs'], 4", 0.5, visible=True, published={'regime': 'compensating'}, select='regime', question="Experiment 4 scales Q and R up together: below the band, is its RMSE worse than the honest filter's?"),
-    Case("lab_data_regime", "LAB['e2']['nees_runs'], LAB['e2']['sq_err_runs'], LAB['e2']['honest_sq_err_runs'], 4", 0.5, visible=True, published={'regime': 'underconfident'}, select='regime', question="Experiment 2's average is below the 50-run band but inside the single-step one: which band belongs to a 50-run average?"),
-    Case("lab_data_regime", _lab('e3'), 0.5, select='regime'),
-    Case("lab_data_regime", _lab('honest_21'), 0.5, select='regime'),
-    Case("lab_data_regime", _lab('e4_21'), 0.5, select='regime'),
-    Case("lab_data_regime", _lab('e1_21'), 0.5, select='regime'),
-    Case("lab_data_regime", _lab('r_only'), 0.5, select='regime'),
-    Case("lab_data_regime", _lab('both_half'), 0.5, select='regime'),
+    Case("lab_data_regime", "LAB['e1']['nees_runs'], LAB['e1']['sq_err_runs'], LAB['e1']['honest_sq_err_runs'], 4", 0.25, visible=True, published={'regime': 'overconfident'}, select='regime'),
+    Case("lab_data_regime", "LAB['honest']['nees_runs'], LAB['honest']['sq_err_runs'], LAB['honest']['honest_sq_err_runs'], 4", 0.25, visible=True, published={'regime': 'consistent'}, select='regime'),
+    Case("lab_data_regime", "LAB['e4']['nees_runs'], LAB['e4']['sq_err_runs'], LAB['e4']['honest_sq_err_runs'], 4", 0.25, visible=True, published={'regime': 'compensating'}, select='regime', question="Experiment 4 scales Q and R up together: below the band, is its RMSE worse than the honest filter's?"),
+    Case("lab_data_regime", "LAB['e2']['nees_runs'], LAB['e2']['sq_err_runs'], LAB['e2']['honest_sq_err_runs'], 4", 0.25, visible=True, published={'regime': 'underconfident'}, select='regime', question="Experiment 2's average is below the 50-run band but inside the single-step one: which band belongs to a 50-run average?"),
+    Case("lab_data_regime", _lab('e3'), 0.25, select='regime'),
+    Case("lab_data_regime", _lab('honest_21'), 0.25, select='regime'),
+    Case("lab_data_regime", _lab('e4_21'), 0.25, select='regime'),
+    Case("lab_data_regime", _lab('e1_21'), 0.25, select='regime'),
+    Case("lab_data_regime", _lab('r_only'), 0.25, select='regime'),
+    Case("lab_data_regime", _lab('both_half'), 0.25, select='regime'),
+    *[Case("mystery_regime", f"MYSTERY[{k!r}]['nees_runs'], MYSTERY[{k!r}]['sq_err_runs'], "
+           f"MYSTERY[{k!r}]['honest_sq_err_runs'], 4", 0.5, visible=True, select="regime",
+           published={"regime": r}) for k, r in
+      [("M1", "overconfident"), ("M2", "consistent"), ("M3", "underconfident"), ("M4", "compensating")]],
+    *[Case("mystery_regime", _lab(name), 0.5, select="regime")
+      for name in ("e3", "r_only", "both_half", "e4_21", "h_r_down")],
+    *[Case("mystery_knob", f"MYSTERY[{k!r}]['nees_runs'], MYSTERY[{k!r}]['sq_err_runs'], "
+           f"MYSTERY[{k!r}]['honest_sq_err_runs'], 4", 0.5, visible=True, select="knob",
+           published={"knob": r}) for k, r in [("M1", "scale"), ("M2", "none"), ("M3", "balance"), ("M4", "scale")]],
+    *[Case("mystery_knob", _lab(name), 0.5, select="knob")
+      for name in ("e3", "r_only", "both_half", "honest_21", "h_r_down")],
 ]

@@ -22,7 +22,8 @@ HERE = Path(__file__).resolve().parent
 OUT = HERE / "lab_data.json"
 RUNS, START = 50, 50
 
-#: name -> (seed, dials); seed 8 is Chapter 8's table, seed 21 a fresh world for hidden checks
+#: name -> (seed, dials); seed 8 is Chapter 8's table, seed 21 a fresh world for hidden checks, seed 34 the
+#: mystery configurations the notebook shows unlabelled, seed 55 another for hidden checks
 CONFIGS = {
     "e1": (8, "overconfident_r"), "honest": (8, "honest"), "e4": (8, "both_scaled"),
     "e2": (8, "underconfident_r"), "e3": (8, "q_near_zero"),
@@ -30,6 +31,12 @@ CONFIGS = {
     "e1_21": (21, "overconfident_r"),
     "r_only": (8, {"r_true": 1.0, "q_true": 1.0, "r_f": 1.0, "q_f": 10.0}),
     "both_half": (21, {"r_true": 1.0, "q_true": 1.0, "r_f": 0.5, "q_f": 0.5}),
+    # the mystery configurations (shown without their dials, seed 34) and one more for hidden checks
+    "m_both_down": (34, {"r_true": 1.0, "q_true": 1.0, "r_f": 0.2, "q_f": 0.2}),
+    "m_honest": (34, "honest"),
+    "m_r_up": (34, {"r_true": 1.0, "q_true": 1.0, "r_f": 4.0, "q_f": 1.0}),
+    "m_both_up": (34, {"r_true": 1.0, "q_true": 1.0, "r_f": 4.0, "q_f": 4.0}),
+    "h_r_down": (55, {"r_true": 1.0, "q_true": 1.0, "r_f": 0.25, "q_f": 1.0}),
 }
 
 

@@ -72,3 +72,43 @@ def lab_evidence(nees_runs, sq_err_runs, honest_sq_err_runs, dof, confidence=0.9
     else:
         regime = "compensating" if abs(rmse / honest - 1) <= rmse_tolerance else "underconfident"
     return {"average_nees": avg, "band": (float(lo), float(hi)), "rmse": rmse, "honest_rmse": honest, "regime": regime}
+
+
+@wrong("single-step band in the regime", loses=["lab_regime"],
+       hint="Whose spread does your band describe: one step of one run, or an average over the campaign's runs?")
+def lab_regime(average_nees, dof, runs, rmse, honest_rmse, confidence=0.95, rmse_tolerance=0.05):
+    lo, hi = stats.chi2.interval(confidence, dof)
+    if average_nees > hi:
+        return "overconfident"
+    if average_nees >= lo:
+        return "consistent"
+    return "compensating" if abs(rmse / honest_rmse - 1) <= rmse_tolerance else "underconfident"
+
+
+# ---- the mystery configurations ---------------------------------------------------------------------------
+@wrong("RMSE compared only below the band", loses=["mystery_knob"],
+       hint="An overconfident filter can have the honest filter's errors too: what does an unchanged RMSE say "
+            "about the gain, whichever side of the band the NEES is on?")
+def lab_mystery(nees_runs, sq_err_runs, honest_sq_err_runs, dof, confidence=0.95, rmse_tolerance=0.05):
+    M = len(nees_runs)
+    lo, hi = stats.chi2.ppf([(1 - confidence) / 2, (1 + confidence) / 2], M * dof) / M
+    avg = float(np.mean(nees_runs))
+    rmse, honest = math.sqrt(np.mean(sq_err_runs)), math.sqrt(np.mean(honest_sq_err_runs))
+    if avg > hi:
+        return {"regime": "overconfident", "knob": "balance"}
+    if avg >= lo:
+        return {"regime": "consistent", "knob": "none"}
+    if abs(rmse / honest - 1) <= rmse_tolerance:
+        return {"regime": "compensating", "knob": "scale"}
+    return {"regime": "underconfident", "knob": "balance"}
+
+
+@wrong("single-step band for the mystery campaign", loses=["mystery_regime", "mystery_knob"],
+       hint="Whose spread does your band describe: one step of one run, or an average over the campaign's runs?")
+def lab_mystery(nees_runs, sq_err_runs, honest_sq_err_runs, dof, confidence=0.95, rmse_tolerance=0.05):
+    lo, hi = stats.chi2.interval(confidence, dof)
+    avg = float(np.mean(nees_runs))
+    same = abs(math.sqrt(np.mean(sq_err_runs) / np.mean(honest_sq_err_runs)) - 1) <= rmse_tolerance
+    regime = ("overconfident" if avg > hi else "consistent" if avg >= lo
+              else "compensating" if same else "underconfident")
+    return {"regime": regime, "knob": "balance" if not same else "none" if regime == "consistent" else "scale"}

@@ -90,4 +90,34 @@ def lab_evidence(nees_runs, sq_err_runs, honest_sq_err_runs, dof, confidence=0.9
             "regime": regime}
 
 
-FUNCTIONS = [fusion_step_1d, campaign_detects, lab_regime, lab_evidence]
+def lab_mystery(nees_runs, sq_err_runs, honest_sq_err_runs, dof, confidence=0.95, rmse_tolerance=0.05):
+    """A mystery configuration of the lab, known only by its campaign: name its regime and the knob that
+    was turned.
+
+    The arguments are those of :func:`lab_evidence` (per run: the time-averaged NEES of a ``dof``-state
+    filter, its mean squared position error per axis and the honest filter's on the same seeds); two
+    RMSEs within ``rmse_tolerance`` (relative) count as the same. Returns a dict: ``regime`` (the words
+    of :func:`lab_regime`) and ``knob``: ``'none'`` (nothing is wrong), ``'scale'`` (the overall scale of
+    the assumed noise, Q and R together, is wrong) or ``'balance'`` (the balance between the assumed Q
+    and R is wrong).
+
+    >>> lab_mystery([4.1, 3.9], [0.25, 0.25], [0.25, 0.25], 4)
+    {'regime': 'consistent', 'knob': 'none'}
+    """
+    x = np.asarray(nees_runs, dtype=float)
+    M = x.size
+    a = 1.0 - confidence
+    lo, hi = stats.chi2.ppf([a / 2.0, 1.0 - a / 2.0], M * dof) / M
+    average = float(np.mean(x))
+    same_rmse = abs(math.sqrt(float(np.mean(sq_err_runs)) / float(np.mean(honest_sq_err_runs))) - 1.0) <= rmse_tolerance
+    if average > hi:
+        regime = "overconfident"
+    elif average >= lo:
+        regime = "consistent"
+    else:
+        regime = "compensating" if same_rmse else "underconfident"
+    knob = "balance" if not same_rmse else "none" if regime == "consistent" else "scale"
+    return {"regime": regime, "knob": knob}
+
+
+FUNCTIONS = [fusion_step_1d, campaign_detects, lab_regime, lab_evidence, lab_mystery]

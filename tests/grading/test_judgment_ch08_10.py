@@ -108,6 +108,30 @@ def test_ch09_rubrics_quote_the_numbers_they_compute():
     assert B["diagnosis"] == C["diagnosis"] == "underconfident"
 
 
+def test_ch08_rubric_quotes_the_numbers_it_computes():
+    spec = load_spec(REPO / "solutions", "ch08-lab")
+    ref, data = spec.reference, data_namespace(spec.data)
+    ev = {k: ref["lab_evidence"](*(data["MYSTERY"][k][key] for key in ("nees_runs", "sq_err_runs",
+                                                                       "honest_sq_err_runs")), 4)
+          for k in ("M1", "M4")}
+    lo, hi = ev["M1"]["band"]
+    r = _rubric(spec, "mystery_report")
+    a1, a4 = ev["M1"]["average_nees"], ev["M4"]["average_nees"]
+    _quoted(r, [(f"about {a1:.0f}, far above", a1, ".0f"), (f"[{lo:.2f}", lo, ".2f"), (f"{hi:.2f}]", hi, ".2f"),
+                (f"M4 averages about {a4:.1f}", a4, ".1f"),
+                (f"ratio {ev['M1']['rmse'] / ev['M1']['honest_rmse']:.2f}", ev["M4"]["rmse"] / ev["M4"]["honest_rmse"], ".2f"),
+                (f"about {a1 / 4:.0f} times too small", a1 / 4, ".0f"), (f"about {4 / a4:.0f} times too large", 4 / a4, ".0f"),
+                (f"(about {a1 / 4:.0f} and {4 / a4:.0f})", 4 / a4, ".0f")])
+    assert [ref["lab_mystery"](*(data["MYSTERY"][k][key] for key in ("nees_runs", "sq_err_runs",
+                                                                    "honest_sq_err_runs")), 4)["knob"]
+            for k in ("M1", "M4")] == ["scale", "scale"]
+    # the dials behind them (lab_data.json, which the notebook does not show) are those factors
+    import json
+    dials = json.loads((spec.folder / "lab_data.json").read_text())
+    assert dials["m_both_down"]["dials"]["q_f"] == dials["m_both_down"]["dials"]["r_f"] == pytest.approx(1 / round(a1 / 4))
+    assert dials["m_both_up"]["dials"]["q_f"] == dials["m_both_up"]["dials"]["r_f"] == pytest.approx(round(4 / a4))
+
+
 def test_ch10_rubrics_quote_the_numbers_they_compute():
     spec = load_spec(REPO / "solutions", "ch10-mission-margin")
     ref, data = spec.reference, data_namespace(spec.data)
