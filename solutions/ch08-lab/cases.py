@@ -31,8 +31,8 @@ PARTS = [
                   'over all runs and steps at once?',
          where=chapter(8, 'The four experiments, as campaigns')),
     Part('lab_data_regime', 'lab_evidence', tol=1e-06,
-         question='Which band does a 50-run average belong in, and below it, does the RMSE match the honest '
-                  "filter's (compensating) or not (underconfident)?",
+         question='Which band does a 50-run average belong in, and below it, what does the RMSE say about the '
+                  'gain?',
          where=chapter(8, 'The four experiments, as campaigns')),
     Part('mystery_regime', 'lab_mystery', tol=1e-06, kind='judgment',
          question='Which band does an average over the campaign belong in, and below it, what does the RMSE '
