@@ -63,12 +63,13 @@ def grade(assignment, replacements=()):
 # --------------------------------------------------------------------------------------------------
 # the data itself
 # --------------------------------------------------------------------------------------------------
-def test_ten_assignments_with_three_to_nine_parts():
+def test_ten_assignments_with_three_to_twelve_parts():
     assert ASSIGNMENTS == EXPECTED_ASSIGNMENTS
     assert assignments(SOLUTIONS) == EXPECTED_ASSIGNMENTS   # the manifest names every folder
     for a in ASSIGNMENTS:
         spec = spec_of(a)
-        assert 3 <= len(spec.parts) <= 9, a
+        # issue 22 adds judgment parts beside the contract's (ch09: nine contract parts and three judgment ones)
+        assert 3 <= len(spec.parts) <= 12, a
         for part in spec.parts.values():
             assert part.points > 0
             assert part.function in spec.functions, (a, part.name)
