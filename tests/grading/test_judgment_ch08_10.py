@@ -205,3 +205,20 @@ def test_item_4_mistakes_get_a_hint_about_their_own_error():
     ch08 = {m.name: m for m in load_spec(REPO / "solutions", "ch08-lab").mistakes}
     band_hint = ch08["single-step band in the regime"].hint
     assert "RMSE" not in band_hint and "runs" in band_hint
+
+
+def test_every_written_answer_has_its_rubric_in_the_source_and_none_in_the_release(spec):
+    import json
+
+    src = json.loads((spec.folder / f"{spec.name}.ipynb").read_text())
+    rel = json.loads((REPO / "exercises" / spec.name / f"{spec.name}.ipynb").read_text())
+    cells = {nb_name: {c["metadata"]["nbgrader"]["grade_id"]: c for c in nb["cells"]
+                       if c["metadata"].get("nbgrader", {}).get("grade_id", "").startswith("written_")}
+             for nb_name, nb in (("src", src), ("rel", rel))}
+    assert set(cells["src"]) == set(cells["rel"]) == set(spec.manual) and spec.manual
+    for gid, cell in cells["src"].items():
+        meta = cell["metadata"]["nbgrader"]
+        assert meta["grade"] and meta["solution"] and meta["points"] == spec.manual[gid] > 0
+        assert "Rubric" in "".join(cell["source"])
+        assert "".join(cells["rel"][gid]["source"]).strip() == "YOUR ANSWER HERE"
+    assert "Rubric" not in json.dumps(rel) and "Model answer" not in json.dumps(rel)
