@@ -222,3 +222,35 @@ def test_every_written_answer_has_its_rubric_in_the_source_and_none_in_the_relea
         assert "Rubric" in "".join(cell["source"])
         assert "".join(cells["rel"][gid]["source"]).strip() == "YOUR ANSWER HERE"
     assert "Rubric" not in json.dumps(rel) and "Model answer" not in json.dumps(rel)
+
+
+def test_a_lookup_of_the_visible_answers_cannot_pass_the_judgment_parts(spec):
+    """The student who tabulates the visible checks' answers (keyed by their inputs) and returns them,
+    or the first one for anything else, loses every hidden check whose answer differs."""
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    import library as L
+    from autograder import rules
+
+    judged = [p for p in spec.parts.values() if p.kind == "judgment"]
+    for fn in sorted({p.function for p in judged}):
+        table, first = {}, {}
+        for part in (p for p in spec.parts.values() if p.function == fn):
+            for c in part.cases:
+                if c.visible:
+                    answer = c.expected if isinstance(c.expected, dict) else {"_": c.expected}
+                    table.setdefault(repr(c.inputs[0]), {}).update(answer)
+        first = next(iter(table.values()))
+        src = (f"def {fn}(*args, **kwargs):\n"
+               f"    table = {table!r}\n"
+               f"    out = table.get(repr(args[0]), {first!r})\n"
+               "    return out['_'] if '_' in out else out\n")
+        r = L.grade_sources(spec, [src], student="lookup")
+        for part in (p for p in judged if p.function == fn):
+            pr = r.parts[part.name]
+            assert pr.score < part.points, (fn, part.name)
+            default = rules.selected(first.get("_", first), None)
+            for c, got in zip(part.cases, pr.cases):
+                if not c.visible and rules.selected(default, c.select) != c.expected:
+                    assert not got.passed, (part.name, c.index)
