@@ -8,7 +8,7 @@ HOST    ?= 127.0.0.1
 PORT    ?= 8000
 LABPORT ?= 8888
 
-.PHONY: setup test test-py test-js test-fast measure-tiers lint lint-py lint-js book serve lab bench grade release clean
+.PHONY: setup test test-py test-js test-fast measure-tiers lint lint-py lint-js book serve lab instructor-lab bench grade release clean
 
 setup: $(STAMP)
 
@@ -68,8 +68,17 @@ serve: book
 	@echo "serving book/_build/html on http://$(HOST):$(PORT)/ (Ctrl-C stops it)"
 	$(PYTHON) -m http.server --bind $(HOST) $(PORT) --directory book/_build/html
 
+# The student lab: JupyterLab on 127.0.0.1 at the exercises, opening on exercises/START.md. Only exercises/
+# and book/ are reachable (lab/student/ refuses solutions/, autograder/, tests/, build/, ...), the chapters
+# open as Jupytext notebooks, nbgrader's instructor tools and JupyterLab's news prompt are off (Validate
+# stays); its workspace and settings live in build/lab. lab/start.py says how.
 lab: setup
-	$(BIN)/jupyter lab --ip=127.0.0.1 --port=$(LABPORT) --no-browser --ServerApp.root_dir=. $(if $(filter 0,$(shell id -u)),--allow-root)
+	$(PYTHON) lab/start.py --port $(LABPORT)
+
+# The instructor's lab: plain JupyterLab at the repository's top with every nbgrader tool (Formgrader,
+# Create Assignment, the Assignment and Course lists).
+instructor-lab: setup
+	$(PYTHON) lab/start.py --instructor --port $(LABPORT)
 
 bench: setup
 	$(PYTHON) benchmarks/campaign.py
