@@ -68,7 +68,7 @@ serve: book
 	@echo "serving book/_build/html on http://$(HOST):$(PORT)/ (Ctrl-C stops it)"
 	$(PYTHON) -m http.server --bind $(HOST) $(PORT) --directory book/_build/html
 
-# The student lab: JupyterLab on 127.0.0.1 at the exercises, opening on exercises/START.md. Only exercises/
+# The student lab: JupyterLab on 127.0.0.1 at the exercises, opening on exercises/START.ipynb. Only exercises/
 # and book/ are reachable (lab/student/ refuses solutions/, autograder/, tests/, build/, ...), the chapters
 # open as Jupytext notebooks, nbgrader's instructor tools and JupyterLab's news prompt are off (Validate
 # stays); its workspace and settings live in build/lab. lab/start.py says how.

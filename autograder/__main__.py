@@ -2,7 +2,7 @@
 
     python -m autograder new chNN-slug                  # an example assignment in solutions/chNN-slug/
     python -m autograder release [NAME ...] [--solutions DIR] [--exercises DIR] [--check]
-    python -m autograder bundle OUT [--book book/_build/html]
+    python -m autograder bundle OUT [--book book/_build/html] [--site URL]   # + START.ipynb
     python -m autograder grade SUBMISSIONS --assignment NAME --out grades.csv
                                [--jobs N] [--timeout S] [--db URL] [--no-sandbox]
                                [--disk-quota MIB] [--nproc N]
@@ -50,15 +50,42 @@ def _new(args) -> int:
 
 
 def _bundle(args) -> int:
-    from autograder import release
+    from autograder import release, start
 
     try:
         files = release.bundle(args.out, args.exercises, args.book)
-    except release.ReleaseError as exc:
+        book = (Path(args.out) / "book").is_dir()
+        site = args.site if args.site else ("book/" if book else None)
+        note = ("The chapter links open the book's pages in this folder (`book/`)." if site == "book/" else
+                f"The chapter links go to the course website ({site})." if site else
+                "Your instructor tells you where the course website is.")
+        files.append(start.write(Path(args.out) / "START.ipynb", site=site, chapters_live=None, book_note=note,
+                                 exercises="exercises/"))
+    except (release.ReleaseError, ValueError) as exc:
         print(f"autograder: {exc}", file=sys.stderr)
         return 2
-    print(f"wrote the student bundle ({len(files)} items, no solutions) to {args.out}")
+    with open(Path(args.out) / "README.md", "a", encoding="utf-8") as readme:
+        readme.write(STUDENT_LAB)
+    print(f"wrote the student bundle ({len(files)} items, no solutions) to {args.out}; "
+          f"students open it with: cd {args.out} && jupyter lab START.ipynb")
     return 0
+
+
+#: how a student works with the bundle in JupyterLab on their own machine (appended to its README)
+STUDENT_LAB = """
+## In JupyterLab on your own machine
+
+    pip install numpy scipy jupyterlab nbgrader     # nbgrader only for the Validate button
+    cd <this folder>
+    jupyter lab START.ipynb
+
+`START.ipynb` lists the exercises in the order of the book and says how the checks, the hints and
+Validate work. nbgrader also adds instructor tools (Formgrader, Create Assignment, the Assignment and
+Course lists) that a student does not need; to hide them:
+
+    jupyter labextension disable @jupyter/nbgrader:formgrader @jupyter/nbgrader:create-assignment \\
+        @jupyter/nbgrader:course-list @jupyter/nbgrader:assignment-list @jupyter/nbgrader:menu
+"""
 
 
 def grade_records(args):
@@ -122,6 +149,9 @@ def main(argv=None) -> int:
     b.add_argument("out", type=Path, help="an empty or new folder")
     b.add_argument("--exercises", type=Path, default=None, help="released notebooks (default: the repo's exercises/)")
     b.add_argument("--book", type=Path, default=None, help="a built book to include (e.g. book/_build/html)")
+    b.add_argument("--site", default=None, metavar="URL",
+                   help="the course website (ending in /): START.ipynb links each chapter's page there "
+                        "(default: the bundle's book/ when --book is given)")
     b.set_defaults(func=_bundle)
     g = sub.add_parser("grade", help="grade a folder (nbgrader layout) or an LMS zip of submissions")
     g.add_argument("submissions", type=Path, help="SUBMISSIONS/<student>/<assignment>/<assignment>.ipynb or a zip")

@@ -1,22 +1,25 @@
-"""The students' start page, ``exercises/START.md``: the exercises in course order, each with its
+"""The students' start page, ``exercises/START.ipynb``: the exercises in course order, each with its
 chapter's page on the course website and its chapter as a live notebook, and how the checks, the hints
 and nbgrader's Validate button work. Written from the course manifest (course.toml)::
 
-    python -m autograder.start            # rewrite exercises/START.md
-    python -m autograder.start --check    # exit 1 when exercises/START.md is out of date
+    python -m autograder.start            # rewrite exercises/START.ipynb
+    python -m autograder.start --check    # exit 1 when exercises/START.ipynb is out of date
 
-``make lab`` opens JupyterLab on it; ``python -m autograder bundle`` writes a copy whose links point
-into the bundle (its ``book/`` when the built book is included).
+A notebook of markdown cells rather than a .md file: in the student lab every .md opens as a Jupytext
+notebook (the chapters), and a plain .md would ask for a kernel and be rewritten with a Jupytext header
+on save; a notebook opens the same way in JupyterLab, VS Code or Colab. ``make lab`` opens JupyterLab on
+it; ``python -m autograder bundle`` writes a copy whose links point into the bundle.
 """
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from pathlib import Path
 
 from autograder.course import REPO, load
 
-START = REPO / "exercises" / "START.md"
+START = REPO / "exercises" / "START.ipynb"
 #: where the built book is read in a clone: `make book`, then `make serve` serves it here
 LOCAL_SITE = "http://127.0.0.1:8000/"
 
@@ -31,24 +34,29 @@ def _title(chapter) -> str:
     return chapter.page
 
 
-def render(site: str = LOCAL_SITE, chapters_live: str | None = "../book/", book_note: str | None = None) -> str:
-    """START.md's text. ``site``: the URL (or relative path) of the built book, each chapter being
-    ``<site><page>.html``; ``chapters_live``: the relative folder of the chapters' sources
-    (``<page>.md``, opened as live notebooks), None for none; ``book_note``: how to read the book."""
-    if not site.endswith("/"):
+def render(site: str | None = LOCAL_SITE, chapters_live: str | None = "../book/", book_note: str | None = None,
+           exercises: str = "") -> list[str]:
+    """The start page's markdown, one string per cell (split at its ``## `` sections).
+
+    ``site``: the URL or relative folder of the built book (a chapter is ``<site><page>.html``; None:
+    the chapters' titles without a link); ``chapters_live``: the relative folder of the chapters'
+    sources (``<page>.md``, opened as live notebooks; None: no such links); ``book_note``: how to read
+    the book; ``exercises``: the exercises' folder relative to the page ("" when beside them)."""
+    if site is not None and not site.endswith("/"):
         raise ValueError(f"site: expected a URL or folder ending in '/', got {site!r}")
     course = load()
     rows = []
     for chapter in course.chapters:
         for assignment in chapter.assignments:
             live = f" · [live notebook]({chapters_live}{chapter.page}.md)" if chapters_live and chapter.page else ""
-            page = f"[{_title(chapter)}]({site}{chapter.page}.html){live}" if chapter.page else "(no page yet)"
-            rows.append(f"| {len(rows) + 1} | [{assignment}]({assignment}/{assignment}.ipynb) | {page} |")
+            title = f"[{_title(chapter)}]({site}{chapter.page}.html)" if site is not None else _title(chapter)
+            page = f"{title}{live}" if chapter.page else "(no page yet)"
+            rows.append(f"| {len(rows) + 1} | [{assignment}]({exercises}{assignment}/{assignment}.ipynb) | {page} |")
     book_note = book_note or (
         f"The links go to the course website as `make serve` shows it on your machine ({site}, after "
         "`make book`); your instructor may give you its public address instead. The *live notebook* links "
         "open the chapter itself in JupyterLab: run its cells and its widgets are live.")
-    return "\n".join([
+    text = "\n".join([
         "# Start here: the exercises of *Evaluating State Estimators*",
         "",
         "One exercise per chapter, in the order of the book. Read the chapter first (its worked examples",
@@ -92,27 +100,44 @@ def render(site: str = LOCAL_SITE, chapters_live: str | None = "../book/", book_
         "fails here. Validate runs the visible checks only; the hidden ones still run at grading.",
         "",
         "Submit the notebook under its own name (`chNN-name.ipynb`), as your instructor asks.",
-        "",
     ])
+    cells, current = [], []
+    for line in text.splitlines():
+        if line.startswith("## ") and current:
+            cells.append("\n".join(current).strip())
+            current = []
+        current.append(line)
+    return cells + ["\n".join(current).strip()]
 
 
-def write(path: Path = START) -> Path:
-    path.write_text(render(), encoding="utf-8")
+def notebook_json(cells) -> str:
+    """The start page as notebook JSON (fixed cell ids, so a rewrite of the same text is the same file)."""
+    nb = {"cells": [{"cell_type": "markdown", "id": f"start-{i}", "metadata": {}, "source": src}
+                    for i, src in enumerate(cells)],
+          "metadata": {"kernelspec": {"display_name": "Python 3 (ipykernel)", "language": "python", "name": "python3"},
+                       "language_info": {"name": "python"}},
+          "nbformat": 4, "nbformat_minor": 5}
+    return json.dumps(nb, indent=1, ensure_ascii=False) + "\n"
+
+
+def write(path: Path = START, **kwargs) -> Path:
+    """Write the start page (``render``'s ``kwargs``) to ``path``."""
+    path.write_text(notebook_json(render(**kwargs)), encoding="utf-8")
     return path
 
 
 def stale(path: Path = START) -> bool:
-    return not path.is_file() or path.read_text(encoding="utf-8") != render()
+    return not path.is_file() or path.read_text(encoding="utf-8") != notebook_json(render())
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m autograder.start", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--check", action="store_true", help="only report whether exercises/START.md is out of date")
+    ap.add_argument("--check", action="store_true", help="only report whether exercises/START.ipynb is out of date")
     args = ap.parse_args(argv)
     if args.check:
         if stale():
-            print("out of date: exercises/START.md (run: python -m autograder.start)")
+            print("out of date: exercises/START.ipynb (run: python -m autograder.start)")
             return 1
         return 0
     print(f"wrote {write()}")

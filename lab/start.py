@@ -1,10 +1,10 @@
 """Start JupyterLab on the course: the student lab (``make lab``) or the instructor's (``make instructor-lab``).
 
-    python lab/start.py [--instructor] [--port 8888] [--state build/lab] [-- extra jupyter lab options]
+    python lab/start.py [--instructor] [--port 8888] [--state build/lab] [--root DIR] [-- jupyter lab options]
 
 The student lab serves the repository's top with only ``exercises/`` and ``book/`` reachable (the server
 configuration in lab/student/ refuses every other path: solutions/, autograder/, tests/, build/, ...),
-opens on exercises/START.md with the file browser in exercises/, opens the chapters (``book/*.md``) as
+opens on exercises/START.ipynb with the file browser in exercises/, opens the chapters (``book/*.md``) as
 Jupytext notebooks, and leaves out nbgrader's instructor tools (Formgrader, Create Assignment, the
 Assignment and Course lists) and JupyterLab's news prompt; nbgrader's Validate button stays.
 
@@ -25,13 +25,12 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
 STUDENT_CONFIG = HERE / "student"
-START_PAGE = "exercises/START.md"
+START_PAGE = "exercises/START.ipynb"
 
 
 def start_workspace() -> dict:
-    """The student's first layout: the start page (Markdown preview) in the main area, the file
-    browser open in exercises/."""
-    widget = f"markdownviewer-widget:{START_PAGE}"
+    """The student's first layout: the start page in the main area, the file browser open in exercises/."""
+    widget = f"notebook:{START_PAGE}"
     return {
         "data": {
             "layout-restorer:data": {
@@ -39,7 +38,7 @@ def start_workspace() -> dict:
                 "left": {"collapsed": False, "visible": True, "current": "filebrowser", "widgets": ["filebrowser"]},
                 "right": {"collapsed": True, "visible": True, "widgets": []},
             },
-            widget: {"data": {"path": START_PAGE, "factory": "Markdown Preview"}},
+            widget: {"data": {"path": START_PAGE, "factory": "Notebook"}},
             "file-browser-filebrowser:cwd": {"path": "exercises"},
         },
         "metadata": {"id": "default"},
@@ -61,9 +60,11 @@ def command(args) -> tuple[list[str], dict]:
     """The ``jupyter lab`` command line and environment for ``args`` (parsed by :func:`parser`)."""
     if not 0 < args.port < 65536:
         raise ValueError(f"port: expected a TCP port 1-65535, got {args.port}")
+    if not Path(args.root).is_dir():
+        raise ValueError(f"root: expected a folder to serve, got {args.root!r}")
     jupyter = Path(sys.executable).with_name("jupyter")
     argv = [str(jupyter if jupyter.exists() else "jupyter"), "lab", "--ip=127.0.0.1", f"--port={args.port}",
-            "--no-browser", f"--ServerApp.root_dir={REPO}"]
+            "--no-browser", f"--ServerApp.root_dir={Path(args.root).resolve()}"]
     if os.geteuid() == 0:
         argv.append("--allow-root")
     env = dict(os.environ)
@@ -82,6 +83,8 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--port", type=int, default=8888, help="port on 127.0.0.1 (default 8888)")
     ap.add_argument("--state", default=str(REPO / "build" / "lab"),
                     help="the student lab's workspaces and user settings (default build/lab)")
+    ap.add_argument("--root", default=str(REPO),
+                    help="the folder served (default: the repository; the tests serve a copy)")
     ap.add_argument("extra", nargs="*", help="more `jupyter lab` options, after --")
     return ap
 
@@ -95,7 +98,7 @@ def main(argv=None) -> int:
         return 2
     if not args.instructor and seed_workspace(Path(env["JUPYTERLAB_WORKSPACES_DIR"])):
         print(f"student lab: opens on {START_PAGE} (workspace in {env['JUPYTERLAB_WORKSPACES_DIR']})")
-    os.chdir(REPO)
+    os.chdir(args.root)   # nbgrader's Validate reads nbgrader_config.py from the server's folder too
     os.execvpe(argv[0], argv, env)   # the same process: stop it by this PID
     return 0
 

@@ -1,6 +1,6 @@
 """The student lab's server configuration (``make lab``: JUPYTER_CONFIG_DIR=lab/student, see lab/start.py).
 
-What a student sees from the repository's top: ``exercises/`` (with START.md, the start page) and
+What a student sees from the repository's top: ``exercises/`` (with START.ipynb, the start page) and
 ``book/`` (the chapters, which open as live Jupytext notebooks). Every other top-level entry
 (``solutions/``, ``autograder/``, ``tests/``, ``build/``, ``*.egg-info``, ...) is neither listed by the
 file browser nor served by the contents API, the /files/ handler or a /lab/tree/... URL: the contents
