@@ -20,25 +20,31 @@ from tornado import web
 from traitlets import default
 
 try:
-    from jupytext.config import JUPYTEXT_CONFIG_FILES, PYPROJECT_FILE
+    from jupytext.config import JUPYTEXT_CONFIG_FILES
 except ImportError:   # a lab without Jupytext (the chapters then open as text)
-    JUPYTEXT_CONFIG_FILES, PYPROJECT_FILE = [], "pyproject.toml"
+    JUPYTEXT_CONFIG_FILES = []
 
 c = get_config()  # noqa: F821 - defined by traitlets when it loads this file
 
 #: the top-level entries of the served folder a student sees (everything else is refused: a 404)
 VISIBLE_TOP = ("exercises", "book")
-#: reachable at the top but not listed: where Jupytext looks for its configuration
-CONFIG_TOP = (*JUPYTEXT_CONFIG_FILES, PYPROJECT_FILE)
+#: reachable at the top but not listed: Jupytext's configuration files (not pyproject.toml: the
+#: project's own file, so Jupytext's configuration for the course is a jupytext.toml)
+CONFIG_TOP = tuple(JUPYTEXT_CONFIG_FILES)
 #: not listed below the top either (the book's build output and tooling, caches); reachable by URL
 HIDDEN_BELOW = ["_build", "_ext", "node_modules", "__pycache__", "*.egg-info", "*.pyc", "build.py",
                 "package.json", "package-lock.json", "_config.yml", "_toc.yml", "references.bib"]
 
 
 def refused(path) -> bool:
-    """True for an API path outside what the student lab serves."""
-    top = str(path).strip("/").split("/", 1)[0]
-    return bool(top) and top not in VISIBLE_TOP and not ("/" not in str(path).strip("/") and top in CONFIG_TOP)
+    """True for an API path outside what the student lab serves (any ``..`` is refused: the server
+    would resolve ``exercises/../solutions`` inside its root)."""
+    parts = [p for p in str(path).replace("\\", "/").split("/") if p not in ("", ".")]
+    if ".." in parts:
+        return True
+    if not parts:
+        return False
+    return parts[0] not in VISIBLE_TOP and not (len(parts) == 1 and parts[0] in CONFIG_TOP)
 
 
 class StudentContentsManager(AsyncLargeFileManager):

@@ -98,7 +98,8 @@ def test_the_student_configuration_refuses_what_is_not_the_exercises_or_the_book
     exec(compile((REPO / "lab" / "student" / "jupyter_server_config.py").read_text(), "cfg", "exec"), ns)
     refused = ns["refused"]
     for path in ("solutions", "solutions/ch02-nees/reference.py", "/autograder/rules.py", "tests", "build",
-                 "lessonkit.egg-info", "Makefile", "lab/student/jupyter_server_config.py"):
+                 "lessonkit.egg-info", "Makefile", "lab/student/jupyter_server_config.py", "pyproject.toml",
+                 "exercises/../solutions/ch02-nees/cases.py", "book/../tests", "./solutions"):
         assert refused(path), path
     for path in ("", "exercises", "exercises/ch02-nees/ch02-nees.ipynb", "book/02-nees.md", "jupytext.toml"):
         assert not refused(path), path

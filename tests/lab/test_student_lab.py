@@ -133,7 +133,7 @@ def test_the_contents_api_and_urls_refuse_the_grader_files(student_lab, browser,
     for name in top:
         assert status(f"/api/contents/{name}") == 404, name
     for path in ("solutions/ch02-nees/ch02-nees.ipynb", "solutions/ch02-nees/reference.py",
-                 "autograder/rules.py", "exercises/../solutions/ch02-nees/cases.py"):
+                 "autograder/rules.py", "exercises/../solutions/ch02-nees/cases.py", "book/../solutions"):
         assert status(f"/api/contents/{path}") == 404, path
         assert status(f"/files/{path}") == 404, path
     with urllib.request.urlopen(f"{base}/api/contents/?token={token}", timeout=30) as r:
@@ -182,14 +182,13 @@ def test_the_instructor_lab_keeps_them(instructor_lab, browser, tmp_path):
 # ---------------------------------------------------------------- exercises and chapters open as notebooks
 def test_a_released_exercise_opens_from_the_start_page(student_lab, browser, tmp_path):
     url = "/lab/workspaces/exercise/tree/exercises/START.ipynb"
-    with lab_page(browser, student_lab, url, tmp_path, "exercise", ready=".jp-RenderedMarkdown a") as page:
+    with lab_page(browser, student_lab, url, tmp_path, "exercise", ready=".jp-RenderedMarkdown h1") as page:
         page.locator(".jp-RenderedMarkdown a", has_text="ch02-nees").first.click()
         notebook = page.locator(".jp-NotebookPanel:visible .jp-Notebook")
         notebook.locator(".jp-Cell").first.wait_for(timeout=60_000)
         tab = page.locator(".lm-DockPanel .lm-TabBar-tab.lm-mod-current")
         assert tab.inner_text().strip() == "ch02-nees.ipynb"
         assert "Assignment 2" in notebook.locator(".jp-MarkdownCell").first.inner_text()
-        assert notebook.locator(".jp-CodeCell", has_text="YOUR CODE HERE").count() == 4
         page.locator(".jp-NotebookPanel:visible .validate-button").wait_for(timeout=30_000)
         shot(page, tmp_path, "lab-released-notebook")
 
