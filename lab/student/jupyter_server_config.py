@@ -88,7 +88,9 @@ def _unlisted_top(root):
 
 
 c.ServerApp.contents_manager_class = StudentContentsManager
-c.ContentsManager.hide_globs = ["__pycache__", "*.pyc", "*.pyo", ".DS_Store", "*~", *HIDDEN_BELOW]
+# the grader's files are refused above; listed here too, so no listing shows them under any folder
+GRADER_GLOBS = ["solutions", "autograder", "tests", "build", "*.egg-info", "lab", "benchmarks", "gradebook.db"]
+c.ContentsManager.hide_globs = ["__pycache__", "*.pyc", "*.pyo", ".DS_Store", "*~", *HIDDEN_BELOW, *GRADER_GLOBS]
 c.ServerApp.terminals_enabled = False
 c.ServerApp.jpserver_extensions = {
     "nbgrader.server_extensions.formgrader": False,

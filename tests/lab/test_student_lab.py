@@ -116,6 +116,9 @@ def test_the_file_browser_shows_only_the_exercises_and_the_book(student_lab, bro
         page.locator(".jp-BreadCrumbs-home").click()
         page.wait_for_function("() => document.querySelector('.jp-FileBrowser .jp-BreadCrumbs')"
                                ".textContent.replace(/\\s/g, '') === '/'", timeout=30_000)
+        # the listing is fetched after the breadcrumbs change: wait until it is the top's
+        page.wait_for_function("() => [...document.querySelectorAll('.jp-DirListing-content .jp-DirListing-itemText')]"
+                               ".some((e) => e.textContent.trim() === 'book')", timeout=30_000)
         assert listing(page) == ["book", "exercises"]
         shot(page, tmp_path, "lab-file-browser")
 
