@@ -127,7 +127,15 @@ def write(path: Path = START, **kwargs) -> Path:
 
 
 def stale(path: Path = START) -> bool:
-    return not path.is_file() or path.read_text(encoding="utf-8") != notebook_json(render())
+    """True when ``path``'s cells are not the start page's text. Compared cell by cell, not byte for
+    byte: JupyterLab rewrites a notebook it saves (the kernel's language_info, sources as lists of
+    lines), and a start page a student's lab saved is still up to date."""
+    try:
+        cells = json.loads(path.read_text(encoding="utf-8"))["cells"]
+    except (OSError, ValueError, KeyError):
+        return True
+    have = [(c.get("cell_type"), "".join(c.get("source", ""))) for c in cells]
+    return have != [("markdown", src) for src in render()]
 
 
 def main(argv=None) -> int:

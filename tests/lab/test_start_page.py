@@ -32,6 +32,20 @@ def test_the_committed_start_page_is_the_one_the_manifest_gives():
     assert start.main(["--check"]) == 0
 
 
+def test_a_start_page_saved_by_jupyterlab_is_still_up_to_date(tmp_path):
+    nb = json.loads(start.START.read_text())
+    nb["metadata"]["language_info"] = {"name": "python", "version": "3.11.7", "file_extension": ".py"}
+    for cell in nb["cells"]:
+        cell["source"] = cell["source"].splitlines(keepends=True)   # how JupyterLab writes sources
+    saved = tmp_path / "START.ipynb"
+    saved.write_text(json.dumps(nb))
+    assert not start.stale(saved)
+    nb["cells"][0]["source"] = ["# Start somewhere else\n"]
+    saved.write_text(json.dumps(nb))
+    assert start.stale(saved)
+    assert start.stale(tmp_path / "missing.ipynb")
+
+
 def test_the_start_page_lists_every_exercise_in_course_order_with_its_chapter():
     text = "\n".join(_cells(start.START))
     course = load()
