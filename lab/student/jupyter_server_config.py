@@ -61,8 +61,7 @@ class StudentContentsManager(AsyncLargeFileManager):
         return {"path": self.root_dir}   # StaticFileHandler's argument; FilesHandler.get does not use it
 
     def _get_os_path(self, path):
-        if refused(path):
-            raise web.HTTPError(404, f"{path!r} is not part of the student lab")
+        self._refuse(path)
         return super()._get_os_path(path)
 
     async def file_exists(self, path=""):
@@ -73,6 +72,28 @@ class StudentContentsManager(AsyncLargeFileManager):
 
     async def is_hidden(self, path):
         return refused(path) or await super().is_hidden(path)
+
+    # checkpoints live beside the file (.ipynb_checkpoints/): none is made, listed or restored there
+    async def create_checkpoint(self, path):
+        self._refuse(path)
+        return await super().create_checkpoint(path)
+
+    async def list_checkpoints(self, path):
+        self._refuse(path)
+        return await super().list_checkpoints(path)
+
+    async def restore_checkpoint(self, checkpoint_id, path):
+        self._refuse(path)
+        return await super().restore_checkpoint(checkpoint_id, path)
+
+    async def delete_checkpoint(self, checkpoint_id, path):
+        self._refuse(path)
+        return await super().delete_checkpoint(checkpoint_id, path)
+
+    @staticmethod
+    def _refuse(path):
+        if refused(path):
+            raise web.HTTPError(404, f"{path!r} is not part of the student lab")
 
     def should_list(self, name):
         # the top's listing asks about every entry: leave out the refused ones (a name is only a name

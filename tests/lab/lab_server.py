@@ -1,9 +1,9 @@
 """The student lab (``make lab``) and the instructor's (``make instructor-lab``) as the tests run them:
 lab/start.py on 127.0.0.1, a free port, a token, stopped by PID at the end of the module.
 
-The student lab serves a copy of the repository's top (``exercises/`` copied, so a test may add a
-notebook there; every other entry a symlink to the repository's, so ``solutions/``, ``autograder/``,
-``tests/`` ... are there to be refused) with lab/student's configuration, exactly as ``make lab``
+The student lab serves a copy of the repository's top (``exercises/`` and ``book/`` copied, so a test
+may add a notebook there and no checkpoint lands in the repository; every other entry a symlink to the
+repository's, so ``solutions/``, ``autograder/``, ``tests/`` ... are there to be refused) with lab/student's configuration, exactly as ``make lab``
 serves the repository itself. The instructor lab serves the repository (read only: no test writes
 there) with a throwaway Jupyter configuration, data and runtime folder."""
 from __future__ import annotations
@@ -32,13 +32,16 @@ def free_port():
 
 
 def mirror(root: Path) -> Path:
-    """``root`` laid out like the repository's top: exercises/ copied, every other entry a symlink."""
+    """``root`` laid out like the repository's top: exercises/ and book/ copied, every other entry a symlink."""
     root.mkdir()
     for entry in sorted(REPO.iterdir()):
-        if entry.name.startswith(".") or entry.name == "exercises":
+        if entry.name.startswith(".") or entry.name in ("exercises", "book"):
             continue
         (root / entry.name).symlink_to(entry)
-    shutil.copytree(REPO / "exercises", root / "exercises", ignore=shutil.ignore_patterns(".ipynb_checkpoints"))
+    # copied, not linked: opening a notebook writes its checkpoint beside it (.ipynb_checkpoints/)
+    for name in ("exercises", "book"):
+        shutil.copytree(REPO / name, root / name,
+                        ignore=shutil.ignore_patterns(".ipynb_checkpoints", "_build", "node_modules", "__pycache__"))
     return root
 
 
@@ -66,7 +69,7 @@ def start_lab(tmp: Path, *, instructor: bool, root: Path):
     log = open(log_path, "w")
     proc = subprocess.Popen(argv, env=env, stdout=log, stderr=subprocess.STDOUT)
     base = f"http://127.0.0.1:{port}"
-    deadline = time.monotonic() + 90
+    deadline = time.monotonic() + 180   # a loaded 2-core machine can take a minute or two
     while True:
         try:
             if http_status(f"{base}/api/status?token={token}") == 200:

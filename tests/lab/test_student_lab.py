@@ -139,6 +139,7 @@ def test_the_contents_api_and_urls_refuse_the_grader_files(student_lab, browser,
                  "autograder/rules.py", "exercises/../solutions/ch02-nees/cases.py", "book/../solutions"):
         assert status(f"/api/contents/{path}") == 404, path
         assert status(f"/files/{path}") == 404, path
+        assert status(f"/api/contents/{path}/checkpoints") == 404, path
     with urllib.request.urlopen(f"{base}/api/contents/?token={token}", timeout=30) as r:
         assert {c["name"] for c in json.load(r)["content"]} == {"book", "exercises"}
     assert status("/api/terminals") == 404                          # no shell to read them with either
