@@ -98,7 +98,7 @@ def test_student_bundle_has_the_notebooks_and_no_solutions(tmp_path):
     assert main(["bundle", str(out)]) == 0
     files = sorted(p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file())
     names = sorted(p.name for p in (REPO / "exercises").iterdir() if p.is_dir())
-    assert files == sorted([f"exercises/{n}/{n}.ipynb" for n in names] + ["README.md"])
+    assert files == sorted([f"exercises/{n}/{n}.ipynb" for n in names] + ["README.md", "START.ipynb"])
     text = "\n".join((out / f).read_text() for f in files)
     assert "BEGIN SOLUTION" not in text and "BEGIN HIDDEN" not in text and "Model answer" not in text
     for case in ("np.array([1.0, 0.5, -0.2])",):  # a hidden input of ch02-nees

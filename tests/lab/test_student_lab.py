@@ -207,6 +207,7 @@ def test_a_chapter_opens_as_a_jupytext_notebook(student_lab, browser, tmp_path):
         assert tab.inner_text().strip() == "02-nees.md"
         # Jupytext's notebook of the chapter: its title cell and the code cells of the MyST source
         assert "Chapter 2" in page.locator(".jp-NotebookPanel .jp-MarkdownCell").first.inner_text()
+        shot(page, tmp_path, "lab-chapter")
 
 
 # ---------------------------------------------------------------- Validate
