@@ -108,6 +108,26 @@ def _unlisted_top(root):
         return set()
 
 
+def _guard_validate():
+    """nbgrader's Validate service takes a path of its own (not through the contents manager): refuse
+    the same paths there, so it cannot run, and report the test cells of, a notebook in solutions/."""
+    try:
+        from nbgrader.server_extensions.validate_assignment import handlers
+    except ImportError:   # no nbgrader: no Validate button either
+        return
+    validate = handlers.ValidateAssignmentHandler.validate_notebook
+    if getattr(validate, "student_lab", False):
+        return
+
+    def guarded(self, path):
+        StudentContentsManager._refuse(path)
+        return validate(self, path)
+
+    guarded.student_lab = True
+    handlers.ValidateAssignmentHandler.validate_notebook = guarded
+
+
+_guard_validate()
 c.ServerApp.contents_manager_class = StudentContentsManager
 # the grader's files are refused above; listed here too, so no listing shows them under any folder
 GRADER_GLOBS = ["solutions", "autograder", "tests", "build", "*.egg-info", "lab", "benchmarks", "gradebook.db"]

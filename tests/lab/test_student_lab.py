@@ -143,6 +143,10 @@ def test_the_contents_api_and_urls_refuse_the_grader_files(student_lab, browser,
     with urllib.request.urlopen(f"{base}/api/contents/?token={token}", timeout=30) as r:
         assert {c["name"] for c in json.load(r)["content"]} == {"book", "exercises"}
     assert status("/api/terminals") == 404                          # no shell to read them with either
+    # nbgrader's Validate service takes its own path: it refuses the same ones
+    request = urllib.request.Request(f"{base}/assignments/validate?path=solutions/ch02-nees/ch02-nees.ipynb",
+                                     method="POST", data=b"", headers={"Authorization": f"token {token}"})
+    assert http_status(request) == 404
     # a /lab/tree/ URL into solutions/ opens nothing: the lab's own request for it is refused
     url = "/lab/workspaces/sneak/tree/solutions/ch02-nees/ch02-nees.ipynb"
     with lab_page(browser, student_lab, url, tmp_path, "sneak") as page:
