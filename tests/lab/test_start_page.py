@@ -106,6 +106,7 @@ def test_the_seeded_workspace_opens_the_start_page_and_is_kept_once_there(tmp_pa
     assert lab.seed_workspace(tmp_path) is False       # a student's own layout is not overwritten
 
 
+@pytest.mark.slow   # loading the configuration imports jupyter_server, Jupytext and nbgrader's handlers (seconds)
 def test_the_student_configuration_refuses_what_is_not_the_exercises_or_the_book():
     ns = {"get_config": __import__("traitlets.config", fromlist=["Config"]).Config,
           "__file__": str(REPO / "lab" / "student" / "jupyter_server_config.py")}
