@@ -144,6 +144,7 @@ def build(quiet: bool = False, everything: bool = False) -> int:
     env["PATH"] = bindir + os.pathsep + env.get("PATH", "")
     env.setdefault("MPLBACKEND", "Agg")
     env["PYDEVD_DISABLE_FILE_VALIDATION"] = "1"  # keep the debugger's frozen-modules note off stderr
+    env["LESSONKIT_BOOK_BUILD"] = "1"   # lessonkit.book glues only in a book build (also set by _ext)
     cmd = [str(Path(bindir) / "jupyter-book"), "build", str(BOOK), "-W", "--keep-going",
            "--builder", "html"]
     if everything:

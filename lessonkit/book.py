@@ -1,24 +1,54 @@
-"""Helpers the book's chapters share: glue computed values into the prose, and embed a widget.
+"""Helpers the book's chapters share: put computed values into the prose, and embed a widget.
 
-Every number a chapter prints is computed in a code cell and glued (myst-nb ``glue``); the prose refers
-to a number with the ``glue:text`` role and a format (for example ``name:.3f``) and to typeset text with
-the ``glue:md`` role. These helpers are the one place that decides how a value is glued, so every
-chapter does it the same way.
+Every number a chapter prints is computed in a code cell and recorded here (``put``, ``put_md``, ...).
+The prose shows a recorded value with MyST's ``{eval}`` inline role and one of two expressions:
+``{eval}`lkb.text("name:.3f")``` (a number in a format, like myst-nb's ``glue:text`` role) and
+``{eval}`lkb.md("name")``` (typeset text, like ``glue:md``). The same source reads in both places:
+
+* in the book build (``book/build.py``, or any build that loads ``book/_ext/lessonkit_book.py``, which
+  sets ``LESSONKIT_BOOK_BUILD=1`` for the kernels it starts) every value is also glued (myst-nb
+  ``glue``) and the book's ``eval`` role pastes the glued value, exactly as ``glue:text``/``glue:md``
+  would, from the executed (cached) notebook;
+* in JupyterLab (Jupytext + jupyterlab-myst) the kernel evaluates the expression itself, so a live
+  chapter shows its numbers. Outside a book build nothing is glued: the setup cells print nothing and
+  leave no empty outputs behind.
+
+These helpers are the one place that decides how a value is recorded, so every chapter does it the same
+way.
 
 >>> from lessonkit import book
 >>> book.sci_md(1.52e-23)
 '$1.5 \\\\times 10^{-23}$'
+>>> book.put("doc_x", 0.123456)
+0.123456
+>>> book.text("doc_x:.3f")
+'0.123'
 """
 from __future__ import annotations
 
+import os
 
-__all__ = ["put", "put_sci", "put_md", "put_list", "sci_md", "ordinal", "put_ordinal", "widget"]
+__all__ = ["put", "put_sci", "put_md", "put_list", "put_figure", "sci_md", "ordinal", "put_ordinal",
+           "widget", "text", "md", "in_book_build", "BOOK_BUILD_ENV"]
+
+#: set to "1" in the environment of the kernels that execute the chapters for the book
+BOOK_BUILD_ENV = "LESSONKIT_BOOK_BUILD"
+
+#: every value put in this kernel, by name (what ``text`` and ``md`` show)
+_VALUES: dict[str, object] = {}
+
+
+def in_book_build() -> bool:
+    """True when this kernel executes a chapter for the book build (``LESSONKIT_BOOK_BUILD=1``)."""
+    return os.environ.get(BOOK_BUILD_ENV) == "1"
 
 
 def _glue(name, value):
-    from myst_nb import glue
+    _VALUES[name] = value
+    if in_book_build():
+        from myst_nb import glue
 
-    glue(name, value, display=False)
+        glue(name, value, display=False)
 
 
 def _md(text):
@@ -27,8 +57,66 @@ def _md(text):
     return Markdown(text)
 
 
+def _split(key: str, what: str) -> tuple[str, str]:
+    if not isinstance(key, str) or not key:
+        raise ValueError(f"key: expected 'name' or 'name:format' as a str, got {key!r}")
+    name, _, fmt = key.partition(":")
+    if name not in _VALUES:
+        raise LookupError(f"key: nothing was put under {name!r} in this kernel; run the chapter's "
+                          f"code cells above this {what} first")
+    return name, fmt
+
+
+def text(key: str) -> str:
+    """The value put under ``name`` as the prose shows it: ``text("name:.3f")`` is ``format(value, ".3f")``.
+
+    The same rules as myst-nb's ``glue:text`` role (what the book shows): the format's last character
+    decides the type (``f e g %`` ... a float, ``d x`` ... an int, ``s`` or no format: ``str``).
+    """
+    name, fmt = _split(key, "number")
+    value = _VALUES[name]
+    if hasattr(value, "data"):            # a Markdown object (put_md, put_sci's _md twin)
+        value = value.data
+    if not fmt:
+        return str(value)
+    kind = fmt[-1]
+    try:
+        if kind in "bcdoxX":
+            value = int(value)
+        elif kind in "eEfFgGn%":
+            value = float(value)
+        else:
+            value = str(value)
+        return format(value, fmt)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"key: {name!r} holds {value!r}, which the format {fmt!r} cannot show") from exc
+
+
+def md(key: str):
+    """The typeset text put under ``name`` (``put_md``, ``put_sci``'s ``name_md``, ...) as Markdown, as
+    myst-nb's ``glue:md`` role shows it (a ``name:myst`` suffix is accepted and ignored)."""
+    name, _ = _split(key, "text")
+    value = _VALUES[name]
+    return _md(value.data if hasattr(value, "data") else str(value))
+
+
+def put_figure(name: str, fig):
+    """A chapter's figure: glued under ``name`` in the book build (the ``glue:figure`` directive places
+    it); elsewhere (a live chapter in JupyterLab) shown as the cell's output, where it was computed."""
+    _VALUES[name] = fig
+    if in_book_build():
+        from myst_nb import glue
+
+        glue(name, fig, display=False)
+    else:
+        from IPython.display import display
+
+        display(fig)
+    return fig
+
+
 def put(name: str, value) -> float:
-    """Glue ``value`` as a plain float under ``name`` (the prose shows it with ``glue:text``); returns it.
+    """Record ``value`` as a plain float under ``name`` (the prose shows it with ``lkb.text``); returns it.
 
     Raises ``ValueError`` when the value is not a finite real number, so a NaN can never reach the page.
     """
@@ -58,7 +146,7 @@ def put_sci(name: str, value, digits: int = 1) -> float:
 
 
 def put_md(name: str, text: str) -> str:
-    """Glue a computed piece of text (a verdict, a sentence, a list) as Markdown (shown with ``glue:md``)."""
+    """Record a computed piece of text (a verdict, a sentence, a list) as Markdown (shown with ``lkb.md``)."""
     if not isinstance(text, str):
         raise ValueError(f"text: expected a str for glue {name!r}, got {type(text).__name__}")
     _glue(name, _md(text))

@@ -12,9 +12,16 @@ In MyST markdown::
 
     ```{exercise-link} ch02
     ```
+
+``{eval}`lkb.text("name:.3f")``` and ``{eval}`lkb.md("name")``` (the chapters' computed numbers and
+text, see :mod:`lessonkit.book`) are pasted from the values the page glued, exactly as
+``{glue:text}`name:.3f``` and ``{glue:md}`name``` would be: the same source that a kernel evaluates in
+JupyterLab (jupyterlab-myst) reads from the executed notebook's cache here, so the book keeps
+jupyter-cache's incremental execution. Any other ``{eval}`` expression is a build error.
 """
 from __future__ import annotations
 
+import os
 import re
 import shutil
 from pathlib import Path
@@ -26,6 +33,28 @@ from sphinx.util.docutils import SphinxDirective
 from autograder import course as _course
 
 _CHAPTER = re.compile(r"^ch\d\d$")
+#: the two expressions a chapter's prose may evaluate (lessonkit.book.text / lessonkit.book.md)
+_EVAL = re.compile(r'^lkb\.(text|md)\("([A-Za-z0-9_]+(?::[^"]*)?)"\)$')
+#: lessonkit.book.BOOK_BUILD_ENV (not imported: the extension must load without lessonkit's deps)
+_BOOK_BUILD_ENV = "LESSONKIT_BOOK_BUILD"
+
+
+class EvalGlued:
+    """The book's ``eval`` role: ``lkb.text("key")`` -> myst-nb's ``glue:text`` role on ``key``,
+    ``lkb.md("key")`` -> ``glue:md``; anything else is an error naming what is accepted."""
+
+    def __call__(self, name, rawtext, text, lineno, inliner, options=None, content=()):
+        from myst_nb.ext.glue.roles import PasteMarkdownRole, PasteTextRole
+
+        m = _EVAL.match(text.strip())
+        if not m:
+            msg = inliner.reporter.error(
+                f'eval: the book evaluates only lkb.text("name:format") and lkb.md("name"), got {text!r}',
+                line=lineno)
+            return [inliner.problematic(rawtext, rawtext, msg)], [msg]
+        kind, key = m.groups()
+        role = PasteTextRole() if kind == "text" else PasteMarkdownRole()
+        return role(f"glue:{kind}", rawtext, key, lineno, inliner, options or {}, content)
 
 
 class ExerciseLink(SphinxDirective):
@@ -112,6 +141,11 @@ def accessible_citations(app, pagename, templatename, context, doctree):
 
 def setup(app):
     app.add_directive("exercise-link", ExerciseLink)
+    if "myst_nb" in app.extensions:
+        # the chapters' kernels glue their values only in a book build (lessonkit.book.in_book_build);
+        # they inherit this process's environment
+        os.environ[_BOOK_BUILD_ENV] = "1"
+        app.add_role("eval", EvalGlued(), override=True)
     app.connect("html-page-context", offer_notebook_download, priority=400)
     app.connect("html-page-context", accessible_citations)
     return {"version": "0.1", "parallel_read_safe": True, "parallel_write_safe": True}

@@ -1,6 +1,7 @@
 """Paths of the book and a reader for the values its pages glue (shared by the book tests)."""
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 from autograder import course
@@ -48,3 +49,14 @@ def glued_values(chapter: Path) -> dict:
             except (TypeError, ValueError):
                 out[meta["name"]] = data.get("text/markdown", text)
     return out
+
+
+#: the prose's computed values: {eval}`lkb.text("name:fmt")` and {eval}`lkb.md("name")` (lessonkit.book)
+EVAL_ROLE = re.compile(r'\{eval\}`lkb\.(text|md)\("([^"]+)"\)`')
+
+
+def prose_source(chapter: Path) -> str:
+    """A chapter's source with each ``{eval}`lkb.text("k")``` written as the glue role the book's ``eval``
+    role resolves it to (``{glue:text}`k```; ``lkb.md`` -> ``{glue:md}``), so the checks of what the
+    prose references read one syntax. (book/_ext/lessonkit_book.py: the book pastes the glued value.)"""
+    return EVAL_ROLE.sub(lambda m: f"{{glue:{m.group(1)}}}`{m.group(2)}`", chapter.read_text())

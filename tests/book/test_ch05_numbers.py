@@ -13,7 +13,7 @@ import pytest
 from scipy import stats
 
 import lessonkit as lk
-from book_paths import BOOK
+from book_paths import BOOK, prose_source
 
 CH = "05-monte-carlo"
 
@@ -241,7 +241,7 @@ def test_time_average_has_its_own_band(g):
 def _shown(name):
     """The format the chapter shows glue `name` with (one format per name on the page)."""
     import re
-    fmts = set(re.findall(r"\{glue:text\}`" + name + r":([^`]+)`", (BOOK / f"{CH}.md").read_text()))
+    fmts = set(re.findall(r"\{glue:text\}`" + name + r":([^`]+)`", prose_source(BOOK / f"{CH}.md")))
     assert len(fmts) == 1, (name, fmts)
     return fmts.pop()
 

@@ -11,7 +11,7 @@ import pytest
 from scipy import stats
 
 import lessonkit as lk
-from book_paths import BOOK, HTML, glued_values
+from book_paths import BOOK, HTML, glued_values, prose_source
 from test_prose_numbers import DECIMAL, prose
 
 CH = "10-where-next"
@@ -136,7 +136,7 @@ def test_cheat_sheet_numbers(built_book):
     assert g["cs_gate_1"] == pytest.approx(6.63, abs=5e-3) and g["cs_gate_2"] == pytest.approx(9.21, abs=5e-3)
     assert g["cs_z_two"] == pytest.approx(1.96, abs=5e-3) and g["cs_z_one"] == pytest.approx(1.645, abs=5e-4)
     assert (g["cs_wilson_lo"], g["cs_wilson_hi"]) == pytest.approx((0.6396, 0.9476), abs=5e-5)
-    text = SHEET.read_text()
+    text = prose_source(SHEET)
     referenced = set(re.findall(r"\{glue:text\}`([A-Za-z0-9_]+)", text))
     assert referenced and not referenced - set(g)
 

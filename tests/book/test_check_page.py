@@ -6,7 +6,7 @@ import re
 import pytest
 from scipy import stats
 
-from book_paths import BOOK, HTML, glued_values
+from book_paths import BOOK, HTML, glued_values, prose_source
 from test_prose_numbers import DECIMAL, prose
 
 PAGE = BOOK / "check-your-filter.md"
@@ -18,7 +18,7 @@ def g(built_book):
 
 
 def test_no_typed_in_decimals_and_every_glue_is_glued(g):
-    text = PAGE.read_text()
+    text = prose_source(PAGE)
     assert not DECIMAL.findall(prose(text))
     referenced = set(re.findall(r"\{glue:(?:text|md|figure|any)\}`([A-Za-z0-9_]+)", text))
     assert referenced and referenced <= set(g), sorted(referenced - set(g))
@@ -109,7 +109,7 @@ def test_times_its_degrees_of_freedom_is_printed_to_its_tenths(g):
     """Issue 24 item 15: 17.01 over 2 DoF is 8.5 times, not "about 9"."""
     ratio = g["chk_o_pos_mean"] / g["chk_o_pos_dof"]
     assert g["chk_o_pos_ratio"] == pytest.approx(ratio, rel=1e-12)
-    shown = re.findall(r"\{glue:text\}`chk_o_pos_ratio:([^`]+)`", PAGE.read_text())
+    shown = re.findall(r"\{glue:text\}`chk_o_pos_ratio:([^`]+)`", prose_source(PAGE))
     assert shown == [".1f"]
     assert g["chk_o_pos_mean"] == pytest.approx(17.01, abs=5e-3)
     assert f"{g['chk_o_pos_ratio']:.1f}" == "8.5"

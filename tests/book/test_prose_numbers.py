@@ -9,7 +9,7 @@ import re
 
 import pytest
 
-from book_paths import CHAPTERS, WRITTEN
+from book_paths import CHAPTERS, WRITTEN, prose_source
 
 CODE_CELL = re.compile(r"^```\{code-cell\}.*?^```[ \t]*$", re.S | re.M)
 FRONT_MATTER = re.compile(r"\A---\n.*?\n---\n", re.S)
@@ -41,7 +41,7 @@ def test_no_typed_in_decimals(chapter):
 
 @pytest.mark.parametrize("chapter", WRITTEN, ids=[p.stem for p in WRITTEN])
 def test_every_glue_reference_is_glued_on_the_page(glue, chapter):
-    text = CODE_CELL.sub(" ", chapter.read_text())
+    text = CODE_CELL.sub(" ", prose_source(chapter))
     referenced = set(re.findall(r"\{glue:(?:text|md|figure|any)\}`([A-Za-z0-9_]+)", text))
     referenced |= set(re.findall(r"```\{glue:figure\}\s+([A-Za-z0-9_]+)", text))
     missing = sorted(referenced - set(glue[chapter.stem]))
@@ -90,7 +90,7 @@ def ordinal_of(x):
 
 @pytest.mark.parametrize("chapter", CHAPTERS, ids=[p.stem for p in CHAPTERS])
 def test_no_suffix_typed_after_a_glued_number(chapter):
-    found = [m.group() for m in SUFFIX_AFTER_GLUE.finditer(chapter.read_text())]
+    found = [m.group() for m in SUFFIX_AFTER_GLUE.finditer(prose_source(chapter))]
     assert not found, f"{chapter.name}: glue an ordinal with put_ordinal instead of typing its suffix: {found}"
 
 
@@ -120,7 +120,7 @@ def _references(glue):
         pages[extra] = BOOK / f"{extra}.md"
         values[extra] = glued_values(pages[extra])
     for stem, path in pages.items():
-        text = CODE_CELL.sub(" ", path.read_text())
+        text = CODE_CELL.sub(" ", prose_source(path))
         for name, fmt in GLUE_TEXT.findall(text):
             v = values[stem].get(name)
             if isinstance(v, float):

@@ -1,0 +1,109 @@
+"""Keep the chapters readable as live notebooks (JupyterLab + Jupytext + jupyterlab-myst) as well as in
+the book: ``python book/_ext/notebook_source.py book/*.md`` rewrites them in place, ``--check`` only
+reports (exit 1) what still needs it.
+
+What a chapter's source must look like, and what this converts:
+
+* a computed number in the prose is ``{eval}`lkb.text("name:.3f")``` (was ``{glue:text}`name:.3f```),
+  typeset computed text ``{eval}`lkb.md("name")``` (was ``{glue:md}`name```). JupyterLab's kernel
+  evaluates the expression (``lessonkit.book.text``/``md``); the book's ``eval`` role
+  (``lessonkit_book.py``) pastes the glued value exactly as the glue role did;
+* a code cell the book hides (``remove-cell``, ``remove-input``) is also collapsed in JupyterLab
+  (``jupyter: {source_hidden: true}``, the notebook metadata Jupytext maps the option to);
+* a figure is put with ``lkb.put_figure(name, fig)`` (was myst-nb's ``glue(name, fig, display=False)``):
+  glued for the ``glue:figure`` directive in the book, shown as the cell's output in JupyterLab;
+* Jupytext does not write jupyterlab-myst's evaluated results (``user_expressions`` cell metadata)
+  back into the source when a student saves (``cell_metadata_filter`` in the front matter).
+"""
+from __future__ import annotations
+
+import re
+import sys
+from pathlib import Path
+
+GLUE_ROLE = re.compile(r"\{glue:(text|md)\}`([^`]+)`")
+EVAL_ROLE = re.compile(r"\{eval\}`lkb\.(text|md)\(\"([^\"]+)\"\)`")
+HIDDEN_TAG = re.compile(r"^:tags: \[[^\]]*\bremove-(?:cell|input)\b[^\]]*\]\s*$")
+SOURCE_HIDDEN = ":jupyter: {source_hidden: true}"
+FIGURE_GLUE = re.compile(r"^(\s*)glue\((\"[A-Za-z0-9_]+\"), (.+), display=False\)\s*$")
+FILTER = "  cell_metadata_filter: -user_expressions"
+FENCE = re.compile(r"^(`{3,})\{code-cell\}")
+
+
+def eval_role(kind: str, key: str) -> str:
+    return f'{{eval}}`lkb.{kind}("{key}")`'
+
+
+def convert(source: str) -> str:
+    lines = source.split("\n")
+    out: list[str] = []
+    in_code, fence, header = False, "", False
+    front = lines[0] == "---"
+    i = 0
+    while i < len(lines):
+        line = lines[i]
+        if front and i > 0 and line == "---":
+            front = False
+        elif front and line == "jupytext:" and not any(ln.strip().startswith("cell_metadata_filter:")
+                                                       for ln in lines[:lines.index("---", 1)]):
+            out.append(line)
+            out.append(FILTER)
+            i += 1
+            continue
+        if not in_code:
+            m = FENCE.match(line)
+            if m:
+                in_code, fence, header = True, m.group(1), True
+                out.append(line)
+                i += 1
+                continue
+            out.append(GLUE_ROLE.sub(lambda mm: eval_role(mm.group(1), mm.group(2)), line))
+            i += 1
+            continue
+        # inside a code cell
+        if line.strip() == fence:
+            in_code = False
+        elif header and line.startswith(":"):
+            if HIDDEN_TAG.match(line):
+                following = []
+                j = i + 1
+                while j < len(lines) and lines[j].startswith(":"):
+                    following.append(lines[j])
+                    j += 1
+                out.append(line)
+                if SOURCE_HIDDEN not in following:
+                    out.append(SOURCE_HIDDEN)
+                i += 1
+                continue
+        else:
+            header = False
+            m = FIGURE_GLUE.match(line)
+            if m:
+                line = f"{m.group(1)}lkb.put_figure({m.group(2)}, {m.group(3)})"
+        out.append(line)
+        i += 1
+    text = "\n".join(out)
+    if "glue(" not in re.sub(r"from myst_nb import glue\n", "", text):
+        text = text.replace("from myst_nb import glue\n", "")
+    return text
+
+
+def main(argv=None) -> int:
+    args = list(sys.argv[1:] if argv is None else argv)
+    check = "--check" in args
+    paths = [Path(a) for a in args if a != "--check"]
+    stale = []
+    for path in paths:
+        old = path.read_text(encoding="utf-8")
+        new = convert(old)
+        if new != old:
+            stale.append(path)
+            if not check:
+                path.write_text(new, encoding="utf-8")
+    for path in stale:
+        print(f"{'needs converting' if check else 'converted'}: {path}")
+    return 1 if (check and stale) else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

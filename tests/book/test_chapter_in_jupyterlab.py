@@ -1,0 +1,153 @@
+"""A chapter read as a live notebook (issue 25 item 4): JupyterLab on 127.0.0.1 with Jupytext and
+jupyterlab-myst opens ``book/08-lab.md`` as a notebook, runs it, and the prose shows the numbers the book
+shows (``{eval}`lkb.text(...)``` evaluated by the kernel), readable cross-references instead of role
+text, collapsed setup cells and no empty glue outputs.
+
+The server is started here and stopped by its PID; the browser is tests/browser.py's Chromium. Set
+``LESSONKIT_SHOT_DIR`` to keep a screenshot of the rendered chapter.
+"""
+from __future__ import annotations
+
+import json
+import os
+import re
+import secrets
+import shutil
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+from pathlib import Path
+
+import pytest
+
+from book_paths import BOOK, EVAL_ROLE
+
+pytestmark = [pytest.mark.browser, pytest.mark.timeout(900)]
+
+BIN = Path(sys.executable).parent
+CHAPTER = "08-lab"
+#: (glue name, format) of numbers whose sentence the test reads in the rendered prose
+SHOWN = [("ch8_dt", ".1f"), ("ch8_nees_step_lo", ".3f"), ("ch8_camp_nees_hi", ".3f")]
+
+
+def _free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def lab_with_book(tmp_path_factory):
+    """JupyterLab serving a copy of book/ (so nothing it writes lands in the repository), Jupytext's
+    notebook as the default viewer of .md files, news and update checks off."""
+    pytest.importorskip("jupytext")
+    if not (Path(sys.prefix) / "share" / "jupyter" / "labextensions" / "jupyterlab-myst").is_dir():
+        pytest.fail("jupyterlab-myst is not installed in this environment (pip install -c constraints.txt -e '.[book]')")
+    root = tmp_path_factory.mktemp("jlab_book")
+    nbdir, cfg, runtime, settings, data = (root / d for d in ("notebooks", "config", "runtime", "settings", "data"))
+    for d in (cfg, runtime, settings, data):
+        d.mkdir()
+    shutil.copytree(BOOK, nbdir / "book", ignore=shutil.ignore_patterns("_build", "node_modules", ".ipynb_checkpoints"))
+    for plugin, values in {
+        "apputils-extension/notification": {"fetchNews": "false", "checkForUpdates": False},
+        "notebook-extension/tracker": {"windowingMode": "none"},      # every cell in the DOM
+        "docmanager-extension/plugin": {"defaultViewers": {"markdown": "Jupytext Notebook"}},
+    }.items():
+        folder, name = plugin.split("/")
+        (settings / "@jupyterlab" / folder).mkdir(parents=True, exist_ok=True)
+        (settings / "@jupyterlab" / folder / f"{name}.jupyterlab-settings").write_text(json.dumps(values))
+    token, port = secrets.token_hex(16), _free_port()
+    env = dict(os.environ, JUPYTER_CONFIG_DIR=str(cfg), JUPYTER_RUNTIME_DIR=str(runtime), JUPYTER_DATA_DIR=str(data),
+               JUPYTERLAB_SETTINGS_DIR=str(settings), JUPYTERLAB_WORKSPACES_DIR=str(root / "workspaces"),
+               PATH=f"{BIN}{os.pathsep}{os.environ.get('PATH', '')}", MPLBACKEND="Agg")
+    env.pop("LESSONKIT_BOOK_BUILD", None)        # a student's kernel, not a book build
+    log = open(root / "server.log", "w")
+    proc = subprocess.Popen(
+        [str(BIN / "jupyter"), "lab", "--ip=127.0.0.1", f"--port={port}", "--no-browser",
+         f"--ServerApp.token={token}", f"--ServerApp.root_dir={nbdir}", "--ServerApp.port_retries=0",
+         "--LabApp.news_url=", "--LabApp.expose_app_in_browser=True"]
+        + (["--allow-root"] if os.geteuid() == 0 else []),
+        env=env, stdout=log, stderr=subprocess.STDOUT, cwd=nbdir)
+    base = f"http://127.0.0.1:{port}"
+    try:
+        deadline = time.monotonic() + 90
+        while True:
+            try:
+                with urllib.request.urlopen(f"{base}/api/status?token={token}", timeout=2) as r:
+                    if r.status == 200:
+                        break
+            except OSError:
+                pass
+            if proc.poll() is not None or time.monotonic() > deadline:
+                log.flush()
+                pytest.fail(f"jupyter lab did not start:\n{(root / 'server.log').read_text()[-3000:]}")
+            time.sleep(0.3)
+        yield {"base": base, "token": token, "log": root / "server.log", "root": nbdir}
+    finally:
+        proc.terminate()
+        try:
+            proc.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+        log.close()
+
+
+def test_source_uses_only_the_roles_both_renderers_evaluate():
+    """What JupyterLab cannot evaluate (a glue role) is gone from the chapter's prose; what it can is there."""
+    text = (BOOK / f"{CHAPTER}.md").read_text()
+    assert not re.search(r"\{glue:(text|md)\}", text)
+    assert len(EVAL_ROLE.findall(text)) > 100
+
+
+def test_chapter_runs_in_jupyterlab_and_shows_the_books_numbers(lab_with_book, browser, glue):
+    book_values = glue[CHAPTER]
+    expected = {name: format(book_values[name], fmt) for name, fmt in SHOWN}
+    page = browser.new_page(viewport={"width": 1280, "height": 1000})
+    errors = []
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    try:
+        page.goto(f"{lab_with_book['base']}/lab/tree/book/{CHAPTER}.md?token={lab_with_book['token']}")
+        # opened by URL, the chapter is a notebook (not the text editor) and its prose is MyST-rendered
+        page.wait_for_selector(".jp-NotebookPanel .jp-MarkdownCell", timeout=120_000)
+        page.wait_for_function("() => window.jupyterapp && document.querySelector('.jp-NotebookPanel')",
+                               timeout=60_000)
+        page.wait_for_selector(".jp-NotebookPanel .jp-Notebook-ExecutionIndicator[data-status='idle']",
+                               timeout=180_000)
+        # the book's hidden cells are collapsed: their source is not on the screen
+        first_code = page.locator(".jp-NotebookPanel .jp-CodeCell").first
+        assert first_code.locator(".jp-InputPlaceholder").count() == 1
+        assert not first_code.locator(".jp-InputArea-editor").is_visible()
+        page.evaluate("() => window.jupyterapp.commands.execute('notebook:run-all-cells')")
+        para = page.locator(".jp-NotebookPanel .jp-MarkdownCell .jp-RenderedMarkdown", has_text="advanced every")
+        para.first.wait_for(timeout=60_000)
+        # the whole chapter has run when the kernel is idle again and the last code cell has a count
+        page.wait_for_function(
+            """() => { const c = [...document.querySelectorAll('.jp-NotebookPanel .jp-CodeCell .jp-InputPrompt')];
+                       return c.length && c.every(p => /\\[\\d+\\]/.test(p.textContent)); }""",
+            timeout=600_000, polling=1000)
+        page.wait_for_function(
+            "(want) => [...document.querySelectorAll('.jp-NotebookPanel .jp-MarkdownCell')]"
+            ".some(c => c.innerText.includes(want))",
+            arg=f"advanced every {expected['ch8_dt']} s", timeout=60_000)
+        cells = page.locator(".jp-NotebookPanel .jp-MarkdownCell .jp-RenderedMarkdown")
+        prose = "\n".join(cells.all_inner_texts())
+        assert f"advanced every {expected['ch8_dt']} s" in prose
+        assert f"single-step band [{expected['ch8_nees_step_lo']}," in prose
+        assert expected["ch8_camp_nees_hi"] in prose
+        # no role text left: numbers evaluated, links and terms rendered
+        for raw in ("{eval}", "{glue:", "lkb.text(", "lkb.md(", "{doc}", "{term}", "{cite}"):
+            assert raw not in prose, f"{raw!r} is shown in the rendered prose"
+        assert "Chapter 3" in prose and "Consistency" in prose
+        # glue/put emit nothing outside a book build: the setup cell has no (empty) outputs
+        assert first_code.locator(".jp-OutputArea-child").count() == 0
+        assert page.locator("text=Show more outputs").count() == 0
+        shots = os.environ.get("LESSONKIT_SHOT_DIR")
+        if shots:
+            para.first.scroll_into_view_if_needed()
+            page.screenshot(path=str(Path(shots) / f"booknb-{CHAPTER}-jupyterlab.png"))
+        assert errors == [], errors
+    finally:
+        page.close()
