@@ -11,6 +11,8 @@ Steps, each cheap when already done:
    installing a kernelspec into ``sys.prefix`` when it does not.
 3. ``jupyter-book build book -W --keep-going``: warnings are errors, a failing cell fails the build
    (``raise_on_error`` in ``_config.yml``), execution is cached in ``book/_build/.jupyter_cache``.
+   The kernels run with ``LESSONKIT_BOOK_BUILD=1``: only then does ``lessonkit.book`` glue the values
+   the prose shows (in JupyterLab the same chapters evaluate them live and glue nothing).
    The cache is keyed on the cells' code only, so when ``lessonkit`` itself changes (its Python, or
    the widgets' JS/CSS) the cache is cleared and every page re-read: the numbers and widgets on the
    site always come from the library as it is now.

@@ -9,7 +9,9 @@ What a chapter's source must look like, and what this converts:
   evaluates the expression (``lessonkit.book.text``/``md``); the book's ``eval`` role
   (``lessonkit_book.py``) pastes the glued value exactly as the glue role did;
 * a code cell the book hides (``remove-cell``, ``remove-input``) is also collapsed in JupyterLab
-  (``jupyter: {source_hidden: true}``, the notebook metadata Jupytext maps the option to);
+  (``jupyter: {source_hidden: true}`` cell metadata), its options written as the YAML block Jupytext
+  itself writes when JupyterLab saves the chapter (so opening and saving a chapter changes nothing but
+  the kernel's display name);
 * a figure is put with ``lkb.put_figure(name, fig)`` (was myst-nb's ``glue(name, fig, display=False)``):
   glued for the ``glue:figure`` directive in the book, shown as the cell's output in JupyterLab;
 * Jupytext does not write jupyterlab-myst's evaluated results (``user_expressions`` cell metadata)
@@ -63,18 +65,20 @@ def convert(source: str) -> str:
         # inside a code cell
         if line.strip() == fence:
             in_code = False
-        elif header and line.startswith(":"):
-            if HIDDEN_TAG.match(line):
-                following = []
-                j = i + 1
-                while j < len(lines) and lines[j].startswith(":"):
-                    following.append(lines[j])
-                    j += 1
-                out.append(line)
-                if SOURCE_HIDDEN not in following:
-                    out.append(SOURCE_HIDDEN)
-                i += 1
-                continue
+        elif header and line.startswith(":") and HIDDEN_TAG.match(line):
+            # the short option form -> the YAML block Jupytext writes on save (so a save is no diff)
+            block = [line[1:]]
+            j = i + 1
+            while j < len(lines) and lines[j].startswith(":"):
+                if lines[j] != SOURCE_HIDDEN:
+                    block.append(lines[j][1:])
+                j += 1
+            if j < len(lines) and lines[j] == "":
+                j += 1
+            out += ["---", *block, "jupyter:", "  source_hidden: true", "---"]
+            header = False
+            i = j
+            continue
         else:
             header = False
             m = FIGURE_GLUE.match(line)

@@ -22,9 +22,10 @@ from pathlib import Path
 
 import pytest
 
-from book_paths import BOOK, EVAL_ROLE
+from book_paths import BOOK, CHAPTERS, EVAL_ROLE
 
-pytestmark = [pytest.mark.browser, pytest.mark.timeout(900)]
+sys.path.insert(0, str(BOOK / "_ext"))
+import notebook_source  # noqa: E402  (book/_ext/notebook_source.py: the chapters' converter)
 
 BIN = Path(sys.executable).parent
 CHAPTER = "08-lab"
@@ -102,6 +103,24 @@ def test_source_uses_only_the_roles_both_renderers_evaluate():
     assert len(EVAL_ROLE.findall(text)) > 100
 
 
+@pytest.mark.parametrize("chapter", CHAPTERS + [BOOK / "cheat-sheet.md", BOOK / "check-your-filter.md"],
+                         ids=lambda p: p.stem)
+def test_the_books_hidden_cells_are_collapsed_in_jupyterlab(chapter):
+    """Every cell the book removes (or shows without its code) opens collapsed: Jupytext reads its
+    ``jupyter.source_hidden``; and jupyterlab-myst's evaluated results never reach the source on save."""
+    import jupytext
+
+    nb = jupytext.read(str(chapter))
+    hidden = [c for c in nb.cells if c.cell_type == "code"
+              and {"remove-cell", "remove-input"} & set(c.metadata.get("tags", []))]
+    assert hidden
+    assert all(c.metadata.get("jupyter", {}).get("source_hidden") is True for c in hidden), chapter.name
+    assert "-user_expressions" in nb.metadata["jupytext"]["cell_metadata_filter"]
+    assert notebook_source.convert(chapter.read_text()) == chapter.read_text(), \
+        f"run python book/_ext/notebook_source.py {chapter.relative_to(BOOK.parent)}"
+
+
+@pytest.mark.timeout(900)
 def test_chapter_runs_in_jupyterlab_and_shows_the_books_numbers(lab_with_book, browser, glue):
     book_values = glue[CHAPTER]
     expected = {name: format(book_values[name], fmt) for name, fmt in SHOWN}
@@ -121,18 +140,20 @@ def test_chapter_runs_in_jupyterlab_and_shows_the_books_numbers(lab_with_book, b
         assert first_code.locator(".jp-InputPlaceholder").count() == 1
         assert not first_code.locator(".jp-InputArea-editor").is_visible()
         page.evaluate("() => window.jupyterapp.commands.execute('notebook:run-all-cells')")
-        para = page.locator(".jp-NotebookPanel .jp-MarkdownCell .jp-RenderedMarkdown", has_text="advanced every")
-        para.first.wait_for(timeout=60_000)
-        # the whole chapter has run when the kernel is idle again and the last code cell has a count
+        # the chapter has run when every code cell has an execution count and the kernel is idle
         page.wait_for_function(
-            """() => { const c = [...document.querySelectorAll('.jp-NotebookPanel .jp-CodeCell .jp-InputPrompt')];
-                       return c.length && c.every(p => /\\[\\d+\\]/.test(p.textContent)); }""",
+            """() => { const nb = window.jupyterapp.shell.currentWidget;
+                       const kernel = nb && nb.sessionContext && nb.sessionContext.session
+                                      && nb.sessionContext.session.kernel;
+                       if (!kernel || kernel.status !== 'idle') return false;
+                       const code = nb.content.widgets.filter(c => c.model.type === 'code');
+                       return code.length > 0 && code.every(c => c.model.executionCount !== null); }""",
             timeout=600_000, polling=1000)
         page.wait_for_function(
             "(want) => [...document.querySelectorAll('.jp-NotebookPanel .jp-MarkdownCell')]"
             ".some(c => c.innerText.includes(want))",
             arg=f"advanced every {expected['ch8_dt']} s", timeout=60_000)
-        cells = page.locator(".jp-NotebookPanel .jp-MarkdownCell .jp-RenderedMarkdown")
+        cells = page.locator(".jp-NotebookPanel .jp-MarkdownCell")
         prose = "\n".join(cells.all_inner_texts())
         assert f"advanced every {expected['ch8_dt']} s" in prose
         assert f"single-step band [{expected['ch8_nees_step_lo']}," in prose
@@ -146,7 +167,7 @@ def test_chapter_runs_in_jupyterlab_and_shows_the_books_numbers(lab_with_book, b
         assert page.locator("text=Show more outputs").count() == 0
         shots = os.environ.get("LESSONKIT_SHOT_DIR")
         if shots:
-            para.first.scroll_into_view_if_needed()
+            page.locator(".jp-NotebookPanel .jp-MarkdownCell", has_text="advanced every").first.scroll_into_view_if_needed()
             page.screenshot(path=str(Path(shots) / f"booknb-{CHAPTER}-jupyterlab.png"))
         assert errors == [], errors
     finally:

@@ -30,3 +30,65 @@ def test_widget_names_the_existing_widgets_when_asked_for_a_missing_one(monkeypa
     monkeypatch.setenv("LESSONKIT_BOOK_DRAFT", "1")          # the draft escape hatch is gone: still an error
     with pytest.raises(LookupError, match="widget_name: no widget 'nope'.*the_lie"):
         book.widget("nope")
+
+
+# --------------------------------------------------------------------------------------------------
+# Issue 25 item 4: the prose's {eval}`lkb.text("name:fmt")` / {eval}`lkb.md("name")` read the recorded
+# values in a live kernel; glue happens only in a book build (LESSONKIT_BOOK_BUILD=1).
+def _glue_calls(monkeypatch):
+    import myst_nb
+
+    calls = []
+    monkeypatch.setattr(myst_nb, "glue", lambda *a, **k: calls.append((a, k)))
+    return calls
+
+
+def test_outside_a_book_build_put_records_silently(monkeypatch):
+    monkeypatch.delenv(book.BOOK_BUILD_ENV, raising=False)
+    calls = _glue_calls(monkeypatch)
+    assert not book.in_book_build()
+    book.put("t_x", 0.1234567)
+    book.put_md("t_v", "**over**confident")
+    assert calls == []
+    assert book.text("t_x:.3f") == "0.123"
+    assert book.md("t_v").data == "**over**confident"
+    assert book.md("t_v:myst").data == "**over**confident"
+
+
+def test_in_a_book_build_put_glues_without_display(monkeypatch):
+    monkeypatch.setenv(book.BOOK_BUILD_ENV, "1")
+    calls = _glue_calls(monkeypatch)
+    book.put("t_y", 2.5)
+    assert calls == [(("t_y", 2.5), {"display": False})]
+
+
+@pytest.mark.parametrize("value,fmt", [(0.00098123, ".5f"), (5.0238, ".3f"), (4.0, ".0f"), (1234.5, "g"),
+                                       (0.7, ".1%"), (3.0, "d"), (1.52e-23, ".2e"), (2.5, "")])
+def test_text_formats_as_the_books_glue_text_role(value, fmt):
+    from myst_nb.core.variables import format_plain_text
+
+    book.put("t_f", value)
+    key = f"t_f:{fmt}" if fmt else "t_f"
+    # the book's eval role pastes glue:text of the glued float (its text/plain is repr(value))
+    assert book.text(key) == format_plain_text(repr(value), fmt or "s")
+
+
+def test_text_and_md_name_what_is_missing():
+    with pytest.raises(LookupError, match="key: nothing was put under 'never_put'"):
+        book.text("never_put:.3f")
+    with pytest.raises(ValueError, match="key: expected"):
+        book.md("")
+
+
+def test_put_figure_shows_the_figure_outside_a_book_build(monkeypatch):
+    import IPython.display
+
+    monkeypatch.delenv(book.BOOK_BUILD_ENV, raising=False)
+    calls, shown = _glue_calls(monkeypatch), []
+    monkeypatch.setattr(IPython.display, "display", lambda obj: shown.append(obj))
+    fig = object()
+    assert book.put_figure("t_fig", fig) is fig
+    assert shown == [fig] and calls == []
+    monkeypatch.setenv(book.BOOK_BUILD_ENV, "1")
+    book.put_figure("t_fig", fig)
+    assert shown == [fig] and calls == [(("t_fig", fig), {"display": False})]
