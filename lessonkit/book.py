@@ -38,6 +38,25 @@ BOOK_BUILD_ENV = "LESSONKIT_BOOK_BUILD"
 _VALUES: dict[str, object] = {}
 
 
+class _Put(float):
+    """What ``put`` returns: the float itself, which a cell ending in ``put(...)`` does not echo as an
+    ``Out[n]`` (in a live chapter the prose shows it; ipykernel sends no result with no data)."""
+
+    __slots__ = ()
+
+    def _ipython_display_(self):
+        pass
+
+
+class _PutText(str):
+    """What ``put_md`` (and ``put_list``, ``put_ordinal``) return: the text, not echoed by a cell."""
+
+    __slots__ = ()
+
+    def _ipython_display_(self):
+        pass
+
+
 def in_book_build() -> bool:
     """True when this kernel executes a chapter for the book build (``LESSONKIT_BOOK_BUILD=1``)."""
     return os.environ.get(BOOK_BUILD_ENV) == "1"
@@ -100,9 +119,9 @@ def md(key: str):
     return _md(value.data if hasattr(value, "data") else str(value))
 
 
-def put_figure(name: str, fig):
+def put_figure(name: str, fig) -> None:
     """A chapter's figure: glued under ``name`` in the book build (the ``glue:figure`` directive places
-    it); elsewhere (a live chapter in JupyterLab) shown as the cell's output, where it was computed."""
+    it); elsewhere (a live chapter in JupyterLab) shown once as the cell's output, where it is computed."""
     _VALUES[name] = fig
     if in_book_build():
         from myst_nb import glue
@@ -112,7 +131,6 @@ def put_figure(name: str, fig):
         from IPython.display import display
 
         display(fig)
-    return fig
 
 
 def put(name: str, value) -> float:
@@ -129,7 +147,7 @@ def put(name: str, value) -> float:
     if not math.isfinite(v):
         raise ValueError(f"value: expected a finite number for glue {name!r}, got {v}")
     _glue(name, v)
-    return v
+    return _Put(v)
 
 
 def sci_md(value: float, digits: int = 1) -> str:
@@ -150,7 +168,7 @@ def put_md(name: str, text: str) -> str:
     if not isinstance(text, str):
         raise ValueError(f"text: expected a str for glue {name!r}, got {type(text).__name__}")
     _glue(name, _md(text))
-    return text
+    return _PutText(text)
 
 
 def put_list(name: str, values, fmt: str) -> str:

@@ -87,8 +87,21 @@ def test_put_figure_shows_the_figure_outside_a_book_build(monkeypatch):
     calls, shown = _glue_calls(monkeypatch), []
     monkeypatch.setattr(IPython.display, "display", lambda obj: shown.append(obj))
     fig = object()
-    assert book.put_figure("t_fig", fig) is fig
+    assert book.put_figure("t_fig", fig) is None          # shown once, not echoed again as Out[n]
     assert shown == [fig] and calls == []
     monkeypatch.setenv(book.BOOK_BUILD_ENV, "1")
     book.put_figure("t_fig", fig)
     assert shown == [fig] and calls == [(("t_fig", fig), {"display": False})]
+
+
+def test_a_cell_ending_in_put_echoes_nothing():
+    """A live chapter's setup cell ends in ``lkb.put(...)``: the value comes back (and computes as the
+    float or str it is) but IPython's formatter gives it no data, so ipykernel sends no Out[n]."""
+    from IPython.core.formatters import DisplayFormatter
+
+    v, t = book.put("t_echo", 1.25), book.put_md("t_echo_md", "consistent")
+    assert v == 1.25 and v * 2 == 2.5 and isinstance(v, float)
+    assert t == "consistent" and t.upper() == "CONSISTENT"
+    fmt = DisplayFormatter()
+    assert fmt.format(v) == ({}, {}) and fmt.format(t) == ({}, {})
+    assert fmt.format(1.25)[0]["text/plain"] == "1.25"        # a plain float would be echoed
