@@ -131,28 +131,28 @@ def test_chapter_runs_in_jupyterlab_and_shows_the_books_numbers(lab_with_book, b
         page.goto(f"{lab_with_book['base']}/lab/tree/book/{CHAPTER}.md?token={lab_with_book['token']}")
         # opened by URL, the chapter is a notebook (not the text editor) and its prose is MyST-rendered
         page.wait_for_selector(".jp-NotebookPanel .jp-MarkdownCell", timeout=120_000)
-        page.wait_for_function("() => window.jupyterapp && document.querySelector('.jp-NotebookPanel')",
-                               timeout=60_000)
-        page.wait_for_selector(".jp-NotebookPanel .jp-Notebook-ExecutionIndicator[data-status='idle']",
-                               timeout=180_000)
+        assert page.locator(".jp-FileEditor").count() == 0
+        page.wait_for_function(   # its kernel has started
+            """() => { const nb = window.jupyterapp && window.jupyterapp.shell.currentWidget;
+                       const k = nb && nb.sessionContext && nb.sessionContext.session
+                                 && nb.sessionContext.session.kernel;
+                       return k && k.status === 'idle'; }""", timeout=180_000, polling=500)
         # the book's hidden cells are collapsed: their source is not on the screen
         first_code = page.locator(".jp-NotebookPanel .jp-CodeCell").first
         assert first_code.locator(".jp-InputPlaceholder").count() == 1
         assert not first_code.locator(".jp-InputArea-editor").is_visible()
         page.evaluate("() => window.jupyterapp.commands.execute('notebook:run-all-cells')")
-        # the chapter has run when every code cell has an execution count and the kernel is idle
+        # the chapter has run when every code cell has an execution count, and its prose is evaluated
+        # when no expression is left as its placeholder (jupyterlab-myst shows `lkb.text(...)` as code
+        # until the kernel's reply; the replies queue behind the code cells, hidden ones included)
         page.wait_for_function(
             """() => { const nb = window.jupyterapp.shell.currentWidget;
-                       const kernel = nb && nb.sessionContext && nb.sessionContext.session
-                                      && nb.sessionContext.session.kernel;
-                       if (!kernel || kernel.status !== 'idle') return false;
+                       if (!nb || !nb.content) return false;
                        const code = nb.content.widgets.filter(c => c.model.type === 'code');
-                       return code.length > 0 && code.every(c => c.model.executionCount !== null); }""",
+                       return code.length > 0 && code.every(c => c.model.executionCount !== null)
+                         && ![...document.querySelectorAll('.jp-NotebookPanel .jp-MarkdownCell code')]
+                              .some(e => e.textContent.startsWith('lkb.')); }""",
             timeout=600_000, polling=1000)
-        page.wait_for_function(
-            "(want) => [...document.querySelectorAll('.jp-NotebookPanel .jp-MarkdownCell')]"
-            ".some(c => c.innerText.includes(want))",
-            arg=f"advanced every {expected['ch8_dt']} s", timeout=60_000)
         cells = page.locator(".jp-NotebookPanel .jp-MarkdownCell")
         prose = "\n".join(cells.all_inner_texts())
         assert f"advanced every {expected['ch8_dt']} s" in prose

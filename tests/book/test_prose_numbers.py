@@ -143,3 +143,31 @@ def test_one_precision_per_chi_square_band_end(glue):
     assert not problems, "\n".join(problems)
     upper2 = {fmt for _, _, fmt, v in refs if abs(v - stats.chi2.ppf(0.975, 2)) < 1e-9}
     assert upper2 == {".3f"}
+
+
+# --------------------------------------------------------------------------------------------------
+# The page shows what was glued (issue 25 item 4): the prose's {eval}`lkb.text("name:fmt")` roles, in
+# source order, are the page's pasted numbers, each the glued value in its format (myst-nb's glue:text
+# rules, which lessonkit.book.text follows in a live kernel).
+PASTED = re.compile(r'<span class="pasted-text">([^<]*)</span>')
+
+
+@pytest.mark.parametrize("chapter", WRITTEN, ids=[p.stem for p in WRITTEN])
+def test_the_page_shows_each_number_as_glued(glue, chapter):
+    import html as _html
+
+    from book_paths import EVAL_ROLE, HTML
+    from myst_nb.core.variables import format_plain_text
+
+    text = CODE_CELL.sub(" ", chapter.read_text())
+    keys = [key for kind, key in EVAL_ROLE.findall(text) if kind == "text"]
+    values = glue[chapter.stem]
+    expected = []
+    for key in keys:
+        name, _, fmt = key.partition(":")
+        v = values[name]
+        expected.append(format_plain_text(repr(v) if isinstance(v, float) else str(v), fmt or "s"))
+    page = (HTML / f"{chapter.stem}.html").read_text(encoding="utf-8")
+    main = page[page.index('<article class="bd-article">'):]
+    shown = [_html.unescape(s) for s in PASTED.findall(main)]
+    assert keys and shown == expected
