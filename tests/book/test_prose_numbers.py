@@ -9,7 +9,7 @@ import re
 
 import pytest
 
-from book_paths import CHAPTERS, WRITTEN
+from book_paths import CHAPTERS, WRITTEN, prose_source
 
 CODE_CELL = re.compile(r"^```\{code-cell\}.*?^```[ \t]*$", re.S | re.M)
 FRONT_MATTER = re.compile(r"\A---\n.*?\n---\n", re.S)
@@ -41,7 +41,7 @@ def test_no_typed_in_decimals(chapter):
 
 @pytest.mark.parametrize("chapter", WRITTEN, ids=[p.stem for p in WRITTEN])
 def test_every_glue_reference_is_glued_on_the_page(glue, chapter):
-    text = CODE_CELL.sub(" ", chapter.read_text())
+    text = CODE_CELL.sub(" ", prose_source(chapter))
     referenced = set(re.findall(r"\{glue:(?:text|md|figure|any)\}`([A-Za-z0-9_]+)", text))
     referenced |= set(re.findall(r"```\{glue:figure\}\s+([A-Za-z0-9_]+)", text))
     missing = sorted(referenced - set(glue[chapter.stem]))
@@ -90,7 +90,7 @@ def ordinal_of(x):
 
 @pytest.mark.parametrize("chapter", CHAPTERS, ids=[p.stem for p in CHAPTERS])
 def test_no_suffix_typed_after_a_glued_number(chapter):
-    found = [m.group() for m in SUFFIX_AFTER_GLUE.finditer(chapter.read_text())]
+    found = [m.group() for m in SUFFIX_AFTER_GLUE.finditer(prose_source(chapter))]
     assert not found, f"{chapter.name}: glue an ordinal with put_ordinal instead of typing its suffix: {found}"
 
 
@@ -120,7 +120,7 @@ def _references(glue):
         pages[extra] = BOOK / f"{extra}.md"
         values[extra] = glued_values(pages[extra])
     for stem, path in pages.items():
-        text = CODE_CELL.sub(" ", path.read_text())
+        text = CODE_CELL.sub(" ", prose_source(path))
         for name, fmt in GLUE_TEXT.findall(text):
             v = values[stem].get(name)
             if isinstance(v, float):
@@ -143,3 +143,31 @@ def test_one_precision_per_chi_square_band_end(glue):
     assert not problems, "\n".join(problems)
     upper2 = {fmt for _, _, fmt, v in refs if abs(v - stats.chi2.ppf(0.975, 2)) < 1e-9}
     assert upper2 == {".3f"}
+
+
+# --------------------------------------------------------------------------------------------------
+# The page shows what was glued (issue 25 item 4): the prose's {eval}`lkb.text("name:fmt")` roles, in
+# source order, are the page's pasted numbers, each the glued value in its format (myst-nb's glue:text
+# rules, which lessonkit.book.text follows in a live kernel).
+PASTED = re.compile(r'<span class="pasted-text">([^<]*)</span>')
+
+
+@pytest.mark.parametrize("chapter", WRITTEN, ids=[p.stem for p in WRITTEN])
+def test_the_page_shows_each_number_as_glued(glue, chapter):
+    import html as _html
+
+    from book_paths import EVAL_ROLE, HTML
+    from myst_nb.core.variables import format_plain_text
+
+    text = CODE_CELL.sub(" ", chapter.read_text())
+    keys = [key for kind, key in EVAL_ROLE.findall(text) if kind == "text"]
+    values = glue[chapter.stem]
+    expected = []
+    for key in keys:
+        name, _, fmt = key.partition(":")
+        v = values[name]
+        expected.append(format_plain_text(repr(v) if isinstance(v, float) else str(v), fmt or "s"))
+    page = (HTML / f"{chapter.stem}.html").read_text(encoding="utf-8")
+    main = page[page.index('<article class="bd-article">'):]
+    shown = [_html.unescape(s) for s in PASTED.findall(main)]
+    assert keys and shown == expected
