@@ -68,6 +68,12 @@ class Part:
     filter's campaign, a log whose metric they choose, a report whose red flags they find; its hidden
     checks use other data). Issue 22 asks that a third of every assignment's autograded points be
     judgment (tested).
+    ``follows`` / ``follows_map`` (error carried forward inside one function): the part checks one
+    entry of a dict result (its cases ``select`` it) that follows from another entry of the same result,
+    ``follows`` (e.g. ``"diagnosis"``); ``follows_map`` maps each value of that entry to the value this
+    part's entry must then have. A student whose own ``follows`` entry is wrong earns this part's
+    points when its entry is right for the value they gave (the map must agree with the reference on
+    every case: the loader checks it).
     The loader (:func:`autograder.spec.load_assignment`) fills ``assignment`` and ``cases``.
     """
     name: str
@@ -76,6 +82,8 @@ class Part:
     question: str
     where: str
     kind: str = "formula"
+    follows: str | None = None
+    follows_map: dict | None = None
     assignment: str = ""
     cases: tuple = ()
 
@@ -90,6 +98,12 @@ class Part:
             raise ValueError(f"Part {self.name!r}: question must be a question (end with '?'), got {self.question!r}")
         if not self.where:
             raise ValueError(f"Part {self.name!r}: where must name the section to reread")
+        if (self.follows is None) != (self.follows_map is None):
+            raise ValueError(f"Part {self.name!r}: follows and follows_map go together")
+        if self.follows is not None and (not isinstance(self.follows, str) or not isinstance(self.follows_map, dict)
+                                         or not self.follows_map):
+            raise ValueError(f"Part {self.name!r}: follows must be a key and follows_map a non-empty dict, "
+                             f"got {self.follows!r}, {self.follows_map!r}")
 
     @property
     def part_id(self) -> str:
@@ -120,7 +134,8 @@ class Case:
     dict result). ``question``: asked when *this* check fails, instead of the part's.
 
     The loader fills the rest from the part and the reference: ``index`` (among the part's checks),
-    ``function``, ``tol``, ``hint``, ``inputs`` (the evaluated args), ``key`` (their digest),
+    ``position`` (its number in the test cell: the visible checks first, then the hidden ones, as the
+    notebook and the feedback number them), ``function``, ``tol``, ``hint``, ``inputs`` (the evaluated args), ``key`` (their digest),
     ``expected`` (the reference's plain, selected value) and ``leaves`` (the inputs' numbers).
     """
     part: str
@@ -133,6 +148,7 @@ class Case:
     question: str | None = None
     # filled by the loader
     index: int = -1
+    position: int = 0
     function: str = ""
     tol: float = 0.0
     hint: str = ""

@@ -1,8 +1,9 @@
 """The code cells the exercise notebooks are made of: the locked helper cell and the test cells.
 
 The helper cell carries the source of :mod:`autograder.rules` and :mod:`autograder.checks` (one
-rulebook, copied verbatim at build time; ``tests/grading`` checks the copies are current) and the
-part hints, base64-encoded so that a student meets a hint after a failed check, not before trying.
+rulebook, copied verbatim at build time, zlib-compressed and base64-encoded so the cell is nine lines;
+``tests/grading`` checks the copies are current) and the hints table (compressed the same way, so
+that a student meets a hint after a failed check, not before trying).
 It defines only ``check`` and ``part_score`` in the notebook; everything else lives in a private
 module object, so a student's helper named ``matches`` cannot break the checks.
 """
@@ -11,6 +12,7 @@ from __future__ import annotations
 import base64
 import inspect
 import json
+import zlib
 
 from autograder import checks, rules
 
@@ -26,23 +28,28 @@ def kernel_source() -> str:
     return inspect.getsource(rules) + "\n\n# ---- autograder/checks.py ----\n" + src[:start] + src[end:]
 
 
+def _pack(text: str) -> str:
+    return base64.b64encode(zlib.compress(text.encode(), 9)).decode()
+
+
 def encode_hints(hints: dict) -> str:
-    return base64.b64encode(json.dumps(hints, sort_keys=True).encode()).decode()
+    """The hints table as compressed, base64-encoded JSON (:func:`autograder.checks.set_hints`)."""
+    return _pack(json.dumps(hints, sort_keys=True))
 
 
 def helper_cell(hints: dict) -> str:
-    """Source of the locked helper cell: the rulebook and checks as a private module, plus the hints."""
-    body = kernel_source()
-    if "'''" in body:
-        raise ValueError("the kernel source may not contain triple single quotes")
+    """Source of the locked helper cell: the rulebook and checks as a private module (compressed, so
+    the cell is a few lines even when a student expands it), plus the hints."""
     return (
-        "# Course checks: defines check() and part_score() for the test cells below. Locked and generated\n"
-        "# from the course's autograder/rules.py and autograder/checks.py; needs only numpy. Run it first.\n"
-        "import types as _types\n"
+        "# Course checks: defines check() and part_score() for the test cells below. Locked, generated from\n"
+        "# the course's autograder/rules.py and checks.py (compressed here); needs only numpy. Run it first.\n"
+        "import base64 as _b64, types as _types, zlib as _zlib\n"
         "_course = _types.ModuleType('course_checks')\n"
-        f"exec(compile(r'''{body}''', 'course_checks.py', 'exec'), _course.__dict__)\n"
+        f"exec(compile(_zlib.decompress(_b64.b64decode('{_pack(kernel_source())}')).decode(), "
+        "'course_checks.py', 'exec'), _course.__dict__)\n"
         f"_course.set_hints('{encode_hints(hints)}')\n"
-        "check, part_score = _course.check, _course.part_score\n"
+        "check = _course.check\n"
+        "part_score = _course.part_score\n"
     )
 
 

@@ -10,12 +10,17 @@ Every exercise notebook carries this module and :mod:`autograder.rules` in its l
 ``check`` behaves in two ways.
 
 * **Working on the exercise** (no grader): it calls the function, applies the rulebook (forbidden
-  references, the comparison with ``expected``), prints one line per failed check (stdout only, never
-  raises); ``part_score`` prints "visible checks 2/2; hidden checks run at grading", after a failure
-  the part's hint (a question and the book section), and returns the points passed so far.
+  references, the comparison with ``expected``), prints one line per failed check, numbered by its
+  position in the cell (stdout only, never raises), saying how it failed (a forbidden reference: that
+  rule; NotImplementedError: write the function; an exception; the wrong kind of result: what was
+  expected; a wrong value: both values). A value right on top of the student's own upstream value
+  passes (error carried forward). ``part_score`` prints "nees: visible 2/2 · 4 points at grading
+  (hidden checks run then)" and, after a wrong value, one hint: the recognised mistake's question, else
+  the check's, else the part's (with the book section).
 * **Under the autograder** (``$AUTOGRADER_EMIT`` names a file): it decides nothing. It calls the
   function and appends one JSON line holding the *raw* returned value, a digest of the inputs, the
-  module paths the function's code refers to and a fingerprint of its code. The grader's own process
+  module paths the function's code refers to, a fingerprint of its code and the values of the calls it
+  made to the student's earlier graded functions. The grader's own process
   rebuilds every case's inputs from ``solutions/<assignment>/cases.py``, recomputes the expected value
   with its ``reference.py`` and awards the points; ``expected`` in the cell is ignored.
 
@@ -33,13 +38,19 @@ import os
 import sys
 import textwrap
 import types
+import zlib
 
-from autograder.rules import (NotPlainValue, copy_evidence, function_node, input_key, matches, numeric_leaves,
-                              part_points, references, rule_hits, selected, to_plain)
+from autograder.rules import (NotPlainValue, call_key, copy_evidence, function_node, input_key, judge, matches,
+                              numeric_leaves, part_points, references, rule_hits, selected, short, to_plain)
 
 __all__ = ["check", "part_score", "evaluate_raw", "analyse", "NotPlainValue", "set_hints"]
 
-#: per part id: {"*": [question, section], <input key>: [question, section]} (set by the helper cell)
+#: per part id (set by the helper cell, from :meth:`autograder.spec.AssignmentSpec.hints`): ``"*"``
+#: [question, section], ``"q"`` {input key: the case's question}, ``"name"``, ``"fn"`` (its function),
+#: ``"pts"`` (its points at grading), ``"vis"`` (the visible checks' input keys, in cell order), ``"up"``
+#: (the earlier graded functions), ``"m"`` [[mistake, hint, tol, {visible key: its value}]] (the known
+#: mistakes of its function), ``"ecf"`` [[mistake, upstream function, {visible key: value}]] (its
+#: values on top of a mistake upstream), ``"follows"`` [key, map] (:class:`autograder.authoring.Part`)
 HINTS = {}
 _RESULTS = {}   # part id -> {input key: result dict}, the latest run of each check
 
@@ -47,7 +58,12 @@ _RESULTS = {}   # part id -> {input key: result dict}, the latest run of each ch
 def set_hints(encoded):
     """Install the notebook's hints (base64 JSON, so students meet them after a failure, not before)."""
     HINTS.clear()
-    HINTS.update(json.loads(base64.b64decode(encoded).decode()))
+    raw = base64.b64decode(encoded)
+    try:
+        raw = zlib.decompress(raw)
+    except zlib.error:
+        pass
+    HINTS.update(json.loads(raw.decode()))
 
 
 # ---- reading a function's code ----------------------------------------------------------------------
@@ -119,11 +135,41 @@ def _short(text, n=200):
     return text[:n]
 
 
-def evaluate_raw(name, func, args=(), kwargs=None):
+#: most distinct calls of one upstream function recorded per check (error carried forward)
+MAX_CALLS = 64
+
+
+def _recorder(g, f, book):
+    """``f`` (the student's upstream function ``g``) recording the value of each distinct call."""
+    def recording(*args, **kwargs):
+        key = None
+        if len(book) < MAX_CALLS:
+            try:
+                key = call_key(f, args, kwargs)
+            except Exception:  # noqa: BLE001 - a call that cannot be keyed is not recorded
+                key = None
+        out = f(*args, **kwargs)
+        if key is not None and key not in book:
+            try:
+                book[key] = to_plain(out, [10_000])
+            except NotPlainValue:
+                pass
+        return out
+
+    recording.__name__ = getattr(f, "__name__", g)
+    recording.__wrapped__ = f
+    return recording
+
+
+def evaluate_raw(name, func, args=(), kwargs=None, upstream=()):
     """Call the student's function on one case; return the raw record (no verdict).
 
     ``{"name", "key", "fn", "refs", "code", "value"}``, or ``"error"`` instead of ``"value"`` when the
     function is missing, raised (SystemExit included) or returned something that is not plain data.
+    ``upstream``: names of the assignment's earlier graded functions; while the function runs, the
+    calls it makes to the student's own versions of them are recorded as ``"calls"``
+    (``{function: [[call key, value], ...]}``), so the grader can tell whether a later part is right
+    on top of the student's own upstream values (error carried forward).
     """
     kwargs = dict(kwargs or {})
     rec = {"name": str(name), "key": input_key(args, kwargs)}
@@ -136,6 +182,13 @@ def evaluate_raw(name, func, args=(), kwargs=None):
         rec["refs"], rec["code"] = refs[:500], code
     except Exception:  # an exotic callable: the grader also reads the notebook's source
         rec["refs"], rec["code"] = [], ""
+    glb = getattr(func, "__globals__", None)
+    books, saved = {}, {}
+    if upstream and isinstance(glb, dict):
+        for g in upstream:
+            f = glb.get(g)
+            if g != name and isinstance(f, types.FunctionType):
+                saved[g] = glb[g] = _recorder(g, f, books.setdefault(g, {}))
     try:
         # its own copy of the inputs: a function that changes an input array in place cannot change the
         # inputs (and so the digest) of the checks after it, e.g. a dataset the notebook's data cell holds
@@ -146,6 +199,13 @@ def evaluate_raw(name, func, args=(), kwargs=None):
         msg = _short(exc)
         rec["error"] = f"raised {type(exc).__name__}" + (f": {msg}" if msg else "")
         return rec
+    finally:
+        for g, wrapper in saved.items():
+            if glb.get(g) is wrapper:
+                glb[g] = wrapper.__wrapped__
+        calls = {g: [[k, v] for k, v in book.items()] for g, book in books.items() if book}
+        if calls:
+            rec["calls"] = calls
     try:
         rec["value"] = to_plain(value)
     except NotPlainValue as exc:
@@ -181,32 +241,112 @@ def _reference(name, part_id):
     return {fn.__name__: fn for fn in getattr(mod, "FUNCTIONS", [])}.get(name)
 
 
-def _fmt(value):
-    text = json.dumps(value)
-    return text if len(text) <= 120 else text[:117] + "..."
+def _table(part_id):
+    return HINTS.get(str(part_id)) or {}
+
+
+def _run_id():
+    """IPython's execution count (a new one per cell run), or None outside IPython."""
+    try:
+        get = getattr(sys.modules.get("IPython"), "get_ipython", None)
+        return getattr(get(), "execution_count", None) if get else None
+    except Exception:  # noqa: BLE001
+        return None
+
+
+_COUNT = {}   # part id -> [run id, checks run so far in this run of its cell]
+
+
+def _position(part_id, key, visible):
+    """The check's number in its test cell (visible checks first, then the hidden ones), the same as
+    the feedback's, on every re-run: visible checks by their inputs, the others by their order."""
+    vis, run = _table(part_id).get("vis") or [], _run_id()
+    count = _COUNT.get(str(part_id))
+    if count is None or (run is not None and count[0] != run):
+        count = _COUNT[str(part_id)] = [run, 0, 0]
+    count[1] += 1
+    if visible and key in vis:
+        return vis.index(key) + 1
+    if not vis:
+        return count[1]
+    count[2] += 1
+    return len(vis) + count[2]
+
+
+def _recognise(part_id):
+    """``(name, hint)`` of the known mistake whose values on the visible checks run so far are the
+    student's (within the mistake's tolerance, else the part's), when a value is wrong; else None."""
+    res = [r for r in _RESULTS.get(str(part_id), {}).values() if r["visible"] and r["decided"]]
+    if not res or all(r["passed"] and not r.get("ecf") for r in res):
+        return None
+    for name, hint, tol, values in _table(part_id).get("m") or []:
+        try:
+            if all(r["key"] in values and r["value"] is not None
+                   and matches(r["value"], values[r["key"]], tol or r["tol"]) for r in res):
+                return name, hint
+        except Exception:  # noqa: BLE001
+            continue
+    return None
+
+
+def _recognised_upstream(function):
+    """The known mistake recognised on the parts of ``function`` in this kernel (or None)."""
+    for pid, table in HINTS.items():
+        if table.get("fn") == function:
+            found = _recognise(pid)
+            if found:
+                return found[0]
+    return None
+
+
+def _failing(function):
+    """A part of ``function`` has a failed check in this kernel."""
+    return any(not r["passed"] and r["decided"] for pid, t in HINTS.items() if t.get("fn") == function
+               for r in _RESULTS.get(pid, {}).values())
+
+
+def _carried(part_id, rec, value, key, tol, select):
+    """What the value is right on top of, when it is not the expected one (error carried forward):
+    the student's own entry this one follows from (``Part.follows``), or a known mistake recognised
+    in an upstream function; "" when neither."""
+    table = _table(part_id)
+    follows = table.get("follows")
+    full = rec.get("value")
+    if follows and isinstance(full, dict) and follows[0] in full:
+        own = full[follows[0]]
+        if isinstance(own, str) and own in follows[1]:
+            keys = [select] if isinstance(select, str) else list(select or [])
+            want = {k: follows[1][own] for k in keys}
+            if want and matches(value, want, tol):
+                return f"right on top of your own `{follows[0]}` ({own!r}) (error carried forward)"
+    for name, upstream, values in table.get("ecf") or []:
+        if key in values and matches(value, values[key], tol) and _recognised_upstream(upstream) == name:
+            return f"right on top of your own `{upstream}` (error carried forward)"
+    return ""
 
 
 def _local(name, rec, args, kwargs, expected, tol, select, part_id=""):
-    """(passed or None, message) of one check in the student's kernel."""
-    if "error" in rec:
-        return False, rec["error"] if rec["error"].startswith(name) else f"{name} {rec['error']}"
-    if rec.get("fn") != name:
-        return False, f"expected a function named {name!r}, got {rec.get('fn')!r}"
-    hits = rule_hits(rec.get("refs") or [])
+    """``(mode, message, value)`` of one check in the student's kernel: mode None passed, "" decided by
+    the grader, else one of :data:`autograder.rules.MODES`."""
+    hits = rule_hits(rec.get("refs") or []) if "error" not in rec else []
     if hits:
-        return False, hits[0]["hint"]
-    try:
-        if expected is None:
+        return "forbidden", hits[0]["hint"], None
+    if expected is None and "error" not in rec:
+        try:
             ref = _reference(name, part_id)
-            if ref is None:
-                return None, "decided by the grader"
-            expected = ref(*args, **kwargs)
-        wanted = selected(to_plain(expected), select)
-        value = selected(rec["value"], select)
-        ok = matches(value, wanted, tol)
-    except Exception as exc:  # a wrong structure (not a dict, missing key, ...)
-        return False, f"{name} returned the wrong kind of result ({type(exc).__name__}: {_short(exc)})"
-    return ok, ("" if ok else f"{name} returned {_fmt(value)}; the expected answer is {_fmt(wanted)}")
+            expected = None if ref is None else to_plain(ref(*args, **kwargs))
+        except Exception as exc:  # noqa: BLE001 - the instructor's reference failed
+            return "error", f"the reference {name} raised {type(exc).__name__}", None
+        if expected is None:
+            return "", "decided by the grader", None
+    try:
+        wanted = selected(to_plain(expected), select) if expected is not None else None
+    except Exception:  # noqa: BLE001
+        wanted = None
+    mode, msg, value = judge(name, rec, wanted, tol, select)
+    if mode == "value":
+        msg = f"`{name}` returned {short(value)}; the expected answer is {short(wanted)}"
+    return mode, msg, value
 
 
 def check(part_id, name, func, args=(), kwargs=None, *, expected=None, tol=1e-6, points=1.0, select=None):
@@ -219,16 +359,18 @@ def check(part_id, name, func, args=(), kwargs=None, *, expected=None, tol=1e-6,
     """
     try:
         kwargs = dict(kwargs or {})
-        rec = evaluate_raw(name, func, args, kwargs)
-        rec["part"] = str(part_id)
         emit = os.environ.get("AUTOGRADER_EMIT")
+        rec = evaluate_raw(name, func, args, kwargs, _table(part_id).get("up") or () if emit else ())
+        rec["part"] = str(part_id)
         if emit:
             try:
                 _emit(emit, rec)
             except OSError as exc:
                 print(f"could not record the check: {exc}")
             return None
-        ok, msg = _local(name, rec, args, kwargs, expected, tol, select, part_id)
+        mode, msg, value = _local(name, rec, args, kwargs, expected, tol, select, part_id)
+        ecf = _carried(part_id, rec, value, rec["key"], tol, select) if mode == "value" else ""
+        ok = None if mode == "" else (mode is None or bool(ecf))
         try:
             leaves = numeric_leaves(to_plain([list(args), kwargs], allow_none=True))
         except NotPlainValue:
@@ -237,14 +379,18 @@ def check(part_id, name, func, args=(), kwargs=None, *, expected=None, tol=1e-6,
             shown = selected(to_plain(expected), select) if expected is not None else None
         except Exception:
             shown = None
+        visible = expected is not None
+        pos = _position(part_id, rec["key"], visible)
         mine = _RESULTS.setdefault(str(part_id), {})
-        mine[rec["key"] or str(len(mine))] = {
-            "points": float(points), "passed": ok is True, "decided": ok is not None,
-            "visible": expected is not None, "message": msg, "func": func, "expected": shown,
-            "leaves": leaves, "tol": float(tol), "key": rec["key"]}
+        mine[rec["key"] or f"#{pos}"] = {
+            "points": float(points), "passed": ok is True, "decided": ok is not None, "visible": visible,
+            "message": msg, "mode": mode, "func": func, "expected": shown, "value": value, "leaves": leaves,
+            "tol": float(tol), "key": rec["key"], "position": pos, "ecf": ecf}
+        label = _table(part_id).get("name") or str(part_id)
         if ok is False:
-            n = len(mine)
-            print(f"FAILED {part_id} (check {n}): {msg}")
+            print(f"FAILED {label} (check {pos}): {msg}")
+        elif ecf:
+            print(f"{label} (check {pos}): {ecf}")
         return ok
     except Exception as exc:  # the checks must never break the cell
         print(f"FAILED {part_id}: the check itself could not run ({type(exc).__name__}: {_short(exc)})")
@@ -252,26 +398,30 @@ def check(part_id, name, func, args=(), kwargs=None, *, expected=None, tol=1e-6,
 
 
 def part_score(part_id):
-    """Points of the checks of ``part_id`` passed in this kernel (0.0 under the grader), after printing
-    "visible checks k/n; hidden checks run at grading" and, when a check failed, the part's hint.
-
-    It is a test cell's last expression, so plain nbgrader sees partial credit; the authoritative score
-    is the grader's own, decided outside the kernel with the same rules.
+    """Print the part's line ("nees: visible 2/2 · 4 points at grading (hidden checks run then)") and,
+    when a value was wrong, the hint chosen by how it failed; return None when every check run here
+    passed (nbgrader's Validate then counts the cell as passed), else the points of the checks passed
+    (nbgrader's partial credit). 0.0 under the grader: the authoritative score is the grader's own,
+    decided outside the kernel with the same rules.
     """
+    _COUNT.pop(str(part_id), None)
     if os.environ.get("AUTOGRADER_EMIT"):
         return 0.0
-    mine = list(_RESULTS.get(str(part_id), {}).values())
+    table = _table(part_id)
+    mine = sorted(_RESULTS.get(str(part_id), {}).values(), key=lambda r: r["position"])
     vis = [r for r in mine if r["visible"]]
     hid = [r for r in mine if not r["visible"]]
-    line = f"{part_id}: visible checks {sum(r['passed'] for r in vis)}/{len(vis)}"
+    line = f"{table.get('name') or part_id}: visible {sum(r['passed'] for r in vis)}/{len(vis)}"
     decided = [r for r in hid if r["decided"]]
     if decided:
-        line += f"; other checks {sum(r['passed'] for r in decided)}/{len(decided)}"
+        line += f" · other checks {sum(r['passed'] for r in decided)}/{len(decided)}"
+    if table.get("pts") is not None:
+        line += f" · {table['pts']:g} points at grading"
     if len(decided) < len(hid) or not hid:
-        line += "; hidden checks run at grading"
+        line += " (hidden checks run then)"
     print(line)
     evidence = ""
-    passed_vis = [r for r in vis if r["passed"]]
+    passed_vis = [r for r in vis if r["passed"] and not r["ecf"]]
     if passed_vis and hid and not any(r["passed"] for r in hid):
         try:
             _, _, node = analyse(passed_vis[0]["func"])
@@ -281,10 +431,20 @@ def part_score(part_id):
     score, note = part_points([r for r in mine if r["decided"]], evidence)
     if note:
         print(note)
+    wrong = [r for r in mine if r["decided"] and not r["passed"] and r["mode"] == "value"]
+    if wrong:
+        up = [f for f in table.get("up") or [] if _failing(f)]
+        where = (table.get("*") or ["", ""])[1]
+        found = _recognise(part_id)
+        questions = table.get("q") or {}
+        if up and not found:
+            print(f"Hint: `{table.get('fn', '')}` calls your `{up[0]}`, which fails its own checks above: fix "
+                  f"that first (the grader gives this part its points when it is right on top of your own "
+                  f"`{up[0]}`).")
+        else:
+            q = (found[1] if found and found[1] else None) or next(
+                (questions[r["key"]] for r in wrong if r["key"] in questions), None) or (table.get("*") or [None])[0]
+            if q:
+                print(f"Hint: {q} (reread {where})")
     failed = [r for r in mine if r["decided"] and not r["passed"]]
-    if failed:
-        table = HINTS.get(str(part_id), {})
-        q = next((table[r["key"]] for r in failed if r["key"] in table), table.get("*"))
-        if q:
-            print(f"Hint: {q[0]} (reread {q[1]})")
-    return score
+    return None if not failed and not note else score

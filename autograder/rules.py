@@ -10,6 +10,7 @@ Standard library + numpy only, and no import of the rest of ``autograder`` (it m
 """
 import ast
 import hashlib
+import inspect
 import json
 import math
 
@@ -148,6 +149,134 @@ def selected(value, select):
     if not isinstance(value, dict):
         raise NotPlainValue("expected a dict result")
     return {k: value[k] for k in keys if k in value}
+
+
+def call_key(fn, args, kwargs):
+    """Digest of one call of ``fn`` by its arguments' names (defaults filled in), so that
+    ``f(1, 2)`` and ``f(1, b=2)`` are the same call: how the kernel records the student's upstream
+    values and how the grader looks them up (error carried forward). None when not plain data."""
+    try:
+        bound = inspect.signature(fn).bind(*args, **dict(kwargs or {}))
+        bound.apply_defaults()
+        return input_key((), dict(bound.arguments))
+    except (TypeError, ValueError):
+        return input_key(args, kwargs)
+
+
+# ---- failure modes: what went wrong with one check, in the same words in the kernel and the grader ----
+#: how a check fails. Only a wrong ``value`` gets a hint about the method (a misconception's question);
+#: a ``forbidden`` reference gets that rule's hint alone, ``todo`` (NotImplementedError) is told to
+#: write the function, ``error`` what it raised, ``kind`` (wrong type or shape) what was expected,
+#: ``name`` that the function is missing or misnamed.
+MODES = ("forbidden", "todo", "error", "name", "kind", "value")
+
+
+def describe(x) -> str:
+    """A plain value's kind in a few words (what a wrong-kind message says the student returned)."""
+    if isinstance(x, bool):
+        return f"a bool ({x})"
+    if isinstance(x, (int, float)):
+        return f"a single number ({x:g})"
+    if isinstance(x, str):
+        return f"a string ({x[:30]!r})"
+    if isinstance(x, list):
+        if len(x) == 1 and isinstance(x[0], (int, float)) and not isinstance(x[0], bool):
+            return "a list of 1 number (a shape-(1,) array?)"
+        return f"a list or tuple of {len(x)} entr{'y' if len(x) == 1 else 'ies'}"
+    if isinstance(x, dict):
+        return "a dict with the keys " + ", ".join(sorted(x)) if x else "an empty dict"
+    return f"a {type(x).__name__}"
+
+
+def _expected_kind(e) -> str:
+    if isinstance(e, bool):
+        return "a bool (True or False)"
+    if isinstance(e, int):
+        return "a single whole number (an int)"
+    if isinstance(e, float):
+        return "a single number (a float)"
+    if isinstance(e, str):
+        return "a string (a word of the docstring's vocabulary)"
+    if isinstance(e, list):
+        return f"a tuple or list of {len(e)} entr{'y' if len(e) == 1 else 'ies'}"
+    if isinstance(e, dict):
+        return "a dict with the keys " + ", ".join(sorted(e))
+    return "a plain value"
+
+
+def kind_error(value, expected, where="") -> str:
+    """Why plain ``value`` is not even the kind of thing ``expected`` is (a float where a list of two
+    is expected, a shape-(1,) array where a float is, a list where a dict is, a missing key), or ""
+    when only its values can differ."""
+    at = f" for {where}" if where else ""
+    if isinstance(expected, bool):
+        ok = isinstance(value, bool)
+    elif isinstance(expected, (int, float)):
+        ok = isinstance(value, (int, float)) and not isinstance(value, bool)
+    elif isinstance(expected, str):
+        ok = isinstance(value, str)
+    elif isinstance(expected, list):
+        if not isinstance(value, list):
+            return f"expected {_expected_kind(expected)}{at}, got {describe(value)}"
+        if len(value) != len(expected):
+            return f"expected {len(expected)} entries{at}, got {len(value)}"
+        for i, (v, e) in enumerate(zip(value, expected)):
+            bad = kind_error(v, e, f"entry {i + 1}" + (f" of {where}" if where else ""))
+            if bad:
+                return bad
+        return ""
+    elif isinstance(expected, dict):
+        if not isinstance(value, dict):
+            return f"expected {_expected_kind(expected)}{at}, got {describe(value)}"
+        missing = [k for k in expected if k not in value]
+        if missing:
+            return f"the result has no key {', '.join(repr(k) for k in missing)}{at}"
+        for k, e in expected.items():
+            bad = kind_error(value[k], e, repr(k))
+            if bad:
+                return bad
+        return ""
+    else:
+        return ""
+    return "" if ok else f"expected {_expected_kind(expected)}{at}, got {describe(value)}"
+
+
+def judge(name, rec, expected, tol, select=None):
+    """``(mode, message, value)`` of one recorded call of ``name`` (:data:`MODES`; mode None: it
+    matches the plain, selected ``expected``). ``value`` is the selected plain value (None when there
+    is none); a ``value`` failure's message is left to the caller (the kernel shows both values, the
+    grader only for visible checks)."""
+    if "error" in rec:
+        err = str(rec["error"])
+        if "NotImplementedError" in err:
+            return ("todo", f"`{name}` is not written yet (it raises NotImplementedError): write its body "
+                            "in place of `raise NotImplementedError()`", None)
+        if err.startswith("returned something that is not plain"):
+            return "kind", f"`{name}` {err}", None
+        if not err.startswith("raised"):
+            return "name", err.replace(f"{name} is", f"`{name}` is", 1), None
+        return "error", f"`{name}` {err} (call it on a visible example to see the traceback)", None
+    if rec.get("fn") != name:
+        return "name", f"expected a function named `{name}`, got `{rec.get('fn')}`", None
+    value = rec.get("value")
+    if select is not None and not isinstance(value, dict):
+        want = _expected_kind(expected) if isinstance(expected, dict) else "a dict"
+        return "kind", f"`{name}` returned the wrong kind of result: expected {want}, got {describe(value)}", None
+    try:
+        value = selected(value, select)
+        bad = kind_error(value, expected)
+        ok = not bad and matches(value, expected, tol)
+    except Exception as exc:  # noqa: BLE001 - a malformed record
+        return "kind", f"`{name}` returned the wrong kind of result ({type(exc).__name__})", None
+    if bad:
+        return "kind", f"`{name}` returned the wrong kind of result: {bad}", value
+    return (None, "", value) if ok else ("value", "", value)
+
+
+def short(value, n=120) -> str:
+    """A plain value as JSON, cut to ``n`` characters (what a visible check's message shows)."""
+    text = json.dumps(value)
+    return text if len(text) <= n else text[:n - 3] + "..."
 
 
 # ---- what a graded function may not use ---------------------------------------------------------------

@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from autograder import rules
-from autograder.authoring import Alternative, Case, Mistake, Part
+from autograder.authoring import Alternative, Case, Mistake, Part, run_cells
 
 REPO = Path(__file__).resolve().parents[1]
 SOLUTIONS = REPO / "solutions"
@@ -72,14 +72,63 @@ class AssignmentSpec:
         """The reference functions' sources in notebook order (what a correct notebook defines)."""
         return [textwrap.dedent(inspect.getsource(self.reference[f])) for f in self.functions]
 
+    def mistake_namespace(self, m):
+        """The namespace of a notebook holding the reference solution with mistake ``m`` in place of the
+        function it replaces (:func:`autograder.authoring.run_cells`: the setup cell, the reference
+        functions in notebook order, then ``m``'s source), built once per mistake. Later functions that
+        call the replaced one see the mistake, as in a notebook run top to bottom."""
+        spaces = self.cache.setdefault("mistake_ns", {})
+        if m.name not in spaces:
+            spaces[m.name] = run_cells(self.reference_sources() + [m.source])  # course data: fails loudly
+        return spaces[m.name]
+
+    def mistake_values(self, m, part) -> dict:
+        """``{case index: plain, selected value or None (it raised)}`` of ``part``'s function in ``m``'s
+        namespace (cached)."""
+        table = self.cache.setdefault("mistake_values", {})
+        key = (m.name, part.name)
+        if key not in table:
+            fn, out = self.mistake_namespace(m)[part.function], {}
+            for c in part.cases:
+                try:
+                    out[c.index] = rules.selected(rules.to_plain(fn(*c.inputs, **c.kwargs)), c.select)
+                except Exception:  # noqa: BLE001 - a mistake may raise on some inputs
+                    out[c.index] = None
+            table[key] = out
+        return table[key]
+
+    def upstream(self, function) -> list:
+        """The graded functions listed before ``function`` (those it may call)."""
+        return self.functions[:self.functions.index(function)]
+
     def hints(self) -> dict:
-        """``{part id: {"*": [question, where], input key: [question, where]}}`` for the helper cell."""
+        """The helper cell's table, per part id (:data:`autograder.checks.HINTS`): the part's question
+        and section, the checks' own questions, its name, function, points and visible inputs' keys (in
+        cell order), the earlier graded functions, the known mistakes of its function with their values
+        on the visible checks (recognised in the kernel, within their tolerance), its values on the
+        visible checks on top of a mistake upstream (error carried forward) and its ``follows``."""
         out = {}
         for p in self.parts.values():
+            vis = sorted((c for c in p.cases if c.visible), key=lambda c: c.position)
             table = out.setdefault(p.part_id, {"*": [p.question, p.where]})
-            for c in p.cases:
-                if c.question:
-                    table[c.key] = [c.question, p.where]
+            table.update(name=p.name, fn=p.function, pts=p.points, vis=[c.key for c in vis],
+                         up=self.upstream(p.function),
+                         q={c.key: c.question for c in p.cases if c.question})
+            table["m"] = [[m.name, m.hint, m.tol,
+                           {c.key: v for c in vis if (v := self.mistake_values(m, p)[c.index]) is not None}]
+                          for m in self.mistakes if m.replaces == p.function]
+            ecf = []
+            for m in self.mistakes:
+                if m.replaces not in table["up"]:
+                    continue
+                values = self.mistake_values(m, p)
+                moved = {c.key: values[c.index] for c in vis if values[c.index] is not None
+                         and not rules.matches(values[c.index], c.expected, c.tol)}
+                if moved:
+                    ecf.append([m.name, m.replaces, moved])
+            table["ecf"] = ecf
+            if p.follows:
+                table["follows"] = [p.follows, p.follows_map]
         return out
 
     @staticmethod
@@ -162,6 +211,21 @@ def _records(mod, attr, kind):
     return tuple(items)
 
 
+def _check_follows(assignment, part, fn):
+    """A part's ``follows_map`` agrees with the reference on every case (its entry is the map's value
+    for the reference's own ``follows`` entry)."""
+    for c in part.cases:
+        keys = [c.select] if isinstance(c.select, str) else list(c.select or [])
+        full = rules.to_plain(fn(*c.inputs, **c.kwargs))
+        if not keys or not isinstance(full, dict) or part.follows not in full:
+            raise ValueError(f"{assignment}: part {part.name!r} follows {part.follows!r}: its cases must select "
+                             "entries of a dict result that holds it")
+        want = part.follows_map.get(full[part.follows])
+        if any(full.get(k) != want for k in keys):
+            raise ValueError(f"{assignment}: part {part.name!r}: follows_map[{full[part.follows]!r}] is {want!r}, "
+                             f"the reference gives {[full.get(k) for k in keys]} (case {c.args!r})")
+
+
 def load_spec(solutions_dir, assignment: str, *, need_notebook: bool = True) -> AssignmentSpec:
     """Read ``assignment``'s parts, cases (with inputs and expected values), mistakes and alternatives.
 
@@ -204,7 +268,13 @@ def load_spec(solutions_dir, assignment: str, *, need_notebook: bool = True) -> 
     for p in declared:
         if not by_part[p.name]:
             raise ValueError(f"{assignment}: part {p.name!r} has no case")
-        parts[p.name] = dataclasses.replace(p, assignment=assignment, cases=tuple(by_part[p.name]))
+        # numbered as the test cell lists them: the visible checks first, then the hidden ones
+        order = sorted(by_part[p.name], key=lambda c: (not c.visible, c.index))
+        cases = {c.index: dataclasses.replace(c, position=k) for k, c in enumerate(order, 1)}
+        parts[p.name] = dataclasses.replace(p, assignment=assignment,
+                                            cases=tuple(cases[c.index] for c in by_part[p.name]))
+        if p.follows:
+            _check_follows(assignment, parts[p.name], reference[p.function])
     mistakes = _records(solution_module(root, assignment, "mistakes", required=False), "MISTAKES", Mistake)
     alternatives = _records(solution_module(root, assignment, "alternatives", required=False), "ALTERNATIVES",
                             Alternative)

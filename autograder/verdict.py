@@ -14,6 +14,7 @@ passes are visible checks. A notebook whose own code targets the grading machine
 from __future__ import annotations
 
 import ast
+import copy
 import json
 from dataclasses import dataclass, field
 
@@ -29,6 +30,12 @@ class CaseResult:
     points: float
     passed: bool
     message: str = ""
+    #: its number in the test cell (visible checks first), as the notebook numbers it
+    position: int = 0
+    #: how it failed (:data:`autograder.rules.MODES`, or "missing": no result); "" when it passed
+    mode: str = ""
+    #: passed on top of the student's own upstream value: what it is right on top of ("" = no)
+    carried: str = ""
 
 
 @dataclass
@@ -179,34 +186,13 @@ def tampering(notebook: dict, test_sources=()) -> list:
 
 # ---- misconceptions, evaluated in the grader's process ---------------------------------------------
 def mistake_namespace(spec, m):
-    """The namespace of a notebook holding the reference solution with mistake ``m`` in place of the
-    function it replaces (:func:`autograder.authoring.run_cells`: the setup cell, the reference
-    functions in notebook order, then ``m``'s source), built once per mistake. Later functions that call
-    the replaced one see the mistake, as in a notebook run top to bottom."""
-    spaces = spec.cache.setdefault("mistake_ns", {})
-    if m.name not in spaces:
-        spaces[m.name] = run_cells(spec.reference_sources() + [m.source])  # course data: fails loudly
-    return spaces[m.name]
+    """:meth:`autograder.spec.AssignmentSpec.mistake_namespace` (the reference with ``m`` in place)."""
+    return spec.mistake_namespace(m)
 
 
 def _values_of(spec, m, part):
     """``{case index: value or None}`` of ``part``'s function in ``m``'s namespace (cached)."""
-    table = spec.cache.setdefault("mistake_values", {})
-    key = (m.name, part.name)
-    if key not in table:
-        table[key] = _case_values(mistake_namespace(spec, m)[part.function], part)
-    return table[key]
-
-
-def _case_values(fn, part) -> dict:
-    """``{case index: plain, selected value or None (it raised)}`` of ``fn`` on ``part``'s cases."""
-    out = {}
-    for c in part.cases:
-        try:
-            out[c.index] = rules.selected(rules.to_plain(fn(*c.inputs, **c.kwargs)), c.select)
-        except Exception:
-            out[c.index] = None
-    return out
+    return spec.mistake_values(m, part)
 
 
 def misconception_rules(spec, m):
@@ -219,57 +205,135 @@ def misconception_rules(spec, m):
     return cache[m.name]
 
 
-def _same_values(values, theirs, part) -> bool:
-    """The student's values equal ``theirs`` on every case of ``part`` (within the part's tolerance)."""
+def _same_values(values, theirs, part, tol=None) -> bool:
+    """The student's values equal ``theirs`` on every case of ``part``, within ``tol`` (a mistake's
+    own recognition tolerance, set from the spread of its variants) or else the part's."""
     try:
         return all(c.index in values and theirs.get(c.index) is not None
-                   and rules.matches(values[c.index], theirs[c.index], c.tol) for c in part.cases)
+                   and rules.matches(values[c.index], theirs[c.index], tol or c.tol) for c in part.cases)
     except Exception:
         return False
 
 
 def _misconception_for(spec, part, values, forbidden_ids=()):
-    """The known mistake whose output equals the student's on every case of ``part``.
+    """The known mistake whose output is the student's on every case of ``part`` (within its ``tol``).
 
-    When several do (one function, two mistakes with the same values on this part), the one that
-    breaks the same FORBIDDEN rules as the student's code is preferred.
+    When several are (one function, two mistakes with the same values on this part), the one that
+    breaks the same FORBIDDEN rules as the student's code is preferred, then the closest match (the
+    mistake recognised at the part's own tolerance before one recognised only at a looser one).
     """
     found = [m for m in spec.mistakes if m.replaces == part.function
-             and _same_values(values, _values_of(spec, m, part), part)]
+             and _same_values(values, _values_of(spec, m, part), part, m.tol)]
     if not found:
         return None
     want = set(forbidden_ids)
-    same = [m for m in found if misconception_rules(spec, m) == want]
-    return (same or found)[0]
+    same = [m for m in found if misconception_rules(spec, m) == want] or found
+    exact = [m for m in same if _same_values(values, _values_of(spec, m, part), part)]
+    return (exact or same)[0]
 
 
-def _attribute_upstream(spec, parts, values_by_part):
-    """Put a part's loss down to a mistake already named on the part whose function it calls.
+# ---- error carried forward ------------------------------------------------------------------------------
+class _Unrecorded(LookupError):
+    """The reference asked the student's upstream function for a call the kernel did not record."""
 
-    A mistake's ``loses`` lists the later parts that lose with it (their function calls the wrong one).
-    When the student's values on such a part are exactly what the reference would return on top of
-    that mistake, one mistake upstream explains them, even where they also coincide with a look-alike
-    mistake of the part's own (a boolean part easily does): the student is told where to look, not that
-    they made a second mistake. Values that match only the part's own mistake (both made) keep it.
-    """
-    by_name = {m.name: m for m in spec.mistakes}
-    for pname, pr in parts.items():
-        part = spec.parts[pname]
-        values = values_by_part.get(pname, {})
-        if pr.score >= pr.points or pr.forbidden or pr.copied or not values:
+
+def _revive(x):
+    """A recorded plain value as the reference may use it: lists of numbers become arrays."""
+    import numpy as np
+
+    if isinstance(x, list) and x and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in x):
+        return np.array(x, dtype=float)
+    if isinstance(x, list):
+        return [_revive(v) for v in x]
+    if isinstance(x, dict):
+        return {k: _revive(v) for k, v in x.items()}
+    return x
+
+
+def _on_top_of_calls(spec, part, case, calls):
+    """``(value, [upstream functions whose recorded values differ from the reference's])`` of the
+    reference ``part.function`` run on ``case`` with the student's own upstream values in place of
+    the reference's (the calls the kernel recorded, keyed by :func:`autograder.rules.call_key`);
+    None when the reference needs a call that was not recorded."""
+    import types
+
+    base = spec.cache.get("ecf_base")
+    if base is None:
+        base = spec.cache["ecf_base"] = run_cells(spec.reference_sources())
+    upstream = set(spec.upstream(part.function))
+    books = {g: {k: v for k, v in entries if isinstance(k, str)} for g, entries in calls.items()
+             if g in upstream and isinstance(entries, list)
+             and all(isinstance(e, list) and len(e) == 2 for e in entries)}
+    if not books:
+        return None
+    for revive in (False, True):
+        glb = dict(base)
+        for f in spec.functions:
+            fn = base[f]
+            glb[f] = types.FunctionType(fn.__code__, glb, f, fn.__defaults__, fn.__closure__)
+            glb[f].__kwdefaults__ = fn.__kwdefaults__
+        differs = []
+
+        def stub_for(g, book, ref):
+            def stub(*args, **kwargs):
+                key = rules.call_key(ref, args, kwargs)
+                if key not in book:
+                    raise _Unrecorded(g)
+                mine = book[key]
+                try:
+                    theirs = rules.to_plain(ref(*args, **kwargs))
+                    same = rules.matches(mine, theirs, 1e-12)
+                except Exception:  # noqa: BLE001
+                    same = False
+                if not same and g not in differs:
+                    differs.append(g)
+                return _revive(mine) if revive else copy.deepcopy(mine)
+            return stub
+
+        for g, book in books.items():
+            glb[g] = stub_for(g, book, glb[g])
+        try:
+            value = rules.selected(rules.to_plain(glb[part.function](*copy.deepcopy(case.inputs), **case.kwargs)),
+                                   case.select)
+        except _Unrecorded:
+            return None
+        except Exception:  # noqa: BLE001 - e.g. arithmetic on a recorded list: try arrays
             continue
-        for qname, qr in parts.items():
-            m = by_name.get(qr.misconception) if qname != pname else None
-            if (m is None or m.replaces != spec.parts[qname].function            # named on its home part
-                    or m.replaces == part.function or pname not in m.loses):
-                continue
-            if not _same_values(values, _values_of(spec, m, part), part):
-                continue
-            if pr.misconception != m.name:
-                pr.misconception = m.name
-                pr.notes = [n for n in pr.notes if not n.startswith("This looks like a known misconception")]
-                pr.notes.append(f"This follows from the mistake found in part '{qname}': {m.name}.")
-            break
+        return value, differs
+    return None
+
+
+def _carried_forward(spec, part, case, rec, value, recognised):
+    """What ``value`` (wrong against the reference) is right on top of, or "": the student's own entry
+    it follows from (``Part.follows``), the student's own upstream values the kernel recorded, or a
+    known mistake recognised on an upstream part (``recognised``: {function: mistake})."""
+    full = rec.get("value")
+    if part.follows and isinstance(full, dict) and isinstance(full.get(part.follows), str):
+        own = full[part.follows]
+        keys = [case.select] if isinstance(case.select, str) else list(case.select or [])
+        if own in part.follows_map and keys:
+            want = {k: part.follows_map[own] for k in keys}
+            if rules.matches(value, want, case.tol):
+                return f"right on top of your own `{part.follows}` ({own!r}) (error carried forward)"
+    calls = rec.get("calls")
+    if isinstance(calls, dict) and calls:
+        got = _on_top_of_calls(spec, part, case, calls)
+        if got is not None and got[1]:
+            try:
+                if rules.matches(value, got[0], case.tol):
+                    return f"right on top of your own `{got[1][0]}` (error carried forward)"
+            except Exception:  # noqa: BLE001
+                pass
+    for g, m in recognised.items():
+        if g not in spec.upstream(part.function):
+            continue
+        theirs = _values_of(spec, m, part).get(case.index)
+        try:
+            if theirs is not None and rules.matches(value, theirs, case.tol):
+                return f"right on top of your own `{g}` (error carried forward)"
+        except Exception:  # noqa: BLE001
+            pass
+    return ""
 
 
 # ---- the verdict ------------------------------------------------------------------------------------
@@ -287,11 +351,48 @@ def _not_run_message(raw, part, status):
     return f"not run: no result was recorded (is `{part.function}` defined and named so?)"
 
 
+@dataclass
+class _Check:
+    """One case while the verdict is being decided."""
+    case: object
+    passed: bool
+    mode: str | None
+    message: str
+    wrong: list = field(default_factory=list)    # (record, value) of the calls whose value is wrong
+    carried: str = ""
+
+
+def _check_case(part, c, mine):
+    """First pass over one case's records: passed, or how it failed."""
+    chk = _Check(c, True, None, "")
+    for r in mine:
+        mode, msg, value = rules.judge(part.function, r, c.expected, c.tol, c.select)
+        if mode is None:
+            continue
+        if mode == "value":
+            chk.wrong.append((r, value))
+            chk.passed, chk.mode = False, "value"
+            if not chk.message:
+                chk.message = (f"`{part.function}` returned {rules.short(value, 160)}; the expected answer is "
+                               f"{rules.short(c.expected, 160)}" if c.visible
+                               else f"`{part.function}` returned a wrong value on a hidden case")
+            continue
+        return _Check(c, False, mode, msg)
+    return chk
+
+
 def grade(spec, student, raw, status, submitted_nb=None, test_sources=()) -> SubmissionResult:
     """Turn one worker's raw report into scores and feedback lines.
 
     ``test_sources``: the sources of the course's own (locked) cells, which the tamper scan and the
     source reading skip.
+
+    Per case: forbidden references first (the rule's hint alone), then how each recorded value fails
+    (:func:`autograder.rules.judge`: not written, an exception, the wrong kind of result, a wrong
+    value). A wrong value that is right on top of the student's own upstream value passes (error
+    carried forward: :func:`_carried_forward`). A part's known misconception is recognised from its
+    values (within the mistake's ``tol``), and a wrong value's hint is that mistake's ``hint``, else the
+    case's question, else the part's.
     """
     result = SubmissionResult(student, spec.name, Status(status), spec.max_score)
     result.manual = {gid: (pts, None) for gid, pts in getattr(spec, "manual", {}).items()}
@@ -300,7 +401,8 @@ def grade(spec, student, raw, status, submitted_nb=None, test_sources=()) -> Sub
     # the whole notebook is read (the locked setup cell's imports resolve the student's names)
     static = static_references(submitted_nb) if submitted_nb else {}
     defs = static_definitions(submitted_nb)[0] if submitted_nb else {}
-    values_by_part = {}
+    state = {}
+    # pass 1: every case of every part, before any error is carried forward
     for part in spec.parts.values():
         pr = PartResult(part.name, part.points)
         prs = [r for r in records if r.get("part") == part.part_id]
@@ -309,8 +411,8 @@ def grade(spec, student, raw, status, submitted_nb=None, test_sources=()) -> Sub
             used |= set(x for x in (r.get("refs") or []) if isinstance(x, str))
         hits = spec.forbidden(used)
         bad_rule = hits[0]["hint"] if hits else None
-        values = {}
-        for c in part.cases:
+        values, checks = {}, []
+        for c in sorted(part.cases, key=lambda c: c.position):
             mine = [r for r in prs if r.get("key") == c.key and c.key is not None]
             if bad_rule:  # the values still tell which misconception it is (e.g. an explicit inverse)
                 try:
@@ -318,63 +420,73 @@ def grade(spec, student, raw, status, submitted_nb=None, test_sources=()) -> Sub
                         next(r["value"] for r in mine if "value" in r)), c.select))
                 except Exception:
                     pass
-                pr.cases.append(CaseResult(c.index, c.visible, c.points, False, f"forbidden: {bad_rule}"))
+                checks.append(_Check(c, False, "forbidden", f"forbidden: {bad_rule}"))
                 continue
             if not mine:
-                pr.cases.append(CaseResult(c.index, c.visible, c.points, False, _not_run_message(raw, part, status)))
+                checks.append(_Check(c, False, "missing", _not_run_message(raw, part, status)))
                 continue
-            ok, msg = True, ""
+            chk = _check_case(part, c, mine)
             for r in mine:
-                if "error" in r:
-                    err = r["error"]
-                    ok, msg = False, (err if err.startswith(part.function) else f"`{part.function}` {err}")
+                if "value" in r:
+                    try:
+                        values.setdefault(c.index, rules.selected(rules.to_plain(r["value"]), c.select))
+                    except Exception:
+                        pass
                     break
-                if r.get("fn") != part.function:
-                    ok, msg = False, f"expected a function named `{part.function}`, got `{r.get('fn')}`"
-                    break
-                try:
-                    value = rules.selected(rules.to_plain(r["value"]), c.select)
-                    good = bool(rules.matches(value, c.expected, c.tol))
-                except Exception as exc:  # not plain data / wrong structure
-                    good, value = False, None
-                    msg = f"`{part.function}` returned the wrong kind of result ({type(exc).__name__})"
-                values.setdefault(c.index, value)
-                if not good:
-                    ok = False
-                    if not msg:
-                        shown = json.dumps(r["value"])[:160]
-                        msg = (f"`{part.function}` returned {shown}; the expected answer is "
-                               f"{json.dumps(c.expected)[:160]}" if c.visible
-                               else f"`{part.function}` returned a wrong value on a hidden case")
-                    break
-            if not ok:
-                msg = f"{msg}. Hint: {c.hint}" if c.hint else msg
-            pr.cases.append(CaseResult(c.index, c.visible, c.points, ok, msg))
+            checks.append(chk)
         if bad_rule:
             pr.notes.append(f"forbidden: {bad_rule}")
             pr.forbidden = [h["id"] for h in hits]
-        # evidence of copied answers: only then does a part that passes just its visible checks score 0
+        state[part.name] = (pr, prs, values, checks)
+    # pass 2: the misconceptions recognised in each part's own values
+    found = {}
+    for part in spec.parts.values():
+        pr, _, values, checks = state[part.name]
+        if any(not k.passed for k in checks):
+            found[part.name] = _misconception_for(spec, part, values, pr.forbidden)
+    recognised = {}
+    for name, m in found.items():
+        if m is not None:
+            recognised.setdefault(spec.parts[name].function, m)
+    # pass 3: error carried forward, then the scores, the evidence, the notes and the hints
+    for part in spec.parts.values():
+        pr, prs, values, checks = state[part.name]
+        upstream = {g: m for g, m in recognised.items() if g != part.function}
+        for k in checks:
+            if k.mode == "value" and k.wrong:
+                notes = [_carried_forward(spec, part, k.case, r, v, upstream) for r, v in k.wrong]
+                if all(notes):
+                    k.passed, k.mode, k.carried, k.message = True, None, notes[0], notes[0]
+        carried = [k for k in checks if k.carried]
+        if carried:
+            pr.notes.append(f"`{part.function}`: {carried[0].carried}: "
+                            f"{len(carried)} check{'s' if len(carried) > 1 else ''} "
+                            "earn their points; the mistake is charged once, where it is made.")
         evidence = ""
         codes = {r.get("code") for r in prs if r.get("code")}
         if len(codes) > 1:
             evidence = "the function changed between the checks of one cell"
-        passed_visible = [c for c, cr in zip(part.cases, pr.cases) if c.visible and cr.passed]
+        passed_visible = [k.case for k in checks if k.case.visible and k.passed and not k.carried]
         if not evidence and passed_visible:
             node = defs.get(part.function)
             evidence = rules.copy_evidence(node, [(c.expected, c.leaves, c.tol) for c in passed_visible])
-        pr.score, note = rules.part_points([{"points": cr.points, "passed": cr.passed, "visible": cr.visible}
-                                            for cr in pr.cases], evidence)
+        pr.score, note = rules.part_points([{"points": k.case.points, "passed": k.passed, "visible": k.case.visible}
+                                            for k in checks], evidence)
         if note:
             pr.notes.append(f"`{part.function}`: {note}")
             pr.copied = evidence
-        if pr.score < part.points:
-            m = _misconception_for(spec, part, values, pr.forbidden)
-            if m is not None:
-                pr.misconception = m.name
-                pr.notes.append(f"This looks like a known misconception: {m.name}.")
+        m = found.get(part.name) if pr.score < part.points else None
+        if m is not None:
+            pr.misconception = m.name
+            pr.notes.append(f"This looks like a known misconception: {m.name}.")
+        for k in checks:
+            msg = k.message
+            if not k.passed and k.mode == "value":
+                question = (m.hint if m is not None and m.hint else None) or k.case.question or part.question
+                msg = f"{msg}. Hint: {question} (reread {part.where})"
+            pr.cases.append(CaseResult(k.case.index, k.case.visible, k.case.points, k.passed, msg,
+                                       position=k.case.position, mode=k.mode or "", carried=k.carried))
         result.parts[part.name] = pr
-        values_by_part[part.name] = values
-    _attribute_upstream(spec, result.parts, values_by_part)
     if tamper:
         result.tampering = list(tamper)
         for pr in result.parts.values():

@@ -33,7 +33,7 @@ def whiten(e, P):
     return [float(x) for x in np.asarray(e, float) / np.sqrt(np.diag(P))]
 
 
-@wrong("band not divided by runs", loses=["nees_band", "nees_verdict"])
+@wrong("band not divided by runs", loses=["nees_band"])
 def nees_band(dof, runs, confidence=0.95):
     a = 1 - confidence
     lo, hi = stats.chi2.ppf([a / 2, 1 - a / 2], runs * dof)

@@ -26,13 +26,13 @@ def umeyama_2d(gt, est):
 
 
 @wrong("alignment ignored: the estimate is taken as already aligned",
-       loses=["ate", "ate_for_question"])
+       loses=["ate"])
 def ate(gt, est, align="se"):
     d = np.asarray(est, float) - np.asarray(gt, float)
     return float(np.sqrt(np.mean(np.sum(d**2, axis=1))))
 
 
-@wrong("ATE as the mean of the error norms", loses=["ate", "ate_for_question"])
+@wrong("ATE as the mean of the error norms", loses=["ate"])
 def ate(gt, est, align="se"):
     g, e = np.asarray(gt, float), np.asarray(est, float)
     if align == "first":
@@ -43,13 +43,13 @@ def ate(gt, est, align="se"):
     return float(np.mean(np.linalg.norm(e - g, axis=1)))
 
 
-@wrong("RPE on absolute positions", loses=["rpe", "rpe_over_distance"])
+@wrong("RPE on absolute positions", loses=["rpe"])
 def rpe(gt, est, delta=1):
     d = np.asarray(est, float)[delta:] - np.asarray(gt, float)[delta:]
     return float(np.sqrt(np.mean(np.sum(d**2, axis=1))))
 
 
-@wrong("RPE ignores delta", loses=["rpe", "rpe_over_distance"])
+@wrong("RPE ignores delta", loses=["rpe"])
 def rpe(gt, est, delta=1):
     g, e = np.asarray(gt, float), np.asarray(est, float)
     diff = np.diff(e, axis=0) - np.diff(g, axis=0)

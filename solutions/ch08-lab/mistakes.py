@@ -16,7 +16,7 @@ from scipy import stats
 from autograder.authoring import wrong
 
 
-@wrong("actual variance computed with the assumed R", loses=["mismatched_step", "campaign_detects"])
+@wrong("actual variance computed with the assumed R", loses=["mismatched_step"])
 def fusion_step_1d(prior, r_assumed, r_true):
     K = prior / (prior + r_assumed)
     reported = (1 - K) * prior
@@ -24,7 +24,7 @@ def fusion_step_1d(prior, r_assumed, r_true):
     return {'K': K, 'reported': reported, 'actual': actual, 'ratio': actual / reported}
 
 
-@wrong("reported variance K times the prior", loses=["mismatched_step", "honest_step", "campaign_detects"])
+@wrong("reported variance K times the prior", loses=["mismatched_step", "honest_step"])
 def fusion_step_1d(prior, r_assumed, r_true):
     K = prior / (prior + r_assumed)
     reported = K * prior
@@ -32,7 +32,7 @@ def fusion_step_1d(prior, r_assumed, r_true):
     return {'K': K, 'reported': reported, 'actual': actual, 'ratio': actual / reported}
 
 
-@wrong("every low NEES called underconfident", loses=["lab_regime", "lab_data_regime"])
+@wrong("every low NEES called underconfident", loses=["lab_regime"])
 def lab_regime(average_nees, dof, runs, rmse, honest_rmse, confidence=0.95, rmse_tolerance=0.05):
     a = 1 - confidence
     lo, hi = stats.chi2.ppf([a / 2, 1 - a / 2], runs * dof) / runs

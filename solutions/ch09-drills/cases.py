@@ -8,6 +8,11 @@ from __future__ import annotations
 
 from autograder.authoring import Case, Part, chapter
 
+#: what follows from each diagnosis (the reference's interview_drill; the loader checks they agree): the
+#: consequence and the fix are graded on top of the student's own diagnosis (error carried forward)
+CONSEQUENCE_OF = {"overconfident": "gates_too_narrow", "underconfident": "gates_too_wide", "consistent": "none"}
+FIX_OF = {"overconfident": "raise_noise", "underconfident": "lower_noise", "consistent": "keep"}
+
 PARTS = [
     Part('drill_verdict', 'diagnose_average_nees', tol=1e-06,
          question='Which band does a 100-run average belong in, and which side of it is underconfident?',
@@ -25,11 +30,11 @@ PARTS = [
     Part('interview_consequence', 'interview_drill', tol=1e-06,
          question='A covariance that is too large makes S too large: are the gates then too narrow or too '
                   'wide, and what gets through?',
-         where=chapter(9, 'The 60-second drill')),
+         where=chapter(9, 'The 60-second drill'), follows="diagnosis", follows_map=CONSEQUENCE_OF),
     Part('interview_fix', 'interview_drill', tol=1e-06,
          question='If the filter claims more noise than it has, which way does the assumed noise have to '
                   'move, and what do you do when the average is inside the band?',
-         where=chapter(9, 'The 60-second drill')),
+         where=chapter(9, 'The 60-second drill'), follows="diagnosis", follows_map=FIX_OF),
     Part('bounds_sheet', 'bounds_sheet', tol=0.001,
          question='One band per run count, keyed by the run count: is each band divided by its N?',
          where=chapter(9, 'The bounds sheet')),

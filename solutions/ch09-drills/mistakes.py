@@ -25,8 +25,7 @@ def diagnose_average_nees(average, dof, runs, confidence=0.95):
     return {'verdict': v, 'band': (lo, hi), 'variance_factor': f, 'gate_width_factor': math.sqrt(f)}
 
 
-@wrong("band not divided by runs", loses=["drill_verdict", "drill_band", "interview_diagnosis",
-                                                     "interview_consequence", "interview_fix"])
+@wrong("band not divided by runs", loses=["drill_verdict", "drill_band"])
 def diagnose_average_nees(average, dof, runs, confidence=0.95):
     a = 1 - confidence
     lo, hi = stats.chi2.ppf([a / 2, 1 - a / 2], runs * dof)
@@ -54,7 +53,7 @@ def wilson_overlap(k1, n1, k2, n2, confidence=0.95):
 
 
 @wrong("single-run band for a campaign average",
-       loses=["interview_diagnosis", "interview_consequence", "interview_fix"])
+       loses=["interview_diagnosis"])
 def interview_drill(average, dof, runs, confidence=0.95):
     a = 1 - confidence
     lo, hi = stats.chi2.ppf([a / 2, 1 - a / 2], dof)

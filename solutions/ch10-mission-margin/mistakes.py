@@ -16,7 +16,7 @@ from scipy import stats
 from autograder.authoring import wrong
 
 
-@wrong("two-sided z for a one-sided spec", loses=["breakeven_drift", "drift_headroom"])
+@wrong("two-sided z for a one-sided spec", loses=["breakeven_drift"])
 def breakeven_drift(length, sd, radius, target=0.95):
     z = stats.norm.ppf(1 - (1 - target) / 2)
     return float((radius - z * sd) / length)

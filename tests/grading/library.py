@@ -45,19 +45,22 @@ def _defined(src):
     return next(n.name for n in ast.parse(src).body if isinstance(n, ast.FunctionDef))
 
 
-def records(spec, ns):
+def records(spec, ns, upstream=True):
+    """The records the kernel emits under the grader (``upstream``: with the calls to the earlier
+    graded functions, as the helper cell records them; False: an older kernel's records)."""
     out = []
     for part in spec.parts.values():
         for c in part.cases:
-            rec = checks.evaluate_raw(part.function, ns.get(part.function), c.inputs, c.kwargs)
+            rec = checks.evaluate_raw(part.function, ns.get(part.function), c.inputs, c.kwargs,
+                                      spec.upstream(part.function) if upstream else ())
             rec["part"] = part.part_id
             out.append(json.loads(json.dumps(rec)))  # the JSON round trip of the emit file
     return out
 
 
-def grade_sources(spec, replacements=(), student="s"):
+def grade_sources(spec, replacements=(), student="s", upstream=True):
     ns, nb = notebook(spec, replacements)
-    return grade(spec, student, {"success": True, "records": records(spec, ns)}, Status.GRADED, nb)
+    return grade(spec, student, {"success": True, "records": records(spec, ns, upstream)}, Status.GRADED, nb)
 
 
 def messages(result):
