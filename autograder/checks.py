@@ -310,6 +310,9 @@ def _carried(part_id, rec, value, key, tol, select):
     the student's own entry this one follows from (``Part.follows``), or a known mistake recognised
     in an upstream function; "" when neither."""
     table = _table(part_id)
+    for name, upstream, values in table.get("ecf") or []:
+        if key in values and matches(value, values[key], tol) and _recognised_upstream(upstream) == name:
+            return f"right on top of your own `{upstream}` (error carried forward)"
     follows = table.get("follows")
     full = rec.get("value")
     if follows and isinstance(full, dict) and follows[0] in full:
@@ -319,9 +322,6 @@ def _carried(part_id, rec, value, key, tol, select):
             want = {k: follows[1][own] for k in keys}
             if want and matches(value, want, tol):
                 return f"right on top of your own `{follows[0]}` ({own!r}) (error carried forward)"
-    for name, upstream, values in table.get("ecf") or []:
-        if key in values and matches(value, values[key], tol) and _recognised_upstream(upstream) == name:
-            return f"right on top of your own `{upstream}` (error carried forward)"
     return ""
 
 
@@ -389,8 +389,6 @@ def check(part_id, name, func, args=(), kwargs=None, *, expected=None, tol=1e-6,
         label = _table(part_id).get("name") or str(part_id)
         if ok is False:
             print(f"FAILED {label} (check {pos}): {msg}")
-        elif ecf:
-            print(f"{label} (check {pos}): {ecf}")
         return ok
     except Exception as exc:  # the checks must never break the cell
         print(f"FAILED {part_id}: the check itself could not run ({type(exc).__name__}: {_short(exc)})")
@@ -420,6 +418,9 @@ def part_score(part_id):
     if len(decided) < len(hid) or not hid:
         line += " (hidden checks run then)"
     print(line)
+    for note in dict.fromkeys(r["ecf"] for r in mine if r["ecf"]):
+        which = ", ".join(str(r["position"]) for r in mine if r["ecf"] == note)
+        print(f"check{'s' if ',' in which else ''} {which}: {note}")
     evidence = ""
     passed_vis = [r for r in vis if r["passed"] and not r["ecf"]]
     if passed_vis and hid and not any(r["passed"] for r in hid):

@@ -82,7 +82,7 @@ def summarise(spec, results) -> ClassSummary:
         statuses[r.status] = statuses.get(r.status, 0) + 1
     lost_by = {m.name: set(m.loses) for m in spec.mistakes}
 
-    def explained(r):  # later parts that call a function with a recognised misconception lose with it
+    def explained(r):  # the parts a recognised misconception is made in (later parts are carried forward)
         return set().union(*[lost_by.get(p.misconception, set()) for p in r.parts.values() if p.misconception])
 
     parts = []
@@ -101,6 +101,7 @@ def summarise(spec, results) -> ClassSummary:
         own = [p for p in spec.parts.values() if p.function == m.replaces]
         lost = [p.name for p in own if p.name in m.loses] or [p.name for p in own]
         question, where = hint_of(spec, lost[0]) if lost else ("", "")
+        question = m.hint or question     # the question these students were asked (hints by failure mode)
         broken = sorted(misconception_rules(spec, m))
         if broken:  # what these students were told is the rule's hint, not the part's question
             told = next(r["hint"] for r in FORBIDDEN if r["id"] == broken[0])

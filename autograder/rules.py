@@ -274,8 +274,8 @@ def judge(name, rec, expected, tol, select=None):
 
 
 def short(value, n=120) -> str:
-    """A plain value as JSON, cut to ``n`` characters (what a visible check's message shows)."""
-    text = json.dumps(value)
+    """A plain value as Python writes it, cut to ``n`` characters (what a visible check's message shows)."""
+    text = repr(value)
     return text if len(text) <= n else text[:n - 3] + "..."
 
 

@@ -72,23 +72,25 @@ class AssignmentSpec:
         """The reference functions' sources in notebook order (what a correct notebook defines)."""
         return [textwrap.dedent(inspect.getsource(self.reference[f])) for f in self.functions]
 
-    def mistake_namespace(self, m):
+    def mistake_namespace(self, m, on_top=()):
         """The namespace of a notebook holding the reference solution with mistake ``m`` in place of the
         function it replaces (:func:`autograder.authoring.run_cells`: the setup cell, the reference
-        functions in notebook order, then ``m``'s source), built once per mistake. Later functions that
-        call the replaced one see the mistake, as in a notebook run top to bottom."""
+        functions in notebook order, then the sources of the mistakes ``on_top`` (made upstream too) and
+        ``m``'s), built once per combination. Later functions that call the replaced one see the
+        mistake, as in a notebook run top to bottom."""
         spaces = self.cache.setdefault("mistake_ns", {})
-        if m.name not in spaces:
-            spaces[m.name] = run_cells(self.reference_sources() + [m.source])  # course data: fails loudly
-        return spaces[m.name]
+        key = (m.name, *(u.name for u in on_top))
+        if key not in spaces:   # course data: fails loudly
+            spaces[key] = run_cells(self.reference_sources() + [u.source for u in on_top] + [m.source])
+        return spaces[key]
 
-    def mistake_values(self, m, part) -> dict:
+    def mistake_values(self, m, part, on_top=()) -> dict:
         """``{case index: plain, selected value or None (it raised)}`` of ``part``'s function in ``m``'s
-        namespace (cached)."""
+        namespace (cached; ``on_top``: mistakes made upstream as well)."""
         table = self.cache.setdefault("mistake_values", {})
-        key = (m.name, part.name)
+        key = (m.name, part.name, *(u.name for u in on_top))
         if key not in table:
-            fn, out = self.mistake_namespace(m)[part.function], {}
+            fn, out = self.mistake_namespace(m, on_top)[part.function], {}
             for c in part.cases:
                 try:
                     out[c.index] = rules.selected(rules.to_plain(fn(*c.inputs, **c.kwargs)), c.select)

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import ast
 import copy
-import json
 from dataclasses import dataclass, field
 
 from autograder import rules
@@ -215,21 +214,23 @@ def _same_values(values, theirs, part, tol=None) -> bool:
         return False
 
 
-def _misconception_for(spec, part, values, forbidden_ids=()):
-    """The known mistake whose output is the student's on every case of ``part`` (within its ``tol``).
+def _misconception_for(spec, part, values, forbidden_ids=(), on_top=()):
+    """The known mistake whose output is the student's on every case of ``part`` (within its ``tol``),
+    alone or on top of the mistakes ``on_top`` recognised upstream (both made).
 
     When several are (one function, two mistakes with the same values on this part), the one that
     breaks the same FORBIDDEN rules as the student's code is preferred, then the closest match (the
     mistake recognised at the part's own tolerance before one recognised only at a looser one).
     """
-    found = [m for m in spec.mistakes if m.replaces == part.function
-             and _same_values(values, _values_of(spec, m, part), part, m.tol)]
-    if not found:
-        return None
-    want = set(forbidden_ids)
-    same = [m for m in found if misconception_rules(spec, m) == want] or found
-    exact = [m for m in same if _same_values(values, _values_of(spec, m, part), part)]
-    return (exact or same)[0]
+    for base in ((), tuple(on_top)) if on_top else ((),):
+        found = [m for m in spec.mistakes if m.replaces == part.function
+                 and _same_values(values, spec.mistake_values(m, part, base), part, m.tol)]
+        if found:
+            want = set(forbidden_ids)
+            same = [m for m in found if misconception_rules(spec, m) == want] or found
+            exact = [m for m in same if _same_values(values, spec.mistake_values(m, part, base), part)]
+            return (exact or same)[0]
+    return None
 
 
 # ---- error carried forward ------------------------------------------------------------------------------
@@ -274,7 +275,7 @@ def _on_top_of_calls(spec, part, case, calls):
             glb[f].__kwdefaults__ = fn.__kwdefaults__
         differs = []
 
-        def stub_for(g, book, ref):
+        def stub_for(g, book, ref, differs=differs, revive=revive):
             def stub(*args, **kwargs):
                 key = rules.call_key(ref, args, kwargs)
                 if key not in book:
@@ -304,17 +305,10 @@ def _on_top_of_calls(spec, part, case, calls):
 
 
 def _carried_forward(spec, part, case, rec, value, recognised):
-    """What ``value`` (wrong against the reference) is right on top of, or "": the student's own entry
-    it follows from (``Part.follows``), the student's own upstream values the kernel recorded, or a
-    known mistake recognised on an upstream part (``recognised``: {function: mistake})."""
-    full = rec.get("value")
-    if part.follows and isinstance(full, dict) and isinstance(full.get(part.follows), str):
-        own = full[part.follows]
-        keys = [case.select] if isinstance(case.select, str) else list(case.select or [])
-        if own in part.follows_map and keys:
-            want = {k: part.follows_map[own] for k in keys}
-            if rules.matches(value, want, case.tol):
-                return f"right on top of your own `{part.follows}` ({own!r}) (error carried forward)"
+    """What ``value`` (wrong against the reference) is right on top of, or "": the student's own upstream
+    values the kernel recorded, a known mistake recognised on an upstream part (``recognised``:
+    {function: mistake}), or the student's own entry of the same result it follows from
+    (``Part.follows``), the deepest explanation first."""
     calls = rec.get("calls")
     if isinstance(calls, dict) and calls:
         got = _on_top_of_calls(spec, part, case, calls)
@@ -333,6 +327,14 @@ def _carried_forward(spec, part, case, rec, value, recognised):
                 return f"right on top of your own `{g}` (error carried forward)"
         except Exception:  # noqa: BLE001
             pass
+    full = rec.get("value")
+    if part.follows and isinstance(full, dict) and isinstance(full.get(part.follows), str):
+        own = full[part.follows]
+        keys = [case.select] if isinstance(case.select, str) else list(case.select or [])
+        if own in part.follows_map and keys:
+            want = {k: part.follows_map[own] for k in keys}
+            if rules.matches(value, want, case.tol):
+                return f"right on top of your own `{part.follows}` ({own!r}) (error carried forward)"
     return ""
 
 
@@ -439,15 +441,14 @@ def grade(spec, student, raw, status, submitted_nb=None, test_sources=()) -> Sub
             pr.forbidden = [h["id"] for h in hits]
         state[part.name] = (pr, prs, values, checks)
     # pass 2: the misconceptions recognised in each part's own values
-    found = {}
-    for part in spec.parts.values():
+    found, recognised = {}, {}
+    for part in spec.parts.values():   # notebook order: a function's upstream parts come first
         pr, _, values, checks = state[part.name]
         if any(not k.passed for k in checks):
-            found[part.name] = _misconception_for(spec, part, values, pr.forbidden)
-    recognised = {}
-    for name, m in found.items():
-        if m is not None:
-            recognised.setdefault(spec.parts[name].function, m)
+            up = [m for g, m in recognised.items() if g in spec.upstream(part.function)]
+            found[part.name] = m = _misconception_for(spec, part, values, pr.forbidden, up)
+            if m is not None:
+                recognised.setdefault(part.function, m)
     # pass 3: error carried forward, then the scores, the evidence, the notes and the hints
     for part in spec.parts.values():
         pr, prs, values, checks = state[part.name]

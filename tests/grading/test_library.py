@@ -5,6 +5,10 @@
 * every honest mistake (solutions/<assignment>/mistakes.py) loses exactly its parts, keeps the points of the
   checks it passes, fails a visible check of each part it loses, gets a hint, and is never called a
   copy; every part has such a mistake exposed by a visible check;
+* error carried forward: a mistake loses points only in the part(s) where it is made; a later part
+  computed correctly on top of it earns full points with a note saying so, from the kernel's record
+  of the student's own upstream values and, for an older record, from the named upstream mistake;
+* near misses: a variant of a known mistake is recognised within the mistake's own tolerance;
 * forbidden names are found by what is referenced, never by variable names, the same in the kernel and
   in the grader's reading of the source;
 * every cited book section exists.
@@ -116,6 +120,151 @@ def test_each_honest_mistake_loses_exactly_its_parts_and_keeps_the_rest(spec):
         # a look-alike of its own (ch08's campaign_detects after a wrong fusion_step_1d used to be)
         named = {p.misconception for p in r.parts.values() if p.misconception}
         assert named <= {m.name}, (m.name, named)
+
+
+def _moved(spec, m, part):
+    """The cases of ``part`` whose value on top of mistake ``m`` differs from the reference's."""
+    values = spec.mistake_values(m, part)
+    return [c for c in part.cases if values[c.index] is None or not rules.matches(values[c.index], c.expected, c.tol)]
+
+
+@pytest.mark.parametrize("upstream", [True, False], ids=["recorded-calls", "named-mistake"])
+def test_each_mistake_loses_points_only_where_it_is_made_and_is_carried_forward(spec, upstream):
+    """A mistake's ``loses`` are parts of the function it replaces; every later part computed correctly
+    on top of it (the reference's function calling the mistaken one) earns full points, and the checks
+    that differ from the reference's answer say "right on top of your own `f` (error carried forward)".
+    ``upstream``: the kernel records the calls to the student's own upstream functions (the helper
+    cell does), or not (an older record: the upstream mistake must then be recognised by name)."""
+    carried = 0
+    for m in spec.mistakes:
+        own = {p.name for p in spec.parts.values() if p.function == m.replaces}
+        assert set(m.loses) <= own, (m.name, "loses a part where it is not made", sorted(set(m.loses) - own))
+        r = L.grade_sources(spec, [m.source], student=m.name, upstream=upstream)
+        assert sorted(n for n, p in r.parts.items() if p.score < p.points) == sorted(m.loses), m.name
+        for part in spec.parts.values():
+            moved = _moved(spec, m, part)
+            if part.name in m.loses or not moved:
+                continue
+            p = r.parts[part.name]
+            assert p.score == pytest.approx(p.points), (m.name, part.name, L.messages(r))
+            passed_by = {c.index: c.carried for c in p.cases}
+            assert all(passed_by[c.index] for c in moved), (m.name, part.name, passed_by)
+            own_entry = f"`{part.follows}`" if part.function == m.replaces else f"`{m.replaces}`"
+            assert f"right on top of your own {own_entry}" in " ".join(p.notes), (m.name, p.notes)
+            assert "(error carried forward)" in " ".join(p.notes) and p.misconception is None
+            carried += 1
+    assert carried or spec.name not in ("ch02-nees", "ch06-trajectories", "ch08-lab", "ch09-drills",
+                                        "ch10-mission-margin"), f"{spec.name}: no error carried forward tested"
+
+
+ECF_EXAMPLES = [  # issue 22's three examples: (assignment, the mistake, the later part, what it is on top of)
+    ("ch10-mission-margin", "two-sided z for a one-sided spec", "drift_headroom", "`breakeven_drift`"),
+    ("ch08-lab", "actual variance computed with the assumed R", "campaign_detects", "`fusion_step_1d`"),
+    ("ch08-lab", "reported variance K times the prior", "campaign_detects", "`fusion_step_1d`"),
+    ("ch09-drills", "single-run band for a campaign average", "interview_consequence", "`diagnosis`"),
+    ("ch09-drills", "single-run band for a campaign average", "interview_fix", "`diagnosis`"),
+    ("ch09-drills", "band not divided by runs", "interview_fix", "`diagnose_average_nees`"),
+]
+
+
+@pytest.mark.parametrize("assignment,mistake,part,on_top", ECF_EXAMPLES)
+def test_error_carried_forward_in_the_issues_examples(assignment, mistake, part, on_top):
+    spec = load_spec(REPO / "solutions", assignment)
+    m = next(x for x in spec.mistakes if x.name == mistake)
+    assert _moved(spec, m, spec.parts[part]), "the example must change the later part's answers"
+    for upstream in (True, False):
+        p = L.grade_sources(spec, [m.source], upstream=upstream).parts[part]
+        notes = " ".join(p.notes)
+        assert p.score == p.points and f"right on top of your own {on_top}" in notes and "(error carried forward)" in notes
+
+
+UNKNOWN_UPSTREAM = {  # wrong upstream functions that are NOT in the library (no named mistake to match)
+    "ch10-mission-margin": ("def breakeven_drift(length, sd, radius, target=0.95):\n"
+                            "    return float((radius - 1.7 * sd) / length)\n", "drift_headroom"),
+    "ch09-drills": ("def diagnose_average_nees(average, dof, runs, confidence=0.95):\n"
+                    "    lo, hi = 0.5 * dof, 1.5 * dof\n"
+                    "    v = 'overconfident' if average > hi else 'underconfident' if average < lo else 'consistent'\n"
+                    "    return {'verdict': v, 'band': (lo, hi), 'variance_factor': dof / average,\n"
+                    "            'gate_width_factor': math.sqrt(dof / average)}\n", "interview_diagnosis"),
+}
+
+
+@pytest.mark.parametrize("assignment", sorted(UNKNOWN_UPSTREAM))
+def test_an_unrecognised_upstream_mistake_is_carried_forward_from_the_recorded_calls(assignment):
+    """The kernel records the student's own upstream values, so a later part right on top of an upstream
+    mistake nobody listed earns its points too; without that record (an older kernel) it cannot."""
+    spec = load_spec(REPO / "solutions", assignment)
+    src, part = UNKNOWN_UPSTREAM[assignment]
+    r = L.grade_sources(spec, [src])
+    upstream = next(p for p in spec.parts.values() if p.function == L._defined(src))
+    assert r.parts[upstream.name].score < r.parts[upstream.name].points
+    assert r.parts[upstream.name].misconception is None          # not a known mistake
+    p = r.parts[part]
+    assert p.score == p.points and "(error carried forward)" in " ".join(p.notes), L.messages(r)
+    assert L.grade_sources(spec, [src], upstream=False).parts[part].score < p.points
+
+
+def test_a_later_part_wrong_on_top_of_the_upstream_mistake_too_is_not_carried_forward():
+    """Both wrong (the two-sided z upstream and the ratio without the minus one downstream): the later
+    part is not right on top of anything and loses its points, with its own misconception's hint."""
+    spec = load_spec(REPO / "solutions", "ch10-mission-margin")
+    by = {m.name: m for m in spec.mistakes}
+    r = L.grade_sources(spec, [by["two-sided z for a one-sided spec"].source,
+                               by["headroom as a ratio, without the minus one"].source])
+    p = r.parts["drift_headroom"]
+    assert p.score < p.points and not any(c.carried for c in p.cases)
+    assert p.misconception == "headroom as a ratio, without the minus one"
+
+
+# ---- near misses ----------------------------------------------------------------------------------------
+NEAR_MISS = ("def campaign_variance_ratios(errors, P):\n"
+             "    e = np.asarray(errors, float)\n"
+             "    M = e.shape[0]\n"
+             "    var = np.sum((e - e.mean(axis=0))**2, axis=0) / (M - 1)\n"
+             "    return list(np.sqrt(np.mean(var, axis=0) / np.mean(np.diagonal(P, axis1=1, axis2=2), axis=0)))\n")
+
+
+def test_a_near_miss_is_recognised_within_the_mistakes_own_tolerance(tmp_path):
+    """ch05's ratio of standard deviations, computed the book's way (mean removed, 1/(M-1)), differs a
+    little from the library's variant (1/M, no mean removed): recognised when the mistake's ``tol``
+    covers its variants' spread, not at the part's 1e-9, and counted in misconceptions.csv."""
+    import dataclasses
+
+    from autograder import report
+
+    base = load_spec(REPO / "solutions", "ch05-campaigns")
+    name = "ratio of standard deviations, not of variances"
+    m = next(x for x in base.mistakes if x.name == name)
+    part = base.parts["campaign_variance_ratios"]
+    ns, _ = L.notebook(base, [NEAR_MISS])
+    spread = max(_distance(rules.to_plain(ns[part.function](*c.inputs, **c.kwargs)), base.mistake_values(m, part)[c.index])
+                 for c in part.cases)
+    assert 0 < spread < 0.05, spread
+    for tol, named in ((3 * spread, True), (spread / 10, False)):
+        spec = dataclasses.replace(base, cache={}, mistakes=tuple(dataclasses.replace(x, tol=tol) if x is m else x
+                                                                  for x in base.mistakes))
+        r = L.grade_sources(spec, [NEAR_MISS], student="near")
+        assert (r.parts[part.name].misconception == name) is named, (tol, r.parts[part.name].notes)
+        assert r.parts[part.name].score < part.points
+        path = report.write_misconceptions_csv(tmp_path / f"m{named}.csv", spec, [r])
+        row = next(iter(__import__("csv").DictReader(path.open())))
+        assert row[name] == ("1" if named else "0")
+
+
+def test_a_recognised_mistakes_hint_is_the_question_asked():
+    """A mistake's ``hint`` replaces the part's question on a wrong value it explains (not on others)."""
+    import dataclasses
+
+    base = load_spec(REPO / "solutions", "ch02-nees")
+    m = next(x for x in base.mistakes if x.name == "diagonal of P only")
+    ask = "Which entries of P does your NEES read?"
+    spec = dataclasses.replace(base, cache={}, mistakes=tuple(dataclasses.replace(x, hint=ask) if x is m else x
+                                                              for x in base.mistakes))
+    r = L.grade_sources(spec, [m.source])
+    failed = [c.message for c in r.parts["nees"].cases if not c.passed]
+    assert failed and all(f"Hint: {ask} (reread Chapter 2, 'The statistic')" in msg for msg in failed)
+    other = next(x for x in base.mistakes if x.name == "whitening by standard deviations")
+    assert ask not in " ".join(L.messages(L.grade_sources(spec, [other.source])))
 
 
 def test_every_part_has_a_headline_mistake_exposed_by_a_visible_check():
