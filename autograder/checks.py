@@ -432,11 +432,13 @@ def part_score(part_id):
     score, note = part_points([r for r in mine if r["decided"]], evidence)
     if note:
         print(note)
-    wrong = [r for r in mine if r["decided"] and not r["passed"] and r["mode"] == "value"]
+    found = _recognise(part_id)
+    # a wrong value gets a hint; so does the wrong shape a known mistake gives
+    wrong = [r for r in mine if r["decided"] and not r["passed"]
+             and (r["mode"] == "value" or (r["mode"] == "kind" and found))]
     if wrong:
         up = [f for f in table.get("up") or [] if _failing(f)]
         where = (table.get("*") or ["", ""])[1]
-        found = _recognise(part_id)
         questions = table.get("q") or {}
         if up and not found:
             print(f"Hint: `{table.get('fn', '')}` calls your `{up[0]}`, which fails its own checks above: fix "

@@ -219,7 +219,7 @@ def kind_error(value, expected, where="") -> str:
         if not isinstance(value, list):
             return f"expected {_expected_kind(expected)}{at}, got {describe(value)}"
         if len(value) != len(expected):
-            return f"expected {len(expected)} entries{at}, got {len(value)}"
+            return f"expected {len(expected)} entr{'y' if len(expected) == 1 else 'ies'}{at}, got {len(value)}"
         for i, (v, e) in enumerate(zip(value, expected)):
             bad = kind_error(v, e, f"entry {i + 1}" + (f" of {where}" if where else ""))
             if bad:

@@ -482,7 +482,9 @@ def grade(spec, student, raw, status, submitted_nb=None, test_sources=()) -> Sub
             pr.notes.append(f"This looks like a known misconception: {m.name}.")
         for k in checks:
             msg = k.message
-            if not k.passed and k.mode == "value":
+            # a wrong value gets the hint; so does the wrong shape a known mistake gives (a list over time
+            # where one per axis is expected is that mistake)
+            if not k.passed and (k.mode == "value" or (k.mode == "kind" and m is not None)):
                 question = (m.hint if m is not None and m.hint else None) or k.case.question or part.question
                 msg = f"{msg}. Hint: {question} (reread {part.where})"
             pr.cases.append(CaseResult(k.case.index, k.case.visible, k.case.points, k.passed, msg,

@@ -174,7 +174,7 @@ def test_local_mode_prints_and_never_raises(capsys, monkeypatch):
     monkeypatch.delenv("AUTOGRADER_EMIT", raising=False)
     monkeypatch.delenv("AUTOGRADER_REFERENCE", raising=False)
     checks._RESULTS.clear()
-    checks.HINTS["t/p"] = {"*": ["Did you double it?", "Chapter 0, 'Doubling'"]}
+    checks.HINTS["t/p"] = {"*": ["Did you double it?", "Chapter 0, 'Doubling'"], "name": "p", "pts": 8.0}
 
     def f(x):
         return 2 * x
@@ -190,12 +190,119 @@ def test_local_mode_prints_and_never_raises(capsys, monkeypatch):
     assert checks.check("t/p", "f", f, args=(5.0,), points=1.0) is None  # hidden: decided by the grader
     assert checks.part_score("t/p") == 1.0
     captured = capsys.readouterr()
-    assert "FAILED t/p" in captured.out and captured.err == ""
-    assert "expected a function named 'f'" in captured.out  # the contract name is required
-    assert "visible checks 1/3; hidden checks run at grading" in captured.out
+    assert "FAILED p (check 2)" in captured.out and "FAILED p (check 3)" in captured.out and captured.err == ""
+    assert "expected a function named `f`" in captured.out  # the contract name is required
+    assert "p: visible 1/3 · 8 points at grading (hidden checks run then)" in captured.out
     assert "Hint: Did you double it? (reread Chapter 0, 'Doubling')" in captured.out
     checks._RESULTS.clear()
     checks.HINTS.clear()
+
+
+# ---- the kernel's feedback, through the notebook's own cells, against the grader's ---------------------
+def kernel_run(spec, replacements=(), runs=1):
+    """Run the notebook as a student does (no grader): the helper cell, then each part's released test
+    cell, ``runs`` times; ``{part: (printed text of the last run, part_score's value)}``."""
+    import contextlib
+    import io
+
+    from autograder import cells
+
+    ns, _ = library.notebook(spec, replacements)
+    exec(cells.helper_cell(spec.hints()), ns)
+    if spec.data:
+        exec(spec.data, ns)   # the locked data cell
+    out = {}
+    for part in spec.parts.values():
+        src = cells.test_cell(part)
+        src = src.split("### BEGIN HIDDEN TESTS")[0] + src.split("### END HIDDEN TESTS")[1]
+        body, last = src.rsplit("\n", 1)
+        for _ in range(runs):
+            buf = io.StringIO()
+            with contextlib.redirect_stdout(buf):
+                exec(body, ns)
+                value = eval(last, ns)
+        out[part.name] = (buf.getvalue(), value)
+    return out
+
+
+MODES = {   # a wrong nees of each failure mode: what kernel and grader say, and whether a hint follows
+    "forbidden": ("def nees(e, P):\n    return float(e @ np.linalg.inv(P) @ e)\n", "no explicit inverse", False),
+    "todo": ("def nees(e, P):\n    raise NotImplementedError()\n", "is not written yet", False),
+    "error": ("def nees(e, P):\n    return float(e @ np.linalg.solve(P, e)) + 'x'\n", "raised TypeError", False),
+    "shape": ("def nees(e, P):\n    return np.atleast_1d(e @ np.linalg.solve(P, e))\n",
+              "expected a single number (a float), got a list of 1 number (a shape-(1,) array?)", False),
+    "value": ("def nees(e, P):\n    return float(np.sum(e**2 / np.diag(P)))\n", "the expected answer is", True),
+}
+
+
+@pytest.mark.parametrize("mode", sorted(MODES))
+def test_the_kernel_and_the_grader_give_the_same_feedback_by_failure_mode(mode, monkeypatch):
+    """Forbidden: the rule alone; NotImplementedError: write the function; an exception: what it raised;
+    a shape-(1,) array: what was expected; only a wrong value gets the misconception's hint, the same one
+    and the same check numbers in the notebook and in the grader's feedback."""
+    monkeypatch.delenv("AUTOGRADER_EMIT", raising=False)
+    monkeypatch.delenv("AUTOGRADER_REFERENCE", raising=False)
+    spec = load_spec(SOLUTIONS, "ch02-nees")
+    src, says, hinted = MODES[mode]
+    text, value = kernel_run(spec, [src])["nees"]
+    part = library.grade_sources(spec, [src]).parts["nees"]
+    failed = [c for c in part.cases if not c.passed]
+    assert failed and all(says in c.message for c in failed if c.visible or mode != "value"), \
+        [c.message for c in failed]
+    assert says in text and value is not None and value < spec.parts["nees"].points
+    hint = f"Hint: {spec.parts['nees'].question} (reread {spec.parts['nees'].where})"
+    assert (hint in text) is hinted and all((hint in c.message) is hinted for c in failed if c.visible)
+    kernel_numbers = sorted(int(n) for n in __import__("re").findall(r"FAILED nees \(check (\d+)\)", text))
+    assert kernel_numbers == sorted(c.position for c in failed if c.visible)
+
+
+def test_a_tuple_where_a_dict_is_expected_says_so():
+    spec = load_spec(SOLUTIONS, "ch09-drills")
+    src = ("def interview_drill(average, dof, runs, confidence=0.95):\n"
+           "    return ('underconfident', 'gates_too_wide', 'lower_noise')\n")
+    text = kernel_run(spec, [src])["interview_diagnosis"][0]
+    r = library.grade_sources(spec, [src])
+    want = "expected a dict with the keys diagnosis, got a list or tuple of 3 entries"
+    assert want in text and "Hint:" not in text
+    assert all(want in c.message and "Hint:" not in c.message for c in r.parts["interview_diagnosis"].cases)
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_check_numbers_are_the_cells_on_every_run(name, monkeypatch):
+    """For every mistake: the notebook's FAILED lines number the checks as the grader's feedback does
+    (their position in the test cell), after a re-run too; the kernel's hint is one of the grader's."""
+    import re
+
+    monkeypatch.delenv("AUTOGRADER_EMIT", raising=False)
+    monkeypatch.delenv("AUTOGRADER_REFERENCE", raising=False)
+    spec = load_spec(SOLUTIONS, name)
+    for m in spec.mistakes:
+        kernel = kernel_run(spec, [m.source], runs=2)
+        r = library.grade_sources(spec, [m.source])
+        for pname, (text, value) in kernel.items():
+            label = spec.parts[pname].name
+            shown = sorted(int(n) for n in re.findall(rf"FAILED {label} \(check (\d+)\)", text))
+            failed = [c for c in r.parts[pname].cases if not c.passed and c.visible]
+            assert shown == sorted(c.position for c in failed), (m.name, pname, text)
+            hints = re.findall(r"^Hint: (.*)$", text, re.M)
+            grader = {c.message.split("Hint: ", 1)[1] for c in failed if "Hint: " in c.message}
+            assert all(h in grader or "calls your" in h for h in hints), (m.name, pname, hints, grader)
+            assert (value is None) == (not failed), (m.name, pname, value)
+
+
+def test_error_carried_forward_in_the_kernel_too(monkeypatch):
+    monkeypatch.delenv("AUTOGRADER_EMIT", raising=False)
+    monkeypatch.delenv("AUTOGRADER_REFERENCE", raising=False)
+    spec = load_spec(SOLUTIONS, "ch10-mission-margin")
+    m = next(x for x in spec.mistakes if x.name == "two-sided z for a one-sided spec")
+    text, value = kernel_run(spec, [m.source])["drift_headroom"]
+    assert value is None and "FAILED" not in text
+    assert "right on top of your own `breakeven_drift` (error carried forward)" in text
+    spec = load_spec(SOLUTIONS, "ch09-drills")
+    m = next(x for x in spec.mistakes if x.name == "single-run band for a campaign average")
+    for part in ("interview_consequence", "interview_fix"):
+        text, value = kernel_run(spec, [m.source])[part]
+        assert value is None and "right on top of your own `diagnosis`" in text, text
 
 
 def test_passing_only_the_visible_examples_scores_zero_with_evidence():
