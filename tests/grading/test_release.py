@@ -104,3 +104,48 @@ def test_student_bundle_has_the_notebooks_and_no_solutions(tmp_path):
     for case in ("np.array([1.0, 0.5, -0.2])",):  # a hidden input of ch02-nees
         assert case not in text
     assert main(["bundle", str(out)]) == 2  # never over an existing bundle
+
+
+def _completed(name):
+    """A student's completed copy of the released notebook: each solution cell holds the reference
+    function (as a student who solved it would write), each written answer some text."""
+    from autograder.spec import load_spec
+
+    nb = json.loads((REPO / "exercises" / name / f"{name}.ipynb").read_text())
+    spec = load_spec(REPO / "solutions", name)
+    sources = dict(zip(spec.functions, spec.reference_sources()))
+    for cell in nb["cells"]:
+        meta = cell["metadata"].get("nbgrader", {})
+        if meta.get("solution") and cell["cell_type"] == "code":
+            cell["source"] = sources[meta["grade_id"]]
+        elif meta.get("solution"):
+            cell["source"] = "My answer, with the chapter's numbers."
+    return nb
+
+
+@pytest.mark.grading
+@pytest.mark.timeout(900)
+def test_nbgrader_validate_agrees_with_the_checks(tmp_path, monkeypatch):
+    """nbgrader's own Validate (the validator the lab extension's button and `nbgrader validate` run):
+    a notebook whose visible checks all pass validates as a success, the blank release does not."""
+    from nbgrader.validator import Validator
+    from traitlets.config import Config
+
+    monkeypatch.delenv("AUTOGRADER_EMIT", raising=False)
+    monkeypatch.delenv("AUTOGRADER_REFERENCE", raising=False)
+    cases = [("ch02-nees", _completed("ch02-nees"), True), ("ch07-trials", _completed("ch07-trials"), True),
+             ("ch02-nees", json.loads((REPO / "exercises" / "ch02-nees" / "ch02-nees.ipynb").read_text()), False)]
+    for k, (name, nb, ok) in enumerate(cases):
+        path = tmp_path / str(k) / f"{name}.ipynb"
+        path.parent.mkdir()
+        path.write_text(json.dumps(nb))
+        c = Config()
+        c.Execute.timeout = 120
+        results = Validator(config=c).validate(str(path))
+        assert not results.get("changed") and not results.get("type_changed"), (name, results)
+        failed = results.get("failed", [])
+        if ok:
+            assert failed == [], (name, [f["raw_error"][:300] for f in failed])
+        else:
+            assert len(failed) == sum(1 for c in nb["cells"] if c["metadata"].get("nbgrader", {}).get("grade")
+                                      and c["cell_type"] == "code"), (name, len(failed))

@@ -342,7 +342,7 @@ async def _run_notebooks(names, cwd, limit=3):
 @pytest.mark.timeout(120)
 def test_notebooks_execute_with_full_marks(tmp_path):
     """Every source notebook runs top to bottom (< 20 s each, without the repository on the path) and
-    every test cell returns its points, hidden checks included (decided with $AUTOGRADER_REFERENCE)."""
+    every test cell passes all its checks, hidden ones included (decided with $AUTOGRADER_REFERENCE)."""
     import asyncio
 
     old = {k: os.environ.get(k) for k in ("PYTHONPATH", "AUTOGRADER_REFERENCE", "AUTOGRADER_EMIT")}
@@ -366,12 +366,12 @@ def test_notebooks_execute_with_full_marks(tmp_path):
             assert not [o for o in c.outputs if o.get("name") == "stderr" or o.output_type == "error"], (
                 assignment, meta["grade_id"], c.outputs)
             if meta["grade"] and c.cell_type == "code":
+                # every check passed: part_score returns None (nbgrader's full credit, nothing that reads
+                # like a partial score) and prints "<part>: visible n/n · other checks m/m · P points at grading"
                 results = [o for o in c.outputs if o.output_type == "execute_result"]
-                assert results, (assignment, meta["grade_id"], "test cell returned nothing")
-                assert float(results[-1]["data"]["text/plain"]) == pytest.approx(meta["points"]), (
-                    assignment, meta["grade_id"], c.outputs)
+                assert results == [], (assignment, meta["grade_id"], c.outputs)
                 assert not [o for o in c.outputs if "FAILED" in o.get("text", "")], (assignment, c.outputs)
-                assert any("visible checks" in o.get("text", "") for o in c.outputs), c.outputs
+                assert any(f"{meta['points']:g} points at grading" in o.get("text", "") for o in c.outputs), c.outputs
 
 
 def test_recorded_streams_alarm_after_the_fault_not_before():

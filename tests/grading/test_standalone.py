@@ -107,17 +107,31 @@ def test_released_notebook_runs_with_only_numpy_scipy_and_a_kernel(bare_python, 
         assert errors == [], errors
         for cell in nb.cells:
             meta = cell.get("metadata", {}).get("nbgrader", {})
-            if not meta.get("grade"):
+            if not meta.get("grade") or cell.cell_type != "code":
                 continue
             part = spec.parts[meta["grade_id"][len("test_"):]]
             text = _text(cell)
             n_vis = sum(c.visible for c in part.cases)
-            score = float(next(o for o in cell.outputs if o.output_type == "execute_result")["data"]["text/plain"])
+            result = [o for o in cell.outputs if o.output_type == "execute_result"]
             lost = label == "wrong" and part.name in mistake.loses
+            line = f"{part.name}: visible {n_vis if not lost else ''}"
+            assert line in text and f"/{n_vis} · {part.points:g} points at grading (hidden checks run then)" in text, \
+                (part.name, text)
             if not lost:
-                assert f"visible checks {n_vis}/{n_vis}; hidden checks run at grading" in text, (part.name, text)
-                assert "FAILED" not in text
-                assert score == pytest.approx(sum(c.points for c in part.cases if c.visible))
+                assert f"{part.name}: visible {n_vis}/{n_vis} · " in text and "FAILED" not in text
+                assert result == [], (part.name, result)   # nothing that reads like a partial score
             else:
                 assert "FAILED" in text and f"(reread {part.where})" in text, (part.name, text)
+                score = float(result[0]["data"]["text/plain"])
                 assert score < sum(c.points for c in part.cases if c.visible), (part.name, score)
+
+
+def test_the_course_checks_cell_is_short_and_collapsed():
+    """The helper cell is a few lines (the rulebook compressed), hidden in JupyterLab (which keeps
+    ``jupyter.source_hidden`` across a save unless the student expands the cell), and locked."""
+    for assignment in ("ch02-nees", "ch07-trials"):
+        released = json.loads((REPO / "exercises" / assignment / f"{assignment}.ipynb").read_text())
+        cell = next(c for c in released["cells"] if c["metadata"].get("nbgrader", {}).get("grade_id") == "course_checks")
+        assert len("".join(cell["source"]).splitlines()) <= 10
+        assert cell["metadata"]["jupyter"] == {"source_hidden": True}
+        assert cell["metadata"]["nbgrader"]["locked"] and cell["metadata"]["editable"] is False
