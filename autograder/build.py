@@ -35,10 +35,11 @@ RULES = (
     "what it does), an explicit inverse (`np.linalg.inv`, `scipy.linalg.inv`, `pinv`: solve the system "
     "instead) or a library's ready-made Wilson interval. Run the *course checks* cell first (it needs "
     "only numpy, so this notebook works in any Jupyter). Each test cell runs the lesson's worked "
-    "examples and prints `visible checks k/n`; the grader adds hidden checks on other inputs, so the "
-    "function has to be right in general. After a failed check you get a question and the book section "
-    "to reread. Return numbers, tuples, lists, dicts or strings as each docstring says (numpy scalars "
-    "and arrays are fine)."
+    "examples and prints `visible k/n` and the part's points; the grader adds hidden checks on other "
+    "inputs, so the function has to be right in general. A failed check says how it failed; after a "
+    "wrong value you get a question and the book section to reread. A part that is right on top of your "
+    "own earlier answer keeps its points (error carried forward). Return numbers, tuples, lists, dicts "
+    "or strings as each docstring says (numpy scalars and arrays are fine)."
 )
 
 _MARK = re.compile(r"^<!-- (part|written): ([A-Za-z0-9_]+)(?: points=([0-9.]+))? -->[ \t]*$", re.M)

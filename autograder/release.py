@@ -122,7 +122,7 @@ def bundle(dest, exercises_dir=None, book_html=None) -> list[Path]:
         "# Evaluating State Estimators: exercises\n\n"
         "Open any notebook under `exercises/` in Jupyter (JupyterLab, VS Code, Colab, a hub). They need\n"
         "only numpy and scipy. Run the cells from the top: the *course checks* cell defines the checks,\n"
-        "each test cell runs the lesson's worked examples and prints `visible checks k/n`; your\n"
+        "each test cell runs the lesson's worked examples and prints `visible k/n`; your\n"
         "instructor's grader adds hidden checks on other inputs. Submit the notebook under its name.\n"
         + ("\nThe book is in `book/index.html`.\n" if (dest / "book").exists() else ""))
     written.append(readme)
