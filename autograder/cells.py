@@ -1,7 +1,7 @@
 """The code cells the exercise notebooks are made of: the locked helper cell and the test cells.
 
 The helper cell carries the source of :mod:`autograder.rules` and :mod:`autograder.checks` (one
-rulebook, copied verbatim at build time, zlib-compressed and base64-encoded so the cell is nine lines;
+rulebook, copied verbatim at build time, zlib-compressed and base64-encoded so the cell is eight lines;
 ``tests/grading`` checks the copies are current) and the hints table (compressed the same way, so
 that a student meets a hint after a failed check, not before trying).
 It defines only ``check`` and ``part_score`` in the notebook; everything else lives in a private
