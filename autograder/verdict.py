@@ -304,11 +304,12 @@ def _on_top_of_calls(spec, part, case, calls):
     return None
 
 
-def _carried_forward(spec, part, case, rec, value, recognised):
+def _carried_forward(spec, part, case, rec, value, recognised, follows_ok=True):
     """What ``value`` (wrong against the reference) is right on top of, or "": the student's own upstream
     values the kernel recorded, a known mistake recognised on an upstream part (``recognised``:
     {function: mistake}), or the student's own entry of the same result it follows from
-    (``Part.follows``), the deepest explanation first."""
+    (``Part.follows``, unless ``follows_ok`` is False: that entry's own part looks copied), the deepest
+    explanation first."""
     calls = rec.get("calls")
     if isinstance(calls, dict) and calls:
         got = _on_top_of_calls(spec, part, case, calls)
@@ -328,7 +329,7 @@ def _carried_forward(spec, part, case, rec, value, recognised):
         except Exception:  # noqa: BLE001
             pass
     full = rec.get("value")
-    if part.follows and isinstance(full, dict) and isinstance(full.get(part.follows), str):
+    if follows_ok and part.follows and isinstance(full, dict) and isinstance(full.get(part.follows), str):
         own = full[part.follows]
         keys = [case.select] if isinstance(case.select, str) else list(case.select or [])
         if own in part.follows_map and keys:
@@ -450,12 +451,20 @@ def grade(spec, student, raw, status, submitted_nb=None, test_sources=()) -> Sub
             if m is not None:
                 recognised.setdefault(part.function, m)
     # pass 3: error carried forward, then the scores, the evidence, the notes and the hints
+    looks_copied = set()
     for part in spec.parts.values():
         pr, prs, values, checks = state[part.name]
         upstream = {g: m for g, m in recognised.items() if g != part.function}
+        # no error carried forward on top of copied answers: the part that checks the entry this one
+        # follows from was zeroed for them, or passes its visible checks and none of its hidden ones (a
+        # lookup of the published answers, consistent with itself, is no honest error)
+        follows_ok = not part.follows or not any(
+            q.function == part.function and q.name in looks_copied
+            and part.follows in ([q.cases[0].select] if isinstance(q.cases[0].select, str) else q.cases[0].select or [])
+            for q in spec.parts.values())
         for k in checks:
             if k.mode == "value" and k.wrong:
-                notes = [_carried_forward(spec, part, k.case, r, v, upstream) for r, v in k.wrong]
+                notes = [_carried_forward(spec, part, k.case, r, v, upstream, follows_ok) for r, v in k.wrong]
                 if all(notes):
                     k.passed, k.mode, k.carried, k.message = True, None, notes[0], notes[0]
         carried = [k for k in checks if k.carried]
@@ -476,6 +485,10 @@ def grade(spec, student, raw, status, submitted_nb=None, test_sources=()) -> Sub
         if note:
             pr.notes.append(f"`{part.function}`: {note}")
             pr.copied = evidence
+        hidden = [k for k in checks if not k.case.visible]
+        if pr.copied or (hidden and not any(k.passed for k in hidden)
+                         and any(k.passed for k in checks if k.case.visible)):
+            looks_copied.add(part.name)
         m = found.get(part.name) if pr.score < part.points else None
         if m is not None:
             pr.misconception = m.name
