@@ -38,7 +38,7 @@ def whiten(e, P):
     return [float(x) for x in np.asarray(e, float) / np.sqrt(np.diag(P))]
 
 
-@wrong("band not divided by runs", loses=["nees_band", "nees_verdict"],
+@wrong("band not divided by runs", loses=["nees_band"],
        hint="Is your band the band of the sum of the runs' NEES, or of their average?")
 def nees_band(dof, runs, confidence=0.95):
     a = 1 - confidence

@@ -16,7 +16,7 @@ from scipy import stats
 from autograder.authoring import wrong
 
 
-@wrong("two-sided z for a one-sided spec", loses=["breakeven_drift", "drift_headroom"],
+@wrong("two-sided z for a one-sided spec", loses=["breakeven_drift"],
        hint="Only errors that are too large fail the spec: how many tails does the quantile you need leave out?")
 def breakeven_drift(length, sd, radius, target=0.95):
     z = stats.norm.ppf(1 - (1 - target) / 2)
