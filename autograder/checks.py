@@ -273,20 +273,42 @@ def _position(part_id, key, visible):
     return len(vis) + count[2]
 
 
-def _recognise(part_id):
-    """``(name, hint)`` of the known mistake whose values on the visible checks run so far are the
-    student's (within the mistake's tolerance, else the part's), when a value is wrong; else None."""
-    res = [r for r in _RESULTS.get(str(part_id), {}).values() if r["visible"] and r["decided"]]
-    if not res or all(r["passed"] and not r.get("ecf") for r in res):
-        return None
+def _matching(part_id, res):
+    """The known mistakes (``[(name, hint)]``, in the table's order) whose values on the results ``res``
+    are the student's (within the mistake's tolerance, else the part's)."""
+    found = []
     for name, hint, tol, values in _table(part_id).get("m") or []:
         try:
             if all(r["key"] in values and r["value"] is not None
                    and matches(r["value"], values[r["key"]], tol or r["tol"]) for r in res):
-                return name, hint
-        except Exception:  # noqa: BLE001
+                found.append((name, hint))
+        except Exception:  # noqa: BLE001 - a value of another structure is simply not this mistake
             continue
-    return None
+    return found
+
+
+def _recognise(part_id):
+    """``(name, hint)`` of the known mistake whose values on the visible checks run so far are the
+    student's (within the mistake's tolerance, else the part's), when a value is wrong; else None.
+
+    When several mistakes give the same visible values on this part (a verdict is one of three words),
+    the one that also gives the student's values on the other parts of the same function wins (ch05's
+    interval and verdict come from one ``paired_comparison``), as the grader's hidden checks would tell."""
+    res = [r for r in _RESULTS.get(str(part_id), {}).values() if r["visible"] and r["decided"]]
+    if not res or all(r["passed"] and not r.get("ecf") for r in res):
+        return None
+    found = _matching(part_id, res)
+    if len(found) > 1:
+        fn = _table(part_id).get("fn")
+        for pid, table in HINTS.items():
+            if pid == str(part_id) or table.get("fn") != fn:
+                continue
+            sib = [r for r in _RESULTS.get(pid, {}).values() if r["visible"] and r["decided"]]
+            also = {name for name, _ in _matching(pid, sib)} if sib else set()
+            narrowed = [f for f in found if f[0] in also]
+            if narrowed:
+                found = narrowed
+    return found[0] if found else None
 
 
 def _recognised_upstream(function):

@@ -49,7 +49,8 @@ def test_each_page_shows_its_exercise_widgets_and_glue_as_the_manifest_says(chap
         if name not in shown:
             shown.append(name)
     assert shown == list(chapter.widgets)
-    glued = re.findall(r"""\bglue\(\s*["']([^"']+)["']""", text)
+    # what the page records for its prose: lkb.put / put_md / put_list / put_figure (or myst-nb's glue)
+    glued = re.findall(r"""\b(?:glue|put|put_md|put_list|put_figure)\(\s*["']([^"']+)["']""", text)
     assert glued, f"{chapter.page} glues nothing"
     assert [g for g in glued if not g.startswith(chapter.glue)] == []
 

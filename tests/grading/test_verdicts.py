@@ -250,8 +250,15 @@ def test_the_kernel_and_the_grader_give_the_same_feedback_by_failure_mode(mode, 
     assert failed and all(says in c.message for c in failed if c.visible or mode != "value"), \
         [c.message for c in failed]
     assert says in text and value is not None and value < spec.parts["nees"].points
-    hint = f"Hint: {spec.parts['nees'].question} (reread {spec.parts['nees'].where})"
-    assert (hint in text) is hinted and all((hint in c.message) is hinted for c in failed if c.visible)
+    # the hint is the recognised mistake's question, else the case's, else the part's: whichever it is,
+    # the notebook and the grader ask the same one, and only after a wrong value
+    hints = set(__import__("re").findall(r"Hint: (.+)", text))
+    if hinted:
+        assert len(hints) == 1, text
+        (hint,) = hints
+        assert all(hint in c.message for c in failed if c.visible), [c.message for c in failed]
+    else:
+        assert not hints and not any("Hint:" in c.message for c in failed), (text, [c.message for c in failed])
     kernel_numbers = sorted(int(n) for n in __import__("re").findall(r"FAILED nees \(check (\d+)\)", text))
     assert kernel_numbers == sorted(c.position for c in failed if c.visible)
 
