@@ -250,7 +250,7 @@ def _run_id():
     try:
         get = getattr(sys.modules.get("IPython"), "get_ipython", None)
         return getattr(get(), "execution_count", None) if get else None
-    except Exception:  # noqa: BLE001
+    except Exception:  # noqa: BLE001 - outside IPython, or a shell without a count
         return None
 
 
@@ -363,7 +363,7 @@ def _local(name, rec, args, kwargs, expected, tol, select, part_id=""):
             return "", "decided by the grader", None
     try:
         wanted = selected(to_plain(expected), select) if expected is not None else None
-    except Exception:  # noqa: BLE001
+    except Exception:  # noqa: BLE001 - an expected value of no plain kind: decided by the grader
         wanted = None
     mode, msg, value = judge(name, rec, wanted, tol, select)
     if mode == "value":

@@ -284,7 +284,7 @@ def _on_top_of_calls(spec, part, case, calls):
                 try:
                     theirs = rules.to_plain(ref(*args, **kwargs))
                     same = rules.matches(mine, theirs, 1e-12)
-                except Exception:  # noqa: BLE001
+                except Exception:  # noqa: BLE001 - the recorded call fits no reference call: not the same
                     same = False
                 if not same and g not in differs:
                     differs.append(g)
@@ -317,7 +317,7 @@ def _carried_forward(spec, part, case, rec, value, recognised, follows_ok=True):
             try:
                 if rules.matches(value, got[0], case.tol):
                     return f"right on top of your own `{got[1][0]}` (error carried forward)"
-            except Exception:  # noqa: BLE001
+            except Exception:  # noqa: BLE001 - values of another structure: not carried forward
                 pass
     for g, m in recognised.items():
         if g not in spec.upstream(part.function):
@@ -326,7 +326,7 @@ def _carried_forward(spec, part, case, rec, value, recognised, follows_ok=True):
         try:
             if theirs is not None and rules.matches(value, theirs, case.tol):
                 return f"right on top of your own `{g}` (error carried forward)"
-        except Exception:  # noqa: BLE001
+        except Exception:  # noqa: BLE001 - values of another structure: not carried forward
             pass
     full = rec.get("value")
     if follows_ok and part.follows and isinstance(full, dict) and isinstance(full.get(part.follows), str):
