@@ -147,5 +147,8 @@ def test_nbgrader_validate_agrees_with_the_checks(tmp_path, monkeypatch):
         if ok:
             assert failed == [], (name, [f["raw_error"][:300] for f in failed])
         else:
-            assert len(failed) == sum(1 for c in nb["cells"] if c["metadata"].get("nbgrader", {}).get("grade")
-                                      and c["cell_type"] == "code"), (name, len(failed))
+            # every test cell fails, and so does every written answer left empty ("You did not provide a
+            # response.")
+            graded = [c for c in nb["cells"] if c["metadata"].get("nbgrader", {}).get("grade")]
+            assert len(failed) == len(graded), (name, len(failed), [f["source"][:60] for f in failed])
+            assert any(c["cell_type"] == "markdown" for c in graded), name
