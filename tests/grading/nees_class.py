@@ -17,7 +17,9 @@ NAME = "ch02-nees"
 SOLUTIONS = classroom.REPO / "solutions"
 
 #: how many students reproduce each misconception alone (besides the one ``mis<i>`` of each)
-EXTRA = {"diagonal of P only": 5, "whitening by standard deviations": 3, "band not divided by runs": 3,
+#: (ch02's judgment parts of issue 22 brought six more mistakes and alternatives, each with its own student:
+#: the repeats are fewer, so the class stays at 40)
+EXTRA = {"diagonal of P only": 2, "whitening by standard deviations": 1, "band not divided by runs": 2,
          "single-run band for a campaign average": 2, "explicit inverse": 1}
 TWO = [("diagonal of P only", "single-run band for a campaign average"),
        ("whitening by standard deviations", "band not divided by runs")]

@@ -54,7 +54,8 @@ def test_pending_points_then_a_manual_score_reaches_the_csv(tmp_path):
     (r,) = grade_batch(tmp_path / "subs", name, out, GradeOptions(jobs=1, progress=False, db=db))
     auto = sum(p.points for p in spec.parts.values())
     row = _rows(out)["ana"]
-    assert row[gid] == "pending" and float(row["pending"]) == spec.manual[gid]
+    # every written answer is pending until marked (ch10 has two since issue 22)
+    assert row[gid] == "pending" and float(row["pending"]) == pytest.approx(sum(spec.manual.values()))
     assert float(row["score"]) == pytest.approx(auto) and float(row["max_score"]) == pytest.approx(spec.max_score)
     html = (tmp_path / "out" / "feedback" / "ana" / name / f"{name}.html").read_text()
     assert "pending" in html
@@ -69,5 +70,5 @@ def test_pending_points_then_a_manual_score_reaches_the_csv(tmp_path):
         gb.db.commit()
     grade_batch(tmp_path / "subs", name, out, GradeOptions(jobs=1, progress=False, db=db))
     row = _rows(out)["ana"]
-    assert row[gid] == "0.6" and float(row["pending"]) == 0
+    assert row[gid] == "0.6" and float(row["pending"]) == pytest.approx(sum(spec.manual.values()) - spec.manual[gid])
     assert float(row["score"]) == pytest.approx(auto + 0.6)

@@ -85,7 +85,7 @@ def wait_for_news_prompt(page, ms=8_000):
 
 # ---------------------------------------------------------------- the start page (first: the default workspace)
 def test_the_student_lab_opens_on_the_start_page(student_lab, browser, tmp_path):
-    with lab_page(browser, student_lab, "/lab", tmp_path, "start", ready=".jp-RenderedMarkdown h1") as page:
+    with lab_page(browser, student_lab, "/lab", tmp_path, "start", ready=".jp-MarkdownCell h1") as page:
         view = page.locator(".jp-NotebookPanel .jp-Notebook")
         assert view.locator("h1").first.inner_text().startswith("Start here")
         assert page.locator(".lm-DockPanel .lm-TabBar-tab.lm-mod-current").inner_text().strip() == "START.ipynb"
@@ -190,8 +190,8 @@ def test_the_instructor_lab_keeps_them(instructor_lab, browser, tmp_path):
 # ---------------------------------------------------------------- exercises and chapters open as notebooks
 def test_a_released_exercise_opens_from_the_start_page(student_lab, browser, tmp_path):
     url = "/lab/workspaces/exercise/tree/exercises/START.ipynb"
-    with lab_page(browser, student_lab, url, tmp_path, "exercise", ready=".jp-RenderedMarkdown h1") as page:
-        page.locator(".jp-RenderedMarkdown a", has_text="ch02-nees").first.click()
+    with lab_page(browser, student_lab, url, tmp_path, "exercise", ready=".jp-MarkdownCell h1") as page:
+        page.locator(".jp-MarkdownCell a", has_text="ch02-nees").first.click()
         notebook = page.locator(".jp-NotebookPanel:visible .jp-Notebook")
         notebook.locator(".jp-Cell").first.wait_for(timeout=60_000)
         tab = page.locator(".lm-DockPanel .lm-TabBar-tab.lm-mod-current")
