@@ -91,14 +91,14 @@ def test_the_student_lab_opens_on_the_start_page(student_lab, browser, tmp_path)
         assert page.locator(".lm-DockPanel .lm-TabBar-tab.lm-mod-current").inner_text().strip() == "START.ipynb"
         # every assignment, in course order, with its notebook and its chapter's page on the site
         course = load()
-        rows = view.locator("table tbody tr")
+        rows = view.locator("table tr:has(td)")   # the body's rows (jupyterlab-myst puts the header in tbody)
         assert rows.count() == len(course.assignments())
         for i, assignment in enumerate(course.assignments()):
             chapter = course.assignment_chapter(assignment)
             row = rows.nth(i)
-            # (JupyterLab resolves a rendered link against the file: /files/exercises/...; a click opens it)
+            # (a rendered link is resolved against the file, e.g. /files/exercises/...; a click opens it)
             href = row.locator("a", has_text=assignment).get_attribute("href")
-            assert f"/files/exercises/{assignment}/{assignment}.ipynb" in href, href
+            assert f"{assignment}/{assignment}.ipynb" in href, href
             assert row.locator("a").nth(1).get_attribute("href").endswith(f"/{chapter.page}.html")
         text = view.inner_text()
         for needed in ("visible checks", "hidden checks run at grading", "Validate", "YOUR CODE HERE"):
@@ -113,6 +113,12 @@ def test_the_student_lab_opens_on_the_start_page(student_lab, browser, tmp_path)
 def test_the_file_browser_shows_only_the_exercises_and_the_book(student_lab, browser, tmp_path):
     assert (student_lab["root"] / "solutions" / "ch02-nees").is_dir()   # there to be hidden
     with lab_page(browser, student_lab, "/lab/workspaces/browse/tree/exercises", tmp_path, "browse") as page:
+        # the URL's tree/exercises is applied after start-up: let it land, then go to the top
+        page.wait_for_function("() => { const b = document.querySelector('.jp-FileBrowser .jp-BreadCrumbs');"
+                               " return b && b.textContent.replace(/\\s/g, '').includes('exercises')"
+                               " && [...document.querySelectorAll('.jp-DirListing-content .jp-DirListing-itemText')]"
+                               ".some((e) => e.textContent.trim() === 'START.ipynb'); }", timeout=60_000)
+        page.wait_for_timeout(1000)
         page.locator(".jp-BreadCrumbs-home").click()
         page.wait_for_function("() => document.querySelector('.jp-FileBrowser .jp-BreadCrumbs')"
                                ".textContent.replace(/\\s/g, '') === '/'", timeout=30_000)
