@@ -112,7 +112,7 @@ def test_regrading_overwrites_old_scores(tiny_graded, tmp_path):
 # ---- a real assignment ------------------------------------------------------------------------------
 def test_reference_solution_scores_full_marks(nees_graded):
     r = nees_graded["results"]["reference"]
-    assert (r.status, r.score) == ("graded", nees_graded["spec"].max_score)
+    assert (r.status, r.score) == ("graded", nees_graded["spec"].auto_max_score)   # written answers are pending
 
 
 def test_blank_release_scores_zero(nees_graded):
