@@ -84,6 +84,8 @@ def test_misconception_counts_match_the_class(graded):
     page = graded["html"]
     for m in graded["summary"].misconceptions:   # each row: the count, the name, the hint, the section
         question, where = report.hint_of(graded["spec"], m.parts[0])
+        mistake = next(x for x in graded["spec"].mistakes if x.name == m.name)
+        question = mistake.hint or question      # the question aimed at this mistake, when it has one
         if m.name == "explicit inverse":         # the students were told the FORBIDDEN rule's hint
             from autograder.rules import FORBIDDEN
             question, where = next(r["hint"] for r in FORBIDDEN if r["id"] == "inverse").split(" - reread ")
@@ -103,10 +105,10 @@ def test_part_shares_match_the_grades(graded):
         assert row.mean == pytest.approx(sum(scores) / len(scores))
         assert (row.full, row.zero) == (sum(s == pts for s in scores), sum(s == 0 for s in scores))
         assert row.full + row.partial + row.zero == 40
-    # the half-done student lost whiten, nees_band and nees_verdict for no known reason
+    # the half-done student lost every part but nees for no known reason
     half = next(s for s, e in graded["room"].items() if e.get("half"))
     unknown = {row.name for row in graded["summary"].parts if half in row.unrecognised}
-    assert unknown == {"whiten", "nees_band", "nees_verdict"}
+    assert unknown == set(spec.parts) - {"nees"}
     # a later part that fails because it calls a misconceived function is explained, not "unknown"
     band = next(s for s, e in graded["room"].items() if e["mistakes"] == ["band not divided by runs"])
     assert not any(band in row.unrecognised for row in graded["summary"].parts)

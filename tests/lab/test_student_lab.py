@@ -198,6 +198,9 @@ def test_a_released_exercise_opens_from_the_start_page(student_lab, browser, tmp
     url = "/lab/workspaces/exercise/tree/exercises/START.ipynb"
     with lab_page(browser, student_lab, url, tmp_path, "exercise", ready=".jp-MarkdownCell h1") as page:
         page.locator(".jp-MarkdownCell a", has_text="ch02-nees").first.click()
+        # the start page is a notebook too: wait until the clicked one is the current tab
+        page.wait_for_function("() => { const t = document.querySelector('.lm-DockPanel .lm-TabBar-tab.lm-mod-current');"
+                               " return t && t.textContent.trim() === 'ch02-nees.ipynb'; }", timeout=60_000)
         notebook = page.locator(".jp-NotebookPanel:visible .jp-Notebook")
         notebook.locator(".jp-Cell").first.wait_for(timeout=60_000)
         tab = page.locator(".lm-DockPanel .lm-TabBar-tab.lm-mod-current")
