@@ -26,7 +26,7 @@ test: setup
 	$(MAKE) test-py
 
 test-py: setup
-	$(PYTHON) -m pytest -q -n 2 --dist loadgroup --durations=3
+	$(PYTHON) -m pytest -q -n 2 --dist loadgroup --no-loadscope-reorder --durations=3
 
 test-js:
 	node --test tests/js/

@@ -22,11 +22,15 @@ names the tier it belongs to.
 """
 from __future__ import annotations
 
+import ast
 import functools
 import inspect
+import io
 import os
 import re
 import subprocess
+import textwrap
+import tokenize
 from pathlib import Path
 
 import pytest
@@ -86,12 +90,36 @@ SLOW |= {line.strip() for line in (Path(__file__).with_name("slow_tests.txt")).r
          if line.strip() and not line.startswith("#")}
 
 
+def code_of(src: str) -> str:
+    """``src`` (a function's source) without its docstrings and comments: what it runs, so that a fixture
+    whose docstring mentions nbclient is not taken for one that runs a notebook."""
+    src = textwrap.dedent(src)
+    lines = src.splitlines(keepends=True)
+    try:
+        tree = ast.parse(src)
+    except SyntaxError:
+        return src
+    drop = set()
+    for node in ast.walk(tree):
+        body = getattr(node, "body", None)
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef, ast.Module)) and body:
+            first = body[0]
+            if isinstance(first, ast.Expr) and isinstance(first.value, ast.Constant) and isinstance(first.value.value, str):
+                drop.update(range(first.lineno - 1, first.end_lineno))
+    for tok in tokenize.generate_tokens(io.StringIO(src).readline):
+        if tok.type == tokenize.COMMENT:
+            row, col = tok.start
+            lines[row - 1] = lines[row - 1][:col] + "\n"
+    return "".join(line for i, line in enumerate(lines) if i not in drop)
+
+
 @functools.lru_cache(maxsize=None)
 def _source_tiers(obj, depth=2) -> frozenset:
-    """The tiers the source of ``obj`` (a test or fixture function) puts it in, with the sources of the
-    functions of its own module that it calls (``depth`` levels: a test's helpers)."""
+    """The tiers the code of ``obj`` (a test or fixture function; docstrings and comments left out) puts it
+    in, with the code of the functions of its own module that it calls (``depth`` levels: a test's
+    helpers)."""
     try:
-        src = inspect.getsource(obj)
+        src = code_of(inspect.getsource(obj))
     except (OSError, TypeError):
         return frozenset()
     tiers = {t for t, rx in (("grading", GRADING_SOURCE), ("slow", CLUSTER_SOURCE)) if rx.search(src)}
@@ -152,11 +180,14 @@ def xdist_group_of(item, tiers) -> str | None:
     """The pytest-xdist group of ``item`` under ``make test`` (``-n 2 --dist loadgroup``): a group's
     tests run on one worker, so a module- or session-scoped fixture behind them is built once.
 
-    A grading test, or a test of a module that starts a Dask cluster or JupyterLab, is grouped with its
-    module (the classroom modules, which share the session's graded batches, together); everything else
-    (unit, book, browser) is spread freely: the book build runs once in the background
-    (tests/book_build.py), and a Chromium is cheap to start."""
-    if "grading" not in tiers and not _shares_a_server(item.path):
+    A test that names its own group keeps it (the page sweeps of tests/book group by page, so each
+    page is loaded once). A grading test, a browser test (one Chromium and one page fixture per module),
+    or a test of a module that starts a Dask cluster or JupyterLab, is grouped with its module (the
+    classroom modules, which share the session's graded batches, together); everything else (unit,
+    book) is spread freely: the book build runs once in the background (tests/book_build.py)."""
+    if item.get_closest_marker("xdist_group") is not None:
+        return None
+    if not ({"grading", "browser"} & tiers) and not _shares_a_server(item.path):
         return None
     if item.path.name in CLASSROOM_MODULES:
         return "classroom"

@@ -14,6 +14,7 @@ import pytest
 from book_paths import HTML, WRITTEN, glued_values
 from browser import serving
 from book_build import book_build_dir, start_book_build
+from page_visits import visit_once
 
 
 BUILD_TIMEOUT = 1800   # s: a fresh clone's build on a loaded 2-core machine
@@ -50,3 +51,9 @@ def site(built_book):
     """The built site served on 127.0.0.1 (the browser is tests/browser.py's one session Chromium)."""
     with serving(built_book) as base:
         yield base
+
+
+@pytest.fixture
+def page_visit(browser, site):
+    """``page_visit(name)``: the one recorded visit of ``<name>.html`` (tests/book/page_visits.py)."""
+    return lambda name: visit_once(browser, site, name)

@@ -3,7 +3,8 @@ and a desktop's (1280 px): no violation.
 
 axe-core is pinned in book/package.json and installed by `npm ci` (book/build.py), next to MathJax; it
 is injected into each page here and never shipped with the site. Each page is checked once MathJax has
-typeset it and the widgets have rendered, so their output is checked too.
+typeset it and the widgets have rendered, so their output is checked too; the page is loaded once for
+all the page sweeps (tests/book/page_visits.py).
 """
 from __future__ import annotations
 
@@ -12,18 +13,15 @@ import json
 import pytest
 
 from book_paths import BOOK
+from page_visits import AXE, WIDTHS, axe_violations, page_params
 
 pytestmark = pytest.mark.browser
 
-AXE = BOOK / "node_modules" / "axe-core" / "axe.min.js"
-TAGS = ["wcag2a", "wcag2aa"]          # WCAG 2.0 A and AA (2.1 adds label-content-name-mismatch on the theme's buttons)
-WIDTHS = {"phone": (390, 844), "desktop": (1280, 900)}
-
 
 def _pages():
-    """Every page the build writes, from the sources (a clean clone collects before the book is built):
-    one per book/*.md, and Sphinx's own index, module index and search pages."""
-    return sorted([p.stem + ".html" for p in BOOK.glob("*.md")] + ["genindex.html", "py-modindex.html", "search.html"])
+    """Every page the build writes (names without .html), from the sources (a clean clone collects before
+    the book is built): one per book/*.md, and Sphinx's own index, module index and search pages."""
+    return sorted([p.stem for p in BOOK.glob("*.md")] + ["genindex", "py-modindex", "search"])
 
 
 def _report(violations):
@@ -33,13 +31,6 @@ def _report(violations):
                    for n in v["nodes"]]
         lines.append(f"{v['id']} ({v['impact']}): {v['help']} on {len(targets)} node(s): {targets[:6]}")
     return "\n".join(lines)
-
-
-def axe_violations(page):
-    if not page.evaluate("() => typeof axe !== 'undefined'"):
-        page.add_script_tag(path=str(AXE))
-    result = page.evaluate("(tags) => axe.run(document, {runOnly: {type: 'tag', values: tags}})", TAGS)
-    return result["violations"]
 
 
 def test_axe_core_is_the_locked_version(built_book):
@@ -52,37 +43,18 @@ def test_axe_core_is_the_locked_version(built_book):
 
 # Pages with a known violation, each with the reason (none today: the bibliography's docutils
 # markup, role="doc-biblioentry" inside role="list", is rewritten to list items by
-# book/_ext/lessonkit_book.py). A page listed here is a strict xfail: the test fails once it passes.
+# book/_ext/lessonkit_book.py). A page (name without .html) listed here is a strict xfail: the test fails once it passes.
 KNOWN: dict = {}
 
 
-def _params():
-    for name in _pages():
-        marks = [pytest.mark.xfail(reason=KNOWN[name], strict=True)] if name in KNOWN else []
-        yield pytest.param(name, marks=marks, id=name)
-
-
-@pytest.mark.parametrize("name", list(_params()))
-def test_page_has_no_wcag_violation(browser, site, name):
-    """One load per page, checked at each width in turn (the viewport resized, the layout settled)."""
-    pg = browser.new_page(viewport={"width": WIDTHS["phone"][0], "height": WIDTHS["phone"][1]})
-    try:
-        pg.goto(f"{site}/{name}", wait_until="load")
-        if pg.locator("span.math, div.math").count():
-            pg.wait_for_selector("mjx-container", timeout=20_000)
-        pg.wait_for_timeout(500)     # widgets render and the theme sets tab stops after load
-        found = []
-        for width in ("phone", "desktop"):
-            w, h = WIDTHS[width]
-            if pg.viewport_size != {"width": w, "height": h}:
-                pg.set_viewport_size({"width": w, "height": h})
-                pg.wait_for_timeout(300)   # the theme's responsive layout (sidebar, header) settles
-            violations = axe_violations(pg)
-            if violations:
-                found.append(f"{name} at {w} px:\n{_report(violations)}")
-        assert not found, "\n".join(found)
-    finally:
-        pg.close()
+@pytest.mark.parametrize("name", list(page_params(
+    _pages(), {name: [pytest.mark.xfail(reason=why, strict=True)] for name, why in KNOWN.items()})))
+def test_page_has_no_wcag_violation(page_visit, name):
+    """Checked at each width of the page's one visit (loaded at 390 px, then resized to 1280 px)."""
+    visit = page_visit(name)
+    found = [f"{name}.html at {WIDTHS[width][0]} px:\n{_report(visit.axe[width])}"
+             for width in WIDTHS if visit.axe[width]]
+    assert not found, "\n".join(found)
 
 
 def test_axe_finds_a_planted_violation(browser, site):
@@ -108,4 +80,4 @@ def test_axe_finds_a_planted_violation(browser, site):
 def test_every_built_page_is_checked(built_book):
     """The sweep's page list (taken from the sources at collection) is exactly what the build wrote."""
     built = sorted(p.name for p in built_book.glob("*.html")) if built_book.is_dir() else []
-    assert _pages() == built
+    assert sorted(f"{name}.html" for name in _pages()) == built

@@ -2,8 +2,9 @@
 
 Each page is served from 127.0.0.1; any request to another origin is aborted and counted as a failure,
 as is any console error, uncaught page error or failed same-origin response. On top: MathJax rendered,
-search answers, download buttons are there, and each widget that has landed is on its chapter and
-renders.
+search answers, download buttons are there, and each widget is on its chapter and renders. The pages
+are read from their one visit (tests/book/page_visits.py), shared with the phone and accessibility
+sweeps.
 """
 from __future__ import annotations
 
@@ -12,6 +13,7 @@ from urllib.parse import urlsplit
 import pytest
 
 from book_paths import CHAPTERS, WRITTEN
+from page_visits import page_params
 
 pytestmark = pytest.mark.browser
 
@@ -47,29 +49,20 @@ class Visit:
         self.page.close()
 
 
-@pytest.mark.parametrize("name", PAGES)
-def test_page_is_clean_offline(browser, site, name):
-    v = Visit(browser, site, f"{name}.html")
-    try:
-        if v.page.locator("span.math, div.math").count():
-            v.page.wait_for_selector("mjx-container", timeout=20_000)
-            assert v.page.locator("mjx-container").count() >= v.page.locator("span.math, div.math").count()
-        v.page.wait_for_timeout(300)   # let late scripts (widgets, theme) report errors
-        assert not v.problems, f"{name}.html:\n" + "\n".join(v.problems)
-    finally:
-        v.close()
+@pytest.mark.parametrize("name", list(page_params(PAGES)))
+def test_page_is_clean_offline(page_visit, name):
+    v = page_visit(name)
+    assert v.typeset >= v.math, f"{name}.html: {v.math} maths, {v.typeset} typeset by MathJax"
+    assert not v.problems, f"{name}.html:\n" + "\n".join(v.problems)
 
 
-@pytest.mark.parametrize("chapter", WRITTEN, ids=[p.stem for p in WRITTEN])
-def test_chapter_has_rendered_math_and_download_buttons(browser, site, chapter):
-    v = Visit(browser, site, f"{chapter.stem}.html")
-    try:
-        v.page.wait_for_selector("mjx-container", timeout=20_000)
-        for suffix in (".ipynb", ".md"):
-            assert v.page.locator(f'a[href$="_sources/{chapter.stem}{suffix}"]').count() == 1, suffix
-        assert v.page.locator(".copybtn").count() >= 1          # sphinx-copybutton on code cells
-    finally:
-        v.close()
+@pytest.mark.parametrize("chapter", list(page_params([p.stem for p in WRITTEN])))
+def test_chapter_has_rendered_math_and_download_buttons(page_visit, chapter):
+    v = page_visit(chapter)
+    assert v.typeset >= 1, f"{chapter}.html: no maths typeset"
+    for suffix in (".ipynb", ".md"):
+        assert v.downloads[suffix] == 1, suffix
+    assert v.copy_buttons >= 1          # sphinx-copybutton on code cells
 
 
 def test_search_finds_nees(browser, site):
@@ -89,18 +82,14 @@ def test_the_map_names_every_widget():
     assert sorted(WIDGETS) == sorted(WIDGET_NAMES)
 
 
-@pytest.mark.parametrize("widget", sorted(WIDGETS))
-def test_widget_is_on_its_chapter(browser, site, widget):
+@pytest.mark.parametrize("widget", [pytest.param(w, marks=pytest.mark.xdist_group(f"page:{WIDGETS[w]}"), id=w)
+                                    for w in sorted(WIDGETS)])
+def test_widget_is_on_its_chapter(page_visit, widget):
     chapter = WIDGETS[widget]
-    v = Visit(browser, site, f"{chapter}.html")
-    try:
-        root = v.page.locator(f'.lessonkit-widget[data-widget="{widget}"]')
-        root.first.wait_for(timeout=20_000)
-        assert root.count() == 1
-        v.page.wait_for_function(
-            f"""() => document.querySelector('.lessonkit-widget[data-widget="{widget}"] svg, '
-                + '.lessonkit-widget[data-widget="{widget}"] canvas') !== null""", timeout=20_000)
-        assert root.first.locator("input, select, button").count() >= 1, "no controls rendered"
-        assert not v.problems, "\n".join(v.problems)
-    finally:
-        v.close()
+    v = page_visit(chapter)
+    seen = v.widgets.get(widget)
+    assert seen is not None, f"{chapter}.html has no {widget} widget"
+    assert seen["count"] == 1, seen
+    assert seen["drawn"], f"{widget} drew no SVG or canvas on {chapter}.html"
+    assert seen["controls"] >= 1, "no controls rendered"
+    assert not v.problems, "\n".join(v.problems)

@@ -10,48 +10,25 @@ output outside a figure has no such link and scales to the column instead.
 import pytest
 
 from book_paths import CHAPTERS
+from page_visits import page_params
 
 pytestmark = pytest.mark.browser
 PAGES = ["index"] + [p.stem for p in CHAPTERS] + ["glossary", "api", "cheat-sheet", "check-your-filter"]
 
-FIGURES = """() => [...document.querySelectorAll('.bd-article img[src$=".svg"]')].map((img) => {
-    const fig = img.closest('figure');
-    const box = fig || img.parentElement;
-    const cap = fig && fig.querySelector(':scope > figcaption');
-    return {
-        src: img.getAttribute('src'),
-        width: img.getBoundingClientRect().width,
-        inFigure: !!fig,
-        overflowX: getComputedStyle(box).overflowX,
-        boxWidth: box.clientWidth,
-        // something inside the scroll box that can take keyboard focus (a hidden link cannot)
-        focusable: !!fig && [...fig.querySelectorAll('a[href], [tabindex]:not([tabindex="-1"])')]
-            .some((el) => getComputedStyle(el).visibility !== 'hidden' && el.getClientRects().length > 0),
-        label: cap ? cap.textContent.trim() : '',
-        captionWidth: cap ? cap.getBoundingClientRect().width : 0,
-    };
-})"""
-
-
-@pytest.mark.parametrize("page", PAGES)
-def test_page_fits_a_phone_and_its_figures_stay_legible(browser, site, page):
-    pg = browser.new_page(viewport={"width": 390, "height": 844})
-    try:
-        pg.goto(f"{site}/{page}.html")
-        pg.wait_for_load_state("load")
-        overflow = pg.evaluate("() => document.documentElement.scrollWidth - window.innerWidth")
-        assert overflow <= 0, f"{page}: the page scrolls sideways by {overflow} px at 390 px"
-        for f in pg.evaluate(FIGURES):
-            if f["inFigure"]:
-                assert f["width"] >= 599, f"{page}: {f['src']} is shrunk to {f['width']:.0f} px"
-                assert f["overflowX"] == "auto", f"{page}: {f['src']}'s figure does not scroll"
-                assert f["focusable"], f"{page}: {f['src']}'s scroll box has nothing a keyboard can focus"
-                assert f["label"], f"{page}: {f['src']}'s scroll box has no caption to label it"
-                assert f["captionWidth"] <= 390, f"{page}: {f['src']}'s caption is wider than the screen"
-            else:
-                assert f["width"] <= f["boxWidth"] + 0.5, f"{page}: {f['src']} overflows its column"
-    finally:
-        pg.close()
+@pytest.mark.parametrize("page", list(page_params(PAGES)))
+def test_page_fits_a_phone_and_its_figures_stay_legible(page_visit, page):
+    """Read from the page's one visit at 390 px (tests/book/page_visits.py: ``FIGURES``)."""
+    v = page_visit(page)
+    assert v.phone_overflow <= 0, f"{page}: the page scrolls sideways by {v.phone_overflow} px at 390 px"
+    for f in v.figures:
+        if f["inFigure"]:
+            assert f["width"] >= 599, f"{page}: {f['src']} is shrunk to {f['width']:.0f} px"
+            assert f["overflowX"] == "auto", f"{page}: {f['src']}'s figure does not scroll"
+            assert f["focusable"], f"{page}: {f['src']}'s scroll box has nothing a keyboard can focus"
+            assert f["label"], f"{page}: {f['src']}'s scroll box has no caption to label it"
+            assert f["captionWidth"] <= 390, f"{page}: {f['src']}'s caption is wider than the screen"
+        else:
+            assert f["width"] <= f["boxWidth"] + 0.5, f"{page}: {f['src']} overflows its column"
 
 
 def test_a_wide_figure_scrolls_from_the_keyboard(browser, site):
