@@ -41,7 +41,8 @@ from hypothesis import HealthCheck, settings
 
 from book_build import start_book_build  # noqa: E402 - after the headless backend is set
 
-pytest_plugins = ["browser"]   # tests/browser.py: the one Chromium, static servers, widget pages
+# tests/browser.py: the one Chromium, static servers, widget pages; tests/lab_server.py: the one student lab
+pytest_plugins = ["browser", "lab_server"]
 
 # No per-example deadline: the machine is shared, and speed is measured by benchmarks/, not tests.
 # derandomize keeps CI runs reproducible; the example budget keeps the suite fast.
@@ -56,7 +57,7 @@ settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "course"))
 
 TIERS = ("browser", "book", "grading", "calibration", "slow")
 
-BROWSER_FIXTURES = {"browser", "widget_page", "jupyterlab"}
+BROWSER_FIXTURES = {"browser", "widget_page", "jupyterlab", "student_lab", "instructor_lab"}
 BOOK_FIXTURES = {"built_book"}
 # what in a test's (or one of its fixtures') source grades a batch or runs a notebook's kernel
 GRADING_SOURCE = re.compile(
@@ -181,12 +182,15 @@ def xdist_group_of(item, tiers) -> str | None:
     tests run on one worker, so a module- or session-scoped fixture behind them is built once.
 
     A test that names its own group keeps it (the page sweeps of tests/book group by page, so each
-    page is loaded once). A grading test, a browser test (one Chromium and one page fixture per module),
-    or a test of a module that starts a Dask cluster or JupyterLab, is grouped with its module (the
-    classroom modules, which share the session's graded batches, together); everything else (unit,
+    page is loaded once); the tests of the run's one student JupyterLab are one group. A grading test,
+    a browser test (one Chromium and one page fixture per module), or a test of a module that starts a
+    Dask cluster or JupyterLab, is grouped with its module (the classroom modules, which share the
+    session's graded batches, together); everything else (unit,
     book) is spread freely: the book build runs once in the background (tests/book_build.py)."""
     if item.get_closest_marker("xdist_group") is not None:
         return None
+    if "student_lab" in getattr(item, "fixturenames", ()):
+        return "student-lab"        # the run's one student JupyterLab (tests/lab_server.py)
     if not ({"grading", "browser"} & tiers) and not _shares_a_server(item.path):
         return None
     if item.path.name in CLASSROOM_MODULES:

@@ -3,21 +3,14 @@ jupyterlab-myst opens ``book/08-lab.md`` as a notebook, runs it, and the prose s
 shows (``{eval}`lkb.text(...)``` evaluated by the kernel), readable cross-references instead of role
 text, collapsed setup cells and no empty glue outputs.
 
-The server is started here and stopped by its PID; the browser is tests/browser.py's Chromium. Set
+The server is the run's one student lab (tests/lab_server.py); the browser is tests/browser.py's Chromium. Set
 ``LESSONKIT_SHOT_DIR`` to keep a screenshot of the rendered chapter.
 """
 from __future__ import annotations
 
-import json
 import os
 import re
-import secrets
-import shutil
-import socket
-import subprocess
 import sys
-import time
-import urllib.request
 from pathlib import Path
 
 import pytest
@@ -27,73 +20,19 @@ from book_paths import BOOK, CHAPTERS, EVAL_ROLE
 sys.path.insert(0, str(BOOK / "_ext"))
 import notebook_source  # noqa: E402  (book/_ext/notebook_source.py: the chapters' converter)
 
-BIN = Path(sys.executable).parent
 CHAPTER = "08-lab"
 #: (glue name, format) of numbers whose sentence the test reads in the rendered prose
 SHOWN = [("ch8_dt", ".1f"), ("ch8_nees_step_lo", ".3f"), ("ch8_camp_nees_hi", ".3f")]
 
 
-def _free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-@pytest.fixture(scope="module")
-def lab_with_book(tmp_path_factory):
-    """JupyterLab serving a copy of book/ (so nothing it writes lands in the repository), Jupytext's
-    notebook as the default viewer of .md files, news and update checks off."""
+@pytest.fixture
+def lab_with_book(student_lab):
+    """The run's one student lab (tests/lab_server.py, as ``make lab`` starts it): it serves a copy of
+    book/, opens .md files as Jupytext notebooks, has no news prompt, and its kernels are not a book build."""
     pytest.importorskip("jupytext")
     if not (Path(sys.prefix) / "share" / "jupyter" / "labextensions" / "jupyterlab-myst").is_dir():
         pytest.fail("jupyterlab-myst is not installed in this environment (pip install -c constraints.txt -e '.[book]')")
-    root = tmp_path_factory.mktemp("jlab_book")
-    nbdir, cfg, runtime, settings, data = (root / d for d in ("notebooks", "config", "runtime", "settings", "data"))
-    for d in (cfg, runtime, settings, data):
-        d.mkdir()
-    shutil.copytree(BOOK, nbdir / "book", ignore=shutil.ignore_patterns("_build", "node_modules", ".ipynb_checkpoints"))
-    for plugin, values in {
-        "apputils-extension/notification": {"fetchNews": "false", "checkForUpdates": False},
-        "notebook-extension/tracker": {"windowingMode": "none"},      # every cell in the DOM
-        "docmanager-extension/plugin": {"defaultViewers": {"markdown": "Jupytext Notebook"}},
-    }.items():
-        folder, name = plugin.split("/")
-        (settings / "@jupyterlab" / folder).mkdir(parents=True, exist_ok=True)
-        (settings / "@jupyterlab" / folder / f"{name}.jupyterlab-settings").write_text(json.dumps(values))
-    token, port = secrets.token_hex(16), _free_port()
-    env = dict(os.environ, JUPYTER_CONFIG_DIR=str(cfg), JUPYTER_RUNTIME_DIR=str(runtime), JUPYTER_DATA_DIR=str(data),
-               JUPYTERLAB_SETTINGS_DIR=str(settings), JUPYTERLAB_WORKSPACES_DIR=str(root / "workspaces"),
-               PATH=f"{BIN}{os.pathsep}{os.environ.get('PATH', '')}", MPLBACKEND="Agg")
-    env.pop("LESSONKIT_BOOK_BUILD", None)        # a student's kernel, not a book build
-    log = open(root / "server.log", "w")
-    proc = subprocess.Popen(
-        [str(BIN / "jupyter"), "lab", "--ip=127.0.0.1", f"--port={port}", "--no-browser",
-         f"--ServerApp.token={token}", f"--ServerApp.root_dir={nbdir}", "--ServerApp.port_retries=0",
-         "--LabApp.news_url=", "--LabApp.expose_app_in_browser=True"]
-        + (["--allow-root"] if os.geteuid() == 0 else []),
-        env=env, stdout=log, stderr=subprocess.STDOUT, cwd=nbdir)
-    base = f"http://127.0.0.1:{port}"
-    try:
-        deadline = time.monotonic() + 90
-        while True:
-            try:
-                with urllib.request.urlopen(f"{base}/api/status?token={token}", timeout=2) as r:
-                    if r.status == 200:
-                        break
-            except OSError:
-                pass
-            if proc.poll() is not None or time.monotonic() > deadline:
-                log.flush()
-                pytest.fail(f"jupyter lab did not start:\n{(root / 'server.log').read_text()[-3000:]}")
-            time.sleep(0.3)
-        yield {"base": base, "token": token, "log": root / "server.log", "root": nbdir}
-    finally:
-        proc.terminate()
-        try:
-            proc.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
-        log.close()
+    return student_lab
 
 
 def test_source_uses_only_the_roles_both_renderers_evaluate():
@@ -128,7 +67,8 @@ def test_chapter_runs_in_jupyterlab_and_shows_the_books_numbers(lab_with_book, b
     errors = []
     page.on("pageerror", lambda e: errors.append(str(e)))
     try:
-        page.goto(f"{lab_with_book['base']}/lab/tree/book/{CHAPTER}.md?token={lab_with_book['token']}")
+        page.goto(f"{lab_with_book['base']}/lab/workspaces/chapter/tree/book/{CHAPTER}.md"   # its own workspace
+                  f"?token={lab_with_book['token']}&reset")
         # opened by URL, the chapter is a notebook (not the text editor) and its prose is MyST-rendered
         page.wait_for_selector(".jp-NotebookPanel .jp-MarkdownCell", timeout=120_000)
         assert page.locator(".jp-FileEditor").count() == 0

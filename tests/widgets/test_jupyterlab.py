@@ -10,6 +10,8 @@ import urllib.request
 
 import pytest
 
+from lab_server import stop_kernels
+
 pytestmark = pytest.mark.browser
 
 CELLS = [
@@ -92,7 +94,7 @@ def open_notebook(jupyterlab, browser, tmp_path, name, cells, width=1200):
     page.on("pageerror", lambda e: errors.append(str(e)))
     page.on("request", lambda r: r.url.startswith(("http:", "https:")) and not r.url.startswith(base) and foreign.append(r.url))
     try:
-        page.goto(f"{base}/lab/workspaces/{name}/tree/{name}.ipynb?token={token}&reset")  # a fresh workspace
+        page.goto(f"{base}/lab/workspaces/{name}/tree/{jupyterlab['tree']}/{name}.ipynb?token={token}&reset")  # a fresh workspace
         page.wait_for_selector(".jp-Notebook .jp-CodeCell", timeout=60_000)
         page.wait_for_selector(".jp-Notebook-ExecutionIndicator[data-status=idle]", timeout=60_000)
         _wait_kernel_idle(base, token, log=jupyterlab["log"])
@@ -102,6 +104,7 @@ def open_notebook(jupyterlab, browser, tmp_path, name, cells, width=1200):
         raise
     finally:
         context.close()
+        stop_kernels(jupyterlab)     # the lab is shared by the run's JupyterLab tests
 
 
 def test_lab_widget_renders_and_syncs_both_ways(jupyterlab, browser, tmp_path):

@@ -1,5 +1,9 @@
 """The student lab (``make lab``) and the instructor's (``make instructor-lab``) as the tests run them:
-lab/start.py on 127.0.0.1, a free port, a token, stopped by PID at the end of the module.
+lab/start.py on 127.0.0.1, a free port, a token, stopped by PID at the end. A pytest plugin (loaded by
+tests/conftest.py): the ``student_lab`` fixture is the run's ONE student JupyterLab, shared by the lab
+tests (tests/lab), the widgets in JupyterLab (tests/widgets/test_*jupyterlab*.py) and the chapter read
+as a notebook (tests/book/test_chapter_in_jupyterlab.py), which tests/conftest.py keeps on one
+pytest-xdist worker; ``instructor_lab`` is started for the module that asks for it.
 
 The student lab serves a copy of the repository's top (``exercises/`` and ``book/`` copied, so a test
 may add a notebook there and no checkpoint lands in the repository; every other entry a symlink to the
@@ -8,6 +12,7 @@ serves the repository itself. The instructor lab serves the repository (read onl
 there) with a throwaway Jupyter configuration, data and runtime folder."""
 from __future__ import annotations
 
+import json
 import os
 import secrets
 import shutil
@@ -53,7 +58,7 @@ def http_status(url) -> int:
         return exc.code
 
 
-def start_lab(tmp: Path, *, instructor: bool, root: Path):
+def start_lab(tmp: Path, *, instructor: bool, root: Path, extra=()):
     """Start lab/start.py; return (process, base URL, token, log path) once /api/status answers."""
     token, port = secrets.token_hex(16), free_port()
     for d in ("config", "data", "runtime"):
@@ -62,9 +67,10 @@ def start_lab(tmp: Path, *, instructor: bool, root: Path):
                JUPYTER_RUNTIME_DIR=str(tmp / "runtime"), JUPYTERLAB_SETTINGS_DIR=str(tmp / "settings"),
                JUPYTERLAB_WORKSPACES_DIR=str(tmp / "workspaces"),
                PATH=f"{BIN}{os.pathsep}{os.environ.get('PATH', '')}", MPLBACKEND="Agg")
+    env.pop("LESSONKIT_BOOK_BUILD", None)        # a student's kernels, not a book build
     argv = [sys.executable, str(REPO / "lab" / "start.py"), f"--port={port}", f"--root={root}",
             f"--state={tmp / 'state'}"] + (["--instructor"] if instructor else []) + \
-        ["--", f"--ServerApp.token={token}", "--ServerApp.port_retries=0"]
+        ["--", f"--ServerApp.token={token}", "--ServerApp.port_retries=0", *extra]
     log_path = tmp / "server.log"
     log = open(log_path, "w")
     proc = subprocess.Popen(argv, env=env, stdout=log, stderr=subprocess.STDOUT)
@@ -82,6 +88,61 @@ def start_lab(tmp: Path, *, instructor: bool, root: Path):
             pytest.fail(f"lab/start.py did not start:\n{log_path.read_text()[-3000:]}")
         time.sleep(0.5)
     return proc, base, token, log, log_path
+
+
+def stop_kernels(lab) -> None:
+    """Shut down every session's kernel on ``lab`` (a test's notebooks are done; the shared server stays)."""
+    base, token = lab["base"], lab["token"]
+    try:
+        with urllib.request.urlopen(f"{base}/api/sessions?token={token}", timeout=10) as r:
+            sessions = json.load(r)
+    except OSError:
+        return
+    for s in sessions:
+        req = urllib.request.Request(f"{base}/api/sessions/{s['id']}?token={token}", method="DELETE")
+        try:
+            urllib.request.urlopen(req, timeout=30).close()
+        except OSError:
+            pass
+
+
+# what the shared server's tests need of JupyterLab beyond the student configuration: every cell of a
+# notebook in the DOM (no virtual scrolling), so tests can address cells by index
+TEST_SETTINGS = {"@jupyterlab/notebook-extension/tracker": {"windowingMode": "none"}}
+
+
+@pytest.fixture(scope="session")
+def student_lab(tmp_path_factory):
+    """The student lab on a copy of the repository's top (``mirror``), with the JupyterLab app exposed
+    to the page (``window.jupyterapp``); ``notebooks``/``tree`` are a scratch folder under book/ (where
+    the student configuration lets a notebook be) for tests that write their own notebooks."""
+    tmp = tmp_path_factory.mktemp("student_lab")
+    root = mirror(tmp / "root")
+    scratch = root / "book" / "scratch-tests"
+    scratch.mkdir()
+    for plugin, values in TEST_SETTINGS.items():
+        folder = tmp / "state" / "user-settings" / plugin.rsplit("/", 1)[0]
+        folder.mkdir(parents=True, exist_ok=True)
+        (folder / f"{plugin.rsplit('/', 1)[1]}.jupyterlab-settings").write_text(json.dumps(values))
+    proc, base, token, log, log_path = start_lab(tmp, instructor=False, root=root,
+                                                 extra=["--LabApp.expose_app_in_browser=True"])
+    try:
+        yield {"base": base, "token": token, "root": root, "log": log_path, "pid": proc.pid,
+               "notebooks": scratch, "tree": "book/scratch-tests"}
+    finally:
+        stop(proc)
+        log.close()
+
+
+@pytest.fixture(scope="module")
+def instructor_lab(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("instructor_lab")
+    proc, base, token, log, log_path = start_lab(tmp, instructor=True, root=REPO)
+    try:
+        yield {"base": base, "token": token, "root": REPO, "log": log_path, "pid": proc.pid}
+    finally:
+        stop(proc)
+        log.close()
 
 
 def stop(proc):
