@@ -3,7 +3,9 @@
 Every number a chapter prints is computed in a code cell and recorded here (``put``, ``put_md``, ...).
 The prose shows a recorded value with MyST's ``{eval}`` inline role and one of two expressions:
 ``{eval}`lkb.text("name:.3f")``` (a number in a format, like myst-nb's ``glue:text`` role) and
-``{eval}`lkb.md("name")``` (typeset text, like ``glue:md``). The same source reads in both places:
+``{eval}`lkb.md("name")``` (typeset text, like ``glue:md``); a citation is ``{eval}`lkb.cite("key")```
+(sphinxcontrib-bibtex's ``cite`` role in the book, the same author-year text in a kernel). The same
+source reads in both places:
 
 * in the book build (``book/build.py``, or any build that loads ``book/_ext/lessonkit_book.py``, which
   sets ``LESSONKIT_BOOK_BUILD=1`` for the kernels it starts) every value is also glued (myst-nb
@@ -27,9 +29,10 @@ way.
 from __future__ import annotations
 
 import os
+import re
 
 __all__ = ["put", "put_sci", "put_md", "put_list", "put_figure", "sci_md", "ordinal", "put_ordinal",
-           "widget", "text", "md", "in_book_build", "BOOK_BUILD_ENV"]
+           "widget", "text", "md", "cite", "in_book_build", "BOOK_BUILD_ENV"]
 
 #: set to "1" in the environment of the kernels that execute the chapters for the book
 BOOK_BUILD_ENV = "LESSONKIT_BOOK_BUILD"
@@ -117,6 +120,76 @@ def md(key: str):
     name, _ = _split(key, "text")
     value = _VALUES[name]
     return _md(value.data if hasattr(value, "data") else str(value))
+
+
+#: LaTeX accents that book/references.bib uses in names, as Unicode combining marks
+_ACCENTS = {"'": "\u0301", '"': "\u0308", "`": "\u0300", "^": "\u0302", "~": "\u0303", "c": "\u0327"}
+
+
+def _bib_text(value: str) -> str:
+    """A BibTeX field as plain text: ``Tichavsk{\\'y}`` -> ``Tichavský``, braces dropped."""
+    import unicodedata
+
+    value = re.sub(r"\{?\\([`'\"^~c])\s*\{?([A-Za-z])\}?\}?",
+                   lambda m: unicodedata.normalize("NFC", m.group(2) + _ACCENTS[m.group(1)]), value)
+    return re.sub(r"\s+", " ", value.replace("{", "").replace("}", "")).strip()
+
+
+def _bib_entries(path) -> dict[str, dict[str, str]]:
+    """{key: {field: text}} of a BibTeX file: the author and year fields the citations show."""
+    text = path.read_text(encoding="utf-8")
+    entries = {}
+    for m in re.finditer(r"@\w+\s*\{\s*([^,\s]+)\s*,", text):
+        body, depth, i = [], 1, m.end()
+        while i < len(text) and depth:      # the entry runs to its closing brace
+            depth += {"{": 1, "}": -1}.get(text[i], 0)
+            body.append(text[i])
+            i += 1
+        fields = {}
+        for f in re.finditer(r"(\w+)\s*=\s*", "".join(body)):
+            rest, j = "".join(body)[f.end():], 0
+            if rest.startswith("{"):
+                depth, j = 0, 0
+                for j, ch in enumerate(rest):
+                    depth += {"{": 1, "}": -1}.get(ch, 0)
+                    if depth == 0:
+                        break
+                fields.setdefault(f.group(1).lower(), rest[1:j])
+            else:
+                fields.setdefault(f.group(1).lower(), rest.split(",")[0].strip().strip('"'))
+        entries[m.group(1)] = fields
+    return entries
+
+
+def _author_year(fields: dict[str, str]) -> str:
+    """sphinxcontrib-bibtex's ``author_year`` label: "Kay, 1993", "Zhang and Scaramuzza, 2018",
+    "Bar-Shalom *et al.*, 2001"."""
+    last = [_bib_text(a).split(",")[0].strip() if "," in a else _bib_text(a).split()[-1]
+            for a in re.split(r"\s+and\s+", fields.get("author", ""))]
+    who = (last[0] if len(last) == 1 else f"{last[0]} and {last[1]}" if len(last) == 2
+           else f"{last[0]} *et al.*")
+    return f"{who}, {_bib_text(fields.get('year', ''))}"
+
+
+def cite(keys: str, bib=None):
+    """The citation of ``keys`` (``"key"`` or ``"key1,key2"`` of ``references.bib``) as the book shows it,
+    e.g. ``[Bar-Shalom *et al.*, 2001]`` (Markdown): what ``{eval}`lkb.cite("key")``` reads in a
+    kernel. The book's ``eval`` role makes it sphinxcontrib-bibtex's ``{cite}`` instead, linked to the
+    bibliography. ``bib`` is the BibTeX file (default: ``references.bib`` in the working directory, a
+    chapter's folder, else the repository's ``book/references.bib``).
+    """
+    from pathlib import Path
+
+    if not isinstance(keys, str) or not re.fullmatch(r"[A-Za-z0-9_]+(?:,[A-Za-z0-9_]+)*", keys):
+        raise ValueError(f"keys: expected 'key' or 'key1,key2' as a str, got {keys!r}")
+    if bib is None:
+        here = Path("references.bib")
+        bib = here if here.is_file() else Path(__file__).resolve().parents[1] / "book" / "references.bib"
+    entries = _bib_entries(Path(bib))
+    missing = [k for k in keys.split(",") if k not in entries]
+    if missing:
+        raise LookupError(f"keys: {missing} not in {bib}")
+    return _md("[" + ", ".join(_author_year(entries[k]) for k in keys.split(",")) + "]")
 
 
 def put_figure(name: str, fig) -> None:
