@@ -42,8 +42,12 @@ def test_the_table_of_contents_is_the_manifests():
 @pytest.mark.parametrize("chapter", PAGES, ids=[c.page for c in PAGES])
 def test_each_page_shows_its_exercise_widgets_and_glue_as_the_manifest_says(chapter):
     text = _text(chapter.page)
-    boxes = re.findall(r"^```\{exercise-link\}\s+(\S+)", text, re.M)
-    assert boxes == ([chapter.tag] if chapter.assignment else []), boxes
+    assert not re.search(r"^```\{exercise-link\}", text, re.M), "write the box as the admonition JupyterLab renders"
+    # the exercise box (book/_ext/lessonkit_book.py): an admonition of class exercise-link linking the
+    # notebook of the chapter's assignment, which the book turns into its box with the download
+    boxes = re.findall(r"^:::\{admonition\} Exercise\n:class: tip exercise-link\n\n(.*?)^:::$", text, re.M | re.S)
+    links = [re.findall(r"\]\(\.\./exercises/([^/)]+)/([^/)]+)\.ipynb\)", box) for box in boxes]
+    assert links == ([[(chapter.assignment, chapter.assignment)]] if chapter.assignment else []), links
     shown = []
     for name in re.findall(r"""\blkb\.widget\(\s*["'](\w+)["']""", text):
         if name not in shown:

@@ -60,3 +60,24 @@ def prose_source(chapter: Path) -> str:
     role resolves it to (``{glue:text}`k```; ``lkb.md`` -> ``{glue:md}``), so the checks of what the
     prose references read one syntax. (book/_ext/lessonkit_book.py: the book pastes the glued value.)"""
     return EVAL_ROLE.sub(lambda m: f"{{glue:{m.group(1)}}}`{m.group(2)}`", chapter.read_text())
+
+
+#: a chapter's computed figure: a ``figure`` without an image argument, its name and its book number
+#: (book/_ext/lessonkit_book.py pastes the glued figure; jupyterlab-myst shows the caption, numbered)
+COMPUTED_FIGURE = re.compile(r"^```\{figure\}[ \t]*\n:name: (\S+)\n:number: (\d+)\n", re.M)
+#: a citation: {eval}`lkb.cite("key1,key2")` (sphinxcontrib-bibtex's cite in the book)
+CITE_EVAL = re.compile(r'\{eval\}`lkb\.cite\("([^"]+)"\)`')
+
+
+def figure_key(name: str) -> str:
+    """The glue key the computed figure ``name`` pastes (book/_ext/lessonkit_book.py's rule)."""
+    import importlib.util
+    import sys
+
+    mod = sys.modules.get("lessonkit_book")
+    if mod is None:
+        spec = importlib.util.spec_from_file_location("lessonkit_book", BOOK / "_ext" / "lessonkit_book.py")
+        mod = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(mod)
+        sys.modules["lessonkit_book"] = mod
+    return mod.figure_key(name)

@@ -9,7 +9,7 @@ import re
 
 import pytest
 
-from book_paths import CHAPTERS, WRITTEN, prose_source
+from book_paths import CHAPTERS, COMPUTED_FIGURE, WRITTEN, figure_key, prose_source
 
 CODE_CELL = re.compile(r"^```\{code-cell\}.*?^```[ \t]*$", re.S | re.M)
 FRONT_MATTER = re.compile(r"\A---\n.*?\n---\n", re.S)
@@ -44,6 +44,7 @@ def test_every_glue_reference_is_glued_on_the_page(glue, chapter):
     text = CODE_CELL.sub(" ", prose_source(chapter))
     referenced = set(re.findall(r"\{glue:(?:text|md|figure|any)\}`([A-Za-z0-9_]+)", text))
     referenced |= set(re.findall(r"```\{glue:figure\}\s+([A-Za-z0-9_]+)", text))
+    referenced |= {figure_key(name) for name, _ in COMPUTED_FIGURE.findall(text)}
     missing = sorted(referenced - set(glue[chapter.stem]))
     assert not missing, f"{chapter.name} references glue keys it never glues: {missing}"
 
