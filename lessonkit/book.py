@@ -135,48 +135,52 @@ def _bib_text(value: str) -> str:
     return re.sub(r"\s+", " ", value.replace("{", "").replace("}", "")).strip()
 
 
+def _braced(text: str, start: int) -> int:
+    """The index just past the brace group that opens at ``text[start]`` (``{...}``, nested)."""
+    depth = 0
+    for k in range(start, len(text)):
+        depth += {"{": 1, "}": -1}.get(text[k], 0)
+        if depth == 0:
+            return k + 1
+    raise ValueError(f"bib: unbalanced braces from character {start}")
+
+
 def _bib_entries(path) -> dict[str, dict[str, str]]:
-    """{key: {field: text}} of a BibTeX file: the author and year fields the citations show."""
+    """{key: {field: raw text}} of a BibTeX file (fields written ``name = {...}`` or ``name = 1993``)."""
     text = path.read_text(encoding="utf-8")
     entries = {}
     for m in re.finditer(r"@\w+\s*\{\s*([^,\s]+)\s*,", text):
-        body, depth, i = [], 1, m.end()
-        while i < len(text) and depth:      # the entry runs to its closing brace
-            depth += {"{": 1, "}": -1}.get(text[i], 0)
-            body.append(text[i])
-            i += 1
-        fields = {}
-        for f in re.finditer(r"(\w+)\s*=\s*", "".join(body)):
-            rest, j = "".join(body)[f.end():], 0
-            if rest.startswith("{"):
-                depth, j = 0, 0
-                for j, ch in enumerate(rest):
-                    depth += {"{": 1, "}": -1}.get(ch, 0)
-                    if depth == 0:
-                        break
-                fields.setdefault(f.group(1).lower(), rest[1:j])
+        body = text[m.end():_braced(text, m.start() + m.group().index("{")) - 1]   # up to its "}"
+        fields, pos = {}, 0
+        while f := re.compile(r"(\w+)\s*=\s*").search(body, pos):
+            if body.startswith("{", f.end()):
+                end = _braced(body, f.end())
+                fields[f.group(1).lower()] = body[f.end() + 1:end - 1]
             else:
-                fields.setdefault(f.group(1).lower(), rest.split(",")[0].strip().strip('"'))
+                end = body.find(",", f.end()) % (len(body) + 1)
+                fields[f.group(1).lower()] = body[f.end():end].strip().strip('"')
+            pos = end
         entries[m.group(1)] = fields
     return entries
 
 
 def _author_year(fields: dict[str, str]) -> str:
     """sphinxcontrib-bibtex's ``author_year`` label: "Kay, 1993", "Zhang and Scaramuzza, 2018",
-    "Bar-Shalom *et al.*, 2001"."""
+    "Bar-Shalom et al., 2001"."""
     last = [_bib_text(a).split(",")[0].strip() if "," in a else _bib_text(a).split()[-1]
             for a in re.split(r"\s+and\s+", fields.get("author", ""))]
     who = (last[0] if len(last) == 1 else f"{last[0]} and {last[1]}" if len(last) == 2
-           else f"{last[0]} *et al.*")
+           else f"{last[0]} et al.")
     return f"{who}, {_bib_text(fields.get('year', ''))}"
 
 
 def cite(keys: str, bib=None):
     """The citation of ``keys`` (``"key"`` or ``"key1,key2"`` of ``references.bib``) as the book shows it,
-    e.g. ``[Bar-Shalom *et al.*, 2001]`` (Markdown): what ``{eval}`lkb.cite("key")``` reads in a
-    kernel. The book's ``eval`` role makes it sphinxcontrib-bibtex's ``{cite}`` instead, linked to the
-    bibliography. ``bib`` is the BibTeX file (default: ``references.bib`` in the working directory, a
-    chapter's folder, else the repository's ``book/references.bib``).
+    e.g. ``[Bar-Shalom et al., 2001]``: what ``{eval}`lkb.cite("key")``` reads in a kernel (plain text,
+    which jupyterlab-myst sets inline like a number; the book sets "et al." in italics). The book's
+    ``eval`` role makes it sphinxcontrib-bibtex's ``{cite}`` instead, linked to the bibliography.
+    ``bib`` is the BibTeX file (default: ``references.bib`` in the working directory, a chapter's
+    folder, else the repository's ``book/references.bib``).
     """
     from pathlib import Path
 
@@ -189,7 +193,7 @@ def cite(keys: str, bib=None):
     missing = [k for k in keys.split(",") if k not in entries]
     if missing:
         raise LookupError(f"keys: {missing} not in {bib}")
-    return _md("[" + ", ".join(_author_year(entries[k]) for k in keys.split(",")) + "]")
+    return "[" + ", ".join(_author_year(entries[k]) for k in keys.split(",")) + "]"
 
 
 def put_figure(name: str, fig) -> None:

@@ -81,3 +81,10 @@ def figure_key(name: str) -> str:
         spec.loader.exec_module(mod)
         sys.modules["lessonkit_book"] = mod
     return mod.figure_key(name)
+
+
+def book_citations(page: str) -> list[str]:
+    """A page's citations as the built book shows them ("[Bar-Shalom et al., 2001]"), in order."""
+    html = (HTML / f"{page}.html").read_text()
+    spans = re.findall(r'<span class="bibtex-citation"[^>]*>(.*?)</span>', html, re.S)
+    return [re.sub(r"\s+", " ", re.sub(r"<[^>]+>", "", s)).strip() for s in spans]

@@ -15,7 +15,7 @@ import sys
 
 import pytest
 
-from book_paths import BOOK, CITE_EVAL, CHAPTERS, COMPUTED_FIGURE, figure_key
+from book_paths import BOOK, CITE_EVAL, CHAPTERS, COMPUTED_FIGURE, book_citations, figure_key
 
 PNG = base64.b64encode(bytes.fromhex(
     "89504e470d0a1a0a0000000d4948445200000001000000010806000000"
@@ -89,9 +89,9 @@ def test_a_computed_figure_pastes_its_glued_image_with_its_number(tmp_path):
     # the citation is sphinxcontrib-bibtex's, and reads as lessonkit.book.cite writes it for a kernel
     from lessonkit import book
 
-    kernel = book.cite("kay1993", bib=tmp_path / "repo" / "book" / "references.bib").data
+    kernel = book.cite("kay1993", bib=tmp_path / "repo" / "book" / "references.bib")
     cited = re.search(r'<span class="bibtex-citation"[^>]*>(.*?)</span>', html, re.S).group(1)
-    assert re.sub(r"<[^>]+>", "", cited) == kernel.replace("*", "") == "[Kay, 1993]"
+    assert re.sub(r"<[^>]+>", "", cited) == kernel == "[Kay, 1993]"
 
 
 def test_a_figure_number_the_book_does_not_give_fails_the_build(tmp_path):
@@ -111,3 +111,12 @@ def test_each_computed_figure_is_named_for_the_figure_its_page_puts(chapter):
     put = re.findall(r"""\bput_figure\(\s*["']([^"']+)["']""", text)
     assert [figure_key(name) for name, _ in COMPUTED_FIGURE.findall(text)] == put
     assert all(k for keys in CITE_EVAL.findall(text) for k in keys.split(","))
+
+
+@pytest.mark.parametrize("chapter", CHAPTERS, ids=lambda p: p.stem)
+def test_a_kernel_cites_as_the_book_does(built_book, chapter):
+    """What ``lkb.cite`` gives a live chapter is the citation text the built page shows, cite by cite."""
+    from lessonkit import book
+
+    kernel = [book.cite(keys, bib=BOOK / "references.bib") for keys in CITE_EVAL.findall(chapter.read_text())]
+    assert kernel == book_citations(chapter.stem)

@@ -1,7 +1,9 @@
 """A chapter read as a live notebook (issue 25 item 4): JupyterLab on 127.0.0.1 with Jupytext and
 jupyterlab-myst opens ``book/08-lab.md`` as a notebook, runs it, and the prose shows the numbers the book
 shows (``{eval}`lkb.text(...)``` evaluated by the kernel), readable cross-references instead of role
-text, collapsed setup cells and no empty glue outputs.
+text, collapsed setup cells and no empty glue outputs; each figure's caption numbered as in the book
+(``{numref}`` too), the citations as the book writes them, an exercise box whose link opens the
+exercise notebook, and no "Unknown Directive" or not-found warning anywhere.
 
 The server is started here and stopped by its PID; the browser is tests/browser.py's Chromium. Set
 ``LESSONKIT_SHOT_DIR`` to keep a screenshot of the rendered chapter.
@@ -22,7 +24,7 @@ from pathlib import Path
 
 import pytest
 
-from book_paths import BOOK, CHAPTERS, EVAL_ROLE
+from book_paths import BOOK, CHAPTERS, CITE_EVAL, COMPUTED_FIGURE, EVAL_ROLE, HTML, book_citations
 
 sys.path.insert(0, str(BOOK / "_ext"))
 import notebook_source  # noqa: E402  (book/_ext/notebook_source.py: the chapters' converter)
@@ -31,6 +33,13 @@ BIN = Path(sys.executable).parent
 CHAPTER = "08-lab"
 #: (glue name, format) of numbers whose sentence the test reads in the rendered prose
 SHOWN = [("ch8_dt", ".1f"), ("ch8_nees_step_lo", ".3f"), ("ch8_camp_nees_hi", ".3f")]
+
+
+def _book_figure_numbers(page: str) -> dict[str, str]:
+    """{figure id: "Figure N"} as the built book numbers the page's figures."""
+    html = (HTML / f"{page}.html").read_text()
+    return dict(re.findall(r'<figure[^>]*id="([^"]+)"[^>]*>.*?<span class="caption-number">(Figure \d+) </span>',
+                           html, re.S))
 
 
 def _free_port():
@@ -165,10 +174,54 @@ def test_chapter_runs_in_jupyterlab_and_shows_the_books_numbers(lab_with_book, b
         # glue/put emit nothing outside a book build: the setup cell has no (empty) outputs
         assert first_code.locator(".jp-OutputArea-child").count() == 0
         assert page.locator("text=Show more outputs").count() == 0
+        # nothing jupyterlab-myst cannot render: no unknown directive or role, no unresolved reference
+        for raw in ("Unknown Directive", "Unknown Role"):
+            assert raw not in prose, f"{raw!r} is shown in the rendered prose"
+        assert page.locator(".jp-NotebookPanel .jp-MarkdownCell [title$='Not Found']").all_inner_texts() == []
+        # each computed figure: its caption, numbered as in the book and with its numbers evaluated (the
+        # picture is the output of the code cell above: no broken image in the caption's figure)
+        source = (BOOK / f"{CHAPTER}.md").read_text()
+        figures, numbers = COMPUTED_FIGURE.findall(source), _book_figure_numbers(CHAPTER)
+        assert figures and page.locator(".jp-NotebookPanel .jp-OutputArea-output img, "
+                                        ".jp-NotebookPanel .jp-OutputArea-output svg").count() >= len(figures)
+        for name, number in figures:
+            assert numbers[name] == f"Figure {number}", (name, numbers[name], number)
+            fig = page.locator(f".jp-NotebookPanel .jp-MarkdownCell figure[id='{name}']")
+            caption = fig.locator("figcaption").inner_text().replace("\xa0", " ")
+            assert caption.startswith(f"Figure {number}:"), caption
+            assert fig.locator("img").count() == 0
+        caption = page.locator(f".jp-NotebookPanel figure[id='{figures[0][0]}'] figcaption").inner_text()
+        assert f"over {format(book_values['ch8_runs'], '.0f')} runs" in caption, caption
+        numrefs = re.findall(r"\{numref\}`([^`]+)`", source)
+        assert numrefs and all(numbers[ref].replace(" ", "\xa0") in prose or numbers[ref] in prose for ref in numrefs)
+        # the citations read as the book's (which links them to its bibliography)
+        cited = book_citations(CHAPTER)
+        assert cited and len(cited) == len(CITE_EVAL.findall(source))
+        for text in cited:
+            assert text in prose.replace("\xa0", " "), text
+        # the exercise box, with a link to the chapter's exercise notebook
+        box = page.locator(".jp-NotebookPanel .jp-MarkdownCell aside", has_text="Exercise").last
+        link = box.locator("a[href*='exercises/ch08-lab/ch08-lab.ipynb']")
+        assert link.count() == 1
         shots = os.environ.get("LESSONKIT_SHOT_DIR")
         if shots:
             page.locator(".jp-NotebookPanel .jp-MarkdownCell", has_text="advanced every").first.scroll_into_view_if_needed()
             page.screenshot(path=str(Path(shots) / f"booknb-{CHAPTER}-jupyterlab.png"))
+            for what, target in (("figure", page.locator(f".jp-NotebookPanel figure[id='{figures[-1][0]}']")),
+                                 ("citation", page.locator(".jp-NotebookPanel .jp-MarkdownCell",
+                                                           has_text=cited[0]).first),
+                                 ("exercise", box)):
+                target.scroll_into_view_if_needed()
+                page.evaluate("""y => { const el = document.querySelector('.jp-NotebookPanel .jp-WindowedPanel-outer');
+                                     if (el) el.scrollBy(0, y); }""", -250)
+                page.screenshot(path=str(Path(shots) / f"jlab-{CHAPTER}-{what}.png"))
+        # ... which opens the notebook in JupyterLab (served here next to the chapter, as `make lab` does)
+        shutil.copytree(BOOK.parent / "exercises" / "ch08-lab", lab_with_book["root"] / "exercises" / "ch08-lab")
+        link.click()
+        page.wait_for_function(
+            """() => { const w = window.jupyterapp.shell.currentWidget;
+                       return w && w.context && w.context.path === 'exercises/ch08-lab/ch08-lab.ipynb'; }""",
+            timeout=60_000, polling=500)
         assert errors == [], errors
     finally:
         page.close()
