@@ -13,7 +13,13 @@ What a chapter's source must look like, and what this converts:
   itself writes when JupyterLab saves the chapter (so opening and saving a chapter changes nothing but
   the kernel's display name);
 * a figure is put with ``lkb.put_figure(name, fig)`` (was myst-nb's ``glue(name, fig, display=False)``):
-  glued for the ``glue:figure`` directive in the book, shown as the cell's output in JupyterLab;
+  glued for the book, shown as the cell's output in JupyterLab; and placed with a ``figure`` directive
+  without an image, named after its glue key (``ch2_fig_campaign`` -> ``:name: fig-ch2-campaign``,
+  was ``{glue:figure} ch2_fig_campaign``), which jupyterlab-myst renders as the numbered caption. Its
+  ``:number:`` (the number the book gives it) is the author's to add: the book build names it;
+* the exercise box is an ``admonition`` of class ``exercise-link`` linking the chapter's notebook
+  (was ``{exercise-link} chNN``, which JupyterLab cannot render), the assignment from course.toml;
+* a citation is ``{eval}`lkb.cite("key")``` (was ``{cite}`key```: JupyterLab has no bibliography);
 * Jupytext does not write jupyterlab-myst's evaluated results (``user_expressions`` cell metadata)
   back into the source when a student saves (``cell_metadata_filter`` in the front matter).
 """
@@ -30,13 +36,53 @@ SOURCE_HIDDEN = ":jupyter: {source_hidden: true}"
 FIGURE_GLUE = re.compile(r"^(\s*)glue\((\"[A-Za-z0-9_]+\"), (.+), display=False\)\s*$")
 FILTER = "  cell_metadata_filter: -user_expressions"
 FENCE = re.compile(r"^(`{3,})\{code-cell\}")
+CODE_CELL = re.compile(r"^(`{3,})\{code-cell\}.*?^\1[ \t]*$", re.S | re.M)
+GLUE_FIGURE = re.compile(r"^```\{glue:figure\}[ \t]+(\S+)[ \t]*\n:name:[ \t]+(\S+)[ \t]*\n", re.M)
+EXERCISE_LINK = re.compile(r"^```\{exercise-link\}[ \t]+(ch\d\d)[ \t]*\n```[ \t]*$", re.M)
+CITE_ROLE = re.compile(r"\{cite\}`([^`]+)`")
 
 
 def eval_role(kind: str, key: str) -> str:
     return f'{{eval}}`lkb.{kind}("{key}")`'
 
 
+def _figure(m: re.Match) -> str:
+    key, name = m.groups()
+    sys.path.insert(0, str(Path(__file__).parent))
+    try:
+        from lessonkit_book import figure_key
+    finally:
+        sys.path.pop(0)
+    if figure_key(name) != key:
+        raise ValueError(f"name: the figure pasting {key!r} must be named after it, got {name!r}")
+    return f"```{{figure}}\n:name: {name}\n"
+
+
+def _exercise(m: re.Match) -> str:
+    from autograder import course
+
+    a = course.load(Path(__file__).resolve().parents[2] / "course.toml").chapter(int(m.group(1)[2:])).assignment
+    return (":::{admonition} Exercise\n:class: tip exercise-link\n\n"
+            f"Practise this chapter in the autograded notebook [`exercises/{a}/{a}.ipynb`](../exercises/{a}/{a}.ipynb).\n"
+            "Its visible tests use this chapter's worked example; the hidden ones use other inputs.\n:::")
+
+
+def _prose_markup(prose: str) -> str:
+    prose = GLUE_FIGURE.sub(_figure, prose)
+    prose = EXERCISE_LINK.sub(_exercise, prose)
+    return CITE_ROLE.sub(lambda m: f'{{eval}}`lkb.cite("{m.group(1)}")`', prose)
+
+
 def convert(source: str) -> str:
+    source = _convert_cells(source)
+    parts, last = [], 0
+    for m in CODE_CELL.finditer(source):
+        parts += [_prose_markup(source[last:m.start()]), m.group()]
+        last = m.end()
+    return "".join(parts + [_prose_markup(source[last:])])
+
+
+def _convert_cells(source: str) -> str:
     lines = source.split("\n")
     out: list[str] = []
     in_code, fence, header = False, "", False
