@@ -76,7 +76,9 @@ def test_a_computed_figure_pastes_its_glued_image_with_its_number(tmp_path):
     html, warnings = _build(tmp_path, [FIGURE.format(n=1), BOX.format(a="ch01-error-metrics"),
                                        'A citation {eval}`lkb.cite("kay1993")`.\n',
                                        ":::{admonition} A plain one\n:class: note\n\nJust text.\n:::\n"])
-    assert "WARNING" not in warnings and "ERROR" not in warnings, warnings
+    problems = [line for line in warnings.splitlines() if ("WARNING" in line or "ERROR" in line)
+                and "is already registered" not in line]   # (an earlier Sphinx app in this process)
+    assert problems == [], warnings
     figure = re.search(r'<figure[^>]*id="fig-ch1-demo".*?</figure>', html, re.S).group()
     assert "<img" in figure and "Figure 1" in figure and "The demo, as" in figure
     assert re.search(r'href="#fig-ch1-demo"><span class="std std-numref">Figure 1</span>', html)
