@@ -3,7 +3,9 @@
 Every number a chapter prints is computed in a code cell and recorded here (``put``, ``put_md``, ...).
 The prose shows a recorded value with MyST's ``{eval}`` inline role and one of two expressions:
 ``{eval}`lkb.text("name:.3f")``` (a number in a format, like myst-nb's ``glue:text`` role) and
-``{eval}`lkb.md("name")``` (typeset text, like ``glue:md``). The same source reads in both places:
+``{eval}`lkb.md("name")``` (typeset text, like ``glue:md``); a citation is ``{eval}`lkb.cite("key")```
+(sphinxcontrib-bibtex's ``cite`` role in the book, the same author-year text in a kernel). The same
+source reads in both places:
 
 * in the book build (``book/build.py``, or any build that loads ``book/_ext/lessonkit_book.py``, which
   sets ``LESSONKIT_BOOK_BUILD=1`` for the kernels it starts) every value is also glued (myst-nb
@@ -27,9 +29,10 @@ way.
 from __future__ import annotations
 
 import os
+import re
 
 __all__ = ["put", "put_sci", "put_md", "put_list", "put_figure", "sci_md", "ordinal", "put_ordinal",
-           "widget", "text", "md", "in_book_build", "BOOK_BUILD_ENV"]
+           "widget", "text", "md", "cite", "in_book_build", "BOOK_BUILD_ENV"]
 
 #: set to "1" in the environment of the kernels that execute the chapters for the book
 BOOK_BUILD_ENV = "LESSONKIT_BOOK_BUILD"
@@ -117,6 +120,80 @@ def md(key: str):
     name, _ = _split(key, "text")
     value = _VALUES[name]
     return _md(value.data if hasattr(value, "data") else str(value))
+
+
+#: LaTeX accents that book/references.bib uses in names, as Unicode combining marks
+_ACCENTS = {"'": "\u0301", '"': "\u0308", "`": "\u0300", "^": "\u0302", "~": "\u0303", "c": "\u0327"}
+
+
+def _bib_text(value: str) -> str:
+    """A BibTeX field as plain text: ``Tichavsk{\\'y}`` -> ``Tichavský``, braces dropped."""
+    import unicodedata
+
+    value = re.sub(r"\{?\\([`'\"^~c])\s*\{?([A-Za-z])\}?\}?",
+                   lambda m: unicodedata.normalize("NFC", m.group(2) + _ACCENTS[m.group(1)]), value)
+    return re.sub(r"\s+", " ", value.replace("{", "").replace("}", "")).strip()
+
+
+def _braced(text: str, start: int) -> int:
+    """The index just past the brace group that opens at ``text[start]`` (``{...}``, nested)."""
+    depth = 0
+    for k in range(start, len(text)):
+        depth += {"{": 1, "}": -1}.get(text[k], 0)
+        if depth == 0:
+            return k + 1
+    raise ValueError(f"bib: unbalanced braces from character {start}")
+
+
+def _bib_entries(path) -> dict[str, dict[str, str]]:
+    """{key: {field: raw text}} of a BibTeX file (fields written ``name = {...}`` or ``name = 1993``)."""
+    text = path.read_text(encoding="utf-8")
+    entries = {}
+    for m in re.finditer(r"@\w+\s*\{\s*([^,\s]+)\s*,", text):
+        body = text[m.end():_braced(text, m.start() + m.group().index("{")) - 1]   # up to its "}"
+        fields, pos = {}, 0
+        while f := re.compile(r"(\w+)\s*=\s*").search(body, pos):
+            if body.startswith("{", f.end()):
+                end = _braced(body, f.end())
+                fields[f.group(1).lower()] = body[f.end() + 1:end - 1]
+            else:
+                end = body.find(",", f.end()) % (len(body) + 1)
+                fields[f.group(1).lower()] = body[f.end():end].strip().strip('"')
+            pos = end
+        entries[m.group(1)] = fields
+    return entries
+
+
+def _author_year(fields: dict[str, str]) -> str:
+    """sphinxcontrib-bibtex's ``author_year`` label: "Kay, 1993", "Zhang and Scaramuzza, 2018",
+    "Bar-Shalom et al., 2001"."""
+    last = [_bib_text(a).split(",")[0].strip() if "," in a else _bib_text(a).split()[-1]
+            for a in re.split(r"\s+and\s+", fields.get("author", ""))]
+    who = (last[0] if len(last) == 1 else f"{last[0]} and {last[1]}" if len(last) == 2
+           else f"{last[0]} et al.")
+    return f"{who}, {_bib_text(fields.get('year', ''))}"
+
+
+def cite(keys: str, bib=None):
+    """The citation of ``keys`` (``"key"`` or ``"key1,key2"`` of ``references.bib``) as the book shows it,
+    e.g. ``[Bar-Shalom et al., 2001]``: what ``{eval}`lkb.cite("key")``` reads in a kernel (plain text,
+    which jupyterlab-myst sets inline like a number; the book sets "et al." in italics). The book's
+    ``eval`` role makes it sphinxcontrib-bibtex's ``{cite}`` instead, linked to the bibliography.
+    ``bib`` is the BibTeX file (default: ``references.bib`` in the working directory, a chapter's
+    folder, else the repository's ``book/references.bib``).
+    """
+    from pathlib import Path
+
+    if not isinstance(keys, str) or not re.fullmatch(r"[A-Za-z0-9_]+(?:,[A-Za-z0-9_]+)*", keys):
+        raise ValueError(f"keys: expected 'key' or 'key1,key2' as a str, got {keys!r}")
+    if bib is None:
+        here = Path("references.bib")
+        bib = here if here.is_file() else Path(__file__).resolve().parents[1] / "book" / "references.bib"
+    entries = _bib_entries(Path(bib))
+    missing = [k for k in keys.split(",") if k not in entries]
+    if missing:
+        raise LookupError(f"keys: {missing} not in {bib}")
+    return "[" + ", ".join(_author_year(entries[k]) for k in keys.split(",")) + "]"
 
 
 def put_figure(name: str, fig) -> None:
