@@ -122,56 +122,15 @@ def md(key: str):
     return _md(value.data if hasattr(value, "data") else str(value))
 
 
-#: LaTeX accents that book/references.bib uses in names, as Unicode combining marks
-_ACCENTS = {"'": "\u0301", '"': "\u0308", "`": "\u0300", "^": "\u0302", "~": "\u0303", "c": "\u0327"}
+def _author_year(entry) -> str:
+    """sphinxcontrib-bibtex's ``author_year`` label of a pybtex entry: "Kay, 1993", "Zhang and
+    Scaramuzza, 2018", "Bar-Shalom et al., 2001" (LaTeX accents decoded: "Tichavský")."""
+    from pybtex.richtext import Text
 
-
-def _bib_text(value: str) -> str:
-    """A BibTeX field as plain text: ``Tichavsk{\\'y}`` -> ``Tichavský``, braces dropped."""
-    import unicodedata
-
-    value = re.sub(r"\{?\\([`'\"^~c])\s*\{?([A-Za-z])\}?\}?",
-                   lambda m: unicodedata.normalize("NFC", m.group(2) + _ACCENTS[m.group(1)]), value)
-    return re.sub(r"\s+", " ", value.replace("{", "").replace("}", "")).strip()
-
-
-def _braced(text: str, start: int) -> int:
-    """The index just past the brace group that opens at ``text[start]`` (``{...}``, nested)."""
-    depth = 0
-    for k in range(start, len(text)):
-        depth += {"{": 1, "}": -1}.get(text[k], 0)
-        if depth == 0:
-            return k + 1
-    raise ValueError(f"bib: unbalanced braces from character {start}")
-
-
-def _bib_entries(path) -> dict[str, dict[str, str]]:
-    """{key: {field: raw text}} of a BibTeX file (fields written ``name = {...}`` or ``name = 1993``)."""
-    text = path.read_text(encoding="utf-8")
-    entries = {}
-    for m in re.finditer(r"@\w+\s*\{\s*([^,\s]+)\s*,", text):
-        body = text[m.end():_braced(text, m.start() + m.group().index("{")) - 1]   # up to its "}"
-        fields, pos = {}, 0
-        while f := re.compile(r"(\w+)\s*=\s*").search(body, pos):
-            if body.startswith("{", f.end()):
-                end = _braced(body, f.end())
-                fields[f.group(1).lower()] = body[f.end() + 1:end - 1]
-            else:
-                end = body.find(",", f.end()) % (len(body) + 1)
-                fields[f.group(1).lower()] = body[f.end():end].strip().strip('"')
-            pos = end
-        entries[m.group(1)] = fields
-    return entries
-
-
-def _author_year(fields: dict[str, str]) -> str:
-    """sphinxcontrib-bibtex's ``author_year`` label: "Kay, 1993", "Zhang and Scaramuzza, 2018",
-    "Bar-Shalom et al., 2001"."""
-    last = [_bib_text(a).split(",")[0].strip() if "," in a else _bib_text(a).split()[-1]
-            for a in re.split(r"\s+and\s+", fields.get("author", ""))]
+    last = [str(Text.from_latex(" ".join(p.last_names))) for p in entry.persons.get("author", [])]
     who = (last[0] if len(last) == 1 else f"{last[0]} and {last[1]}" if len(last) == 2
            else f"{last[0]} et al.")
-    return f"{who}, {_bib_text(fields.get('year', ''))}"
+    return f"{who}, {entry.fields.get('year', '')}"
 
 
 def cite(keys: str, bib=None):
@@ -189,7 +148,11 @@ def cite(keys: str, bib=None):
     if bib is None:
         here = Path("references.bib")
         bib = here if here.is_file() else Path(__file__).resolve().parents[1] / "book" / "references.bib"
-    entries = _bib_entries(Path(bib))
+    try:
+        from pybtex.database import parse_file
+    except ImportError as exc:   # pragma: no cover - the course's [book] extra installs it
+        raise ImportError("lkb.cite reads references.bib with pybtex: pip install -c constraints.txt -e '.[book]'") from exc
+    entries = parse_file(str(bib)).entries
     missing = [k for k in keys.split(",") if k not in entries]
     if missing:
         raise LookupError(f"keys: {missing} not in {bib}")

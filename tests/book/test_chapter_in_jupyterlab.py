@@ -17,6 +17,7 @@ from pathlib import Path
 
 import pytest
 
+from lab_server import stop_kernels
 from book_paths import BOOK, CHAPTERS, CITE_EVAL, COMPUTED_FIGURE, EVAL_ROLE, HTML, book_citations
 
 sys.path.insert(0, str(BOOK / "_ext"))
@@ -164,3 +165,4 @@ def test_chapter_runs_in_jupyterlab_and_shows_the_books_numbers(lab_with_book, b
         assert errors == [], errors
     finally:
         page.close()
+        stop_kernels(lab_with_book)   # the chapter's and the exercise's: the lab is shared
