@@ -37,7 +37,7 @@ class Chapter:
 
     @property
     def tag(self) -> str:
-        """``chNN``: the chapter's id in assignment names and in ``{exercise-link}``."""
+        """``chNN``: the chapter's id in assignment names and in the chapter's exercise box."""
         return f"ch{self.number:02d}"
 
 

@@ -160,8 +160,10 @@ def cite(keys: str, bib=None):
 
 
 def put_figure(name: str, fig) -> None:
-    """A chapter's figure: glued under ``name`` in the book build (the ``glue:figure`` directive places
-    it); elsewhere (a live chapter in JupyterLab) shown once as the cell's output, where it is computed."""
+    """A chapter's figure: glued under ``name`` in the book build, where a ``{figure}`` without an image
+    named ``fig-chN-what`` places the key ``chN_fig_what`` (book/_ext/lessonkit_book.py); elsewhere (a
+    live chapter in JupyterLab) shown once as the cell's output, where it is computed, with the same
+    ``{figure}``'s numbered caption below it."""
     _VALUES[name] = fig
     if in_book_build():
         from myst_nb import glue

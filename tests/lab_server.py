@@ -12,6 +12,7 @@ serves the repository itself. The instructor lab serves the repository (read onl
 there) with a throwaway Jupyter configuration, data and runtime folder."""
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import secrets
@@ -26,7 +27,7 @@ from pathlib import Path
 
 import pytest
 
-REPO = Path(__file__).resolve().parents[2]
+REPO = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent
 
 
@@ -106,9 +107,24 @@ def stop_kernels(lab) -> None:
             pass
 
 
-# what the shared server's tests need of JupyterLab beyond the student configuration: every cell of a
-# notebook in the DOM (no virtual scrolling), so tests can address cells by index
-TEST_SETTINGS = {"@jupyterlab/notebook-extension/tracker": {"windowingMode": "none"}}
+@contextlib.contextmanager
+def lab_setting(lab, plugin: str, values: dict):
+    """User settings of ``plugin`` (e.g. ``@jupyterlab/notebook-extension:tracker``) set to ``values`` on
+    ``lab`` for the block, through JupyterLab's settings API, then back to the defaults: a page opened in
+    the block reads them (the widget and chapter tests want every cell of a notebook in the DOM,
+    ``windowingMode: none``, while the lab tests see the student's own defaults)."""
+    def put(raw):
+        req = urllib.request.Request(f"{lab['base']}/lab/api/settings/{plugin}", method="PUT",
+                                     data=json.dumps({"raw": raw}).encode(),
+                                     headers={"Authorization": f"token {lab['token']}",
+                                              "Content-Type": "application/json"})
+        urllib.request.urlopen(req, timeout=30).close()
+
+    put(json.dumps(values))
+    try:
+        yield
+    finally:
+        put("{}")
 
 
 @pytest.fixture(scope="session")
@@ -120,10 +136,6 @@ def student_lab(tmp_path_factory):
     root = mirror(tmp / "root")
     scratch = root / "book" / "scratch-tests"
     scratch.mkdir()
-    for plugin, values in TEST_SETTINGS.items():
-        folder = tmp / "state" / "user-settings" / plugin.rsplit("/", 1)[0]
-        folder.mkdir(parents=True, exist_ok=True)
-        (folder / f"{plugin.rsplit('/', 1)[1]}.jupyterlab-settings").write_text(json.dumps(values))
     proc, base, token, log, log_path = start_lab(tmp, instructor=False, root=root,
                                                  extra=["--LabApp.expose_app_in_browser=True"])
     try:

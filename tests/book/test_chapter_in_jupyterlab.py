@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 
-from lab_server import stop_kernels
+from lab_server import lab_setting, stop_kernels
 from book_paths import BOOK, CHAPTERS, CITE_EVAL, COMPUTED_FIGURE, EVAL_ROLE, HTML, book_citations
 
 sys.path.insert(0, str(BOOK / "_ext"))
@@ -42,7 +42,8 @@ def lab_with_book(student_lab):
     pytest.importorskip("jupytext")
     if not (Path(sys.prefix) / "share" / "jupyter" / "labextensions" / "jupyterlab-myst").is_dir():
         pytest.fail("jupyterlab-myst is not installed in this environment (pip install -c constraints.txt -e '.[book]')")
-    return student_lab
+    with lab_setting(student_lab, "@jupyterlab/notebook-extension:tracker", {"windowingMode": "none"}):
+        yield student_lab      # every cell of the chapter in the DOM, for the prose the test reads
 
 
 def test_source_uses_only_the_roles_both_renderers_evaluate():

@@ -14,6 +14,7 @@ import contextlib
 import copy
 import json
 import os
+import re
 import urllib.parse
 import urllib.request
 from pathlib import Path
@@ -205,7 +206,10 @@ def test_a_released_exercise_opens_from_the_start_page(student_lab, browser, tmp
         notebook.locator(".jp-Cell").first.wait_for(timeout=60_000)
         tab = page.locator(".lm-DockPanel .lm-TabBar-tab.lm-mod-current")
         assert tab.inner_text().strip() == "ch02-nees.ipynb"
-        assert "Assignment 2" in notebook.locator(".jp-MarkdownCell").first.inner_text()
+        # jupyterlab-myst renders the markdown cells after they are in the page: wait for the title, then
+        # it is the first markdown cell with any text
+        notebook.locator(".jp-MarkdownCell", has_text="Assignment 2").first.wait_for(timeout=30_000)
+        assert "Assignment 2" in notebook.locator(".jp-MarkdownCell").filter(has_text=re.compile(r"\S")).first.inner_text()
         page.locator(".jp-NotebookPanel:visible .validate-button").wait_for(timeout=30_000)
         shot(page, tmp_path, "lab-released-notebook")
 
@@ -219,7 +223,9 @@ def test_a_chapter_opens_as_a_jupytext_notebook(student_lab, browser, tmp_path):
         tab = page.locator(".lm-DockPanel .lm-TabBar-tab.lm-mod-current")
         assert tab.inner_text().strip() == "02-nees.md"
         # Jupytext's notebook of the chapter: its title cell and the code cells of the MyST source
-        assert "Chapter 2" in page.locator(".jp-NotebookPanel .jp-MarkdownCell").first.inner_text()
+        page.locator(".jp-NotebookPanel .jp-MarkdownCell", has_text="Chapter 2").first.wait_for(timeout=30_000)
+        assert "Chapter 2" in page.locator(".jp-NotebookPanel .jp-MarkdownCell").filter(
+            has_text=re.compile(r"\S")).first.inner_text()
         shot(page, tmp_path, "lab-chapter")
 
 

@@ -5,9 +5,13 @@ from __future__ import annotations
 
 import pytest
 
+from lab_server import lab_setting
+
 
 @pytest.fixture
 def jupyterlab(student_lab):
     """The student lab (``base``, ``token``, ``log``; ``notebooks``: the folder a test writes its notebook
-    into; ``tree``: that folder's path in the lab's URLs)."""
-    return student_lab
+    into; ``tree``: that folder's path in the lab's URLs), with every notebook cell in the DOM for the
+    test (the tests address cells by index)."""
+    with lab_setting(student_lab, "@jupyterlab/notebook-extension:tracker", {"windowingMode": "none"}):
+        yield student_lab

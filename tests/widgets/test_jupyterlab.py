@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import contextlib
 import json
+import os
 import time
 import urllib.error
 import urllib.request
+from pathlib import Path
 
 import pytest
 
@@ -219,5 +221,7 @@ def test_arrow_key_moves_a_slider_in_jupyterlab(jupyterlab, browser, tmp_path):
         cell.locator(".jp-OutputArea-output", has_text="SIGMA-B").wait_for(timeout=30_000)
         assert "SIGMA-B 0.07" in cell.locator(".jp-OutputArea-output").inner_text()
         root.screenshot(path=str(tmp_path / "jupyterlab_keyboard.png"))
+        if os.environ.get("LESSONKIT_SHOT_DIR"):     # the closing note's screenshot: the page, kernel's reply below
+            page.screenshot(path=str(Path(os.environ["LESSONKIT_SHOT_DIR"]) / "jupyterlab-keyboard-slider.png"))
         assert errors == [], errors
         assert foreign == [], foreign
