@@ -6,15 +6,20 @@ either reuses an up-to-date site in a few seconds or rebuilds what is stale.
 """
 from __future__ import annotations
 
+import sys
 import time
 from pathlib import Path
 
 import pytest
 
-from book_paths import HTML, WRITTEN, glued_values
+from book_paths import BOOK, HTML, WRITTEN, glued_values
 from browser import serving
 from book_build import book_build_dir, start_book_build
 from page_visits import visit_once
+
+# the book's local Sphinx extensions (book/_ext: lessonkit_book, notebook_source), for the tests that build
+# a page with them or convert a chapter: the one path entry of the book tests
+sys.path.insert(0, str(BOOK / "_ext"))
 
 
 BUILD_TIMEOUT = 1800   # s: a fresh clone's build on a loaded 2-core machine

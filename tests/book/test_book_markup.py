@@ -11,7 +11,6 @@ import base64
 import io
 import json
 import re
-import sys
 
 import pytest
 
@@ -49,21 +48,18 @@ def _build(tmp_path, markdown: list[str]):
     nb = root / "exercises" / "ch01-error-metrics" / "ch01-error-metrics.ipynb"
     nb.parent.mkdir(parents=True)
     nb.write_text("{}")
-    sys.path.insert(0, str(BOOK / "_ext"))
-    try:
-        (root / "book" / "conf.py").write_text(
-            "extensions = ['myst_nb', 'sphinxcontrib.bibtex', 'lessonkit_book']\n"
-            "nb_execution_mode = 'off'\nnumfig = True\nnumfig_format = {'figure': 'Figure %s'}\nbibtex_bibfiles = ['references.bib']\n"
-            "bibtex_reference_style = 'author_year'\nmyst_enable_extensions = ['colon_fence']\n")
-        (root / "book" / "references.bib").write_text(BIB)
-        (root / "book" / "index.md").write_text("# Index\n\n```{toctree}\n01-error-metrics\nbib\n```\n")
-        (root / "book" / "bib.md").write_text("# Bibliography\n\n```{bibliography}\n```\n")
-        (root / "book" / "01-error-metrics.ipynb").write_text(json.dumps(_notebook(markdown)))
-        app = Sphinx(str(root / "book"), str(root / "book"), str(tmp_path / "html"), str(tmp_path / "doctrees"),
-                     "html", status=None, warning=(warnings := io.StringIO()), freshenv=True)
-        app.build()
-    finally:
-        sys.path.remove(str(BOOK / "_ext"))
+    # lessonkit_book loads from book/_ext, which tests/book/conftest.py puts on the path
+    (root / "book" / "conf.py").write_text(
+        "extensions = ['myst_nb', 'sphinxcontrib.bibtex', 'lessonkit_book']\n"
+        "nb_execution_mode = 'off'\nnumfig = True\nnumfig_format = {'figure': 'Figure %s'}\nbibtex_bibfiles = ['references.bib']\n"
+        "bibtex_reference_style = 'author_year'\nmyst_enable_extensions = ['colon_fence']\n")
+    (root / "book" / "references.bib").write_text(BIB)
+    (root / "book" / "index.md").write_text("# Index\n\n```{toctree}\n01-error-metrics\nbib\n```\n")
+    (root / "book" / "bib.md").write_text("# Bibliography\n\n```{bibliography}\n```\n")
+    (root / "book" / "01-error-metrics.ipynb").write_text(json.dumps(_notebook(markdown)))
+    app = Sphinx(str(root / "book"), str(root / "book"), str(tmp_path / "html"), str(tmp_path / "doctrees"),
+                 "html", status=None, warning=(warnings := io.StringIO()), freshenv=True)
+    app.build()
     return (tmp_path / "html" / "01-error-metrics.html").read_text(), warnings.getvalue()
 
 

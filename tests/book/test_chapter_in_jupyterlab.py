@@ -20,8 +20,7 @@ import pytest
 from lab_server import lab_setting, stop_kernels
 from book_paths import BOOK, CHAPTERS, CITE_EVAL, COMPUTED_FIGURE, EVAL_ROLE, HTML, book_citations
 
-sys.path.insert(0, str(BOOK / "_ext"))
-import notebook_source  # noqa: E402  (book/_ext/notebook_source.py: the chapters' converter)
+import notebook_source  # book/_ext/notebook_source.py, the chapters' converter (tests/book/conftest.py puts book/_ext on the path)
 
 CHAPTER = "08-lab"
 #: (glue name, format) of numbers whose sentence the test reads in the rendered prose

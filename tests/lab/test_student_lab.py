@@ -230,16 +230,19 @@ def test_a_chapter_opens_as_a_jupytext_notebook(student_lab, browser, tmp_path):
 
 
 # ---------------------------------------------------------------- Validate
-def _completed(assignment):
-    """The released notebook with every solution cell replaced by the reference solution."""
+def _completed(assignment, written=True):
+    """The released notebook with every solution cell replaced by the reference solution and, when
+    ``written``, each written answer given some text (a student who has done everything)."""
     released = json.loads((REPO / "exercises" / assignment / f"{assignment}.ipynb").read_text())
     spec = load_spec(REPO / "solutions", assignment)
     sources = dict(zip(spec.functions, spec.reference_sources()))
     nb = copy.deepcopy(released)
     for cell in nb["cells"]:
-        gid = cell.get("metadata", {}).get("nbgrader", {}).get("grade_id")
-        if gid in sources:
-            cell["source"] = sources[gid]
+        meta = cell.get("metadata", {}).get("nbgrader", {})
+        if meta.get("grade_id") in sources:
+            cell["source"] = sources[meta["grade_id"]]
+        elif written and meta.get("solution") and cell["cell_type"] == "markdown":
+            cell["source"] = "Not yet: the campaign's NEES says the claimed covariance is off, by the factor I found."
     return nb
 
 
@@ -251,17 +254,19 @@ def _validator_says(path):
     return not any(out.get(k) for k in ("failed", "changed", "passed")), out
 
 
-@pytest.mark.parametrize("which", ["completed", "blank"])
+@pytest.mark.parametrize("which", ["completed", "code-only", "blank"])
 def test_validate_in_the_student_lab_says_what_nbgrader_says(student_lab, browser, tmp_path, which):
+    """Validate in the lab agrees with nbgrader's validator: success for a completed notebook; for correct
+    code with the written answer left empty, only that answer ("You did not provide a response."); the
+    blank release fails."""
     assignment = "ch02-nees"
     folder = student_lab["root"] / "exercises" / f"validate-{which}"
     folder.mkdir()
-    nb = _completed(assignment) if which == "completed" else \
-        json.loads((REPO / "exercises" / assignment / f"{assignment}.ipynb").read_text())
+    nb = json.loads((REPO / "exercises" / assignment / f"{assignment}.ipynb").read_text()) if which == "blank" \
+        else _completed(assignment, written=which == "completed")
     (folder / f"{assignment}.ipynb").write_text(json.dumps(nb))
     expected_success, details = _validator_says(folder / f"{assignment}.ipynb")
-    if which == "blank":
-        assert not expected_success, details              # a blank release never validates
+    assert expected_success == (which == "completed"), details
     url = f"/lab/workspaces/validate-{which}/tree/exercises/validate-{which}/{assignment}.ipynb"
     with lab_page(browser, student_lab, url, tmp_path, f"validate-{which}") as page:
         page.locator(".jp-NotebookPanel .jp-Notebook .jp-Cell").first.wait_for(timeout=60_000)
@@ -274,4 +279,6 @@ def test_validate_in_the_student_lab_says_what_nbgrader_says(student_lab, browse
         assert succeeded == expected_success, (text[:2000], details)
         if not succeeded:
             assert "failed" in text.lower(), text[:2000]
+        if which == "code-only":     # the one cell listed is the empty written answer
+            assert "You did not provide a response." in text and "Traceback" not in text, text[:2000]
         shot(page, tmp_path, f"lab-validate-{which}")
