@@ -104,8 +104,15 @@ def test_the_student_lab_opens_on_the_start_page(student_lab, browser, tmp_path)
         text = view.inner_text()
         for needed in ("visible checks", "hidden checks run at grading", "Validate", "YOUR CODE HERE"):
             assert needed in text, needed
-        # the file browser is in exercises/, with the ten exercises and the start page
-        assert page.locator(".jp-FileBrowser .jp-BreadCrumbs").inner_text().replace(" ", "").strip("/") == "exercises"
+        # the file browser is in exercises/, with the ten exercises and the start page (the workspace's
+        # folder is restored a moment after the start page shows: give it that moment)
+        crumbs = page.locator(".jp-FileBrowser .jp-BreadCrumbs")
+        try:
+            page.wait_for_function("(el) => el.textContent.replace(/\\s/g, '').includes('exercises')",
+                                   arg=crumbs.element_handle(), timeout=30_000)
+        except Exception:  # noqa: BLE001 - the assertion below reports what the breadcrumbs show
+            pass
+        assert crumbs.inner_text().replace(" ", "").strip("/") == "exercises"
         assert listing(page) == sorted(course.assignments() + ["START.ipynb"])
         shot(page, tmp_path, "lab-start-page")
 
