@@ -89,16 +89,27 @@ def _autocov(y, maxlag):
     return np.stack([y[j:].T @ y[:N - j] / N for j in range(maxlag + 1)])
 
 
-def _yule_walker(G, p):
-    """VAR(p) coefficients ``[A_1 .. A_p]`` (n, n p) and innovation covariance from ``G[0..p]``."""
+def _block_toeplitz(G, pmax):
+    """The block Toeplitz matrix of ``G[0..pmax-1]`` (n pmax, n pmax), block (i, k) = E[y_{t-i} y_{t-k}^T] =
+    Gamma_{k-i}, and ``[Gamma_1 .. Gamma_pmax]`` (n, n pmax): built once, every order's fit takes its
+    leading blocks."""
+    n = G.shape[1]
+    big = np.empty((n * pmax, n * pmax))
+    for i in range(pmax):
+        for k in range(pmax):
+            big[i * n:(i + 1) * n, k * n:(k + 1) * n] = G[k - i] if k >= i else G[i - k].T
+    return big, np.hstack([G[j] for j in range(1, pmax + 1)])
+
+
+def _yule_walker(G, p, toeplitz=None):
+    """VAR(p) coefficients ``[A_1 .. A_p]`` (n, n p) and innovation covariance from ``G[0..p]``
+    (``toeplitz``: :func:`_block_toeplitz` of ``G`` for an order >= p, else built here)."""
     n = G.shape[1]
     if p == 0:
         return np.zeros((n, 0)), G[0]
-    big = np.empty((n * p, n * p))            # block (i, k) = E[y_{t-i} y_{t-k}^T] = Gamma_{k-i}
-    for i in range(p):
-        for k in range(p):
-            big[i * n:(i + 1) * n, k * n:(k + 1) * n] = G[k - i] if k >= i else G[i - k].T
-    rhs = np.hstack([G[j] for j in range(1, p + 1)])
+    big, rhs = toeplitz if toeplitz is not None else _block_toeplitz(G, p)
+    big = np.ascontiguousarray(big[:n * p, :n * p])
+    rhs = np.ascontiguousarray(rhs[:, :n * p])
     A = np.linalg.solve(big.T, rhs.T).T       # A big = [Gamma_1 .. Gamma_p]
     sigma = G[0] - A @ rhs.T
     return A, (sigma + sigma.T) / 2
@@ -131,8 +142,9 @@ def nees_autocorrelation_time(w, pmax=None):
     if not np.all(np.isfinite(G)) or g0 <= 0:
         return 1.0, 0
     best, bic_best = 0, np.inf
+    toeplitz = _block_toeplitz(G, pmax) if pmax else None
     for p in range(pmax + 1):
-        sign, logdet = np.linalg.slogdet(_yule_walker(G, p)[1])
+        sign, logdet = np.linalg.slogdet(_yule_walker(G, p, toeplitz)[1])
         if sign <= 0:
             break
         bic = logdet + math.log(N) * p * n * n / N
@@ -141,7 +153,7 @@ def nees_autocorrelation_time(w, pmax=None):
     p = best
     tau = 1.0 + 2.0 * sum(float(np.sum(G[j] ** 2)) for j in range(1, p + 1)) / g0
     if p:
-        A, _ = _yule_walker(G, p)
+        A, _ = _yule_walker(G, p, toeplitz)
         Ai = [A[:, i * n:(i + 1) * n] for i in range(p)]
         last = [G[j] for j in range(1, p + 1)]   # Gamma_{k-p} .. Gamma_{k-1}
         for _ in range(p + 1, N):
