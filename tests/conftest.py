@@ -212,6 +212,33 @@ def _rank(item) -> int:
     return min((_ORDER[n] for n in names if n in _ORDER), default=_ORDER["unit"])
 
 
+def _run_includes_the_book(config) -> bool:
+    """The whole suite (no test paths, the default ``testpaths``) under a mark expression that admits the
+    book tier: what ``make test`` runs, known before any worker has collected a test."""
+    from _pytest.mark.expression import Expression
+
+    if config.args_source is not pytest.Config.ArgsSource.TESTPATHS:
+        return False
+    expr = config.option.markexpr
+    return not expr or Expression.compile(expr).evaluate(lambda name: name == "book")
+
+
+def pytest_configure(config):
+    """Under pytest-xdist, the controller starts the book build before its workers start: collecting the
+    suite takes each worker some seconds, and the build (minutes in a fresh clone) is the run's longest
+    single job. The run's id is fixed here so that the workers find the same build directory."""
+    if hasattr(config, "workerinput") or not getattr(config.option, "numprocesses", None):
+        return
+    if config.option.collectonly or not _run_includes_the_book(config):
+        return
+    if not config.option.testrunuid:
+        import uuid
+
+        config.option.testrunuid = uuid.uuid4().hex
+    os.environ["PYTEST_XDIST_TESTRUNUID"] = config.option.testrunuid
+    start_book_build()
+
+
 def pytest_collection_finish(session):
     """After the -m/-k selection: start the book build when a selected test needs the built site."""
     if session.config.option.collectonly or not session.items:
