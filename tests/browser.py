@@ -6,13 +6,19 @@ static-file servers on 127.0.0.1, and ``open_page`` for the widget pages (served
 console errors collected and asserted empty at teardown). Tests that use the ``browser`` fixture are
 marked ``browser`` by tests/conftest.py.
 
+``browser_thread`` is the same Chromium for a whole test process, kept in a thread of its own (so the
+main thread's asyncio stays free, see ``browser``): the built-book tests, whose tests of one page come
+from three modules, use it instead of launching a Chromium each time pytest moves between them.
+
 benchmarks/widgets.py reads ``CHROMIUM`` and ``CHROMIUM_ARGS`` from this file too.
 """
 from __future__ import annotations
 
+import concurrent.futures
 import contextlib
 import functools
 import http.server
+import queue
 import shutil
 import threading
 
@@ -56,13 +62,66 @@ def browser():
     while it is open, and a later module that runs notebooks through nbclient (``asyncio.run``) would
     fail with "asyncio.run() cannot be called from a running event loop". Closing it at the end of
     each module keeps the grading and notebook tests free of it."""
-    if not shutil.which(CHROMIUM):
-        pytest.skip("Debian chromium is not installed")
-    sync_api = pytest.importorskip("playwright.sync_api", reason="PyPI playwright is not installed")
-    with sync_api.sync_playwright() as p:
+    _skip_without_chromium()
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as p:
         b = launch(p)
         yield b
         b.close()
+
+
+def _skip_without_chromium():
+    if not shutil.which(CHROMIUM):
+        pytest.skip("Debian chromium is not installed")
+    pytest.importorskip("playwright.sync_api", reason="PyPI playwright is not installed")
+
+
+class BrowserThread:
+    """One Chromium driven from a thread of its own: ``run(fn, *args)`` calls ``fn(browser, *args)`` in that
+    thread and returns its result (or raises its exception) in the caller's.
+
+    Playwright's sync API is bound to the thread that started it, and keeps its asyncio loop running
+    there; in a thread of its own it can stay open for the whole process without getting in the way of
+    ``asyncio.run`` in the main thread (nbclient). Chromium is launched by the first ``run``."""
+
+    def __init__(self):
+        self._jobs: queue.Queue = queue.Queue()
+        self._thread = threading.Thread(target=self._serve, name="chromium", daemon=True)
+        self._thread.start()
+
+    def _serve(self):
+        from playwright.sync_api import sync_playwright
+
+        with sync_playwright() as p:
+            browser = None
+            while (job := self._jobs.get()) is not None:
+                fn, args, done = job
+                try:
+                    browser = browser or launch(p)
+                    done.set_result(fn(browser, *args))
+                except BaseException as e:  # noqa: BLE001 - handed to the caller
+                    done.set_exception(e)
+            if browser is not None:
+                browser.close()
+
+    def run(self, fn, *args):
+        done = concurrent.futures.Future()
+        self._jobs.put((fn, args, done))
+        return done.result()
+
+    def close(self):
+        self._jobs.put(None)
+        self._thread.join(timeout=60)
+
+
+@pytest.fixture(scope="session")
+def browser_thread():
+    """The process's one :class:`BrowserThread` (launched on first use, closed at the end of the session)."""
+    _skip_without_chromium()
+    b = BrowserThread()
+    yield b
+    b.close()
 
 
 @pytest.fixture(scope="session")

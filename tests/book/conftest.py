@@ -53,12 +53,14 @@ def glue(built_book) -> dict:
 
 @pytest.fixture(scope="session")
 def site(built_book):
-    """The built site served on 127.0.0.1 (the browser is tests/browser.py's one session Chromium)."""
+    """The built site served on 127.0.0.1."""
     with serving(built_book) as base:
         yield base
 
 
 @pytest.fixture
-def page_visit(browser, site):
-    """``page_visit(name)``: the one recorded visit of ``<name>.html`` (tests/book/page_visits.py)."""
-    return lambda name: visit_once(browser, site, name)
+def page_visit(browser_thread, site):
+    """``page_visit(name)``: the one recorded visit of ``<name>.html`` (tests/book/page_visits.py), in the
+    process's one Chromium (tests/browser.py: the tests of a page come from three modules, and a module's
+    ``browser`` would be launched again each time pytest moves from one to the next)."""
+    return lambda name: visit_once(browser_thread, site, name)

@@ -18,6 +18,8 @@ once per run, not once per sweep.
 """
 from __future__ import annotations
 
+import re
+import time
 from dataclasses import dataclass, field
 from urllib.parse import urlsplit
 
@@ -77,11 +79,48 @@ class PageVisit:
     widgets: dict = field(default_factory=dict)    # data-widget -> {"count", "drawn", "controls"}
 
 
+# The theme (pydata-sphinx-theme) makes each of these boxes a tab stop exactly when it scrolls, 300 ms after
+# the last change to #main-content (MathJax, the widgets) and after each resize: its own invariant.
+TAB_STOPS_SET = """() => [...document.querySelectorAll(
+        'pre, .nboutput > .output_area, .cell_output > .output, .jp-RenderedHTMLCommon, .pst-scrollable-table-container')]
+    .every((e) => e.tabIndex === (e.scrollWidth > e.clientWidth || e.scrollHeight > e.clientHeight ? 0 : -1))"""
+# Set once a resize has been followed by the theme's 300 ms debounce: a listener added after the theme's,
+# so on each resize event its timer is set after theme's timers of the same delay, and fires after them.
+FOLLOW_RESIZE = """() => {
+    window.lessonkitResized = false;
+    let timer = null;
+    window.addEventListener('resize', () => {
+        clearTimeout(timer);
+        timer = setTimeout(() => { window.lessonkitResized = true; }, 300);
+    });
+}"""
+# Only the violations come back: axe builds full node details (selectors, related nodes) for the result
+# types asked for, and the passes are a hundred times larger (megabytes on api.html).
+AXE_RUN = """(tags) => axe.run(document, {runOnly: {type: 'tag', values: tags}, resultTypes: ['violations']})
+    .then((result) => result.violations)"""
+LATE_ERRORS = 0.8   # s: the page stays open at least this long after its load event (late scripts' errors)
+
+
 def axe_violations(page):
     if not page.evaluate("() => typeof axe !== 'undefined'"):
         page.add_script_tag(path=str(AXE))      # inlined: no request
-    result = page.evaluate("(tags) => axe.run(document, {runOnly: {type: 'tag', values: tags}})", AXE_TAGS)
-    return result["violations"]
+    return page.evaluate(AXE_RUN, AXE_TAGS)
+
+
+def _settle(page, condition, timeout=10_000):
+    """Wait for ``condition`` (a function run in the page); a page that never gets there is checked as it
+    is (what does not settle shows up in the checks: math not typeset, a widget not drawn, a scroll box
+    that is no tab stop)."""
+    try:
+        page.wait_for_function(condition, timeout=timeout)
+    except Exception:  # noqa: BLE001 - see above
+        pass
+
+
+def _foreign(base):
+    """A pattern for every URL that is not on ``base``'s origin, data: or blob:, matched in Playwright's driver
+    (the requests of the site itself never make a round trip to Python); the route handler checks again."""
+    return re.compile(rf"^(?!{re.escape(base)}(?:[/?#]|$)|data:|blob:)")
 
 
 def _visit(browser, base, name) -> PageVisit:
@@ -96,31 +135,35 @@ def _visit(browser, base, name) -> PageVisit:
         else:
             r.continue_()
 
-    page.route("**/*", route)
+    page.route(_foreign(base), route)
     page.on("console", lambda m: m.type == "error" and rec.problems.append(f"console: {m.text}"))
     page.on("pageerror", lambda e: rec.problems.append(f"page error: {e}"))
     page.on("response", lambda r: r.status >= 400 and rec.problems.append(f"HTTP {r.status} {r.url}"))
     try:
         page.goto(f"{base}/{name}.html", wait_until="load")
+        loaded = time.monotonic()
         rec.math = page.locator("span.math, div.math").count()
         if rec.math:
             page.wait_for_selector("mjx-container", timeout=20_000)
         if page.locator(".lessonkit-widget[data-widget]").count():
-            try:
-                page.wait_for_function(ALL_WIDGETS_DRAWN, timeout=20_000)
-            except Exception:  # noqa: BLE001 - recorded below as a widget that did not draw
-                pass
-        page.wait_for_timeout(500)     # late scripts report errors; the theme sets its tab stops
+            _settle(page, ALL_WIDGETS_DRAWN, timeout=20_000)   # one that did not draw is recorded below
+        page.evaluate("() => document.fonts.ready.then(() => true)")
+        _settle(page, TAB_STOPS_SET)
         rec.typeset = page.locator("mjx-container").count()
         rec.phone_overflow = page.evaluate("() => document.documentElement.scrollWidth - window.innerWidth")
         rec.figures = page.evaluate(FIGURES)
         rec.axe["phone"] = axe_violations(page)
+        page.evaluate(FOLLOW_RESIZE)
         page.set_viewport_size({"width": WIDTHS["desktop"][0], "height": WIDTHS["desktop"][1]})
-        page.wait_for_timeout(300)     # the theme's responsive layout (sidebar, header) settles
+        _settle(page, "() => window.lessonkitResized")   # the theme's responsive layout (sidebar, header) settles
+        _settle(page, TAB_STOPS_SET)
         rec.axe["desktop"] = axe_violations(page)
         rec.downloads = {s: page.locator(f'a[href$="_sources/{name}{s}"]').count() for s in (".ipynb", ".md")}
         rec.copy_buttons = page.locator(".copybtn").count()
         rec.widgets = page.evaluate(WIDGET_ROOTS)
+        late = LATE_ERRORS - (time.monotonic() - loaded)
+        if late > 0:
+            page.wait_for_timeout(late * 1000)
     finally:
         page.close()
     return rec
@@ -129,12 +172,12 @@ def _visit(browser, base, name) -> PageVisit:
 _VISITS: dict = {}
 
 
-def visit_once(browser, base, name: str) -> PageVisit:
-    """The :class:`PageVisit` of ``<name>.html`` on the site at ``base``, loaded once per test process
-    (the ``page_visit`` fixture of tests/book/conftest.py)."""
+def visit_once(browser_thread, base, name: str) -> PageVisit:
+    """The :class:`PageVisit` of ``<name>.html`` on the site at ``base``, loaded once per test process in
+    ``browser_thread`` (the ``page_visit`` fixture of tests/book/conftest.py)."""
     key = (base, name)
     if key not in _VISITS:
-        _VISITS[key] = _visit(browser, base, name)
+        _VISITS[key] = browser_thread.run(_visit, base, name)
     return _VISITS[key]
 
 

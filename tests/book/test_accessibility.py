@@ -57,8 +57,13 @@ def test_page_has_no_wcag_violation(page_visit, name):
     assert not found, "\n".join(found)
 
 
-def test_axe_finds_a_planted_violation(browser, site):
+def test_axe_finds_a_planted_violation(browser_thread, site):
     """The check can fail: a scroll box with no keyboard access and an image without alt text."""
+    ids = {v["id"] for v in browser_thread.run(_planted_violations, site)}
+    assert {"scrollable-region-focusable", "image-alt"} <= ids, ids
+
+
+def _planted_violations(browser, site):
     pg = browser.new_page(viewport={"width": 390, "height": 844})
     try:
         pg.goto(f"{site}/index.html", wait_until="load")
@@ -71,8 +76,7 @@ def test_axe_finds_a_planted_violation(browser, site):
             img.src = 'data:image/gif;base64,R0lGODlhAQABAAAAACw=';
             document.querySelector('main').append(img);
         }""")
-        ids = {v["id"] for v in axe_violations(pg)}
-        assert {"scrollable-region-focusable", "image-alt"} <= ids, ids
+        return axe_violations(pg)
     finally:
         pg.close()
 

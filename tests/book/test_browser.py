@@ -65,13 +65,17 @@ def test_chapter_has_rendered_math_and_download_buttons(page_visit, chapter):
     assert v.copy_buttons >= 1          # sphinx-copybutton on code cells
 
 
-def test_search_finds_nees(browser, site):
+def test_search_finds_nees(browser_thread, site):
+    hits, problems = browser_thread.run(_search_nees, site)
+    assert any("02-nees.html" in h for h in hits), hits
+    assert not problems, "\n".join(problems)
+
+
+def _search_nees(browser, site):
     v = Visit(browser, site, "search.html?q=NEES")
     try:
         v.page.wait_for_selector("#search-results ul.search li", timeout=20_000)
-        hits = v.page.locator("#search-results ul.search li a").evaluate_all("els => els.map(e => e.href)")
-        assert any("02-nees.html" in h for h in hits), hits
-        assert not v.problems, "\n".join(v.problems)
+        return v.page.locator("#search-results ul.search li a").evaluate_all("els => els.map(e => e.href)"), v.problems
     finally:
         v.close()
 

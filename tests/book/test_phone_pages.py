@@ -31,8 +31,19 @@ def test_page_fits_a_phone_and_its_figures_stay_legible(page_visit, page):
             assert f["width"] <= f["boxWidth"] + 0.5, f"{page}: {f['src']} overflows its column"
 
 
-def test_a_wide_figure_scrolls_from_the_keyboard(browser, site):
+def test_a_wide_figure_scrolls_from_the_keyboard(browser_thread, site):
     """Tab to the figure's permalink, press the right arrow: the figure scrolls and its caption stays."""
+    focused, cap_before, scrolled, cap_after = browser_thread.run(_scroll_a_wide_figure, site)
+    assert focused == "fig-ch5-band"
+    assert scrolled > 0
+    assert cap_after == pytest.approx(cap_before, abs=1)
+
+
+# the figure's scrolling has ended: it scrolled, and a scrollend came after its last scroll event
+SCROLLED = """(el) => el.scrollLeft > 0 && el.lessonkitScrollEnd >= el.lessonkitScroll"""
+
+
+def _scroll_a_wide_figure(browser, site):
     pg = browser.new_page(viewport={"width": 390, "height": 844})
     try:
         pg.goto(f"{site}/05-monte-carlo.html")
@@ -40,13 +51,20 @@ def test_a_wide_figure_scrolls_from_the_keyboard(browser, site):
         fig = pg.locator("figure#fig-ch5-band")
         link = fig.locator("figcaption a.headerlink")
         link.focus()
-        assert pg.evaluate("() => document.activeElement.closest('figure')?.id") == "fig-ch5-band"
+        focused = pg.evaluate("() => document.activeElement.closest('figure')?.id")
         cap_before = fig.locator("figcaption").bounding_box()["x"]
+        fig.evaluate("""(el) => {
+            el.lessonkitScroll = el.lessonkitScrollEnd = 0;
+            el.addEventListener('scroll', () => { el.lessonkitScroll = performance.now(); });
+            el.addEventListener('scrollend', () => { el.lessonkitScrollEnd = performance.now(); });
+        }""")
         for _ in range(5):
             pg.keyboard.press("ArrowRight")
-        pg.wait_for_timeout(300)
-        assert fig.evaluate("(el) => el.scrollLeft") > 0
-        assert fig.locator("figcaption").bounding_box()["x"] == pytest.approx(cap_before, abs=1)
+        try:
+            pg.wait_for_function(f"() => ({SCROLLED})(document.querySelector('figure#fig-ch5-band'))", timeout=5_000)
+        except Exception:  # noqa: BLE001 - a figure that does not scroll fails the test's assertion
+            pass
+        return focused, cap_before, fig.evaluate("(el) => el.scrollLeft"), fig.locator("figcaption").bounding_box()["x"]
     finally:
         pg.close()
 
@@ -66,18 +84,22 @@ LEGEND_CLIPS = """() => [...document.querySelectorAll('[data-widget="trajectory_
 })"""
 
 
-def test_trajectory_xray_legends_are_whole_on_a_phone(browser, site):
+def test_trajectory_xray_legends_are_whole_on_a_phone(browser_thread, site):
     """Issue 24 item 17: at 390 px the X-ray's legend labels ("pose errors", "... dashed") were cut."""
+    labels = browser_thread.run(_xray_legend_labels, site)
+    names = {name for name, _, _ in labels}
+    assert {"pose errors", "per-pose error (ATE terms)"} <= names, names
+    assert any(name.endswith("dashed") for name in names), names
+    for name, right, clip in labels:
+        assert right <= clip + 0.5, f"legend label {name!r} ends at {right:.0f} px, clipped at {clip:.0f} px"
+        assert right <= 390, f"legend label {name!r} runs off the screen"
+
+
+def _xray_legend_labels(browser, site):
     pg = browser.new_page(viewport={"width": 390, "height": 844})
     try:
         pg.goto(f"{site}/06-ate-rpe.html")
         pg.wait_for_selector('[data-widget="trajectory_xray"] svg > line + text', timeout=20_000)
-        labels = pg.evaluate(LEGEND_CLIPS)
-        names = {name for name, _, _ in labels}
-        assert {"pose errors", "per-pose error (ATE terms)"} <= names, names
-        assert any(name.endswith("dashed") for name in names), names
-        for name, right, clip in labels:
-            assert right <= clip + 0.5, f"legend label {name!r} ends at {right:.0f} px, clipped at {clip:.0f} px"
-            assert right <= 390, f"legend label {name!r} runs off the screen"
+        return pg.evaluate(LEGEND_CLIPS)
     finally:
         pg.close()
