@@ -1,8 +1,11 @@
 """One visit per built page, shared by the page sweeps (offline, phone, accessibility, math and widgets).
 
-Loading a page of the book in Chromium, waiting for MathJax and the widgets, is most of what a page
-check costs. ``page_visit(name)`` loads the page once per test process and records everything the sweeps
-check, at a phone's width (390 px) and then, resized, a desktop's (1280 px):
+Loading a page of the book in Chromium, waiting for MathJax and the widgets, and running axe-core over it
+twice is most of what a page check costs. ``page_visit(name)`` loads the page once per test process (in
+the process's one Chromium, tests/browser.py's ``browser_thread``) and records everything the sweeps
+check, at a phone's width (390 px) and then, resized, a desktop's (1280 px). Each width is checked once
+the page has settled: maths typeset, widgets drawn, fonts loaded, and the theme's tab stops on the boxes
+that scroll (set 300 ms after MathJax's and the widgets' changes and after a resize) where it puts them.
 
 - problems: requests to any other origin (aborted), console errors, uncaught page errors and failed
   same-origin responses, over the whole visit;
