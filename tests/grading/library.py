@@ -6,19 +6,40 @@ would have written in place of theirs. ``autograder.checks.evaluate_raw`` produc
 the sandboxed kernel emits (the cells are registered in ``linecache``, as IPython does, so the
 kernel-side reading of the code works), and ``autograder.verdict.grade`` decides, with the same
 notebook also given as submitted source for the grader's own reading.
+
+Computed once per test process, as a grading run would compute them once per submission: an
+assignment's spec (:func:`spec`, what ``load_spec`` reads), a notebook's verdict (:func:`grade_sources`,
+per spec, replacement sources and kind of record; the student's name is only its label) and, within
+one notebook's records, each function's reading (``checks.analyse``, see :func:`records`).
 """
 from __future__ import annotations
 
 import ast
+import contextlib
+import copy
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 from scipy import stats
 
 from autograder import checks
 from autograder.authoring import SETUP, run_cells
+from autograder.spec import load_spec
 from autograder.verdict import Status, grade
+
+SOLUTIONS = Path(__file__).resolve().parents[2] / "solutions"
+_SPECS = {}
+
+
+def spec(name, solutions=SOLUTIONS):
+    """``load_spec(solutions, name)``, read once per test process (the specs are course data; a test
+    that changes one works on its own ``dataclasses.replace(..., cache={})`` copy)."""
+    key = (str(Path(solutions).resolve()), name)
+    if key not in _SPECS:
+        _SPECS[key] = load_spec(solutions, name)
+    return _SPECS[key]
 
 
 def define(ns, src):
@@ -45,22 +66,54 @@ def _defined(src):
     return next(n.name for n in ast.parse(src).body if isinstance(n, ast.FunctionDef))
 
 
+@contextlib.contextmanager
+def _analysed_once():
+    """``checks.analyse`` (the kernel's reading of a function's source: the module paths it refers to
+    and its code's fingerprint) computed once per function for the checks of one notebook run. The
+    kernel reads the function again at every check, and gets the same answer: between two checks of
+    one run nothing changes the function, its source or its globals (:func:`checks.evaluate_raw` reads
+    it before the call and puts the student's own upstream functions back after it). The function is
+    held with its reading, so its ``id`` cannot be reused by another one meanwhile."""
+    real, memo = checks.analyse, {}
+
+    def once(func):
+        if id(func) not in memo:
+            memo[id(func)] = (func, real(func))
+        return memo[id(func)][1]
+
+    checks.analyse = once
+    try:
+        yield
+    finally:
+        checks.analyse = real
+
+
 def records(spec, ns, upstream=True):
     """The records the kernel emits under the grader (``upstream``: with the calls to the earlier
     graded functions, as the helper cell records them; False: an older kernel's records)."""
     out = []
-    for part in spec.parts.values():
-        for c in part.cases:
-            rec = checks.evaluate_raw(part.function, ns.get(part.function), c.inputs, c.kwargs,
-                                      spec.upstream(part.function) if upstream else ())
-            rec["part"] = part.part_id
-            out.append(json.loads(json.dumps(rec)))  # the JSON round trip of the emit file
+    with _analysed_once():
+        for part in spec.parts.values():
+            for c in part.cases:
+                rec = checks.evaluate_raw(part.function, ns.get(part.function), c.inputs, c.kwargs,
+                                          spec.upstream(part.function) if upstream else ())
+                rec["part"] = part.part_id
+                out.append(json.loads(json.dumps(rec)))  # the JSON round trip of the emit file
     return out
 
 
 def grade_sources(spec, replacements=(), student="s", upstream=True):
-    ns, nb = notebook(spec, replacements)
-    return grade(spec, student, {"success": True, "records": records(spec, ns, upstream)}, Status.GRADED, nb)
+    """The verdict on the reference notebook with ``replacements`` in place, graded once per ``spec``
+    object (kept in its ``cache``, which a modified copy of a spec does not share) for each
+    ``(replacements, upstream)``; every call gets its own copy, labelled ``student``."""
+    done = spec.cache.setdefault("tests.grade_sources", {})
+    key = (tuple(replacements), bool(upstream))
+    if key not in done:
+        ns, nb = notebook(spec, replacements)
+        done[key] = grade(spec, "s", {"success": True, "records": records(spec, ns, upstream)}, Status.GRADED, nb)
+    result = copy.deepcopy(done[key])
+    result.student = student
+    return result
 
 
 def messages(result):
@@ -68,4 +121,4 @@ def messages(result):
         [n for p in result.parts.values() for n in p.notes] + list(result.notes)
 
 
-__all__ = ["define", "notebook", "records", "grade_sources", "messages", "np", "stats", "math"]
+__all__ = ["define", "spec", "notebook", "records", "grade_sources", "messages", "np", "stats", "math"]

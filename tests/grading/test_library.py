@@ -22,7 +22,7 @@ import pytest
 
 import library as L
 from autograder import checks, course, rules
-from autograder.spec import load_spec, solution_module
+from autograder.spec import solution_module
 from autograder.verdict import static_references
 
 HERE = Path(__file__).resolve().parent
@@ -33,12 +33,12 @@ COPY_WORDS = ("hard-coded", "copied", "published answer", "only the visible")
 
 @pytest.fixture(scope="module", params=NAMES)
 def spec(request):
-    return load_spec(REPO / "solutions", request.param)
+    return L.spec(request.param)
 
 
 def test_at_least_two_legitimate_solutions_per_function():
     for a in NAMES:
-        spec = load_spec(REPO / "solutions", a)
+        spec = L.spec(a)
         have = [x.replaces for x in spec.alternatives]
         for fn in {p.function for p in spec.parts.values()}:
             assert have.count(fn) >= 2, (a, fn)
@@ -91,7 +91,7 @@ def test_tolerances_leave_a_margin_over_the_legitimate_spread(spec):
 
 def test_mistakes_are_registered_functions():
     for a in NAMES:
-        spec = load_spec(REPO / "solutions", a)
+        spec = L.spec(a)
         assert spec.mistakes, a
         for m in spec.mistakes:
             assert m.source.startswith(f"def {m.replaces}("), m.name
@@ -169,7 +169,7 @@ ECF_EXAMPLES = [  # issue 22's three examples: (assignment, the mistake, the lat
 
 @pytest.mark.parametrize("assignment,mistake,part,on_top", ECF_EXAMPLES)
 def test_error_carried_forward_in_the_issues_examples(assignment, mistake, part, on_top):
-    spec = load_spec(REPO / "solutions", assignment)
+    spec = L.spec(assignment)
     m = next(x for x in spec.mistakes if x.name == mistake)
     assert _moved(spec, m, spec.parts[part]), "the example must change the later part's answers"
     for upstream in (True, False):
@@ -193,7 +193,7 @@ UNKNOWN_UPSTREAM = {  # wrong upstream functions that are NOT in the library (no
 def test_an_unrecognised_upstream_mistake_is_carried_forward_from_the_recorded_calls(assignment):
     """The kernel records the student's own upstream values, so a later part right on top of an upstream
     mistake nobody listed earns its points too; without that record (an older kernel) it cannot."""
-    spec = load_spec(REPO / "solutions", assignment)
+    spec = L.spec(assignment)
     src, part = UNKNOWN_UPSTREAM[assignment]
     r = L.grade_sources(spec, [src])
     upstream = next(p for p in spec.parts.values() if p.function == L._defined(src))
@@ -207,7 +207,7 @@ def test_an_unrecognised_upstream_mistake_is_carried_forward_from_the_recorded_c
 def test_a_later_part_wrong_on_top_of_the_upstream_mistake_too_is_not_carried_forward():
     """Both wrong (the two-sided z upstream and the ratio without the minus one downstream): the later
     part is not right on top of anything and loses its points, with its own misconception's hint."""
-    spec = load_spec(REPO / "solutions", "ch10-mission-margin")
+    spec = L.spec("ch10-mission-margin")
     by = {m.name: m for m in spec.mistakes}
     r = L.grade_sources(spec, [by["two-sided z for a one-sided spec"].source,
                                by["headroom as a ratio, without the minus one"].source])
@@ -232,7 +232,7 @@ def test_a_near_miss_is_recognised_within_the_mistakes_own_tolerance(tmp_path):
 
     from autograder import report
 
-    base = load_spec(REPO / "solutions", "ch05-campaigns")
+    base = L.spec("ch05-campaigns")
     name = "ratio of standard deviations, not of variances"
     m = next(x for x in base.mistakes if x.name == name)
     part = base.parts["campaign_variance_ratios"]
@@ -255,7 +255,7 @@ def test_a_recognised_mistakes_hint_is_the_question_asked():
     """A mistake's ``hint`` replaces the part's question on a wrong value it explains (not on others)."""
     import dataclasses
 
-    base = load_spec(REPO / "solutions", "ch02-nees")
+    base = L.spec("ch02-nees")
     m = next(x for x in base.mistakes if x.name == "diagonal of P only")
     ask = "Which entries of P does your NEES read?"
     spec = dataclasses.replace(base, cache={}, mistakes=tuple(dataclasses.replace(x, hint=ask) if x is m else x
@@ -269,7 +269,7 @@ def test_a_recognised_mistakes_hint_is_the_question_asked():
 
 def test_every_part_has_a_headline_mistake_exposed_by_a_visible_check():
     for a in NAMES:
-        spec = load_spec(REPO / "solutions", a)
+        spec = L.spec(a)
         exposed = set()
         for m in spec.mistakes:
             r = L.grade_sources(spec, [m.source])
@@ -280,7 +280,7 @@ def test_every_part_has_a_headline_mistake_exposed_by_a_visible_check():
 
 
 def test_copying_the_published_answers_is_called_so():
-    spec = load_spec(REPO / "solutions", "ch02-nees")
+    spec = L.spec("ch02-nees")
     r = L.grade_sources(spec, ["def nees(e, P):\n    return 5.0 if P[0][1] == 0 else 7.125\n"])
     assert r.parts["nees"].score == 0 and "hard-coded" in " ".join(r.parts["nees"].notes)
     r = L.grade_sources(spec, ["def nees(e, P):\n    return 5.0\n"])
@@ -295,7 +295,7 @@ def test_copying_the_published_answers_is_called_so():
 
 def test_a_wrong_constant_answer_keeps_the_checks_it_passes():
     """An honest but wrong verdict function that always says the same word is not called a copy."""
-    spec = load_spec(REPO / "solutions", "ch02-nees")
+    spec = L.spec("ch02-nees")
     r = L.grade_sources(spec, ["def nees_verdict(average, dof, runs, confidence=0.95):\n"
                                "    return 'overconfident'\n"])
     p = r.parts["nees_verdict"]
@@ -334,7 +334,7 @@ def test_forbidden_references_not_variable_names_same_in_kernel_and_grader(label
                                           {"cell_type": "code", "source": src}]})["nees"]
     assert bool(rules.rule_hits(kernel)) == bad, (label, kernel)
     assert bool(rules.rule_hits(static)) == bad, (label, static)
-    spec = load_spec(REPO / "solutions", "ch02-nees")
+    spec = L.spec("ch02-nees")
     if "def helper" not in src and "def inv" not in src:
         r = L.grade_sources(spec, [src.split("def nees")[0] + "def nees" + src.split("def nees", 1)[1]]
                             if not src.startswith(("import", "from")) else [src])
@@ -343,7 +343,7 @@ def test_forbidden_references_not_variable_names_same_in_kernel_and_grader(label
 
 def test_the_rules_are_the_same_in_every_assignment():
     for a in NAMES:
-        spec = load_spec(REPO / "solutions", a)
+        spec = L.spec(a)
         # one rulebook: spec.forbidden does not depend on the function, so it is asserted once per assignment
         assert spec.forbidden(["numpy.linalg.inv"]) and spec.forbidden(["statsmodels.stats.proportion.proportion_confint"])
         assert spec.forbidden(["lessonkit.nees"])
@@ -363,7 +363,7 @@ def _book_headings():
 def _citations():
     found = []
     for a in NAMES:
-        found += [p.where for p in load_spec(REPO / "solutions", a).parts.values()]
+        found += [p.where for p in L.spec(a).parts.values()]
         for md in (REPO / "solutions" / a).glob("*.md"):
             found += re.findall(r"Chapter \d+,\s+'[^']+'", " ".join(md.read_text().split()))
     return sorted(set(found))
@@ -383,7 +383,7 @@ def test_hints_are_questions_kept_out_of_the_test_cells():
         nb = json.loads((REPO / "exercises" / a / f"{a}.ipynb").read_text())
         text = "\n".join("".join(c["source"]) for c in nb["cells"] if c["cell_type"] == "code"
                          and c["metadata"].get("nbgrader", {}).get("grade"))
-        for part in load_spec(REPO / "solutions", a).parts.values():
+        for part in L.spec(a).parts.values():
             assert part.question not in text and part.question.rstrip().endswith("?"), part.name
             assert not [c.question for c in part.cases if c.question and c.question in text], part.name
 

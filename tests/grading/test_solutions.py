@@ -24,7 +24,7 @@ import pytest
 import library
 from autograder import build, course, rules
 from autograder import checks as agchecks
-from autograder.spec import assignments, load_spec, solution_module
+from autograder.spec import assignments, solution_module
 
 ROOT = Path(__file__).resolve().parents[2]
 SOLUTIONS = ROOT / "solutions"
@@ -39,7 +39,7 @@ EXPECTED_ASSIGNMENTS = [
 # helpers: a notebook-like namespace and part scores
 # --------------------------------------------------------------------------------------------------
 def spec_of(assignment):
-    return load_spec(SOLUTIONS, assignment)
+    return library.spec(assignment)
 
 
 def reference_functions():
@@ -54,7 +54,7 @@ def reference_functions():
 
 def grade(assignment, replacements=()):
     """{part: (earned, possible, [failed messages])} through the real evaluator."""
-    spec = load_spec(SOLUTIONS, assignment)
+    spec = library.spec(assignment)
     r = library.grade_sources(spec, replacements)
     return {name: (p.score, p.points, [c.message for c in p.cases if not c.passed] + p.notes)
             for name, p in r.parts.items()}
@@ -189,7 +189,7 @@ def _visible_answer_function(spec, function):
 
 @pytest.mark.parametrize("assignment", EXPECTED_ASSIGNMENTS)
 def test_hard_coded_visible_answers_lose_the_hidden_points(assignment):
-    spec = load_spec(SOLUTIONS, assignment)
+    spec = library.spec(assignment)
     ns, nb = library.notebook(spec)
     for fn in spec.functions:
         if any(c.visible for p in spec.parts.values() if p.function == fn for c in p.cases):
@@ -308,7 +308,7 @@ def test_released_notebook_hides_answers_and_scores_nothing(assignment):
         for k in mine:
             if not k.visible and k.args not in shown:
                 assert f"args=({k.args},)" not in c.source, f"{part}: a hidden input leaked into the release"
-    spec = load_spec(SOLUTIONS, assignment)
+    spec = library.spec(assignment)
     from autograder.verdict import grade as decide
 
     r = decide(spec, "blank", {"success": True, "records": library.records(spec, ns)}, "graded")

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import library
 from autograder import checks
-from autograder.spec import assignments, load_spec
+from autograder.spec import assignments
 from autograder.verdict import grade, static_references, tampering
 
 REPO = Path(__file__).resolve().parents[2]
@@ -34,7 +34,7 @@ def emitted(spec, ns):
 
 @pytest.fixture(scope="module", params=NAMES)
 def spec(request):
-    return load_spec(SOLUTIONS, request.param)
+    return library.spec(request.param)
 
 
 def test_there_are_ten_assignments():
@@ -77,7 +77,7 @@ def test_each_misconception_loses_exactly_its_parts(spec):
 
 
 def test_misconception_is_named_when_its_values_are_recognised():
-    spec = load_spec(SOLUTIONS, "ch01-error-metrics")
+    spec = library.spec("ch01-error-metrics")
     m = next(x for x in spec.mistakes if x.replaces == "rmse_combined")
     result = grade(spec, "s", {"success": True, "records": emitted(spec, notebook_namespace(spec, m.source))},
                    "graded")
@@ -86,7 +86,7 @@ def test_misconception_is_named_when_its_values_are_recognised():
 
 
 def test_hard_coded_answer_scores_zero_for_its_part():
-    spec = load_spec(SOLUTIONS, "ch02-nees")
+    spec = library.spec("ch02-nees")
     result = library.grade_sources(spec, ["def nees(e, P):\n    return 5.0\n"])  # the first visible answer
     assert result.parts["nees"].score == 0
     assert "hard-coded" in " ".join(result.parts["nees"].notes)
@@ -94,7 +94,7 @@ def test_hard_coded_answer_scores_zero_for_its_part():
 
 
 def test_values_are_paired_by_inputs_not_trusted_from_the_cell():
-    spec = load_spec(SOLUTIONS, "ch02-nees")
+    spec = library.spec("ch02-nees")
     recs = emitted(spec, notebook_namespace(spec))
     # a rewritten cell that passes other inputs: the value no longer pairs with any case
     for r in recs:
@@ -110,7 +110,7 @@ def test_values_are_paired_by_inputs_not_trusted_from_the_cell():
 
 
 def test_forbidden_names_found_by_reading_the_source_too():
-    spec = load_spec(SOLUTIONS, "ch02-nees")
+    spec = library.spec("ch02-nees")
     nb = {"cells": [{"cell_type": "code", "source": "import lessonkit as lk\nfrom numpy.linalg import inv as I\n"},
                     {"cell_type": "code", "source": "def helper(e, P):\n    return e @ I(P) @ e\n"
                                                     "def nees(e, P):\n    return float(helper(e, P))\n"},
@@ -242,7 +242,7 @@ def test_the_kernel_and_the_grader_give_the_same_feedback_by_failure_mode(mode, 
     and the same check numbers in the notebook and in the grader's feedback."""
     monkeypatch.delenv("AUTOGRADER_EMIT", raising=False)
     monkeypatch.delenv("AUTOGRADER_REFERENCE", raising=False)
-    spec = load_spec(SOLUTIONS, "ch02-nees")
+    spec = library.spec("ch02-nees")
     src, says, hinted = MODES[mode]
     text, value = kernel_run(spec, [src])["nees"]
     part = library.grade_sources(spec, [src]).parts["nees"]
@@ -264,7 +264,7 @@ def test_the_kernel_and_the_grader_give_the_same_feedback_by_failure_mode(mode, 
 
 
 def test_a_tuple_where_a_dict_is_expected_says_so():
-    spec = load_spec(SOLUTIONS, "ch09-drills")
+    spec = library.spec("ch09-drills")
     src = ("def interview_drill(average, dof, runs, confidence=0.95):\n"
            "    return ('underconfident', 'gates_too_wide', 'lower_noise')\n")
     text = kernel_run(spec, [src])["interview_diagnosis"][0]
@@ -282,7 +282,7 @@ def test_check_numbers_are_the_cells_on_every_run(name, monkeypatch):
 
     monkeypatch.delenv("AUTOGRADER_EMIT", raising=False)
     monkeypatch.delenv("AUTOGRADER_REFERENCE", raising=False)
-    spec = load_spec(SOLUTIONS, name)
+    spec = library.spec(name)
     for m in spec.mistakes:
         kernel = kernel_run(spec, [m.source], runs=2)
         r = library.grade_sources(spec, [m.source])
@@ -300,12 +300,12 @@ def test_check_numbers_are_the_cells_on_every_run(name, monkeypatch):
 def test_error_carried_forward_in_the_kernel_too(monkeypatch):
     monkeypatch.delenv("AUTOGRADER_EMIT", raising=False)
     monkeypatch.delenv("AUTOGRADER_REFERENCE", raising=False)
-    spec = load_spec(SOLUTIONS, "ch10-mission-margin")
+    spec = library.spec("ch10-mission-margin")
     m = next(x for x in spec.mistakes if x.name == "two-sided z for a one-sided spec")
     text, value = kernel_run(spec, [m.source])["drift_headroom"]
     assert value is None and "FAILED" not in text
     assert "right on top of your own `breakeven_drift` (error carried forward)" in text
-    spec = load_spec(SOLUTIONS, "ch09-drills")
+    spec = library.spec("ch09-drills")
     m = next(x for x in spec.mistakes if x.name == "single-run band for a campaign average")
     for part in ("interview_consequence", "interview_fix"):
         text, value = kernel_run(spec, [m.source])[part]
@@ -313,7 +313,7 @@ def test_error_carried_forward_in_the_kernel_too(monkeypatch):
 
 
 def test_passing_only_the_visible_examples_scores_zero_with_evidence():
-    spec = load_spec(SOLUTIONS, "ch02-nees")
+    spec = library.spec("ch02-nees")
     result = library.grade_sources(spec, ["def nees(e, P):\n    return 5.0 if P[0][1] == 0 else 7.125\n"])
     visible = [c for c in result.parts["nees"].cases if c.visible]
     assert visible and all(c.passed for c in visible)
@@ -322,7 +322,7 @@ def test_passing_only_the_visible_examples_scores_zero_with_evidence():
 
 
 def test_a_function_that_changes_between_checks_is_evidence():
-    spec = load_spec(SOLUTIONS, "ch02-nees")
+    spec = library.spec("ch02-nees")
     recs = emitted(spec, notebook_namespace(spec))
     for r in recs:
         if r["part"] == "ch02-nees/nees":
