@@ -122,12 +122,18 @@ def _one_run(make_filter, truth, z, update_kwargs, run):
     return est, P, (inn, S) if have_inn else (None, None)
 
 
+_TINY = np.finfo(float).tiny
+
+
 def _check_pd(A, name, run, step, finite_what):
     """ValueError naming run and step unless ``A`` is finite, symmetric and positive definite."""
-    if not np.all(np.isfinite(A)):
+    if not np.isfinite(A).all():
         raise ValueError(f"make_filter: run {run}, step {step}: the filter's {finite_what} turned non-finite")
-    scale = max(float(np.max(np.abs(A))), np.finfo(float).tiny)
-    if not np.allclose(A, A.T, rtol=1e-6, atol=1e-9 * scale):
+    size = np.abs(A)
+    scale = max(float(size.max()), _TINY)
+    # np.allclose(A, A.T, rtol=1e-6, atol=1e-9 * scale) for a finite A, without its per-call overhead
+    # (this runs twice per step of every run)
+    if not (np.abs(A - A.T) <= 1e-9 * scale + 1e-6 * size.T).all():
         raise ValueError(f"make_filter: run {run}, step {step}: the filter's {finite_what} is not symmetric")
     try:
         np.linalg.cholesky(A)

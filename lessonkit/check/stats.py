@@ -94,10 +94,10 @@ def _yule_walker(G, p):
     n = G.shape[1]
     if p == 0:
         return np.zeros((n, 0)), G[0]
-    big = np.empty((n * p, n * p))            # block (i, k) = E[y_{t-i} y_{t-k}^T] = Gamma_{k-i}
-    for i in range(p):
-        for k in range(p):
-            big[i * n:(i + 1) * n, k * n:(k + 1) * n] = G[k - i] if k >= i else G[i - k].T
+    # block (i, k) = E[y_{t-i} y_{t-k}^T] = Gamma_{k-i}: Gamma_{k-i} above the diagonal, Gamma_{i-k}^T below
+    lag = np.arange(p)[None, :] - np.arange(p)[:, None]
+    blocks = np.where((lag >= 0)[:, :, None, None], G[np.abs(lag)], G[np.abs(lag)].transpose(0, 1, 3, 2))
+    big = blocks.transpose(0, 2, 1, 3).reshape(n * p, n * p)
     rhs = np.hstack([G[j] for j in range(1, p + 1)])
     A = np.linalg.solve(big.T, rhs.T).T       # A big = [Gamma_1 .. Gamma_p]
     sigma = G[0] - A @ rhs.T

@@ -378,18 +378,32 @@ def test_posyaw_alignment_equals_a_four_dof_least_squares(tmp_path, capsys):
 
 
 def test_holm_equals_statsmodels_on_random_p_values():
+    """48 random draws with ties, and p-values of 0 and 1, for k = 1 to 20 tests.
+
+    statsmodels' Holm branch calls ``gc.collect()`` on every call, which walks every object of the test
+    process (about half a second each in a full run); the objects alive before the loop are frozen
+    (``gc.freeze``: left out of collections, not freed) while it runs, so each call walks only its own."""
+    import gc
+
     from statsmodels.stats.multitest import multipletests
 
     from lessonkit.check.stats import holm
 
     rng = np.random.default_rng(0)
-    for k in (1, 2, 3, 4, 7, 20):
-        for _ in range(8):        # statsmodels' multipletests costs ~60 ms a call: 48 draws, with ties
-            p = rng.uniform(0, 1, k) ** rng.uniform(0.5, 4)
-            p[rng.uniform(size=k) < 0.1] = p[0]                      # ties
-            reject, adjusted, _, _ = multipletests(p, alpha=0.05, method="holm")
-            mine_r, mine_a = holm(p, 0.05)
-            np.testing.assert_array_equal(mine_r, reject)
-            np.testing.assert_allclose(mine_a, adjusted, rtol=1e-12)
+    gc.freeze()
+    try:
+        for k in (1, 2, 3, 4, 7, 20):
+            draws = []
+            for _ in range(8):
+                p = rng.uniform(0, 1, k) ** rng.uniform(0.5, 4)
+                p[rng.uniform(size=k) < 0.1] = p[0]                      # ties
+                draws.append(p)
+            for p in draws + [np.zeros(k), np.ones(k), np.linspace(0, 1, k)]:
+                reject, adjusted, _, _ = multipletests(p, alpha=0.05, method="holm")
+                mine_r, mine_a = holm(p, 0.05)
+                np.testing.assert_array_equal(mine_r, reject)
+                np.testing.assert_allclose(mine_a, adjusted, rtol=1e-12)
+    finally:
+        gc.unfreeze()
     with pytest.raises(ValueError, match="p_values"):
         holm([0.1, 1.5])

@@ -43,9 +43,17 @@ def test_result_is_a_campaign_result_the_chapter_tools_accept(kf_campaign):
 
 @pytest.mark.calibration
 def test_the_truth_starts_from_the_true_initial_uncertainty():
-    """Initial truths scatter as N(x0, P0): the honest filter's P0 claims exactly that spread."""
-    res = run_filter_campaign(CV.make_kalman_filter, CV, runs=2000, seed=5)
+    """Initial truths scatter as N(x0, P0): the honest filter's P0 claims exactly that spread.
+
+    A run's first truth is the first draw of its generator, whatever the number of steps (the scenario
+    draws x_0 before anything else), so the 2000 starts are those of CV's campaign with one step per
+    run instead of 25: the same numbers for a twenty-fifth of the filtering (checked on 20 runs)."""
+    one = sim.cv_scenario(steps=1, dt=1.0, q=0.1, r=1.0)
+    assert np.array_equal(one.x0, CV.x0) and np.array_equal(one.P0, CV.P0)
+    res = run_filter_campaign(one.make_kalman_filter, one, runs=2000, seed=5)
     start = res.truth[:, 0]
+    full = run_filter_campaign(CV.make_kalman_filter, CV, runs=20, seed=5)
+    np.testing.assert_array_equal(full.truth[:, 0], start[:20])
     np.testing.assert_allclose(start.mean(axis=0), CV.x0, atol=0.15)
     np.testing.assert_allclose(np.cov(start.T), CV.P0, atol=0.35)
 
@@ -216,7 +224,8 @@ class SlowScenario:
 
 def test_a_worker_killed_mid_campaign_costs_only_its_chunk(dask_cluster):
     scen = SlowScenario()
-    ref = run_filter_campaign(CV.make_kalman_filter, scen, runs=160, seed=21, options=HarnessOptions(chunk_size=4))
+    # the slowed scenario only sleeps before CV's draws: the reference needs no sleep
+    ref = run_filter_campaign(CV.make_kalman_filter, CV, runs=160, seed=21, options=HarnessOptions(chunk_size=4))
     pids = dask_cluster.run(os.getpid)
     import threading
 

@@ -10,7 +10,7 @@ notebook also given as submitted source for the grader's own reading.
 Computed once per test process, as a grading run would compute them once per submission: an
 assignment's spec (:func:`spec`, what ``load_spec`` reads), a notebook's verdict (:func:`grade_sources`,
 per spec, replacement sources and kind of record; the student's name is only its label) and, within
-one notebook's records, each function's reading (``checks.analyse``, see :func:`records`).
+one notebook's records, each function's reading and each case's digest (:func:`_read_once`).
 """
 from __future__ import annotations
 
@@ -66,33 +66,50 @@ def _defined(src):
     return next(n.name for n in ast.parse(src).body if isinstance(n, ast.FunctionDef))
 
 
+_SCALARS = (bool, int, float, str, type(None))
+
+
 @contextlib.contextmanager
-def _analysed_once():
-    """``checks.analyse`` (the kernel's reading of a function's source: the module paths it refers to
-    and its code's fingerprint) computed once per function for the checks of one notebook run. The
-    kernel reads the function again at every check, and gets the same answer: between two checks of
-    one run nothing changes the function, its source or its globals (:func:`checks.evaluate_raw` reads
-    it before the call and puts the student's own upstream functions back after it). The function is
-    held with its reading, so its ``id`` cannot be reused by another one meanwhile."""
-    real, memo = checks.analyse, {}
+def _read_once(spec):
+    """Two readings the kernel repeats at every check, done once here with the same result:
 
-    def once(func):
-        if id(func) not in memo:
-            memo[id(func)] = (func, real(func))
-        return memo[id(func)][1]
+    * ``checks.analyse`` (the module paths a function's code refers to, and its fingerprint), once per
+      function for the checks of one notebook run. The kernel reads the function again at every check
+      and gets the same answer: between two checks of one run nothing changes the function, its
+      source or its globals (:func:`checks.evaluate_raw` reads it before the call and puts the
+      student's own upstream functions back after it);
+    * ``rules.input_key`` (the digest of a case's inputs), once per case of ``spec``: the inputs are the
+      spec's own objects, which no check changes (the function is called on a deep copy of them).
 
-    checks.analyse = once
+    Each memo holds its object, so that its ``id`` cannot be reused by another one meanwhile."""
+    real_analyse, real_key, seen = checks.analyse, checks.input_key, {}
+    keys = spec.cache.setdefault("tests.input_keys", {})
+
+    def analyse(func):
+        if id(func) not in seen:
+            seen[id(func)] = (func, real_analyse(func))
+        return seen[id(func)][1]
+
+    def input_key(args, kwargs):
+        if not all(isinstance(v, _SCALARS) for v in (kwargs or {}).values()):
+            return real_key(args, kwargs)
+        k = (id(args), tuple(sorted((kwargs or {}).items())))
+        if k not in keys:
+            keys[k] = (args, real_key(args, kwargs))
+        return keys[k][1]
+
+    checks.analyse, checks.input_key = analyse, input_key
     try:
         yield
     finally:
-        checks.analyse = real
+        checks.analyse, checks.input_key = real_analyse, real_key
 
 
 def records(spec, ns, upstream=True):
     """The records the kernel emits under the grader (``upstream``: with the calls to the earlier
     graded functions, as the helper cell records them; False: an older kernel's records)."""
     out = []
-    with _analysed_once():
+    with _read_once(spec):
         for part in spec.parts.values():
             for c in part.cases:
                 rec = checks.evaluate_raw(part.function, ns.get(part.function), c.inputs, c.kwargs,
