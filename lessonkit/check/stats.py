@@ -94,10 +94,9 @@ def _block_toeplitz(G, pmax):
     Gamma_{k-i}, and ``[Gamma_1 .. Gamma_pmax]`` (n, n pmax): built once, every order's fit takes its
     leading blocks."""
     n = G.shape[1]
-    big = np.empty((n * pmax, n * pmax))
-    for i in range(pmax):
-        for k in range(pmax):
-            big[i * n:(i + 1) * n, k * n:(k + 1) * n] = G[k - i] if k >= i else G[i - k].T
+    lag = np.arange(pmax)[None, :] - np.arange(pmax)[:, None]      # k - i
+    blocks = np.where((lag >= 0)[:, :, None, None], G[np.abs(lag)], G[np.abs(lag)].transpose(0, 1, 3, 2))
+    big = blocks.transpose(0, 2, 1, 3).reshape(n * pmax, n * pmax)
     return big, np.hstack([G[j] for j in range(1, pmax + 1)])
 
 
