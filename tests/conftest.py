@@ -57,7 +57,7 @@ settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "course"))
 
 TIERS = ("browser", "book", "grading", "calibration", "slow")
 
-BROWSER_FIXTURES = {"browser", "widget_page", "jupyterlab", "student_lab", "instructor_lab"}
+BROWSER_FIXTURES = {"browser", "browser_thread", "widget_page", "jupyterlab", "student_lab", "instructor_lab"}
 BOOK_FIXTURES = {"built_book"}
 # what in a test's (or one of its fixtures') source grades a batch or runs a notebook's kernel
 GRADING_SOURCE = re.compile(
