@@ -1,6 +1,7 @@
 """nbgrader settings shared by ``autograder/nbgrader_config.py`` (plain ``nbgrader`` CLI) and the grader."""
 from __future__ import annotations
 
+import functools
 import os
 import sys
 
@@ -60,3 +61,32 @@ def ensure_tools_on_path():
     parts = os.environ.get("PATH", "").split(os.pathsep)
     if bindir not in parts:
         os.environ["PATH"] = os.pathsep.join([bindir] + [p for p in parts if p])
+
+
+@functools.lru_cache(maxsize=None)
+def _alembic_head() -> str:
+    """nbgrader's gradebook schema version: the head revision of its own migration scripts, read in this
+    process (what ``nbgrader.api.get_alembic_version`` asks an ``alembic heads`` subprocess for)."""
+    from alembic.script import ScriptDirectory
+    from nbgrader import dbutil
+
+    return ScriptDirectory(dbutil.ALEMBIC_DIR).get_current_head()
+
+
+def quick_gradebook_version():
+    """Make nbgrader stamp each new gradebook with :func:`_alembic_head`, found once per process, instead
+    of starting ``alembic heads`` each time (a new Python process: seconds per gradebook, and every
+    grading batch creates one, for its course template). The same revision is written; if it cannot be
+    read this way (several heads, a broken install), nbgrader's own subprocess is used."""
+    import nbgrader.api
+
+    original = getattr(nbgrader.api.get_alembic_version, "__wrapped__", nbgrader.api.get_alembic_version)
+
+    def get_alembic_version() -> str:
+        try:
+            return _alembic_head()
+        except Exception:
+            return original()
+
+    get_alembic_version.__wrapped__ = original
+    nbgrader.api.get_alembic_version = get_alembic_version

@@ -32,6 +32,7 @@ def build_course(course: Path, solutions_dir: Path, names, db_url: str | None = 
     from traitlets.config import Config
 
     agconfig.ensure_tools_on_path()
+    agconfig.quick_gradebook_version()
     course = Path(course)
     for name in names:
         src = Path(solutions_dir) / name / f"{name}.ipynb"
