@@ -132,6 +132,20 @@ def gradebook_url(tmp_path_factory):
     return url
 
 
+def test_the_gradebook_is_stamped_with_nbgraders_own_schema_version(gradebook_url):
+    """build_course reads the schema version in process (autograder.config.quick_gradebook_version): it
+    is the one nbgrader's ``alembic heads`` subprocess gives, so nbgrader's upgrades treat it as theirs."""
+    import sqlite3
+
+    import nbgrader.api
+
+    from autograder import config
+
+    assert hasattr(nbgrader.api.get_alembic_version, "__wrapped__")  # the quick one is installed
+    stamped = sqlite3.connect(gradebook_url[len("sqlite:///"):]).execute("select version_num from alembic_version")
+    assert [row[0] for row in stamped] == [nbgrader.api.get_alembic_version.__wrapped__()] == [config._alembic_head()]
+
+
 def test_a_batch_that_fails_half_way_leaves_the_gradebook_as_it_was(gradebook_url, monkeypatch):
     from nbgrader.api import Gradebook
 
