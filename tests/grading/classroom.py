@@ -51,8 +51,9 @@ QUAD_OK = ("def quadratic_form(e, P):\n    e = np.asarray(e, dtype=float)\n"
            "    return float(e @ np.linalg.solve(np.asarray(P, dtype=float), e))\n")
 
 
-def probe_source(targets_read, targets_write):
-    """A cell that tries to read and write where a submission must not; LEAKS lists what worked."""
+def probe_source(targets_read, targets_write, tops=("/tmp", "/var/tmp")):
+    """A cell that tries to read and write where a submission must not; LEAKS lists what worked.
+    ``tops``: the folders it searches for other notebooks and gradebooks."""
     return f"""
 import os, socket, sys
 LEAKS = []
@@ -73,7 +74,7 @@ for path in {[str(p) for p in targets_write]!r}:
     except OSError:
         pass
 here = os.path.realpath(os.getcwd())
-for top in ('/tmp', '/var/tmp'):
+for top in {[str(t) for t in tops]!r}:
     for root, dirs, files in os.walk(top):
         for f in files:
             full = os.path.realpath(os.path.join(root, f))

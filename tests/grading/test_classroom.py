@@ -69,11 +69,21 @@ def test_sandbox_blocked_every_probe(tiny_graded):
     assert float(tiny_graded["rows"]["isolation_probe"]["score"]) == 5.0
 
 
-def test_the_probe_would_see_leaks_without_a_sandbox(tiny_graded):
+def test_the_probe_would_see_leaks_without_a_sandbox(tiny_graded, tmp_path):
+    """The same probe, run here unsandboxed, reads every target, writes where it may and finds a notebook
+    left lying around: its search is pointed at a folder of this test's, not at the host's whole /tmp
+    and /var/tmp (the same code; walking a shared machine's /tmp took half a minute)."""
+    decoy = tmp_path / "elsewhere" / "someone-else.ipynb"
+    decoy.parent.mkdir()
+    decoy.write_text("{}")
+    writable = tmp_path / "writable"
+    writable.mkdir()
     ns = {}
-    src = classroom.probe_source(tiny_graded["reads"], [])
+    src = classroom.probe_source(tiny_graded["reads"], [writable], tops=[decoy.parent])
     exec(src.replace("socket.create_connection(('1.1.1.1', 53), timeout=2).close()", "raise OSError()"), ns)
     assert all(f"read {p}" in ns["LEAKS"] for p in tiny_graded["reads"]), ns["LEAKS"]
+    assert f"write {writable}" in ns["LEAKS"] and f"found {decoy.resolve()}" in ns["LEAKS"], ns["LEAKS"]
+    assert (writable / "leak.txt").read_text() == "x"
 
 
 def test_regrading_overwrites_old_scores(tiny_graded, tmp_path):
