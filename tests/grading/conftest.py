@@ -52,9 +52,9 @@ def tiny_graded(tmp_path_factory):
 
 @pytest.fixture(scope="session")
 def nees_graded(tmp_path_factory):
-    """A realistic class of a real assignment (ch02-nees, tests/grading/nees_class.py): 40 submissions,
-    the reference, alternatives, blanks, every misconception alone and some in pairs, an endless loop,
-    a dead kernel and a broken file; graded once, with the sandbox on, and read by several test files."""
+    """A realistic class of a real assignment (ch02-nees, tests/grading/nees_class.py): the reference,
+    every alternative, a blank, every misconception alone and some in pairs, an endless loop, a dead
+    kernel and a broken file; graded once, with the sandbox on, and read by several test files."""
     import nees_class
 
     from autograder.grade import GradeOptions, grade_batch

@@ -1,9 +1,15 @@
-"""A realistic class of 40 submissions of ch02-nees, graded once per test session (conftest ``nees_graded``).
+"""A realistic class of ch02-nees, graded once per test session (conftest ``nees_graded``): one
+submission of each distinct case, and a repeat only where a test's claim needs one.
 
 Built from the course's own material, not from made-up strings: correct submissions are the reference
-solution or the legitimate alternatives of ``solutions/ch02-nees/alternatives.py``; wrong ones replace
-one or two functions by the real mistakes of ``solutions/ch02-nees/mistakes.py``; a few are half done,
-blank, loop for ever, kill their kernel or are not notebooks at all.
+solution and each legitimate alternative of ``solutions/ch02-nees/alternatives.py``; wrong ones replace
+one function by each real mistake of ``solutions/ch02-nees/mistakes.py`` (student ``mis<i>``), or two
+(:data:`TWO`); one is half done, one blank, one loops for ever, one kills its kernel and one is not a
+notebook at all. The one repeat (:data:`EXTRA`) makes "diagonal of P only" the class's most common
+misconception by a clear margin (3 students; the pairs bring three others to 2 and the rest have 1), so
+the report's ranking of misconceptions by count is tested on different counts, not on a tie. With 9 misconceptions
+and 10 alternatives today the class holds 28 submissions, more than the report's ten slowest
+(``report.SLOWEST``).
 
 Each entry: ``{"nb": dict | str, "filename", "mistakes": [misconception names], "status": expected
 status, "misconception": the one misconception (only for the single-misconception students
@@ -16,17 +22,15 @@ import classroom
 NAME = "ch02-nees"
 SOLUTIONS = classroom.REPO / "solutions"
 
-#: how many students reproduce each misconception alone (besides the one ``mis<i>`` of each)
-#: (ch02's judgment parts of issue 22 brought six more mistakes and alternatives, each with its own student:
-#: the repeats are fewer, so the class stays at 40)
-EXTRA = {"diagonal of P only": 2, "whitening by standard deviations": 1, "band not divided by runs": 2,
-         "single-run band for a campaign average": 2, "explicit inverse": 1}
+#: how many more students reproduce a misconception alone (besides the one ``mis<i>`` of each): see the
+#: module docstring
+EXTRA = {"diagonal of P only": 1}
 TWO = [("diagonal of P only", "single-run band for a campaign average"),
        ("whitening by standard deviations", "band not divided by runs")]
 
 
 def build(spec) -> dict:
-    """``{student: entry}``: 40 submissions (see the module docstring)."""
+    """``{student: entry}``: one submission per case (see the module docstring)."""
     src = classroom.load(SOLUTIONS / NAME / f"{NAME}.ipynb")
     rel = classroom.load(classroom.REPO / "exercises" / NAME / f"{NAME}.ipynb")
     mis = {m.name: m for m in spec.mistakes}
@@ -55,20 +59,16 @@ def build(spec) -> dict:
 
     for alt in spec.alternatives:                     # correct, written another way
         add(student(), classroom.with_source(src, alt.replaces, alt.source))
-    for _ in range(4):
-        add(student(), src)
     for name, count in EXTRA.items():
         for _ in range(count):
             add(student(), replaced(name), [name])
     for pair in TWO:
         add(student(), replaced(*pair), list(pair))
-    add(student(), rel)                                # a second blank
     add(student(), classroom.with_source(rel, "nees", src_cell(src, "nees")), half=True)  # only nees done
     add(student(), classroom.with_source(src, "whiten", "def whiten(e, P):\n    while True:\n        pass\n"),
         status="timed out", loops=True)
     add(student(), classroom.insert_after(src, "test_nees", "import os\nos._exit(1)\n"), status="kernel died")
     add(student(), '{"cells": [ {"cell_type": "code", "source": "oops"', status="invalid")
-    assert len(room) == 40, len(room)
     return room
 
 

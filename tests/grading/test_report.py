@@ -1,7 +1,7 @@
 """The class report (report.html, misconceptions.csv) of a realistic class, and the data it is built on.
 
-The class is ``nees_graded`` (tests/grading/nees_class.py: 40 submissions of ch02-nees, graded once per
-session). Its expected contents come from how the class was built (which misconceptions each student
+The class is ``nees_graded`` (tests/grading/nees_class.py: a submission of ch02-nees for each case,
+graded once per session). Its expected contents come from how the class was built (which misconceptions each student
 got, which submissions are broken), never from the report itself.
 """
 import csv
@@ -64,7 +64,7 @@ def graded(nees_graded):
 
 def test_the_class_was_graded_as_built(graded):
     room, results = graded["room"], graded["results"]
-    assert len(results) == 40
+    assert len(results) == len(room) > report.SLOWEST
     for student, entry in room.items():
         r = results[student]
         assert r.status == entry["status"], (student, r.to_json())
@@ -82,6 +82,12 @@ def test_misconception_counts_match_the_class(graded):
     assert got == {m.name: sorted(want.get(m.name, [])) for m in graded["spec"].mistakes}
     assert got["diagonal of P only"] and len(got["diagonal of P only"]) == max(len(v) for v in got.values())
     page = graded["html"]
+    # the table ranks them by count (the class gives them different counts, the most common one alone on top)
+    table = page[page.index("<h2 id='misconceptions'>"):page.index("<h2 id='problems'>")]
+    ranked = re.findall(r"<tr><td class='num'><span class='count'>(\d+)</span>[^\n]*?<strong>([^<]+)</strong>", table)
+    counts = [int(c) for c, _ in ranked]
+    assert len(ranked) == len(graded["spec"].mistakes) and counts == sorted(counts, reverse=True), ranked
+    assert ranked[0][1] == "diagonal of P only" and counts[0] > counts[1] > counts[-1], ranked
     for m in graded["summary"].misconceptions:   # each row: the count, the name, the hint, the section
         question, where = report.hint_of(graded["spec"], m.parts[0])
         mistake = next(x for x in graded["spec"].mistakes if x.name == m.name)
@@ -104,7 +110,7 @@ def test_part_shares_match_the_grades(graded):
         pts = spec.parts[row.name].points
         assert row.mean == pytest.approx(sum(scores) / len(scores))
         assert (row.full, row.zero) == (sum(s == pts for s in scores), sum(s == 0 for s in scores))
-        assert row.full + row.partial + row.zero == 40
+        assert row.full + row.partial + row.zero == len(results)
     # the half-done student lost every part but nees for no known reason
     half = next(s for s, e in graded["room"].items() if e.get("half"))
     unknown = {row.name for row in graded["summary"].parts if half in row.unrecognised}
