@@ -95,6 +95,8 @@ class WorkerPool:
             raise ValueError(f"task: expected an autograder.records.Task, got {type(task).__name__}")
         if proc is None or proc.poll() is not None:
             proc = self.spawn()
+        if not getattr(proc, "ready", False):  # a new worker's imports are not this submission's time
+            proc.ready = self._readline(proc, time.monotonic() + self.deadline) == "READY"
         started = time.monotonic()
         try:
             proc.stdin.write((json.dumps(task.to_json()) + "\n").encode())

@@ -1,7 +1,7 @@
 """A grading worker: runs nbgrader's autograde on one submission at a time in its own course copy.
 
-Started by the pool (:mod:`autograder.pool`) as ``python -m autograder.worker``; reads one JSON
-:class:`~autograder.records.Task` per line on stdin and answers ``DONE <job_dir>`` on stdout once ``<job_dir>/result.json`` is written. The
+Started by the pool (:mod:`autograder.pool`) as ``python -m autograder.worker``; says ``READY`` on
+stdout once its imports are done, then reads one JSON :class:`~autograder.records.Task` per line on stdin and answers ``DONE <job_dir>`` on stdout once ``<job_dir>/result.json`` is written. The
 result holds only *raw* facts (nbgrader's success flag, which cells errored with which exception
 names, the values the kernel emitted); verdicts are the parent's job.
 
@@ -177,6 +177,8 @@ def main():
     warnings.filterwarnings("ignore")
     import nbgrader.apps
     import nbgrader.converters.autograde  # noqa: F401 - imported once per worker, so no task pays for it
+    proto.write("READY\n")  # the pool times a submission from here, not from this worker's start
+    proto.flush()
     for line in sys.stdin:
         task = Task.from_json(json.loads(line))
         job = Path(task.job_dir)
