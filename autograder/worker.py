@@ -1,7 +1,8 @@
 """A grading worker: runs nbgrader's autograde on one submission at a time in its own course copy.
 
 Started by the pool (:mod:`autograder.pool`) as ``python -m autograder.worker``; says ``READY`` on
-stdout once its imports are done, then reads one JSON :class:`~autograder.records.Task` per line on stdin and answers ``DONE <job_dir>`` on stdout once ``<job_dir>/result.json`` is written. The
+stdout once its imports are done, then reads one JSON :class:`~autograder.records.Task` per line on
+stdin and answers ``DONE <job_dir>`` on stdout once ``<job_dir>/result.json`` is written. The
 result holds only *raw* facts (nbgrader's success flag, which cells errored with which exception
 names, the values the kernel emitted); verdicts are the parent's job.
 
