@@ -91,15 +91,21 @@ def start_lab(tmp: Path, *, instructor: bool, root: Path, extra=()):
     return proc, base, token, log, log_path
 
 
+def sessions(lab) -> list:
+    """The notebook sessions on ``lab`` (each with its ``path`` and ``kernel`` model); raises OSError (an
+    HTTP error, a refused connection, a timeout) when the server does not answer."""
+    with urllib.request.urlopen(f"{lab['base']}/api/sessions?token={lab['token']}", timeout=10) as r:
+        return json.load(r)
+
+
 def stop_kernels(lab) -> None:
     """Shut down every session's kernel on ``lab`` (a test's notebooks are done; the shared server stays)."""
     base, token = lab["base"], lab["token"]
     try:
-        with urllib.request.urlopen(f"{base}/api/sessions?token={token}", timeout=10) as r:
-            sessions = json.load(r)
+        found = sessions(lab)
     except OSError:
         return
-    for s in sessions:
+    for s in found:
         req = urllib.request.Request(f"{base}/api/sessions/{s['id']}?token={token}", method="DELETE")
         try:
             urllib.request.urlopen(req, timeout=30).close()

@@ -6,13 +6,11 @@ import contextlib
 import json
 import os
 import time
-import urllib.error
-import urllib.request
 from pathlib import Path
 
 import pytest
 
-from lab_server import stop_kernels
+from lab_server import sessions, stop_kernels
 
 pytestmark = pytest.mark.browser
 
@@ -34,8 +32,8 @@ def _notebook(cells):
     }
 
 
-def _wait_kernel_idle(base, token, notebook, timeout=60, log=None):
-    """Wait until the server reports the session of ``notebook`` (its file name) with a started, idle
+def _wait_kernel_idle(lab, notebook, timeout=60):
+    """Wait until ``lab`` reports the session of ``notebook`` (its file name) with a started, idle
     kernel. Only that kernel counts: the lab is shared, and another test's notebook may still have one.
 
     While a kernel is starting on a loaded machine the sessions endpoint can answer 500 for a moment;
@@ -44,16 +42,16 @@ def _wait_kernel_idle(base, token, notebook, timeout=60, log=None):
     last, state = None, "no session"
     while time.monotonic() < deadline:
         try:
-            with urllib.request.urlopen(f"{base}/api/sessions?token={token}", timeout=5) as r:
-                sessions = json.load(r)
-        except (urllib.error.HTTPError, urllib.error.URLError, TimeoutError) as exc:
-            last, sessions = exc, []
-        mine = [s for s in sessions if (s.get("path") or "").split("/")[-1] == notebook and s.get("kernel")]
+            found = sessions(lab)
+        except OSError as exc:
+            last, found = exc, []
+        mine = [s for s in found if (s.get("path") or "").split("/")[-1] == notebook and s.get("kernel")]
         if mine:
             state = mine[0]["kernel"].get("execution_state")
             if state == "idle":
                 return
         time.sleep(0.3)
+    log = lab.get("log")
     tail = log.read_text()[-3000:] if log is not None and log.exists() else ""
     pytest.fail(f"the kernel of {notebook} did not become idle (its state: {state}; last error: {last})\n{tail}")
 
@@ -103,7 +101,7 @@ def open_notebook(jupyterlab, browser, tmp_path, name, cells, width=1200):
         page.goto(f"{base}/lab/workspaces/{name}/tree/{jupyterlab['tree']}/{name}.ipynb?token={token}&reset")  # a fresh workspace
         page.wait_for_selector(".jp-Notebook .jp-CodeCell", timeout=60_000)
         page.wait_for_selector(".jp-Notebook-ExecutionIndicator[data-status=idle]", timeout=60_000)
-        _wait_kernel_idle(base, token, f"{name}.ipynb", log=jupyterlab["log"])
+        _wait_kernel_idle(jupyterlab, f"{name}.ipynb")
         yield page, errors, foreign
     except Exception:
         page.screenshot(path=str(tmp_path / f"jupyterlab_{name}_failure.png"))  # kept by pytest's tmp_path
