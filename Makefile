@@ -84,7 +84,7 @@ instructor-lab: setup
 
 bench: setup
 	$(PYTHON) benchmarks/campaign.py
-	@for b in benchmarks/harness.py benchmarks/widgets.py benchmarks/autograde.py benchmarks/calibration.py; do \
+	@for b in benchmarks/harness.py benchmarks/widgets.py benchmarks/autograde.py benchmarks/worker_start.py benchmarks/calibration.py; do \
 	  if [ -f $$b ]; then $(PYTHON) $$b || exit 1; fi; done
 
 release: setup

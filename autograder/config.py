@@ -33,6 +33,19 @@ SANDBOX_UID_FIRST = _env_int("AUTOGRADER_SANDBOX_UID_FIRST", 61000)
 SANDBOX_UID_COUNT = _env_int("AUTOGRADER_SANDBOX_UID_COUNT", 256)
 
 
+def without_iri_format_checker():
+    """Keep jsonschema from loading its IRI format checker, ``rfc3987_syntax``, in this process.
+
+    That package builds about 40 Earley parsers when it is imported, and jsonschema imports it with
+    itself, so every process that imports nbformat (each grading worker, each ``python -m autograder``
+    command) spent 2.5-3 s of CPU on it (python-jsonschema/jsonschema#1428). Nothing the grader runs
+    uses the ``iri`` formats: nbformat validates notebooks without a format checker, and nbgrader's and
+    Jupyter's schemas use no ``iri`` format. jsonschema then leaves only those two formats unchecked.
+    Call it before nbformat or jsonschema is imported (afterwards it changes nothing); only the grader's
+    own processes call it, never a library import."""
+    sys.modules.setdefault("rfc3987_syntax", None)   # a None entry: `import rfc3987_syntax` raises ImportError
+
+
 def apply(c, *, timeout: int = DEFAULT_CELL_TIMEOUT):
     """Put the course's nbgrader settings into the traitlets config ``c``.
 

@@ -176,6 +176,9 @@ def main():
     import warnings
 
     warnings.filterwarnings("ignore")
+    from autograder.config import without_iri_format_checker
+
+    without_iri_format_checker()   # 2.5-3 s of CPU off each worker's start
     import nbgrader.apps
     import nbgrader.converters.autograde  # noqa: F401 - imported once per worker, so no task pays for it
     proto.write("READY\n")  # the pool times a submission from here, not from this worker's start

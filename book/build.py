@@ -140,6 +140,20 @@ def invalidate_if_library_changed(digest: str) -> bool:
     return True
 
 
+def cached_pages() -> int:
+    """How many executed pages the execution cache holds (0 when it is missing or was emptied)."""
+    if not (BUILD / ".jupyter_cache" / "global.db").is_file():
+        return 0
+    from jupyter_cache import get_cache
+
+    return len(get_cache(str(BUILD / ".jupyter_cache")).list_cache_records())
+
+
+def cache_lost() -> bool:
+    """Sphinx has built the pages before (its environment is there) but the execution cache holds none."""
+    return (BUILD / ".doctrees").is_dir() and not cached_pages()
+
+
 def build(quiet: bool = False, everything: bool = False) -> int:
     env = dict(os.environ)
     bindir = str(Path(sys.executable).parent)
@@ -173,7 +187,12 @@ def main(argv=None) -> int:
     ensure_kernel()
     digest = lessonkit_digest()           # taken before the build: a later edit triggers a rebuild
     changed = invalidate_if_library_changed(digest)
-    rc = build(quiet=a.quiet, everything=changed)
+    # Sphinx re-executes only the pages it sees changed: with the execution cache deleted or emptied, an
+    # unchanged page would keep its old HTML and have no cached outputs (the book tests read them).
+    lost = cache_lost()
+    if lost:
+        _log("the execution cache is missing: re-executing every page")
+    rc = build(quiet=a.quiet, everything=changed or lost)
     dt = time.perf_counter() - t0
     if rc:
         _log(f"FAILED after {dt:.1f} s (exit {rc})")

@@ -27,8 +27,12 @@ def cluster():
     import dask
 
     # a submission whose worker dies is graded again elsewhere once (Dask's default: 3 times), and a
-    # worker holds only the task it runs (Dask's default sends it 1.1 per thread): the recommended settings
-    with dask.config.set({"distributed.scheduler.allowed-failures": 1, "distributed.scheduler.worker-saturation": 1.0}):
+    # worker holds only the task it runs (Dask's default sends it 1.1 per thread): the recommended settings.
+    # The cluster manager closes a worker that has not come back lost-worker-timeout after one of its
+    # deaths (default 15 s): when its nanny's restart of a later death straddles that mark, the worker
+    # was closed for good and `deaths` waited in vain for two workers (seen on a loaded machine).
+    with dask.config.set({"distributed.scheduler.allowed-failures": 1, "distributed.scheduler.worker-saturation": 1.0,
+                          "distributed.deploy.lost-worker-timeout": "10 minutes"}):
         with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
                                       dashboard_address=None) as lc:
             assert lc.scheduler_address.startswith("tcp://127.0.0.1:")
