@@ -7,6 +7,10 @@ STAMP   := $(VENV)/.installed
 HOST    ?= 127.0.0.1
 PORT    ?= 8000
 LABPORT ?= 8888
+# Python may cache compiled modules (git-ignored __pycache__/): with PYTHONDONTWRITEBYTECODE set, as some
+# images do, each of the test run's hundred-odd processes (pytest workers, grading workers, kernels, the
+# book's pages) compiled the repository's modules again, and pytest re-rewrote its 220 test modules.
+unexport PYTHONDONTWRITEBYTECODE
 
 .PHONY: setup test test-py test-js test-fast measure-tiers lint lint-py lint-js book serve lab instructor-lab bench grade release clean
 
