@@ -44,7 +44,8 @@ def test_new_release_grade_round_trip(tmp_path):
     out = _run(copy, "new", NAME)
     assert f"solutions/{NAME}" in out
     folder = copy / "solutions" / NAME
-    assert sorted(p.name for p in folder.iterdir()) == sorted(
+    # what it wrote (`new` imports the files it wrote to check them: Python may cache them in __pycache__)
+    assert sorted(p.name for p in folder.iterdir() if p.name != "__pycache__") == sorted(
         [f"{NAME}.md", f"{NAME}.ipynb", "reference.py", "cases.py", "mistakes.py", "alternatives.py"])
     manifest = tomllib.loads((copy / "course.toml").read_text())
     assert [c["assignments"] for c in manifest["chapter"] if c["number"] == 11] == [[NAME]]

@@ -24,7 +24,7 @@ import pytest
 from autograder.course import load
 from autograder.spec import load_spec
 
-from lab_server import REPO, http_status
+from lab_server import REPO, http_status, stop_kernels
 
 pytestmark = pytest.mark.browser
 
@@ -65,6 +65,7 @@ def lab_page(browser, lab, url, tmp_path, name, ready=".jp-LabShell"):
         raise
     finally:
         context.close()
+        stop_kernels(lab)   # the lab is shared: a notebook's kernel must not outlive its test
 
 
 def listing(page):
