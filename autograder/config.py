@@ -51,6 +51,11 @@ def apply(c, *, timeout: int = DEFAULT_CELL_TIMEOUT):
 
     * ``Execute.timeout``: per-cell limit (it is this one, not ``ExecutePreprocessor.timeout``, that
       nbgrader honours); on timeout nbgrader interrupts the kernel and carries on;
+    * ``Execute.iopub_timeout``: once a cell's reply has come, how long to wait for the rest of its
+      output (nbgrader's default, 4 s, with ``raise_on_iopub_timeout``). On a loaded machine the output
+      can lag that long behind a cell that finished in time, and nbgrader then recorded a timeout: a
+      correct submission came back ``timed out`` with every check passed. The wait ends as soon as the
+      output is in, so it costs nothing otherwise; as long as the cell limit, it bounds a cell at twice that;
     * ``OverwriteCells.add_missing_cells``: a deleted test or locked cell comes back from the source
       (otherwise it would silently be left ungraded);
     * ``LimitOutput``: megabytes of printing are cut to a few hundred lines;
@@ -58,6 +63,7 @@ def apply(c, *, timeout: int = DEFAULT_CELL_TIMEOUT):
     """
     c.Execute.timeout = int(timeout)
     c.Execute.interrupt_on_timeout = True
+    c.Execute.iopub_timeout = int(timeout)
     c.Execute.startup_timeout = 120
     c.OverwriteCells.add_missing_cells = True
     c.LimitOutput.max_lines = 200
