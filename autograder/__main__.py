@@ -130,11 +130,10 @@ def _grade(args) -> int:
 
 
 def main(argv=None) -> int:
-    from autograder.config import without_iri_format_checker
+    from autograder.config import DEFAULT_CELL_TIMEOUT, DISK_QUOTA, NPROC, without_iri_format_checker
 
     without_iri_format_checker()   # before anything imports nbformat: seconds off every command
     from autograder.collect import ZIP_REGEXP
-    from autograder.config import DEFAULT_CELL_TIMEOUT, DISK_QUOTA, NPROC
 
     ap = argparse.ArgumentParser(prog="python -m autograder", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)

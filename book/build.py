@@ -189,7 +189,7 @@ def main(argv=None) -> int:
     changed = invalidate_if_library_changed(digest)
     # Sphinx re-executes only the pages it sees changed: with the execution cache deleted or emptied, an
     # unchanged page would keep its old HTML and have no cached outputs (the book tests read them).
-    lost = cache_lost()
+    lost = not changed and cache_lost()   # a changed lessonkit has just emptied the cache on purpose
     if lost:
         _log("the execution cache is missing: re-executing every page")
     rc = build(quiet=a.quiet, everything=changed or lost)

@@ -2,7 +2,7 @@
 
 That package compiles about 40 Earley grammars on import, 2.5-3 s of CPU in every process that imports
 nbformat: each grading worker and each ``python -m autograder`` command
-(``autograder.config.without_iri_format_checker``; benchmarks/autograde.py measures the start-up).
+(``autograder.config.without_iri_format_checker``; benchmarks/worker_start.py measures the start-up).
 """
 from __future__ import annotations
 
