@@ -4,11 +4,12 @@ submission of each distinct case, and a repeat only where a test's claim needs o
 Built from the course's own material, not from made-up strings: correct submissions are the reference
 solution and each legitimate alternative of ``solutions/ch02-nees/alternatives.py``; wrong ones replace
 one function by each real mistake of ``solutions/ch02-nees/mistakes.py`` (student ``mis<i>``), or two
-(:data:`TWO`); one is half done, one blank, one loops for ever, one kills its kernel and one is not a
-notebook at all. The one repeat (:data:`EXTRA`) makes "diagonal of P only" the class's most common
-misconception by a clear margin (3 students; the pairs bring three others to 2 and the rest have 1), so
-the report's ranking of misconceptions by count is tested on different counts, not on a tie. With 9 misconceptions
-and 10 alternatives today the class holds 28 submissions, more than the report's ten slowest
+(:data:`TWO`); one is half done, one blank, one loops for ever (a waiting loop,
+:data:`classroom.WAITING_LOOP`), one kills its kernel and one is not a notebook at all. The one repeat
+(:data:`EXTRA`) makes "diagonal of P only" the class's most common misconception by a clear margin (3
+students; the pairs bring three others to 2 and the rest have 1), so the report's ranking of
+misconceptions by count is tested on different counts, not on a tie. With 9 misconceptions and 10
+alternatives today the class holds 28 submissions, more than the report's ten slowest
 (``report.SLOWEST``).
 
 Each entry: ``{"nb": dict | str, "filename", "mistakes": [misconception names], "status": expected
@@ -65,7 +66,8 @@ def build(spec) -> dict:
     for pair in TWO:
         add(student(), replaced(*pair), list(pair))
     add(student(), classroom.with_source(rel, "nees", src_cell(src, "nees")), half=True)  # only nees done
-    add(student(), classroom.with_source(src, "whiten", "def whiten(e, P):\n    while True:\n        pass\n"),
+    add(student(), classroom.with_source(src, "whiten", "import time\ndef whiten(e, P):\n"
+                                                    + classroom.WAITING_LOOP),
         status="timed out", loops=True)
     add(student(), classroom.insert_after(src, "test_nees", "import os\nos._exit(1)\n"), status="kernel died")
     add(student(), '{"cells": [ {"cell_type": "code", "source": "oops"', status="invalid")

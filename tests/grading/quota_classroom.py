@@ -34,14 +34,16 @@ for _i in range({FILES}):
     with open(f'junk{{_i}}.bin', 'wb') as _f:
         _f.write(b'x' * ({FILE_MIB} << 20))
 """
-#: a fork bomb that ignores its failures: it spins until the cell's time-out
+#: a fork bomb that ignores its failures: it keeps trying until the cell's time-out (each copy waits a
+#: little after a failed fork, so the 32 copies do not spend the test machine's CPU for the whole
+#: timeout: the grader's limits are on wall time and on the number of tasks, not on CPU)
 BOMB_SPIN = """
-import os
+import os, time
 while True:
     try:
         os.fork()
     except OSError:
-        pass
+        time.sleep(0.05)
 """
 #: the classic one: every copy forks until fork fails (BlockingIOError, a cell error)
 BOMB_PLAIN = """
