@@ -105,7 +105,7 @@ def on_dask(assignment: str, subs: Path, work: Path, workers: int) -> tuple[floa
                 "distributed.scheduler.worker-saturation": RECOMMENDED["worker_saturation"]}
     t0 = time.perf_counter()
     with dask.config.set(settings), LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                                  host="127.0.0.1", dashboard_address=None) as lc:
+                                                  host="127.0.0.1", dashboard_address="127.0.0.1:0") as lc:
         from distributed import Client
 
         with Client(lc.scheduler_address, set_as_default=False) as c:

@@ -69,7 +69,7 @@ def main(argv=None):
     t2 = best_wall(lambda: go(jobs=2), a.repeat)
     from distributed import Client, LocalCluster
 
-    with LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=None,
+    with LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address="127.0.0.1:0",
                       processes=True, silence_logs=50) as cluster, Client(cluster) as client:
         go(client=client)                                   # warm the workers (imports)
         td = best_wall(lambda: go(client=client), a.repeat)

@@ -197,8 +197,10 @@ def test_a_closed_scheduler_port_gives_a_clear_error():
 @pytest.fixture(scope="module")
 def dask_cluster():
     distributed = pytest.importorskip("distributed")
-    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=None,
-                                       processes=True, silence_logs=50)
+    # the scheduler's HTTP server on a free loopback port, not 8787 (see tests/grading/test_cluster.py)
+    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1",
+                                       dashboard_address="127.0.0.1:0", processes=True, silence_logs=50)
+    assert cluster.dashboard_link.startswith("http://127.0.0.1:"), cluster.dashboard_link
     client = distributed.Client(cluster)
     yield client
     client.close()

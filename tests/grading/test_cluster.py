@@ -31,11 +31,15 @@ def cluster():
     # The cluster manager closes a worker that has not come back lost-worker-timeout after one of its
     # deaths (default 15 s): when its nanny's restart of a later death straddles that mark, the worker
     # was closed for good and `deaths` waited in vain for two workers (seen on a loaded machine).
+    # The scheduler's HTTP server (health routes, no dashboard without Bokeh) takes a free loopback port:
+    # with dashboard_address=None it takes 8787, and tests/core/test_harness.py's cluster, alive at the
+    # same time on the other pytest worker, then warned "Port 8787 is already in use".
     with dask.config.set({"distributed.scheduler.allowed-failures": 1, "distributed.scheduler.worker-saturation": 1.0,
                           "distributed.deploy.lost-worker-timeout": "10 minutes"}):
         with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                      dashboard_address=None) as lc:
+                                      dashboard_address="127.0.0.1:0") as lc:
             assert lc.scheduler_address.startswith("tcp://127.0.0.1:")
+            assert lc.dashboard_link.startswith("http://127.0.0.1:"), lc.dashboard_link
             yield lc
 
 
