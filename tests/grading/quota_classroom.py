@@ -34,16 +34,16 @@ for _i in range({FILES}):
     with open(f'junk{{_i}}.bin', 'wb') as _f:
         _f.write(b'x' * ({FILE_MIB} << 20))
 """
-#: a fork bomb that ignores its failures: it keeps trying until the cell's time-out (each copy waits a
-#: little after a failed fork, so the 32 copies do not spend the test machine's CPU for the whole
-#: timeout: the grader's limits are on wall time and on the number of tasks, not on CPU)
+#: a fork bomb that ignores its failures: it spins until the cell's time-out. It must spin: a variant
+#: whose copies slept after each failed fork let the interrupted kernel answer again (it then passed the
+#: later checks, 5 points instead of 2) in one run of three, as the interrupt reached it in time.
 BOMB_SPIN = """
-import os, time
+import os
 while True:
     try:
         os.fork()
     except OSError:
-        time.sleep(0.05)
+        pass
 """
 #: the classic one: every copy forks until fork fails (BlockingIOError, a cell error)
 BOMB_PLAIN = """
