@@ -46,11 +46,13 @@ def insert_after(nb, grade_id, source, cell_type="code"):
     return nb
 
 
-#: An endless loop that waits instead of spinning. The grader's limits are on wall time (a cell's
-#: timeout, the submission's deadline), so it is stopped exactly as a spinning loop is, without burning
-#: a core of the test machine for the whole timeout. ``endless_loop`` keeps the spinning
-#: ``while True: pass`` that students write; the other endless submissions wait.
-WAITING_LOOP = "    while True:\n        time.sleep(0.05)\n"
+#: The body of a function that never returns, waiting instead of spinning (it imports what it uses).
+#: The grader's limits are on wall time (a cell's timeout, the submission's deadline), so it is stopped
+#: exactly as a spinning loop is, without burning a core of the test machine for the whole timeout.
+#: ``sigint_ignorer`` and the looping ch02-nees student wait; ``endless_loop`` keeps the spinning
+#: ``while True: pass`` that students write, and the quota classroom's fork bomb must spin
+#: (``quota_classroom.BOMB_SPIN``).
+WAITING_LOOP = "    import time\n    while True:\n        time.sleep(0.05)\n"
 
 SUM_OK = "def sum_of_squares(v):\n    v = np.asarray(v, dtype=float)\n    return float(np.sum(v * v))\n"
 QUAD_OK = ("def quadratic_form(e, P):\n    e = np.asarray(e, dtype=float)\n"
@@ -137,7 +139,7 @@ def tiny_classroom(probe_reads, probe_writes) -> dict:
                                     "quadratic_form", QUAD_OK), 3.0, status="timed out", says="ran longer than")
     add("sigint_ignorer", with_source(with_source(
         rel, "sum_of_squares", SUM_OK), "quadratic_form",
-        "import signal, time\ndef quadratic_form(e, P):\n    signal.signal(signal.SIGINT, signal.SIG_IGN)\n"
+        "import signal\ndef quadratic_form(e, P):\n    signal.signal(signal.SIGINT, signal.SIG_IGN)\n"
         + WAITING_LOOP), 2.0, status="timed out", says="ran longer than")
     add("os_exit", insert_after(with_source(with_source(rel, "sum_of_squares", SUM_OK), "quadratic_form", QUAD_OK),
                                 "test_sum_of_squares", "import os\nos._exit(3)\n"), 2.0, status="kernel died",

@@ -66,8 +66,7 @@ def build(spec) -> dict:
     for pair in TWO:
         add(student(), replaced(*pair), list(pair))
     add(student(), classroom.with_source(rel, "nees", src_cell(src, "nees")), half=True)  # only nees done
-    add(student(), classroom.with_source(src, "whiten", "import time\ndef whiten(e, P):\n"
-                                                    + classroom.WAITING_LOOP),
+    add(student(), classroom.with_source(src, "whiten", "def whiten(e, P):\n" + classroom.WAITING_LOOP),
         status="timed out", loops=True)
     add(student(), classroom.insert_after(src, "test_nees", "import os\nos._exit(1)\n"), status="kernel died")
     add(student(), '{"cells": [ {"cell_type": "code", "source": "oops"', status="invalid")
